@@ -1,0 +1,120 @@
+"""The one representation of a demonstration (and of any executed episode).
+
+Used by the bag reader and writer, the teach node's recorder, the learner, ``ebn replay`` and the
+experiments alike. A demonstration is the sequence of what the robot perceived, the command of each
+step, the ground-truth poses, the outcome, the situation it started from and the seeds.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Final
+
+import numpy as np
+import numpy.typing as npt
+
+from ebn_core.actions import Command
+from ebn_core.protocol import PERCEPT_NAMES
+
+SUCCESS: Final = "success"
+COLLISION: Final = "collision"
+TIMEOUT: Final = "timeout"
+OUTCOMES: Final = (SUCCESS, COLLISION, TIMEOUT)
+
+GO_TO_BALL: Final = "go_to_ball"
+AVOID_OBSTACLE: Final = "avoid_obstacle"
+BOTH: Final = "both"  # experiment 3: avoid obstacles and go to the ball
+SKILLS: Final = (GO_TO_BALL, AVOID_OBSTACLE, BOTH)
+
+
+@dataclass(frozen=True, slots=True)
+class Pose:
+    """A robot pose on the plane: millimetres and degrees (counter-clockwise from +x)."""
+
+    x: float
+    y: float
+    heading: float
+
+
+@dataclass(frozen=True)
+class Situation:
+    """The start of an episode: where robot, ball and obstacles are, and what counts as success.
+
+    ``skill`` names the goal whose success ends the episode (``both``: the go-to-ball goal, reached
+    without a collision, among obstacles). ``seed`` is the generator seed that made the set and
+    ``index`` the situation's place in it, so ``(experiment, split, seed, index)`` names it.
+    """
+
+    experiment: str
+    split: str
+    index: int
+    seed: int
+    robot: Pose
+    ball: tuple[float, float]
+    obstacles: tuple[tuple[float, float], ...]
+    skill: str
+    step_limit: int
+    noise_ratio: float = 0.0
+
+    @property
+    def name(self) -> str:
+        """A short unique name, e.g. ``exp1-test-s1001-0042``."""
+        return f"{self.experiment}-{self.split}-s{self.seed}-{self.index:04d}"
+
+
+@dataclass(frozen=True, eq=False)
+class Demonstration:
+    """One episode from a situation's start to its end, as the robot lived it.
+
+    ``percepts`` has one row per step plus the final one (``steps + 1`` rows, columns in
+    :data:`ebn_core.protocol.PERCEPT_NAMES` order): row t is what the robot perceived before the
+    command of step t, the last row what it perceived when the episode ended. ``poses`` holds the
+    ground truth (x, y, heading) on the same rows. ``seed`` is the seed of the policy that acted
+    (the teacher's, or the noise seed of an executed network).
+    """
+
+    situation: Situation
+    skill: str
+    seed: int
+    percepts: npt.NDArray[np.float64]
+    commands: tuple[Command, ...]
+    poses: npt.NDArray[np.float64]
+    outcome: str
+    resources: int = 1
+    metadata: dict[str, str] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        steps = len(self.commands)
+        if self.percepts.shape != (steps + 1, len(PERCEPT_NAMES)):
+            raise ValueError(
+                f"percepts must have shape ({steps + 1}, {len(PERCEPT_NAMES)}) for {steps} commands, "
+                f"not {self.percepts.shape}"
+            )
+        if self.poses.shape != (steps + 1, 3):
+            raise ValueError(f"poses must have shape ({steps + 1}, 3), not {self.poses.shape}")
+        if self.outcome not in OUTCOMES:
+            raise ValueError(f"outcome must be one of {OUTCOMES}, not {self.outcome!r}")
+
+    @property
+    def steps(self) -> int:
+        """The number of commands (steps) of the episode."""
+        return len(self.commands)
+
+    @property
+    def succeeded(self) -> bool:
+        """True when the episode reached its goal without a collision within the step limit."""
+        return self.outcome == SUCCESS
+
+    def same_as(self, other: Demonstration) -> bool:
+        """Field-for-field equality (arrays compared exactly)."""
+        return (
+            self.situation == other.situation
+            and self.skill == other.skill
+            and self.seed == other.seed
+            and self.commands == other.commands
+            and self.outcome == other.outcome
+            and self.resources == other.resources
+            and self.metadata == other.metadata
+            and np.array_equal(self.percepts, other.percepts)
+            and np.array_equal(self.poses, other.poses)
+        )

@@ -1,0 +1,28 @@
+"""ament_python package ebn_core: Extended Behavior Networks learned from demonstration: logic, network, engine, learner, simulator, teacher, experiments, the ebn command (no rclpy)."""
+
+from setuptools import find_packages, setup
+
+package_name = "ebn_core"
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
+        ("share/" + package_name, ["package.xml"]),
+    ],
+    package_data={package_name: ["data/*", "data/**/*"]},
+    include_package_data=True,
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="EBN developers",
+    maintainer_email="ebn@example.org",
+    description="Extended Behavior Networks learned from demonstration: logic, network, engine, learner, simulator, teacher, experiments, the ebn command (no rclpy).",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "ebn = ebn_core.cli:main",
+        ],
+    },
+)

@@ -1,0 +1,32 @@
+"""ament_python package ebn_sim_node: ROS 2 node around ebn_core's 2D simulator: percepts out, /cmd_vel in."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = "ebn_sim_node"
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
+        ("share/" + package_name, ["package.xml"]),
+        ("share/" + package_name + "/config", glob("config/*.yaml")),
+        ("share/" + package_name + "/launch", glob("launch/*.launch.py")),
+    ],
+    package_data={package_name: ["data/*", "data/**/*"]},
+    include_package_data=True,
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="EBN developers",
+    maintainer_email="ebn@example.org",
+    description="ROS 2 node around ebn_core's 2D simulator: percepts out, /cmd_vel in.",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "sim = ebn_sim_node.sim_node:main",
+        ],
+    },
+)

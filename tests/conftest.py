@@ -1,0 +1,35 @@
+"""Shared fixtures. ROS tests get their own DDS domain and stay on this machine."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+
+# Cross-process tests talk over DDS; keep them on localhost and away from other runs.
+os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+
+@pytest.fixture
+def repo() -> Path:
+    """The repository's root folder."""
+    return REPO
+
+
+_domain_counter = [int(os.environ.get("EBN_TEST_DOMAIN_BASE", "40"))]
+
+
+@pytest.fixture
+def ros_domain(monkeypatch: pytest.MonkeyPatch) -> int:
+    """A fresh ROS_DOMAIN_ID for one test (processes it starts inherit it)."""
+    _domain_counter[0] = 40 + ((_domain_counter[0] - 40 + 1) % 150)
+    domain = _domain_counter[0]
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(domain))
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    return domain
