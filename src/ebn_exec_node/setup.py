@@ -1,4 +1,4 @@
-"""ament_python package ebn_exec_node: ROS 2 node executing a learned Extended Behavior Network: percepts to /cmd_vel with activation spreading."""
+"""ament_python package ebn_exec_node (see package.xml for what it holds)."""
 
 from glob import glob
 
@@ -22,7 +22,10 @@ setup(
     zip_safe=True,
     maintainer="EBN developers",
     maintainer_email="ebn@example.org",
-    description="ROS 2 node executing a learned Extended Behavior Network: percepts to /cmd_vel with activation spreading.",
+    description=(
+        "ROS 2 node executing a learned Extended Behavior Network: percepts to /cmd_vel "
+        "with activation spreading."
+    ),
     license="Apache-2.0",
     entry_points={
         "console_scripts": [

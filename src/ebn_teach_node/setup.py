@@ -1,4 +1,4 @@
-"""ament_python package ebn_teach_node: ROS 2 nodes for teaching: joystick to commands with rosbag2 recording, the scripted teacher, a teleop window."""
+"""ament_python package ebn_teach_node (see package.xml for what it holds)."""
 
 from glob import glob
 
@@ -22,7 +22,10 @@ setup(
     zip_safe=True,
     maintainer="EBN developers",
     maintainer_email="ebn@example.org",
-    description="ROS 2 nodes for teaching: joystick to commands with rosbag2 recording, the scripted teacher, a teleop window.",
+    description=(
+        "ROS 2 nodes for teaching: joystick to commands with rosbag2 recording, the "
+        "scripted teacher, a teleop window."
+    ),
     license="Apache-2.0",
     entry_points={
         "console_scripts": [

@@ -1,0 +1,114 @@
+"""What every node of this package shares: declared parameters with help, and the Jazzy main idiom.
+
+A node lists its parameters once (:class:`ParameterSpec`); they are declared from that list, shown
+by ``--help``, and a bad value raises :class:`ParameterError`, which ``run_node`` turns into one
+line on stderr and exit status 2 before anything was published. SIGINT and SIGTERM end the spin
+loop (rclpy's signal handlers shut the context down) and ``close()`` runs in ``finally``.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import rclpy
+import rclpy.utilities
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+
+
+class ParameterError(ValueError):
+    """A node parameter with a bad value; the message names the parameter."""
+
+
+@dataclass(frozen=True)
+class ParameterSpec:
+    """One ROS parameter: name, default (its type is the parameter's type) and what it means."""
+
+    name: str
+    default: Any
+    description: str
+
+
+class ClosableNode(Protocol):
+    """A node that can say it has finished and close what it writes."""
+
+    finished: bool
+    exit_status: int
+
+    def close(self) -> None:
+        """Release files and stop the robot; called once on the way out."""
+
+    def destroy_node(self) -> None:
+        """rclpy's Node.destroy_node."""
+
+
+def declare_parameters(node: Node, specs: Sequence[ParameterSpec]) -> dict[str, Any]:
+    """Declare every parameter of ``specs`` and return their values by name."""
+    values: dict[str, Any] = {}
+    for spec in specs:
+        try:
+            node.declare_parameter(spec.name, spec.default)
+            value = node.get_parameter(spec.name).value
+        except Exception as error:  # rclpy raises several types for a value of the wrong type
+            raise ParameterError(f"parameter {spec.name}: {error}") from None
+        values[spec.name] = value
+    return values
+
+
+def help_text(program: str, description: str, specs: Sequence[ParameterSpec]) -> str:
+    """The ``--help`` text: usage as ``ros2 run`` takes it and every parameter with its default."""
+    lines = [
+        f"usage: {program} [--help] [--ros-args [--params-file FILE] [-p NAME:=VALUE]...]",
+        "",
+        description,
+        "",
+        "parameters (config/*.yaml keyed by node name under ros__parameters, or -p NAME:=VALUE):",
+    ]
+    width = max((len(spec.name) for spec in specs), default=0)
+    for spec in specs:
+        lines.append(f"  {spec.name:<{width}}  {spec.description} (default: {spec.default!r})")
+    return "\n".join(lines)
+
+
+def run_node(
+    factory: Callable[[], ClosableNode],
+    *,
+    program: str,
+    description: str,
+    specs: Sequence[ParameterSpec],
+    args: Sequence[str] | None = None,
+) -> int:
+    """Init rclpy, build the node, spin until shut down or finished, close; the exit status."""
+    argv = list(sys.argv if args is None else args)
+    user_args = rclpy.utilities.remove_ros_args(argv)[1:]
+    if "-h" in user_args or "--help" in user_args:
+        print(help_text(program, description, specs))
+        return 0
+    try:
+        rclpy.init(args=argv)
+    except Exception as error:  # a bad --params-file or -p is reported by rcl at init
+        print(f"{program}: bad ROS arguments: {str(error).splitlines()[0]}", file=sys.stderr)
+        return 2
+    node: ClosableNode | None = None
+    status = 0
+    try:
+        node = factory()
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)  # type: ignore[arg-type]
+        while rclpy.ok() and not node.finished:
+            executor.spin_once(timeout_sec=0.1)
+        status = node.exit_status
+    except ParameterError as error:
+        print(f"{program}: {error}", file=sys.stderr)
+        status = 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        status = 0 if node is None else node.exit_status
+    finally:
+        if node is not None:
+            node.close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return status

@@ -1,0 +1,131 @@
+"""Joystick and keyboard to the protocol's discrete actions (pure Python, no rclpy).
+
+The joystick mapping follows teleop_twist_joy: parameter names ``enable_button``,
+``require_enable_button``, ``axis_linear.x``, ``axis_angular.yaw`` and its deadman behaviour (while
+the enable button is held the stick commands the robot; on release exactly one zero command, then
+nothing until it is held again). Stick deflections are cut into the protocol's discrete actions:
+walk when the linear axis is pushed forward past ``axis_threshold``, a turn when the yaw axis is
+pushed past it (left positive, as REP 103 and a gamepad's left stick). With one resource a step holds
+one action, the axis pushed further wins; with two, walk and a turn combine.
+
+The keyboard follows teleop_twist_keyboard's layout (u i o / j k l / m , .). The robot cannot walk
+backwards, so the bottom row keeps only its rotation: ``m`` turns right, ``.`` turns left, ``,``
+stops, like ``k``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Final
+
+from ebn_core.actions import IDLE, Command
+
+# teleop_twist_keyboard's moveBindings as (forward, turn); backward motion dropped (see above).
+KEY_BINDINGS: Final[dict[str, tuple[int, int]]] = {
+    "u": (1, 1),
+    "i": (1, 0),
+    "o": (1, -1),
+    "j": (0, 1),
+    "k": (0, 0),
+    "l": (0, -1),
+    "m": (0, -1),
+    ",": (0, 0),
+    ".": (0, 1),
+}
+
+
+@dataclass(frozen=True)
+class JoyLayout:
+    """Which axes and button of a Joy message command the robot (teleop_twist_joy's names)."""
+
+    enable_button: int = 0
+    require_enable_button: bool = True
+    axis_linear_x: int = 1
+    axis_angular_yaw: int = 0
+    axis_threshold: float = 0.5
+    resources: int = 1
+
+    def __post_init__(self) -> None:
+        if self.enable_button < 0 or self.axis_linear_x < 0 or self.axis_angular_yaw < 0:
+            raise ValueError("enable_button, axis_linear.x and axis_angular.yaw must be indices >= 0")
+        if not 0.0 < self.axis_threshold < 1.0:
+            raise ValueError(f"axis_threshold must be in (0, 1), not {self.axis_threshold}")
+        if self.resources not in (1, 2):
+            raise ValueError(f"resources must be 1 or 2, not {self.resources}")
+
+    def shortfall(self, axes: Sequence[float], buttons: Sequence[int]) -> str | None:
+        """Why a Joy message cannot be read with this layout, or None when it can."""
+        needed_axes = max(self.axis_linear_x, self.axis_angular_yaw) + 1
+        if len(axes) < needed_axes:
+            return f"Joy has {len(axes)} axes, axis_linear.x/axis_angular.yaw need {needed_axes}"
+        if self.require_enable_button and len(buttons) <= self.enable_button:
+            return f"Joy has {len(buttons)} buttons, enable_button is {self.enable_button}"
+        return None
+
+    def enabled(self, buttons: Sequence[int]) -> bool:
+        """True while the deadman (enable button) is held, or always when it is not required."""
+        return not self.require_enable_button or bool(buttons[self.enable_button])
+
+    def command(self, axes: Sequence[float], buttons: Sequence[int]) -> Command:
+        """The discrete command of the stick's position (idle while the deadman is released)."""
+        if not self.enabled(buttons):
+            return IDLE
+        linear = float(axes[self.axis_linear_x])
+        yaw = float(axes[self.axis_angular_yaw])
+        walk = linear >= self.axis_threshold
+        turn = 0 if abs(yaw) < self.axis_threshold else (1 if yaw > 0 else -1)
+        if self.resources == 1 and walk and turn:
+            # One action per step: the axis pushed further wins, walking on a tie.
+            if abs(yaw) > linear:
+                walk = False
+            else:
+                turn = 0
+        return Command(walk, turn)
+
+
+class Deadman:
+    """teleop_twist_joy's rule: commands while enabled, one zero command on release, then silence."""
+
+    def __init__(self) -> None:
+        self._sent_zero = True
+
+    def update(self, enabled: bool, command: Command) -> Command | None:
+        """The command to publish for this Joy message, or None to publish nothing."""
+        if enabled:
+            self._sent_zero = False
+            return command
+        if not self._sent_zero:
+            self._sent_zero = True
+            return IDLE
+        return None
+
+
+def command_to_joy(command: Command, layout: JoyLayout = JoyLayout()) -> tuple[list[float], list[int]]:
+    """The Joy axes and buttons a gamepad sends for ``command`` (deadman held) under ``layout``."""
+    axes = [0.0] * (max(layout.axis_linear_x, layout.axis_angular_yaw) + 1)
+    buttons = [0] * (layout.enable_button + 1)
+    buttons[layout.enable_button] = 1
+    if command.walk:
+        axes[layout.axis_linear_x] = 1.0
+    if command.turn:
+        axes[layout.axis_angular_yaw] = float(command.turn)
+    return axes, buttons
+
+
+def keys_to_command(pressed: Sequence[str], *, resources: int = 1) -> Command | None:
+    """The command of the held teleop_twist_keyboard keys, or None when none of them is held.
+
+    With several keys held the last one listed wins; with one resource a diagonal key (u, o) keeps
+    only its turn, so a person steering never sends what the robot cannot do.
+    """
+    binding: tuple[int, int] | None = None
+    for key in pressed:
+        if key in KEY_BINDINGS:
+            binding = KEY_BINDINGS[key]
+    if binding is None:
+        return None
+    forward, turn = binding
+    if resources == 1 and forward and turn:
+        forward = 0
+    return Command(bool(forward), turn)

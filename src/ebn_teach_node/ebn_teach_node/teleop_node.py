@@ -1,0 +1,189 @@
+"""The teleop window: the field from /odom, /ball and /obstacles, and /joy from a gamepad or keys.
+
+A person without ROS's joy driver teaches through this window: it publishes sensor_msgs/Joy as a
+gamepad would (a connected gamepad's axes and buttons as joy_node reports them, axes negated to
+joy_node's sign convention; else the keyboard's u i o / j k l / m , . keys as a virtual stick with
+the enable button held while a key is held), so the teach node cannot tell it from a gamepad.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+import pygame
+from geometry_msgs.msg import PointStamped, PoseArray, TwistStamped
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import Joy
+
+from ebn_core.actions import IDLE
+from ebn_core.topics import (
+    BALL_TOPIC,
+    CMD_VEL_TOPIC,
+    JOY_TOPIC,
+    OBSTACLES_TOPIC,
+    ODOM_TOPIC,
+    command_from_twist,
+)
+from ebn_teach_node.conversions import joy_message, pose_from_odometry_message
+from ebn_teach_node.field_view import FieldState, FieldView, base_link_to_world
+from ebn_teach_node.joy_mapping import JoyLayout, command_to_joy, keys_to_command
+from ebn_teach_node.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
+
+PARAMETERS = (
+    ParameterSpec("width", 800, "window width in pixels"),
+    ParameterSpec("height", 800, "window height in pixels"),
+    ParameterSpec("rate", 30.0, "frames and /joy messages per second"),
+    ParameterSpec("resources", 1, "1: one action a step (diagonal keys only turn); 2: walk and turn combine"),
+    ParameterSpec("enable_button", 0, "button index the virtual stick holds while a key is pressed"),
+    ParameterSpec("axis_linear.x", 1, "axis index of the virtual stick's forward axis"),
+    ParameterSpec("axis_angular.yaw", 0, "axis index of the virtual stick's turn axis"),
+    ParameterSpec("use_gamepad", True, "pass a connected gamepad through as /joy (else only the keys)"),
+    ParameterSpec("screenshot", "", "save the window to this PNG after screenshot_after frames"),
+    ParameterSpec("screenshot_after", 10, "frames drawn before the screenshot is saved"),
+    ParameterSpec("exit_after_screenshot", False, "stop the node once the screenshot is saved"),
+)
+
+_KEY_NAMES = {
+    pygame.K_u: "u",
+    pygame.K_i: "i",
+    pygame.K_o: "o",
+    pygame.K_j: "j",
+    pygame.K_k: "k",
+    pygame.K_l: "l",
+    pygame.K_m: "m",
+    pygame.K_COMMA: ",",
+    pygame.K_PERIOD: ".",
+}
+
+
+class TeleopNode(Node):
+    """A pygame window that shows the field and publishes /joy."""
+
+    def __init__(self) -> None:
+        super().__init__("teleop")
+        values = declare_parameters(self, PARAMETERS)
+        width, height, rate = int(values["width"]), int(values["height"]), float(values["rate"])
+        if width < 100 or height < 100:
+            raise ParameterError(f"parameters width/height: at least 100x100, not {width}x{height}")
+        if not rate > 0.0:
+            raise ParameterError(f"parameter rate: must be > 0, not {rate}")
+        try:
+            self.layout = JoyLayout(
+                enable_button=int(values["enable_button"]),
+                axis_linear_x=int(values["axis_linear.x"]),
+                axis_angular_yaw=int(values["axis_angular.yaw"]),
+                resources=int(values["resources"]),
+            )
+        except ValueError as error:
+            raise ParameterError(f"parameters: {error}") from None
+        self.screenshot = Path(values["screenshot"]) if values["screenshot"] else None
+        self.screenshot_after = int(values["screenshot_after"])
+        self.exit_after_screenshot = bool(values["exit_after_screenshot"])
+        self.finished = False
+        self.exit_status = 0
+        self._frames = 0
+
+        pygame.display.init()
+        pygame.font.init()
+        self.surface = pygame.display.set_mode((width, height))
+        pygame.display.set_caption("EBN teleop: u i o / j k l / m , .")
+        self.view = FieldView((width, height))
+        self.state = FieldState(info="waiting for /odom")
+        self._ball_m: tuple[float, float] | None = None
+        self._obstacles_m: list[tuple[float, float]] = []
+        self.gamepad: pygame.joystick.JoystickType | None = None
+        if values["use_gamepad"]:
+            pygame.joystick.init()
+            if pygame.joystick.get_count() > 0:
+                self.gamepad = pygame.joystick.Joystick(0)
+                self.get_logger().info(f"gamepad: {self.gamepad.get_name()}")
+
+        qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        self.joy_publisher = self.create_publisher(Joy, JOY_TOPIC, qos)
+        self.create_subscription(Odometry, ODOM_TOPIC, self._on_odom, qos)
+        self.create_subscription(PointStamped, BALL_TOPIC, self._on_ball, qos)
+        self.create_subscription(PoseArray, OBSTACLES_TOPIC, self._on_obstacles, qos)
+        self.create_subscription(TwistStamped, CMD_VEL_TOPIC, self._on_cmd_vel, qos)
+        self.create_timer(1.0 / rate, self._on_frame)
+
+    def _on_odom(self, message: Odometry) -> None:
+        pose = pose_from_odometry_message(message)
+        self.state.robot = (pose.x, pose.y, pose.heading)
+        self.state.info = f"x {pose.x:.0f} mm  y {pose.y:.0f} mm  heading {pose.heading:.0f} deg"
+        self._place_perceived()
+
+    def _on_ball(self, message: PointStamped) -> None:
+        self._ball_m = (message.point.x, message.point.y)
+        self._place_perceived()
+
+    def _on_obstacles(self, message: PoseArray) -> None:
+        self._obstacles_m = [(pose.position.x, pose.position.y) for pose in message.poses]
+        self._place_perceived()
+
+    def _on_cmd_vel(self, message: TwistStamped) -> None:
+        command = command_from_twist(message.twist.linear.x, message.twist.angular.z, resources=2)
+        self.state.action = command.label
+
+    def _place_perceived(self) -> None:
+        # What the robot perceives, drawn where it perceives it.
+        if self.state.robot is None:
+            return
+        if self._ball_m is not None:
+            self.state.ball = base_link_to_world(self.state.robot, self._ball_m)
+        self.state.obstacles = [base_link_to_world(self.state.robot, point) for point in self._obstacles_m]
+
+    def _joy_values(self, pressed: Sequence[str]) -> tuple[list[float], list[int]]:
+        if self.gamepad is not None:
+            axes = [-self.gamepad.get_axis(k) for k in range(self.gamepad.get_numaxes())]
+            buttons = [int(self.gamepad.get_button(k)) for k in range(self.gamepad.get_numbuttons())]
+            return axes, buttons
+        command = keys_to_command(pressed, resources=self.layout.resources)
+        if command is None:
+            # No key held: the stick at rest and the enable button released (the deadman).
+            axes, buttons = command_to_joy(IDLE, self.layout)
+            buttons[self.layout.enable_button] = 0
+            return axes, buttons
+        return command_to_joy(command, self.layout)
+
+    def _on_frame(self) -> None:
+        for event in pygame.event.get():
+            if event.type == pygame.QUIT:
+                self.finished = True
+        keys = pygame.key.get_pressed()
+        pressed = [name for code, name in _KEY_NAMES.items() if keys[code]]
+        axes, buttons = self._joy_values(pressed)
+        self.joy_publisher.publish(joy_message(axes, buttons, self.get_clock().now().nanoseconds))
+        self.view.fit(self.state)
+        self.view.draw(self.surface, self.state)
+        pygame.display.flip()
+        self._frames += 1
+        if self.screenshot is not None and self._frames == self.screenshot_after:
+            self.screenshot.parent.mkdir(parents=True, exist_ok=True)
+            pygame.image.save(self.surface, os.fspath(self.screenshot))
+            self.get_logger().info(f"screenshot saved to {self.screenshot}")
+            if self.exit_after_screenshot:
+                self.finished = True
+
+    def close(self) -> None:
+        """Close the window."""
+        pygame.quit()
+
+
+def main(args: Sequence[str] | None = None) -> int:
+    """Entry point of ``ros2 run ebn_teach_node teleop``."""
+    return run_node(
+        TeleopNode,
+        program="teleop",
+        description="Teleop window: shows the field, publishes /joy from a gamepad or the keyboard.",
+        specs=PARAMETERS,
+        args=args,
+    )
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,104 @@
+"""The teleop window's picture and key mapping, and the joystick mapping of the teach node."""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+
+os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+pygame = pytest.importorskip("pygame")
+
+from ebn_core.actions import IDLE, Command  # noqa: E402
+from ebn_teach_node import field_view  # noqa: E402
+from ebn_teach_node.field_view import FieldState, FieldView, base_link_to_world  # noqa: E402
+from ebn_teach_node.joy_mapping import Deadman, JoyLayout, command_to_joy, keys_to_command  # noqa: E402
+
+
+def _drawn(state: FieldState, tmp_path: object) -> tuple[FieldView, object]:
+    pygame.init()
+    surface = pygame.Surface((400, 400))
+    view = FieldView((400, 400))
+    view.fit(state)
+    view.draw(surface, state)
+    path = os.path.join(str(tmp_path), "field.png")
+    pygame.image.save(surface, path)
+    return view, pygame.image.load(path)
+
+
+def test_window_shows_robot_heading_ball_goal_radius_and_obstacles(tmp_path: object) -> None:
+    state = FieldState(robot=(0.0, 0.0, 0.0), ball=(2000.0, 1000.0), obstacles=[(1000.0, -1000.0)], action="walk")
+    view, image = _drawn(state, tmp_path)
+    robot = view.to_pixels((0.0, 0.0))
+    ball = view.to_pixels((2000.0, 1000.0))
+    obstacle = view.to_pixels((1000.0, -1000.0))
+    # The robot's body just behind its centre (the heading line covers the centre and the front).
+    behind = view.to_pixels((-80.0, 0.0))
+    assert tuple(image.get_at(behind))[:3] == field_view.ROBOT
+    assert tuple(image.get_at(ball))[:3] == field_view.BALL
+    assert tuple(image.get_at(obstacle))[:3] == field_view.OBSTACLE
+    # The heading: a light line ahead of the robot's centre, along +x.
+    ahead = view.to_pixels((200.0, 0.0))
+    assert tuple(image.get_at(ahead))[:3] == field_view.HEADING
+    # The goal radius (300 mm) around the ball: its ring crosses the line to the left of the ball.
+    ring = [tuple(image.get_at((x, ball[1])))[:3] for x in range(ball[0] - view.radius(340), ball[0])]
+    assert field_view.GOAL_RADIUS in ring
+    assert robot != ball
+
+
+def test_window_draws_the_current_action_text(tmp_path: object) -> None:
+    _, walking = _drawn(FieldState(robot=(0.0, 0.0, 90.0), action="walk"), tmp_path)
+    _, turning = _drawn(FieldState(robot=(0.0, 0.0, 90.0), action="turn_left+walk"), tmp_path)
+    band = [(x, y) for x in range(8, 200) for y in range(8, 26)]
+    texts = [sum(1 for p in band if tuple(image.get_at(p))[:3] == field_view.TEXT) for image in (walking, turning)]
+    assert texts[0] > 20 and texts[1] > texts[0]
+
+
+def test_base_link_points_are_placed_in_the_world_by_the_robot_pose() -> None:
+    x, y = base_link_to_world((1000.0, 500.0, 90.0), (1.0, 0.0))
+    assert x == pytest.approx(1000.0) and y == pytest.approx(1500.0)
+
+
+def test_keys_follow_teleop_twist_keyboard_without_walking_backwards() -> None:
+    assert keys_to_command(["i"]) == Command(walk=True)
+    assert keys_to_command(["j"]) == Command(turn=1)
+    assert keys_to_command(["l"]) == Command(turn=-1)
+    assert keys_to_command(["k"]) == IDLE
+    assert keys_to_command([","]) == IDLE
+    assert keys_to_command(["u"]) == Command(turn=1)  # one resource: the turn of a diagonal key
+    assert keys_to_command(["u"], resources=2) == Command(walk=True, turn=1)
+    assert keys_to_command(["o"], resources=2) == Command(walk=True, turn=-1)
+    assert keys_to_command(["m"]) == Command(turn=-1)
+    assert keys_to_command(["."]) == Command(turn=1)
+    assert keys_to_command(["x"]) is None
+
+
+def test_joy_layout_maps_stick_to_discrete_actions_with_the_deadman() -> None:
+    layout = JoyLayout(enable_button=4, axis_linear_x=1, axis_angular_yaw=3)
+    buttons = [0, 0, 0, 0, 1]
+    assert layout.command([0.0, 0.9, 0.0, 0.1], buttons) == Command(walk=True)
+    assert layout.command([0.0, 0.2, 0.0, -0.8], buttons) == Command(turn=-1)
+    assert layout.command([0.0, 0.7, 0.0, 0.9], buttons) == Command(turn=1)  # the larger deflection
+    assert layout.command([0.0, 0.9, 0.0, 0.9], [0, 0, 0, 0, 0]) == IDLE  # deadman released
+    two = JoyLayout(resources=2)
+    assert two.command([0.9, 0.9], [1]) == Command(walk=True, turn=1)
+    assert layout.shortfall([0.0, 0.0], buttons) is not None
+    assert layout.shortfall([0.0] * 4, [1]) is not None
+    assert layout.shortfall([0.0] * 4, buttons) is None
+
+
+def test_deadman_sends_one_zero_command_on_release_then_nothing() -> None:
+    deadman = Deadman()
+    assert deadman.update(False, IDLE) is None
+    assert deadman.update(True, Command(walk=True)) == Command(walk=True)
+    assert deadman.update(False, IDLE) == IDLE
+    assert deadman.update(False, IDLE) is None
+    assert deadman.update(False, IDLE) is None
+
+
+def test_command_to_joy_round_trips_through_the_layout() -> None:
+    layout = JoyLayout(enable_button=2, axis_linear_x=1, axis_angular_yaw=0, resources=2)
+    for command in (IDLE, Command(walk=True), Command(turn=1), Command(turn=-1), Command(walk=True, turn=-1)):
+        axes, buttons = command_to_joy(command, layout)
+        assert layout.shortfall(axes, buttons) is None
+        assert layout.command(axes, buttons) == command
