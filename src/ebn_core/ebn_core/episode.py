@@ -1,0 +1,123 @@
+"""The episode runner: any policy runs a situation to its end and returns the record of it.
+
+A policy is a callable from percepts (a float64 array of shape (4,), PERCEPT_NAMES order) to a
+:class:`~ebn_core.actions.Command`, with an optional ``reset(situation)`` called before the first
+step. A policy whose ``uses_exact_percepts`` attribute is true (the scripted teacher) is given the
+exact percepts; every other policy (a network, a decision tree, a baseline) the perceived ones,
+noisy in experiment 4. The record (:class:`~ebn_core.demonstration.Demonstration`) holds what the
+robot perceived either way (or the exact percepts, with ``record_exact``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+import numpy.typing as npt
+
+from ebn_core.actions import Command
+from ebn_core.demonstration import Demonstration, Situation
+from ebn_core.scenarios import TRAIN, situations
+from ebn_core.teacher import Teacher, teacher_seed
+from ebn_core.world import World
+
+
+@runtime_checkable
+class Policy(Protocol):
+    """What the runner needs of a behaviour (``reset`` and ``uses_exact_percepts`` are optional)."""
+
+    def __call__(self, percepts: npt.NDArray[np.float64]) -> Command:
+        """The command of one step."""
+        ...
+
+
+def _policy_seed(policy: Any, default: int) -> int:
+    value = getattr(policy, "seed", None)
+    return value if isinstance(value, int) and not isinstance(value, bool) else default
+
+
+def run_episode(
+    situation: Situation,
+    policy: Callable[[npt.NDArray[np.float64]], Command],
+    *,
+    seed: int = 0,
+    noise_ratio: float | None = None,
+    resources: int = 1,
+    record_exact: bool = False,
+) -> Demonstration:
+    """Run ``policy`` on ``situation`` until success, collision or the step limit.
+
+    Args:
+        situation: The start of the episode.
+        policy: Percepts -> Command, optionally with ``reset(situation)`` and ``uses_exact_percepts``.
+        seed: The perception noise seed; also the record's seed unless the policy has an int ``seed``
+            attribute (the teacher's seed names a demonstration).
+        noise_ratio: The noise ratio; None takes the situation's.
+        resources: 1 or 2 (see :class:`~ebn_core.world.World`).
+        record_exact: Record the exact percepts instead of the perceived ones.
+
+    Returns:
+        The episode as a :class:`~ebn_core.demonstration.Demonstration`.
+    """
+    world = World(situation, noise_ratio=noise_ratio, noise_seed=seed, resources=resources)
+    reset = getattr(policy, "reset", None)
+    if callable(reset):
+        reset(situation)
+    give_exact = bool(getattr(policy, "uses_exact_percepts", False))
+    percept_rows = []
+    pose_rows = []
+    commands: list[Command] = []
+    while True:
+        perceived = world.percept_values()
+        exact = world.exact_percept_values()
+        percept_rows.append(exact if record_exact else perceived)
+        pose = world.pose
+        pose_rows.append((pose.x, pose.y, pose.heading))
+        if world.done:
+            break
+        command = policy(np.array(exact if give_exact else perceived, dtype=np.float64))
+        commands.append(command)
+        world.step(command)
+    assert world.outcome is not None
+    return Demonstration(
+        situation=situation,
+        skill=situation.skill,
+        seed=_policy_seed(policy, seed),
+        percepts=np.array(percept_rows, dtype=np.float64),
+        commands=tuple(commands),
+        poses=np.array(pose_rows, dtype=np.float64),
+        outcome=world.outcome,
+        resources=resources,
+    )
+
+
+def record_demonstrations(
+    experiment: str,
+    n: int,
+    seed: int,
+    resources: int = 1,
+    *,
+    scenario_seed: int | None = None,
+    start: int = 0,
+) -> list[Demonstration]:
+    """The scripted teacher's demonstrations ``start .. n - 1`` on an experiment's training set.
+
+    Demonstration i is the teacher seeded with ``teacher_seed(seed, i)`` on training situation i,
+    so any one of them can be recorded again alone.
+
+    Args:
+        experiment: ``exp1`` or ``exp2``.
+        n: The number of demonstrations (situations 0 .. n - 1 of the training set).
+        seed: The recording's base teacher seed.
+        resources: 1 or 2 (two: the teacher may walk and turn in one step).
+        scenario_seed: The training set's generator seed (default: the protocol's fixed one).
+        start: The first index (to record a range).
+    """
+    result = []
+    for situation in situations(experiment, TRAIN, count=n, seed=scenario_seed, start=start):
+        teacher = Teacher(
+            seed=teacher_seed(seed, situation.index), skill=situation.skill, resources=resources
+        )
+        result.append(run_episode(situation, teacher, resources=resources))
+    return result

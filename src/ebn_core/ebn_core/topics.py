@@ -1,0 +1,266 @@
+"""The ROS 2 interface as plain values: topic names, message types, frames and conversions.
+
+Pure Python (no rclpy): ``ebn record`` writes bags from these values with rosbags, and the ROS
+nodes build their rclpy messages from the same values, so a bag recorded over ROS and one written
+offline carry the same topics, types, frames and numbers.
+
+REP 103 at the edge: metres, radians, x forward, y left. The protocol's millimetres and degrees are
+converted here and nowhere else.
+
+- ``/ball`` (PointStamped, frame ``base_link``): the perceived ball centre.
+- ``/obstacles`` (PoseArray, frame ``base_link``): the perceived obstacle centres (identity
+  orientation), published (possibly empty) every step.
+- ``/odom`` (Odometry, frame ``odom``, child ``base_link``): the ground-truth pose.
+- ``/cmd_vel`` (TwistStamped, frame ``base_link``): linear.x walk, angular.z turn; header.stamp is
+  the stamp of the percepts the command answers.
+- ``/sim/episode`` (DiagnosticStatus): key-values describing the situation at its start and the
+  outcome at its end (:func:`episode_start_values`, :func:`episode_end_values`).
+
+All messages of one step carry the step's stamp (sim time, :func:`step_stamp_ns`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Final
+
+from ebn_core.actions import Command
+from ebn_core.demonstration import OUTCOMES, SKILLS, Pose, Situation
+from ebn_core.percepts import wrap_degrees
+from ebn_core.protocol import STEP_PERIOD_S, TURN_STEP_DEG, WALK_STEP_MM
+
+BALL_TOPIC: Final = "/ball"
+OBSTACLES_TOPIC: Final = "/obstacles"
+ODOM_TOPIC: Final = "/odom"
+CMD_VEL_TOPIC: Final = "/cmd_vel"
+EPISODE_TOPIC: Final = "/sim/episode"
+MARKERS_TOPIC: Final = "/sim/markers"
+JOY_TOPIC: Final = "/joy"
+STATUS_TOPIC: Final = "/ebn/status"
+CLOCK_TOPIC: Final = "/clock"
+
+POINT_STAMPED_TYPE: Final = "geometry_msgs/msg/PointStamped"
+POSE_ARRAY_TYPE: Final = "geometry_msgs/msg/PoseArray"
+ODOMETRY_TYPE: Final = "nav_msgs/msg/Odometry"
+TWIST_STAMPED_TYPE: Final = "geometry_msgs/msg/TwistStamped"
+TWIST_TYPE: Final = "geometry_msgs/msg/Twist"
+DIAGNOSTIC_STATUS_TYPE: Final = "diagnostic_msgs/msg/DiagnosticStatus"
+DIAGNOSTIC_ARRAY_TYPE: Final = "diagnostic_msgs/msg/DiagnosticArray"
+MARKER_ARRAY_TYPE: Final = "visualization_msgs/msg/MarkerArray"
+JOY_TYPE: Final = "sensor_msgs/msg/Joy"
+CLOCK_TYPE: Final = "rosgraph_msgs/msg/Clock"
+
+BASE_FRAME: Final = "base_link"
+ODOM_FRAME: Final = "odom"
+
+# The topics of one demonstration bag, in the order a step publishes them.
+RECORDED_TOPICS: Final = {
+    EPISODE_TOPIC: DIAGNOSTIC_STATUS_TYPE,
+    ODOM_TOPIC: ODOMETRY_TYPE,
+    BALL_TOPIC: POINT_STAMPED_TYPE,
+    OBSTACLES_TOPIC: POSE_ARRAY_TYPE,
+    CMD_VEL_TOPIC: TWIST_STAMPED_TYPE,
+}
+
+# Sim time: one step lasts STEP_PERIOD_S; an offline episode starts at 1 s (a zero stamp often
+# means "unset" in ROS tools).
+STEP_PERIOD_NS: Final = round(STEP_PERIOD_S * 1e9)
+EPISODE_START_NS: Final = 1_000_000_000
+
+# Velocities that perform one action within one step period.
+WALK_SPEED_M_S: Final = WALK_STEP_MM / 1000.0 / STEP_PERIOD_S
+TURN_RATE_RAD_S: Final = math.radians(TURN_STEP_DEG) / STEP_PERIOD_S
+
+EPISODE_STATUS_NAME: Final = "sim/episode"
+EPISODE_HARDWARE_ID: Final = "ebn_sim"
+EPISODE_START: Final = "start"
+EPISODE_END: Final = "end"
+DIAGNOSTIC_OK: Final = 0
+
+
+class TopicsError(ValueError):
+    """A message's values cannot be turned into the project's data (the reason names the key)."""
+
+
+def twist_from_command(command: Command) -> tuple[float, float]:
+    """(linear.x m/s, angular.z rad/s) that perform ``command`` within one step period."""
+    return (WALK_SPEED_M_S if command.walk else 0.0, TURN_RATE_RAD_S * command.turn)
+
+
+def command_from_twist(linear_x: float, angular_z: float, *, resources: int = 2) -> Command:
+    """The discrete command of a velocity, decoded by sign (a gamepad's values map too).
+
+    linear.x > 0 walks (there is no walking backwards); angular.z > 0 turns left, < 0 right. With
+    one resource a velocity that asks for both keeps the larger one relative to its full speed.
+    NaN components count as zero.
+    """
+    walk = linear_x > 0.0
+    turn = 1 if angular_z > 0.0 else -1 if angular_z < 0.0 else 0
+    if resources == 1 and walk and turn:
+        if abs(angular_z) / TURN_RATE_RAD_S > linear_x / WALK_SPEED_M_S:
+            walk = False
+        else:
+            turn = 0
+    return Command(walk=walk, turn=turn)
+
+
+def step_stamp_ns(step: int, start_ns: int = EPISODE_START_NS) -> int:
+    """The sim-time stamp (ns) of a step of an episode that started at ``start_ns``."""
+    return start_ns + step * STEP_PERIOD_NS
+
+
+def step_from_stamp(stamp_ns: int, start_ns: int = EPISODE_START_NS) -> int:
+    """Inverse of :func:`step_stamp_ns` (rounded to the nearest step)."""
+    return round((stamp_ns - start_ns) / STEP_PERIOD_NS)
+
+
+def stamp_to_sec_nanosec(stamp_ns: int) -> tuple[int, int]:
+    """A stamp in ns as builtin_interfaces/Time (sec, nanosec)."""
+    sec, nanosec = divmod(stamp_ns, 1_000_000_000)
+    return int(sec), int(nanosec)
+
+
+def stamp_from_sec_nanosec(sec: int, nanosec: int) -> int:
+    """A builtin_interfaces/Time as ns."""
+    return int(sec) * 1_000_000_000 + int(nanosec)
+
+
+def yaw_quaternion(heading_deg: float) -> tuple[float, float]:
+    """The (z, w) of the yaw quaternion of a heading, with w >= 0 (the canonical sign)."""
+    half = math.radians(heading_deg) / 2.0
+    z, w = math.sin(half), math.cos(half)
+    return (-z, -w) if w < 0.0 else (z, w)
+
+
+def heading_from_quaternion(z: float, w: float) -> float:
+    """The heading in degrees, (-180, 180], of a yaw quaternion (z, w)."""
+    if w < 0.0:
+        z, w = -z, -w
+    return wrap_degrees(math.degrees(2.0 * math.atan2(z, w)))
+
+
+def pose_from_odometry(x_m: float, y_m: float, z: float, w: float) -> Pose:
+    """The protocol pose (mm, degrees) of an odometry pose (metres, yaw quaternion).
+
+    The world keeps its state in these units, so a pose read back from a bag's /odom is bit-for-bit
+    the pose the world recorded.
+    """
+    return Pose(x_m * 1000.0, y_m * 1000.0, heading_from_quaternion(z, w))
+
+
+def _situation_values(situation: Situation, resources: int) -> list[tuple[str, str]]:
+    obstacles = ";".join(f"{x!r},{y!r}" for x, y in situation.obstacles)
+    return [
+        ("experiment", situation.experiment),
+        ("split", situation.split),
+        ("seed", str(situation.seed)),
+        ("index", str(situation.index)),
+        ("robot_x_mm", repr(float(situation.robot.x))),
+        ("robot_y_mm", repr(float(situation.robot.y))),
+        ("robot_heading_deg", repr(float(situation.robot.heading))),
+        ("ball_x_mm", repr(float(situation.ball[0]))),
+        ("ball_y_mm", repr(float(situation.ball[1]))),
+        ("obstacles_mm", obstacles),
+        ("skill", situation.skill),
+        ("step_limit", str(situation.step_limit)),
+        ("noise_ratio", repr(float(situation.noise_ratio))),
+        ("resources", str(resources)),
+    ]
+
+
+def episode_start_values(situation: Situation, *, resources: int = 1) -> list[tuple[str, str]]:
+    """The /sim/episode key-values at a situation's start (floats exact through ``repr``)."""
+    return [("event", EPISODE_START), *_situation_values(situation, resources)]
+
+
+def episode_end_values(
+    situation: Situation, outcome: str, steps: int, *, resources: int = 1
+) -> list[tuple[str, str]]:
+    """The /sim/episode key-values at a situation's end: the situation again, outcome and steps."""
+    return [
+        ("event", EPISODE_END),
+        *_situation_values(situation, resources),
+        ("outcome", outcome),
+        ("steps", str(steps)),
+    ]
+
+
+def _as_mapping(values: Mapping[str, str] | Iterable[tuple[str, str]]) -> dict[str, str]:
+    return dict(values.items()) if isinstance(values, Mapping) else dict(values)
+
+
+def _get(values: Mapping[str, str], key: str) -> str:
+    try:
+        return values[key]
+    except KeyError:
+        raise TopicsError(f"episode key-values have no {key!r}") from None
+
+
+def _number(values: Mapping[str, str], key: str, kind: type[float] | type[int]) -> float:
+    text = _get(values, key)
+    try:
+        return kind(text)
+    except ValueError:
+        raise TopicsError(f"episode key {key!r} is not a number: {text!r}") from None
+
+
+def situation_from_values(values: Mapping[str, str] | Iterable[tuple[str, str]]) -> Situation:
+    """The situation described by /sim/episode key-values (start or end).
+
+    Raises:
+        TopicsError: A key is missing or malformed (the message names it).
+    """
+    kv = _as_mapping(values)
+    obstacles: list[tuple[float, float]] = []
+    text = _get(kv, "obstacles_mm").strip()
+    if text:
+        for item in text.split(";"):
+            try:
+                x_text, y_text = item.split(",")
+                obstacles.append((float(x_text), float(y_text)))
+            except ValueError:
+                raise TopicsError(f"episode key 'obstacles_mm' has a malformed entry {item!r}") from None
+    skill = _get(kv, "skill")
+    if skill not in SKILLS:
+        raise TopicsError(f"episode key 'skill' is {skill!r}, expected one of {', '.join(SKILLS)}")
+    return Situation(
+        experiment=_get(kv, "experiment"),
+        split=_get(kv, "split"),
+        index=int(_number(kv, "index", int)),
+        seed=int(_number(kv, "seed", int)),
+        robot=Pose(
+            _number(kv, "robot_x_mm", float),
+            _number(kv, "robot_y_mm", float),
+            _number(kv, "robot_heading_deg", float),
+        ),
+        ball=(_number(kv, "ball_x_mm", float), _number(kv, "ball_y_mm", float)),
+        obstacles=tuple(obstacles),
+        skill=skill,
+        step_limit=int(_number(kv, "step_limit", int)),
+        noise_ratio=_number(kv, "noise_ratio", float),
+    )
+
+
+def outcome_from_values(values: Mapping[str, str] | Iterable[tuple[str, str]]) -> str | None:
+    """The outcome of /sim/episode end key-values, or None for start values.
+
+    Raises:
+        TopicsError: The outcome is not one of the protocol's.
+    """
+    kv = _as_mapping(values)
+    outcome = kv.get("outcome")
+    if outcome is not None and outcome not in OUTCOMES:
+        raise TopicsError(f"episode key 'outcome' is {outcome!r}, expected one of {', '.join(OUTCOMES)}")
+    return outcome
+
+
+def resources_from_values(values: Mapping[str, str] | Iterable[tuple[str, str]], default: int = 1) -> int:
+    """The resources of /sim/episode key-values (``default`` when absent)."""
+    kv = _as_mapping(values)
+    return int(_number(kv, "resources", int)) if "resources" in kv else default
+
+
+def obstacle_values(obstacles: Sequence[tuple[float, float]]) -> list[tuple[float, float, float]]:
+    """PoseArray positions (x, y, z) of base_link obstacle centres (metres)."""
+    return [(x, y, 0.0) for x, y in obstacles]
