@@ -1,0 +1,133 @@
+"""Effects of actions: the transition function T (paper eq. 7) and effect probabilities.
+
+For each step t of a demonstration, T finds the earliest later step t + i (i > 0, same
+demonstration) whose truth values differ from step t's by more than a threshold in at least one
+proposition ("due to the multi-valued logic of L this change just needs to be a change in a truth
+value bigger than a certain threshold"). The propositions whose truth rose by more than the
+threshold give the positive effects, those whose truth fell give the negated ones. A step after
+which nothing changes any more (the tail of a demonstration) has no effect.
+
+The probability of an effect of a competence module k is estimated over D_k, the demonstration
+pairs whose state matches k's (broader) precondition and whose action is k's action: the share of
+those pairs whose transition shows the effect (paper section 3). A pair without a transition
+counts in D_k with no effect.
+
+T is vectorised over all steps of all demonstrations at once: offset i = 1, 2, ... is tried for
+every step still unresolved, so the work is the sum of the offsets found, not steps x length.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Final
+
+import numpy as np
+import numpy.typing as npt
+
+from ebn_core.network import Effect, Literal
+
+DEFAULT_THRESHOLD: Final = 0.5
+
+
+class EffectsError(ValueError):
+    """Inputs the transition function cannot use."""
+
+
+@dataclass(frozen=True)
+class Transitions:
+    """T over the steps: ``target[s]`` is the row index of step s's changed state (-1: none).
+
+    ``rise[s, p]`` / ``fall[s, p]``: proposition p's truth rose / fell by more than the threshold
+    between step s and its target. Steps are indexed as ``steps`` (rows of the truth matrix).
+    """
+
+    steps: npt.NDArray[np.int64]
+    target: npt.NDArray[np.int64]
+    rise: npt.NDArray[np.bool_]
+    fall: npt.NDArray[np.bool_]
+
+
+def transitions(
+    truth: npt.NDArray[np.float64],
+    steps: npt.NDArray[np.int64],
+    last_rows: npt.NDArray[np.int64],
+    threshold: float = DEFAULT_THRESHOLD,
+) -> Transitions:
+    """The transition function T for the given steps.
+
+    Args:
+        truth: truth values of the effect vocabulary, one row per percept row, shape (R, P).
+        steps: the rows that are steps (they have a command), shape (S,).
+        last_rows: for each step, the last row of its demonstration (T never looks past it).
+        threshold: a truth value must change by more than this to count as a change.
+
+    Returns:
+        The target row of each step and its risen and fallen propositions.
+    """
+    truth = np.asarray(truth, dtype=np.float64)
+    steps = np.asarray(steps, dtype=np.int64)
+    last_rows = np.asarray(last_rows, dtype=np.int64)
+    if steps.shape != last_rows.shape:
+        raise EffectsError(
+            f"steps and last_rows must have one shape, got {steps.shape} and {last_rows.shape}"
+        )
+    if not 0.0 <= threshold < 1.0:
+        raise EffectsError(f"the effect threshold must lie in [0, 1), got {threshold}")
+    target = np.full(len(steps), -1, dtype=np.int64)
+    pending = np.arange(len(steps))
+    offset = 1
+    while pending.size and truth.shape[1]:
+        candidate = steps[pending] + offset
+        inside = candidate <= last_rows[pending]
+        pending, candidate = pending[inside], candidate[inside]
+        if not pending.size:
+            break
+        changed = (np.abs(truth[candidate] - truth[steps[pending]]) > threshold).any(axis=1)
+        target[pending[changed]] = candidate[changed]
+        pending = pending[~changed]
+        offset += 1
+    found = target >= 0
+    delta = np.zeros((len(steps), truth.shape[1]), dtype=np.float64)
+    delta[found] = truth[target[found]] - truth[steps[found]]
+    return Transitions(steps, target, delta > threshold, delta < -threshold)
+
+
+def effect_probabilities(
+    found: Transitions, pair_steps: npt.NDArray[np.int64], members: npt.NDArray[np.bool_]
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], int]:
+    """P(p becomes true | D_k), P(p becomes false | D_k) per proposition, and |D_k|.
+
+    Args:
+        found: T over the steps.
+        pair_steps: for each demonstration pair, its index into ``found``'s steps.
+        members: which pairs belong to D_k.
+    """
+    chosen = np.asarray(pair_steps)[np.asarray(members, dtype=bool)]
+    size = len(chosen)
+    if size == 0:
+        zeros = np.zeros(found.rise.shape[1])
+        return zeros, zeros.copy(), 0
+    return found.rise[chosen].mean(axis=0), found.fall[chosen].mean(axis=0), size
+
+
+def effects_of(
+    rise: npt.NDArray[np.float64],
+    fall: npt.NDArray[np.float64],
+    propositions: Sequence[str],
+    *,
+    min_probability: float = 0.0,
+    decimals: int = 4,
+) -> tuple[Effect, ...]:
+    """Effects (literal, probability) with probability above ``min_probability``, in vocabulary order.
+
+    Probabilities are rounded to ``decimals`` so that files stay readable and identical inputs
+    give identical files.
+    """
+    effects: list[Effect] = []
+    for index, name in enumerate(propositions):
+        for probability, negated in ((rise[index], False), (fall[index], True)):
+            value = round(float(probability), decimals)
+            if value > 0 and value > min_probability:
+                effects.append(Effect(Literal(name, negated), value))
+    return tuple(effects)

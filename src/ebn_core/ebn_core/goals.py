@@ -1,0 +1,176 @@
+"""Goals files: a skill's goals as fuzzy conditions over the percepts (paper section 2).
+
+The paper leaves the goals to the user ("the deduction of goals themselves from demonstrated
+behavior is not covered here"). A goals file names goal propositions, each a soft-edged condition
+on one percept, and goals built from them:
+
+```yaml
+propositions:
+  ball_close:   {percept: ball.distance, at_most: 300, soft: 100}
+  ball_in_front: {percept: ball.bearing, between: [-20, 20], soft: 5}
+goals:
+  - name: go_to_ball
+    condition: [ball_close, ball_in_front]
+    importance: 1.0
+    relevance: []            # literals; "not p" negates
+```
+
+A proposition's membership is 1 wherever its crisp condition holds and falls to 0 across
+``soft`` outside it, so a goal the protocol calls reached is fully true. The goal propositions are
+added to the vocabulary in which the learner estimates effects, so a module whose action makes
+them true gets a goal link. Shipped files (``data/goals/*.yaml``) are found by their name.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from ebn_core.network import Goal, Literal, Proposition, Trapezoid
+from ebn_core.protocol import PERCEPT_NAMES
+
+
+class GoalsError(ValueError):
+    """A goals file that cannot be read or is malformed (the message names the file and field)."""
+
+
+@dataclass(frozen=True)
+class GoalSet:
+    """The goal propositions and goals of one goals file."""
+
+    propositions: tuple[Proposition, ...]
+    goals: tuple[Goal, ...]
+    source: str = ""
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The goals' names."""
+        return tuple(goal.name for goal in self.goals)
+
+
+def packaged_goals() -> dict[str, Path]:
+    """Name -> path of the goals files shipped in ``ebn_core/data/goals``."""
+    folder = Path(str(resources.files("ebn_core") / "data" / "goals"))
+    return {path.stem: path for path in sorted(folder.glob("*.yaml"))}
+
+
+def resolve_goals_path(name_or_path: str | Path) -> Path:
+    """A goals file path: an existing file, or the name of a shipped one (``go_to_ball``)."""
+    path = Path(name_or_path)
+    if path.is_file():
+        return path
+    shipped = packaged_goals()
+    if str(name_or_path) in shipped:
+        return shipped[str(name_or_path)]
+    raise GoalsError(
+        f"{name_or_path}: no such goals file, and not a shipped goals name ({', '.join(shipped) or 'none'})"
+    )
+
+
+def _number(value: Any, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise GoalsError(f"{where}: must be a number, got {value!r}")
+    return float(value)
+
+
+def _membership(name: str, entry: Any, where: str) -> Trapezoid:
+    if not isinstance(entry, dict):
+        raise GoalsError(f"{where}: needs 'percept' and one of 'at_most', 'at_least', 'between'")
+    percept = entry.get("percept")
+    if percept not in PERCEPT_NAMES:
+        raise GoalsError(f"{where}.percept: {percept!r} is not one of {', '.join(PERCEPT_NAMES)}")
+    soft = _number(entry.get("soft", 0.0), f"{where}.soft")
+    if soft < 0:
+        raise GoalsError(f"{where}.soft: must be >= 0, got {soft}")
+    kinds = [key for key in ("at_most", "at_least", "between") if key in entry]
+    if len(kinds) != 1:
+        raise GoalsError(f"{where}: needs exactly one of 'at_most', 'at_least', 'between'")
+    kind = kinds[0]
+    if kind == "at_most":
+        high = _number(entry[kind], f"{where}.at_most")
+        return Trapezoid(percept, -math.inf, -math.inf, high, high + soft)
+    if kind == "at_least":
+        low = _number(entry[kind], f"{where}.at_least")
+        return Trapezoid(percept, low - soft, low, math.inf, math.inf)
+    bounds = entry[kind]
+    if not isinstance(bounds, list) or len(bounds) != 2:
+        raise GoalsError(f"{where}.between: needs [low, high]")
+    low, high = _number(bounds[0], f"{where}.between"), _number(bounds[1], f"{where}.between")
+    if high < low:
+        raise GoalsError(f"{where}.between: low {low} is above high {high}")
+    return Trapezoid(percept, low - soft, low, high, high + soft)
+
+
+def _literals(value: Any, where: str, known: set[str]) -> tuple[Literal, ...]:
+    if value is None:
+        return ()
+    if isinstance(value, str):
+        value = [value]
+    if not isinstance(value, list):
+        raise GoalsError(f"{where}: must be a list of literals")
+    literals = []
+    for item in value:
+        if not isinstance(item, str):
+            raise GoalsError(f"{where}: literal {item!r} must be text like 'p' or 'not p'")
+        literal = Literal.parse(item)
+        if literal.proposition not in known:
+            raise GoalsError(f"{where}: unknown proposition {literal.proposition!r}")
+        literals.append(literal)
+    return tuple(literals)
+
+
+def parse_goals(document: Any, source: str = "<goals>") -> GoalSet:
+    """A :class:`GoalSet` from a parsed goals document; errors name ``source`` and the field."""
+    if not isinstance(document, dict):
+        raise GoalsError(f"{source}: needs a mapping with 'propositions' and 'goals'")
+    raw_propositions = document.get("propositions") or {}
+    if not isinstance(raw_propositions, dict):
+        raise GoalsError(f"{source}: 'propositions' must map names to conditions")
+    propositions = []
+    for name, entry in raw_propositions.items():
+        where = f"{source}: propositions.{name}"
+        description = str(entry.get("description", "")) if isinstance(entry, dict) else ""
+        try:
+            membership = _membership(str(name), entry, where)
+        except ValueError as error:  # Trapezoid's own check
+            raise GoalsError(f"{where}: {error}") from error
+        propositions.append(Proposition(str(name), membership, description))
+    known = {proposition.name for proposition in propositions}
+    raw_goals = document.get("goals")
+    if not isinstance(raw_goals, list) or not raw_goals:
+        raise GoalsError(f"{source}: 'goals' must be a non-empty list")
+    goals = []
+    for index, entry in enumerate(raw_goals):
+        where = f"{source}: goals[{index}]"
+        if not isinstance(entry, dict) or not isinstance(entry.get("name"), str):
+            raise GoalsError(f"{where}: needs a 'name'")
+        where = f"{source}: goals.{entry['name']}"
+        condition = _literals(entry.get("condition"), f"{where}.condition", known)
+        if not condition:
+            raise GoalsError(f"{where}.condition: needs at least one literal")
+        importance = _number(entry.get("importance", 1.0), f"{where}.importance")
+        if not 0.0 <= importance <= 1.0:
+            raise GoalsError(f"{where}.importance: must lie in [0, 1], got {importance}")
+        relevance = _literals(entry.get("relevance"), f"{where}.relevance", known)
+        goals.append(Goal(entry["name"], condition, importance, relevance))
+    names = [goal.name for goal in goals]
+    if len(set(names)) != len(names):
+        raise GoalsError(f"{source}: goal names must be unique")
+    return GoalSet(tuple(propositions), tuple(goals), source)
+
+
+def load_goals(name_or_path: str | Path) -> GoalSet:
+    """Read a goals file, or a shipped one by name (``go_to_ball``, ``avoid_obstacle``)."""
+    path = resolve_goals_path(name_or_path)
+    try:
+        document = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except OSError as error:
+        raise GoalsError(f"{path}: cannot read ({error.strerror or error})") from error
+    except yaml.YAMLError as error:
+        raise GoalsError(f"{path}: not valid YAML ({error})") from error
+    return parse_goals(document, str(path))

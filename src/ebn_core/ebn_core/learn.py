@@ -1,0 +1,483 @@
+"""The offline learner: demonstrations -> Extended Behavior Network (paper section 3).
+
+The pipeline, one stage per module:
+
+1. **pairs** — every step of every demonstration with a command gives demonstration pairs
+   d_t = (l_t, b_t). A step whose command combines walk and a turn (two resources) gives two
+   pairs, one per action, with the same state and the same transition: the paper neglects the
+   mapping of effects to parallel actions, and so does this learner — both actions are credited
+   with the step's change. Idle steps give no pair but still count as time for T.
+2. **discretize** — Fayyad–Irani MDLP of each percept against the steps' command labels
+   (:mod:`ebn_core.discretize`), or the expert's file.
+3. **fuzzy** — intervals -> propositions with soft edges; the state l_t is the best-matching
+   interval of each split percept (eq. 6, :mod:`ebn_core.fuzzy`).
+4. **modules** — ``tree``: an entropy decision tree over l_t (one per resource with two resources:
+   translation decides walk or not, rotation a turn or not), each root-to-leaf path one competence
+   module (:mod:`ebn_core.tree`); ``trivial``: one module per distinct (l_t, b_t).
+5. **effects** — T over the vocabulary of the preconditions plus the goals' propositions, and each
+   effect's probability over D_k (:mod:`ebn_core.effects`).
+6. **network** — goals from the goals file, resources, the paper's parameters.
+
+:class:`Learner` is configured in its constructor and fitted on demonstrations, in the manner of
+scikit-learn; :func:`load_demonstrations` reads bags into the same records the in-process
+experiments use, so both share one path after reading.
+"""
+
+from __future__ import annotations
+
+import glob
+import os
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Final
+
+import numpy as np
+import numpy.typing as npt
+
+from ebn_core.actions import TURN_LEFT, TURN_RIGHT, WALK
+from ebn_core.demonstration import Demonstration
+from ebn_core.discretize import MDLP, Discretization, load_discretization, mdlp_discretization
+from ebn_core.effects import DEFAULT_THRESHOLD, effect_probabilities, effects_of, transitions
+from ebn_core.fuzzy import DEFAULT_OVERLAP, FuzzyVocabulary, fuzzify
+from ebn_core.goals import GoalSet, load_goals
+from ebn_core.links import build_links
+from ebn_core.logic import TruthFunction
+from ebn_core.network import CompetenceModule, Literal, Network, Parameters, Proposition, Resource
+from ebn_core.protocol import PAPER_PARAMETERS, PERCEPT_NAMES
+from ebn_core.tree import DEFAULT_FOLDS, DEFAULT_LEAF_SIZES, NO_ACTION, FittedTree, LearnedTree, fit_tree
+
+TREE: Final = "tree"
+TRIVIAL: Final = "trivial"
+METHODS: Final = (TREE, TRIVIAL)
+LEGS: Final = "legs"
+TRANSLATION: Final = "translation"
+ROTATION: Final = "rotation"
+DEFAULT_MIN_EFFECT_PROBABILITY: Final = 0.02
+
+
+class LearnError(ValueError):
+    """The learner cannot learn from its inputs (the message says which and why)."""
+
+
+def resources_for(count: int) -> tuple[tuple[Resource, ...], dict[str, dict[str, int]]]:
+    """The resources of a network and the needs of each action: 1 -> legs; 2 -> translation, rotation."""
+    if count == 1:
+        return (Resource(LEGS, 1),), {action: {LEGS: 1} for action in (WALK, TURN_LEFT, TURN_RIGHT)}
+    if count == 2:
+        return (Resource(TRANSLATION, 1), Resource(ROTATION, 1)), {
+            WALK: {TRANSLATION: 1},
+            TURN_LEFT: {ROTATION: 1},
+            TURN_RIGHT: {ROTATION: 1},
+        }
+    raise LearnError(f"resources must be 1 or 2, not {count}")
+
+
+@dataclass
+class LearnResult:
+    """What :meth:`Learner.fit` learned: the network, the tree behaviour and statistics per stage."""
+
+    network: Network
+    tree: LearnedTree | None
+    discretization: Discretization
+    vocabulary: FuzzyVocabulary
+    stats: dict[str, Any] = field(default_factory=dict)
+    times: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass
+class _Pairs:
+    """All rows, steps and pairs of a set of demonstrations, as flat arrays."""
+
+    percepts: npt.NDArray[np.float64]  # every percept row of every demonstration (R, 4)
+    groups: npt.NDArray[np.int64]  # demonstration index of each row
+    step_rows: npt.NDArray[np.int64]  # rows that have a command (S,)
+    step_labels: list[str]  # command label of each step
+    step_walk: npt.NDArray[np.bool_]
+    step_turn: npt.NDArray[np.int64]
+    last_rows: npt.NDArray[np.int64]  # last row of each step's demonstration
+    pair_steps: npt.NDArray[np.int64]  # index into steps of each pair (P,)
+    pair_actions: npt.NDArray[np.str_]
+
+
+def _pairs(demonstrations: Sequence[Demonstration]) -> _Pairs:
+    percept_blocks, group_blocks = [], []
+    step_rows: list[int] = []
+    labels: list[str] = []
+    walks: list[bool] = []
+    turns: list[int] = []
+    last_rows: list[int] = []
+    offset = 0
+    for index, demonstration in enumerate(demonstrations):
+        rows = np.asarray(demonstration.percepts, dtype=np.float64)
+        percept_blocks.append(rows)
+        group_blocks.append(np.full(len(rows), index, dtype=np.int64))
+        last = offset + len(rows) - 1
+        for step, command in enumerate(demonstration.commands):
+            if command.is_idle:
+                continue  # nothing to learn from doing nothing; the row still counts for T
+            step_rows.append(offset + step)
+            labels.append(command.label)
+            walks.append(command.walk)
+            turns.append(command.turn)
+            last_rows.append(last)
+        offset += len(rows)
+    pair_steps: list[int] = []
+    pair_actions: list[str] = []
+    for step, label in enumerate(labels):
+        for action in label.split("+"):
+            pair_steps.append(step)
+            pair_actions.append(action)
+    return _Pairs(
+        np.concatenate(percept_blocks) if percept_blocks else np.zeros((0, len(PERCEPT_NAMES))),
+        np.concatenate(group_blocks) if group_blocks else np.zeros(0, dtype=np.int64),
+        np.asarray(step_rows, dtype=np.int64),
+        labels,
+        np.asarray(walks, dtype=bool),
+        np.asarray(turns, dtype=np.int64),
+        np.asarray(last_rows, dtype=np.int64),
+        np.asarray(pair_steps, dtype=np.int64),
+        np.asarray(pair_actions, dtype=str),
+    )
+
+
+@dataclass(frozen=True)
+class _ModuleSpec:
+    """A module before its effects: action, allowed interval range per split percept."""
+
+    action: str
+    ranges: tuple[tuple[int, int], ...]
+    weight: float
+
+
+class Learner:
+    """Learns an Extended Behavior Network from demonstrations (paper section 3).
+
+    Args:
+        goals: the goals and goal propositions: a :class:`GoalSet`, a goals file or a shipped
+            goals name (``go_to_ball``, ``avoid_obstacle``).
+        discretization: ``"mdlp"`` (Fayyad–Irani on the demonstrations), ``"expert"`` (the shipped
+            file), a path to a discretization file, or a :class:`Discretization`.
+        method: ``"tree"`` (one module per path of a pruned decision tree) or ``"trivial"`` (one
+            per distinct state and action).
+        resources: 1 (legs, needed by every action) or 2 (translation for walk, rotation for turns).
+        overlap: the soft-edge width of the memberships, relative to the narrower neighbouring
+            interval (0 crisp, 1 widest).
+        effect_threshold: a truth value must change by more than this for T to see a change.
+        min_effect_probability: effects at or below this probability are left out.
+        seed: seeds the tree's cross-validation folds and tie-breaking.
+        leaf_sizes: candidate minimal leaf sizes for the tree's cross-validation.
+        folds: the number of cross-validation folds (grouped by demonstration).
+        parameters: Pi of the learned network (the paper's values by default).
+    """
+
+    def __init__(
+        self,
+        goals: GoalSet | str | Path,
+        *,
+        discretization: str | Path | Discretization = MDLP,
+        method: str = TREE,
+        resources: int = 1,
+        overlap: float = DEFAULT_OVERLAP,
+        effect_threshold: float = DEFAULT_THRESHOLD,
+        min_effect_probability: float = DEFAULT_MIN_EFFECT_PROBABILITY,
+        seed: int = 0,
+        leaf_sizes: Sequence[int] = DEFAULT_LEAF_SIZES,
+        folds: int = DEFAULT_FOLDS,
+        parameters: Parameters | None = None,
+    ) -> None:
+        if method not in METHODS:
+            raise LearnError(f"method must be one of {', '.join(METHODS)}, not {method!r}")
+        resources_for(resources)
+        if not 0.0 <= overlap <= 1.0:
+            raise LearnError(f"overlap must lie in [0, 1], not {overlap}")
+        if not 0.0 <= effect_threshold < 1.0:
+            raise LearnError(f"effect threshold must lie in [0, 1), not {effect_threshold}")
+        self.goals = goals if isinstance(goals, GoalSet) else load_goals(goals)
+        self.discretization = discretization
+        self.method = method
+        self.resources = resources
+        self.overlap = overlap
+        self.effect_threshold = effect_threshold
+        self.min_effect_probability = min_effect_probability
+        self.seed = seed
+        self.leaf_sizes = tuple(leaf_sizes)
+        self.folds = folds
+        self.parameters = parameters or Parameters(**PAPER_PARAMETERS)
+
+    def _discretize(self, pairs: _Pairs) -> Discretization:
+        if isinstance(self.discretization, Discretization):
+            return self.discretization
+        if str(self.discretization) == MDLP:
+            return mdlp_discretization(pairs.percepts[pairs.step_rows], np.asarray(pairs.step_labels))
+        return load_discretization(self.discretization)
+
+    def _tree_specs(
+        self, pairs: _Pairs, states: npt.NDArray[np.int64], sizes: list[int]
+    ) -> tuple[list[_ModuleSpec], list[FittedTree]]:
+        step_states = states[pairs.step_rows]
+        step_groups = pairs.groups[pairs.step_rows]
+        problems: list[tuple[str, npt.NDArray[np.int64], npt.NDArray[np.int64], list[str]]] = []
+        if self.resources == 1:
+            problems.append(
+                (LEGS, step_states[pairs.pair_steps], step_groups[pairs.pair_steps], list(pairs.pair_actions))
+            )
+        else:
+            walk_labels = [WALK if walk else NO_ACTION for walk in pairs.step_walk]
+            turn_labels = [
+                TURN_LEFT if turn == 1 else TURN_RIGHT if turn == -1 else NO_ACTION
+                for turn in pairs.step_turn
+            ]
+            problems.append((TRANSLATION, step_states, step_groups, walk_labels))
+            problems.append((ROTATION, step_states, step_groups, turn_labels))
+        specs: list[_ModuleSpec] = []
+        trees: list[FittedTree] = []
+        for resource, problem_states, problem_groups, labels in problems:
+            fitted = fit_tree(
+                problem_states,
+                labels,
+                problem_groups,
+                seed=self.seed,
+                leaf_sizes=self.leaf_sizes,
+                folds=self.folds,
+                resource=resource,
+            )
+            trees.append(fitted)
+            for path in fitted.paths(sizes):
+                if path.leaf.label != NO_ACTION:
+                    specs.append(_ModuleSpec(path.leaf.label, path.ranges, path.leaf.weight))
+        return specs, trees
+
+    @staticmethod
+    def _trivial_specs(pairs: _Pairs, states: npt.NDArray[np.int64]) -> list[_ModuleSpec]:
+        pair_states = states[pairs.step_rows][pairs.pair_steps]
+        if len(pairs.pair_actions) == 0:
+            return []
+        actions, action_codes = np.unique(pairs.pair_actions, return_inverse=True)
+        keys = np.concatenate([pair_states, action_codes[:, None]], axis=1)
+        # Distinct (state, action) in order of first appearance: the paper's "each occurrence of a
+        # new combination" and a stable module order.
+        unique, first, counts = np.unique(keys, axis=0, return_index=True, return_counts=True)
+        order = np.argsort(first, kind="stable")
+        return [
+            _ModuleSpec(
+                str(actions[unique[index, -1]]),
+                tuple((int(value), int(value)) for value in unique[index, :-1]),
+                float(counts[index]),
+            )
+            for index in order
+        ]
+
+    def fit(self, demonstrations: Sequence[Demonstration]) -> LearnResult:
+        """Learn the network (and, with ``method="tree"``, the tree behaviour) from demonstrations.
+
+        Raises:
+            LearnError: no demonstration pair to learn from.
+        """
+        times: dict[str, float] = {}
+        clock = time.perf_counter()
+
+        def lap(stage: str) -> None:
+            nonlocal clock
+            now = time.perf_counter()
+            times[stage] = now - clock
+            clock = now
+
+        pairs = _pairs(demonstrations)
+        if len(pairs.pair_actions) == 0:
+            raise LearnError("no demonstration pairs: every demonstration is empty or idle")
+        lap("pairs")
+        discretization = self._discretize(pairs)
+        lap("discretize")
+        step_percepts = pairs.percepts[pairs.step_rows]
+        spans = {
+            name: (float(np.nanmin(step_percepts[:, index])), float(np.nanmax(step_percepts[:, index])))
+            for index, name in enumerate(PERCEPT_NAMES)
+        }
+        vocabulary = fuzzify(discretization, self.overlap, spans)
+        states = vocabulary.state(pairs.percepts)
+        sizes = [fuzzy.count for fuzzy in vocabulary.percepts]
+        lap("fuzzy")
+        trees: list[FittedTree] = []
+        if self.method == TREE:
+            specs, trees = self._tree_specs(pairs, states, sizes)
+        else:
+            specs = self._trivial_specs(pairs, states)
+        lap("modules")
+        # The precondition of each module: per split percept whose range is narrower than all of
+        # it, the one proposition of that range (an interval or a union of adjacent intervals).
+        preconditions: list[tuple[Proposition, ...]] = []
+        for spec in specs:
+            preconditions.append(
+                tuple(
+                    fuzzy.range_proposition(low, high)
+                    for fuzzy, (low, high) in zip(vocabulary.percepts, spec.ranges, strict=True)
+                    if (low, high) != (0, fuzzy.count - 1)
+                )
+            )
+        used: dict[str, Proposition] = {}
+        for precondition in preconditions:
+            for proposition in precondition:
+                used.setdefault(proposition.name, proposition)
+        # Vocabulary order: percept by percept, intervals ascending, then the goal propositions.
+        ordered = sorted(
+            used.values(),
+            key=lambda p: (
+                PERCEPT_NAMES.index(p.membership.percept) if p.membership else 99,
+                p.membership.b if p.membership else 0.0,
+                p.membership.c if p.membership else 0.0,
+            ),
+        )
+        goal_names = {proposition.name for proposition in self.goals.propositions}
+        clashes = sorted(goal_names & set(used))
+        if clashes:
+            raise LearnError(f"goal propositions clash with learned ones: {', '.join(clashes)}")
+        propositions = tuple(ordered) + self.goals.propositions
+        truth = TruthFunction(propositions)(pairs.percepts)
+        found = transitions(truth, pairs.step_rows, pairs.last_rows, self.effect_threshold)
+        names = [proposition.name for proposition in propositions]
+        step_states = states[pairs.step_rows]
+        pair_states = step_states[pairs.pair_steps]
+        _, needs = resources_for(self.resources)
+        resources, _ = resources_for(self.resources)
+        modules: list[CompetenceModule] = []
+        counters: dict[str, int] = {}
+        module_sizes: list[int] = []
+        for spec, precondition in zip(specs, preconditions, strict=True):
+            members = pairs.pair_actions == spec.action
+            for column, (low, high) in enumerate(spec.ranges):
+                members &= (pair_states[:, column] >= low) & (pair_states[:, column] <= high)
+            rise, fall, size = effect_probabilities(found, pairs.pair_steps, members)
+            effects = effects_of(rise, fall, names, min_probability=self.min_effect_probability)
+            counters[spec.action] = counters.get(spec.action, 0) + 1
+            modules.append(
+                CompetenceModule(
+                    f"{spec.action}_{counters[spec.action]}",
+                    tuple(Literal(proposition.name) for proposition in precondition),
+                    spec.action,
+                    effects,
+                    dict(needs[spec.action]),
+                )
+            )
+            module_sizes.append(size)
+        lap("effects")
+        demonstration_count = len(demonstrations)
+        source: dict[str, Any] = {
+            "learner": "ebn learn",
+            "method": self.method,
+            "discretization": discretization.method if not discretization.source else discretization.source,
+            "goals": self.goals.source,
+            "resources": self.resources,
+            "overlap": self.overlap,
+            "effect_threshold": self.effect_threshold,
+            "min_effect_probability": self.min_effect_probability,
+            "seed": self.seed,
+            "demonstrations": demonstration_count,
+            "steps": len(pairs.step_rows),
+            "pairs": len(pairs.pair_actions),
+            "skills": sorted({demonstration.skill for demonstration in demonstrations}),
+        }
+        network = Network(propositions, self.goals.goals, tuple(modules), resources, self.parameters, source)
+        links = build_links(network)
+        lap("network")
+        learned_tree = None
+        if trees:
+            learned_tree = LearnedTree(
+                tuple(fuzzy.intervals for fuzzy in vocabulary.percepts),
+                tuple(trees),
+                {
+                    key: value
+                    for key, value in source.items()
+                    if key not in ("effect_threshold", "min_effect_probability")
+                },
+            )
+        stats: dict[str, Any] = {
+            "demonstrations": demonstration_count,
+            "steps": len(pairs.step_rows),
+            "pairs": len(pairs.pair_actions),
+            "actions": {
+                str(a): int(n)
+                for a, n in zip(*np.unique(pairs.pair_actions, return_counts=True), strict=True)
+            },
+            "propositions": {
+                fuzzy.percept: {
+                    "cuts": [round(cut, 3) for cut in fuzzy.intervals.cuts],
+                    "intervals": [p.name for p in fuzzy.propositions],
+                }
+                for fuzzy in vocabulary.percepts
+            },
+            "unsplit_percepts": [name for name in PERCEPT_NAMES if vocabulary.for_percept(name) is None],
+            "network_propositions": len(propositions),
+            "modules": len(modules),
+            "modules_by_action": dict(sorted(counters.items())),
+            "module_support": {module.name: size for module, size in zip(modules, module_sizes, strict=True)},
+            "links": links.counts,
+            "trees": [
+                {
+                    "resource": tree.resource,
+                    "leaves": tree.leaves(),
+                    "min_samples_leaf": tree.min_samples_leaf,
+                    "ccp_alpha": tree.ccp_alpha,
+                    "cv_accuracy": tree.cv_accuracy,
+                    "cv_folds": tree.cv_folds,
+                }
+                for tree in trees
+            ],
+        }
+        return LearnResult(network, learned_tree, discretization, vocabulary, stats, times)
+
+
+def _expand(pattern: str) -> list[Path]:
+    """Bag paths of one argument: a bag (directory with metadata.yaml, or .mcap), a folder of bags, a glob."""
+    if glob.has_magic(pattern):
+        matches = sorted(glob.glob(pattern))
+        found: list[Path] = []
+        for match in matches:
+            found.extend(_expand(match))
+        return found
+    path = Path(pattern)
+    if path.is_dir() and not (path / "metadata.yaml").exists() and not any(path.glob("*.mcap")):
+        # A folder of bags: its bag directories and bare .mcap files, in name order.
+        children = sorted(path.iterdir())
+        return [child for child in children if child.is_dir() or child.suffix == ".mcap"]
+    return [path]
+
+
+def load_demonstrations(
+    paths_or_globs: Sequence[str | os.PathLike[str]], *, skill: str | None = None
+) -> tuple[list[Demonstration], list[tuple[str, str]]]:
+    """Read demonstrations from bags: bag directories, bare ``.mcap`` files, folders of bags, globs.
+
+    Returns the demonstrations read and the skipped files with a one-line reason each (unreadable,
+    truncated, missing topic, a different ``skill`` than asked for, no steps).
+    """
+    from ebn_core.bags import BagError, read_demonstration_bag  # the bag reader pulls in rosbags
+
+    demonstrations: list[Demonstration] = []
+    skipped: list[tuple[str, str]] = []
+    seen: set[Path] = set()
+    for argument in paths_or_globs:
+        paths = _expand(str(argument))
+        if not paths:
+            skipped.append((str(argument), "no such file or no match"))
+        for path in paths:
+            if path in seen:
+                continue
+            seen.add(path)
+            if not path.exists():
+                skipped.append((str(path), "no such file or directory"))
+                continue
+            try:
+                demonstration = read_demonstration_bag(path)
+            except BagError as error:
+                skipped.append((str(path), str(error)))
+                continue
+            if skill is not None and demonstration.skill != skill:
+                skipped.append((str(path), f"holds skill {demonstration.skill!r}, not {skill!r}"))
+                continue
+            if demonstration.steps == 0:
+                skipped.append((str(path), "has no steps"))
+                continue
+            demonstrations.append(demonstration)
+    return demonstrations, skipped

@@ -1,0 +1,475 @@
+"""The decision tree over the fuzzy state (paper section 3), and the tree as a behaviour.
+
+The paper induces a C4.5 tree (RapidMiner) from the demonstration pairs and turns each
+root-to-leaf path into a competence module. Here the tree is scikit-learn's
+``DecisionTreeClassifier(criterion="entropy")`` over the state l_t of each pair, one ordinal
+feature per split percept (the index of its best-matching interval, paper eq. 6), so a test
+"interval <= k" keeps adjacent intervals together and becomes one proposition for their union.
+
+Growth is limited by pre-pruning (a minimal leaf size) and cost-complexity pruning; both are
+chosen by cross-validation grouped by demonstration (steps of one demonstration are never split
+between training and validation, they are far from independent), taking the simplest setting whose
+accuracy lies within one standard error of the best. Because the features take few values, the
+pairs are aggregated into distinct (state, label) rows with weights before fitting, which makes
+every fit cheap; the leaf size is then a weight, ``min_weight_fraction_leaf``. scikit-learn never
+merges sibling leaves that predict the same label; :func:`merge_leaves` does, so the network gets
+one module where the tree would have two with the same action.
+
+The tree is saved as JSON (never pickle) and loads as :class:`TreePolicy`, the behaviour the
+paper compares the network with: percepts -> crisp intervals -> the leaf's action(s).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Final
+
+import numpy as np
+import numpy.typing as npt
+from sklearn.model_selection import GroupKFold
+from sklearn.tree import DecisionTreeClassifier
+
+from ebn_core.actions import Command
+from ebn_core.demonstration import Situation
+from ebn_core.discretize import PerceptIntervals
+from ebn_core.protocol import PERCEPT_NAMES
+
+TREE_FORMAT: Final = "ebn-tree"
+TREE_VERSION: Final = 1
+NO_ACTION: Final = "none"  # the label of "this resource does nothing" in a per-resource tree
+DEFAULT_LEAF_SIZES: Final = (1, 5, 25)
+MAX_ALPHAS: Final = 12
+DEFAULT_FOLDS: Final = 5
+
+
+class TreeError(ValueError):
+    """A tree that cannot be fitted, or a tree file that is malformed."""
+
+
+@dataclass(frozen=True)
+class Leaf:
+    """A leaf: the label it predicts and the (weighted) pair counts per label that reached it."""
+
+    label: str
+    counts: dict[str, float]
+
+    @property
+    def weight(self) -> float:
+        """The number of pairs that reached the leaf."""
+        return float(sum(self.counts.values()))
+
+
+@dataclass(frozen=True)
+class Split:
+    """An inner node: pairs whose interval index of ``feature`` is <= ``at_most`` go to ``low``."""
+
+    feature: int
+    at_most: int
+    low: Node
+    high: Node
+
+
+Node = Leaf | Split
+
+
+@dataclass(frozen=True)
+class TreePath:
+    """A root-to-leaf path: per feature the inclusive interval range it allows, and its leaf."""
+
+    ranges: tuple[tuple[int, int], ...]
+    leaf: Leaf
+
+
+@dataclass(frozen=True)
+class FittedTree:
+    """One pruned, merged tree and how it was chosen."""
+
+    root: Node
+    classes: tuple[str, ...]
+    min_samples_leaf: int
+    ccp_alpha: float
+    cv_accuracy: float | None
+    cv_folds: int
+    resource: str = ""
+    grid: tuple[tuple[int, float, float], ...] = ()
+
+    def paths(self, sizes: Sequence[int]) -> list[TreePath]:
+        """Root-to-leaf paths, low branch first; ``sizes`` is the interval count of each feature."""
+        found: list[TreePath] = []
+
+        def walk(node: Node, ranges: list[tuple[int, int]]) -> None:
+            if isinstance(node, Leaf):
+                found.append(TreePath(tuple(ranges), node))
+                return
+            low, high = ranges[node.feature]
+            left = list(ranges)
+            left[node.feature] = (low, min(high, node.at_most))
+            walk(node.low, left)
+            right = list(ranges)
+            right[node.feature] = (max(low, node.at_most + 1), high)
+            walk(node.high, right)
+
+        walk(self.root, [(0, size - 1) for size in sizes])
+        return found
+
+    def leaves(self) -> int:
+        """The number of leaves."""
+        return _count_leaves(self.root)
+
+    def predict(self, states: npt.NDArray[np.int64]) -> list[str]:
+        """The label of each state row (interval indices per feature)."""
+        return [_predict_row(self.root, row) for row in np.atleast_2d(states)]
+
+
+def _count_leaves(node: Node) -> int:
+    if isinstance(node, Leaf):
+        return 1
+    return _count_leaves(node.low) + _count_leaves(node.high)
+
+
+def _predict_row(node: Node, row: npt.NDArray[np.int64] | Sequence[int]) -> str:
+    while isinstance(node, Split):
+        node = node.low if row[node.feature] <= node.at_most else node.high
+    return node.label
+
+
+def merge_leaves(node: Node) -> Node:
+    """Merge sibling leaves that predict the same label, bottom-up (so merges can cascade)."""
+    if isinstance(node, Leaf):
+        return node
+    low, high = merge_leaves(node.low), merge_leaves(node.high)
+    if isinstance(low, Leaf) and isinstance(high, Leaf) and low.label == high.label:
+        counts = dict(low.counts)
+        for label, count in high.counts.items():
+            counts[label] = counts.get(label, 0.0) + count
+        return Leaf(low.label, counts)
+    return Split(node.feature, node.at_most, low, high)
+
+
+def _from_sklearn(model: DecisionTreeClassifier) -> Node:
+    structure = model.tree_
+    classes = [str(label) for label in model.classes_]
+
+    def build(index: int) -> Node:
+        left, right = int(structure.children_left[index]), int(structure.children_right[index])
+        if left == -1:
+            weights = structure.value[index][0] * structure.weighted_n_node_samples[index]
+            counts = {label: float(round(weight, 9)) for label, weight in zip(classes, weights, strict=True)}
+            counts = {label: weight for label, weight in counts.items() if weight > 0}
+            # Ties between labels go to the first class, as in scikit-learn's predict.
+            label = classes[int(np.argmax(structure.value[index][0]))]
+            return Leaf(label, counts)
+        # The features are integer interval indices, so threshold k + 0.5 means "index <= k".
+        at_most = math.floor(float(structure.threshold[index]))
+        return Split(int(structure.feature[index]), at_most, build(left), build(right))
+
+    return build(0)
+
+
+def _aggregate(
+    keys: npt.NDArray[np.int64], weights: npt.NDArray[np.float64] | None = None
+) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.float64]]:
+    """Distinct rows of ``keys`` and the summed weight of each."""
+    unique, inverse = np.unique(keys, axis=0, return_inverse=True)
+    summed = np.bincount(inverse.ravel(), weights=weights, minlength=len(unique)).astype(np.float64)
+    return unique, summed
+
+
+def _fit(
+    states: npt.NDArray[np.int64],
+    labels: npt.NDArray[np.int64],
+    weights: npt.NDArray[np.float64],
+    leaf_size: int,
+    alpha: float,
+    seed: int,
+) -> DecisionTreeClassifier:
+    total = float(weights.sum())
+    model = DecisionTreeClassifier(
+        criterion="entropy",
+        min_weight_fraction_leaf=min(0.5, leaf_size / total) if leaf_size > 1 else 0.0,
+        ccp_alpha=alpha,
+        random_state=seed,
+    )
+    return model.fit(states, labels, sample_weight=weights)
+
+
+def _candidate_alphas(
+    states: npt.NDArray[np.int64],
+    labels: npt.NDArray[np.int64],
+    weights: npt.NDArray[np.float64],
+    leaf_size: int,
+) -> list[float]:
+    model = _fit(states, labels, weights, leaf_size, 0.0, 0)
+    path = model.cost_complexity_pruning_path(states, labels, sample_weight=weights)
+    alphas = sorted({max(0.0, float(alpha)) for alpha in path.ccp_alphas})
+    if alphas and alphas[-1] > 0:
+        alphas = alphas[:-1]  # the last alpha prunes to the root: never a useful behaviour
+    if len(alphas) > MAX_ALPHAS:
+        picks = np.unique(np.linspace(0, len(alphas) - 1, MAX_ALPHAS).round().astype(int))
+        alphas = [alphas[index] for index in picks]
+    return alphas or [0.0]
+
+
+def fit_tree(
+    states: npt.NDArray[np.int64],
+    labels: Sequence[str],
+    groups: npt.NDArray[np.int64],
+    *,
+    seed: int = 0,
+    leaf_sizes: Sequence[int] = DEFAULT_LEAF_SIZES,
+    folds: int = DEFAULT_FOLDS,
+    resource: str = "",
+) -> FittedTree:
+    """Fit the entropy tree, choosing leaf size and pruning by cross-validation grouped by demonstration.
+
+    Args:
+        states: interval index of each split percept per pair, shape (N, F) (F may be 0).
+        labels: the action label of each pair.
+        groups: the demonstration of each pair (rows of one group never straddle folds).
+        seed: the seed of the fold shuffle and of scikit-learn's tie-breaking.
+        leaf_sizes: candidate minimal leaf sizes (in pairs).
+        folds: the number of folds (fewer when there are fewer demonstrations).
+        resource: which resource the tree decides for (kept for reports and the file).
+
+    Returns:
+        The tree with merged sibling leaves and the chosen setting with its grouped-CV accuracy.
+    """
+    states = np.asarray(states, dtype=np.int64).reshape(len(labels), -1)
+    if len(labels) == 0:
+        raise TreeError("no demonstration pairs to learn a tree from")
+    classes, codes = np.unique(np.asarray(labels, dtype=str), return_inverse=True)
+    class_names = tuple(str(label) for label in classes)
+    groups = np.asarray(groups, dtype=np.int64)
+    features = states.shape[1]
+    if features == 0:
+        # No percept was split: the tree is one leaf, the most frequent label.
+        counts = np.bincount(codes, minlength=len(classes)).astype(np.float64)
+        leaf = Leaf(
+            class_names[int(np.argmax(counts))],
+            {c: float(n) for c, n in zip(class_names, counts, strict=True)},
+        )
+        return FittedTree(leaf, class_names, 1, 0.0, float(counts.max() / counts.sum()), 0, resource)
+    # One row per (demonstration, state, label) with its count: folds select demonstrations.
+    keys = np.concatenate([groups[:, None], states, codes[:, None]], axis=1)
+    grouped, grouped_weights = _aggregate(keys)
+    all_rows, all_weights = _aggregate(grouped[:, 1:], grouped_weights)
+    all_states, all_codes = all_rows[:, :features], all_rows[:, features]
+    distinct_groups = np.unique(groups)
+    n_folds = min(folds, len(distinct_groups))
+    grid: list[tuple[int, float, float, float]] = []
+    if n_folds >= 2 and len(classes) > 1:
+        splitter = GroupKFold(n_splits=n_folds, shuffle=True, random_state=seed)
+        fold_indices = list(splitter.split(grouped, groups=grouped[:, 0]))
+        for leaf_size in leaf_sizes:
+            alphas = _candidate_alphas(all_states, all_codes, all_weights, leaf_size)
+            scores = np.zeros((len(alphas), n_folds))
+            for fold, (train, test) in enumerate(fold_indices):
+                train_rows, train_weights = _aggregate(grouped[train, 1:], grouped_weights[train])
+                test_rows, test_weights = grouped[test, 1:], grouped_weights[test]
+                for index, alpha in enumerate(alphas):
+                    model = _fit(
+                        train_rows[:, :features],
+                        train_rows[:, features],
+                        train_weights,
+                        leaf_size,
+                        alpha,
+                        seed,
+                    )
+                    correct = model.predict(test_rows[:, :features]) == test_rows[:, features]
+                    scores[index, fold] = float(test_weights[correct].sum() / test_weights.sum())
+            for index, alpha in enumerate(alphas):
+                mean = float(scores[index].mean())
+                error = float(scores[index].std(ddof=1) / math.sqrt(n_folds)) if n_folds > 1 else 0.0
+                grid.append((leaf_size, alpha, mean, error))
+    if grid:
+        best = max(grid, key=lambda entry: entry[2])
+        # One-standard-error rule: the most pruned setting still within one SE of the best.
+        eligible = [entry for entry in grid if entry[2] >= best[2] - best[3]]
+        leaf_size, alpha, accuracy, _ = max(eligible, key=lambda entry: (entry[1], entry[0]))
+        cv_accuracy: float | None = accuracy
+    else:
+        leaf_size, alpha, cv_accuracy = 1, 0.0, None
+    model = _fit(all_states, all_codes, all_weights, leaf_size, alpha, seed)
+    model.classes_ = np.asarray(class_names)  # codes -> label names for the conversion
+    root = merge_leaves(_from_sklearn(model))
+    return FittedTree(
+        root,
+        class_names,
+        leaf_size,
+        alpha,
+        cv_accuracy,
+        n_folds if grid else 0,
+        resource,
+        tuple((size, a, mean) for size, a, mean, _ in grid),
+    )
+
+
+def _node_to_json(node: Node, intervals: Sequence[PerceptIntervals]) -> dict[str, Any]:
+    if isinstance(node, Leaf):
+        return {"leaf": node.label, "counts": dict(sorted(node.counts.items()))}
+    feature = intervals[node.feature]
+    test = f"{feature.percept} <= {feature.cuts[node.at_most]:g}" if node.at_most < len(feature.cuts) else ""
+    return {
+        "percept": feature.percept,
+        "interval_at_most": node.at_most,
+        "test": test,
+        "low": _node_to_json(node.low, intervals),
+        "high": _node_to_json(node.high, intervals),
+    }
+
+
+def _node_from_json(entry: Any, percepts: Sequence[str], where: str) -> Node:
+    if not isinstance(entry, dict):
+        raise TreeError(f"{where}: a node must be a mapping")
+    if "leaf" in entry:
+        counts = entry.get("counts", {})
+        if not isinstance(counts, dict):
+            raise TreeError(f"{where}.counts: must map labels to counts")
+        return Leaf(str(entry["leaf"]), {str(k): float(v) for k, v in counts.items()})
+    try:
+        feature = percepts.index(str(entry["percept"]))
+        at_most = int(entry["interval_at_most"])
+    except (KeyError, ValueError, TypeError) as error:
+        raise TreeError(
+            f"{where}: needs 'percept' (one of the file's percepts) and 'interval_at_most'"
+        ) from error
+    return Split(
+        feature,
+        at_most,
+        _node_from_json(entry.get("low"), percepts, f"{where}.low"),
+        _node_from_json(entry.get("high"), percepts, f"{where}.high"),
+    )
+
+
+@dataclass(frozen=True)
+class LearnedTree:
+    """The learned tree(s) with the crisp intervals they test: what the tree file holds.
+
+    With one resource there is one tree whose leaves are actions; with two there is one tree per
+    resource (translation: walk or none; rotation: a turn or none).
+    """
+
+    intervals: tuple[PerceptIntervals, ...]
+    trees: tuple[FittedTree, ...]
+    source: dict[str, Any] = field(default_factory=dict)
+
+    def to_json(self) -> dict[str, Any]:
+        """The readable document saved by :func:`save_tree`."""
+        return {
+            "format": TREE_FORMAT,
+            "version": TREE_VERSION,
+            "percepts": [
+                {"percept": entry.percept, "cuts": list(entry.cuts), "names": list(entry.names)}
+                for entry in self.intervals
+            ],
+            "trees": [
+                {
+                    "resource": tree.resource,
+                    "classes": list(tree.classes),
+                    "min_samples_leaf": tree.min_samples_leaf,
+                    "ccp_alpha": tree.ccp_alpha,
+                    "cv_accuracy": tree.cv_accuracy,
+                    "cv_folds": tree.cv_folds,
+                    "leaves": tree.leaves(),
+                    "root": _node_to_json(tree.root, self.intervals),
+                }
+                for tree in self.trees
+            ],
+            "source": self.source,
+        }
+
+
+class TreePolicy:
+    """The decision tree as a behaviour (paper section 4): percepts -> crisp intervals -> actions.
+
+    With two resources the command joins the actions of the per-resource trees. Accepts a
+    :class:`LearnedTree` or a tree file's path.
+    """
+
+    def __init__(self, tree: LearnedTree | str | Path) -> None:
+        self.tree = tree if isinstance(tree, LearnedTree) else load_tree(tree)
+        self._columns = [PERCEPT_NAMES.index(entry.percept) for entry in self.tree.intervals]
+        self._cuts = [np.asarray(entry.cuts, dtype=np.float64) for entry in self.tree.intervals]
+
+    def reset(self, situation: Situation | None = None) -> None:
+        """Nothing to reset: the tree has no memory (the network has: activation, thresholds)."""
+
+    def state(self, percepts: npt.ArrayLike) -> list[int]:
+        """The crisp interval index of each split percept for one percept vector."""
+        row = np.asarray(percepts, dtype=np.float64)
+        return [
+            int(np.searchsorted(cuts, row[column], side="left"))
+            for cuts, column in zip(self._cuts, self._columns, strict=True)
+        ]
+
+    def labels(self, percepts: npt.ArrayLike) -> list[str]:
+        """The label each tree predicts for one percept vector."""
+        state = self.state(percepts)
+        return [_predict_row(tree.root, state) for tree in self.tree.trees]
+
+    def __call__(self, percepts: npt.NDArray[np.float64]) -> Command:
+        """The command for one step's percepts (idle when a percept is not finite)."""
+        values = np.asarray(percepts, dtype=np.float64)
+        if not np.all(np.isfinite(values)):
+            return Command()
+        actions = [label for label in self.labels(values) if label != NO_ACTION]
+        return Command.from_actions(actions)
+
+
+def save_tree(tree: LearnedTree, path: str | Path) -> None:
+    """Write the learned tree as indented JSON."""
+    Path(path).write_text(json.dumps(tree.to_json(), indent=2) + "\n", encoding="utf-8")
+
+
+def load_tree(path: str | Path) -> LearnedTree:
+    """Read a tree file written by :func:`save_tree`; errors name the file and field."""
+    file = Path(path)
+    try:
+        document = json.loads(file.read_text(encoding="utf-8"))
+    except OSError as error:
+        raise TreeError(f"{file}: cannot read ({error.strerror or error})") from error
+    except json.JSONDecodeError as error:
+        raise TreeError(f"{file}: not valid JSON ({error})") from error
+    if not isinstance(document, dict) or document.get("format") != TREE_FORMAT:
+        raise TreeError(f"{file}: not an {TREE_FORMAT} file (field 'format')")
+    if document.get("version") != TREE_VERSION:
+        raise TreeError(f"{file}: version {document.get('version')!r} is not {TREE_VERSION}")
+    try:
+        intervals = tuple(
+            PerceptIntervals(
+                str(entry["percept"]),
+                tuple(float(c) for c in entry["cuts"]),
+                tuple(str(n) for n in entry.get("names", [])),
+            )
+            for entry in document["percepts"]
+        )
+    except (KeyError, TypeError, ValueError) as error:
+        raise TreeError(f"{file}: percepts: {error}") from error
+    for entry in intervals:
+        if entry.percept not in PERCEPT_NAMES:
+            raise TreeError(f"{file}: percepts: unknown percept {entry.percept!r}")
+    names = [entry.percept for entry in intervals]
+    trees = []
+    for index, entry in enumerate(document.get("trees", [])):
+        where = f"{file}: trees[{index}]"
+        if not isinstance(entry, dict):
+            raise TreeError(f"{where}: must be a mapping")
+        root = _node_from_json(entry.get("root"), names, f"{where}.root")
+        trees.append(
+            FittedTree(
+                root,
+                tuple(str(c) for c in entry.get("classes", [])),
+                int(entry.get("min_samples_leaf", 1)),
+                float(entry.get("ccp_alpha", 0.0)),
+                None if entry.get("cv_accuracy") is None else float(entry["cv_accuracy"]),
+                int(entry.get("cv_folds", 0)),
+                str(entry.get("resource", "")),
+            )
+        )
+    if not trees:
+        raise TreeError(f"{file}: trees: needs at least one tree")
+    return LearnedTree(intervals, tuple(trees), dict(document.get("source", {})))
