@@ -1,0 +1,536 @@
+"""Demonstrations as rosbag2 bags: one directory per demonstration (metadata.yaml v9 + zstd MCAP).
+
+A bag holds exactly the topics, types and frames of :mod:`ebn_core.topics`, serialized as CDR with
+the rosbags typestore of ROS 2 Jazzy, so ``ros2 bag play`` and Foxglove read it and the teach node
+records the same layout from raw subscriptions (:class:`DemonstrationBagWriter.add_raw`):
+
+- ``/sim/episode`` at the start (the situation) and at the end (the situation, outcome, steps);
+- per step, all with the step's stamp: ``/odom`` (ground truth), ``/ball`` and ``/obstacles``
+  (what the robot perceived, base_link), then ``/cmd_vel`` stamped with the percepts it answers;
+  the last step (the end state) has percepts and no command;
+- ``custom_data``: skill, seed, resources, teacher, outcome and ``metadata.<key>`` entries.
+
+The reader groups percept messages by stamp, matches commands to percepts by ``header.stamp`` and
+recomputes the percepts from the stored positions with :func:`ebn_core.percepts.percepts_from_positions`
+(bit-identical). A bag without an end of episode (an interrupted recording) is rejected with a
+:class:`BagError`, as is one that is unreadable, truncated, lacks a topic or has a wrong type.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from functools import cache
+from pathlib import Path
+from types import TracebackType
+from typing import Any, Final
+
+import numpy as np
+import yaml
+
+from ebn_core.actions import Command
+from ebn_core.demonstration import Demonstration, Situation
+from ebn_core.percepts import Point, percepts_from_positions
+from ebn_core.topics import (
+    BALL_TOPIC,
+    BASE_FRAME,
+    CMD_VEL_TOPIC,
+    DIAGNOSTIC_OK,
+    EPISODE_END,
+    EPISODE_HARDWARE_ID,
+    EPISODE_START,
+    EPISODE_STATUS_NAME,
+    EPISODE_TOPIC,
+    OBSTACLES_TOPIC,
+    ODOM_FRAME,
+    ODOM_TOPIC,
+    RECORDED_TOPICS,
+    TopicsError,
+    command_from_twist,
+    episode_end_values,
+    episode_start_values,
+    outcome_from_values,
+    pose_from_odometry,
+    resources_from_values,
+    situation_from_values,
+    stamp_from_sec_nanosec,
+    stamp_to_sec_nanosec,
+    step_stamp_ns,
+    twist_from_command,
+)
+from ebn_core.world import World
+
+SCRIPTED_TEACHER: Final = "scripted"
+METADATA_PREFIX: Final = "metadata."
+_CUSTOM_KEYS: Final = ("skill", "seed", "resources", "teacher", "outcome")
+
+
+class BagError(Exception):
+    """A bag that cannot be read or written as a demonstration; the message is one line naming the file."""
+
+
+@cache
+def typestore() -> Any:
+    """The rosbags typestore of ROS 2 Jazzy (built once)."""
+    from rosbags.typesys import Stores, get_typestore
+
+    return get_typestore(Stores.ROS2_JAZZY)
+
+
+def _header(stamp_ns: int, frame_id: str) -> Any:
+    types = typestore().types
+    sec, nanosec = stamp_to_sec_nanosec(stamp_ns)
+    return types["std_msgs/msg/Header"](
+        stamp=types["builtin_interfaces/msg/Time"](sec=sec, nanosec=nanosec), frame_id=frame_id
+    )
+
+
+def _point(x: float, y: float, z: float = 0.0) -> Any:
+    return typestore().types["geometry_msgs/msg/Point"](x=x, y=y, z=z)
+
+
+def _quaternion(z: float = 0.0, w: float = 1.0) -> Any:
+    return typestore().types["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=z, w=w)
+
+
+def _vector(x: float = 0.0, z: float = 0.0) -> Any:
+    return typestore().types["geometry_msgs/msg/Vector3"](x=x, y=0.0, z=z)
+
+
+def ball_message(stamp_ns: int, ball: Point) -> Any:
+    """/ball: the perceived ball centre in base_link (metres)."""
+    return typestore().types["geometry_msgs/msg/PointStamped"](
+        header=_header(stamp_ns, BASE_FRAME), point=_point(ball[0], ball[1])
+    )
+
+
+def obstacles_message(stamp_ns: int, obstacles: Sequence[Point]) -> Any:
+    """/obstacles: the perceived obstacle centres in base_link (metres)."""
+    types = typestore().types
+    poses = [
+        types["geometry_msgs/msg/Pose"](position=_point(x, y), orientation=_quaternion())
+        for x, y in obstacles
+    ]
+    return types["geometry_msgs/msg/PoseArray"](header=_header(stamp_ns, BASE_FRAME), poses=poses)
+
+
+def odometry_message(stamp_ns: int, odometry: tuple[float, float, float, float]) -> Any:
+    """/odom: the ground-truth pose (x m, y m, quaternion z, w) in the odom frame."""
+    types = typestore().types
+    x, y, z, w = odometry
+    pose = types["geometry_msgs/msg/PoseWithCovariance"](
+        pose=types["geometry_msgs/msg/Pose"](position=_point(x, y), orientation=_quaternion(z, w)),
+        covariance=np.zeros(36, dtype=np.float64),
+    )
+    twist = types["geometry_msgs/msg/TwistWithCovariance"](
+        twist=types["geometry_msgs/msg/Twist"](linear=_vector(), angular=_vector()),
+        covariance=np.zeros(36, dtype=np.float64),
+    )
+    return types["nav_msgs/msg/Odometry"](
+        header=_header(stamp_ns, ODOM_FRAME), child_frame_id=BASE_FRAME, pose=pose, twist=twist
+    )
+
+
+def command_message(stamp_ns: int, command: Command) -> Any:
+    """/cmd_vel: the command answering the percepts of ``stamp_ns``."""
+    types = typestore().types
+    linear_x, angular_z = twist_from_command(command)
+    twist = types["geometry_msgs/msg/Twist"](linear=_vector(x=linear_x), angular=_vector(z=angular_z))
+    return types["geometry_msgs/msg/TwistStamped"](header=_header(stamp_ns, BASE_FRAME), twist=twist)
+
+
+def episode_message(values: Iterable[tuple[str, str]]) -> Any:
+    """/sim/episode: a DiagnosticStatus with the episode's key-values."""
+    types = typestore().types
+    pairs = list(values)
+    event = dict(pairs).get("event", "")
+    return types["diagnostic_msgs/msg/DiagnosticStatus"](
+        level=DIAGNOSTIC_OK,
+        name=EPISODE_STATUS_NAME,
+        message=event,
+        hardware_id=EPISODE_HARDWARE_ID,
+        values=[types["diagnostic_msgs/msg/KeyValue"](key=k, value=v) for k, v in pairs],
+    )
+
+
+class DemonstrationBagWriter:
+    """Writes one demonstration bag (a new rosbag2 directory) from messages or raw CDR bytes.
+
+    Use it as a context manager, or call :meth:`close` in ``finally``: closing writes
+    metadata.yaml (with custom_data), so an interrupted recording is still a valid bag, and without
+    an end-of-episode message the reader rejects it as incomplete instead of taking half a
+    demonstration.
+
+    Args:
+        path: The bag directory to create (must not exist).
+        skill, seed, resources, teacher: Written into custom_data.
+        metadata: Extra custom_data entries (stored as ``metadata.<key>``).
+    """
+
+    def __init__(
+        self,
+        path: str | Path,
+        *,
+        skill: str,
+        seed: int,
+        resources: int = 1,
+        teacher: str = SCRIPTED_TEACHER,
+        metadata: Mapping[str, str] | None = None,
+    ) -> None:
+        from rosbags.rosbag2 import Writer
+        from rosbags.rosbag2.enums import CompressionFormat, CompressionMode, StoragePlugin
+
+        self.path = Path(path)
+        if self.path.exists():
+            raise BagError(f"{self.path}: exists already, not overwriting")
+        self._writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
+        # STORAGE compression = zstd chunks inside the MCAP file, which ros2 bag and Foxglove read
+        self._writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+        self._custom: dict[str, str] = {
+            "skill": skill,
+            "seed": str(int(seed)),
+            "resources": str(int(resources)),
+            "teacher": teacher,
+        }
+        for key, value in (metadata or {}).items():
+            self._custom[METADATA_PREFIX + key] = str(value)
+        try:
+            self._writer.open()
+        except Exception as error:
+            raise BagError(f"{self.path}: cannot create bag ({error})") from None
+        store = typestore()
+        self._connections = {
+            topic: self._writer.add_connection(topic, msgtype, typestore=store)
+            for topic, msgtype in RECORDED_TOPICS.items()
+        }
+        self._closed = False
+
+    def add_raw(self, topic: str, cdr_bytes: bytes | memoryview, stamp_ns: int) -> None:
+        """Write a message already serialized as CDR (as an rclpy ``raw=True`` subscription gives it)."""
+        connection = self._connections.get(topic)
+        if connection is None:
+            raise BagError(f"{self.path}: topic {topic} is not part of a demonstration bag")
+        self._writer.write(connection, int(stamp_ns), bytes(cdr_bytes))
+
+    def add_message(self, topic: str, message: Any, stamp_ns: int) -> None:
+        """Serialize a rosbags message of the topic's type and write it."""
+        self.add_raw(topic, typestore().serialize_cdr(message, RECORDED_TOPICS[topic]), stamp_ns)
+
+    def add_step(
+        self,
+        stamp_ns: int,
+        *,
+        odometry: tuple[float, float, float, float],
+        ball: Point,
+        obstacles: Sequence[Point],
+    ) -> None:
+        """The percepts and ground truth of one step (all with the step's stamp)."""
+        self.add_message(ODOM_TOPIC, odometry_message(stamp_ns, odometry), stamp_ns)
+        self.add_message(BALL_TOPIC, ball_message(stamp_ns, ball), stamp_ns)
+        self.add_message(OBSTACLES_TOPIC, obstacles_message(stamp_ns, obstacles), stamp_ns)
+
+    def add_command(self, stamp_ns: int, command: Command) -> None:
+        """The command answering the percepts stamped ``stamp_ns``."""
+        self.add_message(CMD_VEL_TOPIC, command_message(stamp_ns, command), stamp_ns)
+
+    def add_episode(self, stamp_ns: int, values: Iterable[tuple[str, str]]) -> None:
+        """A /sim/episode message (start or end key-values)."""
+        pairs = list(values)
+        outcome = dict(pairs).get("outcome")
+        if outcome is not None:
+            self.set_outcome(outcome)
+        self.add_message(EPISODE_TOPIC, episode_message(pairs), stamp_ns)
+
+    def set_outcome(self, outcome: str) -> None:
+        """Record the outcome in custom_data (done by :meth:`add_episode` for end messages)."""
+        self._custom["outcome"] = outcome
+
+    def set_custom_data(self, key: str, value: str) -> None:
+        """Set one custom_data entry."""
+        self._custom[key] = value
+
+    def close(self) -> None:
+        """Write custom_data and metadata.yaml; safe to call twice."""
+        if self._closed:
+            return
+        self._closed = True
+        for key, value in self._custom.items():
+            self._writer.set_custom_data(key, value)
+        self._writer.close()
+
+    def __enter__(self) -> DemonstrationBagWriter:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        traceback: TracebackType | None,
+    ) -> None:
+        self.close()
+
+
+def fresh_bag_path(directory: str | Path, name: str) -> Path:
+    """``directory/name``, or ``name-1``, ``name-2``, ... when taken (never an existing path)."""
+    directory = Path(directory)
+    candidate = directory / name
+    suffix = 0
+    while candidate.exists():
+        suffix += 1
+        candidate = directory / f"{name}-{suffix}"
+    return candidate
+
+
+def demonstration_bag_name(demonstration: Demonstration) -> str:
+    """The default bag name of a demonstration, e.g. ``exp1-train-s1000-0042-t123456``."""
+    return f"{demonstration.situation.name}-t{demonstration.seed}"
+
+
+def _replay(
+    demonstration: Demonstration,
+) -> list[tuple[tuple[float, float, float, float], Point, tuple[Point, ...]]]:
+    """The per-step odometry and perceived positions of a demonstration, from its situation.
+
+    A Demonstration keeps only the four percepts; the bag stores positions, so the world is run
+    again with the demonstration's commands (and its seed as the noise seed). The percepts and
+    poses must come out bit-identical, else the demonstration was not made by this world.
+    """
+    situation = demonstration.situation
+    world = World(situation, noise_seed=demonstration.seed, resources=demonstration.resources)
+    states = []
+    for step in range(demonstration.steps + 1):
+        percepts = world.percept_values()
+        pose = world.pose
+        if not (
+            np.array_equal(np.array(percepts), demonstration.percepts[step])
+            and np.array_equal(np.array((pose.x, pose.y, pose.heading)), demonstration.poses[step])
+        ):
+            raise BagError(
+                f"demonstration {situation.name}: step {step} does not follow from its situation and "
+                "commands (recorded with other noise, or exact percepts of a noisy run?)"
+            )
+        ball, obstacles = world.observe()
+        states.append((world.odometry(), ball, obstacles))
+        if step < demonstration.steps:
+            world.step(demonstration.commands[step])
+    if world.outcome != demonstration.outcome:
+        raise BagError(
+            f"demonstration {situation.name}: replay ends in {world.outcome}, not {demonstration.outcome}"
+        )
+    return states
+
+
+def write_demonstration_bag(
+    demonstration: Demonstration,
+    directory: str | Path,
+    *,
+    teacher: str = SCRIPTED_TEACHER,
+    name: str | None = None,
+) -> Path:
+    """Write one demonstration as a new bag directory under ``directory``; returns its path.
+
+    The name is :func:`demonstration_bag_name` (or ``name``), with a numeric suffix when taken:
+    an existing bag is never overwritten.
+
+    Raises:
+        BagError: The demonstration cannot be reproduced by the world, or the bag cannot be made.
+    """
+    states = _replay(demonstration)
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    path = fresh_bag_path(directory, name or demonstration_bag_name(demonstration))
+    situation = demonstration.situation
+    writer = DemonstrationBagWriter(
+        path,
+        skill=demonstration.skill,
+        seed=demonstration.seed,
+        resources=demonstration.resources,
+        teacher=teacher,
+        metadata=demonstration.metadata,
+    )
+    try:
+        writer.add_episode(
+            step_stamp_ns(0), episode_start_values(situation, resources=demonstration.resources)
+        )
+        for step, (odometry, ball, obstacles) in enumerate(states):
+            stamp = step_stamp_ns(step)
+            writer.add_step(stamp, odometry=odometry, ball=ball, obstacles=obstacles)
+            if step < demonstration.steps:
+                writer.add_command(stamp, demonstration.commands[step])
+        writer.add_episode(
+            step_stamp_ns(demonstration.steps),
+            episode_end_values(
+                situation, demonstration.outcome, demonstration.steps, resources=demonstration.resources
+            ),
+        )
+    finally:
+        writer.close()
+    return path
+
+
+def _custom_data_of_mcap(path: Path) -> dict[str, str]:
+    """custom_data of a bare .mcap file, from the rosbag2 metadata record rosbag2 writes into it."""
+    from mcap.reader import make_reader
+
+    with path.open("rb") as stream:
+        for record in make_reader(stream).iter_metadata():
+            if record.name == "rosbag2" and "serialized_metadata" in record.metadata:
+                info: dict[str, Any] = yaml.safe_load(record.metadata["serialized_metadata"]) or {}
+                info = info.get("rosbag2_bagfile_information") or info
+                return {str(k): str(v) for k, v in (info.get("custom_data") or {}).items()}
+    return {}
+
+
+def _key_values(message: Any) -> dict[str, str]:
+    return {kv.key: kv.value for kv in message.values}
+
+
+def read_demonstration_bag(path: str | Path) -> Demonstration:
+    """Read one demonstration from a bag directory or a bare ``.mcap`` file.
+
+    Raises:
+        BagError: The bag is unreadable, truncated, incomplete, lacks a topic or has a wrong type;
+            the message is one line that names the file.
+    """
+    from rosbags.rosbag2 import Reader
+
+    path = Path(path)
+    if not path.exists():
+        raise BagError(f"{path}: no such file or directory")
+    if path.is_dir() and not (path / "metadata.yaml").exists():
+        raise BagError(f"{path}: not a rosbag2 bag (no metadata.yaml; an unfinished recording?)")
+    store = typestore()
+    episode_start: dict[str, str] | None = None
+    episode_end: dict[str, str] | None = None
+    balls: dict[int, Point] = {}
+    obstacle_sets: dict[int, tuple[Point, ...]] = {}
+    odometry: dict[int, tuple[float, float, float, float]] = {}
+    twists: dict[int, tuple[float, float]] = {}
+    try:
+        with Reader(path) as reader:
+            if path.is_dir():
+                custom = {str(k): str(v) for k, v in (reader.storage.metadata.custom or {}).items()}
+            else:
+                custom = _custom_data_of_mcap(path)
+            topics = {c.topic: c.msgtype for c in reader.connections}
+            for topic, msgtype in RECORDED_TOPICS.items():
+                if topic not in topics:
+                    raise BagError(f"{path}: missing topic {topic}")
+                if topics[topic] != msgtype:
+                    raise BagError(f"{path}: topic {topic} has type {topics[topic]}, expected {msgtype}")
+            wanted = [c for c in reader.connections if c.topic in RECORDED_TOPICS]
+            for connection, _timestamp, raw in reader.messages(connections=wanted):
+                message = store.deserialize_cdr(raw, connection.msgtype)
+                topic = connection.topic
+                if topic == EPISODE_TOPIC:
+                    values = _key_values(message)
+                    event = values.get("event", message.message)
+                    if event == EPISODE_START and episode_start is None:
+                        episode_start = values
+                    elif event == EPISODE_END:
+                        episode_end = values
+                    continue
+                stamp = stamp_from_sec_nanosec(message.header.stamp.sec, message.header.stamp.nanosec)
+                if topic == BALL_TOPIC:
+                    balls[stamp] = (message.point.x, message.point.y)
+                elif topic == OBSTACLES_TOPIC:
+                    obstacle_sets[stamp] = tuple((p.position.x, p.position.y) for p in message.poses)
+                elif topic == ODOM_TOPIC:
+                    pose = message.pose.pose
+                    odometry[stamp] = (
+                        pose.position.x,
+                        pose.position.y,
+                        pose.orientation.z,
+                        pose.orientation.w,
+                    )
+                elif topic == CMD_VEL_TOPIC:
+                    # lockstep answers each percept set once; keep the first answer of a stamp
+                    twists.setdefault(stamp, (message.twist.linear.x, message.twist.angular.z))
+    except BagError:
+        raise
+    except Exception as error:
+        reason = " ".join(str(error).split()) or type(error).__name__
+        raise BagError(f"{path}: unreadable bag ({reason})") from None
+    return _assemble(path, custom, episode_start, episode_end, balls, obstacle_sets, odometry, twists)
+
+
+def _assemble(
+    path: Path,
+    custom: Mapping[str, str],
+    episode_start: Mapping[str, str] | None,
+    episode_end: Mapping[str, str] | None,
+    balls: Mapping[int, Point],
+    obstacle_sets: Mapping[int, tuple[Point, ...]],
+    odometry: Mapping[int, tuple[float, float, float, float]],
+    twists: Mapping[int, tuple[float, float]],
+) -> Demonstration:
+    if episode_end is None:
+        raise BagError(f"{path}: incomplete demonstration (no end of episode on {EPISODE_TOPIC})")
+    try:
+        situation: Situation = situation_from_values(episode_start or episode_end)
+        outcome = outcome_from_values(episode_end) or custom.get("outcome")
+        resources = int(custom["resources"]) if "resources" in custom else resources_from_values(episode_end)
+        seed = int(custom.get("seed", "0"))
+    except (TopicsError, ValueError) as error:
+        raise BagError(f"{path}: {error}") from None
+    if outcome is None:
+        raise BagError(f"{path}: incomplete demonstration (no outcome)")
+    stamps = sorted(set(balls) | set(obstacle_sets) | set(odometry))
+    if not stamps:
+        raise BagError(f"{path}: no percepts")
+    for stamp in stamps:
+        for topic, table in ((BALL_TOPIC, balls), (OBSTACLES_TOPIC, obstacle_sets), (ODOM_TOPIC, odometry)):
+            if stamp not in table:
+                raise BagError(f"{path}: step at stamp {stamp} ns has no {topic} message (truncated?)")
+    expected_steps = episode_end.get("steps")
+    if expected_steps is not None and expected_steps.isdigit() and int(expected_steps) != len(stamps) - 1:
+        raise BagError(
+            f"{path}: truncated: {len(stamps) - 1} steps, the episode ended after {expected_steps}"
+        )
+    commands = []
+    for stamp in stamps[:-1]:
+        linear_x, angular_z = twists.get(stamp, (0.0, 0.0))  # no answer: the robot stood still
+        if math.isnan(linear_x) or math.isnan(angular_z):
+            linear_x, angular_z = 0.0, 0.0
+        commands.append(command_from_twist(linear_x, angular_z, resources=resources))
+    percepts = np.array(
+        [percepts_from_positions(balls[s], obstacle_sets[s]) for s in stamps], dtype=np.float64
+    )
+    poses = []
+    for stamp in stamps:
+        pose = pose_from_odometry(*odometry[stamp])
+        poses.append((pose.x, pose.y, pose.heading))
+    metadata = {k[len(METADATA_PREFIX) :]: v for k, v in custom.items() if k.startswith(METADATA_PREFIX)}
+    try:
+        return Demonstration(
+            situation=situation,
+            skill=custom.get("skill", situation.skill),
+            seed=seed,
+            percepts=percepts,
+            commands=tuple(commands),
+            poses=np.array(poses, dtype=np.float64),
+            outcome=outcome,
+            resources=resources,
+            metadata=metadata,
+        )
+    except ValueError as error:
+        raise BagError(f"{path}: {error}") from None
+
+
+def bag_teacher(path: str | Path) -> str | None:
+    """The ``teacher`` entry of a bag directory's custom_data (None when absent or unreadable)."""
+    try:
+        info = yaml.safe_load((Path(path) / "metadata.yaml").read_text())
+        custom = info["rosbag2_bagfile_information"].get("custom_data") or {}
+        return str(custom["teacher"]) if "teacher" in custom else None
+    except (OSError, KeyError, TypeError, yaml.YAMLError):
+        return None
+
+
+__all__ = [
+    "BagError",
+    "DemonstrationBagWriter",
+    "fresh_bag_path",
+    "read_demonstration_bag",
+    "write_demonstration_bag",
+]
