@@ -1,0 +1,194 @@
+"""The behaviours the experiments execute, built from the teacher's demonstrations.
+
+Demonstrations are recorded in process (``episode.record_demonstrations``, no ROS) once per
+(experiment, teacher seed, resources) and process, at the experiment's largest training size;
+a training size n uses the first n of them (the generators interleave the situations so that a
+prefix is a fair subset). Learned networks are cached per process as well, since experiments 3
+and 4 reuse experiment 1's.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, Final
+
+from ebn_core.demonstration import Demonstration, Situation
+from ebn_core.experiments.plan import Job, Settings, exp2_size_for_combination, training_sizes, variant
+from ebn_core.network import Network
+from ebn_core.protocol import EXP3_IMPORTANCE
+
+# The scripted teacher acting as a test behaviour is seeded apart from the teachers that
+# recorded the training sets: base seed TEST_TEACHER_BASE + training seed, then per situation.
+TEST_TEACHER_BASE: Final = 10_000
+GOALS_OF: Final = {"exp1": "go_to_ball", "exp2": "avoid_obstacle"}
+
+
+@dataclass
+class Behaviour:
+    """A behaviour ready to run: a fresh or reset policy per test situation, and facts about it."""
+
+    make_policy: Callable[[Situation], Any]
+    resources: int = 1
+    info: dict[str, float] = field(default_factory=dict)
+
+
+_DEMONSTRATIONS: dict[tuple[str, int, int], list[Demonstration]] = {}
+_LEARNED: dict[tuple[Any, ...], Any] = {}
+
+
+def demonstrations(
+    experiment: str, count: int, seed: int, resources: int, settings: Settings
+) -> list[Demonstration]:
+    """The first ``count`` demonstrations of the teacher with ``seed`` on a training set."""
+    from ebn_core.episode import record_demonstrations
+
+    key = (experiment, seed, resources)
+    cached = _DEMONSTRATIONS.get(key)
+    if cached is None or len(cached) < count:
+        largest = max(count, training_sizes(experiment, settings)[-1])
+        if experiment == "exp2":
+            largest = max(largest, exp2_size_for_combination(settings))
+        cached = list(record_demonstrations(experiment, largest, seed, resources=resources))
+        _DEMONSTRATIONS[key] = cached
+    return cached[:count]
+
+
+def _same_policy(policy: Any) -> Callable[[Situation], Any]:
+    """A policy factory that resets and reuses one policy object."""
+
+    def make(situation: Situation) -> Any:
+        reset = getattr(policy, "reset", None)
+        if reset is not None:
+            reset(situation)
+        return policy
+
+    return make
+
+
+def network_info(network: Network) -> dict[str, float]:
+    """Modules, propositions and links of a network."""
+    from ebn_core.links import build_links
+
+    return {
+        "modules": float(len(network.modules)),
+        "propositions": float(len(network.propositions)),
+        "links": float(build_links(network).total),
+    }
+
+
+def learn(
+    training_experiment: str,
+    method: str,
+    discretization: str,
+    resources: int,
+    size: int,
+    seed: int,
+    settings: Settings,
+) -> Any:
+    """Learn (or reuse) the result of the learner on a training set; cached per process."""
+    key = (training_experiment, method, discretization, resources, size, seed, settings.quick)
+    if key in _LEARNED:
+        return _LEARNED[key]
+    from ebn_core.learn import Learner
+
+    training = demonstrations(training_experiment, size, seed, resources, settings)
+    start = time.perf_counter()
+    learner = Learner(
+        goals=GOALS_OF[training_experiment],
+        discretization=discretization,
+        method=method,
+        resources=resources,
+        seed=seed,
+    )
+    result = learner.fit(training)
+    elapsed = time.perf_counter() - start
+    _LEARNED[key] = (result, elapsed)
+    return result, elapsed
+
+
+def _network_policy(network: Network) -> Any:
+    from ebn_core.policy import NetworkPolicy
+
+    return NetworkPolicy(network)
+
+
+def _teacher_factory(seed: int) -> Callable[[Situation], Any]:
+    from ebn_core.teacher import Teacher, teacher_seed
+
+    def make(situation: Situation) -> Any:
+        teacher = Teacher(
+            seed=teacher_seed(TEST_TEACHER_BASE + seed, situation.index), skill=situation.skill, resources=1
+        )
+        return teacher
+
+    return make
+
+
+def build_behaviour(job: Job, settings: Settings) -> Behaviour:
+    """The behaviour of a job, learned from its training set."""
+    spec = variant(job.experiment, job.variant)
+    training_experiment = "exp2" if job.experiment == "exp2" else "exp1"
+    if spec.kind == "teacher":
+        return Behaviour(_teacher_factory(job.training_seed))
+    if spec.kind == "chaser":
+        from ebn_core.baselines import BallChaser
+
+        return Behaviour(_same_policy(BallChaser()))
+    if spec.kind in ("knn", "mlp"):
+        from ebn_core.baselines import fit_knn, fit_mlp
+
+        training = demonstrations(training_experiment, job.training_size, job.training_seed, 1, settings)
+        start = time.perf_counter()
+        policy = fit_knn(training) if spec.kind == "knn" else fit_mlp(training, seed=job.training_seed)
+        return Behaviour(_same_policy(policy), info={"learn_time_s": time.perf_counter() - start})
+    if spec.kind == "combined":
+        return _combined(job, settings)
+    method = "trivial" if spec.kind == "trivial" else "tree"
+    result, elapsed = learn(
+        training_experiment,
+        method,
+        spec.discretization,
+        spec.resources,
+        job.training_size,
+        job.training_seed,
+        settings,
+    )
+    if spec.kind == "tree":
+        from ebn_core.tree import TreePolicy
+
+        tree_policy = TreePolicy(result.tree)
+        info = {"learn_time_s": elapsed, "modules": float(len(result.network.modules))}
+        return Behaviour(_same_policy(tree_policy), resources=1, info=info)
+    info = {**network_info(result.network), "learn_time_s": elapsed}
+    return Behaviour(_same_policy(_network_policy(result.network)), resources=spec.resources, info=info)
+
+
+def _combined(job: Job, settings: Settings) -> Behaviour:
+    from ebn_core.combine import combine_networks
+
+    spec = variant(job.experiment, job.variant)
+    go_to_ball, first = learn(
+        "exp1", "tree", spec.discretization, 1, job.training_size, job.training_seed, settings
+    )
+    avoid, second = learn(
+        "exp2",
+        "tree",
+        spec.discretization,
+        1,
+        exp2_size_for_combination(settings),
+        job.training_seed,
+        settings,
+    )
+    start = time.perf_counter()
+    network = combine_networks(go_to_ball.network, avoid.network, importance=dict(EXP3_IMPORTANCE))
+    elapsed = first + second + time.perf_counter() - start
+    info = {**network_info(network), "learn_time_s": elapsed}
+    return Behaviour(_same_policy(_network_policy(network)), info=info)
+
+
+def clear_caches() -> None:
+    """Forget the cached demonstrations and learned networks (tests)."""
+    _DEMONSTRATIONS.clear()
+    _LEARNED.clear()

@@ -1,0 +1,187 @@
+"""What each experiment runs: its behaviours (variants), training sizes, seeds and test conditions.
+
+A :class:`Job` is the unit of work and of parallelism: one behaviour, learned from one training
+set (a training size and a teacher seed), executed on every test situation of its experiment under
+every test condition (obstacle count, noise ratio). A job is self-contained and seeded, so the
+results do not depend on how many processes run the jobs or in which order.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Final
+
+from ebn_core.demonstration import AVOID_OBSTACLE, BOTH, GO_TO_BALL
+from ebn_core.protocol import (
+    EXP1_DEMONSTRATION_COUNTS,
+    EXP1_TABLE_COUNTS,
+    EXP2_TRAIN_DEMONSTRATIONS,
+    EXP3_OBSTACLE_COUNTS,
+    EXP3_SITUATIONS,
+    NOISE_RATIOS,
+)
+
+EXPERIMENTS: Final = ("exp1", "exp2", "exp3", "exp4")
+SKILL_OF: Final = {"exp1": GO_TO_BALL, "exp2": AVOID_OBSTACLE, "exp3": BOTH, "exp4": GO_TO_BALL}
+
+EXP2_DEMONSTRATION_COUNTS: Final = tuple(range(50, EXP2_TRAIN_DEMONSTRATIONS + 1, 50))
+# The discretization of the networks that experiments 2-4 reuse (experiment 1 runs both).
+DEFAULT_DISCRETIZATION: Final = "expert"
+
+
+class PlanError(ValueError):
+    """An experiment name or setting that the plan does not know."""
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One behaviour of an experiment.
+
+    ``kind``: ``ebn`` (the learned network), ``tree`` (its decision tree as a behaviour),
+    ``trivial`` (the paper's one-module-per-state/action network), ``knn`` / ``mlp`` (behaviour
+    cloning), ``teacher`` (the scripted teacher itself), ``chaser`` (the error-free straight
+    walker), ``combined`` (experiment 3: the networks of experiments 1 and 2 joined).
+    ``sizes``: which training sizes the variant runs at (``all``, ``table`` = the paper's table
+    rows, ``largest``), ignored by behaviours that learn nothing.
+    """
+
+    name: str
+    kind: str
+    label: str
+    discretization: str = DEFAULT_DISCRETIZATION
+    resources: int = 1
+    sizes: str = "all"
+
+    @property
+    def learns(self) -> bool:
+        """False for the behaviours that need no demonstrations (teacher, chaser)."""
+        return self.kind not in ("teacher", "chaser")
+
+
+@dataclass(frozen=True, order=True)
+class Job:
+    """One behaviour learned from one training set, to be run on all its test conditions."""
+
+    experiment: str
+    variant: str
+    training_size: int
+    training_seed: int
+
+
+@dataclass(frozen=True)
+class Settings:
+    """How large a run is: training seeds, test situations per set, quick mode."""
+
+    seeds: int = 3
+    tests: int = 100
+    quick: bool = False
+
+    def training_seeds(self) -> tuple[int, ...]:
+        """Teacher seeds 1..seeds (a training seed never equals a test seed: see scenarios)."""
+        return tuple(range(1, self.seeds + 1))
+
+
+def _v(name: str, kind: str, label: str, **options: object) -> Variant:
+    return Variant(name, kind, label, **options)  # type: ignore[arg-type]
+
+
+VARIANTS: Final[dict[str, tuple[Variant, ...]]] = {
+    "exp1": (
+        _v("ebn-mdlp-1", "ebn", "EBN, F&I, 1 resource", discretization="mdlp"),
+        _v("ebn-mdlp-2", "ebn", "EBN, F&I, 2 resources", discretization="mdlp", resources=2),
+        _v("tree-mdlp", "tree", "decision tree, F&I", discretization="mdlp"),
+        _v("ebn-expert-1", "ebn", "EBN, expert, 1 resource", discretization="expert"),
+        _v("ebn-expert-2", "ebn", "EBN, expert, 2 resources", discretization="expert", resources=2),
+        _v("tree-expert", "tree", "decision tree, expert", discretization="expert"),
+        _v("trivial", "trivial", "trivial network", sizes="table"),
+        _v("knn", "knn", "kNN cloning", sizes="table"),
+        _v("mlp", "mlp", "MLP cloning", sizes="table"),
+        _v("teacher", "teacher", "teacher"),
+    ),
+    "exp2": (
+        _v("ebn-1", "ebn", "EBN, 1 resource"),
+        _v("ebn-2", "ebn", "EBN, 2 resources", resources=2),
+        _v("tree", "tree", "decision tree"),
+        _v("trivial", "trivial", "trivial network", sizes="largest"),
+        _v("knn", "knn", "kNN cloning", sizes="largest"),
+        _v("mlp", "mlp", "MLP cloning", sizes="largest"),
+        _v("teacher", "teacher", "teacher"),
+    ),
+    "exp3": (
+        _v("exp1-network", "ebn", "exp. 1's network alone"),
+        _v("combined", "combined", "combined network (avoid 1.0, go to ball 0.6)"),
+        _v("chaser", "chaser", "straight walker (no avoidance)"),
+        _v("teacher", "teacher", "teacher (both rules, avoidance first)"),
+    ),
+    "exp4": (
+        _v("ebn", "ebn", "EBN"),
+        _v("tree", "tree", "decision tree"),
+        _v("knn", "knn", "kNN cloning"),
+        _v("mlp", "mlp", "MLP cloning"),
+    ),
+}
+
+
+def variant(experiment: str, name: str) -> Variant:
+    """The variant of an experiment by name."""
+    for candidate in VARIANTS[experiment]:
+        if candidate.name == name:
+            return candidate
+    raise PlanError(f"{experiment} has no variant {name!r}")
+
+
+def training_sizes(experiment: str, settings: Settings) -> tuple[int, ...]:
+    """The training sizes of an experiment's learning curve (the largest alone for exp3/exp4)."""
+    if experiment == "exp1":
+        return (30, 90) if settings.quick else tuple(EXP1_DEMONSTRATION_COUNTS)
+    if experiment == "exp2":
+        return (20, 40) if settings.quick else EXP2_DEMONSTRATION_COUNTS
+    if experiment in ("exp3", "exp4"):
+        return (90,) if settings.quick else (EXP1_DEMONSTRATION_COUNTS[-1],)
+    raise PlanError(f"unknown experiment {experiment!r}; expected one of {', '.join(EXPERIMENTS)}")
+
+
+def exp2_size_for_combination(settings: Settings) -> int:
+    """How many avoidance demonstrations the network of experiment 3 learns from."""
+    return 40 if settings.quick else EXP2_TRAIN_DEMONSTRATIONS
+
+
+def _sizes_of(variant_: Variant, experiment: str, settings: Settings) -> tuple[int, ...]:
+    sizes = training_sizes(experiment, settings)
+    if not variant_.learns:
+        return (0,)
+    if variant_.sizes == "largest":
+        return (sizes[-1],)
+    if variant_.sizes == "table" and experiment == "exp1" and not settings.quick:
+        return tuple(EXP1_TABLE_COUNTS)
+    return sizes
+
+
+def jobs(experiment: str, settings: Settings) -> list[Job]:
+    """Every job of one experiment, in a fixed order."""
+    if experiment not in VARIANTS:
+        raise PlanError(f"unknown experiment {experiment!r}; expected one of {', '.join(EXPERIMENTS)}")
+    planned = []
+    for variant_ in VARIANTS[experiment]:
+        for size in _sizes_of(variant_, experiment, settings):
+            for seed in settings.training_seeds():
+                planned.append(Job(experiment, variant_.name, size, seed))
+    return planned
+
+
+def conditions(experiment: str, settings: Settings) -> tuple[tuple[str, float, int], ...]:
+    """The test conditions of an experiment as (label, noise ratio, obstacle count)."""
+    if experiment == "exp3":
+        counts = (6, 10) if settings.quick else EXP3_OBSTACLE_COUNTS
+        return tuple((f"{count} obstacles", 0.0, count) for count in counts)
+    if experiment == "exp4":
+        ratios = (0.0, 0.15) if settings.quick else NOISE_RATIOS
+        return tuple((f"noise {ratio:g}", ratio, 0) for ratio in ratios)
+    return (("", 0.0, 0),)
+
+
+def test_count(experiment: str, settings: Settings) -> int:
+    """Test situations per set: the paper's 100 (or the extended 500); experiment 3 has 300."""
+    if experiment == "exp3" and not settings.quick:
+        return EXP3_SITUATIONS
+    return settings.tests

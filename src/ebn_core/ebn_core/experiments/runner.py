@@ -1,0 +1,470 @@
+"""Run the experiments' jobs in parallel and write the raw results and their summary.
+
+Each job (see :mod:`ebn_core.experiments.plan`) records or reuses the teacher's demonstrations,
+learns its behaviour, and executes it on every test situation of every condition. Jobs run in a
+pool of processes, one job per task (a fixed chunking), and every random choice inside a job is
+seeded from the job's own fields, so the results are the same for any number of processes. The
+rows are sorted before they are written.
+
+Files written to the output folder, one subfolder per experiment: ``results.csv`` (one row per
+test episode), ``jobs.csv`` (one row per job: network sizes, learn time, decision time),
+``summary.json`` (rates per point with Wilson intervals, mean and range over the training
+seeds; run metadata) and ``examples/<failure class>.json`` (one failed episode of each class,
+for the report to render).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import multiprocessing
+import os
+import sys
+import time
+from collections import defaultdict
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Final, TextIO
+
+import numpy as np
+
+from ebn_core.demonstration import Demonstration, Pose, Situation
+from ebn_core.experiments.behaviours import Behaviour, build_behaviour
+from ebn_core.experiments.failures import FAILURE_CLASSES, classify_failure
+from ebn_core.experiments.plan import (
+    EXPERIMENTS,
+    VARIANTS,
+    Job,
+    Settings,
+    conditions,
+    jobs,
+    test_count,
+    variant,
+)
+
+RESULTS_FILE: Final = "results.csv"
+JOBS_FILE: Final = "jobs.csv"
+SUMMARY_FILE: Final = "summary.json"
+EXAMPLES_FOLDER: Final = "examples"
+ROW_FIELDS: Final = (
+    "experiment",
+    "variant",
+    "training_size",
+    "training_seed",
+    "condition",
+    "situation",
+    "success",
+    "steps",
+    "outcome",
+    "failure",
+)
+INFO_FIELDS: Final = (
+    "modules",
+    "propositions",
+    "links",
+    "learn_time_s",
+    "decision_time_us",
+    "decisions",
+)
+# The noise of an episode is seeded by the training seed and the situation, so every behaviour of
+# one training seed meets the same noisy percepts in the same situation (a paired comparison).
+NOISE_SEED_STRIDE: Final = 100_000
+
+
+class ExperimentError(RuntimeError):
+    """An experiment could not be run (e.g. a behaviour failed to learn)."""
+
+
+@dataclass(frozen=True)
+class Row:
+    """One test episode."""
+
+    experiment: str
+    variant: str
+    training_size: int
+    training_seed: int
+    condition: str
+    situation: str
+    success: bool
+    steps: int
+    outcome: str
+    failure: str
+
+
+@dataclass
+class JobResult:
+    """What a job produced: its episodes, facts about its behaviour, one example per failure class."""
+
+    job: Job
+    rows: list[Row]
+    info: dict[str, float]
+    examples: dict[str, Demonstration] = field(default_factory=dict)
+
+
+class _TimedPolicy:
+    """A policy wrapper that measures the decision time of every call."""
+
+    def __init__(self, policy: Any) -> None:
+        self.policy = policy
+        self.uses_exact_percepts = bool(getattr(policy, "uses_exact_percepts", False))
+        self.nanoseconds = 0
+        self.calls = 0
+
+    def reset(self, situation: Situation | None = None) -> None:
+        reset = getattr(self.policy, "reset", None)
+        if reset is not None:
+            reset(situation)
+
+    def __call__(self, percepts: np.ndarray) -> Any:
+        start = time.perf_counter_ns()
+        command = self.policy(percepts)
+        self.nanoseconds += time.perf_counter_ns() - start
+        self.calls += 1
+        return command
+
+
+def test_situations(experiment: str, settings: Settings, obstacles: int) -> list[Situation]:
+    """The test situations of an experiment (experiment 4's are experiment 1's, noise apart)."""
+    from ebn_core.scenarios import situations
+
+    count = test_count(experiment, settings)
+    if experiment == "exp3":
+        return list(situations(experiment, "test", count=count, obstacles=obstacles))
+    return list(situations(experiment, "test", count=count))
+
+
+def run_job(job: Job, settings: Settings) -> JobResult:
+    """Learn a job's behaviour and execute it on all its test situations."""
+    from ebn_core.episode import run_episode
+
+    behaviour: Behaviour = build_behaviour(job, settings)
+    rows: list[Row] = []
+    examples: dict[str, Demonstration] = {}
+    timed_calls = 0
+    timed_ns = 0
+    for label, noise_ratio, obstacles in conditions(job.experiment, settings):
+        for situation in test_situations(job.experiment, settings, obstacles):
+            policy = _TimedPolicy(behaviour.make_policy(situation))
+            episode = run_episode(
+                situation,
+                policy,
+                seed=job.training_seed * NOISE_SEED_STRIDE + situation.index,
+                noise_ratio=noise_ratio,
+                resources=behaviour.resources,
+            )
+            timed_calls += policy.calls
+            timed_ns += policy.nanoseconds
+            failure = classify_failure(episode)
+            if failure and failure not in examples:
+                examples[failure] = episode
+            rows.append(
+                Row(
+                    job.experiment,
+                    job.variant,
+                    job.training_size,
+                    job.training_seed,
+                    label,
+                    situation.name,
+                    episode.succeeded,
+                    episode.steps,
+                    episode.outcome,
+                    failure,
+                )
+            )
+    info = dict(behaviour.info)
+    info["decisions"] = float(timed_calls)
+    info["decision_time_us"] = timed_ns / 1000.0 / timed_calls if timed_calls else float("nan")
+    return JobResult(job, rows, info, examples)
+
+
+def _run_job_task(task: tuple[Job, Settings]) -> JobResult:
+    job, settings = task
+    try:
+        return run_job(job, settings)
+    except Exception as error:  # report which job failed, in the parent process
+        raise ExperimentError(
+            f"{job.experiment} {job.variant} n={job.training_size} seed={job.training_seed}: "
+            f"{type(error).__name__}: {error}"
+        ) from error
+
+
+def _cost(job: Job, settings: Settings) -> float:
+    """A rough relative cost, used only to start the longest jobs first (never affects results)."""
+    per_condition = {"exp1": 1.0, "exp2": 0.3, "exp3": 9.0, "exp4": 1.0}[job.experiment]
+    return per_condition * len(conditions(job.experiment, settings)) + job.training_size / 200.0
+
+
+class Progress:
+    """A one-line progress bar on a stream (stderr), redrawn in place."""
+
+    def __init__(self, total: int, *, stream: TextIO | None = None, label: str = "experiment") -> None:
+        self.total = total
+        self.done = 0
+        self.episodes = 0
+        self.stream = stream if stream is not None else sys.stderr
+        self.label = label
+        self.start = time.monotonic()
+
+    def update(self, result: JobResult) -> None:
+        """Count one finished job and redraw."""
+        self.done += 1
+        self.episodes += len(result.rows)
+        elapsed = time.monotonic() - self.start
+        width = 30
+        filled = int(width * self.done / max(self.total, 1))
+        left = elapsed / self.done * (self.total - self.done) if self.done else 0.0
+        last = f"{result.job.experiment} {result.job.variant} n={result.job.training_size}"
+        self.stream.write(
+            f"\r[{self.label}] [{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} jobs, "
+            f"{self.episodes} episodes, {elapsed:5.0f} s, ~{left:4.0f} s left  ({last})\033[K"
+        )
+        self.stream.flush()
+
+    def close(self) -> None:
+        """End the line."""
+        self.stream.write("\n")
+        self.stream.flush()
+
+
+def run_jobs(
+    planned: Sequence[Job],
+    settings: Settings,
+    *,
+    processes: int = 1,
+    on_result: Callable[[JobResult], None] | None = None,
+) -> list[JobResult]:
+    """Run jobs (in a pool when ``processes`` > 1) and return their results sorted by job."""
+    tasks = sorted(((job, settings) for job in planned), key=lambda task: -_cost(task[0], settings))
+    results: list[JobResult] = []
+    if processes <= 1:
+        for task in tasks:
+            result = _run_job_task(task)
+            results.append(result)
+            if on_result is not None:
+                on_result(result)
+    else:
+        context = multiprocessing.get_context("fork")
+        with context.Pool(processes) as pool:
+            for result in pool.imap_unordered(_run_job_task, tasks, chunksize=1):
+                results.append(result)
+                if on_result is not None:
+                    on_result(result)
+    return sorted(results, key=lambda result: result.job)
+
+
+def wilson(successes: int, trials: int) -> tuple[float, float]:
+    """The 95 % Wilson score interval (from :mod:`ebn_core.statistics`)."""
+    from ebn_core.statistics import wilson_interval
+
+    low, high = wilson_interval(successes, trials)
+    return float(low), float(high)
+
+
+def summarise(results: Iterable[JobResult], settings: Settings) -> list[dict[str, Any]]:
+    """One entry per (experiment, variant, training size, condition): rates over the seeds."""
+    groups: dict[tuple[str, str, int, str], list[JobResult]] = defaultdict(list)
+    condition_order: dict[str, int] = {}
+    for result in results:
+        labels = [row.condition for row in result.rows]
+        for label in dict.fromkeys(labels):
+            condition_order.setdefault(label, len(condition_order))
+            groups[(result.job.experiment, result.job.variant, result.job.training_size, label)].append(
+                result
+            )
+    points: list[dict[str, Any]] = []
+    for (experiment, variant_name, size, label), members in groups.items():
+        per_seed: dict[int, tuple[int, int]] = {}
+        steps: list[int] = []
+        failures: dict[str, int] = dict.fromkeys(FAILURE_CLASSES, 0)
+        for result in members:
+            rows = [row for row in result.rows if row.condition == label]
+            per_seed[result.job.training_seed] = (sum(row.success for row in rows), len(rows))
+            steps.extend(row.steps for row in rows if row.success)
+            for row in rows:
+                if row.failure:
+                    failures[row.failure] += 1
+        successes = sum(s for s, _ in per_seed.values())
+        trials = sum(n for _, n in per_seed.values())
+        rates = [s / n for s, n in per_seed.values() if n]
+        low, high = wilson(successes, trials)
+
+        def mean_info(key: str, members: list[JobResult] = members) -> float:
+            values = [result.info.get(key, float("nan")) for result in members]
+            finite = [value for value in values if np.isfinite(value)]
+            return float(np.mean(finite)) if finite else float("nan")
+
+        points.append(
+            {
+                "experiment": experiment,
+                "variant": variant_name,
+                "label": variant(experiment, variant_name).label,
+                "training_size": size,
+                "condition": label,
+                "seeds": sorted(per_seed),
+                "successes_per_seed": [per_seed[s][0] for s in sorted(per_seed)],
+                "tests_per_seed": [per_seed[s][1] for s in sorted(per_seed)],
+                "successes": successes,
+                "trials": trials,
+                "rate": successes / trials if trials else float("nan"),
+                "rate_min": min(rates) if rates else float("nan"),
+                "rate_max": max(rates) if rates else float("nan"),
+                "wilson_low": low,
+                "wilson_high": high,
+                "mean_steps_success": float(np.mean(steps)) if steps else float("nan"),
+                "failures": failures,
+                **{key: mean_info(key) for key in INFO_FIELDS},
+            }
+        )
+
+    def order(point: dict[str, Any]) -> tuple[int, int, int, int]:
+        names = [v.name for v in VARIANTS[point["experiment"]]]
+        return (
+            EXPERIMENTS.index(point["experiment"]),
+            names.index(point["variant"]),
+            int(point["training_size"]),
+            condition_order[str(point["condition"])],
+        )
+
+    points.sort(key=order)
+    return points
+
+
+def _demonstration_to_json(demonstration: Demonstration) -> dict[str, Any]:
+    situation = demonstration.situation
+    return {
+        "situation": {**asdict(situation), "robot": asdict(situation.robot)},
+        "skill": demonstration.skill,
+        "seed": demonstration.seed,
+        "percepts": demonstration.percepts.tolist(),
+        "poses": demonstration.poses.tolist(),
+        "commands": [command.label for command in demonstration.commands],
+        "outcome": demonstration.outcome,
+        "resources": demonstration.resources,
+        "metadata": dict(demonstration.metadata),
+    }
+
+
+def demonstration_from_json(data: dict[str, Any]) -> Demonstration:
+    """Inverse of the example files' encoding (used by the report to render the examples)."""
+    from ebn_core.actions import Command
+
+    fields = dict(data["situation"])
+    fields["robot"] = Pose(**fields["robot"])
+    fields["ball"] = tuple(fields["ball"])
+    fields["obstacles"] = tuple(tuple(obstacle) for obstacle in fields["obstacles"])
+    return Demonstration(
+        situation=Situation(**fields),
+        skill=data["skill"],
+        seed=int(data["seed"]),
+        percepts=np.asarray(data["percepts"], dtype=np.float64),
+        commands=tuple(Command.from_label(label) for label in data["commands"]),
+        poses=np.asarray(data["poses"], dtype=np.float64),
+        outcome=data["outcome"],
+        resources=int(data["resources"]),
+        metadata=dict(data["metadata"]),
+    )
+
+
+def write_results(
+    results: Sequence[JobResult], settings: Settings, out: Path, *, metadata: dict[str, Any]
+) -> dict[str, dict[str, Any]]:
+    """Write each experiment's results to ``out/<experiment>/``; return the summaries by experiment.
+
+    One folder per experiment, so running one experiment again leaves the others' results alone.
+    """
+    by_experiment: dict[str, list[JobResult]] = defaultdict(list)
+    for result in results:
+        by_experiment[result.job.experiment].append(result)
+    return {
+        name: _write_experiment(name, members, settings, out / name, metadata=metadata)
+        for name, members in by_experiment.items()
+    }
+
+
+def _write_experiment(
+    name: str, results: Sequence[JobResult], settings: Settings, out: Path, *, metadata: dict[str, Any]
+) -> dict[str, Any]:
+    out.mkdir(parents=True, exist_ok=True)
+    with (out / RESULTS_FILE).open("w", newline="") as stream:
+        writer = csv.writer(stream)
+        writer.writerow(ROW_FIELDS)
+        for result in results:
+            for row in result.rows:
+                writer.writerow(
+                    [
+                        getattr(row, field_name) if field_name != "success" else int(row.success)
+                        for field_name in ROW_FIELDS
+                    ]
+                )
+    with (out / JOBS_FILE).open("w", newline="") as stream:
+        writer = csv.writer(stream)
+        writer.writerow(("experiment", "variant", "training_size", "training_seed", *INFO_FIELDS))
+        for result in results:
+            job = result.job
+            writer.writerow(
+                [
+                    job.experiment,
+                    job.variant,
+                    job.training_size,
+                    job.training_seed,
+                    *(result.info.get(key, float("nan")) for key in INFO_FIELDS),
+                ]
+            )
+    examples_folder = out / EXAMPLES_FOLDER
+    examples_folder.mkdir(exist_ok=True)
+    for stale in examples_folder.glob("*.json"):
+        stale.unlink()
+    chosen: dict[str, tuple[JobResult, Demonstration]] = {}
+    # The learned networks' failures make the most telling examples: look at them first.
+    ordered = sorted(
+        results, key=lambda r: (not r.job.variant.startswith(("ebn", "combined", "exp1-")), r.job)
+    )
+    for result in ordered:
+        for failure, episode in result.examples.items():
+            chosen.setdefault(failure, (result, episode))
+    for failure, (result, episode) in chosen.items():
+        data = _demonstration_to_json(episode)
+        data["job"] = asdict(result.job)
+        data["failure"] = failure
+        (examples_folder / f"{failure.replace(' ', '_')}.json").write_text(json.dumps(data))
+    summary = {
+        "experiment": name,
+        "metadata": {**metadata, "settings": asdict(settings)},
+        "points": summarise(results, settings),
+    }
+    (out / SUMMARY_FILE).write_text(json.dumps(summary, indent=1, allow_nan=True))
+    return summary
+
+
+def run_experiments(
+    names: Sequence[str],
+    settings: Settings,
+    out: Path,
+    *,
+    processes: int | None = None,
+    progress: bool = True,
+) -> dict[str, dict[str, Any]]:
+    """Run experiments by name (``all`` = every one) and write their results to ``out``."""
+    selected = list(EXPERIMENTS) if "all" in names else list(dict.fromkeys(names))
+    planned = [job for name in selected for job in jobs(name, settings)]
+    processes = processes or os.cpu_count() or 1
+    bar = Progress(len(planned), label=",".join(selected)) if progress else None
+    start = time.monotonic()
+    try:
+        results = run_jobs(
+            planned, settings, processes=processes, on_result=bar.update if bar is not None else None
+        )
+    finally:
+        if bar is not None:
+            bar.close()
+    elapsed = time.monotonic() - start
+    metadata = {
+        "experiments": selected,
+        "processes": processes,
+        "elapsed_s": elapsed,
+        "jobs": len(planned),
+        "episodes": sum(len(result.rows) for result in results),
+        "finished": time.strftime("%Y-%m-%d %H:%M:%S"),
+    }
+    return write_results(results, settings, out, metadata=metadata)

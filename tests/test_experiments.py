@@ -1,0 +1,170 @@
+"""The experiments' framework: plan, failure taxonomy, parallel runner, results files."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ebn_core.actions import Command
+from ebn_core.demonstration import COLLISION, GO_TO_BALL, SUCCESS, TIMEOUT, Demonstration, Pose, Situation
+from ebn_core.experiments.failures import (
+    FAILURE_BEHIND,
+    FAILURE_CIRCLING,
+    FAILURE_COLLISION,
+    FAILURE_OTHER,
+    FAILURE_STUCK,
+    classify_failure,
+)
+from ebn_core.experiments.plan import EXPERIMENTS, Job, PlanError, Settings, conditions, jobs, training_sizes
+from ebn_core.experiments.runner import (
+    Progress,
+    demonstration_from_json,
+    run_jobs,
+    write_results,
+)
+from ebn_core.protocol import (
+    EXP1_DEMONSTRATION_COUNTS,
+    EXP3_OBSTACLE_COUNTS,
+    MIN_TRAINING_SEEDS,
+    NOISE_RATIOS,
+)
+
+QUICK = Settings(seeds=2, tests=8, quick=True)
+
+
+def test_full_plan_follows_the_protocol() -> None:
+    settings = Settings()
+    assert len(settings.training_seeds()) >= MIN_TRAINING_SEEDS
+    assert training_sizes("exp1", settings) == EXP1_DEMONSTRATION_COUNTS
+    assert training_sizes("exp2", settings)[-1] == 400
+    assert [label for label, _, _ in conditions("exp3", settings)] == [
+        f"{n} obstacles" for n in EXP3_OBSTACLE_COUNTS
+    ]
+    assert [noise for _, noise, _ in conditions("exp4", settings)] == list(NOISE_RATIOS)
+    planned = jobs("exp1", settings)
+    ebn = {job.training_size for job in planned if job.variant == "ebn-expert-1"}
+    assert ebn == set(EXP1_DEMONSTRATION_COUNTS)
+    assert {job.training_seed for job in planned} == {1, 2, 3}
+    assert len(planned) == len(set(planned))
+    teacher = [job for job in planned if job.variant == "teacher"]
+    assert {job.training_size for job in teacher} == {0}
+
+
+def test_unknown_experiment_is_a_clear_error() -> None:
+    with pytest.raises(PlanError, match="unknown experiment 'exp9'"):
+        jobs("exp9", Settings())
+
+
+def test_every_experiment_has_a_quick_plan() -> None:
+    for name in EXPERIMENTS:
+        assert jobs(name, QUICK)
+
+
+def _episode(
+    poses: list[tuple[float, float, float]], outcome: str, final_bearing: float = 0.0
+) -> Demonstration:
+    situation = Situation("exp1", "test", 0, 1, Pose(*poses[0]), (2000.0, 0.0), (), GO_TO_BALL, 150)
+    steps = len(poses) - 1
+    percepts = np.zeros((steps + 1, 4))
+    percepts[:, 0] = 1000.0
+    percepts[-1, 1] = final_bearing
+    percepts[:, 2] = 5000.0
+    commands = tuple(Command(walk=True) for _ in range(steps))
+    return Demonstration(situation, GO_TO_BALL, 0, percepts, commands, np.array(poses), outcome)
+
+
+def test_failure_classes_follow_their_definitions() -> None:
+    straight = [(100.0 * t, 0.0, 0.0) for t in range(151)]
+    assert classify_failure(_episode(straight, SUCCESS)) == ""
+    assert classify_failure(_episode(straight[:10], COLLISION)) == FAILURE_COLLISION
+    on_the_spot = [(0.0, 0.0, (17.0 * (t % 2))) for t in range(151)]
+    assert classify_failure(_episode(on_the_spot, TIMEOUT)) == FAILURE_STUCK
+    heading = 0.0
+    x = y = 0.0
+    circle = []
+    for _ in range(151):  # walk and turn every step: an orbit of radius ~340 mm
+        circle.append((x, y, (heading + 180.0) % 360.0 - 180.0))
+        heading += 17.0
+        x += 100.0 * np.cos(np.radians(heading))
+        y += 100.0 * np.sin(np.radians(heading))
+    assert classify_failure(_episode(circle, TIMEOUT)) == FAILURE_CIRCLING
+    assert classify_failure(_episode(straight, TIMEOUT, final_bearing=170.0)) == FAILURE_BEHIND
+    assert classify_failure(_episode(straight, TIMEOUT, final_bearing=10.0)) == FAILURE_OTHER
+
+
+_CHEAP = [
+    Job("exp1", "teacher", 0, 1),
+    Job("exp1", "teacher", 0, 2),
+    Job("exp1", "knn", 30, 1),
+    Job("exp3", "chaser", 0, 1),
+    Job("exp2", "teacher", 0, 1),
+]
+
+
+@pytest.fixture(scope="module")
+def cheap_results() -> list:
+    return run_jobs(_CHEAP, QUICK, processes=1)
+
+
+def test_results_do_not_depend_on_the_number_of_processes(cheap_results: list) -> None:
+    parallel = run_jobs(_CHEAP, QUICK, processes=2)
+    assert [r.job for r in parallel] == [r.job for r in cheap_results] == sorted(_CHEAP)
+    assert [r.rows for r in parallel] == [r.rows for r in cheap_results]
+
+
+def test_each_job_runs_every_test_situation_of_every_condition(cheap_results: list) -> None:
+    by_job = {result.job: result for result in cheap_results}
+    chaser = by_job[Job("exp3", "chaser", 0, 1)]
+    assert {row.condition for row in chaser.rows} == {"6 obstacles", "10 obstacles"}
+    assert len(chaser.rows) == 2 * QUICK.tests
+    teacher = by_job[Job("exp1", "teacher", 0, 1)]
+    assert len(teacher.rows) == QUICK.tests
+    assert all(row.success == (row.failure == "") for result in cheap_results for row in result.rows)
+    assert by_job[Job("exp1", "knn", 30, 1)].info["learn_time_s"] > 0
+    assert by_job[Job("exp1", "knn", 30, 1)].info["decision_time_us"] > 0
+
+
+def test_written_results_hold_every_episode_and_summary(cheap_results: list, tmp_path: Path) -> None:
+    summaries = write_results(cheap_results, QUICK, tmp_path, metadata={"experiments": ["exp1"]})
+    assert set(summaries) == {"exp1", "exp2", "exp3"}
+    with (tmp_path / "exp1" / "results.csv").open() as stream:
+        rows = list(csv.DictReader(stream))
+    assert len(rows) == 3 * QUICK.tests
+    assert set(rows[0]) >= {
+        "experiment",
+        "variant",
+        "training_size",
+        "training_seed",
+        "situation",
+        "success",
+        "steps",
+        "failure",
+    }
+    summary = json.loads((tmp_path / "exp1" / "summary.json").read_text())
+    teacher = next(p for p in summary["points"] if p["variant"] == "teacher")
+    assert teacher["seeds"] == [1, 2]
+    assert teacher["trials"] == 2 * QUICK.tests
+    assert teacher["wilson_low"] <= teacher["rate"] <= teacher["wilson_high"]
+    assert teacher["rate_min"] <= teacher["rate"] <= teacher["rate_max"]
+    examples = list((tmp_path / "exp3" / "examples").glob("*.json"))
+    assert examples  # the straight walker collides among obstacles
+    data = json.loads(examples[0].read_text())
+    episode = demonstration_from_json(data)
+    original = next(r for r in cheap_results if r.job == Job(**data["job"])).examples[data["failure"]]
+    assert episode.same_as(original)
+
+
+def test_progress_redraws_one_line(cheap_results: list) -> None:
+    stream = io.StringIO()
+    progress = Progress(len(cheap_results), stream=stream)
+    for result in cheap_results:
+        progress.update(result)
+    progress.close()
+    text = stream.getvalue()
+    assert text.count("\n") == 1 and text.count("\r") == len(cheap_results)
+    assert f"{len(cheap_results)}/{len(cheap_results)} jobs" in text
