@@ -24,5 +24,7 @@ def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, flo
     z2 = z * z
     centre = (p + z2 / (2 * n)) / (1 + z2 / n)
     half = z * math.sqrt(p * (1 - p) / n + z2 / (4 * n * n)) / (1 + z2 / n)
-    # the exact ends are 0 and 1 at p = 0 and 1; clamp away rounding just outside them
-    return (max(0.0, centre - half), min(1.0, centre + half))
+    # at p = 0 and p = 1 an end is exactly 0 or 1; rounding must not move it
+    low = 0.0 if successes == 0 else max(0.0, centre - half)
+    high = 1.0 if successes == n else min(1.0, centre + half)
+    return (low, high)
