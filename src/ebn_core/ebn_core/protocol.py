@@ -87,3 +87,10 @@ PAPER_PARAMETERS: Final = {"beta": 0.5, "gamma": 0.9, "delta": 0.8, "theta": 0.6
 
 # Not part of the paper's protocol: the sim-time length of one step over ROS and in bags.
 STEP_PERIOD_S: Final = 0.1
+
+# What PROTOCOL.md reports of an independent implementation of the teacher's rules (references for
+# `ebn experiment teacher`, not targets): success on each test set, and a straight-to-the-ball
+# walker's success among experiment 3's obstacles (a check of the placement).
+PROTOCOL_TEACHER_SUCCESS: Final = {"exp1": (1.0, 1.0), "exp2": (0.99, 0.99), "exp3": (0.29, 0.46)}
+PROTOCOL_TEACHER_EXP1_MEAN_STEPS: Final = 36.0
+PROTOCOL_WALKER_SUCCESS_EXP3: Final = {6: 0.42, 8: 0.31, 10: 0.23}
