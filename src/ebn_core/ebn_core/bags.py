@@ -19,6 +19,7 @@ recomputes the percepts from the stored positions with :func:`ebn_core.percepts.
 from __future__ import annotations
 
 import math
+import shutil
 from collections.abc import Iterable, Mapping, Sequence
 from functools import cache
 from pathlib import Path
@@ -363,8 +364,13 @@ def write_demonstration_bag(
                 situation, demonstration.outcome, demonstration.steps, resources=demonstration.resources
             ),
         )
-    finally:
+    except BaseException:
+        # an interrupted write of a demonstration we hold in full leaves nothing behind: the bag
+        # is closed (so rosbags releases the file) and removed; the caller can write it again
         writer.close()
+        shutil.rmtree(path, ignore_errors=True)
+        raise
+    writer.close()
     return path
 
 
