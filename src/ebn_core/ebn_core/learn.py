@@ -45,7 +45,7 @@ from ebn_core.goals import GoalSet, load_goals
 from ebn_core.links import build_links
 from ebn_core.logic import TruthFunction
 from ebn_core.network import CompetenceModule, Literal, Network, Parameters, Proposition, Resource
-from ebn_core.protocol import PAPER_PARAMETERS, PERCEPT_NAMES
+from ebn_core.protocol import PERCEPT_NAMES
 from ebn_core.tree import DEFAULT_FOLDS, DEFAULT_LEAF_SIZES, NO_ACTION, FittedTree, LearnedTree, fit_tree
 
 TREE: Final = "tree"
@@ -204,7 +204,7 @@ class Learner:
         self.seed = seed
         self.leaf_sizes = tuple(leaf_sizes)
         self.folds = folds
-        self.parameters = parameters or Parameters(**PAPER_PARAMETERS)
+        self.parameters = parameters or Parameters()  # the paper's values (section 4)
 
     def _discretize(self, pairs: _Pairs) -> Discretization:
         if isinstance(self.discretization, Discretization):

@@ -1,0 +1,183 @@
+"""``ebn learn``: recorded demonstrations (bags) -> a network file (and the decision tree).
+
+Exit status: 0 learned from every input, 1 error (nothing written), 3 learned but some inputs
+were skipped (each named with its reason).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from ebn_core.demonstration import SKILLS
+from ebn_core.discretize import DiscretizationError
+from ebn_core.effects import DEFAULT_THRESHOLD
+from ebn_core.fuzzy import DEFAULT_OVERLAP, FuzzyError
+from ebn_core.goals import GoalsError, load_goals, resolve_goals_path
+from ebn_core.learn import METHODS, TREE, Learner, LearnError, LearnResult, load_demonstrations
+
+EXIT_SKIPPED = 3
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``ebn learn``."""
+    parser.add_argument(
+        "bags", nargs="+", metavar="BAGS", help="bag directories, .mcap files, folders of bags or globs"
+    )
+    parser.add_argument(
+        "--goals", required=True, help="goals file, or a shipped name: go_to_ball, avoid_obstacle"
+    )
+    parser.add_argument(
+        "--discretization",
+        default="mdlp",
+        help="'mdlp' (Fayyad-Irani, default), 'expert' or a discretization file",
+    )
+    parser.add_argument(
+        "--method", choices=METHODS, default=TREE, help="tree (default) or trivial (paper section 3)"
+    )
+    parser.add_argument(
+        "--resources", type=int, choices=(1, 2), default=1, help="1: legs; 2: translation + rotation"
+    )
+    parser.add_argument(
+        "--overlap",
+        type=float,
+        default=DEFAULT_OVERLAP,
+        help=f"soft-edge width relative to the narrower neighbouring interval, 0..1 (default {DEFAULT_OVERLAP})",
+    )
+    parser.add_argument(
+        "--effect-threshold",
+        type=float,
+        default=DEFAULT_THRESHOLD,
+        help=f"truth change that counts as an effect, in [0, 1) (default {DEFAULT_THRESHOLD})",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="seed of the tree's cross-validation (default 0)")
+    parser.add_argument(
+        "--skill",
+        default=None,
+        help="only use demonstrations of this skill (default: the goals' skill; 'any': all)",
+    )
+    parser.add_argument("-o", "--output", required=True, metavar="NET.yaml", help="the network file to write")
+    parser.add_argument("--tree-out", metavar="TREE.json", help="also write the decision tree (method tree)")
+    parser.add_argument("--force", action="store_true", help="overwrite existing output files")
+    parser.add_argument("--json", action="store_true", help="print the report as JSON")
+
+
+def _fail(message: str) -> int:
+    print(f"ebn learn: {message}", file=sys.stderr)
+    return 1
+
+
+def _skill(args: argparse.Namespace) -> str | None:
+    if args.skill == "any":
+        return None
+    if args.skill is not None:
+        return str(args.skill)
+    stem = resolve_goals_path(args.goals).stem
+    return stem if stem in SKILLS else None
+
+
+def report(result: LearnResult, skipped: list[tuple[str, str]], read_seconds: float) -> dict[str, Any]:
+    """The learn report as plain data (what ``--json`` prints)."""
+    stats = result.stats
+    times = {"read": read_seconds, **result.times}
+    return {
+        "demonstrations": stats["demonstrations"],
+        "steps": stats["steps"],
+        "pairs": stats["pairs"],
+        "actions": stats["actions"],
+        "skipped": [{"path": path, "reason": reason} for path, reason in skipped],
+        "discretization": result.discretization.method,
+        "propositions": stats["propositions"],
+        "unsplit_percepts": stats["unsplit_percepts"],
+        "network_propositions": stats["network_propositions"],
+        "modules": stats["modules"],
+        "modules_by_action": stats["modules_by_action"],
+        "links": stats["links"],
+        "trees": stats["trees"],
+        "times_s": {stage: round(seconds, 4) for stage, seconds in times.items()},
+        "total_s": round(sum(times.values()), 4),
+    }
+
+
+def _print_text(data: dict[str, Any], outputs: list[str]) -> None:
+    print(
+        f"learned from {data['demonstrations']} demonstrations, {data['steps']} steps, {data['pairs']} pairs "
+        f"({', '.join(f'{a} {n}' for a, n in data['actions'].items())})"
+    )
+    if data["skipped"]:
+        print(f"skipped {len(data['skipped'])} input(s):")
+        for entry in data["skipped"]:
+            print(f"  {entry['path']}: {entry['reason']}")
+    print(f"propositions ({data['discretization']}):")
+    for percept, entry in data["propositions"].items():
+        cuts = ", ".join(f"{cut:g}" for cut in entry["cuts"])
+        print(f"  {percept}: {len(entry['intervals'])} intervals, cuts at {cuts}")
+    for percept in data["unsplit_percepts"]:
+        print(f"  {percept}: not split (no cut accepted), no proposition")
+    by_action = ", ".join(f"{action} {count}" for action, count in data["modules_by_action"].items())
+    print(
+        f"network: {data['modules']} competence modules ({by_action}), "
+        f"{data['network_propositions']} propositions"
+    )
+    print("links: " + ", ".join(f"{kind} {count}" for kind, count in data["links"].items()))
+    for tree in data["trees"]:
+        accuracy = "n/a" if tree["cv_accuracy"] is None else f"{100 * tree['cv_accuracy']:.1f} %"
+        name = f" ({tree['resource']})" if tree["resource"] else ""
+        print(
+            f"tree{name}: {tree['leaves']} leaves, accuracy {accuracy} by {tree['cv_folds']}-fold CV "
+            f"grouped by demonstration (min_samples_leaf {tree['min_samples_leaf']}, ccp_alpha {tree['ccp_alpha']:.4g})"
+        )
+    times = ", ".join(f"{stage} {seconds:.3f}" for stage, seconds in data["times_s"].items())
+    print(f"time (s): {times}; total {data['total_s']:.3f}")
+    print("wrote " + ", ".join(outputs))
+
+
+def run(args: argparse.Namespace) -> int:
+    """Learn a network from bags; see the module docstring for the exit status."""
+    from ebn_core.network_file import save_network
+    from ebn_core.tree import save_tree
+
+    outputs = [Path(args.output)] + ([Path(args.tree_out)] if args.tree_out else [])
+    for output in outputs:
+        if output.exists() and not args.force:
+            return _fail(f"{output} exists; use --force to overwrite it")
+    try:
+        goals = load_goals(args.goals)
+        skill = _skill(args)
+        started = time.perf_counter()
+        demonstrations, skipped = load_demonstrations(args.bags, skill=skill)
+        read_seconds = time.perf_counter() - started
+        if not demonstrations:
+            for path, reason in skipped:
+                print(f"ebn learn: skipped {path}: {reason}", file=sys.stderr)
+            return _fail(f"no usable demonstrations in {' '.join(args.bags)}")
+        learner = Learner(
+            goals,
+            discretization=args.discretization,
+            method=args.method,
+            resources=args.resources,
+            overlap=args.overlap,
+            effect_threshold=args.effect_threshold,
+            seed=args.seed,
+        )
+        result = learner.fit(demonstrations)
+    except (GoalsError, DiscretizationError, FuzzyError, LearnError) as error:
+        return _fail(str(error))
+    if args.tree_out and result.tree is None:
+        return _fail("--tree-out needs --method tree (the trivial method learns no tree)")
+    for output in outputs:
+        output.parent.mkdir(parents=True, exist_ok=True)
+    save_network(result.network, outputs[0])
+    if args.tree_out and result.tree is not None:
+        save_tree(result.tree, outputs[1])
+    data = report(result, skipped, read_seconds)
+    data["outputs"] = [str(output) for output in outputs]
+    if args.json:
+        print(json.dumps(data, indent=2))
+    else:
+        _print_text(data, data["outputs"])
+    return EXIT_SKIPPED if skipped else 0
