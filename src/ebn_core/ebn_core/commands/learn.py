@@ -46,7 +46,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--overlap",
         type=float,
         default=DEFAULT_OVERLAP,
-        help=f"soft-edge width relative to the narrower neighbouring interval, 0..1 (default {DEFAULT_OVERLAP})",
+        help=f"soft-edge width, a fraction of the narrower neighbouring interval (default {DEFAULT_OVERLAP})",
     )
     parser.add_argument(
         "--effect-threshold",
@@ -129,7 +129,8 @@ def _print_text(data: dict[str, Any], outputs: list[str]) -> None:
         name = f" ({tree['resource']})" if tree["resource"] else ""
         print(
             f"tree{name}: {tree['leaves']} leaves, accuracy {accuracy} by {tree['cv_folds']}-fold CV "
-            f"grouped by demonstration (min_samples_leaf {tree['min_samples_leaf']}, ccp_alpha {tree['ccp_alpha']:.4g})"
+            f"grouped by demonstration (min_samples_leaf {tree['min_samples_leaf']}, "
+            f"ccp_alpha {tree['ccp_alpha']:.4g})"
         )
     times = ", ".join(f"{stage} {seconds:.3f}" for stage, seconds in data["times_s"].items())
     print(f"time (s): {times}; total {data['total_s']:.3f}")
