@@ -95,8 +95,13 @@ class _ClonedPolicy:
 class KNearestNeighboursPolicy(_ClonedPolicy):
     """Behaviour cloning with k-nearest neighbours (uniform vote) on standardised raw percepts."""
 
-    def __init__(self, model: KNeighborsClassifier, scaler: StandardScaler, points: npt.NDArray[np.float64],
-                 targets: npt.NDArray[np.int64]) -> None:
+    def __init__(
+        self,
+        model: KNeighborsClassifier,
+        scaler: StandardScaler,
+        points: npt.NDArray[np.float64],
+        targets: npt.NDArray[np.int64],
+    ) -> None:
         super().__init__(scaler, model.classes_)
         self.model = model
         self.scaler = scaler

@@ -169,6 +169,24 @@ EXPERIMENTS: dict[
 }
 
 
+def _register_protocol_experiments() -> None:
+    """exp1 .. exp4 and all: learn from the teacher, execute, write results (ebn_core.experiments)."""
+    from functools import partial
+
+    from ebn_core.experiments import command
+
+    helps = {"exp1": "go to ball: success vs demonstrations (figure 2, table 1)",
+             "exp2": "avoid obstacle: success vs demonstrations (figure 3)",
+             "exp3": "both goals among 6/8/10 obstacles (table 2)",
+             "exp4": "go to ball with noisy percepts (figure 4)",
+             "all": "every experiment, in one pool of processes"}
+    for name in command.CHOICES:
+        EXPERIMENTS[name] = (helps[name], command.add_arguments, partial(command.run, name))
+
+
+_register_protocol_experiments()
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """One sub-parser per registered experiment."""
     sub = parser.add_subparsers(dest="experiment", metavar="EXPERIMENT", required=True)
