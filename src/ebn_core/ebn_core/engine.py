@@ -22,7 +22,7 @@ import numpy.typing as npt
 
 from ebn_core.links import Links, build_links
 from ebn_core.logic import check_t_norm
-from ebn_core.network import GLOBAL_RESOURCE, Network, Parameters
+from ebn_core.network import GLOBAL_RESOURCE, Literal, Network, Parameters
 
 try:
     from numba import njit
@@ -83,93 +83,41 @@ def goal_strength(relevance: float, importance: float, p: float) -> float:
 
 
 @njit(cache=True)
-def _executability(literal_truth, precondition, product):  # type: ignore[no-untyped-def]
-    """e_k = t-norm of the precondition literals (index -1 pads a row; empty -> 1)."""
-    modules, width = precondition.shape
-    e = np.ones(modules)
-    for k in range(modules):
+def _conjunctions(literal_truth, rows, product):  # type: ignore[no-untyped-def]
+    """The t-norm of each row of literal indices (-1 pads a row; an empty row is true)."""
+    count, width = rows.shape
+    result = np.ones(count)
+    for row in range(count):
         value = 1.0
         for column in range(width):
-            literal = precondition[k, column]
+            literal = rows[row, column]
             if literal < 0:
                 break
-            if product:
-                value *= literal_truth[literal]
-            elif literal_truth[literal] < value:
-                value = literal_truth[literal]
-        e[k] = value
-    return e
-
-
-@njit(cache=True)
-def _stronger(candidate, best):  # type: ignore[no-untyped-def]
-    """The strongest-path order: larger |x|; on equal |x| the larger x (so order never matters)."""
-    a = abs(candidate)
-    b = abs(best)
-    return a > b or (a == b and candidate > best)
-
-
-@njit(cache=True)
-def _goal_base(modules, goals, goal_module, goal_goal, goal_weight, strength):  # type: ignore[no-untyped-def]
-    """Strongest goal / protected-goal contribution per (module, goal); constant within a tick."""
-    base = np.zeros((modules, goals))
-    for i in range(len(goal_module)):
-        k = goal_module[i]
-        g = goal_goal[i]
-        contribution = goal_weight[i] * strength[g]
-        if _stronger(contribution, base[k, g]):
-            base[k, g] = contribution
-    return base
-
-
-@njit(cache=True)
-def _spread(  # type: ignore[no-untyped-def]
-    base, link_target, link_source, link_factor, goal_activation, activation, e, h,
-    beta, sigmoid, sigmoid_lambda, sigmoid_mu, scratch,
-):
-    """One synchronous spreading step; updates goal_activation, activation, h in place."""
-    modules, goals = base.shape
-    if sigmoid:
-        for k in range(modules):
-            for g in range(goals):
-                scratch[k, g] = 1.0 / (1.0 + math.exp(sigmoid_lambda * (sigmoid_mu - goal_activation[k, g])))
-    else:
-        scratch[:, :] = goal_activation
-    goal_activation[:, :] = base
-    for i in range(len(link_target)):
-        k = link_target[i]
-        l = link_source[i]
-        factor = link_factor[i]
-        for g in range(goals):
-            contribution = factor * scratch[l, g]
-            if _stronger(contribution, goal_activation[k, g]):
-                goal_activation[k, g] = contribution
-    for k in range(modules):
-        total = 0.0
-        for g in range(goals):
-            total += goal_activation[k, g]
-        activation[k] = beta * activation[k] + total
-        h[k] = activation[k] * e[k]
+            value = value * literal_truth[literal] if product else min(value, literal_truth[literal])
+        result[row] = value
+    return result
 
 
 @njit(cache=True)
 def _select(  # type: ignore[no-untyped-def]
-    h, need_start, need_resource, need_units, capacities, thresholds,
-    theta, theta_decay, subtractive, threshold_floor, epsilon, sequential, ran,
+    h, need_start, need_resource, need_units, capacities, thresholds, settings, switches, ran
 ):
     """One resource pass over execution values h; returns how many modules ran (written to ran).
 
     Candidates (h >= epsilon) in descending h, ties by module order; a candidate runs when for
     every resource it needs h > theta_rho and enough units are free, binding all or nothing.
-    Afterwards bound resources reset to theta and resources a tried candidate needed but that
-    stayed unbound decay (multiplicatively or subtractively, not below the floor).
+    Afterwards bound resources reset to theta, and resources that a tried candidate needed but
+    that stayed unbound decay (multiplicatively or subtractively, not below the floor).
     """
+    theta, theta_decay, threshold_floor, epsilon = settings[4], settings[5], settings[6], settings[7]
+    subtractive, sequential = switches[2], switches[3]
     resources = len(capacities)
     free = capacities.copy()
     bound = np.zeros(resources, dtype=np.bool_)
     needed = np.zeros(resources, dtype=np.bool_)
     count = 0
     candidates = np.nonzero(h >= epsilon)[0]
+    # mergesort is stable: equal h keep module order
     order = candidates[np.argsort(-h[candidates], kind="mergesort")]
     for k in order:
         runs = True
@@ -197,22 +145,109 @@ def _select(  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _run(  # type: ignore[no-untyped-def]
-    steps_allowed, base, link_target, link_source, link_factor, goal_activation, activation, e, h,
-    beta, sigmoid, sigmoid_lambda, sigmoid_mu,
-    need_start, need_resource, need_units, capacities, thresholds,
-    theta, theta_decay, subtractive, threshold_floor, epsilon, sequential, ran,
+def _tick_kernel(  # type: ignore[no-untyped-def]
+    truth, steps_allowed,
+    precondition, relevance, importance,
+    goal_module, goal_goal, goal_weight,
+    link_start, link_source, link_factor_index, link_weight,
+    need_start, need_resource, need_units, capacities,
+    goal_activation, activation, thresholds,
+    settings, switches,
+    e, h, ran,
 ):
-    """Up to ``steps_allowed`` (spreading step + pass); returns (steps taken, modules that ran)."""
-    scratch = np.empty_like(goal_activation)
+    """Up to ``steps_allowed`` (spreading step + resource pass) for one truth vector.
+
+    Updates goal_activation, activation and thresholds in place, writes e and h of the last step
+    and the modules that ran; returns (steps taken, how many ran).
+    """
+    beta, p, sigmoid_lambda, sigmoid_mu = settings[0], settings[1], settings[2], settings[3]
+    product, sigmoid = switches[0], switches[1]
+    propositions = len(truth)
+    modules, goals = goal_activation.shape
+
+    for index in range(propositions):
+        if not math.isfinite(truth[index]):
+            return -1, 0  # the caller reports it; nothing has been changed
+    # Everything that depends only on the situation is computed once per tick.
+    literal_truth = np.empty(2 * propositions)
+    for index in range(propositions):
+        literal_truth[index] = truth[index]
+        literal_truth[propositions + index] = 1.0 - truth[index]
+    e[:] = _conjunctions(literal_truth, precondition, product)
+    strength = _conjunctions(literal_truth, relevance, product)
+    for g in range(goals):
+        strength[g] = (strength[g] * importance[g]) ** (2.0 * p)
+    # The strongest path keeps the largest |contribution| with its sign, which is the larger of
+    # the largest positive and the most negative contribution (the positive one on a tie); both
+    # start at 0, the value of a module without links. max/min need no data-dependent branch.
+    base_positive = np.zeros((modules, goals))
+    base_negative = np.zeros((modules, goals))
+    for i in range(len(goal_module)):
+        k = goal_module[i]
+        g = goal_goal[i]
+        contribution = goal_weight[i] * strength[g]
+        base_positive[k, g] = max(base_positive[k, g], contribution)
+        base_negative[k, g] = min(base_negative[k, g], contribution)
+    links = len(link_source)
+    # (gamma ex)(1 - tau(q)) for a successor, (-delta ex) tau(q) for a conflictor: a table of
+    # 1 - tau for every literal followed by tau for every literal, indexed per link
+    factor_table = np.empty(4 * propositions)
+    for index in range(2 * propositions):
+        factor_table[index] = 1.0 - literal_truth[index]
+        factor_table[2 * propositions + index] = literal_truth[index]
+    link_factor = np.empty(links)
+    for i in range(links):
+        link_factor[i] = link_weight[i] * factor_table[link_factor_index[i]]
+
+    source = np.empty((goals, modules))  # sigma(A_l[g]) of the previous step, one row per goal
     for step in range(steps_allowed):
-        _spread(
-            base, link_target, link_source, link_factor, goal_activation, activation, e, h,
-            beta, sigmoid, sigmoid_lambda, sigmoid_mu, scratch,
-        )
+        # synchronous: every module reads the previous step's A_l[g]
+        for l in range(modules):
+            for g in range(goals):
+                value = goal_activation[l, g]
+                if sigmoid:
+                    value = 1.0 / (1.0 + math.exp(sigmoid_lambda * (sigmoid_mu - value)))
+                source[g, l] = value
+        for g in range(goals):
+            row = source[g]
+            for k in range(modules):
+                # four independent max/min chains: the loop is bound by their latency otherwise
+                p0 = base_positive[k, g]
+                n0 = base_negative[k, g]
+                p1 = p2 = p3 = 0.0
+                n1 = n2 = n3 = 0.0
+                i = link_start[k]
+                end = link_start[k + 1]
+                while i + 4 <= end:
+                    c0 = link_factor[i] * row[link_source[i]]
+                    c1 = link_factor[i + 1] * row[link_source[i + 1]]
+                    c2 = link_factor[i + 2] * row[link_source[i + 2]]
+                    c3 = link_factor[i + 3] * row[link_source[i + 3]]
+                    p0 = max(p0, c0)
+                    p1 = max(p1, c1)
+                    p2 = max(p2, c2)
+                    p3 = max(p3, c3)
+                    n0 = min(n0, c0)
+                    n1 = min(n1, c1)
+                    n2 = min(n2, c2)
+                    n3 = min(n3, c3)
+                    i += 4
+                while i < end:
+                    c0 = link_factor[i] * row[link_source[i]]
+                    p0 = max(p0, c0)
+                    n0 = min(n0, c0)
+                    i += 1
+                positive = max(max(p0, p1), max(p2, p3))
+                negative = min(min(n0, n1), min(n2, n3))
+                goal_activation[k, g] = positive if positive >= -negative else negative
+        for k in range(modules):
+            total = 0.0
+            for g in range(goals):
+                total += goal_activation[k, g]
+            activation[k] = beta * activation[k] + total
+            h[k] = activation[k] * e[k]
         count = _select(
-            h, need_start, need_resource, need_units, capacities, thresholds,
-            theta, theta_decay, subtractive, threshold_floor, epsilon, sequential, ran,
+            h, need_start, need_resource, need_units, capacities, thresholds, settings, switches, ran
         )
         if count > 0:
             return step + 1, count
@@ -244,58 +279,54 @@ class Engine:
         propositions = len(network.propositions)
         self._propositions = propositions
 
-        def literal_index(proposition: str, negated: bool, where: str) -> int:
-            if proposition not in index:
-                raise EngineError(f"{where}: unknown proposition {proposition!r}")
-            # literal truth vector: tau(p) at p, 1 - tau(p) at P + p
-            return index[proposition] + (propositions if negated else 0)
+        def literal_rows(rows: list[tuple[Literal, ...]], where: list[str]) -> npt.NDArray[np.int32]:
+            # literal truth vector: tau(p) at p, 1 - tau(p) at P + p; -1 pads a row
+            width = max((len(row) for row in rows), default=0)
+            table = np.full((len(rows), max(width, 1)), -1, dtype=np.int32)
+            for r, row in enumerate(rows):
+                for column, literal in enumerate(row):
+                    if literal.proposition not in index:
+                        raise EngineError(f"{where[r]}: unknown proposition {literal.proposition!r}")
+                    table[r, column] = index[literal.proposition] + (propositions if literal.negated else 0)
+            return table
 
         modules = network.modules
-        width = max((len(module.precondition) for module in modules), default=0)
-        precondition = np.full((len(modules), max(width, 1)), -1, dtype=np.int32)
-        for k, module in enumerate(modules):
-            for column, literal in enumerate(module.precondition):
-                precondition[k, column] = literal_index(
-                    literal.proposition, literal.negated, f"module {module.name!r} precondition"
-                )
-        self._precondition = precondition
-        self._product = parameters.t_norm == "product"
+        self._precondition = literal_rows(
+            [module.precondition for module in modules], [f"module {m.name!r} precondition" for m in modules]
+        )
+        self._relevance = literal_rows(
+            [goal.relevance for goal in network.goals], [f"goal {g.name!r} relevance" for g in network.goals]
+        )
+        self._importance = np.array([float(goal.importance) for goal in network.goals], dtype=np.float64)
 
-        self._relevance = [
-            [
-                literal_index(literal.proposition, literal.negated, f"goal {goal.name!r} relevance")
-                for literal in goal.relevance
-            ]
-            for goal in network.goals
-        ]
-        self._importance = [float(goal.importance) for goal in network.goals]
-
-        gamma, delta = parameters.gamma, parameters.delta
+        gamma, delta = float(parameters.gamma), float(parameters.delta)
         links = self.links
-        self._goal_module = np.concatenate([links.goal.module, links.protected_goal.module]).astype(np.int64)
-        self._goal_goal = np.concatenate([links.goal.goal, links.protected_goal.goal]).astype(np.int64)
-        # same order of multiplication as the reference: (gamma * ex) * u and (-delta * ex) * u
+        self._goal_module = np.concatenate([links.goal.module, links.protected_goal.module]).astype(np.int32)
+        self._goal_goal = np.concatenate([links.goal.goal, links.protected_goal.goal]).astype(np.int32)
+        # same order of multiplication as the reference: (gamma ex) u and (-delta ex) u
         self._goal_weight = np.concatenate(
             [gamma * links.goal.probability, -delta * links.protected_goal.probability]
         )
         successor, conflictor = links.successor, links.conflictor
-        target = np.concatenate([successor.target, conflictor.target]).astype(np.int64)
-        order = np.argsort(target, kind="stable")  # grouped by target: writes stay local
-        self._link_target = target[order]
-        self._link_source = np.concatenate([successor.source, conflictor.source]).astype(np.int64)[order]
+        target = np.concatenate([successor.target, conflictor.target])
+        order = np.argsort(target, kind="stable")  # grouped by receiving module (CSR rows)
+        self._link_start = np.zeros(len(modules) + 1, dtype=np.int64)
+        np.cumsum(np.bincount(target, minlength=len(modules)), out=self._link_start[1:])
+        self._link_source = np.concatenate([successor.source, conflictor.source])[order].astype(np.int32)
         q_literal = np.concatenate([
             successor.proposition + np.where(successor.negated, propositions, 0),
             conflictor.proposition + np.where(conflictor.negated, propositions, 0),
-        ]).astype(np.int64)
-        self._link_literal = q_literal[order]
+        ])
+        # index into the kernel's factor table: 1 - tau(q) for successors, tau(q) for conflictors
+        conflictor_offset = np.concatenate(
+            [np.zeros(len(successor), dtype=np.int64), np.full(len(conflictor), 2 * propositions)]
+        )
+        self._link_factor_index = (q_literal + conflictor_offset)[order].astype(np.int32)
         self._link_weight = np.concatenate(
             [gamma * successor.probability, -delta * conflictor.probability]
         )[order]
-        self._link_is_successor = np.concatenate(
-            [np.ones(len(successor), dtype=np.bool_), np.zeros(len(conflictor), dtype=np.bool_)]
-        )[order]
 
-        declared = {resource.name: resource for resource in network.resources}
+        declared = {resource.name for resource in network.resources}
         names: list[str] = [resource.name for resource in network.resources]
         capacities: list[float] = [float(resource.capacity) for resource in network.resources]
         if any(not module.resources for module in modules) and GLOBAL_RESOURCE not in declared:
@@ -318,8 +349,29 @@ class Engine:
         self._need_start = np.asarray(need_start, dtype=np.int64)
         self._need_resource = np.asarray(need_resource, dtype=np.int64)
         self._need_units = np.asarray(need_units, dtype=np.float64)
+        self._settings = np.array(
+            [
+                parameters.beta, parameters.p, parameters.sigmoid_lambda, parameters.sigmoid_mu,
+                parameters.theta, parameters.theta_decay, parameters.threshold_floor, parameters.epsilon,
+            ],
+            dtype=np.float64,
+        )
+        self._switches = np.array(
+            [
+                parameters.t_norm == "product", bool(parameters.sigmoid),
+                parameters.decay == "subtractive", parameters.selection == "sequential",
+            ],
+            dtype=np.bool_,
+        )
         self._module_names = tuple(module.name for module in modules)
         self._proposition_names = tuple(proposition.name for proposition in network.propositions)
+
+    @property
+    def nbytes(self) -> int:
+        """Bytes held by the compiled arrays and the state (the engine's memory for a network)."""
+        return sum(
+            value.nbytes for value in vars(self).values() if isinstance(value, np.ndarray)
+        )
 
     def reset(self) -> None:
         """Forget all activation and set every threshold back to theta."""
@@ -346,8 +398,7 @@ class Engine:
     @property
     def thresholds(self) -> dict[str, float]:
         """Current threshold theta_rho per resource."""
-        pairs = zip(self._resource_names, self._thresholds, strict=True)
-        return {name: float(value) for name, value in pairs}
+        return dict(zip(self._resource_names, self._thresholds.tolist(), strict=True))
 
     @property
     def activation(self) -> FloatArray:
@@ -359,48 +410,28 @@ class Engine:
         """Activation per module and goal, A_k[g], shape (modules, goals) (a copy)."""
         return self._goal_activation.copy()
 
-    def _literal_truth(self, truth: npt.ArrayLike) -> FloatArray:
-        values = np.asarray(truth, dtype=np.float64)
+    def _advance(self, truth: npt.ArrayLike, steps_allowed: int) -> Tick:
+        values = np.ascontiguousarray(truth, dtype=np.float64)
         if values.shape != (self._propositions,):
             raise EngineError(f"truth must have shape ({self._propositions},), got {values.shape}")
-        return np.concatenate([values, 1.0 - values])
-
-    def _strengths(self, literal_truth: FloatArray) -> FloatArray:
-        product = self._product
-        strengths = np.zeros(len(self._importance), dtype=np.float64)
-        for g, (literals, importance) in enumerate(zip(self._relevance, self._importance, strict=True)):
-            relevance = 1.0
-            for literal in literals:
-                value = float(literal_truth[literal])
-                relevance = relevance * value if product else min(relevance, value)
-            strengths[g] = goal_strength(relevance, importance, self.parameters.p)
-        return strengths
-
-    def _advance(self, truth: npt.ArrayLike, steps_allowed: int) -> Tick:
-        parameters = self.parameters
-        literal_truth = self._literal_truth(truth)
-        e = _executability(literal_truth, self._precondition, self._product)
-        base = _goal_base(
-            len(self._module_names), len(self._importance),
-            self._goal_module, self._goal_goal, self._goal_weight, self._strengths(literal_truth),
+        modules = len(self._module_names)
+        e = np.empty(modules, dtype=np.float64)
+        h = np.zeros(modules, dtype=np.float64)
+        ran = np.empty(modules, dtype=np.int64)
+        steps, count = _tick_kernel(
+            values, steps_allowed,
+            self._precondition, self._relevance, self._importance,
+            self._goal_module, self._goal_goal, self._goal_weight,
+            self._link_start, self._link_source, self._link_factor_index, self._link_weight,
+            self._need_start, self._need_resource, self._need_units, self._capacities,
+            self._goal_activation, self._activation, self._thresholds,
+            self._settings, self._switches,
+            e, h, ran,
         )
-        q_truth = literal_truth[self._link_literal]
-        # (gamma ex)(1 - tau(q)) for successors, (-delta ex) tau(q) for conflictors: fixed in a tick
-        link_factor = self._link_weight * np.where(self._link_is_successor, 1.0 - q_truth, q_truth)
-        h = np.zeros(len(self._module_names), dtype=np.float64)
-        ran = np.zeros(len(self._module_names), dtype=np.int64)
-        steps, count = _run(
-            steps_allowed, base, self._link_target, self._link_source, link_factor,
-            self._goal_activation, self._activation, e, h,
-            float(parameters.beta), bool(parameters.sigmoid),
-            float(parameters.sigmoid_lambda), float(parameters.sigmoid_mu),
-            self._need_start, self._need_resource, self._need_units, self._capacities, self._thresholds,
-            float(parameters.theta), float(parameters.theta_decay), parameters.decay == "subtractive",
-            float(parameters.threshold_floor), float(parameters.epsilon),
-            parameters.selection == "sequential", ran,
-        )
+        if steps < 0:
+            raise EngineError("truth values must be finite (NaN or inf given)")
         return Tick(
-            ran=tuple(int(k) for k in ran[:count]),
+            ran=tuple(ran[:count].tolist()),
             activation=self._activation.copy(),
             executability=e,
             execution_value=h,

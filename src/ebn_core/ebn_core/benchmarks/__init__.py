@@ -1,0 +1,2 @@
+"""Benchmarks behind ``ebn bench``: one module per subject (engine, sim, learn), each with
+``add_arguments(parser)`` and ``run(args) -> int``."""

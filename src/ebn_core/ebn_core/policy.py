@@ -1,0 +1,90 @@
+"""A network as a behaviour: percepts in, one command out (the one adapter everyone uses).
+
+The executor node, ``ebn replay`` and the experiments all run a network through
+:class:`NetworkPolicy`: percepts -> truth values (:class:`~ebn_core.logic.TruthFunction`) -> one
+control tick (:class:`~ebn_core.engine.Engine`) -> the actions of the modules that ran.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+import numpy.typing as npt
+
+from ebn_core.actions import IDLE, TURN_LEFT, TURN_RIGHT, WALK, Command
+from ebn_core.demonstration import Situation
+from ebn_core.engine import Engine, Tick
+from ebn_core.logic import TruthFunction
+from ebn_core.network import Network, Parameters
+
+
+class NetworkPolicy:
+    """Runs a network on percept vectors, one control tick per call.
+
+    ``parameters`` override the network's own. :attr:`last_tick` holds the engine's outcome of
+    the last call (None before the first, and after a call with invalid percepts).
+    """
+
+    def __init__(self, network: Network, parameters: Parameters | None = None):
+        self.network = network
+        self.engine = Engine(network, parameters)
+        self.truth_function = TruthFunction(network.propositions)
+        self.last_tick: Tick | None = None
+        self.last_truth: npt.NDArray[np.float64] | None = None
+
+    @property
+    def parameters(self) -> Parameters:
+        """The parameters the engine runs with."""
+        return self.engine.parameters
+
+    def reset(self, situation: Situation | None = None) -> None:
+        """Start a new episode: forget activations and thresholds (the situation is not needed)."""
+        del situation  # part of the policy interface; a network has no per-situation state
+        self.engine.reset()
+        self.last_tick = None
+        self.last_truth = None
+
+    def __call__(self, percepts: npt.ArrayLike, extra: Mapping[str, float] | None = None) -> Command:
+        """The command for one percept vector (protocol order); idle when percepts are not finite.
+
+        A vector of the wrong shape raises :class:`~ebn_core.logic.LogicError` (a programming
+        error, unlike a lost percept).
+
+        ``extra`` gives the truth of propositions that have no membership (0 when absent).
+        """
+        values = np.asarray(percepts, dtype=np.float64)
+        if not np.all(np.isfinite(values)):
+            # a robot that loses its percepts stops rather than acting on stale activation
+            self.last_tick = None
+            self.last_truth = None
+            return IDLE
+        truth = self.truth_function(values, extra)
+        tick = self.engine.tick(truth)
+        self.last_truth = truth
+        self.last_tick = tick
+        return command_of(self.network, tick)
+
+    def ran_names(self) -> tuple[str, ...]:
+        """Names of the modules that ran in the last tick."""
+        if self.last_tick is None:
+            return ()
+        names = self.engine.module_names
+        return tuple(names[k] for k in self.last_tick.ran)
+
+
+def command_of(network: Network, tick: Tick) -> Command:
+    """The command of the modules that ran, in binding order (highest h first).
+
+    A module whose action contradicts one already taken (a turn the other way) is left out: only
+    possible when turn left and turn right sit on different resources.
+    """
+    walk = False
+    turn = 0
+    for k in tick.ran:
+        action = network.modules[k].action
+        if action == WALK:
+            walk = True
+        elif action in (TURN_LEFT, TURN_RIGHT) and turn == 0:
+            turn = 1 if action == TURN_LEFT else -1
+    return Command(walk, turn)
