@@ -15,6 +15,12 @@ goals:
     relevance: []            # literals; "not p" negates
 ```
 
+An optional ``percepts`` list names the percepts the skill's behaviour depends on (default: all
+four); the learner discretizes only those. It is the user's knowledge of the task, like the
+goals: in experiment 2 the ball always lies straight behind the obstacle, so the demonstrations
+cannot tell "turn away from the obstacle" from "turn away from the ball", and a network that
+learned the latter fails once the two part (experiment 3).
+
 A proposition's membership is 1 wherever its crisp condition holds and falls to 0 across
 ``soft`` outside it, so a goal the protocol calls reached is fully true. The goal propositions are
 added to the vocabulary in which the learner estimates effects, so a module whose action makes
@@ -46,6 +52,7 @@ class GoalSet:
     propositions: tuple[Proposition, ...]
     goals: tuple[Goal, ...]
     source: str = ""
+    percepts: tuple[str, ...] = PERCEPT_NAMES
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -161,7 +168,14 @@ def parse_goals(document: Any, source: str = "<goals>") -> GoalSet:
     names = [goal.name for goal in goals]
     if len(set(names)) != len(names):
         raise GoalsError(f"{source}: goal names must be unique")
-    return GoalSet(tuple(propositions), tuple(goals), source)
+    raw_percepts = document.get("percepts", list(PERCEPT_NAMES))
+    if not isinstance(raw_percepts, list) or not raw_percepts:
+        raise GoalsError(f"{source}: 'percepts' must be a non-empty list of percept names")
+    for percept in raw_percepts:
+        if percept not in PERCEPT_NAMES:
+            raise GoalsError(f"{source}: percepts: {percept!r} is not one of {', '.join(PERCEPT_NAMES)}")
+    percepts = tuple(name for name in PERCEPT_NAMES if name in raw_percepts)
+    return GoalSet(tuple(propositions), tuple(goals), source, percepts)
 
 
 def load_goals(name_or_path: str | Path) -> GoalSet:

@@ -29,7 +29,7 @@ import glob
 import os
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Final
 
@@ -38,7 +38,13 @@ import numpy.typing as npt
 
 from ebn_core.actions import TURN_LEFT, TURN_RIGHT, WALK
 from ebn_core.demonstration import Demonstration
-from ebn_core.discretize import MDLP, Discretization, load_discretization, mdlp_discretization
+from ebn_core.discretize import (
+    MDLP,
+    Discretization,
+    PerceptIntervals,
+    load_discretization,
+    mdlp_discretization,
+)
 from ebn_core.effects import DEFAULT_THRESHOLD, effect_probabilities, effects_of, transitions
 from ebn_core.fuzzy import DEFAULT_OVERLAP, FuzzyVocabulary, fuzzify
 from ebn_core.goals import GoalSet, load_goals
@@ -208,10 +214,17 @@ class Learner:
 
     def _discretize(self, pairs: _Pairs) -> Discretization:
         if isinstance(self.discretization, Discretization):
-            return self.discretization
-        if str(self.discretization) == MDLP:
-            return mdlp_discretization(pairs.percepts[pairs.step_rows], np.asarray(pairs.step_labels))
-        return load_discretization(self.discretization)
+            found = self.discretization
+        elif str(self.discretization) == MDLP:
+            found = mdlp_discretization(pairs.percepts[pairs.step_rows], np.asarray(pairs.step_labels))
+        else:
+            found = load_discretization(self.discretization)
+        # Only the percepts the goals file says the skill depends on are split.
+        kept = tuple(
+            entry if entry.percept in self.goals.percepts else PerceptIntervals(entry.percept, ())
+            for entry in found.percepts
+        )
+        return replace(found, percepts=kept)
 
     def _tree_specs(
         self, pairs: _Pairs, states: npt.NDArray[np.int64], sizes: list[int]

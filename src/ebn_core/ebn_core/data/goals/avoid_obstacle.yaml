@@ -13,3 +13,7 @@ goals:
     condition: [obstacle_clear]
     importance: 1.0
     relevance: [not obstacle_clear]
+# The skill depends on the obstacle only. In experiment 2 the ball lies straight behind the
+# obstacle, so without this the tree may as well learn "turn away from the ball" (the two bearings
+# are almost equal in every demonstration), which fails once obstacles and ball part (experiment 3).
+percepts: [obstacle.distance, obstacle.bearing]
