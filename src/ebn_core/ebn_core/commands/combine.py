@@ -6,6 +6,7 @@ import argparse
 import json
 import sys
 from pathlib import Path
+from typing import Any
 
 from ebn_core.combine import CombineError, combine_networks, parse_importance
 
@@ -43,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
         return 1
     output.parent.mkdir(parents=True, exist_ok=True)
     save_network(combined, output)
-    summary = {
+    summary: dict[str, Any] = {
         "goals": {goal.name: goal.importance for goal in combined.goals},
         "modules": len(combined.modules),
         "propositions": len(combined.propositions),
