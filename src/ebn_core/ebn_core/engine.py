@@ -13,7 +13,7 @@ contributions are equally strong.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Final
 
@@ -100,7 +100,7 @@ def _conjunctions(literal_truth, rows, product):  # type: ignore[no-untyped-def]
 
 @njit(cache=True)
 def _select(  # type: ignore[no-untyped-def]
-    h, need_start, need_resource, need_units, capacities, thresholds, settings, switches, ran
+    h, need_start, need_resource, need_units, capacities, thresholds, settings, switches, ran, free
 ):
     """One resource pass over execution values h; returns how many modules ran (written to ran).
 
@@ -112,7 +112,7 @@ def _select(  # type: ignore[no-untyped-def]
     theta, theta_decay, threshold_floor, epsilon = settings[4], settings[5], settings[6], settings[7]
     subtractive, sequential = switches[2], switches[3]
     resources = len(capacities)
-    free = capacities.copy()
+    free[:] = capacities
     bound = np.zeros(resources, dtype=np.bool_)
     needed = np.zeros(resources, dtype=np.bool_)
     count = 0
@@ -199,6 +199,7 @@ def _tick_kernel(  # type: ignore[no-untyped-def]
     for i in range(links):
         link_factor[i] = link_weight[i] * factor_table[link_factor_index[i]]
 
+    free = np.empty(len(capacities))
     source = np.empty((goals, modules))  # sigma(A_l[g]) of the previous step, one row per goal
     for step in range(steps_allowed):
         # synchronous: every module reads the previous step's A_l[g]
@@ -247,11 +248,88 @@ def _tick_kernel(  # type: ignore[no-untyped-def]
             activation[k] = beta * activation[k] + total
             h[k] = activation[k] * e[k]
         count = _select(
-            h, need_start, need_resource, need_units, capacities, thresholds, settings, switches, ran
+            h, need_start, need_resource, need_units, capacities, thresholds, settings, switches, ran, free
         )
         if count > 0:
             return step + 1, count
     return steps_allowed, 0
+
+
+@dataclass(frozen=True)
+class Selection:
+    """The outcome of one resource pass: who ran, the thresholds after it, the units left free."""
+
+    ran: tuple[int, ...]
+    thresholds: dict[str, float]
+    free: dict[str, float]
+
+
+def select(
+    execution_values: Sequence[float],
+    needs: Sequence[Mapping[str, int]],
+    capacities: Mapping[str, float],
+    thresholds: Mapping[str, float],
+    parameters: Parameters | None = None,
+) -> Selection:
+    """One resource pass (the engine's own) over given execution values h, as a pure function.
+
+    ``needs[k]`` maps resource names to the units module k needs (empty: the implicit global
+    resource, unlimited, starting at theta unless ``thresholds`` says otherwise).
+    """
+    parameters = parameters if parameters is not None else Parameters()
+    check_parameters(parameters)
+    names = list(capacities)
+    capacity = [float(capacities[name]) for name in names]
+    if any(not need for need in needs) and GLOBAL_RESOURCE not in capacities:
+        names.append(GLOBAL_RESOURCE)
+        capacity.append(math.inf)
+    position = {name: r for r, name in enumerate(names)}
+    need_start, need_resource, need_units = [0], [], []
+    for k, need in enumerate(needs):
+        for name, units in (dict(need) or {GLOBAL_RESOURCE: 1}).items():
+            if name not in position:
+                raise EngineError(f"module {k}: unknown resource {name!r}")
+            need_resource.append(position[name])
+            need_units.append(float(units))
+        need_start.append(len(need_resource))
+    current = np.array([float(thresholds.get(name, parameters.theta)) for name in names], dtype=np.float64)
+    h = np.ascontiguousarray(execution_values, dtype=np.float64)
+    if h.shape != (len(needs),):
+        raise EngineError(f"{len(needs)} modules need {len(needs)} execution values, got shape {h.shape}")
+    ran = np.empty(len(needs), dtype=np.int64)
+    free = np.empty(len(names), dtype=np.float64)
+    count = _select(
+        h, np.asarray(need_start, dtype=np.int64), np.asarray(need_resource, dtype=np.int64),
+        np.asarray(need_units, dtype=np.float64), np.asarray(capacity, dtype=np.float64), current,
+        _settings(parameters), _switches(parameters), ran, free,
+    )
+    return Selection(
+        ran=tuple(ran[:count].tolist()),
+        thresholds=dict(zip(names, current.tolist(), strict=True)),
+        free=dict(zip(names, free.tolist(), strict=True)),
+    )
+
+
+def _settings(parameters: Parameters) -> FloatArray:
+    """The kernel's real-valued parameters, in the order it reads them."""
+    return np.array(
+        [
+            parameters.beta, parameters.p, parameters.sigmoid_lambda, parameters.sigmoid_mu,
+            parameters.theta, parameters.theta_decay, parameters.threshold_floor, parameters.epsilon,
+        ],
+        dtype=np.float64,
+    )
+
+
+def _switches(parameters: Parameters) -> npt.NDArray[np.bool_]:
+    """The kernel's switches: product t-norm, sigmoid, subtractive decay, sequential selection."""
+    return np.array(
+        [
+            parameters.t_norm == "product", bool(parameters.sigmoid),
+            parameters.decay == "subtractive", parameters.selection == "sequential",
+        ],
+        dtype=np.bool_,
+    )
 
 
 class Engine:
@@ -349,20 +427,8 @@ class Engine:
         self._need_start = np.asarray(need_start, dtype=np.int64)
         self._need_resource = np.asarray(need_resource, dtype=np.int64)
         self._need_units = np.asarray(need_units, dtype=np.float64)
-        self._settings = np.array(
-            [
-                parameters.beta, parameters.p, parameters.sigmoid_lambda, parameters.sigmoid_mu,
-                parameters.theta, parameters.theta_decay, parameters.threshold_floor, parameters.epsilon,
-            ],
-            dtype=np.float64,
-        )
-        self._switches = np.array(
-            [
-                parameters.t_norm == "product", bool(parameters.sigmoid),
-                parameters.decay == "subtractive", parameters.selection == "sequential",
-            ],
-            dtype=np.bool_,
-        )
+        self._settings = _settings(parameters)
+        self._switches = _switches(parameters)
         self._module_names = tuple(module.name for module in modules)
         self._proposition_names = tuple(proposition.name for proposition in network.propositions)
 

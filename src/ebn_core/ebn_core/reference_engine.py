@@ -9,12 +9,62 @@ factor, then the source's activation) so that both pick the same strongest path 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 import numpy.typing as npt
 
-from ebn_core.engine import EngineError, Tick, check_parameters, goal_strength
+from ebn_core.engine import EngineError, Selection, Tick, check_parameters, goal_strength
 from ebn_core.network import GLOBAL_RESOURCE, Literal, Network, Parameters
+
+
+def select(
+    execution_values: Sequence[float],
+    needs: Sequence[Mapping[str, float]],
+    capacities: Mapping[str, float],
+    thresholds: Mapping[str, float],
+    parameters: Parameters | None = None,
+) -> Selection:
+    """One resource pass, step by step as the spec words it (same contract as ``engine.select``)."""
+    parameters = parameters if parameters is not None else Parameters()
+    h = [float(value) for value in execution_values]
+    needs = [dict(need) or {GLOBAL_RESOURCE: 1.0} for need in needs]
+    capacity = dict(capacities)
+    if any(GLOBAL_RESOURCE in need for need in needs):
+        capacity.setdefault(GLOBAL_RESOURCE, math.inf)
+    theta = {name: float(thresholds.get(name, parameters.theta)) for name in capacity}
+    # 1. every resource starts the pass with all its units free
+    free = {name: float(units) for name, units in capacity.items()}
+    bound: set[str] = set()
+    needed: set[str] = set()
+    # 2. candidates: h >= epsilon, in descending h, ties by module order
+    candidates = [k for k in range(len(h)) if h[k] >= parameters.epsilon]
+    candidates.sort(key=lambda k: (-h[k], k))
+    ran: list[int] = []
+    # 3. a candidate runs when, for every resource it needs, h > theta_rho and enough units are free
+    for k in candidates:
+        for name in needs[k]:
+            if name not in capacity:
+                raise EngineError(f"module {k}: unknown resource {name!r}")
+        needed.update(needs[k])
+        if all(h[k] > theta[name] and free[name] >= units for name, units in needs[k].items()):
+            for name, units in needs[k].items():
+                free[name] -= units
+                bound.add(name)
+            ran.append(k)
+            if parameters.selection == "sequential":
+                break
+    # 4. bound resources reset to theta; needed but unbound ones decay, not below the floor
+    for name in theta:
+        if name in bound:
+            theta[name] = parameters.theta
+        elif name in needed:
+            if parameters.decay == "subtractive":
+                decayed = theta[name] - parameters.theta_decay
+            else:
+                decayed = theta[name] * parameters.theta_decay
+            theta[name] = max(decayed, parameters.threshold_floor)
+    return Selection(tuple(ran), theta, free)
 
 
 class ReferenceEngine:
@@ -168,33 +218,9 @@ class ReferenceEngine:
         return e, h
 
     def _pass(self, h: list[float]) -> list[int]:
-        parameters = self.parameters
-        free = dict(self.resource_capacity)
-        bound: set[str] = set()
-        needed: set[str] = set()
-        candidates = [k for k in range(len(h)) if h[k] >= parameters.epsilon]
-        candidates.sort(key=lambda k: (-h[k], k))
-        ran: list[int] = []
-        for k in candidates:
-            needs = self.needs[k]
-            needed.update(needs)
-            if all(h[k] > self.theta[name] and free[name] >= units for name, units in needs.items()):
-                for name, units in needs.items():
-                    free[name] -= units
-                    bound.add(name)
-                ran.append(k)
-                if parameters.selection == "sequential":
-                    break
-        for name in self.theta:
-            if name in bound:
-                self.theta[name] = parameters.theta
-            elif name in needed:
-                if parameters.decay == "subtractive":
-                    decayed = self.theta[name] - parameters.theta_decay
-                else:
-                    decayed = self.theta[name] * parameters.theta_decay
-                self.theta[name] = max(decayed, parameters.threshold_floor)
-        return ran
+        selection = select(h, self.needs, self.resource_capacity, self.theta, self.parameters)
+        self.theta = selection.thresholds
+        return list(selection.ran)
 
     def _advance(self, truth: npt.ArrayLike, steps_allowed: int) -> Tick:
         values = [float(value) for value in np.asarray(truth, dtype=np.float64).reshape(-1)]
