@@ -15,8 +15,10 @@ from typing import Any, Protocol
 
 import rclpy
 import rclpy.utilities
+from rclpy.exceptions import ParameterUninitializedException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 
 
 class ParameterError(ValueError):
@@ -28,7 +30,7 @@ class ParameterSpec:
     """One ROS parameter: name, default (its type is the parameter's type) and what it means."""
 
     name: str
-    default: Any
+    default: Any  # a value, or an rclpy Parameter.Type to declare a list that may stay unset
     description: str
 
 
@@ -51,9 +53,12 @@ def declare_parameters(node: Node, specs: Sequence[ParameterSpec]) -> dict[str, 
     for spec in specs:
         try:
             node.declare_parameter(spec.name, spec.default)
-            value = node.get_parameter(spec.name).value
         except Exception as error:  # rclpy raises several types for a value of the wrong type
             raise ParameterError(f"parameter {spec.name}: {error}") from None
+        try:
+            value = node.get_parameter(spec.name).value
+        except ParameterUninitializedException:
+            value = None  # declared by type only (a list that may stay empty) and not given
         values[spec.name] = value
     return values
 
@@ -69,7 +74,8 @@ def help_text(program: str, description: str, specs: Sequence[ParameterSpec]) ->
     ]
     width = max((len(spec.name) for spec in specs), default=0)
     for spec in specs:
-        lines.append(f"  {spec.name:<{width}}  {spec.description} (default: {spec.default!r})")
+        default = "unset" if isinstance(spec.default, Parameter.Type) else repr(spec.default)
+        lines.append(f"  {spec.name:<{width}}  {spec.description} (default: {default})")
     return "\n".join(lines)
 
 

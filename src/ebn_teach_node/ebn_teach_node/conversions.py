@@ -15,7 +15,7 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Joy
 
 from ebn_core.actions import Command
-from ebn_core.demonstration import Pose
+from ebn_core.demonstration import Pose, Situation
 from ebn_core.topics import (
     BASE_FRAME,
     pose_from_odometry,
@@ -79,3 +79,24 @@ def key_values(message: DiagnosticStatus) -> dict[str, str]:
 def base_link_points(points: Sequence[tuple[float, float, float]]) -> list[tuple[float, float]]:
     """(x, y) of points in base_link (metres)."""
     return [(float(x), float(y)) for x, y, _ in points]
+
+
+def exact_positions(
+    situation: Situation, odometry: tuple[float, float, float, float]
+) -> tuple[tuple[float, float], tuple[tuple[float, float], ...]]:
+    """The exact ball and obstacle centres in base_link (metres) of a situation seen from a pose.
+
+    ``odometry`` is /odom's (x m, y m, quaternion z, w). The arithmetic is the world's own, term for
+    term (:class:`ebn_core.world.World`), so the scripted teacher computes bit-identical percepts
+    from /odom in another process (a test checks it).
+    """
+    x, y, z, w = odometry
+    cos, sin = w * w - z * z, 2.0 * w * z
+    ball_x, ball_y = situation.ball[0] / 1000.0, situation.ball[1] / 1000.0
+    dx, dy = ball_x - x, ball_y - y
+    ball = (cos * dx + sin * dy, cos * dy - sin * dx)
+    obstacles = tuple(
+        (cos * (ox - x) + sin * (oy - y), cos * (oy - y) - sin * (ox - x))
+        for ox, oy in ((px / 1000.0, py / 1000.0) for px, py in situation.obstacles)
+    )
+    return ball, obstacles

@@ -1,0 +1,189 @@
+"""rclpy messages of the simulator <-> ebn_core values (pure functions, no node state).
+
+Topic names, frames, velocities, stamps and the episode key-values are :mod:`ebn_core.topics`'s;
+this module only moves those plain values in and out of messages. It also fixes how a ROS run
+lays its episodes on sim time: episode e (the e-th situation one sim process runs) starts at
+``EPISODE_START_NS + e * EPISODE_SPAN_NS``, so every message's stamp names its episode and step,
+and a node that receives a step's percepts before the episode's start status can tell.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable, Sequence
+from typing import Final
+
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Point, PointStamped, Pose, PoseArray, TwistStamped
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+from visualization_msgs.msg import Marker, MarkerArray
+
+from ebn_core.actions import Command
+from ebn_core.protocol import BALL_RADIUS_MM, GO_TO_BALL_DISTANCE_MM, OBSTACLE_RADIUS_MM, ROBOT_RADIUS_MM
+from ebn_core.topics import (
+    BASE_FRAME,
+    EPISODE_HARDWARE_ID,
+    EPISODE_START_NS,
+    EPISODE_STATUS_NAME,
+    ODOM_FRAME,
+    command_from_twist,
+    stamp_from_sec_nanosec,
+    stamp_to_sec_nanosec,
+)
+
+# Longer than any episode (300 steps of 0.1 s), so episodes never share a stamp.
+EPISODE_SPAN_NS: Final = 1000 * 1_000_000_000
+_EPISODE_MESSAGE = re.compile(r"episode (\d+)")
+
+Point2 = tuple[float, float]
+
+
+def episode_start_ns(episode: int) -> int:
+    """The sim-time stamp (ns) of step 0 of the ``episode``-th situation of a ROS run."""
+    return EPISODE_START_NS + episode * EPISODE_SPAN_NS
+
+
+def episode_of_stamp(stamp: int) -> int:
+    """Which episode of a ROS run a stamp belongs to."""
+    return max(0, (stamp - EPISODE_START_NS) // EPISODE_SPAN_NS)
+
+
+def time_message(stamp: int) -> Time:
+    """builtin_interfaces/Time of a stamp in nanoseconds."""
+    sec, nanosec = stamp_to_sec_nanosec(stamp)
+    return Time(sec=sec, nanosec=nanosec)
+
+
+def stamp_ns(stamp: Time) -> int:
+    """Nanoseconds of a builtin_interfaces/Time."""
+    return stamp_from_sec_nanosec(stamp.sec, stamp.nanosec)
+
+
+def clock_message(stamp: int) -> Clock:
+    """rosgraph_msgs/Clock at ``stamp``."""
+    return Clock(clock=time_message(stamp))
+
+
+def ball_message(ball: Point2, stamp: int) -> PointStamped:
+    """/ball: the perceived ball centre in base_link (metres)."""
+    message = PointStamped()
+    message.header.stamp = time_message(stamp)
+    message.header.frame_id = BASE_FRAME
+    message.point = Point(x=float(ball[0]), y=float(ball[1]), z=0.0)
+    return message
+
+
+def obstacles_message(obstacles: Sequence[Point2], stamp: int) -> PoseArray:
+    """/obstacles: the perceived obstacle centres in base_link (metres, identity orientation)."""
+    message = PoseArray()
+    message.header.stamp = time_message(stamp)
+    message.header.frame_id = BASE_FRAME
+    poses = []
+    for x, y in obstacles:
+        pose = Pose()
+        pose.position = Point(x=float(x), y=float(y), z=0.0)
+        pose.orientation.w = 1.0
+        poses.append(pose)
+    message.poses = poses
+    return message
+
+
+def odometry_message(odometry: tuple[float, float, float, float], stamp: int) -> Odometry:
+    """/odom: the ground-truth pose (x m, y m, yaw quaternion z, w), frame odom, child base_link."""
+    x, y, z, w = odometry
+    message = Odometry()
+    message.header.stamp = time_message(stamp)
+    message.header.frame_id = ODOM_FRAME
+    message.child_frame_id = BASE_FRAME
+    message.pose.pose.position = Point(x=float(x), y=float(y), z=0.0)
+    message.pose.pose.orientation.z = float(z)
+    message.pose.pose.orientation.w = float(w)
+    return message
+
+
+def episode_message(values: Iterable[tuple[str, str]], episode: int) -> DiagnosticStatus:
+    """/sim/episode with the key-values of :mod:`ebn_core.topics`; the text names the ROS episode."""
+    values = list(values)
+    event = dict(values).get("event", "")
+    return DiagnosticStatus(
+        level=DiagnosticStatus.OK,
+        name=EPISODE_STATUS_NAME,
+        message=f"episode {episode} {event}".strip(),
+        hardware_id=EPISODE_HARDWARE_ID,
+        values=[KeyValue(key=key, value=value) for key, value in values],
+    )
+
+
+def episode_number(message: DiagnosticStatus) -> int | None:
+    """The ROS episode number an /sim/episode message names (None when it names none)."""
+    match = _EPISODE_MESSAGE.match(message.message)
+    return int(match.group(1)) if match else None
+
+
+def key_values(message: DiagnosticStatus) -> dict[str, str]:
+    """A DiagnosticStatus's key-values as a dict."""
+    return {item.key: item.value for item in message.values}
+
+
+def command_from_cmd_vel(message: TwistStamped, resources: int) -> Command:
+    """The discrete command of a /cmd_vel message (decoded by sign, see ebn_core.topics)."""
+    return command_from_twist(message.twist.linear.x, message.twist.angular.z, resources=resources)
+
+
+def _marker(marker_id: int, namespace: str, stamp: int) -> Marker:
+    marker = Marker()
+    marker.header.stamp = time_message(stamp)
+    marker.header.frame_id = ODOM_FRAME
+    marker.ns = namespace
+    marker.id = marker_id
+    marker.action = Marker.ADD
+    marker.pose.orientation.w = 1.0
+    marker.color.a = 1.0
+    return marker
+
+
+def _disk(
+    marker_id: int,
+    namespace: str,
+    stamp: int,
+    center: Point2,
+    radius_mm: float,
+    color: tuple[float, float, float],
+    height: float = 0.05,
+) -> Marker:
+    marker = _marker(marker_id, namespace, stamp)
+    marker.type = Marker.CYLINDER
+    marker.pose.position = Point(x=float(center[0]), y=float(center[1]), z=height / 2.0)
+    marker.scale.x = marker.scale.y = 2.0 * radius_mm / 1000.0
+    marker.scale.z = height
+    marker.color.r, marker.color.g, marker.color.b = color
+    return marker
+
+
+def markers_message(
+    odometry: tuple[float, float, float, float],
+    ball: Point2,
+    obstacles: Sequence[Point2],
+    stamp: int,
+) -> MarkerArray:
+    """/sim/markers: robot (with a heading arrow), ball, its goal radius and obstacles (odom frame)."""
+    x, y, z, w = odometry
+    markers = [
+        _disk(0, "robot", stamp, (x, y), ROBOT_RADIUS_MM, (0.16, 0.43, 0.9), 0.2),
+        _disk(0, "ball", stamp, ball, BALL_RADIUS_MM, (1.0, 0.55, 0.08), 0.1),
+    ]
+    goal = _disk(0, "goal_radius", stamp, ball, GO_TO_BALL_DISTANCE_MM, (1.0, 0.86, 0.35), 0.01)
+    goal.color.a = 0.35
+    markers.append(goal)
+    arrow = _marker(0, "heading", stamp)
+    arrow.type = Marker.ARROW
+    arrow.pose.position = Point(x=float(x), y=float(y), z=0.2)
+    arrow.pose.orientation.z, arrow.pose.orientation.w = float(z), float(w)
+    arrow.scale.x, arrow.scale.y, arrow.scale.z = 0.3, 0.05, 0.05
+    arrow.color.r = arrow.color.g = arrow.color.b = 1.0
+    markers.append(arrow)
+    for k, obstacle in enumerate(obstacles):
+        markers.append(_disk(k, "obstacles", stamp, obstacle, OBSTACLE_RADIUS_MM, (0.8, 0.16, 0.16), 0.3))
+    return MarkerArray(markers=markers)

@@ -1,0 +1,357 @@
+"""The simulator node: ebn_core's world over ROS 2 (percepts out, /cmd_vel in).
+
+Two ways to step (parameter ``stepping``):
+
+- ``lockstep``: a step's messages (/clock, /odom, /ball, /obstacles, /sim/markers) all carry the
+  step's sim-time stamp; the sim waits for exactly one /cmd_vel with that stamp, applies it and
+  steps. Commands with any other stamp are ignored, so a run is deterministic whatever the timing.
+  If no answer comes within ``resend_period`` the step's messages are published again (a node that
+  joined late, or a message lost before discovery finished); answering nodes recognise the stamp.
+- ``realtime``: steps at ``rate`` Hz for a person at the controls. Each tick applies the command
+  that answered the current step if it has arrived, else the latest command younger than
+  ``command_timeout``, else nothing.
+
+Situations come from :mod:`ebn_core.scenarios` (``experiment``, ``split``, ``scenario_seed``,
+``episode_index`` .. + ``episodes``). /sim/episode announces each situation's start and end (with
+the outcome); the std_srvs/Trigger service ``/sim/next`` starts the next situation, or they follow
+each other with ``autostart``/``autoadvance``. ``results_file`` collects one JSON line per finished
+episode (situation, outcome, perceived percepts, commands, poses) for ``ebn demo`` and tests.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import IO, Any
+
+from diagnostic_msgs.msg import DiagnosticStatus
+from geometry_msgs.msg import PointStamped, PoseArray, TwistStamped
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from std_srvs.srv import Trigger
+from visualization_msgs.msg import MarkerArray
+
+from ebn_core.actions import IDLE, Command
+from ebn_core.demonstration import Situation
+from ebn_core.scenarios import ScenarioError, situations
+from ebn_core.topics import (
+    BALL_TOPIC,
+    CLOCK_TOPIC,
+    CMD_VEL_TOPIC,
+    EPISODE_TOPIC,
+    MARKERS_TOPIC,
+    OBSTACLES_TOPIC,
+    ODOM_TOPIC,
+    episode_end_values,
+    episode_start_values,
+    step_stamp_ns,
+)
+from ebn_core.world import World, WorldError
+from ebn_sim_node.conversions import (
+    ball_message,
+    clock_message,
+    command_from_cmd_vel,
+    episode_message,
+    episode_start_ns,
+    markers_message,
+    obstacles_message,
+    odometry_message,
+    stamp_ns,
+)
+from ebn_sim_node.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
+
+LOCKSTEP = "lockstep"
+REALTIME = "realtime"
+
+PARAMETERS = (
+    ParameterSpec("experiment", "exp1", "situation set: exp1, exp2, exp3 or exp4"),
+    ParameterSpec("split", "test", "train or test"),
+    ParameterSpec("scenario_seed", -1, "generator seed of the set (-1: the protocol's fixed seed)"),
+    ParameterSpec("obstacles", 0, "exp3 only: 6, 8 or 10 obstacles (0: the default)"),
+    ParameterSpec("episode_index", 0, "index of the first situation to run"),
+    ParameterSpec("episodes", 0, "how many situations to run (0: to the end of the set)"),
+    ParameterSpec("noise", 0.0, "perception noise ratio r (exp4 writes it into the situations)"),
+    ParameterSpec("noise_seed", 0, "seed of the perception noise (each episode starts from it)"),
+    ParameterSpec("resources", 1, "1: one action a step; 2: a turn and walk in one step"),
+    ParameterSpec("stepping", LOCKSTEP, "lockstep (step when the step's command came) or realtime"),
+    ParameterSpec("rate", 10.0, "realtime: steps per second"),
+    ParameterSpec("command_timeout", 0.5, "realtime: seconds a command is held when no newer one came"),
+    ParameterSpec("resend_period", 0.5, "lockstep: seconds without an answer before a step is sent again"),
+    ParameterSpec("autostart", True, "start the first situation once a controller listens (else /sim/next)"),
+    ParameterSpec("autoadvance", True, "start the next situation when one ends (else wait for /sim/next)"),
+    ParameterSpec("exit_when_done", False, "stop the node after the last situation"),
+    ParameterSpec("markers", True, "publish /sim/markers every step"),
+    ParameterSpec("results_file", "", "append one JSON line per finished episode to this file"),
+)
+
+
+def _reliable(depth: int = 10, *, latched: bool = False) -> QoSProfile:
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=depth,
+        reliability=ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+    )
+
+
+class SimNode(Node):
+    """The protocol's world, one situation after another, over ROS topics."""
+
+    def __init__(self) -> None:
+        super().__init__("sim")
+        values = declare_parameters(self, PARAMETERS)
+        self._configure(values)
+        self.finished = False
+        self.exit_status = 0
+        self.world: World | None = None
+        self.episode = -1  # ROS episode number of the running (or last) situation
+        self._next_index = 0  # position in self.situations
+        self._awaited: int | None = None  # lockstep: the stamp whose command we wait for
+        self._sent_at = 0.0
+        self._latest: tuple[int, Command, float] | None = None  # realtime: (stamp, command, received)
+        self._trajectory: dict[str, list[Any]] = {}
+        self._results: IO[str] | None = None
+        if self.results_path is not None:
+            self.results_path.parent.mkdir(parents=True, exist_ok=True)
+            self._results = self.results_path.open("a", encoding="utf-8")
+
+        qos = _reliable()
+        self.clock_publisher = self.create_publisher(Clock, CLOCK_TOPIC, qos)
+        self.odom_publisher = self.create_publisher(Odometry, ODOM_TOPIC, qos)
+        self.ball_publisher = self.create_publisher(PointStamped, BALL_TOPIC, qos)
+        self.obstacles_publisher = self.create_publisher(PoseArray, OBSTACLES_TOPIC, qos)
+        self.markers_publisher = self.create_publisher(MarkerArray, MARKERS_TOPIC, qos)
+        # Latched, so a node that starts late still learns the running situation.
+        self.episode_publisher = self.create_publisher(
+            DiagnosticStatus, EPISODE_TOPIC, _reliable(2, latched=True)
+        )
+        self.create_subscription(TwistStamped, CMD_VEL_TOPIC, self._on_cmd_vel, _reliable(100))
+        self.create_service(Trigger, "/sim/next", self._on_next)
+        if self.stepping == LOCKSTEP:
+            self.create_timer(0.02, self._on_lockstep_timer)
+        else:
+            self.create_timer(1.0 / self.rate, self._on_realtime_tick)
+        self.get_logger().info(
+            f"{len(self.situations)} situations of {self.experiment} {self.split}, {self.stepping}"
+            + (f" at {self.rate:g} Hz" if self.stepping == REALTIME else "")
+        )
+
+    def _configure(self, values: dict[str, Any]) -> None:
+        self.experiment = str(values["experiment"])
+        self.split = str(values["split"])
+        self.stepping = str(values["stepping"])
+        if self.stepping not in (LOCKSTEP, REALTIME):
+            raise ParameterError(
+                f"parameter stepping: must be {LOCKSTEP} or {REALTIME}, not {self.stepping!r}"
+            )
+        self.rate = float(values["rate"])
+        if not (math.isfinite(self.rate) and self.rate > 0.0):
+            raise ParameterError(f"parameter rate: must be a number > 0, not {self.rate}")
+        self.resources = int(values["resources"])
+        if self.resources not in (1, 2):
+            raise ParameterError(f"parameter resources: must be 1 or 2, not {self.resources}")
+        self.noise = float(values["noise"])
+        if not (math.isfinite(self.noise) and self.noise >= 0.0):
+            raise ParameterError(f"parameter noise: must be a number >= 0, not {self.noise}")
+        self.noise_seed = int(values["noise_seed"])
+        for name in ("command_timeout", "resend_period"):
+            if not float(values[name]) > 0.0:
+                raise ParameterError(f"parameter {name}: must be > 0, not {values[name]}")
+        self.command_timeout = float(values["command_timeout"])
+        self.resend_period = float(values["resend_period"])
+        first, count = int(values["episode_index"]), int(values["episodes"])
+        if first < 0 or count < 0:
+            raise ParameterError(f"parameters episode_index/episodes: must be >= 0, not {first}/{count}")
+        seed = int(values["scenario_seed"])
+        obstacles = int(values["obstacles"])
+        try:
+            end = None if count == 0 else first + count
+            self.situations: list[Situation] = situations(
+                self.experiment,
+                self.split,
+                count=end,
+                seed=None if seed < 0 else seed,
+                obstacles=obstacles or None,
+                noise_ratio=self.noise if self.experiment == "exp4" else 0.0,
+                start=first,
+            )
+        except ScenarioError as error:
+            raise ParameterError(f"parameters experiment/split/scenario_seed/obstacles: {error}") from None
+        if not self.situations:
+            raise ParameterError(f"parameters episode_index/episodes: no situation from index {first}")
+        self.autostart = bool(values["autostart"])
+        self.autoadvance = bool(values["autoadvance"])
+        self.exit_when_done = bool(values["exit_when_done"])
+        self.publish_markers = bool(values["markers"])
+        self.results_path = Path(values["results_file"]) if values["results_file"] else None
+
+    # -- situations -------------------------------------------------------------------------
+
+    def _controller_listening(self) -> bool:
+        return self.count_publishers(CMD_VEL_TOPIC) > 0 and self.ball_publisher.get_subscription_count() > 0
+
+    def start_next(self) -> str:
+        """Start the next situation; returns what happened, for the service's answer."""
+        if self.world is not None:
+            return f"situation {self.world.situation.name} is still running"
+        if self._next_index >= len(self.situations):
+            return "no situation left"
+        situation = self.situations[self._next_index]
+        self._next_index += 1
+        self.episode += 1
+        try:
+            self.world = World(
+                situation,
+                noise_ratio=self.noise if self.noise > 0.0 else None,
+                noise_seed=self.noise_seed,
+                resources=self.resources,
+            )
+        except WorldError as error:
+            raise ParameterError(f"situation {situation.name}: {error}") from None
+        self._trajectory = {"percepts": [], "poses": [], "commands": []}
+        self.episode_publisher.publish(
+            episode_message(episode_start_values(situation, resources=self.resources), self.episode)
+        )
+        self._publish_step()
+        return f"started {situation.name}"
+
+    def _stamp(self) -> int:
+        assert self.world is not None
+        return step_stamp_ns(self.world.steps, episode_start_ns(self.episode))
+
+    def _publish_step(self) -> None:
+        world = self.world
+        assert world is not None
+        stamp = self._stamp()
+        ball, obstacles = world.observe()
+        odometry = world.odometry()
+        self.clock_publisher.publish(clock_message(stamp))
+        self.odom_publisher.publish(odometry_message(odometry, stamp))
+        self.obstacles_publisher.publish(obstacles_message(obstacles, stamp))
+        # /ball last: receivers treat a step as complete once they hold both percept messages.
+        self.ball_publisher.publish(ball_message(ball, stamp))
+        if self.publish_markers:
+            world_ball, world_obstacles = world.world_positions()
+            self.markers_publisher.publish(markers_message(odometry, world_ball, world_obstacles, stamp))
+        if not world.done:
+            self._awaited = stamp
+            self._sent_at = time.monotonic()
+        if len(self._trajectory["percepts"]) == world.steps:
+            pose = world.pose
+            self._trajectory["percepts"].append(list(world.percept_values()))
+            self._trajectory["poses"].append([pose.x, pose.y, pose.heading])
+
+    def _apply(self, command: Command) -> None:
+        world = self.world
+        assert world is not None
+        self._awaited = None
+        self._trajectory["commands"].append(command.label)
+        world.step(command)
+        self._publish_step()
+        if world.done:
+            self._end_episode()
+
+    def _end_episode(self) -> None:
+        world = self.world
+        assert world is not None and world.outcome is not None
+        situation = world.situation
+        self.episode_publisher.publish(
+            episode_message(
+                episode_end_values(situation, world.outcome, world.steps, resources=self.resources),
+                self.episode,
+            )
+        )
+        self.get_logger().info(f"{situation.name}: {world.outcome} after {world.steps} steps")
+        if self._results is not None:
+            record = {
+                "episode": self.episode,
+                "situation": situation.name,
+                "experiment": situation.experiment,
+                "split": situation.split,
+                "seed": situation.seed,
+                "index": situation.index,
+                "outcome": world.outcome,
+                "steps": world.steps,
+                "resources": self.resources,
+                "noise_seed": self.noise_seed,
+                **self._trajectory,
+            }
+            self._results.write(json.dumps(record) + "\n")
+            self._results.flush()
+        self.world = None
+        self._awaited = None
+        self._latest = None
+        if self._next_index >= len(self.situations):
+            if self.exit_when_done:
+                self.finished = True
+        elif self.autoadvance:
+            self.start_next()
+
+    # -- callbacks ------------------------------------------------------------------------
+
+    def _on_next(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        del request
+        message = self.start_next()
+        response.success = message.startswith("started")
+        response.message = message
+        return response
+
+    def _on_cmd_vel(self, message: TwistStamped) -> None:
+        stamp = stamp_ns(message.header.stamp)
+        command = command_from_cmd_vel(message, self.resources)
+        if self.stepping == LOCKSTEP:
+            if self.world is not None and stamp == self._awaited:
+                self._apply(command)
+        else:
+            self._latest = (stamp, command, time.monotonic())
+
+    def _on_lockstep_timer(self) -> None:
+        if self.world is None:
+            if self.autostart and self.episode < 0 and self._controller_listening():
+                self.start_next()
+            return
+        if self._awaited is not None and time.monotonic() - self._sent_at > self.resend_period:
+            self.get_logger().warn(
+                f"no /cmd_vel for step {self.world.steps} of {self.world.situation.name}: sending it again",
+                throttle_duration_sec=5.0,
+            )
+            self._publish_step()
+
+    def _on_realtime_tick(self) -> None:
+        if self.world is None:
+            if self.autostart and self.episode < 0 and self._controller_listening():
+                self.start_next()
+            return
+        command = IDLE
+        if self._latest is not None:
+            stamp, latest, received = self._latest
+            if stamp == self._awaited or time.monotonic() - received <= self.command_timeout:
+                command = latest
+        self._apply(command)
+
+    def close(self) -> None:
+        """Close the results file."""
+        if self._results is not None:
+            self._results.close()
+            self._results = None
+
+
+def main(args: Sequence[str] | None = None) -> int:
+    """Entry point of ``ros2 run ebn_sim_node sim``."""
+    return run_node(
+        SimNode,
+        program="sim",
+        description="The protocol's 2D world over ROS 2: percepts out, /cmd_vel in (lockstep or realtime).",
+        specs=PARAMETERS,
+        args=args,
+    )
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,14 @@
+# Parameters of `ros2 run ebn_teach_node teleop` (the window).
+teleop:
+  ros__parameters:
+    width: 800
+    height: 800
+    rate: 30.0
+    resources: 1
+    enable_button: 0
+    axis_linear.x: 1
+    axis_angular.yaw: 0
+    use_gamepad: true
+    screenshot: ""
+    screenshot_after: 10
+    exit_after_screenshot: false

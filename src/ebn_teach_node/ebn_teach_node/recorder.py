@@ -1,0 +1,269 @@
+"""The teach node's recorder: one bag per demonstration, from raw CDR bytes (no rclpy, no decoding).
+
+Every message of a step carries the step's stamp in its header, and the sim lays its episodes on
+sim time (:func:`episode_of_stamp`), so the recorder sorts raw messages into demonstrations by the
+stamp alone: it reads the 8 bytes of ``header.stamp`` at the start of the CDR payload and nothing
+else. A demonstration's bag is opened at its /sim/episode start and closed at its end, once every
+step before the last has its /cmd_vel (the last step, the end state, has none). Messages of an
+episode whose start has not arrived yet wait in memory; messages of an episode already closed and
+repeated sends of a step are dropped, so every bag holds each step exactly once.
+
+``close()`` (SIGINT, SIGTERM, the node's end) closes the open bag, so it is a valid rosbag2 bag;
+without its end of episode the bag reader rejects it as incomplete, so the learner skips it with a
+message. Killed with SIGKILL, the recorder loses only the open bag: every finished one was closed.
+A failing disk (OSError) stops the recording with a message and leaves finished bags intact.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import struct
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Final
+
+from ebn_core.bags import SCRIPTED_TEACHER, BagError, DemonstrationBagWriter, fresh_bag_path
+from ebn_core.demonstration import Situation
+from ebn_core.teacher import teacher_seed
+from ebn_core.topics import (
+    BALL_TOPIC,
+    CMD_VEL_TOPIC,
+    EPISODE_START_NS,
+    EPISODE_TOPIC,
+    OBSTACLES_TOPIC,
+    ODOM_TOPIC,
+    STEP_PERIOD_NS,
+)
+
+# The sim's layout of episodes on sim time (ebn_sim_node.conversions.EPISODE_SPAN_NS).
+EPISODE_SPAN_NS: Final = 1000 * 1_000_000_000
+PERSON: Final = "person"
+_STAMP: Final = struct.Struct("<iI")
+_CLOSE_GRACE_S: Final = 1.0
+_PERCEPT_TOPICS: Final = frozenset((ODOM_TOPIC, BALL_TOPIC, OBSTACLES_TOPIC))
+
+
+class RecorderError(Exception):
+    """Recording had to stop (a full disk, an unwritable folder); the message says why."""
+
+
+def episode_of_stamp(stamp: int) -> int:
+    """Which episode of a ROS run a stamp belongs to."""
+    return max(0, (stamp - EPISODE_START_NS) // EPISODE_SPAN_NS)
+
+
+def cdr_header_stamp(raw: bytes) -> int:
+    """``header.stamp`` (ns) of a CDR-serialized stamped message (the first field after the
+    4-byte encapsulation header, little or big endian)."""
+    if len(raw) < 12:
+        raise ValueError(f"a CDR message of {len(raw)} bytes has no header")
+    little = raw[1] in (0x01, 0x03)
+    sec, nanosec = (_STAMP if little else struct.Struct(">iI")).unpack_from(raw, 4)
+    return sec * 1_000_000_000 + nanosec
+
+
+@dataclass
+class _Open:
+    episode: int
+    writer: DemonstrationBagWriter
+    percept_stamps: set[int] = field(default_factory=set)
+    command_stamps: set[int] = field(default_factory=set)
+    written: set[tuple[str, int]] = field(default_factory=set)
+    end_raw: bytes | None = None
+    final_stamp: int | None = None
+    ending_since: float | None = None
+
+
+class DemonstrationRecorder:
+    """Sorts raw messages into one bag per demonstration under ``directory/<skill>/``.
+
+    Args:
+        directory: The bag root (``bags``); each skill gets its own folder.
+        teacher: ``scripted`` (the scripted teacher; seeds from ``base_seed``) or ``person``.
+        base_seed: The scripted teacher's base seed: demonstration of situation i has the seed
+            ``teacher_seed(base_seed, i)``, as ``ebn record`` gives it.
+        resources: Written into custom_data.
+        log: Called with one line per finished bag or problem.
+    """
+
+    def __init__(
+        self,
+        directory: Path,
+        *,
+        teacher: str = SCRIPTED_TEACHER,
+        base_seed: int = 0,
+        resources: int = 1,
+        log: Callable[[str], None] = print,
+    ) -> None:
+        self.directory = Path(directory)
+        self.teacher = teacher
+        self.base_seed = base_seed
+        self.resources = resources
+        self.log = log
+        self.finished: list[Path] = []
+        self.failed: str | None = None
+        self._open: _Open | None = None
+        self._closed_episodes: set[int] = set()
+        self._waiting: dict[int, list[tuple[str, bytes, int]]] = {}
+
+    @property
+    def recording(self) -> bool:
+        """True while a demonstration's bag is open."""
+        return self._open is not None
+
+    def seed_of(self, situation: Situation) -> int:
+        """The seed recorded for a demonstration of ``situation``."""
+        return teacher_seed(self.base_seed, situation.index) if self.teacher == SCRIPTED_TEACHER else 0
+
+    def episode_started(self, episode: int, situation: Situation, raw: bytes) -> None:
+        """A /sim/episode start of the ROS episode ``episode`` (its raw bytes are recorded)."""
+        if self.failed is not None or episode in self._closed_episodes:
+            return
+        if self._open is not None:
+            if self._open.episode == episode:
+                return  # the latched start again
+            self.log(f"{self._open.writer.path}: a new episode began before this one ended; closing it")
+            self._close_open()
+        seed = self.seed_of(situation)
+        try:
+            folder = self.directory / situation.skill
+            folder.mkdir(parents=True, exist_ok=True)
+            writer = DemonstrationBagWriter(
+                fresh_bag_path(folder, f"{situation.name}-t{seed}"),
+                skill=situation.skill,
+                seed=seed,
+                resources=self.resources,
+                teacher=self.teacher,
+            )
+        except (OSError, BagError) as error:
+            self._fail(f"cannot create a bag under {self.directory}: {error}")
+            return
+        self._open = _Open(episode=episode, writer=writer)
+        self._write(EPISODE_TOPIC, raw, episode_start_stamp(episode))
+        for topic, payload, stamp in self._waiting.pop(episode, []):
+            self.message(topic, payload, stamp)
+        for old in [e for e in self._waiting if e < episode]:
+            del self._waiting[old]
+
+    def episode_ended(self, episode: int, raw: bytes, steps: int) -> None:
+        """A /sim/episode end: close the bag once the commands of every step before the last are in."""
+        current = self._open
+        if current is None or current.episode != episode or current.end_raw is not None:
+            return
+        current.end_raw = raw
+        current.final_stamp = episode_start_stamp(episode) + steps * STEP_PERIOD_NS
+        current.ending_since = time.monotonic()
+        self._maybe_finish()
+
+    def message(self, topic: str, raw: bytes, stamp: int | None = None) -> None:
+        """A raw message of /odom, /ball, /obstacles or /cmd_vel."""
+        if self.failed is not None:
+            return
+        if stamp is None:
+            try:
+                stamp = cdr_header_stamp(raw)
+            except ValueError as error:
+                self.log(f"{topic}: {error}; not recorded")
+                return
+        episode = episode_of_stamp(stamp)
+        current = self._open
+        if current is None or current.episode != episode:
+            if episode not in self._closed_episodes and (current is None or episode > current.episode):
+                self._waiting.setdefault(episode, []).append((topic, raw, stamp))
+            return
+        if current.final_stamp is not None and stamp > current.final_stamp:
+            return
+        if topic == CMD_VEL_TOPIC and current.final_stamp is not None and stamp >= current.final_stamp:
+            return  # an answer to the end state: the episode is over
+        key = (topic, stamp)
+        if key in current.written:
+            return  # a step sent again
+        current.written.add(key)
+        if topic == CMD_VEL_TOPIC:
+            current.command_stamps.add(stamp)
+        else:
+            current.percept_stamps.add(stamp)
+        self._write(topic, raw, stamp)
+        self._maybe_finish()
+
+    def poll(self) -> None:
+        """Close a bag whose last command never came within the grace period (called by a timer)."""
+        current = self._open
+        if current is None or current.ending_since is None:
+            return
+        if time.monotonic() - current.ending_since > _CLOSE_GRACE_S:
+            missing = self._missing_commands(current)
+            self.log(f"{current.writer.path}: {len(missing)} step(s) without /cmd_vel at the end")
+            self._finish(current)
+
+    def close(self) -> None:
+        """Close the open bag (on shutdown): valid rosbag2, rejected by the reader if unfinished."""
+        current = self._open
+        if current is None:
+            return
+        if current.end_raw is not None:
+            self._finish(current)
+            return
+        self.log(f"{current.writer.path}: closed before its episode ended (the learner will skip it)")
+        self._close_open()
+
+    def _missing_commands(self, current: _Open) -> list[int]:
+        assert current.final_stamp is not None
+        return sorted(
+            s for s in current.percept_stamps if s < current.final_stamp and s not in current.command_stamps
+        )
+
+    def _maybe_finish(self) -> None:
+        current = self._open
+        if current is None or current.end_raw is None or current.final_stamp is None:
+            return
+        final = {topic for topic, stamp in current.written if stamp == current.final_stamp}
+        if not final >= _PERCEPT_TOPICS or self._missing_commands(current):
+            return
+        self._finish(current)
+
+    def _finish(self, current: _Open) -> None:
+        assert current.end_raw is not None and current.final_stamp is not None
+        self._write(EPISODE_TOPIC, current.end_raw, current.final_stamp)
+        path = current.writer.path
+        self._close_open()
+        if self.failed is None:
+            self.finished.append(path)
+            self.log(f"recorded {path}")
+
+    def _close_open(self) -> None:
+        current = self._open
+        if current is None:
+            return
+        self._open = None
+        self._closed_episodes.add(current.episode)
+        try:
+            current.writer.close()
+        except Exception as error:  # a full disk shows up here, when metadata.yaml is written
+            self._fail(f"{current.writer.path}: cannot finish the bag: {error}")
+
+    def _write(self, topic: str, raw: bytes, stamp: int) -> None:
+        current = self._open
+        if current is None:
+            return
+        try:
+            current.writer.add_raw(topic, raw, stamp)
+        except (OSError, BagError) as error:
+            self._fail(f"{current.writer.path}: write failed: {error}")
+
+    def _fail(self, reason: str) -> None:
+        if self.failed is None:
+            self.failed = reason
+            self.log(f"recording stopped: {reason}; finished bags are intact")
+        current, self._open = self._open, None
+        if current is not None:
+            self._closed_episodes.add(current.episode)
+            with contextlib.suppress(Exception):  # nothing more can be saved of this one
+                current.writer.close()
+
+
+def episode_start_stamp(episode: int) -> int:
+    """The stamp of step 0 of a ROS episode."""
+    return EPISODE_START_NS + episode * EPISODE_SPAN_NS

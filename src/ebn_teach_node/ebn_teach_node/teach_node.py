@@ -1,0 +1,298 @@
+"""The teach node: /joy -> the protocol's discrete commands on /cmd_vel, and one bag per demonstration.
+
+The stick is read with teleop_twist_joy's parameter names (``enable_button``,
+``require_enable_button``, ``axis_linear.x``, ``axis_angular.yaw``, ``publish_stamped_twist``) and
+its deadman: nothing moves unless the enable button is held, and releasing it sends one zero
+command at once. Each percept set of the sim (/ball + /obstacles with one stamp) is answered with
+exactly one command carrying that stamp (zero while the deadman is released): in ``lockstep`` once a
+/joy at least as new as the percepts has come (the scripted teacher stamps its /joy with the step it
+answers, a gamepad driver with the time of day), in ``realtime`` at once from the latest /joy.
+
+Recording (``record``): raw CDR subscriptions of /sim/episode, /odom, /ball, /obstacles and
+/cmd_vel feed :class:`~ebn_teach_node.recorder.DemonstrationRecorder`, which writes one zstd MCAP
+rosbag2 bag per demonstration under ``bag_dir/<skill>/`` (fresh names, never overwriting).
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import cast
+
+from diagnostic_msgs.msg import DiagnosticStatus
+from geometry_msgs.msg import PointStamped, PoseArray, Twist, TwistStamped
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
+from sensor_msgs.msg import Joy
+
+from ebn_core.actions import IDLE, Command
+from ebn_core.bags import SCRIPTED_TEACHER
+from ebn_core.topics import (
+    BALL_TOPIC,
+    CMD_VEL_TOPIC,
+    EPISODE_END,
+    EPISODE_START,
+    EPISODE_TOPIC,
+    JOY_TOPIC,
+    OBSTACLES_TOPIC,
+    ODOM_TOPIC,
+    TopicsError,
+    situation_from_values,
+)
+from ebn_teach_node.conversions import cmd_vel_message, key_values, stamp_ns
+from ebn_teach_node.joy_mapping import Deadman, JoyLayout
+from ebn_teach_node.recorder import PERSON, DemonstrationRecorder, episode_of_stamp
+from ebn_teach_node.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
+
+LOCKSTEP = "lockstep"
+REALTIME = "realtime"
+
+PARAMETERS = (
+    ParameterSpec("enable_button", 0, "joy button that must be held to move (the deadman)"),
+    ParameterSpec("require_enable_button", True, "false: the stick moves the robot without the deadman"),
+    ParameterSpec("axis_linear.x", 1, "joy axis for walking (pushed forward past axis_threshold)"),
+    ParameterSpec("axis_angular.yaw", 0, "joy axis for turning (left positive)"),
+    ParameterSpec("axis_threshold", 0.5, "how far an axis must be pushed to count, in (0, 1)"),
+    ParameterSpec(
+        "publish_stamped_twist", True, "TwistStamped on /cmd_vel (false: plain Twist, no recording)"
+    ),
+    ParameterSpec("resources", 1, "1: one action a step; 2: walk and a turn together"),
+    ParameterSpec("stepping", LOCKSTEP, "lockstep (wait for a /joy as new as the percepts) or realtime"),
+    ParameterSpec("record", True, "record each demonstration as a bag"),
+    ParameterSpec("bag_dir", "bags", "bags go to bag_dir/<skill>/"),
+    ParameterSpec("teacher", SCRIPTED_TEACHER, "who teaches: scripted (the teacher node) or person"),
+    ParameterSpec("teacher_seed", 0, "scripted teacher's base seed (recorded per demonstration)"),
+)
+
+
+def _reliable(depth: int, *, latched: bool = False) -> QoSProfile:
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=depth,
+        reliability=ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+    )
+
+
+class TeachNode(Node):
+    """Joystick to commands, one answer per percept set, and the demonstration recorder."""
+
+    def __init__(self) -> None:
+        super().__init__("teach")
+        values = declare_parameters(self, PARAMETERS)
+        self.finished = False
+        self.exit_status = 0
+        try:
+            self.layout = JoyLayout(
+                enable_button=int(values["enable_button"]),
+                require_enable_button=bool(values["require_enable_button"]),
+                axis_linear_x=int(values["axis_linear.x"]),
+                axis_angular_yaw=int(values["axis_angular.yaw"]),
+                axis_threshold=float(values["axis_threshold"]),
+                resources=int(values["resources"]),
+            )
+        except ValueError as error:
+            raise ParameterError(f"parameters: {error}") from None
+        self.stepping = str(values["stepping"])
+        if self.stepping not in (LOCKSTEP, REALTIME):
+            raise ParameterError(
+                f"parameter stepping: must be {LOCKSTEP} or {REALTIME}, not {self.stepping!r}"
+            )
+        self.stamped = bool(values["publish_stamped_twist"])
+        teacher = str(values["teacher"])
+        if teacher not in (SCRIPTED_TEACHER, PERSON):
+            raise ParameterError(
+                f"parameter teacher: must be {SCRIPTED_TEACHER} or {PERSON}, not {teacher!r}"
+            )
+        record = bool(values["record"])
+        if record and not self.stamped:
+            raise ParameterError(
+                "parameter publish_stamped_twist: recording needs stamped commands (TwistStamped)"
+            )
+        self.recorder: DemonstrationRecorder | None = None
+        if record:
+            bag_dir = Path(str(values["bag_dir"]))
+            try:
+                bag_dir.mkdir(parents=True, exist_ok=True)
+            except OSError as error:
+                raise ParameterError(f"parameter bag_dir: {bag_dir}: {error}") from None
+            self.recorder = DemonstrationRecorder(
+                bag_dir,
+                teacher=teacher,
+                base_seed=int(values["teacher_seed"]),
+                resources=self.layout.resources,
+                log=self.get_logger().info,
+            )
+
+        self.deadman = Deadman()
+        self._joy: Joy | None = None
+        self._joy_stamp = -1
+        self._percepts: dict[int, set[str]] = {}
+        self._pending: list[int] = []  # complete percept sets waiting for a new enough /joy
+        self._answered: dict[int, TwistStamped | Twist] = {}
+        self._last_answered = 0
+
+        qos = _reliable(50)
+        message_type = TwistStamped if self.stamped else Twist
+        self.cmd_publisher = self.create_publisher(message_type, CMD_VEL_TOPIC, qos)
+        self.create_subscription(Joy, JOY_TOPIC, self._on_joy, qos)
+        if self.recorder is not None:
+            # Raw subscriptions: the bytes go to the bag as they came; only header stamps are read.
+            self.create_subscription(
+                DiagnosticStatus, EPISODE_TOPIC, self._on_episode_raw, _reliable(10, latched=True), raw=True
+            )
+            self.create_subscription(
+                Odometry, ODOM_TOPIC, lambda raw: self._record(ODOM_TOPIC, cast(bytes, raw)), qos, raw=True
+            )
+            self.create_subscription(
+                TwistStamped,
+                CMD_VEL_TOPIC,
+                lambda raw: self._record(CMD_VEL_TOPIC, cast(bytes, raw)),
+                qos,
+                raw=True,
+            )
+            self.create_subscription(PointStamped, BALL_TOPIC, self._on_ball_raw, qos, raw=True)
+            self.create_subscription(PoseArray, OBSTACLES_TOPIC, self._on_obstacles_raw, qos, raw=True)
+            self.create_timer(0.1, self.recorder.poll)
+        else:
+            self.create_subscription(PointStamped, BALL_TOPIC, self._on_ball, qos)
+            self.create_subscription(PoseArray, OBSTACLES_TOPIC, self._on_obstacles, qos)
+
+    # -- recording ------------------------------------------------------------------------------
+
+    def _record(self, topic: str, raw: bytes) -> None:
+        assert self.recorder is not None
+        self.recorder.message(topic, raw)
+
+    def _on_episode_raw(self, raw: bytes) -> None:
+        assert self.recorder is not None
+        message = deserialize_message(raw, DiagnosticStatus)
+        values = key_values(message)
+        episode = _episode_number(message)
+        if episode is None:
+            self.get_logger().warn(
+                f"{EPISODE_TOPIC} without an episode number ignored", throttle_duration_sec=5.0
+            )
+            return
+        try:
+            situation = situation_from_values(values)
+        except TopicsError as error:
+            self.get_logger().warn(f"{EPISODE_TOPIC}: {error}", throttle_duration_sec=5.0)
+            return
+        event = values.get("event")
+        if event == EPISODE_START:
+            self.recorder.episode_started(episode, situation, raw)
+        elif event == EPISODE_END:
+            steps = values.get("steps", "")
+            if steps.isdigit():
+                self.recorder.episode_ended(episode, raw, int(steps))
+
+    def _on_ball_raw(self, raw: bytes) -> None:
+        self._record(BALL_TOPIC, raw)
+        self._percept_part(BALL_TOPIC, _stamp_of_raw(raw))
+
+    def _on_obstacles_raw(self, raw: bytes) -> None:
+        self._record(OBSTACLES_TOPIC, raw)
+        self._percept_part(OBSTACLES_TOPIC, _stamp_of_raw(raw))
+
+    # -- answering ------------------------------------------------------------------------------
+
+    def _on_ball(self, message: PointStamped) -> None:
+        self._percept_part(BALL_TOPIC, stamp_ns(message.header.stamp))
+
+    def _on_obstacles(self, message: PoseArray) -> None:
+        self._percept_part(OBSTACLES_TOPIC, stamp_ns(message.header.stamp))
+
+    def _percept_part(self, topic: str, stamp: int | None) -> None:
+        if stamp is None:
+            return
+        if stamp in self._answered:
+            if topic == BALL_TOPIC:
+                self.cmd_publisher.publish(self._answered[stamp])  # the same step sent again
+            return
+        parts = self._percepts.setdefault(stamp, set())
+        parts.add(topic)
+        if len(parts) == 2:
+            del self._percepts[stamp]
+            for old in [s for s in self._percepts if s < stamp]:
+                del self._percepts[old]
+            self._pending.append(stamp)
+            self._answer_pending()
+
+    def _on_joy(self, message: Joy) -> None:
+        problem = self.layout.shortfall(message.axes, message.buttons)
+        if problem is not None:
+            self.get_logger().warn(f"ignoring /joy: {problem}", throttle_duration_sec=10.0)
+            return
+        self._joy = message
+        self._joy_stamp = stamp_ns(message.header.stamp)
+        enabled = self.layout.enabled(message.buttons)
+        released = self.deadman.update(enabled, self.layout.command(message.axes, message.buttons))
+        if self.stepping == REALTIME and not enabled and released is not None:
+            # teleop_twist_joy's one zero command on release; off the step grid, so it answers no step.
+            self.cmd_publisher.publish(cmd_vel_message(IDLE, self._last_answered + 1, stamped=self.stamped))
+        self._answer_pending()
+
+    def _answer_pending(self) -> None:
+        while self._pending:
+            stamp = self._pending[0]
+            if self.stepping == LOCKSTEP and (self._joy is None or self._joy_stamp < stamp):
+                return
+            self._pending.pop(0)
+            command = self._command()
+            message = cmd_vel_message(command, stamp, stamped=self.stamped)
+            self.cmd_publisher.publish(message)
+            self._answered[stamp] = message
+            self._last_answered = stamp
+            if len(self._answered) > 20:
+                for old in sorted(self._answered)[:-10]:
+                    del self._answered[old]
+
+    def _command(self) -> Command:
+        if self._joy is None:
+            return IDLE
+        return self.layout.command(self._joy.axes, self._joy.buttons)
+
+    def close(self) -> None:
+        """Close the open bag (a valid bag; unfinished ones are skipped by the learner)."""
+        if self.recorder is not None:
+            self.recorder.close()
+            if self.recorder.failed is not None:
+                self.exit_status = 1
+
+
+def _episode_number(message: DiagnosticStatus) -> int | None:
+    text = message.message.split()
+    if len(text) >= 2 and text[0] == "episode" and text[1].isdigit():
+        return int(text[1])
+    return None
+
+
+def _stamp_of_raw(raw: bytes) -> int | None:
+    from ebn_teach_node.recorder import cdr_header_stamp
+
+    try:
+        return cdr_header_stamp(raw)
+    except ValueError:
+        return None
+
+
+def main(args: Sequence[str] | None = None) -> int:
+    """Entry point of ``ros2 run ebn_teach_node teach``."""
+    return run_node(
+        TeachNode,
+        program="teach",
+        description="Teaching: /joy -> discrete commands on /cmd_vel, one rosbag2 bag per demonstration.",
+        specs=PARAMETERS,
+        args=args,
+    )
+
+
+if __name__ == "__main__":
+    sys.exit(main())
+
+
+__all__ = ["TeachNode", "episode_of_stamp", "main"]

@@ -1,0 +1,142 @@
+"""The scripted teacher as a ROS node: it watches the robot and moves a virtual gamepad.
+
+From /sim/episode (the situation: where ball and obstacles are) and /odom (the exact pose) it
+computes the exact percepts exactly as the world does, asks :class:`ebn_core.teacher.Teacher` for
+the step's command and publishes /joy as a gamepad would (enable button held, stick pushed), with
+the step's stamp, so the teach node treats it like a person. Demonstration of situation i uses the
+seed ``teacher_seed(seed, i)``, as ``ebn record`` does, so both record the same demonstrations.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Sequence
+
+from diagnostic_msgs.msg import DiagnosticStatus
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import Joy
+
+from ebn_core.demonstration import Situation
+from ebn_core.percepts import percepts_from_positions
+from ebn_core.teacher import Teacher, teacher_seed
+from ebn_core.topics import (
+    EPISODE_START,
+    EPISODE_TOPIC,
+    JOY_TOPIC,
+    ODOM_TOPIC,
+    TopicsError,
+    situation_from_values,
+)
+from ebn_teach_node.conversions import exact_positions, joy_message, key_values, stamp_ns
+from ebn_teach_node.joy_mapping import JoyLayout, command_to_joy
+from ebn_teach_node.recorder import episode_of_stamp
+from ebn_teach_node.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
+
+PARAMETERS = (
+    ParameterSpec("seed", 0, "base seed: situation i is taught with teacher_seed(seed, i)"),
+    ParameterSpec("resources", 1, "1, or 2 to walk and turn together (t < |bearing| < 60)"),
+    ParameterSpec("enable_button", 0, "the gamepad button the teacher holds (as the teach node expects)"),
+    ParameterSpec("axis_linear.x", 1, "the stick axis it pushes forward to walk"),
+    ParameterSpec("axis_angular.yaw", 0, "the stick axis it pushes left (+1) or right (-1) to turn"),
+)
+
+
+class TeacherNode(Node):
+    """The scripted, human-like teacher publishing /joy."""
+
+    def __init__(self) -> None:
+        super().__init__("teacher")
+        values = declare_parameters(self, PARAMETERS)
+        self.finished = False
+        self.exit_status = 0
+        self.seed = int(values["seed"])
+        self.resources = int(values["resources"])
+        try:
+            self.layout = JoyLayout(
+                enable_button=int(values["enable_button"]),
+                axis_linear_x=int(values["axis_linear.x"]),
+                axis_angular_yaw=int(values["axis_angular.yaw"]),
+                resources=self.resources,
+            )
+        except ValueError as error:
+            raise ParameterError(f"parameters: {error}") from None
+        self._situations: dict[int, Situation] = {}
+        self._teacher: Teacher | None = None
+        self._teacher_episode: int | None = None
+        self._waiting: list[Odometry] = []
+        self._last: tuple[int, Joy] | None = None
+
+        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50, reliability=ReliabilityPolicy.RELIABLE)
+        latched = QoSProfile(
+            history=HistoryPolicy.KEEP_LAST,
+            depth=10,
+            reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL,
+        )
+        self.joy_publisher = self.create_publisher(Joy, JOY_TOPIC, qos)
+        self.create_subscription(DiagnosticStatus, EPISODE_TOPIC, self._on_episode, latched)
+        self.create_subscription(Odometry, ODOM_TOPIC, self._on_odom, qos)
+
+    def _on_episode(self, message: DiagnosticStatus) -> None:
+        values = key_values(message)
+        words = message.message.split()
+        if values.get("event") != EPISODE_START or len(words) < 2 or not words[1].isdigit():
+            return
+        try:
+            situation = situation_from_values(values)
+        except TopicsError as error:
+            self.get_logger().warn(f"{EPISODE_TOPIC}: {error}", throttle_duration_sec=5.0)
+            return
+        episode = int(words[1])
+        self._situations[episode] = situation
+        for old in [e for e in self._situations if e < episode - 1]:
+            del self._situations[old]
+        waiting, self._waiting = self._waiting, []
+        for odometry in waiting:
+            self._on_odom(odometry)
+
+    def _on_odom(self, message: Odometry) -> None:
+        stamp = stamp_ns(message.header.stamp)
+        if self._last is not None and self._last[0] == stamp:
+            self.joy_publisher.publish(self._last[1])  # the same step sent again
+            return
+        episode = episode_of_stamp(stamp)
+        situation = self._situations.get(episode)
+        if situation is None:
+            self._waiting.append(message)  # its situation's start has not arrived yet
+            del self._waiting[:-20]
+            return
+        if self._teacher_episode != episode or self._teacher is None:
+            self._teacher = Teacher(
+                seed=teacher_seed(self.seed, situation.index), skill=situation.skill, resources=self.resources
+            )
+            self._teacher.reset(situation)
+            self._teacher_episode = episode
+        pose = message.pose.pose
+        odometry = (pose.position.x, pose.position.y, pose.orientation.z, pose.orientation.w)
+        ball, obstacles = exact_positions(situation, odometry)
+        command = self._teacher(percepts_from_positions(ball, obstacles))
+        axes, buttons = command_to_joy(command, self.layout)
+        joy = joy_message(axes, buttons, stamp)
+        self.joy_publisher.publish(joy)
+        self._last = (stamp, joy)
+
+    def close(self) -> None:
+        """Nothing to close: the teacher writes no files."""
+
+
+def main(args: Sequence[str] | None = None) -> int:
+    """Entry point of ``ros2 run ebn_teach_node teacher``."""
+    return run_node(
+        TeacherNode,
+        program="teacher",
+        description="The scripted human-like teacher: /odom + /sim/episode -> /joy, as a gamepad.",
+        specs=PARAMETERS,
+        args=args,
+    )
+
+
+if __name__ == "__main__":
+    sys.exit(main())
