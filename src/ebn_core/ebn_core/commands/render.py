@@ -1,0 +1,94 @@
+"""``ebn render``: a situation or a recorded demonstration as a top-down PNG (and a GIF).
+
+    ebn render bags/sample/exp1-train-s1000-0000-t1835504127 -o out/demo.png --gif
+    ebn render --experiment exp3 --split test --index 4 --obstacles 10 -o out/exp3-4.png
+
+A situation is run by the scripted teacher (``--teacher-seed``) unless ``--start-only``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``ebn render``."""
+    parser.add_argument("bag", nargs="?", type=Path, help="a demonstration bag (directory or .mcap)")
+    parser.add_argument(
+        "--experiment", choices=("exp1", "exp2", "exp3", "exp4"), help="draw a situation instead"
+    )
+    parser.add_argument("--split", choices=("train", "test"), default="test", help="the situation's set")
+    parser.add_argument("--index", type=int, default=0, help="the situation's index in its set")
+    parser.add_argument("--obstacles", type=int, default=None, help="exp3: 6, 8 or 10 obstacles")
+    parser.add_argument("--seed", type=int, default=None, help="the set's generator seed (default: fixed)")
+    parser.add_argument("--noise", type=float, default=0.0, help="exp4: the noise ratio")
+    parser.add_argument("--teacher-seed", type=int, default=1, help="seed of the teacher that runs it")
+    parser.add_argument("--resources", type=int, choices=(1, 2), default=1, help="the teacher's resources")
+    parser.add_argument("--start-only", action="store_true", help="draw the start, do not run the teacher")
+    parser.add_argument(
+        "-o", "--out", type=Path, default=None, help="the PNG to write (default out/NAME.png)"
+    )
+    parser.add_argument(
+        "--gif",
+        nargs="?",
+        const=True,
+        default=None,
+        metavar="GIF",
+        help="also write an animation (default: beside the PNG)",
+    )
+    parser.add_argument("--title", default=None, help="the picture's title")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Draw; exit status 0, or 1 with a one-line message on a bad bag or situation."""
+    from ebn_core.bags import BagError, read_demonstration_bag
+    from ebn_core.demonstration import Demonstration
+    from ebn_core.episode import run_episode
+    from ebn_core.render import animate_demonstration, render_demonstration, render_situation
+    from ebn_core.scenarios import ScenarioError, situation
+    from ebn_core.teacher import Teacher, teacher_seed
+
+    if (args.bag is None) == (args.experiment is None):
+        print("ebn render: give either a BAG or --experiment (with --split, --index)", file=sys.stderr)
+        return 1
+    demonstration: Demonstration | None = None
+    if args.bag is not None:
+        try:
+            demonstration = read_demonstration_bag(args.bag)
+        except BagError as error:
+            print(f"ebn render: {error}", file=sys.stderr)
+            return 1
+        name = demonstration.situation.name
+    else:
+        try:
+            start = situation(
+                args.experiment,
+                args.split,
+                args.index,
+                seed=args.seed,
+                obstacles=args.obstacles,
+                noise_ratio=args.noise,
+            )
+        except ScenarioError as error:
+            print(f"ebn render: {error}", file=sys.stderr)
+            return 1
+        name = start.name
+        if not args.start_only:
+            teacher = Teacher(
+                seed=teacher_seed(args.teacher_seed, start.index), skill=start.skill, resources=args.resources
+            )
+            demonstration = run_episode(start, teacher, resources=args.resources)
+    out: Path = args.out if args.out is not None else Path("out") / f"{name}.png"
+    if demonstration is None:
+        print(render_situation(start, out, title=args.title))
+        if args.gif:
+            print("ebn render: --gif needs an episode; drop --start-only", file=sys.stderr)
+            return 1
+        return 0
+    print(render_demonstration(demonstration, out, title=args.title))
+    if args.gif:
+        gif = out.with_suffix(".gif") if args.gif is True else Path(args.gif)
+        print(animate_demonstration(demonstration, gif, title=args.title))
+    return 0
