@@ -74,6 +74,10 @@ class ExperimentResults:
             return None
         return max(matches, key=lambda p: p["training_size"])
 
+    def label(self, variant: str) -> str:
+        """A variant's readable name."""
+        return next((str(p["label"]) for p in self.summary["points"] if p["variant"] == variant), variant)
+
     def sizes(self, variant: str) -> list[int]:
         """The training sizes a variant was run at."""
         return sorted({p["training_size"] for p in self.summary["points"] if p["variant"] == variant})
@@ -131,17 +135,26 @@ class Comparison:
         """True when a solved significantly more of the paired episodes than b (mid-p < 0.05)."""
         return self.only_a > self.only_b and self.p_mid < SIGNIFICANCE
 
+    @property
+    def b_better(self) -> bool:
+        """True when b solved significantly more of the paired episodes than a (mid-p < 0.05)."""
+        return self.only_b > self.only_a and self.p_mid < SIGNIFICANCE
+
+    def verdict(self) -> str:
+        """``a better``, ``b better`` or ``no significant difference`` (mid-p at 5 %)."""
+        if self.a_better:
+            return "a better"
+        return "b better" if self.b_better else "no significant difference"
+
     def text(self) -> str:
         """``+12 / −3, p = 0.02 (mid-p 0.01)``."""
         return (
-            f"{self.only_a} vs {self.only_b} of {self.pairs}, p = {_p(self.p_exact)} (mid-p {_p(self.p_mid)})"
+            f"{self.only_a} vs {self.only_b} of {self.pairs}, p {_p(self.p_exact)} (mid-p {_p(self.p_mid)})"
         )
 
 
 def _p(value: float) -> str:
-    if value < 0.001:
-        return "< 0.001"
-    return f"{value:.3f}"
+    return "< 0.001" if value < 0.001 else f"= {value:.3f}"
 
 
 def compare(
@@ -248,8 +261,18 @@ def _curve(
     xs = [xs[i] for i in order]
     points = [points[i] for i in order]
     rates = [100 * p["rate"] for p in points]
+    hollow = variant.startswith("tree")  # the tree often lies on the network's curve: keep both visible
     axis.plot(
-        xs, rates, line, color=color, marker=marker, label=points[0]["label"], linewidth=1.8, markersize=5
+        xs,
+        rates,
+        line,
+        color=color,
+        marker=marker,
+        label=points[0]["label"],
+        linewidth=2.6 if hollow else 1.6,
+        markersize=8 if hollow else 5,
+        markerfacecolor="none" if hollow else color,
+        zorder=2 if hollow else 3,
     )
     axis.fill_between(
         xs,
@@ -277,7 +300,7 @@ def _teacher_line(axis: Any, results: ExperimentResults) -> None:
 def figure_exp1(results: ExperimentResults, path: Path) -> None:
     """Figure 2: success vs demonstrations, one panel per discretization, with the paper's points."""
     plt = _pyplot()
-    figure, axes = plt.subplots(1, 2, figsize=(12, 4.6), sharey=True)
+    figure, axes = plt.subplots(1, 2, figsize=(12, 5.4), sharey=True)
     panels = (
         ("mdlp", "Fayyad–Irani discretization", PAPER_EXP1_SUCCESS_FAYYAD_IRANI),
         ("expert", "expert discretization", PAPER_EXP1_SUCCESS_EXPERT),
@@ -290,27 +313,29 @@ def figure_exp1(results: ExperimentResults, path: Path) -> None:
         axis.plot(
             counts,
             [100 * paper[c][0] for c in counts],
-            "o",
+            "o:",
             color="tab:blue",
             markerfacecolor="none",
             markersize=9,
+            linewidth=0.8,
             label="paper: EBN",
         )
         axis.plot(
             counts,
             [100 * paper[c][1] for c in counts],
-            "^",
+            "^:",
             color="tab:red",
             markerfacecolor="none",
             markersize=9,
+            linewidth=0.8,
             label="paper: tree",
         )
         axis.set_title(f"Experiment 1 (go to ball), {title}")
         axis.set_xlabel("demonstrations")
         axis.set_xlim(0, 375)
-        axis.set_ylim(0, 102)
+        axis.set_ylim(0, 105)
         axis.grid(alpha=0.3)
-        axis.legend(loc="lower right", fontsize=8)
+        axis.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=3, fontsize=8, frameon=False)
     axes[0].set_ylabel("success (%), mean over seeds; band = seed range")
     figure.tight_layout()
     figure.savefig(path, dpi=110)
@@ -320,7 +345,7 @@ def figure_exp1(results: ExperimentResults, path: Path) -> None:
 def figure_exp2(results: ExperimentResults, path: Path) -> None:
     """Figure 3: success vs demonstrations of the avoidance skill."""
     plt = _pyplot()
-    figure, axis = plt.subplots(figsize=(7, 4.4))
+    figure, axis = plt.subplots(figsize=(7.5, 5.4))
     for variant in ("ebn-1", "ebn-2", "tree"):
         _curve(axis, results, variant)
     for variant in ("trivial", "knn", "mlp"):
@@ -339,9 +364,9 @@ def figure_exp2(results: ExperimentResults, path: Path) -> None:
     axis.set_title("Experiment 2 (avoid obstacle)")
     axis.set_xlabel("demonstrations")
     axis.set_ylabel("success (%), mean over seeds; band = seed range")
-    axis.set_ylim(0, 102)
+    axis.set_ylim(0, 105)
     axis.grid(alpha=0.3)
-    axis.legend(loc="lower right", fontsize=8)
+    axis.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=3, fontsize=8, frameon=False)
     figure.tight_layout()
     figure.savefig(path, dpi=110)
     plt.close(figure)
@@ -354,7 +379,7 @@ def _noise_of(point: dict[str, Any]) -> float:
 def figure_exp4(results: ExperimentResults, path: Path) -> None:
     """Figure 4: success vs noise ratio, EBN against the decision tree (and the cloning baselines)."""
     plt = _pyplot()
-    figure, axis = plt.subplots(figsize=(7, 4.4))
+    figure, axis = plt.subplots(figsize=(7.5, 5.4))
     for variant in ("ebn", "tree", "knn", "mlp"):
         _curve(axis, results, variant, condition=None, x_of=_noise_of)  # type: ignore[arg-type]
     axis.plot(
@@ -369,9 +394,9 @@ def figure_exp4(results: ExperimentResults, path: Path) -> None:
     axis.set_title("Experiment 4 (go to ball with noisy percepts)")
     axis.set_xlabel("noise ratio (%)")
     axis.set_ylabel("success (%), mean over seeds; band = seed range")
-    axis.set_ylim(0, 102)
+    axis.set_ylim(0, 105)
     axis.grid(alpha=0.3)
-    axis.legend(loc="lower left", fontsize=8)
+    axis.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=3, fontsize=8, frameon=False)
     figure.tight_layout()
     figure.savefig(path, dpi=110)
     plt.close(figure)
@@ -380,7 +405,7 @@ def figure_exp4(results: ExperimentResults, path: Path) -> None:
 def figure_exp3(results: ExperimentResults, path: Path) -> None:
     """Table 2 as bars: success per obstacle count for each behaviour, with the paper's values."""
     plt = _pyplot()
-    figure, axis = plt.subplots(figsize=(8, 4.4))
+    figure, axis = plt.subplots(figsize=(9, 5.4))
     conditions = results.conditions()
     variants = results.variants()
     width = 0.8 / (len(variants) + 2)
@@ -417,7 +442,7 @@ def figure_exp3(results: ExperimentResults, path: Path) -> None:
     axis.set_ylim(0, 105)
     axis.set_title("Experiment 3 (both goals among obstacles)")
     axis.grid(alpha=0.3, axis="y")
-    axis.legend(fontsize=7, loc="upper right", ncol=2)
+    axis.legend(loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=3, fontsize=8, frameon=False)
     figure.tight_layout()
     figure.savefig(path, dpi=110)
     plt.close(figure)
@@ -587,24 +612,8 @@ def _comparisons_over_sizes(results: ExperimentResults, pairs: Sequence[tuple[st
             comparison = compare(results, (a, size), (b, size))
             if comparison is None:
                 continue
-            verdict = (
-                "a better"
-                if comparison.a_better
-                else (
-                    "b better"
-                    if Comparison(
-                        b,
-                        a,
-                        comparison.only_b,
-                        comparison.only_a,
-                        comparison.pairs,
-                        comparison.p_exact,
-                        comparison.p_mid,
-                    ).a_better
-                    else "no significant difference"
-                )
-            )
-            rows.append([a, b, str(size), comparison.text(), verdict])
+            verdict = comparison.verdict()
+            rows.append([results.label(a), results.label(b), str(size), comparison.text(), verdict])
     if not rows:
         return []
     return [
@@ -774,9 +783,19 @@ def _section_failures(found: dict[str, ExperimentResults], figures: Path, relati
     lines = [
         "## Why episodes fail",
         "",
-        failures.__doc__.split("\n\n", 1)[1].strip() if failures.__doc__ else "",
+        "Each failed episode gets one class, from its record alone, tested in this order:",
         "",
-        f"(window: the last {failures.WINDOW_STEPS} steps)",
+        "- **collision**: the episode ended with the robot touching an obstacle (gap ≤ 0).",
+        f"- **timeout stuck**: it ran out of steps and over its last {failures.WINDOW_STEPS} steps its "
+        f"centre moved less than {100 * failures.STUCK_TRAVEL_FRACTION:.0f} % of what walking every step "
+        "would cover: it turned on the spot or oscillated between turns (among obstacles: between "
+        "turning away and back).",
+        f"- **timeout circling**: it ran out of steps while walking, and over the same window its "
+        f"heading turned by at least {failures.CIRCLING_TURN_DEG:.0f}° in one direction: it orbits "
+        "without closing in.",
+        f"- **lost the ball behind**: it ran out of steps with the ball behind it (|ball.bearing| > "
+        f"{failures.BEHIND_BEARING_DEG:.0f}° in the last percepts): it walked past or away from the ball.",
+        "- **timeout other**: any other timeout (e.g. still approaching when the step limit came).",
         "",
     ]
     counts: dict[tuple[str, str], dict[str, int]] = defaultdict(lambda: dict.fromkeys(FAILURE_CLASSES, 0))

@@ -70,6 +70,7 @@ INFO_FIELDS: Final = (
 # The noise of an episode is seeded by the training seed and the situation, so every behaviour of
 # one training seed meets the same noisy percepts in the same situation (a paired comparison).
 NOISE_SEED_STRIDE: Final = 100_000
+_WARM_UP_PERCEPTS: Final = np.array([1000.0, 30.0, 5000.0, 0.0])
 
 
 class ExperimentError(RuntimeError):
@@ -139,12 +140,16 @@ def run_job(job: Job, settings: Settings) -> JobResult:
     from ebn_core.episode import run_episode
 
     behaviour: Behaviour = build_behaviour(job, settings)
+    all_conditions = conditions(job.experiment, settings)
+    test_sets = [test_situations(job.experiment, settings, obstacles) for _, _, obstacles in all_conditions]
+    # One decision before timing: the first call in a process pays the engine's JIT (or cache load).
+    behaviour.make_policy(test_sets[0][0])(_WARM_UP_PERCEPTS)
     rows: list[Row] = []
     examples: dict[str, Demonstration] = {}
     timed_calls = 0
     timed_ns = 0
-    for label, noise_ratio, obstacles in conditions(job.experiment, settings):
-        for situation in test_situations(job.experiment, settings, obstacles):
+    for (label, noise_ratio, _), situations in zip(all_conditions, test_sets, strict=True):
+        for situation in situations:
             policy = _TimedPolicy(behaviour.make_policy(situation))
             episode = run_episode(
                 situation,
