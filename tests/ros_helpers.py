@@ -223,3 +223,132 @@ def require_workspace() -> None:
     """Skip with a clear reason when the colcon build is missing (run scripts/setup)."""
     if not (INSTALL / "setup.bash").exists():
         pytest.skip("ros2_ws/install is missing: run scripts/setup (it builds the workspace with colcon)")
+
+
+def hand_made_go_to_ball_network(path: Path) -> Path:
+    """A small go-to-ball network written by hand (no learner needed): turn toward the ball, walk.
+
+    Propositions on ball.bearing (left / ahead / right, soft edges) and ball.distance (near); the
+    goal is near and ahead; one resource, so one action per step.
+    """
+    from ebn_core.network import (
+        CompetenceModule,
+        Effect,
+        Goal,
+        Literal,
+        Network,
+        Proposition,
+        Resource,
+        Trapezoid,
+    )
+    from ebn_core.network_file import save_network
+
+    inf = float("inf")
+    propositions = (
+        Proposition("ball_left", Trapezoid("ball.bearing", 8.0, 16.0, inf, inf)),
+        Proposition("ball_ahead", Trapezoid("ball.bearing", -16.0, -8.0, 8.0, 16.0)),
+        Proposition("ball_right", Trapezoid("ball.bearing", -inf, -inf, -16.0, -8.0)),
+        Proposition("ball_near", Trapezoid("ball.distance", -inf, -inf, 250.0, 350.0)),
+    )
+    legs = {"legs": 1}
+    modules = (
+        CompetenceModule(
+            "turn_left_to_ball",
+            (Literal("ball_left"),),
+            "turn_left",
+            (Effect(Literal("ball_ahead"), 0.8),),
+            legs,
+        ),
+        CompetenceModule(
+            "turn_right_to_ball",
+            (Literal("ball_right"),),
+            "turn_right",
+            (Effect(Literal("ball_ahead"), 0.8),),
+            legs,
+        ),
+        CompetenceModule(
+            "walk_to_ball", (Literal("ball_ahead"),), "walk", (Effect(Literal("ball_near"), 0.7),), legs
+        ),
+    )
+    goals = (Goal("go_to_ball", (Literal("ball_near"), Literal("ball_ahead")), 1.0),)
+    network = Network(propositions, goals, modules, (Resource("legs", 1),))
+    save_network(network, path)
+    return path
+
+
+class RosProbe:
+    """An rclpy node inside the test process (its own context), spun in a background thread.
+
+    ``publisher(type, topic)`` and ``record(type, topic)`` (messages with their monotonic receive
+    times) let a test drive an executable and watch what it publishes.
+    """
+
+    def __init__(self, name: str = "probe") -> None:
+        import threading
+
+        import rclpy
+        from rclpy.context import Context
+        from rclpy.executors import SingleThreadedExecutor
+
+        self.context = Context()
+        rclpy.init(context=self.context)
+        self.node = rclpy.create_node(name, context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.received: dict[str, list[tuple[float, object]]] = {}
+        self._lock = threading.Lock()
+        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._running = True
+        self._thread.start()
+
+    def _spin(self) -> None:
+        while self._running and self.context.ok():
+            try:
+                self.executor.spin_once(timeout_sec=0.02)
+            except Exception:  # shutdown while spinning
+                return
+
+    @staticmethod
+    def qos(depth: int = 50, *, latched: bool = False) -> object:
+        """Reliable, optionally transient-local QoS (what the nodes use)."""
+        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+        return QoSProfile(
+            depth=depth,
+            reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+        )
+
+    def publisher(self, message_type: type, topic: str) -> object:
+        """A reliable publisher."""
+        return self.node.create_publisher(message_type, topic, self.qos())
+
+    def record(self, message_type: type, topic: str, *, latched: bool = False) -> list[tuple[float, object]]:
+        """Keep every message of ``topic`` with its receive time; returns the (growing) list."""
+        box: list[tuple[float, object]] = []
+        self.received[topic] = box
+
+        def keep(message: object) -> None:
+            with self._lock:
+                box.append((time.monotonic(), message))
+
+        self.node.create_subscription(message_type, topic, keep, self.qos(latched=latched))
+        return box
+
+    def close(self) -> None:
+        """Stop spinning and shut the context down."""
+        self._running = False
+        self._thread.join(timeout=2)
+        self.node.destroy_node()
+        self.context.try_shutdown()
+
+
+@pytest.fixture
+def probe(ros_domain: int) -> Iterator[RosProbe]:
+    """An rclpy node in the test process, in this test's ROS domain."""
+    del ros_domain
+    node = RosProbe()
+    try:
+        yield node
+    finally:
+        node.close()

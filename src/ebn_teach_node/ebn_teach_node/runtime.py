@@ -89,13 +89,13 @@ def run_node(
 ) -> int:
     """Init rclpy, build the node, spin until shut down or finished, close; the exit status."""
     argv = list(sys.argv if args is None else args)
-    user_args = rclpy.utilities.remove_ros_args(argv)[1:]
-    if "-h" in user_args or "--help" in user_args:
-        print(help_text(program, description, specs))
-        return 0
     try:
+        user_args = rclpy.utilities.remove_ros_args(argv)[1:]
+        if "-h" in user_args or "--help" in user_args:
+            print(help_text(program, description, specs))
+            return 0
         rclpy.init(args=argv)
-    except Exception as error:  # a bad --params-file or -p is reported by rcl at init
+    except Exception as error:  # rcl reports a bad --params-file or -p while parsing the arguments
         print(f"{program}: bad ROS arguments: {str(error).splitlines()[0]}", file=sys.stderr)
         return 2
     node: ClosableNode | None = None

@@ -161,6 +161,11 @@ class TeachNode(Node):
             self.create_subscription(PointStamped, BALL_TOPIC, self._on_ball, qos)
             self.create_subscription(PoseArray, OBSTACLES_TOPIC, self._on_obstacles, qos)
 
+        where = f"recording to {values['bag_dir']}/<skill>/" if self.recorder is not None else "not recording"
+        self.get_logger().info(
+            f"teaching ({self.stepping}, {self.layout.resources} resource(s), teacher {teacher}): {where}"
+        )
+
     # -- recording ------------------------------------------------------------------------------
 
     def _record(self, topic: str, raw: bytes) -> None:

@@ -78,6 +78,7 @@ class TeacherNode(Node):
         self.joy_publisher = self.create_publisher(Joy, JOY_TOPIC, qos)
         self.create_subscription(DiagnosticStatus, EPISODE_TOPIC, self._on_episode, latched)
         self.create_subscription(Odometry, ODOM_TOPIC, self._on_odom, qos)
+        self.get_logger().info(f"scripted teacher, seed {self.seed}, {self.resources} resource(s)")
 
     def _on_episode(self, message: DiagnosticStatus) -> None:
         values = key_values(message)

@@ -1,0 +1,135 @@
+"""The installed node executables: parameters from YAML and -p, clean stops, clear errors."""
+
+from __future__ import annotations
+
+import signal
+import time
+from pathlib import Path
+
+import pytest
+from ros_helpers import (  # noqa: F401  (fixtures)
+    Nodes,
+    hand_made_go_to_ball_network,
+    nodes,
+    require_workspace,
+    wait_until,
+)
+
+pytestmark = [pytest.mark.ros, pytest.mark.timeout(120)]
+
+
+def _write_yaml(path: Path, text: str) -> Path:
+    path.write_text(text)
+    return path
+
+
+def _wait_for_text(node: object, text: str, timeout: float = 20.0) -> bool:
+    return wait_until(lambda: text in node.output(), timeout)  # type: ignore[attr-defined]
+
+
+def test_nodes_take_parameters_from_yaml_and_p_and_stop_cleanly_on_sigint(
+    nodes: Nodes,  # noqa: F811
+    tmp_path: Path,
+) -> None:
+    require_workspace()
+    network = hand_made_go_to_ball_network(tmp_path / "net.yaml")
+    config = _write_yaml(
+        tmp_path / "params.yaml",
+        f"""
+sim:
+  ros__parameters:
+    experiment: exp2
+    split: test
+    episodes: 7
+    autostart: false
+teach:
+  ros__parameters:
+    record: false
+    stepping: realtime
+teacher:
+  ros__parameters:
+    seed: 11
+executor:
+  ros__parameters:
+    network_files: [{network}]
+    rate: 20.0
+""",
+    )
+    sim = nodes.start("ebn_sim_node", "sim", params_file=config, params={"episodes": 4})
+    teach = nodes.start("ebn_teach_node", "teach", params_file=config)
+    teacher = nodes.start("ebn_teach_node", "teacher", params_file=config, params={"seed": 5})
+    executor = nodes.start("ebn_exec_node", "executor", params_file=config)
+    # -p wins over the file; the file wins over the defaults.
+    assert _wait_for_text(sim, "4 situations of exp2 test, lockstep"), sim.output()
+    assert _wait_for_text(teach, "teaching (realtime"), teach.output()
+    assert _wait_for_text(teach, "not recording"), teach.output()
+    assert _wait_for_text(teacher, "scripted teacher, seed 5"), teacher.output()
+    assert _wait_for_text(executor, f"running 3 modules from {network}"), executor.output()
+    for node in (sim, teach, teacher, executor):
+        started = time.monotonic()
+        node.send(signal.SIGINT)
+        assert node.wait(timeout=5) == 0, node.output()
+        assert time.monotonic() - started < 1.5, f"{node.name} took too long to stop"
+        assert "Traceback" not in node.output(), node.output()
+
+
+def test_nodes_stop_within_a_second_on_sigterm(nodes: Nodes, tmp_path: Path) -> None:  # noqa: F811
+    require_workspace()
+    network = hand_made_go_to_ball_network(tmp_path / "net.yaml")
+    started = [
+        nodes.start("ebn_sim_node", "sim", params={"autostart": False}),
+        nodes.start("ebn_teach_node", "teach", params={"bag_dir": str(tmp_path / "bags")}),
+        nodes.start("ebn_exec_node", "executor", params={"network_files": [str(network)]}),
+    ]
+    for node, text in zip(started, ("situations of", "teaching", "running"), strict=True):
+        assert _wait_for_text(node, text), node.output()
+    for node in started:
+        begin = time.monotonic()
+        node.send(signal.SIGTERM)
+        assert node.wait(timeout=5) == 0, node.output()
+        assert time.monotonic() - begin < 1.0 + 0.5, f"{node.name} took too long to stop"
+
+
+@pytest.mark.parametrize(
+    ("package", "name", "params", "expected"),
+    [
+        ("ebn_exec_node", "executor", {"network_files": ["/nonexistent/net.yaml"]}, "network_files"),
+        ("ebn_exec_node", "executor", {}, "network_files"),
+        ("ebn_exec_node", "executor", {"beta": 1.0}, "beta"),
+        ("ebn_exec_node", "executor", {"rate": -5.0}, "rate"),
+        ("ebn_exec_node", "executor", {"resources": 3}, "resources"),
+        ("ebn_sim_node", "sim", {"experiment": "exp9"}, "experiment"),
+        ("ebn_sim_node", "sim", {"rate": -1.0}, "rate"),
+        ("ebn_sim_node", "sim", {"stepping": "sometimes"}, "stepping"),
+        ("ebn_teach_node", "teach", {"resources": 3}, "resources"),
+        ("ebn_teach_node", "teach", {"teacher": "robot"}, "teacher"),
+    ],
+)
+def test_bad_parameters_give_one_line_and_a_nonzero_status(
+    nodes: Nodes,  # noqa: F811
+    tmp_path: Path,
+    package: str,
+    name: str,
+    params: dict[str, object],
+    expected: str,
+) -> None:
+    require_workspace()
+    if name == "executor" and "network_files" not in params:
+        if params:
+            params = {**params, "network_files": [str(hand_made_go_to_ball_network(tmp_path / "net.yaml"))]}
+    node = nodes.start(package, name, params=params)
+    status = node.wait(timeout=30)
+    assert status != 0
+    errors = node.stderr_path.read_text().strip().splitlines()
+    assert len(errors) == 1, errors
+    assert errors[0].startswith(f"{name}: ") and expected in errors[0], errors
+    assert "Traceback" not in node.output()
+
+
+def test_a_bad_parameter_file_is_reported_in_one_line(nodes: Nodes, tmp_path: Path) -> None:  # noqa: F811
+    require_workspace()
+    bad = _write_yaml(tmp_path / "bad.yaml", "sim: [this is: not, a parameter file\n")
+    node = nodes.start("ebn_sim_node", "sim", params_file=bad)
+    assert node.wait(timeout=30) != 0
+    errors = node.stderr_path.read_text().strip().splitlines()
+    assert len(errors) == 1 and errors[0].startswith("sim: "), errors
