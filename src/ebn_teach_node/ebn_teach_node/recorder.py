@@ -147,11 +147,12 @@ class DemonstrationRecorder:
         for old in [e for e in self._waiting if e < episode]:
             del self._waiting[old]
 
-    def episode_ended(self, episode: int, raw: bytes, steps: int) -> None:
+    def episode_ended(self, episode: int, raw: bytes, steps: int, outcome: str) -> None:
         """A /sim/episode end: close the bag once the commands of every step before the last are in."""
         current = self._open
         if current is None or current.episode != episode or current.end_raw is not None:
             return
+        current.writer.set_outcome(outcome)
         current.end_raw = raw
         current.final_stamp = episode_start_stamp(episode) + steps * STEP_PERIOD_NS
         current.ending_since = time.monotonic()

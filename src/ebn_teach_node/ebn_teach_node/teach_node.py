@@ -191,9 +191,9 @@ class TeachNode(Node):
         if event == EPISODE_START:
             self.recorder.episode_started(episode, situation, raw)
         elif event == EPISODE_END:
-            steps = values.get("steps", "")
-            if steps.isdigit():
-                self.recorder.episode_ended(episode, raw, int(steps))
+            steps, outcome = values.get("steps", ""), values.get("outcome", "")
+            if steps.isdigit() and outcome:
+                self.recorder.episode_ended(episode, raw, int(steps), outcome)
 
     def _on_ball_raw(self, raw: bytes) -> None:
         self._record(BALL_TOPIC, raw)
