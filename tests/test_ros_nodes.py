@@ -114,9 +114,8 @@ def test_bad_parameters_give_one_line_and_a_nonzero_status(
     expected: str,
 ) -> None:
     require_workspace()
-    if name == "executor" and "network_files" not in params:
-        if params:
-            params = {**params, "network_files": [str(hand_made_go_to_ball_network(tmp_path / "net.yaml"))]}
+    if name == "executor" and "network_files" not in params and params:
+        params = {**params, "network_files": [str(hand_made_go_to_ball_network(tmp_path / "net.yaml"))]}
     node = nodes.start(package, name, params=params)
     status = node.wait(timeout=30)
     assert status != 0

@@ -1,0 +1,190 @@
+"""The loop over ROS: sim + executor in lockstep equal the same run in one process; the executor
+stops the robot when percepts stop or turn NaN, and resumes when they return."""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from ros_helpers import (  # noqa: F401  (fixtures)
+    Nodes,
+    RosProbe,
+    hand_made_go_to_ball_network,
+    nodes,
+    probe,
+    require_workspace,
+    wait_until,
+)
+
+from ebn_core.episode import run_episode
+from ebn_core.network_file import load_network
+from ebn_core.policy import NetworkPolicy
+from ebn_core.scenarios import situations
+
+pytestmark = [pytest.mark.ros, pytest.mark.timeout(120)]
+
+
+def test_seeded_lockstep_run_over_ros_equals_the_run_in_one_process(
+    nodes: Nodes,  # noqa: F811
+    tmp_path: Path,
+) -> None:
+    require_workspace()
+    network_path = hand_made_go_to_ball_network(tmp_path / "net.yaml")
+    results = tmp_path / "results.jsonl"
+    count = 6
+    nodes.start("ebn_exec_node", "executor", params={"network_files": [str(network_path)]}, label="executor")
+    simulator = nodes.start(
+        "ebn_sim_node",
+        "sim",
+        params={
+            "experiment": "exp1",
+            "split": "test",
+            "episodes": count,
+            "exit_when_done": True,
+            "results_file": str(results),
+        },
+        label="sim",
+    )
+    assert simulator.wait(timeout=60) == 0, simulator.output()
+    episodes = [json.loads(line) for line in results.read_text().splitlines()]
+    assert len(episodes) == count
+
+    network = load_network(network_path)
+    for record, situation in zip(episodes, situations("exp1", "test", count=count), strict=True):
+        reference = run_episode(situation, NetworkPolicy(network))
+        assert record["situation"] == situation.name
+        assert record["outcome"] == reference.outcome
+        assert record["commands"] == [command.label for command in reference.commands]
+        assert np.array_equal(np.array(record["poses"]), reference.poses)
+        assert np.array_equal(np.array(record["percepts"]), reference.percepts)
+
+
+def _percepts(probe: RosProbe) -> tuple[object, object, object]:  # noqa: F811
+    from geometry_msgs.msg import PointStamped, PoseArray, TwistStamped
+
+    ball = probe.publisher(PointStamped, "/ball")
+    obstacles = probe.publisher(PoseArray, "/obstacles")
+    commands = probe.record(TwistStamped, "/cmd_vel")
+    return ball, obstacles, commands
+
+
+def _send(ball_publisher: object, obstacles_publisher: object, stamp_ns: int, x: float, y: float) -> None:
+    from geometry_msgs.msg import PointStamped, PoseArray
+
+    sec, nanosec = divmod(stamp_ns, 1_000_000_000)
+    ball = PointStamped()
+    ball.header.stamp.sec, ball.header.stamp.nanosec = sec, nanosec
+    ball.header.frame_id = "base_link"
+    ball.point.x, ball.point.y = x, y
+    obstacles = PoseArray()
+    obstacles.header = ball.header
+    obstacles_publisher.publish(obstacles)  # type: ignore[attr-defined]
+    ball_publisher.publish(ball)  # type: ignore[attr-defined]
+
+
+def _stamp(message: object) -> int:
+    header = message.header  # type: ignore[attr-defined]
+    return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
+
+
+def _moving(message: object) -> bool:
+    twist = message.twist  # type: ignore[attr-defined]
+    return twist.linear.x != 0.0 or twist.angular.z != 0.0
+
+
+def test_executor_stops_the_robot_within_one_control_period_when_percepts_stop_or_turn_nan(
+    nodes: Nodes,  # noqa: F811
+    probe: RosProbe,  # noqa: F811
+    tmp_path: Path,
+) -> None:
+    require_workspace()
+    rate, timeout = 20.0, 0.2
+    network_path = hand_made_go_to_ball_network(tmp_path / "net.yaml")
+    executor = nodes.start(
+        "ebn_exec_node",
+        "executor",
+        params={"network_files": [str(network_path)], "rate": rate, "timeout": timeout},
+    )
+    ball, obstacles, commands = _percepts(probe)
+    assert wait_until(
+        lambda: ball.get_subscription_count() > 0 and obstacles.get_subscription_count() > 0, 20
+    )  # type: ignore[attr-defined]
+    time.sleep(0.3)  # let discovery settle both ways
+
+    # Good percepts: the ball far ahead, the network walks, one answer per percept set.
+    step_ns = 100_000_000
+    stamp = 1_000_000_000
+    for _ in range(5):
+        _send(ball, obstacles, stamp, 2.0, 0.0)
+        stamp += step_ns
+        time.sleep(0.05)
+    assert wait_until(lambda: len(commands) >= 5, 5), executor.output()
+    answers = [m for _, m in commands if _stamp(m) % step_ns == 0]
+    assert [_stamp(m) for m in answers] == [1_000_000_000 + k * step_ns for k in range(5)]
+    assert all(_moving(m) for m in answers)
+
+    # Percepts stop: a zero command within the timeout plus one control period.
+    last_sent = time.monotonic()
+    assert wait_until(lambda: not _moving(commands[-1][1]), 3), "the robot was never stopped"
+    first_zero = next(t for t, m in commands if t > last_sent and not _moving(m))
+    assert first_zero - last_sent <= timeout + 1.0 / rate + 0.1, first_zero - last_sent
+    assert "no percepts" in executor.output() or wait_until(lambda: "no percepts" in executor.output(), 2)
+
+    # Good percepts again: it moves again without a restart.
+    before = len(commands)
+    _send(ball, obstacles, stamp, 2.0, 0.0)
+    assert wait_until(lambda: any(_stamp(m) == stamp and _moving(m) for _, m in commands[before:]), 5)
+    stamp += step_ns
+
+    # NaN percepts: answered at once with a zero command carrying their stamp, and a warning.
+    _send(ball, obstacles, stamp, math.nan, 0.0)
+    assert wait_until(lambda: any(_stamp(m) == stamp for _, m in commands), 5)
+    answer = next(m for _, m in commands if _stamp(m) == stamp)
+    assert not _moving(answer)
+    assert wait_until(lambda: "invalid percepts" in executor.output(), 3), executor.output()
+    stamp += step_ns
+    # absurd values (a ball 1e9 m away is fine; a negative distance cannot happen: use inf)
+    _send(ball, obstacles, stamp, math.inf, 1.0)
+    assert wait_until(lambda: any(_stamp(m) == stamp for _, m in commands), 5)
+    assert not _moving(next(m for _, m in commands if _stamp(m) == stamp))
+    stamp += step_ns
+    _send(ball, obstacles, stamp, 2.0, 0.0)
+    assert wait_until(lambda: any(_stamp(m) == stamp and _moving(m) for _, m in commands), 5)
+
+
+def test_executor_publishes_status_with_a_e_h_per_module(
+    nodes: Nodes,  # noqa: F811
+    probe: RosProbe,  # noqa: F811
+    tmp_path: Path,
+) -> None:
+    require_workspace()
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    network_path = hand_made_go_to_ball_network(tmp_path / "net.yaml")
+    nodes.start("ebn_exec_node", "executor", params={"network_files": [str(network_path)]})
+    ball, obstacles, commands = _percepts(probe)
+    statuses = probe.record(DiagnosticArray, "/ebn/status")
+    assert wait_until(lambda: ball.get_subscription_count() > 0, 20)  # type: ignore[attr-defined]
+    time.sleep(0.3)
+    _send(ball, obstacles, 1_000_000_000, 1.0, 1.0)  # ball to the left: turn left
+    assert wait_until(lambda: len(statuses) >= 1 and len(commands) >= 1, 5)
+    array = statuses[0][1]
+    names = [status.name for status in array.status]  # type: ignore[attr-defined]
+    assert names[0] == "ebn/executor"
+    assert set(names[1:]) == {
+        "ebn/module/turn_left_to_ball",
+        "ebn/module/turn_right_to_ball",
+        "ebn/module/walk_to_ball",
+    }
+    summary = {kv.key: kv.value for kv in array.status[0].values}  # type: ignore[attr-defined]
+    assert summary["ran"] == "turn_left_to_ball" and summary["command"] == "turn_left"
+    for status in array.status[1:]:  # type: ignore[attr-defined]
+        values = {kv.key: kv.value for kv in status.values}
+        assert {"a", "e", "h", "ran"} <= set(values)
+        assert float(values["h"]) == pytest.approx(
+            float(values["a"]) * float(values["e"]), rel=1e-4, abs=1e-6
+        )
