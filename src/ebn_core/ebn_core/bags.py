@@ -18,6 +18,7 @@ recomputes the percepts from the stored positions with :func:`ebn_core.percepts.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import shutil
 from collections.abc import Iterable, Mapping, Sequence
@@ -341,15 +342,16 @@ def write_demonstration_bag(
     directory.mkdir(parents=True, exist_ok=True)
     path = fresh_bag_path(directory, name or demonstration_bag_name(demonstration))
     situation = demonstration.situation
-    writer = DemonstrationBagWriter(
-        path,
-        skill=demonstration.skill,
-        seed=demonstration.seed,
-        resources=demonstration.resources,
-        teacher=teacher,
-        metadata=demonstration.metadata,
-    )
+    writer: DemonstrationBagWriter | None = None
     try:
+        writer = DemonstrationBagWriter(
+            path,
+            skill=demonstration.skill,
+            seed=demonstration.seed,
+            resources=demonstration.resources,
+            teacher=teacher,
+            metadata=demonstration.metadata,
+        )
         writer.add_episode(
             step_stamp_ns(0), episode_start_values(situation, resources=demonstration.resources)
         )
@@ -364,13 +366,15 @@ def write_demonstration_bag(
                 situation, demonstration.outcome, demonstration.steps, resources=demonstration.resources
             ),
         )
+        writer.close()
     except BaseException:
         # an interrupted write of a demonstration we hold in full leaves nothing behind: the bag
         # is closed (so rosbags releases the file) and removed; the caller can write it again
-        writer.close()
+        if writer is not None:
+            with contextlib.suppress(Exception):
+                writer.close()
         shutil.rmtree(path, ignore_errors=True)
         raise
-    writer.close()
     return path
 
 

@@ -5,7 +5,7 @@
 Demonstration i is the teacher seeded with ``teacher_seed(seed, i)`` on training situation i, one
 bag directory per demonstration, named after the situation and the teacher seed. A name that is
 taken gets a numeric suffix: an existing bag is never overwritten. An interrupted recording keeps
-every bag that was finished (the one being written is removed).
+every finished bag: Ctrl-C or SIGTERM stops it between two bags.
 """
 
 from __future__ import annotations
@@ -47,9 +47,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quiet", action="store_true", help="no progress line")
 
 
-def _raise_interrupt(signum: int, frame: FrameType | None) -> None:
-    del signum, frame
-    raise KeyboardInterrupt
+class _StopRequest:
+    """Set by SIGINT/SIGTERM; the loop stops between two bags, so no bag is cut in half."""
+
+    def __init__(self) -> None:
+        self.signal: int | None = None
+
+    def __call__(self, signum: int, frame: FrameType | None) -> None:
+        del frame
+        self.signal = signum
 
 
 def run(args: argparse.Namespace) -> int:
@@ -66,14 +72,17 @@ def run(args: argparse.Namespace) -> int:
     if out.exists() and not out.is_dir():
         print(f"ebn record: --out {out} is a file, not a directory", file=sys.stderr)
         return 1
-    # SIGTERM ends the recording like Ctrl-C: finished bags stay, the one being written is removed
-    previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+    # Ctrl-C and SIGTERM end the recording after the bag being written: every bag is whole
+    stop = _StopRequest()
+    previous = {sig: signal.signal(sig, stop) for sig in (signal.SIGINT, signal.SIGTERM)}
     show = not args.quiet
     tty = sys.stderr.isatty()
     start = time.perf_counter()
     written = renamed = successes = 0
     try:
         for index in range(total):
+            if stop.signal is not None:
+                break
             try:
                 (demonstration,) = record_demonstrations(
                     args.experiment,
@@ -101,9 +110,13 @@ def run(args: argparse.Namespace) -> int:
                     flush=True,
                 )
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
         if show and tty and written:
             print(file=sys.stderr)
+    if stop.signal is not None:
+        print(f"ebn record: interrupted; kept the {written} finished bags in {out}/", file=sys.stderr)
+        return 130
     print(f"wrote {written} bags to {out}/ ({successes} of {written} demonstrations reached the goal)")
     if renamed:
         print(f"note: {renamed} names were taken, those bags got a numeric suffix (nothing was overwritten)")

@@ -1,0 +1,123 @@
+"""``ebn record``, ``ebn experiment teacher`` and ``ebn bench sim`` from the command line."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from ebn_core.bags import read_demonstration_bag
+from ebn_core.cli import main
+from ebn_core.commands.experiment import teacher_reference
+from ebn_core.episode import record_demonstrations
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def bags_in(directory: Path) -> list[Path]:
+    return sorted(p for p in directory.iterdir() if p.is_dir())
+
+
+def test_record_writes_the_teachers_demonstrations(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "exp1"
+    assert main(["record", "--experiment", "exp1", "--n", "4", "--seed", "7", "--out", str(out)]) == 0
+    captured = capsys.readouterr()
+    assert "wrote 4 bags" in captured.out and "4/4 demonstrations" in captured.err
+    expected = record_demonstrations("exp1", 4, seed=7)
+    read = sorted((read_demonstration_bag(b) for b in bags_in(out)), key=lambda d: d.situation.index)
+    assert all(a.same_as(b) for a, b in zip(read, expected, strict=True))
+
+
+def test_record_never_overwrites(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "bags"
+    for _ in range(2):
+        assert main(["record", "--n", "2", "--out", str(out), "--quiet"]) == 0
+    assert len(bags_in(out)) == 4
+    assert "suffix" in capsys.readouterr().out
+
+
+def test_record_avoidance_with_two_resources(tmp_path: Path) -> None:
+    code = main(
+        ["record", "--experiment", "exp2", "--n", "2", "--resources", "2", "--out", str(tmp_path), "--quiet"]
+    )
+    assert code == 0
+    demonstrations = [read_demonstration_bag(b) for b in bags_in(tmp_path)]
+    assert {d.skill for d in demonstrations} == {"avoid_obstacle"}
+    assert {d.resources for d in demonstrations} == {2}
+
+
+def test_record_usage_errors_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["record", "--n", "0", "--out", str(tmp_path)]) == 1
+    assert "--n must be at least 1" in capsys.readouterr().err
+    a_file = tmp_path / "file"
+    a_file.write_text("x")
+    assert main(["record", "--n", "1", "--out", str(a_file)]) == 1
+    assert "is a file" in capsys.readouterr().err
+    assert main(["record", "--n", "1", "--scenario-seed", "1001", "--out", str(tmp_path / "x")]) == 1
+    assert "test seed" in capsys.readouterr().err
+
+
+def test_sigterm_keeps_every_finished_bag(tmp_path: Path) -> None:
+    out = tmp_path / "interrupted"
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    process = subprocess.Popen(
+        [sys.executable, "-m", "ebn_core.cli", "record", "--n", "360", "--out", str(out), "--quiet"],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    try:
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline and (not out.exists() or len(bags_in(out)) < 5):
+            time.sleep(0.05)
+        process.send_signal(signal.SIGTERM)
+        process.wait(timeout=10)
+    finally:
+        if process.poll() is None:
+            process.kill()
+    assert process.returncode == 130
+    bags = bags_in(out)
+    assert 5 <= len(bags) < 360
+    for bag in bags:  # none half-written
+        assert read_demonstration_bag(bag).outcome == "success"
+
+
+def test_teacher_reference_matches_the_protocol() -> None:
+    rows = {(r.test_set, r.behaviour): r for r in teacher_reference(100, seed=1)}
+    exp1 = rows[("exp1 test", "teacher")]
+    assert exp1.rate >= 0.98 and 28.0 <= exp1.mean_steps <= 40.0
+    assert exp1.wilson_low <= exp1.rate <= exp1.wilson_high
+    assert rows[("exp2 test", "teacher")].rate >= 0.95
+    for obstacles, walker_rate in ((6, 0.42), (8, 0.31), (10, 0.23)):
+        teacher = rows[(f"exp3 test, {obstacles} obstacles", "teacher")]
+        walker = rows[(f"exp3 test, {obstacles} obstacles", "walker")]
+        assert teacher.situations == 300
+        assert 0.1 <= teacher.rate <= 0.6  # mostly oscillating between turning away and back
+        assert abs(walker.rate - walker_rate) <= 0.08  # the protocol's check of the placement
+        assert walker.timeouts == 0  # the walker either arrives or collides
+
+
+def test_experiment_teacher_command_prints_json(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["experiment", "teacher", "--json", "--no-walker", "--seed", "2"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert [r["test_set"] for r in rows][:2] == ["exp1 test", "exp2 test"]
+    assert all(r["behaviour"] == "teacher" for r in rows)
+
+
+def test_bench_sim_reports_the_targets(capsys: pytest.CaptureFixture[str]) -> None:
+    from ebn_core.benchmarks import sim
+
+    parser = argparse.ArgumentParser()
+    sim.add_arguments(parser)
+    assert sim.run(parser.parse_args(["--steps", "2000", "--repeat", "1"])) == 0
+    out = capsys.readouterr().out
+    assert "<= 10 us" in out and "<= 0.5 s" in out and "episodes/s" in out
