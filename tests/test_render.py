@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from ebn_core.baselines import BallChaser
 from ebn_core.cli import main
 from ebn_core.demonstration import Demonstration
 from ebn_core.episode import record_demonstrations, run_episode
 from ebn_core.render import OUTCOME_COLOURS, animate_demonstration, render_demonstration, render_situation
 from ebn_core.scenarios import situation
-from ebn_core.teacher import Teacher
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -41,10 +41,9 @@ def test_demonstration_png_shows_ball_path_and_outcome(tmp_path: Path, go_to_bal
 
 
 def test_collision_is_drawn_in_its_colour(tmp_path: Path) -> None:
-    start = situation("exp3", "test", 0, obstacles=10)
     crash = None
-    for seed in range(40):
-        episode = run_episode(start, lambda p: Teacher(seed=seed, skill="go_to_ball").intention(p))
+    for index in range(40):  # the straight walker runs into an obstacle in most of these
+        episode = run_episode(situation("exp3", "test", index, obstacles=10), BallChaser())
         if episode.outcome == "collision":
             crash = episode
             break
