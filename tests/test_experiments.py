@@ -168,3 +168,37 @@ def test_progress_redraws_one_line(cheap_results: list) -> None:
     text = stream.getvalue()
     assert text.count("\n") == 1 and text.count("\r") == len(cheap_results)
     assert f"{len(cheap_results)}/{len(cheap_results)} jobs" in text
+
+
+def test_experiment_command_writes_results(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from ebn_core.cli import main
+
+    status = main(
+        [
+            "experiment",
+            "exp2",
+            "--quick",
+            "--seeds",
+            "1",
+            "--tests",
+            "4",
+            "--jobs",
+            "1",
+            "--out",
+            str(tmp_path),
+            "--no-progress",
+        ]
+    )
+    assert status == 0
+    with (tmp_path / "exp2" / "results.csv").open() as stream:
+        rows = list(csv.DictReader(stream))
+    assert {row["variant"] for row in rows} >= {"ebn-1", "ebn-2", "tree", "teacher", "knn", "mlp", "trivial"}
+    assert all(row["training_seed"] == "1" for row in rows)
+    assert "next: ebn report" in capsys.readouterr().out
+
+
+def test_experiment_command_rejects_bad_options(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from ebn_core.cli import main
+
+    assert main(["experiment", "exp1", "--seeds", "0", "--out", str(tmp_path)]) == 2
+    assert "--seeds must be at least 1" in capsys.readouterr().err

@@ -1,0 +1,100 @@
+"""The report: tables and figures from a results folder, paired comparisons, clear errors."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from ebn_core.cli import main
+from ebn_core.experiments.plan import Job, Settings
+from ebn_core.experiments.runner import run_jobs, write_results
+from ebn_core.report import ExperimentResults, ReportError, compare, load_results, rate_text, write_report
+
+QUICK = Settings(seeds=2, tests=6, quick=True)
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.fixture(scope="module")
+def results_folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """Results of cheap behaviours only (no learning), in the layout ebn experiment writes."""
+    folder = tmp_path_factory.mktemp("results")
+    jobs = [Job("exp1", "teacher", 0, seed) for seed in (1, 2)]
+    jobs += [Job("exp1", "knn", 30, seed) for seed in (1, 2)]
+    jobs += [Job("exp3", "chaser", 0, seed) for seed in (1, 2)]
+    jobs += [Job("exp3", "teacher", 0, seed) for seed in (1, 2)]
+    jobs += [Job("exp4", "knn", 90, seed) for seed in (1, 2)]
+    write_results(run_jobs(jobs, QUICK, processes=1), QUICK, folder, metadata={"experiments": ["test"]})
+    return folder
+
+
+def test_report_has_every_section_and_figure(results_folder: Path, tmp_path: Path) -> None:
+    output = write_report(results_folder, tmp_path / "docs" / "results.md", tmp_path / "docs" / "figures")
+    text = output.read_text()
+    for heading in (
+        "## Headline",
+        "## Experiment 1",
+        "## Baselines",
+        "## Experiment 3",
+        "## Experiment 4",
+        "## Why episodes fail",
+    ):
+        assert heading in text
+    assert "46 %" in text  # the paper's exp3 number without avoidance sits beside ours
+    assert "kNN cloning" in text and "straight walker" in text
+    figures = sorted(path.name for path in (tmp_path / "docs" / "figures").glob("*.png"))
+    assert {"exp1_success.png", "exp3_success.png", "exp4_noise.png"} <= set(figures)
+    assert any(name.startswith("failure_collision") for name in figures)
+    for name in figures:
+        assert (tmp_path / "docs" / "figures" / name).read_bytes()[:8] == PNG_MAGIC
+        assert f"figures/{name}" in text
+
+
+def test_rates_carry_interval_and_seed_range(results_folder: Path) -> None:
+    exp1 = load_results(results_folder)["exp1"]
+    point = exp1.point("knn", 30)
+    assert point is not None
+    text = rate_text(point)
+    assert "%" in text and "[" in text and "(" in text
+    assert point["trials"] == 2 * QUICK.tests
+
+
+def _results(rows: list[tuple[str, str, str, bool]]) -> ExperimentResults:
+    return ExperimentResults(
+        "exp1",
+        {"points": []},
+        [
+            {
+                "variant": v,
+                "training_size": "90",
+                "training_seed": seed,
+                "situation": situation,
+                "condition": "",
+                "success": "1" if success else "0",
+            }
+            for v, seed, situation, success in rows
+        ],
+    )
+
+
+def test_comparison_pairs_episodes_by_seed_and_situation() -> None:
+    rows = []
+    for index in range(12):
+        rows.append(("ebn", "1", f"s{index}", True))
+        rows.append(("tree", "1", f"s{index}", index < 2))
+    rows.append(("ebn", "2", "s0", True))  # unpaired: the tree has no seed 2
+    comparison = compare(_results(rows), ("ebn", 90), ("tree", 90))
+    assert comparison is not None
+    assert (comparison.only_a, comparison.only_b, comparison.pairs) == (10, 0, 12)
+    assert comparison.a_better and comparison.verdict() == "a better"
+    reverse = compare(_results(rows), ("tree", 90), ("ebn", 90))
+    assert reverse is not None and reverse.verdict() == "b better"
+
+
+def test_missing_results_are_a_one_line_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(ReportError, match="no such results folder"):
+        load_results(tmp_path / "nothing")
+    (tmp_path / "empty").mkdir()
+    assert main(["report", str(tmp_path / "empty"), "-o", str(tmp_path / "r.md")]) == 1
+    error = capsys.readouterr().err
+    assert error.startswith("ebn report:") and error.count("\n") == 1
