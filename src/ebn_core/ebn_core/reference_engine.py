@@ -84,6 +84,11 @@ class ReferenceEngine:
 
         # Links, as lists per receiving module k. Goal links: (goal g, ex, sign);
         # module links: (source l, literal q of l's precondition, ex, sign); sign +1 activates.
+        # holders[q]: the modules l whose precondition holds the literal q (each l once)
+        holders: dict[Literal, list[int]] = {}
+        for l, other in enumerate(network.modules):
+            for q in set(other.precondition):
+                holders.setdefault(q, []).append(l)
         self.goal_links: list[list[tuple[int, float, int]]] = []
         self.module_links: list[list[tuple[int, Literal, float, int]]] = []
         for k, module in enumerate(network.modules):
@@ -92,18 +97,17 @@ class ReferenceEngine:
             for effect in module.effects:
                 for g, goal in enumerate(network.goals):
                     condition = set(goal.condition)
-                    if effect.literal in condition:
+                    if effect.literal in condition:  # goal link
                         goal_links.append((g, effect.probability, +1))
-                    if effect.literal.inverse() in condition:
+                    if effect.literal.inverse() in condition:  # protected-goal link
                         goal_links.append((g, effect.probability, -1))
-                for l, other in enumerate(network.modules):
-                    if l == k:
-                        continue
-                    for q in set(other.precondition):
-                        if effect.literal == q:
-                            module_links.append((l, q, effect.probability, +1))
-                        elif effect.literal == q.inverse():
-                            module_links.append((l, q, effect.probability, -1))
+                for l in holders.get(effect.literal, []):  # successor link: the effect equals q
+                    if l != k:
+                        module_links.append((l, effect.literal, effect.probability, +1))
+                inverse = effect.literal.inverse()
+                for l in holders.get(inverse, []):  # conflictor link: the effect is the inverse of q
+                    if l != k:
+                        module_links.append((l, inverse, effect.probability, -1))
             self.goal_links.append(goal_links)
             self.module_links.append(module_links)
 
