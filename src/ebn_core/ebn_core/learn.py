@@ -484,7 +484,11 @@ def load_demonstrations(
             try:
                 demonstration = read_demonstration_bag(path)
             except BagError as error:
-                skipped.append((str(path), str(error)))
+                reason = str(error)
+                # The bag reader's messages name the file already; the report names it once.
+                for prefix in (f"{path}: ", f"{path.resolve()}: "):
+                    reason = reason.removeprefix(prefix)
+                skipped.append((str(path), reason))
                 continue
             if skill is not None and demonstration.skill != skill:
                 skipped.append((str(path), f"holds skill {demonstration.skill!r}, not {skill!r}"))

@@ -1,0 +1,92 @@
+"""``ebn replay``: run a network over recorded demonstrations offline and compare with the teacher.
+
+Exit status: 0 replayed every input, 1 error, 3 replayed but some inputs were skipped.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from ebn_core.replay import DEFAULT_TOP_MODULES
+
+EXIT_SKIPPED = 3
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``ebn replay``."""
+    parser.add_argument(
+        "bags", nargs="+", metavar="BAGS", help="bag directories, .mcap files, folders of bags or globs"
+    )
+    parser.add_argument("--network", required=True, metavar="NET.yaml", help="the network file to replay")
+    parser.add_argument(
+        "--plot", metavar="OUT.png", help="plot a and h of the top modules over one demonstration"
+    )
+    parser.add_argument(
+        "--plot-index", type=int, default=0, help="which demonstration to plot (0-based, default the first)"
+    )
+    parser.add_argument(
+        "--top",
+        type=int,
+        default=DEFAULT_TOP_MODULES,
+        help=f"modules in the plot (default {DEFAULT_TOP_MODULES})",
+    )
+    parser.add_argument("--json", action="store_true", help="print the numbers as JSON")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Replay bags through a network; see the module docstring for the exit status."""
+    from ebn_core.learn import load_demonstrations
+    from ebn_core.network_file import NetworkFileError, load_network
+    from ebn_core.replay import plot_replay, replay
+
+    try:
+        network = load_network(args.network)
+    except NetworkFileError as error:
+        print(f"ebn replay: {error}", file=sys.stderr)
+        return 1
+    demonstrations, skipped = load_demonstrations(args.bags)
+    for path, reason in skipped:
+        print(f"ebn replay: skipped {path}: {reason}", file=sys.stderr)
+    if not demonstrations:
+        print(f"ebn replay: no usable demonstrations in {' '.join(args.bags)}", file=sys.stderr)
+        return 1
+    report = replay(network, demonstrations)
+    if args.plot:
+        if not 0 <= args.plot_index < len(report.replays):
+            print(f"ebn replay: --plot-index must lie in 0..{len(report.replays) - 1}", file=sys.stderr)
+            return 1
+        Path(args.plot).parent.mkdir(parents=True, exist_ok=True)
+        plot_replay(report.replays[args.plot_index], args.plot, top=args.top)
+    data = report.to_json()
+    data["skipped"] = [{"path": path, "reason": reason} for path, reason in skipped]
+    if args.plot:
+        data["plot"] = args.plot
+    if args.json:
+        print(json.dumps(data, indent=2))
+    else:
+        print(f"network {args.network}: {len(network.modules)} modules")
+        for entry in data["demonstrations"]:
+            print(f"  {entry['name']}: {entry['steps']} steps, agreement {100 * entry['agreement']:.1f} %")
+        print(
+            f"overall: {data['steps']} steps over {len(report.replays)} demonstrations, "
+            f"agreement with the teacher {100 * data['agreement']:.1f} %"
+        )
+        width = max([len(label) for label in report.labels] + [len("teacher \\ network")])
+        print("confusion (rows: teacher, columns: network):")
+        print(
+            "  "
+            + "teacher \\ network".ljust(width)
+            + "".join(label.rjust(max(8, len(label) + 2)) for label in report.labels)
+        )
+        for label, row in zip(report.labels, report.confusion, strict=True):
+            cells = "".join(
+                str(int(count)).rjust(max(8, len(name) + 2))
+                for count, name in zip(row, report.labels, strict=True)
+            )
+            print("  " + label.ljust(width) + cells)
+        if args.plot:
+            print(f"wrote {args.plot}")
+    return EXIT_SKIPPED if skipped else 0
