@@ -79,6 +79,13 @@ def typestore() -> Any:
     return get_typestore(Stores.ROS2_JAZZY)
 
 
+@cache
+def _definition(msgtype: str) -> tuple[str, str]:
+    """(message definition, RIHS01 hash) of a type, computed once instead of once per bag."""
+    store = typestore()
+    return store.generate_msgdef(msgtype, ros_version=2)[0], store.hash_rihs01(msgtype)
+
+
 def _header(stamp_ns: int, frame_id: str) -> Any:
     types = typestore().types
     sec, nanosec = stamp_to_sec_nanosec(stamp_ns)
@@ -200,9 +207,10 @@ class DemonstrationBagWriter:
             self._writer.open()
         except Exception as error:
             raise BagError(f"{self.path}: cannot create bag ({error})") from None
-        store = typestore()
         self._connections = {
-            topic: self._writer.add_connection(topic, msgtype, typestore=store)
+            topic: self._writer.add_connection(
+                topic, msgtype, msgdef=_definition(msgtype)[0], rihs01=_definition(msgtype)[1]
+            )
             for topic, msgtype in RECORDED_TOPICS.items()
         }
         self._closed = False
