@@ -1,0 +1,43 @@
+"""``ebn bench engine`` at a tiny size (a smoke run; the real measurement is the benchmark)."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from ebn_core import cli
+from ebn_core.benchmarks.engine import measure, table
+from ebn_core.commands import bench
+
+
+def test_measure_reports_both_engines_on_a_tiny_network() -> None:
+    row = measure(12, repetitions=30, budget_s=0.2)
+    assert row.modules == 12 and row.links > 0
+    assert row.engine_step_us > 0 and row.engine_tick_us > 0 and row.steps_per_tick >= 1
+    assert row.reference_step_us is not None and row.ratio is not None and row.ratio > 0
+    assert row.engine_bytes > 0
+    skipped = measure(12, repetitions=10, budget_s=0.1, reference_max_links=0)
+    assert skipped.reference_step_us is None and skipped.ratio is None
+    text = table([row, skipped])
+    assert "ref step us" in text and f"{row.links:,}" in text
+
+
+def test_bench_engine_prints_json_rows(capsys: pytest.CaptureFixture[str]) -> None:
+    arguments = ["--sizes", "5,15", "--json", "--repetitions", "20", "--budget", "0.1"]
+    status = cli.main(["bench", "engine", *arguments])
+    assert status == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert [row["modules"] for row in rows] == [5, 15]
+    for row in rows:
+        for key in ("modules", "links", "engine_step_us", "engine_tick_us", "reference_step_us", "ratio"):
+            assert key in row
+
+
+def test_bench_rejects_bad_sizes_and_reports_missing_benchmarks(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    assert cli.main(["bench", "engine", "--sizes", "ten"]) == 2
+    monkeypatch.setitem(bench.BENCHMARKS, "sim", ("ebn_core.benchmarks.not_written_yet", "missing"))
+    assert cli.main(["bench", "sim"]) == 2
+    assert "ebn bench sim: not available" in capsys.readouterr().err
