@@ -125,14 +125,16 @@ def _legend(axes: Any, with_path: bool, situation: Situation) -> None:
             handles.append(Line2D([], [], ls=":", color="#2e7d32", label="avoided beyond"))
     if with_path:
         handles.append(Line2D([], [], color=_PATH_COLOUR, label="robot path, heading ticks"))
-    axes.legend(handles=handles, loc="best", fontsize=8, framealpha=0.85)
+    # outside the plot, on the right: it never hides the robot or an obstacle
+    axes.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, borderaxespad=0.0)
 
 
 def _figure(situation: Situation, poses: npt.NDArray[np.float64], *, width: float = 7.0) -> tuple[Any, Any]:
     plt = _pyplot()
     x0, x1, y0, y1 = _extent(situation, poses)
     height = max(3.5, min(9.0, width * (y1 - y0) / max(x1 - x0, 1.0)))
-    figure, axes = plt.subplots(figsize=(width, height), dpi=100)
+    legend_width = 2.2  # inches for the legend beside the plot
+    figure, axes = plt.subplots(figsize=(width + legend_width, height), dpi=100)
     axes.set_xlim(x0, x1)
     axes.set_ylim(y0, y1)
     axes.set_aspect("equal")
