@@ -230,3 +230,27 @@ def test_world_step_is_fast_with_ten_obstacles() -> None:
     per_step_us = (time.perf_counter() - start) / 20_000 * 1e6
     # the target is 10 us (ebn bench sim); a loose bound here so a loaded machine does not fail it
     assert per_step_us < 40.0
+
+
+def test_percepts_are_bit_identical_in_another_process() -> None:
+    import subprocess
+    import sys
+
+    code = (
+        "from ebn_core.scenarios import situation\n"
+        "from ebn_core.world import World\n"
+        "from ebn_core.actions import Command\n"
+        "w = World(situation('exp3', 'test', 7, obstacles=10), noise_ratio=0.05, noise_seed=3)\n"
+        "for c in [Command(walk=True), Command(turn=1), Command(walk=True)]:\n"
+        "    w.step(c)\n"
+        "print(' '.join(float(v).hex() for v in (*w.percept_values(), *w.odometry())))\n"
+    )
+    other = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout.split()
+    from ebn_core.scenarios import situation
+
+    world = World(situation("exp3", "test", 7, obstacles=10), noise_ratio=0.05, noise_seed=3)
+    for command in [WALK, LEFT, WALK]:
+        world.step(command)
+    assert other == [float(v).hex() for v in (*world.percept_values(), *world.odometry())]
