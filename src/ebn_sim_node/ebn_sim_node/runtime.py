@@ -8,6 +8,7 @@ loop (rclpy's signal handlers shut the context down) and ``close()`` runs in ``f
 
 from __future__ import annotations
 
+import os
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -16,7 +17,7 @@ from typing import Any, Protocol
 import rclpy
 import rclpy.utilities
 from rclpy.exceptions import ParameterUninitializedException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
@@ -79,6 +80,19 @@ def help_text(program: str, description: str, specs: Sequence[ParameterSpec]) ->
     return "\n".join(lines)
 
 
+def _executor() -> Executor:
+    """rclpy's EventsExecutor (callbacks dispatched from C++, far less overhead per message) unless
+    ``EBN_EXECUTOR=single`` asks for the classic SingleThreadedExecutor."""
+    if os.environ.get("EBN_EXECUTOR", "events") != "single":
+        try:
+            from rclpy.experimental import EventsExecutor
+        except ImportError:  # older rclpy
+            pass
+        else:
+            return EventsExecutor()
+    return SingleThreadedExecutor()
+
+
 def run_node(
     factory: Callable[[], ClosableNode],
     *,
@@ -102,7 +116,7 @@ def run_node(
     status = 0
     try:
         node = factory()
-        executor = SingleThreadedExecutor()
+        executor = _executor()
         executor.add_node(node)  # type: ignore[arg-type]
         while rclpy.ok() and not node.finished:
             executor.spin_once(timeout_sec=0.1)

@@ -115,6 +115,7 @@ class SimNode(Node):
         self._awaited: int | None = None  # lockstep: the stamp whose command we wait for
         self._sent_at = 0.0
         self._latest: tuple[int, Command, float] | None = None  # realtime: (stamp, command, received)
+        self._episode_started = 0.0
         self._trajectory: dict[str, list[Any]] = {}
         self._results: IO[str] | None = None
         if self.results_path is not None:
@@ -215,6 +216,7 @@ class SimNode(Node):
         except WorldError as error:
             raise ParameterError(f"situation {situation.name}: {error}") from None
         self._trajectory = {"percepts": [], "poses": [], "commands": []}
+        self._episode_started = time.monotonic()
         self.episode_publisher.publish(
             episode_message(episode_start_values(situation, resources=self.resources), self.episode)
         )
@@ -280,6 +282,7 @@ class SimNode(Node):
                 "steps": world.steps,
                 "resources": self.resources,
                 "noise_seed": self.noise_seed,
+                "seconds": time.monotonic() - self._episode_started,  # wall time, for benchmarks
                 **self._trajectory,
             }
             self._results.write(json.dumps(record) + "\n")
