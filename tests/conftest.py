@@ -6,8 +6,13 @@ import os
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
 
 REPO = Path(__file__).resolve().parents[1]
+
+# `pytest --hypothesis-profile=long`: the fuzz tests' long run (they read the profile's name and make
+# 20,000 examples each); the profile must exist before pytest parses that option, hence here.
+settings.register_profile("long", deadline=None, max_examples=2_000)
 
 # Cross-process tests talk over DDS; keep them on localhost and away from other runs.
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")

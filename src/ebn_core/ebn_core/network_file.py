@@ -30,6 +30,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
+import reprlib
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any, Final, TypeVar
@@ -68,10 +69,21 @@ class NetworkFileError(ValueError):
     """A network file that cannot be read; the message names the file and the offending entry."""
 
 
+_REPR: Final = reprlib.Repr()  # Python 3.11's Repr takes no keyword arguments
+_REPR.maxlevel, _REPR.maxlist, _REPR.maxdict, _REPR.maxset = 3, 6, 4, 6
+_REPR.maxstring, _REPR.maxlong, _REPR.maxother = 60, 40, 60
+# The safe loader only (no Python tags, nothing that runs code); libyaml's when present: 20x faster.
+_SAFE_LOADER: Final = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+MAX_SOURCE_VALUES: Final = 10_000  # `source` is a note of provenance, not data
+
+
 def _short(value: object) -> str:
-    """A value for an error message, cut so a huge or recursive entry stays on one line."""
+    """A value for an error message, cut so a huge or recursive entry stays on one line.
+
+    reprlib bounds the work too: YAML aliases can make a 10**9-node value out of a few lines.
+    """
     try:
-        text = repr(value)
+        text = _REPR.repr(value)
     except Exception:  # a value whose repr fails still gets a message
         text = f"<{type(value).__name__}>"
     text = text.replace("\n", " ")
@@ -393,9 +405,27 @@ def _network_from_dict(reader: _Reader, data: object) -> Network:
     for key in source:
         if not isinstance(key, str):
             raise reader.fail("source", f"keys must be strings, got {_short(key)}")
+    _check_source(reader, source)
     return Network(
         tuple(propositions), tuple(goals), tuple(modules), tuple(resources), parameters, dict(source)
     )
+
+
+def _check_source(reader: _Reader, source: dict[str, Any]) -> None:
+    """``source`` must be a finite tree: YAML aliases can make it cyclic or expand it enormously,
+    and such a network could be loaded but never saved or printed again."""
+    count = 0
+    stack: list[tuple[object, tuple[int, ...]]] = [(source, ())]
+    while stack:
+        node, above = stack.pop()
+        count += 1
+        if count > MAX_SOURCE_VALUES:
+            raise reader.fail("source", f"more than {MAX_SOURCE_VALUES} values (expanded YAML aliases?)")
+        if isinstance(node, dict | list):
+            if id(node) in above:
+                raise reader.fail("source", "contains itself (a YAML alias cycle)")
+            children = node.values() if isinstance(node, dict) else node
+            stack.extend((child, (*above, id(node))) for child in children)
 
 
 def _float(value: float) -> float:
@@ -505,7 +535,7 @@ def dumps_network(network: Network) -> str:
 def loads_network(text: str, origin: str = "<memory>") -> Network:
     """Parse and validate a network file's text."""
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_SAFE_LOADER)
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         place = f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
