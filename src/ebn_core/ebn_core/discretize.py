@@ -100,13 +100,21 @@ class Discretization:
         return np.stack(columns, axis=1) if columns else np.zeros((len(matrix), 0), dtype=np.int64)
 
 
+def _xlogx(counts: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """c log2 c elementwise for counts c >= 0 (0 for c = 0 and c = 1)."""
+    return np.asarray(counts * np.log2(np.maximum(counts, 1.0)), dtype=np.float64)
+
+
 def _entropy_rows(counts: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-    """Shannon entropy (bits) of each row of class counts; 0 log 0 = 0, empty rows give 0."""
-    totals = counts.sum(axis=1, keepdims=True)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        probabilities = np.where(totals > 0, counts / totals, 0.0)
-        terms = np.where(probabilities > 0, probabilities * np.log2(probabilities), 0.0)
-    return np.asarray(-terms.sum(axis=1), dtype=np.float64)
+    """Shannon entropy (bits) of each row of class counts; 0 log 0 = 0, empty rows give 0.
+
+    From n Ent = n log n - sum_c c log c: no division per class, no masks.
+    """
+    totals = counts.sum(axis=1)
+    scaled = _xlogx(totals) - _xlogx(counts).sum(axis=1)
+    return np.asarray(
+        np.divide(scaled, totals, out=np.zeros_like(totals), where=totals > 0), dtype=np.float64
+    )
 
 
 def _best_cut(cumulative: npt.NDArray[np.float64], lo: int, hi: int) -> tuple[int, bool]:
@@ -121,18 +129,19 @@ def _best_cut(cumulative: npt.NDArray[np.float64], lo: int, hi: int) -> tuple[in
     right = total[np.newaxis, :] - left
     n_left = left.sum(axis=1)
     n_right = n - n_left
-    entropy_left = _entropy_rows(left)
-    entropy_right = _entropy_rows(right)
-    weighted = (n_left * entropy_left + n_right * entropy_right) / n
+    # n_left Ent(S1) + n_right Ent(S2), without dividing each row by its size.
+    weighted = (_xlogx(n_left) - _xlogx(left).sum(axis=1) + _xlogx(n_right) - _xlogx(right).sum(axis=1)) / n
     # argmin takes the first minimum: ties go to the lowest cut, which keeps the result deterministic.
     best = int(np.argmin(weighted))
+    entropy_left = _entropy_rows(left[best : best + 1])
+    entropy_right = _entropy_rows(right[best : best + 1])
     entropy = float(_entropy_rows(total[np.newaxis, :])[0])
     gain = entropy - float(weighted[best])
     k = int(np.count_nonzero(total))
     k1 = int(np.count_nonzero(left[best]))
     k2 = int(np.count_nonzero(right[best]))
     delta = math.log2(3.0**k - 2.0) - (
-        k * entropy - k1 * float(entropy_left[best]) - k2 * float(entropy_right[best])
+        k * entropy - k1 * float(entropy_left[0]) - k2 * float(entropy_right[0])
     )
     threshold = (math.log2(n - 1.0) + delta) / n
     # A tiny tolerance keeps round-off from accepting a cut whose gain is exactly the threshold.

@@ -175,9 +175,11 @@ class FuzzyVocabulary:
         interval, the same side as the crisp :meth:`PerceptIntervals.bins`.
         """
         matrix = np.atleast_2d(np.asarray(percepts, dtype=np.float64))
+        # The soft edges are centred on the cuts and never cross, so the best-matching interval
+        # is the crisp interval of the value (ties on a cut go to the lower one): a binary search
+        # instead of evaluating every membership.
         columns = [
-            np.argmax(fuzzy.memberships(matrix[:, PERCEPT_NAMES.index(fuzzy.percept)]), axis=1)
-            for fuzzy in self.percepts
+            fuzzy.intervals.bins(matrix[:, PERCEPT_NAMES.index(fuzzy.percept)]) for fuzzy in self.percepts
         ]
         if not columns:
             return np.zeros((len(matrix), 0), dtype=np.int64)

@@ -36,7 +36,7 @@ from typing import Any, Final
 import numpy as np
 import numpy.typing as npt
 
-from ebn_core.actions import TURN_LEFT, TURN_RIGHT, WALK
+from ebn_core.actions import TURN_LEFT, TURN_RIGHT, WALK, Command
 from ebn_core.demonstration import Demonstration
 from ebn_core.discretize import (
     MDLP,
@@ -99,7 +99,7 @@ class _Pairs:
     percepts: npt.NDArray[np.float64]  # every percept row of every demonstration (R, 4)
     groups: npt.NDArray[np.int64]  # demonstration index of each row
     step_rows: npt.NDArray[np.int64]  # rows that have a command (S,)
-    step_labels: list[str]  # command label of each step
+    step_labels: npt.NDArray[np.str_]  # command label of each step
     step_walk: npt.NDArray[np.bool_]
     step_turn: npt.NDArray[np.int64]
     last_rows: npt.NDArray[np.int64]  # last row of each step's demonstration
@@ -108,43 +108,57 @@ class _Pairs:
 
 
 def _pairs(demonstrations: Sequence[Demonstration]) -> _Pairs:
-    percept_blocks, group_blocks = [], []
-    step_rows: list[int] = []
-    labels: list[str] = []
-    walks: list[bool] = []
-    turns: list[int] = []
-    last_rows: list[int] = []
-    offset = 0
-    for index, demonstration in enumerate(demonstrations):
-        rows = np.asarray(demonstration.percepts, dtype=np.float64)
-        percept_blocks.append(rows)
-        group_blocks.append(np.full(len(rows), index, dtype=np.int64))
-        last = offset + len(rows) - 1
-        for step, command in enumerate(demonstration.commands):
-            if command.is_idle:
-                continue  # nothing to learn from doing nothing; the row still counts for T
-            step_rows.append(offset + step)
-            labels.append(command.label)
-            walks.append(command.walk)
-            turns.append(command.turn)
-            last_rows.append(last)
-        offset += len(rows)
-    pair_steps: list[int] = []
-    pair_actions: list[str] = []
-    for step, label in enumerate(labels):
-        for action in label.split("+"):
-            pair_steps.append(step)
-            pair_actions.append(action)
+    # Commands are coded once per distinct command (a handful), then everything is array work:
+    # a million steps take well under a second.
+    code_of: dict[Command, int] = {}
+    table: list[Command] = []
+
+    def code(command: Command) -> int:
+        found = code_of.get(command)
+        if found is None:
+            found = code_of[command] = len(table)
+            table.append(command)
+        return found
+
+    codes = np.fromiter(
+        (code(command) for demonstration in demonstrations for command in demonstration.commands),
+        dtype=np.int64,
+    )
+    steps_per = np.fromiter((d.steps for d in demonstrations), dtype=np.int64, count=len(demonstrations))
+    rows_per = steps_per + 1
+    row_starts = np.concatenate([[0], np.cumsum(rows_per)[:-1]]).astype(np.int64)
+    step_starts = np.concatenate([[0], np.cumsum(steps_per)[:-1]]).astype(np.int64)
+    demonstration_of_step = np.repeat(np.arange(len(demonstrations)), steps_per)
+    within = np.arange(len(codes)) - step_starts[demonstration_of_step]
+    rows_of_steps = row_starts[demonstration_of_step] + within
+    last_rows = row_starts[demonstration_of_step] + steps_per[demonstration_of_step]
+    # Nothing to learn from doing nothing: idle steps give no pair (their rows still count for T).
+    idle = np.array([command.is_idle for command in table], dtype=bool)
+    keep = ~idle[codes] if len(codes) else np.zeros(0, dtype=bool)
+    codes, rows_of_steps, last_rows = codes[keep], rows_of_steps[keep], last_rows[keep]
+    labels = np.array([command.label for command in table] or [""], dtype=str)
+    first_action = np.array([(command.actions or ("",))[0] for command in table] or [""], dtype=str)
+    second_action = np.array([(*command.actions, "", "")[1] for command in table] or [""], dtype=str)
+    counts = np.array([len(command.actions) for command in table] or [0], dtype=np.int64)[codes]
+    pair_steps = np.repeat(np.arange(len(codes)), counts)
+    pair_within = np.arange(len(pair_steps)) - np.repeat(np.cumsum(counts) - counts, counts)
+    pair_codes = codes[pair_steps]
+    pair_actions = np.where(pair_within == 0, first_action[pair_codes], second_action[pair_codes])
+    percepts = (
+        np.concatenate([np.asarray(d.percepts, dtype=np.float64) for d in demonstrations])
+        if demonstrations
+        else np.zeros((0, len(PERCEPT_NAMES)))
+    )
     return _Pairs(
-        np.concatenate(percept_blocks) if percept_blocks else np.zeros((0, len(PERCEPT_NAMES))),
-        np.concatenate(group_blocks) if group_blocks else np.zeros(0, dtype=np.int64),
-        np.asarray(step_rows, dtype=np.int64),
-        labels,
-        np.asarray(walks, dtype=bool),
-        np.asarray(turns, dtype=np.int64),
-        np.asarray(last_rows, dtype=np.int64),
-        np.asarray(pair_steps, dtype=np.int64),
-        np.asarray(pair_actions, dtype=str),
+        percepts,
+        np.repeat(np.arange(len(demonstrations)), rows_per),
+        rows_of_steps.astype(np.int64),
+        labels[codes],
+        np.array([command.walk for command in table] or [False], dtype=bool)[codes],
+        np.array([command.turn for command in table] or [0], dtype=np.int64)[codes],
+        last_rows.astype(np.int64),
+        pair_steps.astype(np.int64),
+        pair_actions.astype(str),
     )
 
 

@@ -172,11 +172,24 @@ def _from_sklearn(model: DecisionTreeClassifier) -> Node:
 
 def _aggregate(
     keys: npt.NDArray[np.int64], weights: npt.NDArray[np.float64] | None = None
-) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.float64]]:
-    """Distinct rows of ``keys`` and the summed weight of each."""
-    unique, inverse = np.unique(keys, axis=0, return_inverse=True)
-    summed = np.bincount(inverse.ravel(), weights=weights, minlength=len(unique)).astype(np.float64)
-    return unique, summed
+) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.float64], npt.NDArray[np.int64]]:
+    """Distinct rows of non-negative integer ``keys``, the summed weight of each, and each row's index.
+
+    The rows are packed into one int64 per row (mixed radix) so that one 1-D sort finds them: an
+    order of magnitude faster than ``np.unique(axis=0)`` on a million rows.
+    """
+    radices = keys.max(axis=0) + 1 if len(keys) else np.ones(keys.shape[1], dtype=np.int64)
+    if float(np.prod(radices.astype(np.float64))) < 2.0**62:
+        packed = np.zeros(len(keys), dtype=np.int64)
+        for column, radix in enumerate(radices):
+            packed = packed * int(radix) + keys[:, column]
+        _, first, inverse = np.unique(packed, return_index=True, return_inverse=True)
+        unique = keys[first]
+    else:  # too many combinations to pack: the general (slower) path
+        unique, inverse = np.unique(keys, axis=0, return_inverse=True)
+    inverse = inverse.ravel()
+    summed = np.bincount(inverse, weights=weights, minlength=len(unique)).astype(np.float64)
+    return unique, summed, inverse
 
 
 def _fit(
@@ -254,9 +267,13 @@ def fit_tree(
         )
         return FittedTree(leaf, class_names, 1, 0.0, float(counts.max() / counts.sum()), 0, resource)
     # One row per (demonstration, state, label) with its count: folds select demonstrations.
-    keys = np.concatenate([groups[:, None], states, codes[:, None]], axis=1)
-    grouped, grouped_weights = _aggregate(keys)
-    all_rows, all_weights = _aggregate(grouped[:, 1:], grouped_weights)
+    keys = np.concatenate(
+        [np.unique(groups, return_inverse=True)[1][:, None], states, codes[:, None]], axis=1
+    )
+    grouped, grouped_weights, _ = _aggregate(keys)
+    # Every fold fits on the distinct (state, label) rows of the whole set, weighted by the fold's
+    # counts (rows absent from the fold dropped): one bincount per fold instead of a sort.
+    all_rows, all_weights, row_of_grouped = _aggregate(grouped[:, 1:], grouped_weights)
     all_states, all_codes = all_rows[:, :features], all_rows[:, features]
     distinct_groups = np.unique(groups)
     n_folds = min(folds, len(distinct_groups))
@@ -268,18 +285,24 @@ def fit_tree(
             alphas = _candidate_alphas(all_states, all_codes, all_weights, leaf_size)
             scores = np.zeros((len(alphas), n_folds))
             for fold, (train, test) in enumerate(fold_indices):
-                train_rows, train_weights = _aggregate(grouped[train, 1:], grouped_weights[train])
-                test_rows, test_weights = grouped[test, 1:], grouped_weights[test]
+                size = len(all_rows)
+                train_weights = np.bincount(
+                    row_of_grouped[train], grouped_weights[train], minlength=size
+                ).astype(np.float64)
+                test_weights = np.bincount(
+                    row_of_grouped[test], grouped_weights[test], minlength=size
+                ).astype(np.float64)
+                present = train_weights > 0
                 for index, alpha in enumerate(alphas):
                     model = _fit(
-                        train_rows[:, :features],
-                        train_rows[:, features],
-                        train_weights,
+                        all_states[present],
+                        all_codes[present],
+                        train_weights[present],
                         leaf_size,
                         alpha,
                         seed,
                     )
-                    correct = model.predict(test_rows[:, :features]) == test_rows[:, features]
+                    correct = model.predict(all_states) == all_codes
                     scores[index, fold] = float(test_weights[correct].sum() / test_weights.sum())
             for index, alpha in enumerate(alphas):
                 mean = float(scores[index].mean())
