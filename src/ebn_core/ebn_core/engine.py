@@ -99,6 +99,51 @@ def _conjunctions(literal_truth, rows, product):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
+def _candidates(h, epsilon):  # type: ignore[no-untyped-def]
+    """Modules with h >= epsilon in descending h, ties in module order (a stable merge sort).
+
+    Written out rather than np.argsort: numba compiles this in a fraction of the time.
+    """
+    count = 0
+    for k in range(len(h)):
+        if h[k] >= epsilon:
+            count += 1
+    order = np.empty(count, dtype=np.int64)
+    count = 0
+    for k in range(len(h)):
+        if h[k] >= epsilon:
+            order[count] = k
+            count += 1
+    buffer = np.empty(count, dtype=np.int64)
+    width = 1
+    while width < count:
+        for low in range(0, count, 2 * width):
+            middle = min(low + width, count)
+            high = min(low + 2 * width, count)
+            left, right, out = low, middle, low
+            while left < middle and right < high:
+                # take from the right run only when strictly larger: equal h keep their order
+                if h[order[right]] > h[order[left]]:
+                    buffer[out] = order[right]
+                    right += 1
+                else:
+                    buffer[out] = order[left]
+                    left += 1
+                out += 1
+            while left < middle:
+                buffer[out] = order[left]
+                left += 1
+                out += 1
+            while right < high:
+                buffer[out] = order[right]
+                right += 1
+                out += 1
+        order, buffer = buffer, order
+        width *= 2
+    return order
+
+
+@njit(cache=True)
 def _select(  # type: ignore[no-untyped-def]
     h, need_start, need_resource, need_units, capacities, thresholds, settings, switches, ran, free
 ):
@@ -112,14 +157,15 @@ def _select(  # type: ignore[no-untyped-def]
     theta, theta_decay, threshold_floor, epsilon = settings[4], settings[5], settings[6], settings[7]
     subtractive, sequential = switches[2], switches[3]
     resources = len(capacities)
-    free[:] = capacities
-    bound = np.zeros(resources, dtype=np.bool_)
-    needed = np.zeros(resources, dtype=np.bool_)
+    # plain loops instead of array expressions: they compile much faster
+    bound = np.empty(resources, dtype=np.bool_)
+    needed = np.empty(resources, dtype=np.bool_)
+    for resource in range(resources):
+        free[resource] = capacities[resource]
+        bound[resource] = False
+        needed[resource] = False
     count = 0
-    candidates = np.nonzero(h >= epsilon)[0]
-    # mergesort is stable: equal h keep module order
-    order = candidates[np.argsort(-h[candidates], kind="mergesort")]
-    for k in order:
+    for k in _candidates(h, epsilon):
         runs = True
         for i in range(need_start[k], need_start[k + 1]):
             resource = need_resource[i]
@@ -173,7 +219,9 @@ def _tick_kernel(  # type: ignore[no-untyped-def]
     for index in range(propositions):
         literal_truth[index] = truth[index]
         literal_truth[propositions + index] = 1.0 - truth[index]
-    e[:] = _conjunctions(literal_truth, precondition, product)
+    executability = _conjunctions(literal_truth, precondition, product)
+    for k in range(modules):
+        e[k] = executability[k]
     strength = _conjunctions(literal_truth, relevance, product)
     for g in range(goals):
         strength[g] = (strength[g] * importance[g]) ** (2.0 * p)
