@@ -58,8 +58,14 @@ def test_state_is_the_best_matching_interval_and_agrees_with_crisp_bins() -> Non
         [rng.uniform(0, 4000, 500), rng.uniform(-180, 180, 500), np.full(500, 5000.0), np.zeros(500)]
     )
     state = vocabulary.state(percepts)
-    crisp = discretization.bins(percepts)[:, :2]
-    np.testing.assert_array_equal(state, crisp)
+    best = np.column_stack(
+        [
+            np.argmax(fuzzy.memberships(percepts[:, column]), axis=1)
+            for fuzzy, column in zip(vocabulary.percepts, (0, 1), strict=True)
+        ]
+    )
+    np.testing.assert_array_equal(state, best)
+    np.testing.assert_array_equal(state, discretization.bins(percepts)[:, :2])
 
 
 def test_a_percept_without_cut_yields_no_proposition() -> None:
