@@ -19,6 +19,7 @@ recomputes the percepts from the stored positions with :func:`ebn_core.percepts.
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import math
 import shutil
 from collections.abc import Iterable, Mapping, Sequence
@@ -63,6 +64,10 @@ from ebn_core.topics import (
 from ebn_core.world import World
 
 SCRIPTED_TEACHER: Final = "scripted"
+# custom_data entry: SHA-256 over the sorted per-message digests (topic, stamp, CDR bytes). rosbags
+# writes MCAP chunks without a CRC, so a flipped bit in a chunk can decode to other numbers without
+# any error; with this digest the reader notices. Bags without it (other recorders) are not checked.
+DIGEST_KEY: Final = "messages_sha256"
 METADATA_PREFIX: Final = "metadata."
 _CUSTOM_KEYS: Final = ("skill", "seed", "resources", "teacher", "outcome")
 
@@ -214,13 +219,16 @@ class DemonstrationBagWriter:
             for topic, msgtype in RECORDED_TOPICS.items()
         }
         self._closed = False
+        self._digests: list[bytes] = []
 
     def add_raw(self, topic: str, cdr_bytes: bytes | memoryview, stamp_ns: int) -> None:
         """Write a message already serialized as CDR (as an rclpy ``raw=True`` subscription gives it)."""
         connection = self._connections.get(topic)
         if connection is None:
             raise BagError(f"{self.path}: topic {topic} is not part of a demonstration bag")
-        self._writer.write(connection, int(stamp_ns), bytes(cdr_bytes))
+        data = bytes(cdr_bytes)
+        self._writer.write(connection, int(stamp_ns), data)
+        self._digests.append(_message_digest(topic, int(stamp_ns), data))
 
     def add_message(self, topic: str, message: Any, stamp_ns: int) -> None:
         """Serialize a rosbags message of the topic's type and write it."""
@@ -264,6 +272,7 @@ class DemonstrationBagWriter:
         if self._closed:
             return
         self._closed = True
+        self._custom[DIGEST_KEY] = _messages_digest(self._digests)
         for key, value in self._custom.items():
             self._writer.set_custom_data(key, value)
         self._writer.close()
@@ -278,6 +287,15 @@ class DemonstrationBagWriter:
         traceback: TracebackType | None,
     ) -> None:
         self.close()
+
+
+def _message_digest(topic: str, stamp_ns: int, data: bytes) -> bytes:
+    return hashlib.sha256(b"%s\0%d\0%s" % (topic.encode(), stamp_ns, data)).digest()
+
+
+def _messages_digest(digests: list[bytes]) -> str:
+    # sorted: the reader gets messages of one stamp in storage order, not necessarily write order
+    return hashlib.sha256(b"".join(sorted(digests))).hexdigest()
 
 
 def fresh_bag_path(directory: str | Path, name: str) -> Path:
@@ -424,6 +442,7 @@ def read_demonstration_bag(path: str | Path) -> Demonstration:
     obstacle_sets: dict[int, tuple[Point, ...]] = {}
     odometry: dict[int, tuple[float, float, float, float]] = {}
     twists: dict[int, tuple[float, float]] = {}
+    digests: list[bytes] = []
     try:
         with Reader(path) as reader:
             if path.is_dir():
@@ -437,7 +456,8 @@ def read_demonstration_bag(path: str | Path) -> Demonstration:
                 if topics[topic] != msgtype:
                     raise BagError(f"{path}: topic {topic} has type {topics[topic]}, expected {msgtype}")
             wanted = [c for c in reader.connections if c.topic in RECORDED_TOPICS]
-            for connection, _timestamp, raw in reader.messages(connections=wanted):
+            for connection, timestamp, raw in reader.messages(connections=wanted):
+                digests.append(_message_digest(connection.topic, timestamp, bytes(raw)))
                 message = store.deserialize_cdr(raw, connection.msgtype)
                 topic = connection.topic
                 if topic == EPISODE_TOPIC:
@@ -469,6 +489,8 @@ def read_demonstration_bag(path: str | Path) -> Demonstration:
     except Exception as error:
         reason = " ".join(str(error).split()) or type(error).__name__
         raise BagError(f"{path}: unreadable bag ({reason})") from None
+    if DIGEST_KEY in custom and custom[DIGEST_KEY] != _messages_digest(digests):
+        raise BagError(f"{path}: corrupt bag (its messages do not match the digest written with them)")
     return _assemble(path, custom, episode_start, episode_end, balls, obstacle_sets, odometry, twists)
 
 
