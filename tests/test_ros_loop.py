@@ -5,12 +5,17 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import signal
+import subprocess
 import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 from ros_helpers import (  # noqa: F401  (fixtures)
+    REPO,
+    VENV_BIN,
     Nodes,
     RosProbe,
     hand_made_go_to_ball_network,
@@ -18,6 +23,7 @@ from ros_helpers import (  # noqa: F401  (fixtures)
     probe,
     require_workspace,
     wait_until,
+    workspace_environment,
 )
 
 from ebn_core.episode import run_episode
@@ -188,3 +194,113 @@ def test_executor_publishes_status_with_a_e_h_per_module(
         assert float(values["h"]) == pytest.approx(
             float(values["a"]) * float(values["e"]), rel=1e-4, abs=1e-6
         )
+
+
+def _ebn(args: list[str], **kwargs: object) -> subprocess.Popen[str]:
+    return subprocess.Popen(
+        [str(VENV_BIN / "python"), "-m", "ebn_core.cli", *args],
+        env=workspace_environment(),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        **kwargs,  # type: ignore[arg-type]
+    )
+
+
+def test_ebn_play_drives_the_executor_from_recorded_bags(
+    nodes: Nodes,  # noqa: F811
+    probe: RosProbe,  # noqa: F811
+    tmp_path: Path,
+) -> None:
+    require_workspace()
+    from geometry_msgs.msg import TwistStamped
+
+    from ebn_core.bags import read_demonstration_bag
+
+    sample = sorted(p for p in (REPO / "bags" / "sample").iterdir() if p.is_dir())[:2]
+    if len(sample) < 2:
+        pytest.skip("bags/sample is missing")
+    network_path = hand_made_go_to_ball_network(tmp_path / "net.yaml")
+    nodes.start("ebn_exec_node", "executor", params={"network_files": [str(network_path)], "timeout": 5.0})
+    commands = probe.record(TwistStamped, "/cmd_vel")
+    assert wait_until(lambda: probe.node.count_publishers("/cmd_vel") > 0, 20)
+    time.sleep(0.5)  # the probe's subscription matched before the first answer
+    player = _ebn(["play", *map(str, sample), "--rate", "0", "--quiet"])
+    try:
+        _, errors = player.communicate(timeout=60)
+    finally:
+        if player.poll() is None:
+            os.killpg(player.pid, signal.SIGKILL)
+    assert player.returncode == 0, errors
+    answers = [m for _, m in commands if _stamp(m) % 100_000_000 == 0]
+    # the network's answers, step by step, reset at each bag (as the executor does when time goes back)
+    policy = NetworkPolicy(load_network(network_path))
+    expected = []
+    for bag in sample:
+        policy.reset()
+        expected += [policy(row) for row in read_demonstration_bag(bag).percepts]
+    from ebn_core.topics import command_from_twist
+
+    got = [command_from_twist(m.twist.linear.x, m.twist.angular.z) for m in answers]  # type: ignore[attr-defined]
+    assert got == expected
+
+
+def test_ebn_demo_records_learns_executes_and_reports(tmp_path: Path, ros_domain: int) -> None:
+    require_workspace()
+    out = tmp_path / "demo"
+    demo = _ebn(
+        [
+            *("demo", "--demonstrations", "9", "--tests", "4", "--no-gif", "--json", "--quiet"),
+            *("--domain", str(ros_domain), "--out", str(out)),
+        ]
+    )
+    try:
+        output, errors = demo.communicate(timeout=120)
+    finally:
+        if demo.poll() is None:
+            os.killpg(demo.pid, signal.SIGKILL)
+    assert demo.returncode == 0, errors
+    summary = json.loads(output)
+    assert summary["tests"] == 4 and 0.0 <= summary["success"] <= 1.0
+    assert summary["teacher_success"] == 1.0
+    assert len(list((out / "bags" / "go_to_ball").glob("*/metadata.yaml"))) == 9
+    assert Path(summary["plot"]).stat().st_size > 1000
+    assert Path(summary["episode_png"]).exists()
+    assert not _processes_in_domain(ros_domain), "ebn demo left processes behind"
+
+
+def _processes_in_domain(domain: int) -> list[int]:
+    """Processes of this user whose environment has ROS_DOMAIN_ID=domain (the demo's nodes)."""
+    found = []
+    needle = f"ROS_DOMAIN_ID={domain}".encode()
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit() or int(entry.name) == os.getpid():
+            continue
+        try:
+            environ = (entry / "environ").read_bytes()
+            status = (entry / "stat").read_text().rsplit(")", 1)[1].split()[0]
+        except OSError:
+            continue
+        if status != "Z" and needle in environ.split(b"\0"):
+            found.append(int(entry.name))
+    return found
+
+
+def test_ebn_demo_stops_every_node_it_started_on_ctrl_c(tmp_path: Path, ros_domain: int) -> None:
+    require_workspace()
+    out = tmp_path / "demo"
+    demo = _ebn(["demo", "--demonstrations", "300", "--domain", str(ros_domain), "--out", str(out)])
+    try:
+        logs = out / "logs"
+        assert wait_until(lambda: (logs / "sim-record.log").exists(), 30)
+        assert wait_until(lambda: len(_processes_in_domain(ros_domain)) >= 3, 30)
+        time.sleep(1.0)
+        demo.send_signal(signal.SIGINT)
+        _, errors = demo.communicate(timeout=30)
+    finally:
+        if demo.poll() is None:
+            os.killpg(demo.pid, signal.SIGKILL)
+    assert demo.returncode == 130, errors
+    assert "interrupted" in errors
+    assert wait_until(lambda: not _processes_in_domain(ros_domain), 5), _processes_in_domain(ros_domain)

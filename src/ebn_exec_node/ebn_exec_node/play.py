@@ -157,6 +157,7 @@ def run(args: argparse.Namespace) -> int:
         for path in paths:
             start_wall: float | None = None
             step_parts: dict[int, set[str]] = {}
+            answered.clear()  # every bag's time line starts again
             start_stamp = 0
             for topic, msgtype, timestamp, raw in _messages(path):
                 if topic in skipped:
