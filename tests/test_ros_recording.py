@@ -97,3 +97,27 @@ def test_sigterm_during_recording_leaves_every_finished_bag_readable(
     assert len(skipped) <= 1
     for reason in skipped:
         assert "incomplete" in reason
+
+
+def test_sigkill_during_recording_loses_only_the_demonstration_in_progress(
+    nodes: Nodes,  # noqa: F811
+    tmp_path: Path,
+) -> None:
+    require_workspace()
+    from ebn_core.learn import load_demonstrations
+
+    teach, _teacher, _simulator = _start_teaching(
+        nodes, tmp_path / "bags", 5, 40, stepping="realtime", rate=100.0
+    )
+    folder = tmp_path / "bags" / "go_to_ball"
+    assert wait_until(lambda: len(list(folder.glob("*/metadata.yaml"))) >= 2, 30), teach.output()  # type: ignore[attr-defined]
+    time.sleep(0.17)
+    teach.send(signal.SIGKILL)  # type: ignore[attr-defined]
+    teach.wait(timeout=5)  # type: ignore[attr-defined]
+    finished = sorted(bag.parent for bag in folder.glob("*/metadata.yaml"))
+    demonstrations, skipped = load_demonstrations([str(folder)])
+    assert len(demonstrations) == len(finished) >= 2
+    # The killed recorder's open bag (no metadata.yaml) is the only one skipped, with its reason.
+    assert len(skipped) <= 1
+    for path, reason in skipped:
+        assert Path(path) not in finished and "metadata.yaml" in reason

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import os
+import time
 
 import pytest
+from ros_helpers import Nodes, RosProbe, nodes, probe, require_workspace, wait_until  # noqa: F401  (fixtures)
 
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 pygame = pytest.importorskip("pygame")
@@ -27,7 +29,9 @@ def _drawn(state: FieldState, tmp_path: object) -> tuple[FieldView, object]:
 
 
 def test_window_shows_robot_heading_ball_goal_radius_and_obstacles(tmp_path: object) -> None:
-    state = FieldState(robot=(0.0, 0.0, 0.0), ball=(2000.0, 1000.0), obstacles=[(1000.0, -1000.0)], action="walk")
+    state = FieldState(
+        robot=(0.0, 0.0, 0.0), ball=(2000.0, 1000.0), obstacles=[(1000.0, -1000.0)], action="walk"
+    )
     view, image = _drawn(state, tmp_path)
     robot = view.to_pixels((0.0, 0.0))
     ball = view.to_pixels((2000.0, 1000.0))
@@ -50,7 +54,9 @@ def test_window_draws_the_current_action_text(tmp_path: object) -> None:
     _, walking = _drawn(FieldState(robot=(0.0, 0.0, 90.0), action="walk"), tmp_path)
     _, turning = _drawn(FieldState(robot=(0.0, 0.0, 90.0), action="turn_left+walk"), tmp_path)
     band = [(x, y) for x in range(8, 200) for y in range(8, 26)]
-    texts = [sum(1 for p in band if tuple(image.get_at(p))[:3] == field_view.TEXT) for image in (walking, turning)]
+    texts = [
+        sum(1 for p in band if tuple(image.get_at(p))[:3] == field_view.TEXT) for image in (walking, turning)
+    ]
     assert texts[0] > 20 and texts[1] > texts[0]
 
 
@@ -102,3 +108,54 @@ def test_command_to_joy_round_trips_through_the_layout() -> None:
         axes, buttons = command_to_joy(command, layout)
         assert layout.shortfall(axes, buttons) is None
         assert layout.command(axes, buttons) == command
+
+
+@pytest.mark.ros
+@pytest.mark.timeout(120)
+def test_teleop_window_runs_headless_shows_the_robot_and_publishes_joy(
+    nodes: Nodes,  # noqa: F811
+    probe: RosProbe,  # noqa: F811
+    tmp_path: object,
+) -> None:
+    require_workspace()
+    from geometry_msgs.msg import PointStamped, PoseArray
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import Joy
+
+    screenshot = os.path.join(str(tmp_path), "teleop.png")
+    joys = probe.record(Joy, "/joy")
+    odom = probe.publisher(Odometry, "/odom")
+    ball = probe.publisher(PointStamped, "/ball")
+    obstacles = probe.publisher(PoseArray, "/obstacles")
+    teleop = nodes.start(
+        "ebn_teach_node",
+        "teleop",
+        params={
+            "width": 400,
+            "height": 400,
+            "screenshot": screenshot,
+            "screenshot_after": 120,
+            "exit_after_screenshot": True,
+        },
+        env={"SDL_VIDEODRIVER": "dummy"},
+    )
+    message = Odometry()
+    message.pose.pose.orientation.w = 1.0  # robot at the origin, heading +x
+    seen = PointStamped()
+    seen.point.x, seen.point.y = 2.0, 1.0  # the ball 2 m ahead, 1 m to the left
+    deadline = time.monotonic() + 60
+    while teleop.poll() is None and time.monotonic() < deadline:
+        odom.publish(message)  # type: ignore[attr-defined]
+        ball.publish(seen)  # type: ignore[attr-defined]
+        obstacles.publish(PoseArray())  # type: ignore[attr-defined]
+        time.sleep(0.05)
+    assert teleop.wait(timeout=5) == 0, teleop.output()
+    image = pygame.image.load(screenshot)
+    view = FieldView((400, 400))
+    view.fit(FieldState(robot=(0.0, 0.0, 0.0), ball=(2000.0, 1000.0)))
+    assert tuple(image.get_at(view.to_pixels((-80.0, 0.0))))[:3] == field_view.ROBOT
+    assert tuple(image.get_at(view.to_pixels((2000.0, 1000.0))))[:3] == field_view.BALL
+    # No key held: the virtual stick at rest with the deadman released.
+    assert wait_until(lambda: len(joys) > 0, 5)
+    last = joys[-1][1]
+    assert list(last.buttons) == [0] and list(last.axes) == [0.0, 0.0]  # type: ignore[attr-defined]
