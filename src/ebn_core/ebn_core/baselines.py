@@ -22,6 +22,7 @@ from typing import Final
 
 import numpy as np
 import numpy.typing as npt
+from scipy.spatial import cKDTree
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.neighbors import KNeighborsClassifier
 from sklearn.neural_network import MLPClassifier
@@ -33,7 +34,7 @@ from ebn_core.protocol import TEACHER_TOLERANCE_DEG
 
 KNN_NEIGHBOURS: Final = 5
 MLP_HIDDEN_LAYERS: Final = (32, 32)
-MLP_MAX_ITERATIONS: Final = 200
+MLP_MAX_ITERATIONS: Final = 100
 MLP_LEARNING_RATE: Final = 0.003
 
 
@@ -108,16 +109,14 @@ class KNearestNeighboursPolicy(_ClonedPolicy):
         self.neighbours = int(min(model.n_neighbors, len(points)))
         self._points = points
         self._targets = targets
+        # A k-d tree answers one query in microseconds; a brute-force scan of 14 000 rows does not.
+        self._search = cKDTree(points)
 
     def predict_index(self, rows: npt.NDArray[np.float64]) -> npt.NDArray[np.int64]:
         """Majority class of the k nearest training rows; ties go to the first class, as in sklearn."""
         scaled = self._scaled(rows)
-        distances = ((scaled[:, None, :] - self._points[None, :, :]) ** 2).sum(axis=2)
-        k = self.neighbours
-        if k < len(self._points):
-            nearest = np.argpartition(distances, k - 1, axis=1)[:, :k]
-        else:
-            nearest = np.broadcast_to(np.arange(len(self._points)), (len(rows), len(self._points)))
+        _, found = self._search.query(scaled, k=self.neighbours)
+        nearest = np.asarray(found, dtype=np.int64).reshape(len(rows), self.neighbours)
         votes = np.zeros((len(rows), len(self.classes)), dtype=np.int64)
         for column in range(nearest.shape[1]):
             np.add.at(votes, (np.arange(len(rows)), self._targets[nearest[:, column]]), 1)

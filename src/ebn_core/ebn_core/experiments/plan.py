@@ -42,7 +42,8 @@ class Variant:
     cloning), ``teacher`` (the scripted teacher itself), ``chaser`` (the error-free straight
     walker), ``combined`` (experiment 3: the networks of experiments 1 and 2 joined).
     ``sizes``: which training sizes the variant runs at (``all``, ``table`` = the paper's table
-    rows, ``largest``), ignored by behaviours that learn nothing.
+    rows, ``ends`` = the first and last table rows, ``largest``), ignored by behaviours that learn
+    nothing.
     """
 
     name: str
@@ -93,7 +94,7 @@ VARIANTS: Final[dict[str, tuple[Variant, ...]]] = {
         _v("ebn-expert-1", "ebn", "EBN, expert, 1 resource", discretization="expert"),
         _v("ebn-expert-2", "ebn", "EBN, expert, 2 resources", discretization="expert", resources=2),
         _v("tree-expert", "tree", "decision tree, expert", discretization="expert"),
-        _v("trivial", "trivial", "trivial network", sizes="table"),
+        _v("trivial", "trivial", "trivial network", sizes="ends"),
         _v("knn", "knn", "kNN cloning", sizes="table"),
         _v("mlp", "mlp", "MLP cloning", sizes="table"),
         _v("teacher", "teacher", "teacher"),
@@ -154,6 +155,8 @@ def _sizes_of(variant_: Variant, experiment: str, settings: Settings) -> tuple[i
         return (sizes[-1],)
     if variant_.sizes == "table" and experiment == "exp1" and not settings.quick:
         return tuple(EXP1_TABLE_COUNTS)
+    if variant_.sizes == "ends" and experiment == "exp1" and not settings.quick:
+        return (EXP1_TABLE_COUNTS[0], EXP1_TABLE_COUNTS[-1])
     return sizes
 
 

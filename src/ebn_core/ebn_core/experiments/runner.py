@@ -183,20 +183,46 @@ def run_job(job: Job, settings: Settings) -> JobResult:
     return JobResult(job, rows, info, examples)
 
 
-def _run_job_task(task: tuple[Job, Settings]) -> JobResult:
-    job, settings = task
-    try:
-        return run_job(job, settings)
-    except Exception as error:  # report which job failed, in the parent process
-        raise ExperimentError(
-            f"{job.experiment} {job.variant} n={job.training_size} seed={job.training_seed}: "
-            f"{type(error).__name__}: {error}"
-        ) from error
+def _run_bundle_task(task: tuple[tuple[Job, ...], Settings]) -> list[JobResult]:
+    bundle, settings = task
+    results = []
+    for job in bundle:
+        try:
+            results.append(run_job(job, settings))
+        except Exception as error:  # report which job failed, in the parent process
+            raise ExperimentError(
+                f"{job.experiment} {job.variant} n={job.training_size} seed={job.training_seed}: "
+                f"{type(error).__name__}: {error}"
+            ) from error
+    return results
+
+
+def _bundle_key(job: Job) -> tuple[object, ...]:
+    """Jobs that share a training set run in one task, so they share its recording and learning.
+
+    (The network and its decision tree come from one fit; the cloning baselines reuse the
+    recording.) Experiment 3's jobs are the longest and run alone, to spread them over the cores.
+    """
+    if job.experiment == "exp3":
+        return (job,)
+    return (job.experiment, job.training_size, job.training_seed)
+
+
+def bundles(planned: Sequence[Job], settings: Settings) -> list[tuple[Job, ...]]:
+    """The tasks of a run: jobs grouped by training set, the costliest task first.
+
+    The grouping and the order decide only where and when a job runs, never its result.
+    """
+    grouped: dict[tuple[object, ...], list[Job]] = defaultdict(list)
+    for job in sorted(planned):
+        grouped[_bundle_key(job)].append(job)
+    tasks = [tuple(jobs_) for jobs_ in grouped.values()]
+    return sorted(tasks, key=lambda bundle: (-sum(_cost(job, settings) for job in bundle), bundle))
 
 
 def _cost(job: Job, settings: Settings) -> float:
     """A rough relative cost, used only to start the longest jobs first (never affects results)."""
-    per_condition = {"exp1": 1.0, "exp2": 0.3, "exp3": 9.0, "exp4": 1.0}[job.experiment]
+    per_condition = {"exp1": 1.0, "exp2": 0.3, "exp3": 12.0, "exp4": 1.0}[job.experiment]
     return per_condition * len(conditions(job.experiment, settings)) + job.training_size / 200.0
 
 
@@ -240,21 +266,23 @@ def run_jobs(
     on_result: Callable[[JobResult], None] | None = None,
 ) -> list[JobResult]:
     """Run jobs (in a pool when ``processes`` > 1) and return their results sorted by job."""
-    tasks = sorted(((job, settings) for job in planned), key=lambda task: -_cost(task[0], settings))
+    tasks = [(bundle, settings) for bundle in bundles(planned, settings)]
     results: list[JobResult] = []
-    if processes <= 1:
-        for task in tasks:
-            result = _run_job_task(task)
+
+    def collect(finished: list[JobResult]) -> None:
+        for result in finished:
             results.append(result)
             if on_result is not None:
                 on_result(result)
+
+    if processes <= 1:
+        for task in tasks:
+            collect(_run_bundle_task(task))
     else:
         context = multiprocessing.get_context("fork")
-        with context.Pool(processes) as pool:
-            for result in pool.imap_unordered(_run_job_task, tasks, chunksize=1):
-                results.append(result)
-                if on_result is not None:
-                    on_result(result)
+        with context.Pool(min(processes, len(tasks))) as pool:
+            for finished in pool.imap_unordered(_run_bundle_task, tasks, chunksize=1):
+                collect(finished)
     return sorted(results, key=lambda result: result.job)
 
 
