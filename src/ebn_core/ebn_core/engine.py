@@ -191,11 +191,103 @@ def _select(  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
+def _strongest_one_goal(  # type: ignore[no-untyped-def]
+    g, base_positive, base_negative, link_start, link_source, link_factor, source, goal_activation
+):
+    """A_k[g] for every module k: the strongest of its goal and module contributions for goal g.
+
+    The strongest contribution (largest |x|, its sign kept) is the larger of the largest positive
+    and the most negative one, the positive one on a tie; both start at 0, the value of a module
+    without links. Four independent max/min chains: one chain would be bound by its latency.
+    """
+    modules = len(link_start) - 1
+    for k in range(modules):
+        p0 = base_positive[k, g]
+        n0 = base_negative[k, g]
+        p1 = p2 = p3 = 0.0
+        n1 = n2 = n3 = 0.0
+        i = link_start[k]
+        end = link_start[k + 1]
+        while i + 4 <= end:
+            c0 = link_factor[i] * source[link_source[i], g]
+            c1 = link_factor[i + 1] * source[link_source[i + 1], g]
+            c2 = link_factor[i + 2] * source[link_source[i + 2], g]
+            c3 = link_factor[i + 3] * source[link_source[i + 3], g]
+            p0 = max(p0, c0)
+            p1 = max(p1, c1)
+            p2 = max(p2, c2)
+            p3 = max(p3, c3)
+            n0 = min(n0, c0)
+            n1 = min(n1, c1)
+            n2 = min(n2, c2)
+            n3 = min(n3, c3)
+            i += 4
+        while i < end:
+            c0 = link_factor[i] * source[link_source[i], g]
+            p0 = max(p0, c0)
+            n0 = min(n0, c0)
+            i += 1
+        positive = max(max(p0, p1), max(p2, p3))
+        negative = min(min(n0, n1), min(n2, n3))
+        goal_activation[k, g] = positive if positive >= -negative else negative
+
+
+@njit(cache=True)
+def _strongest_two_goals(  # type: ignore[no-untyped-def]
+    g, base_positive, base_negative, link_start, link_source, link_factor, source, goal_activation
+):
+    """:func:`_strongest_one_goal` for goals g and g + 1 in one pass over the links."""
+    modules = len(link_start) - 1
+    h = g + 1
+    for k in range(modules):
+        pg0 = base_positive[k, g]
+        ng0 = base_negative[k, g]
+        ph0 = base_positive[k, h]
+        nh0 = base_negative[k, h]
+        pg1 = ng1 = ph1 = nh1 = 0.0
+        i = link_start[k]
+        end = link_start[k + 1]
+        while i + 2 <= end:
+            factor0 = link_factor[i]
+            l0 = link_source[i]
+            factor1 = link_factor[i + 1]
+            l1 = link_source[i + 1]
+            cg0 = factor0 * source[l0, g]
+            ch0 = factor0 * source[l0, h]
+            cg1 = factor1 * source[l1, g]
+            ch1 = factor1 * source[l1, h]
+            pg0 = max(pg0, cg0)
+            ng0 = min(ng0, cg0)
+            ph0 = max(ph0, ch0)
+            nh0 = min(nh0, ch0)
+            pg1 = max(pg1, cg1)
+            ng1 = min(ng1, cg1)
+            ph1 = max(ph1, ch1)
+            nh1 = min(nh1, ch1)
+            i += 2
+        if i < end:
+            factor0 = link_factor[i]
+            l0 = link_source[i]
+            cg0 = factor0 * source[l0, g]
+            ch0 = factor0 * source[l0, h]
+            pg0 = max(pg0, cg0)
+            ng0 = min(ng0, cg0)
+            ph0 = max(ph0, ch0)
+            nh0 = min(nh0, ch0)
+        positive = max(pg0, pg1)
+        negative = min(ng0, ng1)
+        goal_activation[k, g] = positive if positive >= -negative else negative
+        positive = max(ph0, ph1)
+        negative = min(nh0, nh1)
+        goal_activation[k, h] = positive if positive >= -negative else negative
+
+
+@njit(cache=True)
 def _tick_kernel(  # type: ignore[no-untyped-def]
     truth, steps_allowed,
     precondition, relevance, importance,
     goal_module, goal_goal, goal_weight,
-    link_start, link_source, link_factor_index, link_weight,
+    link_start, link_source, link_factor_index, link_weight, link_factor,
     need_start, need_resource, need_units, capacities,
     goal_activation, activation, thresholds,
     settings, switches,
@@ -225,9 +317,7 @@ def _tick_kernel(  # type: ignore[no-untyped-def]
     strength = _conjunctions(literal_truth, relevance, product)
     for g in range(goals):
         strength[g] = (strength[g] * importance[g]) ** (2.0 * p)
-    # The strongest path keeps the largest |contribution| with its sign, which is the larger of
-    # the largest positive and the most negative contribution (the positive one on a tie); both
-    # start at 0, the value of a module without links. max/min need no data-dependent branch.
+    # goal and protected-goal contributions are fixed within a tick (see _strongest_one_goal)
     base_positive = np.zeros((modules, goals))
     base_negative = np.zeros((modules, goals))
     for i in range(len(goal_module)):
@@ -243,12 +333,11 @@ def _tick_kernel(  # type: ignore[no-untyped-def]
     for index in range(2 * propositions):
         factor_table[index] = 1.0 - literal_truth[index]
         factor_table[2 * propositions + index] = literal_truth[index]
-    link_factor = np.empty(links)
     for i in range(links):
         link_factor[i] = link_weight[i] * factor_table[link_factor_index[i]]
 
     free = np.empty(len(capacities))
-    source = np.empty((goals, modules))  # sigma(A_l[g]) of the previous step, one row per goal
+    source = np.empty((modules, goals))  # sigma(A_l[g]) of the previous step
     for step in range(steps_allowed):
         # synchronous: every module reads the previous step's A_l[g]
         for l in range(modules):
@@ -256,39 +345,18 @@ def _tick_kernel(  # type: ignore[no-untyped-def]
                 value = goal_activation[l, g]
                 if sigmoid:
                     value = 1.0 / (1.0 + math.exp(sigmoid_lambda * (sigmoid_mu - value)))
-                source[g, l] = value
-        for g in range(goals):
-            row = source[g]
-            for k in range(modules):
-                # four independent max/min chains: the loop is bound by their latency otherwise
-                p0 = base_positive[k, g]
-                n0 = base_negative[k, g]
-                p1 = p2 = p3 = 0.0
-                n1 = n2 = n3 = 0.0
-                i = link_start[k]
-                end = link_start[k + 1]
-                while i + 4 <= end:
-                    c0 = link_factor[i] * row[link_source[i]]
-                    c1 = link_factor[i + 1] * row[link_source[i + 1]]
-                    c2 = link_factor[i + 2] * row[link_source[i + 2]]
-                    c3 = link_factor[i + 3] * row[link_source[i + 3]]
-                    p0 = max(p0, c0)
-                    p1 = max(p1, c1)
-                    p2 = max(p2, c2)
-                    p3 = max(p3, c3)
-                    n0 = min(n0, c0)
-                    n1 = min(n1, c1)
-                    n2 = min(n2, c2)
-                    n3 = min(n3, c3)
-                    i += 4
-                while i < end:
-                    c0 = link_factor[i] * row[link_source[i]]
-                    p0 = max(p0, c0)
-                    n0 = min(n0, c0)
-                    i += 1
-                positive = max(max(p0, p1), max(p2, p3))
-                negative = min(min(n0, n1), min(n2, n3))
-                goal_activation[k, g] = positive if positive >= -negative else negative
+                source[l, g] = value
+        # goals two at a time: one pass over the links serves both (large networks are bound by
+        # reading the links from memory)
+        for g in range(0, goals - 1, 2):
+            _strongest_two_goals(
+                g, base_positive, base_negative, link_start, link_source, link_factor, source, goal_activation
+            )
+        if goals % 2 == 1:
+            _strongest_one_goal(
+                goals - 1, base_positive, base_negative, link_start, link_source, link_factor, source,
+                goal_activation,
+            )
         for k in range(modules):
             total = 0.0
             for g in range(goals):
@@ -451,6 +519,8 @@ class Engine:
         self._link_weight = np.concatenate(
             [gamma * successor.probability, -delta * conflictor.probability]
         )[order]
+        # the per-tick link factors, kept so that a tick allocates nothing link-sized
+        self._link_factor = np.empty(len(self._link_weight), dtype=np.float64)
 
         declared = {resource.name for resource in network.resources}
         names: list[str] = [resource.name for resource in network.resources]
@@ -537,6 +607,7 @@ class Engine:
             self._precondition, self._relevance, self._importance,
             self._goal_module, self._goal_goal, self._goal_weight,
             self._link_start, self._link_source, self._link_factor_index, self._link_weight,
+            self._link_factor,
             self._need_start, self._need_resource, self._need_units, self._capacities,
             self._goal_activation, self._activation, self._thresholds,
             self._settings, self._switches,
