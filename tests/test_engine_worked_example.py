@@ -229,3 +229,7 @@ def test_bad_input_gets_a_clear_error(engine_class: type[Engine]) -> None:
         engine_class(broken)
     with pytest.raises(EngineError, match="t-norm"):
         engine_class(kick_approach_search(Parameters(t_norm="max")))
+
+
+def test_warm_up_loads_the_compiled_kernels() -> None:
+    assert engine_module.warm_up() >= 0.0

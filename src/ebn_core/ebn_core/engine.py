@@ -13,6 +13,7 @@ contributions are equally strong.
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Final
@@ -631,3 +632,25 @@ class Engine:
     def step(self, truth: npt.ArrayLike) -> Tick:
         """Exactly one spreading step and one resource pass."""
         return self._advance(truth, 1)
+
+
+def warm_up() -> float:
+    """Load (or, the first time on a machine, compile) the engine's kernels; returns the seconds.
+
+    Numba caches the compiled kernels on disk, so this costs about 3 s of CPU once per source
+    version and a fraction of a second afterwards. A node that must answer its first percepts in
+    time calls it before it starts listening.
+    """
+    from ebn_core.network import CompetenceModule, Effect, Goal, Proposition, Resource
+
+    started = time.perf_counter()
+    goal = Literal("done")
+    network = Network(
+        propositions=(Proposition("done"),),
+        goals=(Goal("goal", (goal,), 1.0),),
+        modules=(CompetenceModule("module", (), "walk", (Effect(goal, 1.0),), {"legs": 1}),),
+        resources=(Resource("legs"),),
+    )
+    Engine(network).tick(np.zeros(1))
+    select([1.0], [{}], {}, {})
+    return time.perf_counter() - started
