@@ -455,6 +455,18 @@ class Learner:
         return LearnResult(network, learned_tree, discretization, vocabulary, stats, times)
 
 
+def _holds_own_mcap(folder: Path) -> bool:
+    """Whether a folder without metadata.yaml is a bag (a killed recording, to be reported as such).
+
+    A bag directory holds ``<folder>[_N].mcap`` (or one .mcap if renamed) and no subfolders; a
+    folder with bag directories beside bare .mcap files is a folder of bags.
+    """
+    mcaps = list(folder.glob("*.mcap"))
+    if any(mcap.stem == folder.name or mcap.stem.startswith(folder.name + "_") for mcap in mcaps):
+        return True
+    return len(mcaps) == 1 and not any(child.is_dir() for child in folder.iterdir())
+
+
 def _expand(pattern: str) -> list[Path]:
     """Bag paths of one argument: a bag (directory with metadata.yaml, or .mcap), a folder of bags, a glob."""
     if glob.has_magic(pattern):
@@ -464,7 +476,7 @@ def _expand(pattern: str) -> list[Path]:
             found.extend(_expand(match))
         return found
     path = Path(pattern)
-    if path.is_dir() and not (path / "metadata.yaml").exists() and not any(path.glob("*.mcap")):
+    if path.is_dir() and not (path / "metadata.yaml").exists() and not _holds_own_mcap(path):
         # A folder of bags: its bag directories and bare .mcap files, in name order.
         children = sorted(path.iterdir())
         return [child for child in children if child.is_dir() or child.suffix == ".mcap"]
@@ -487,7 +499,8 @@ def load_demonstrations(
     for argument in paths_or_globs:
         paths = _expand(str(argument))
         if not paths:
-            skipped.append((str(argument), "no such file or no match"))
+            reason = "an empty folder, no bags" if Path(argument).is_dir() else "no such file or no match"
+            skipped.append((str(argument), reason))
         for path in paths:
             if path in seen:
                 continue
