@@ -9,8 +9,10 @@ from pathlib import Path
 import pytest
 from ros_helpers import (  # noqa: F401  (fixtures)
     Nodes,
+    RosProbe,
     hand_made_go_to_ball_network,
     nodes,
+    probe,
     require_workspace,
     wait_until,
 )
@@ -132,3 +134,49 @@ def test_a_bad_parameter_file_is_reported_in_one_line(nodes: Nodes, tmp_path: Pa
     assert node.wait(timeout=30) != 0
     errors = node.stderr_path.read_text().strip().splitlines()
     assert len(errors) == 1 and errors[0].startswith("sim: "), errors
+
+
+def test_sim_starts_the_next_situation_on_the_trigger_service(
+    nodes: Nodes,  # noqa: F811
+    probe: RosProbe,  # noqa: F811
+) -> None:
+    require_workspace()
+    from diagnostic_msgs.msg import DiagnosticStatus
+    from std_srvs.srv import Trigger
+
+    episodes = probe.record(DiagnosticStatus, "/sim/episode", latched=True)
+    nodes.start("ebn_sim_node", "sim", params={"autostart": False, "episodes": 2, "episode_index": 5})
+    client = probe.node.create_client(Trigger, "/sim/next")
+    assert client.wait_for_service(timeout_sec=20)
+
+    def call() -> object:
+        future = client.call_async(Trigger.Request())
+        assert wait_until(future.done, 10)
+        return future.result()
+
+    first = call()
+    assert first.success and "exp1-test-s1001-0005" in first.message  # type: ignore[attr-defined]
+    second = call()  # nobody answers the percepts, so the first situation is still running
+    assert not second.success and "still running" in second.message  # type: ignore[attr-defined]
+    assert wait_until(lambda: len(episodes) >= 1, 5)
+    values = {kv.key: kv.value for kv in episodes[0][1].values}  # type: ignore[attr-defined]
+    assert values["event"] == "start" and values["index"] == "5" and values["experiment"] == "exp1"
+
+
+def test_teach_ignores_a_joy_with_too_few_axes_and_says_so_once(
+    nodes: Nodes,  # noqa: F811
+    probe: RosProbe,  # noqa: F811
+) -> None:
+    require_workspace()
+    from sensor_msgs.msg import Joy
+
+    teach = nodes.start("ebn_teach_node", "teach", params={"record": False, "axis_angular.yaw": 3})
+    joy = probe.publisher(Joy, "/joy")
+    assert wait_until(lambda: joy.get_subscription_count() > 0, 20)  # type: ignore[attr-defined]
+    for _ in range(10):
+        joy.publish(Joy(axes=[0.0, 1.0], buttons=[1]))  # type: ignore[attr-defined]
+        time.sleep(0.02)
+    assert wait_until(lambda: "ignoring /joy" in teach.output(), 5), teach.output()
+    time.sleep(0.3)
+    assert teach.output().count("ignoring /joy") == 1
+    assert "need 4" in teach.output()
