@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import importlib.util
+import re
 import sys
 import threading
 import time
@@ -66,8 +68,23 @@ def _bag_paths(arguments: list[str]) -> list[Path]:
     return paths
 
 
+_MESSAGE_TYPE = re.compile(r"[a-z][a-z0-9_]*/msg/[A-Z][A-Za-z0-9]*")
+
+
 def _message_class(msgtype: str) -> Any:
+    """The rclpy class of ``package/msg/Name``.
+
+    The name comes from the bag, a file a user may have received: only a ROS interface package
+    (a top-level package with a ``msg`` subpackage, found without importing anything) is imported,
+    so a bag cannot make ``ebn play`` import any other installed module.
+    """
+    if not _MESSAGE_TYPE.fullmatch(msgtype):
+        raise PlayError(f"message type {msgtype!r} is not a ROS message type (package/msg/Name)")
     package, _, name = msgtype.partition("/msg/")
+    spec = importlib.util.find_spec(package)
+    locations = (spec.submodule_search_locations or []) if spec is not None else []
+    if not any((Path(location) / "msg" / "__init__.py").is_file() for location in locations):
+        raise PlayError(f"message type {msgtype} is not installed")
     try:
         return getattr(importlib.import_module(f"{package}.msg"), name)
     except (ImportError, AttributeError):
