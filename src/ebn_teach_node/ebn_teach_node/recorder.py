@@ -251,7 +251,7 @@ class DemonstrationRecorder:
             return
         try:
             current.writer.add_raw(topic, raw, stamp)
-        except (OSError, BagError) as error:
+        except Exception as error:  # OSError (a full disk) or whatever the MCAP writer raises then
             self._fail(f"{current.writer.path}: write failed: {error}")
 
     def _fail(self, reason: str) -> None:

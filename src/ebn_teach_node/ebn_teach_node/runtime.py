@@ -129,6 +129,7 @@ def run_node(
     finally:
         if node is not None:
             node.close()
+            status = status or node.exit_status  # close() may find a failure (a bag it could not finish)
             node.destroy_node()
         rclpy.try_shutdown()
     return status
