@@ -13,7 +13,7 @@ from ros_helpers import Nodes, nodes, require_workspace, wait_until  # noqa: F40
 from ebn_core.bags import BagError, read_demonstration_bag
 from ebn_core.episode import record_demonstrations
 
-pytestmark = [pytest.mark.ros, pytest.mark.timeout(120)]
+pytestmark = [pytest.mark.timeout(120)]
 
 
 def _start_teaching(
@@ -36,6 +36,7 @@ def _start_teaching(
     return teach, teacher, simulator
 
 
+@pytest.mark.ros
 def test_demonstrations_recorded_over_ros_equal_ebn_record_for_the_same_seed(
     nodes: Nodes,  # noqa: F811
     tmp_path: Path,
@@ -65,6 +66,7 @@ def test_demonstrations_recorded_over_ros_equal_ebn_record_for_the_same_seed(
         assert key in metadata, key
 
 
+@pytest.mark.ros
 def test_sigterm_during_recording_leaves_every_finished_bag_readable(
     nodes: Nodes,  # noqa: F811
     tmp_path: Path,
@@ -99,6 +101,7 @@ def test_sigterm_during_recording_leaves_every_finished_bag_readable(
         assert "incomplete" in reason
 
 
+@pytest.mark.ros
 def test_sigkill_during_recording_loses_only_the_demonstration_in_progress(
     nodes: Nodes,  # noqa: F811
     tmp_path: Path,
@@ -121,3 +124,84 @@ def test_sigkill_during_recording_loses_only_the_demonstration_in_progress(
     assert len(skipped) <= 1
     for path, reason in skipped:
         assert Path(path) not in finished and "metadata.yaml" in reason
+
+
+def _raw_step(stamp: int, x: float) -> dict[str, bytes]:
+    from geometry_msgs.msg import PointStamped, PoseArray, TwistStamped
+    from nav_msgs.msg import Odometry
+    from rclpy.serialization import serialize_message
+
+    sec, nanosec = divmod(stamp, 1_000_000_000)
+    messages: dict[str, object] = {
+        "/odom": Odometry(),
+        "/ball": PointStamped(),
+        "/obstacles": PoseArray(),
+        "/cmd_vel": TwistStamped(),
+    }
+    for message in messages.values():
+        message.header.stamp.sec, message.header.stamp.nanosec = sec, nanosec  # type: ignore[attr-defined]
+    messages["/odom"].pose.pose.orientation.w = 1.0  # type: ignore[attr-defined]
+    messages["/ball"].point.x = x  # type: ignore[attr-defined]
+    messages["/cmd_vel"].twist.linear.x = 1.0  # type: ignore[attr-defined]
+    return {topic: serialize_message(message) for topic, message in messages.items()}
+
+
+def test_recorder_sorts_raw_messages_into_one_complete_bag_per_episode(tmp_path: Path) -> None:
+    """Out-of-order arrival, resends, answers to the end state: each bag still holds each step once."""
+    from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+    from rclpy.serialization import serialize_message
+
+    from ebn_core.scenarios import situations
+    from ebn_core.topics import episode_end_values, episode_start_values, step_stamp_ns
+    from ebn_teach_node.recorder import DemonstrationRecorder, cdr_header_stamp, episode_start_stamp
+
+    situation = situations("exp1", "train", count=1)[0]
+    lines: list[str] = []
+    recorder = DemonstrationRecorder(tmp_path, base_seed=7, log=lines.append)
+
+    def status(values: list[tuple[str, str]]) -> bytes:
+        return serialize_message(DiagnosticStatus(values=[KeyValue(key=k, value=v) for k, v in values]))
+
+    start = episode_start_stamp(3)
+    steps = [_raw_step(step_stamp_ns(k, start), 2.0 - 0.1 * k) for k in range(3)]
+    assert cdr_header_stamp(steps[1]["/ball"]) == step_stamp_ns(1, start)
+    # step 0 arrives before the episode's start status: it waits
+    recorder.message("/ball", steps[0]["/ball"])
+    recorder.episode_started(3, situation, status(episode_start_values(situation)))
+    for k, step in enumerate(steps):
+        for topic in ("/odom", "/obstacles", "/ball"):
+            recorder.message(topic, step[topic])
+        recorder.message("/ball", step["/ball"])  # sent again: dropped
+        if k == 1:
+            # the end status overtakes the last command: the bag waits for it
+            recorder.episode_ended(3, status(episode_end_values(situation, "success", 2)), 2, "success")
+            assert recorder.recording
+        recorder.message("/cmd_vel", step["/cmd_vel"])  # step 2's (the end state's) is dropped
+    assert not recorder.recording
+    (bag,) = recorder.finished
+    demonstration = read_demonstration_bag(bag)
+    assert demonstration.steps == 2 and demonstration.outcome == "success"
+    assert demonstration.percepts[:, 0].tolist() == pytest.approx([2000.0, 1900.0, 1800.0])
+    assert [c.label for c in demonstration.commands] == ["walk", "walk"]
+    assert bag.name.endswith(f"-t{recorder.seed_of(situation)}")
+    # a late message of the closed episode opens nothing
+    recorder.message("/ball", steps[0]["/ball"])
+    assert not recorder.recording and lines[-1].startswith("recorded")
+
+
+def test_teacher_node_computes_the_worlds_exact_percepts_bit_for_bit() -> None:
+    from ebn_core.actions import Command
+    from ebn_core.percepts import percepts_from_positions
+    from ebn_core.scenarios import situations
+    from ebn_core.world import World
+    from ebn_teach_node.conversions import exact_positions
+
+    for situation in situations("exp3", "test", count=3, obstacles=6):
+        world = World(situation)
+        for k in range(40):
+            assert percepts_from_positions(*exact_positions(situation, world.odometry())) == (
+                world.exact_percept_values()
+            )
+            if world.done:
+                break
+            world.step(Command(walk=k % 3 != 0, turn=0) if k % 3 else Command(turn=1))

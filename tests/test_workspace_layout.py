@@ -54,3 +54,35 @@ def test_each_node_package_installs_its_config_and_launch_files(package: str) ->
     assert any((share / "config").glob("*.yaml")), f"no config/*.yaml installed for {package}"
     if package != "ebn_sim_node":
         assert any((share / "launch").glob("*.launch.py")), f"no launch file installed for {package}"
+
+
+def test_launch_files_are_valid_python_with_a_launch_description() -> None:
+    import ast
+
+    from ros_helpers import REPO
+
+    files = sorted(REPO.glob("src/ebn_*/launch/*.launch.py"))
+    assert {path.name for path in files} >= {"teach.launch.py", "execute.launch.py"}
+    for path in files:
+        tree = ast.parse(path.read_text(), filename=str(path))
+        names = {node.name for node in ast.walk(tree) if isinstance(node, ast.FunctionDef)}
+        assert "generate_launch_description" in names, path
+
+
+def test_config_files_are_keyed_by_node_name_under_ros_parameters() -> None:
+    import yaml
+    from ros_helpers import REPO
+
+    expected = {
+        "ebn_sim_node": {"sim"},
+        "ebn_teach_node": {"teach", "teacher", "teleop"},
+        "ebn_exec_node": {"executor"},
+    }
+    for package, names in expected.items():
+        found = set()
+        for path in (REPO / "src" / package / "config").glob("*.yaml"):
+            data = yaml.safe_load(path.read_text())
+            for name, section in data.items():
+                assert set(section) == {"ros__parameters"}, path
+                found.add(name)
+        assert found == names, package
