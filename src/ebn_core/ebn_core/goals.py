@@ -185,6 +185,12 @@ def load_goals(name_or_path: str | Path) -> GoalSet:
         document = yaml.safe_load(path.read_text(encoding="utf-8"))
     except OSError as error:
         raise GoalsError(f"{path}: cannot read ({error.strerror or error})") from error
-    except yaml.YAMLError as error:
-        raise GoalsError(f"{path}: not valid YAML ({error})") from error
+    except UnicodeDecodeError:
+        raise GoalsError(f"{path}: not a text file (not UTF-8)") from None
+    except (yaml.YAMLError, RecursionError) as error:
+        # one line: the position and the problem, not PyYAML's multi-line excerpt of the file
+        mark = getattr(error, "problem_mark", None)
+        place = f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
+        problem = getattr(error, "problem", None) or " ".join(str(error).split())
+        raise GoalsError(f"{path}: {place}not valid YAML ({problem})") from None
     return parse_goals(document, str(path))
