@@ -27,7 +27,12 @@ import numpy.typing as npt
 
 from ebn_core.network import Effect, Literal
 
-DEFAULT_THRESHOLD: Final = 0.5
+# A fifth of full truth: low enough that T sees a proposition entering a soft edge (so a turn gets
+# credit for bringing the ball into the goal's bearing even when another cut is crossed later),
+# high enough to ignore drift inside an interval. Measured (exp1, 2 resources, 90 demonstrations,
+# 4 teacher seeds, 300 test situations): 0.5 -> 97.1 %, 0.3 -> 99.8 %, 0.2 -> 99.8 %; experiment 3
+# (90 + 400 demonstrations, 6/8/10 obstacles): 0.5 -> 76/66/44 %, 0.2 -> 87/78/67 %.
+DEFAULT_THRESHOLD: Final = 0.2
 
 
 class EffectsError(ValueError):
