@@ -218,6 +218,8 @@ class TeachNode(Node):
             if topic == BALL_TOPIC:
                 self.cmd_publisher.publish(self._answered[stamp])  # the same step sent again
             return
+        if stamp in self._pending:
+            return  # sent again while it still waits for its /joy
         parts = self._percepts.setdefault(stamp, set())
         parts.add(topic)
         if len(parts) == 2:
