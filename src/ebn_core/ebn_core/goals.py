@@ -30,7 +30,7 @@ them true gets a goal link. Shipped files (``data/goals/*.yaml``) are found by t
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -193,4 +193,8 @@ def load_goals(name_or_path: str | Path) -> GoalSet:
         place = f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
         problem = getattr(error, "problem", None) or " ".join(str(error).split())
         raise GoalsError(f"{path}: {place}not valid YAML ({problem})") from None
-    return parse_goals(document, str(path))
+    goals = parse_goals(document, str(path))
+    # A shipped file is recorded by its name, so learned network files do not depend on where
+    # the package is installed.
+    shipped = not Path(name_or_path).is_file() and str(name_or_path) in packaged_goals()
+    return replace(goals, source=str(name_or_path)) if shipped else goals

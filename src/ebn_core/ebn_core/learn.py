@@ -393,7 +393,11 @@ class Learner:
         source: dict[str, Any] = {
             "learner": "ebn learn",
             "method": self.method,
-            "discretization": discretization.method if not discretization.source else discretization.source,
+            "discretization": (
+                discretization.method
+                if isinstance(self.discretization, Discretization)
+                else str(self.discretization)
+            ),
             "goals": self.goals.source,
             "resources": self.resources,
             "overlap": self.overlap,

@@ -10,6 +10,7 @@ import argparse
 import json
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -172,7 +173,9 @@ def run(args: argparse.Namespace) -> int:
         return _fail("--tree-out needs --method tree (the trivial method learns no tree)")
     for output in outputs:
         output.parent.mkdir(parents=True, exist_ok=True)
-    save_network(result.network, outputs[0])
+    # Where it was learned from: the inputs as given, and how many were skipped.
+    source = {**result.network.source, "inputs": [str(bag) for bag in args.bags], "skipped": len(skipped)}
+    save_network(replace(result.network, source=source), outputs[0])
     if args.tree_out and result.tree is not None:
         save_tree(result.tree, outputs[1])
     data = report(result, skipped, read_seconds)
