@@ -304,3 +304,78 @@ def test_ebn_demo_stops_every_node_it_started_on_ctrl_c(tmp_path: Path, ros_doma
     assert demo.returncode == 130, errors
     assert "interrupted" in errors
     assert wait_until(lambda: not _processes_in_domain(ros_domain), 5), _processes_in_domain(ros_domain)
+
+
+def _avoid_network(path: Path) -> Path:
+    from ebn_core.network import (
+        CompetenceModule,
+        Effect,
+        Goal,
+        Literal,
+        Network,
+        Proposition,
+        Resource,
+        Trapezoid,
+    )
+    from ebn_core.network_file import save_network
+
+    inf = float("inf")
+    network = Network(
+        (
+            Proposition("obstacle_close", Trapezoid("obstacle.distance", -inf, -inf, 400.0, 600.0)),
+            Proposition("obstacle_left", Trapezoid("obstacle.bearing", 0.0, 5.0, inf, inf)),
+        ),
+        (Goal("avoid_obstacle", (Literal("obstacle_close", True),), 1.0),),
+        (
+            CompetenceModule(
+                "turn_away_right",
+                (Literal("obstacle_close"), Literal("obstacle_left")),
+                "turn_right",
+                (Effect(Literal("obstacle_close", True), 0.5),),
+                {"legs": 1},
+            ),
+        ),
+        (Resource("legs", 1),),
+    )
+    save_network(network, path)
+    return path
+
+
+@pytest.mark.ros
+def test_executor_combines_several_network_files(nodes: Nodes, tmp_path: Path) -> None:  # noqa: F811
+    require_workspace()
+    files = [
+        str(hand_made_go_to_ball_network(tmp_path / "ball.yaml")),
+        str(_avoid_network(tmp_path / "avoid.yaml")),
+    ]
+    executor = nodes.start(
+        "ebn_exec_node",
+        "executor",
+        params={"network_files": files, "importance": ["avoid_obstacle=1.0", "go_to_ball=0.6"]},
+    )
+    assert wait_until(lambda: "running 4 modules" in executor.output(), 20), executor.output()
+
+
+@pytest.mark.ros
+def test_ebn_bench_ros_measures_lockstep_speed_and_realtime_latency(tmp_path: Path, ros_domain: int) -> None:
+    require_workspace()
+    network = hand_made_go_to_ball_network(tmp_path / "net.yaml")
+    bench = _ebn(
+        [
+            *("bench", "ros", "--duration", "2", "--episodes", "3", "--network", str(network)),
+            *("--domain", str(ros_domain), "--json"),
+        ]
+    )
+    try:
+        output, errors = bench.communicate(timeout=120)
+    finally:
+        if bench.poll() is None:
+            os.killpg(bench.pid, signal.SIGKILL)
+    assert bench.returncode == 0, errors
+    result = json.loads(output)
+    assert result["lockstep"]["episodes"] == 3 and result["lockstep"]["steps_per_second"] > 0
+    realtime = result["realtime"]
+    assert realtime["steps"] > 50  # 2 s at 50 Hz
+    assert 0 < realtime["latency_median_ms"] <= realtime["latency_p99_ms"] <= realtime["latency_max_ms"]
+    assert 0 <= realtime["executor_cpu_percent"] < 100
+    assert not _processes_in_domain(ros_domain)
