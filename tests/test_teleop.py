@@ -134,7 +134,7 @@ def test_teleop_window_runs_headless_shows_the_robot_and_publishes_joy(
             "width": 400,
             "height": 400,
             "screenshot": screenshot,
-            "screenshot_after": 120,
+            "screenshot_after": 30,
             "exit_after_screenshot": True,
         },
         env={"SDL_VIDEODRIVER": "dummy"},

@@ -10,5 +10,5 @@ teleop:
     axis_angular.yaw: 0
     use_gamepad: true
     screenshot: ""
-    screenshot_after: 10
+    screenshot_after: 10       # frames with the robot in view
     exit_after_screenshot: false

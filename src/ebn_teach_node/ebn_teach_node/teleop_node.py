@@ -44,7 +44,7 @@ PARAMETERS = (
     ParameterSpec("axis_angular.yaw", 0, "axis index of the virtual stick's turn axis"),
     ParameterSpec("use_gamepad", True, "pass a connected gamepad through as /joy (else only the keys)"),
     ParameterSpec("screenshot", "", "save the window to this PNG after screenshot_after frames"),
-    ParameterSpec("screenshot_after", 10, "frames drawn before the screenshot is saved"),
+    ParameterSpec("screenshot_after", 10, "frames drawn with the robot in view before the screenshot"),
     ParameterSpec("exit_after_screenshot", False, "stop the node once the screenshot is saved"),
 )
 
@@ -161,7 +161,8 @@ class TeleopNode(Node):
         self.view.fit(self.state)
         self.view.draw(self.surface, self.state)
         pygame.display.flip()
-        self._frames += 1
+        if self.state.robot is not None:
+            self._frames += 1  # frames with the robot in view: a screenshot always shows the field
         if self.screenshot is not None and self._frames == self.screenshot_after:
             self.screenshot.parent.mkdir(parents=True, exist_ok=True)
             pygame.image.save(self.surface, os.fspath(self.screenshot))
