@@ -17,6 +17,7 @@ A failing disk (OSError) stops the recording with a message and leaves finished 
 from __future__ import annotations
 
 import contextlib
+import shutil
 import struct
 import time
 from collections.abc import Callable
@@ -181,6 +182,11 @@ class DemonstrationRecorder:
         key = (topic, stamp)
         if key in current.written:
             return  # a step sent again
+        if topic in _PERCEPT_TOPICS and not current.percept_stamps and stamp != episode_start_stamp(episode):
+            # joined after the episode began (the node was restarted, or discovery finished late):
+            # its first steps are gone, so there is no demonstration to keep, only a broken bag
+            self._abandon(current, f"joined episode {episode} after it began (step {stamp})")
+            return
         current.written.add(key)
         if topic == CMD_VEL_TOPIC:
             current.command_stamps.add(stamp)
@@ -253,6 +259,14 @@ class DemonstrationRecorder:
             current.writer.add_raw(topic, raw, stamp)
         except Exception as error:  # OSError (a full disk) or whatever the MCAP writer raises then
             self._fail(f"{current.writer.path}: write failed: {error}")
+
+    def _abandon(self, current: _Open, reason: str) -> None:
+        self._open = None
+        self._closed_episodes.add(current.episode)
+        with contextlib.suppress(Exception):
+            current.writer.close()
+        shutil.rmtree(current.writer.path, ignore_errors=True)
+        self.log(f"not recording {current.writer.path.name}: {reason}")
 
     def _fail(self, reason: str) -> None:
         if self.failed is None:
