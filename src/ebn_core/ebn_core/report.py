@@ -198,6 +198,12 @@ def rate_text(point: dict[str, Any] | None, *, interval: bool = True) -> str:
     return text
 
 
+def _failure_text(point: dict[str, Any]) -> str:
+    """``collision 3, timeout stuck 12`` (the non-zero failure classes of a point)."""
+    parts = [f"{name} {count}" for name, count in point.get("failures", {}).items() if count]
+    return ", ".join(parts) or "none"
+
+
 def _number(value: Any, digits: int = 0) -> str:
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
         return "–"
@@ -405,11 +411,19 @@ def figure_exp4(results: ExperimentResults, path: Path) -> None:
 def figure_exp3(results: ExperimentResults, path: Path) -> None:
     """Table 2 as bars: success per obstacle count for each behaviour, with the paper's values."""
     plt = _pyplot()
-    figure, axis = plt.subplots(figsize=(9, 5.4))
+    figure, axis = plt.subplots(figsize=(11, 5.8))
     conditions = results.conditions()
     variants = results.variants()
     width = 0.8 / (len(variants) + 2)
-    colors = {"exp1-network": "tab:orange", "combined": "tab:blue", "chaser": "tab:gray", "teacher": "black"}
+    colors = {
+        "exp1-network": "tab:orange",
+        "combined": "lightsteelblue",
+        "combined-relevance": "cornflowerblue",
+        "combined-inertia": "royalblue",
+        "combined-tuned": "navy",
+        "chaser": "tab:gray",
+        "teacher": "black",
+    }
     for index, variant in enumerate(variants):
         points = [results.point(variant, None, condition) for condition in conditions]
         xs = [i + (index - len(variants) / 2) * width for i in range(len(conditions))]
@@ -489,13 +503,15 @@ def _section_headline(found: dict[str, ExperimentResults]) -> list[str]:
         )
     exp3 = found.get("exp3")
     if exp3 is not None:
-        goal_row(
-            "Exp. 3, both goals, 10 obstacles (combined network)",
-            exp3.point("combined", None, "10 obstacles"),
-            GOALS["exp3 at 10 obstacles"],
-            _paper_percent(PAPER_EXP3_SUCCESS[10][1]),
-            rate_text(exp3.point("teacher", 0, "10 obstacles"), interval=False),
-        )
+        for variant in ("combined-tuned", "combined"):
+            point = exp3.point(variant, None, "10 obstacles")
+            goal_row(
+                f"Exp. 3, both goals, 10 obstacles ({point['label'] if point else variant})",
+                point,
+                GOALS["exp3 at 10 obstacles"],
+                _paper_percent(PAPER_EXP3_SUCCESS[10][1]),
+                rate_text(exp3.point("teacher", 0, "10 obstacles"), interval=False),
+            )
     exp4 = found.get("exp4")
     if exp4 is not None:
         goal_row(
@@ -508,7 +524,93 @@ def _section_headline(found: dict[str, ExperimentResults]) -> list[str]:
     lines += _table(
         ["result", "ours: success [95 % Wilson] (seed range)", "goal", "met", "paper", "teacher"], rows
     )
+    lines += _claims(found)
     return lines
+
+
+def _claim_over(
+    results: ExperimentResults,
+    a: str,
+    b: str,
+    keys: Sequence[tuple[int | None, int | None, str]],
+) -> tuple[str, str]:
+    """Whether a's rate is at least b's at every point, and where McNemar finds a difference."""
+    at_least = True
+    significant_a: list[str] = []
+    significant_b: list[str] = []
+    for size_a, size_b, condition in keys:
+        point_a, point_b = results.point(a, size_a, condition), results.point(b, size_b, condition)
+        if point_a is None or point_b is None:
+            continue
+        at_least &= point_a["rate"] >= point_b["rate"]
+        comparison = compare(results, (a, size_a), (b, size_b), condition)
+        where = condition or str(size_a)
+        if comparison is not None and comparison.a_better:
+            significant_a.append(where)
+        if comparison is not None and comparison.b_better:
+            significant_b.append(where)
+    detail = []
+    if significant_a:
+        detail.append(f"significantly better at {', '.join(significant_a)}")
+    if significant_b:
+        detail.append(f"significantly worse at {', '.join(significant_b)}")
+    return ("yes" if at_least else "**no**"), ("; ".join(detail) or "no significant difference anywhere")
+
+
+def _claims(found: dict[str, ExperimentResults]) -> list[str]:
+    rows = []
+    exp1 = found.get("exp1")
+    if exp1 is not None:
+        for key in ("mdlp", "expert"):
+            ebn, tree = f"ebn-{key}-1", f"tree-{key}"
+            sizes = [(size, size, "") for size in exp1.sizes(ebn)]
+            rows.append(
+                [
+                    f"exp1: {exp1.label(ebn)} ≥ {exp1.label(tree)} at every size",
+                    *_claim_over(exp1, ebn, tree, sizes),
+                ]
+            )
+        ebn = _best_ebn_exp1(exp1)
+        top = max(exp1.sizes(ebn), default=0)
+        rows.append(
+            [
+                f"exp1: {exp1.label(ebn)} ({top} demos) ≥ teacher",
+                *_claim_over(exp1, ebn, "teacher", [(top, 0, "")]),
+            ]
+        )
+    exp2 = found.get("exp2")
+    if exp2 is not None:
+        top = max(exp2.sizes("ebn-1"), default=0)
+        rows.append(
+            [
+                f"exp2: {exp2.label('ebn-1')} ({top} demos) ≥ teacher",
+                *_claim_over(exp2, "ebn-1", "teacher", [(top, 0, "")]),
+            ]
+        )
+    exp3 = found.get("exp3")
+    if exp3 is not None:
+        keys = [(None, None, condition) for condition in exp3.conditions()]
+        for variant in ("combined-tuned", "combined"):
+            if exp3.point(variant, None, exp3.conditions()[0]) is not None:
+                rows.append(
+                    [
+                        f"exp3: {exp3.label(variant)} ≥ exp. 1's network alone at every count",
+                        *_claim_over(exp3, variant, "exp1-network", keys),
+                    ]
+                )
+    exp4 = found.get("exp4")
+    if exp4 is not None:
+        keys = [(None, None, condition) for condition in exp4.conditions()]
+        rows.append(
+            ["exp4: EBN ≥ decision tree at every noise level", *_claim_over(exp4, "ebn", "tree", keys)]
+        )
+    if not rows:
+        return []
+    return [
+        "Claims, checked on the paired episodes (McNemar mid-p < 0.05 for 'significantly'):",
+        "",
+        *_table(["claim", "holds (rates)", "paired test"], rows),
+    ]
 
 
 def _section_exp1(exp1: ExperimentResults, figures: Path, relative: str) -> list[str]:
@@ -667,6 +769,8 @@ def _section_baselines(found: dict[str, ExperimentResults]) -> list[str]:
                         comparison.text() if comparison else "–",
                     ]
                 )
+    if not rows:
+        return []
     lines += _table(
         ["experiment", "behaviour", "demos", "success", "modules", "EBN vs it: only EBN vs only it"], rows
     )
@@ -717,19 +821,17 @@ def _section_exp3(exp3: ExperimentResults, figures: Path, relative: str) -> list
     rows = []
     for condition in exp3.conditions():
         count = int(condition.split()[0])
-        alone, combined = exp3.point("exp1-network", None, condition), exp3.point("combined", None, condition)
-        comparison = compare(exp3, ("combined", None), ("exp1-network", None), condition)
         paper = PAPER_EXP3_SUCCESS.get(count)
         rows.append(
             [
                 str(count),
-                rate_text(alone),
+                rate_text(exp3.point("exp1-network", None, condition)),
                 _paper_percent(paper[0]) if paper else "–",
-                rate_text(combined),
+                rate_text(exp3.point("combined", None, condition)),
                 _paper_percent(paper[1]) if paper else "–",
+                rate_text(exp3.point("combined-tuned", None, condition)),
                 rate_text(exp3.point("chaser", 0, condition), interval=False),
                 rate_text(exp3.point("teacher", 0, condition), interval=False),
-                comparison.text() if comparison else "–",
             ]
         )
     lines += _table(
@@ -737,15 +839,47 @@ def _section_exp3(exp3: ExperimentResults, figures: Path, relative: str) -> list
             "obstacles",
             "exp. 1's network alone",
             "paper",
-            "combined network",
+            "combined network (paper's method)",
             "paper",
+            "combined, tuned (ours)",
             "straight walker",
             "teacher (both rules)",
-            "combined vs alone (McNemar)",
         ],
         rows,
     )
-    combined_any = exp3.point("combined", None, exp3.conditions()[0])
+    lines += [
+        "The tuning, one change at a time (each within the paper's framework: a goal's relevance "
+        "condition and the inertia β of Π), on the same paired situations:",
+        "",
+    ]
+    rows = []
+    for variant in ("combined", "combined-relevance", "combined-inertia", "combined-tuned"):
+        for condition in exp3.conditions():
+            point = exp3.point(variant, None, condition)
+            if point is None:
+                continue
+            versus_alone = compare(exp3, (variant, None), ("exp1-network", None), condition)
+            versus_paper = (
+                compare(exp3, (variant, None), ("combined", None), condition)
+                if variant != "combined"
+                else None
+            )
+            rows.append(
+                [
+                    point["label"],
+                    condition,
+                    rate_text(point),
+                    _failure_text(point),
+                    versus_alone.text() if versus_alone else "–",
+                    versus_paper.text() if versus_paper else "–",
+                ]
+            )
+    lines += _table(
+        ["behaviour", "obstacles", "success", "failures", "vs exp. 1's alone", "vs paper's combination"], rows
+    )
+    combined_any = exp3.point("combined-tuned", None, exp3.conditions()[0]) or exp3.point(
+        "combined", None, exp3.conditions()[0]
+    )
     if combined_any is not None:
         lines += [
             f"Combined network: {_number(combined_any['modules'], 1)} modules, "

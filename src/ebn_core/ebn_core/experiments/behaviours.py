@@ -9,6 +9,8 @@ and 4 reuse experiment 1's.
 
 from __future__ import annotations
 
+import dataclasses
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -16,13 +18,17 @@ from typing import Any, Final
 
 from ebn_core.demonstration import Demonstration, Situation
 from ebn_core.experiments.plan import Job, Settings, exp2_size_for_combination, training_sizes, variant
-from ebn_core.network import Network
+from ebn_core.network import Literal, Network, Proposition, Trapezoid
 from ebn_core.protocol import EXP3_IMPORTANCE
 
 # The scripted teacher acting as a test behaviour is seeded apart from the teachers that
 # recorded the training sets: base seed TEST_TEACHER_BASE + training seed, then per situation.
 TEST_TEACHER_BASE: Final = 10_000
 GOALS_OF: Final = {"exp1": "go_to_ball", "exp2": "avoid_obstacle"}
+# Experiment 3's tuning of the combined network (measured: see docs/results.md).
+OBSTACLE_FAR: Final = "obstacle_far"
+GO_TO_BALL_RELEVANT_GAP_MM: Final = (480.0, 580.0)
+COMBINED_INERTIA: Final = 0.8
 
 
 @dataclass
@@ -183,9 +189,43 @@ def _combined(job: Job, settings: Settings) -> Behaviour:
     )
     start = time.perf_counter()
     network = combine_networks(go_to_ball.network, avoid.network, importance=dict(EXP3_IMPORTANCE))
+    network = tune_combination(network, spec.tuning)
     elapsed = first + second + time.perf_counter() - start
     info = {**network_info(network), "learn_time_s": elapsed}
     return Behaviour(_same_policy(_network_policy(network)), info=info)
+
+
+def tune_combination(network: Network, tuning: tuple[str, ...]) -> Network:
+    """Experiment 3's changes to the combined network, within the paper's framework.
+
+    - ``relevance``: the go-to-ball goal gets the relevance condition "no obstacle near"
+      (obstacle gap at least :data:`GO_TO_BALL_RELEVANT_GAP_MM`, a soft edge from 480 to 580 mm,
+      just above the band in which the avoidance goal fades out). Without it both goals pull at
+      once while an obstacle is 400-500 mm away and the robot dithers between the two turns.
+    - ``inertia``: beta (inertia of activation, a parameter of Pi) = :data:`COMBINED_INERTIA`,
+      which gives the selection the hysteresis that a turn, which leaves the gap as it is, cannot.
+    """
+    unknown = set(tuning) - {"relevance", "inertia"}
+    if unknown:
+        raise ValueError(f"unknown tuning {sorted(unknown)}; expected relevance and/or inertia")
+    if "relevance" in tuning:
+        low, high = GO_TO_BALL_RELEVANT_GAP_MM
+        far = Proposition(
+            OBSTACLE_FAR,
+            Trapezoid("obstacle.distance", low, high, math.inf, math.inf),
+            f"no obstacle within {low:g}-{high:g} mm (gap): the go-to-ball goal is relevant",
+        )
+        goals = tuple(
+            dataclasses.replace(goal, relevance=(*goal.relevance, Literal(OBSTACLE_FAR)))
+            if goal.name == "go_to_ball"
+            else goal
+            for goal in network.goals
+        )
+        network = dataclasses.replace(network, propositions=(*network.propositions, far), goals=goals)
+    if "inertia" in tuning:
+        parameters = dataclasses.replace(network.parameters, beta=COMBINED_INERTIA)
+        network = dataclasses.replace(network, parameters=parameters)
+    return network
 
 
 def clear_caches() -> None:

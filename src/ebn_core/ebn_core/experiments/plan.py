@@ -41,6 +41,9 @@ class Variant:
     ``trivial`` (the paper's one-module-per-state/action network), ``knn`` / ``mlp`` (behaviour
     cloning), ``teacher`` (the scripted teacher itself), ``chaser`` (the error-free straight
     walker), ``combined`` (experiment 3: the networks of experiments 1 and 2 joined).
+    ``tuning`` (experiment 3's combined network only): ``relevance`` makes go to ball relevant
+    only while no obstacle is near, ``inertia`` raises beta; see
+    :func:`ebn_core.experiments.behaviours.tune_combination`.
     ``sizes``: which training sizes the variant runs at (``all``, ``table`` = the paper's table
     rows, ``ends`` = the first and last table rows, ``largest``), ignored by behaviours that learn
     nothing.
@@ -52,6 +55,7 @@ class Variant:
     discretization: str = DEFAULT_DISCRETIZATION
     resources: int = 1
     sizes: str = "all"
+    tuning: tuple[str, ...] = ()
 
     @property
     def learns(self) -> bool:
@@ -110,7 +114,20 @@ VARIANTS: Final[dict[str, tuple[Variant, ...]]] = {
     ),
     "exp3": (
         _v("exp1-network", "ebn", "exp. 1's network alone"),
-        _v("combined", "combined", "combined network (avoid 1.0, go to ball 0.6)"),
+        _v("combined", "combined", "combined network (paper: avoid 1.0, go to ball 0.6)"),
+        _v(
+            "combined-relevance",
+            "combined",
+            "combined + go to ball relevant when no obstacle near",
+            tuning=("relevance",),
+        ),
+        _v("combined-inertia", "combined", "combined + inertia beta 0.8", tuning=("inertia",)),
+        _v(
+            "combined-tuned",
+            "combined",
+            "combined + relevance + beta 0.8 (ours)",
+            tuning=("relevance", "inertia"),
+        ),
         _v("chaser", "chaser", "straight walker (no avoidance)"),
         _v("teacher", "teacher", "teacher (both rules, avoidance first)"),
     ),
