@@ -202,3 +202,31 @@ def test_experiment_command_rejects_bad_options(tmp_path: Path, capsys: pytest.C
 
     assert main(["experiment", "exp1", "--seeds", "0", "--out", str(tmp_path)]) == 2
     assert "--seeds must be at least 1" in capsys.readouterr().err
+
+
+def test_tuning_adds_relevance_and_inertia_only() -> None:
+    from ebn_core.experiments.behaviours import COMBINED_INERTIA, OBSTACLE_FAR, tune_combination
+    from ebn_core.network import CompetenceModule, Goal, Literal, Network, Proposition, Trapezoid
+
+    ball = Proposition("ball_close", Trapezoid("ball.distance", -np.inf, -np.inf, 300.0, 400.0))
+    clear = Proposition("obstacle_clear", Trapezoid("obstacle.distance", 400.0, 500.0, np.inf, np.inf))
+    network = Network(
+        (ball, clear),
+        (
+            Goal("go_to_ball", (Literal("ball_close"),), 0.6),
+            Goal("avoid_obstacle", (Literal("obstacle_clear"),), 1.0),
+        ),
+        (CompetenceModule("walk_1", (), "walk", ()),),
+    )
+    assert tune_combination(network, ()) == network
+    tuned = tune_combination(network, ("relevance", "inertia"))
+    goals = {goal.name: goal for goal in tuned.goals}
+    assert goals["go_to_ball"].relevance == (Literal(OBSTACLE_FAR),)
+    assert goals["avoid_obstacle"] == network.goals[1]
+    far = tuned.propositions[-1]
+    assert far.name == OBSTACLE_FAR and far.membership is not None
+    assert far.membership.membership(450.0) == 0.0 and far.membership.membership(600.0) == 1.0
+    assert tuned.parameters.beta == COMBINED_INERTIA
+    assert tuned.modules == network.modules
+    with pytest.raises(ValueError, match="unknown tuning"):
+        tune_combination(network, ("magic",))
