@@ -212,7 +212,7 @@ def run(args: argparse.Namespace) -> int:
         print("ebn bench ros: --duration, --rate and --episodes must be positive", file=sys.stderr)
         return 2
     install = args.install or default_install()
-    domain = args.domain if args.domain is not None else 100 + (os.getpid() + 50) % 100
+    domain = args.domain if args.domain is not None else 200 + (os.getpid() + 15) % 30  # see ebn demo
     with tempfile.TemporaryDirectory(prefix="ebn-bench-ros-") as temporary:
         folder = Path(temporary)
         try:

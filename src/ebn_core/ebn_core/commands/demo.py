@@ -492,7 +492,8 @@ def run(args: argparse.Namespace) -> int:
         print("ebn demo: --demonstrations and --tests must be at least 1", file=sys.stderr)
         return 2
     install = args.install or default_install()
-    domain = args.domain if args.domain is not None else 100 + os.getpid() % 100
+    # 200-229: away from the test suite's domains (40-190); the highest ids Fast DDS maps to ports.
+    domain = args.domain if args.domain is not None else 200 + os.getpid() % 30
     progress = Progress(quiet=args.quiet)
     started = time.monotonic()
     try:
