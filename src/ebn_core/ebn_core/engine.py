@@ -193,7 +193,8 @@ def _select(  # type: ignore[no-untyped-def]
 
 @njit(cache=True)
 def _strongest_one_goal(  # type: ignore[no-untyped-def]
-    g, base_positive, base_negative, link_start, link_source, link_factor, source, goal_activation
+    g, base_positive, base_negative, link_start, link_source, link_weight, link_factor_index, factor_table,
+    source, goal_activation,
 ):
     """A_k[g] for every module k: the strongest of its goal and module contributions for goal g.
 
@@ -210,10 +211,10 @@ def _strongest_one_goal(  # type: ignore[no-untyped-def]
         i = link_start[k]
         end = link_start[k + 1]
         while i + 4 <= end:
-            c0 = link_factor[i] * source[link_source[i], g]
-            c1 = link_factor[i + 1] * source[link_source[i + 1], g]
-            c2 = link_factor[i + 2] * source[link_source[i + 2], g]
-            c3 = link_factor[i + 3] * source[link_source[i + 3], g]
+            c0 = link_weight[i] * factor_table[link_factor_index[i]] * source[link_source[i], g]
+            c1 = link_weight[i + 1] * factor_table[link_factor_index[i + 1]] * source[link_source[i + 1], g]
+            c2 = link_weight[i + 2] * factor_table[link_factor_index[i + 2]] * source[link_source[i + 2], g]
+            c3 = link_weight[i + 3] * factor_table[link_factor_index[i + 3]] * source[link_source[i + 3], g]
             p0 = max(p0, c0)
             p1 = max(p1, c1)
             p2 = max(p2, c2)
@@ -224,7 +225,7 @@ def _strongest_one_goal(  # type: ignore[no-untyped-def]
             n3 = min(n3, c3)
             i += 4
         while i < end:
-            c0 = link_factor[i] * source[link_source[i], g]
+            c0 = link_weight[i] * factor_table[link_factor_index[i]] * source[link_source[i], g]
             p0 = max(p0, c0)
             n0 = min(n0, c0)
             i += 1
@@ -235,7 +236,8 @@ def _strongest_one_goal(  # type: ignore[no-untyped-def]
 
 @njit(cache=True)
 def _strongest_two_goals(  # type: ignore[no-untyped-def]
-    g, base_positive, base_negative, link_start, link_source, link_factor, source, goal_activation
+    g, base_positive, base_negative, link_start, link_source, link_weight, link_factor_index, factor_table,
+    source, goal_activation,
 ):
     """:func:`_strongest_one_goal` for goals g and g + 1 in one pass over the links."""
     modules = len(link_start) - 1
@@ -249,9 +251,9 @@ def _strongest_two_goals(  # type: ignore[no-untyped-def]
         i = link_start[k]
         end = link_start[k + 1]
         while i + 2 <= end:
-            factor0 = link_factor[i]
+            factor0 = link_weight[i] * factor_table[link_factor_index[i]]
             l0 = link_source[i]
-            factor1 = link_factor[i + 1]
+            factor1 = link_weight[i + 1] * factor_table[link_factor_index[i + 1]]
             l1 = link_source[i + 1]
             cg0 = factor0 * source[l0, g]
             ch0 = factor0 * source[l0, h]
@@ -267,7 +269,7 @@ def _strongest_two_goals(  # type: ignore[no-untyped-def]
             nh1 = min(nh1, ch1)
             i += 2
         if i < end:
-            factor0 = link_factor[i]
+            factor0 = link_weight[i] * factor_table[link_factor_index[i]]
             l0 = link_source[i]
             cg0 = factor0 * source[l0, g]
             ch0 = factor0 * source[l0, h]
@@ -288,7 +290,7 @@ def _tick_kernel(  # type: ignore[no-untyped-def]
     truth, steps_allowed,
     precondition, relevance, importance,
     goal_module, goal_goal, goal_weight,
-    link_start, link_source, link_factor_index, link_weight, link_factor,
+    link_start, link_source, link_factor_index, link_weight,
     need_start, need_resource, need_units, capacities,
     goal_activation, activation, thresholds,
     settings, switches,
@@ -327,15 +329,14 @@ def _tick_kernel(  # type: ignore[no-untyped-def]
         contribution = goal_weight[i] * strength[g]
         base_positive[k, g] = max(base_positive[k, g], contribution)
         base_negative[k, g] = min(base_negative[k, g], contribution)
-    links = len(link_source)
-    # (gamma ex)(1 - tau(q)) for a successor, (-delta ex) tau(q) for a conflictor: a table of
-    # 1 - tau for every literal followed by tau for every literal, indexed per link
+    # A link's factor is (gamma ex)(1 - tau(q)) for a successor and (-delta ex) tau(q) for a
+    # conflictor: its weight times an entry of this table of 1 - tau for every literal followed
+    # by tau for every literal. The passes compute it as they read each link: storing it would
+    # cost more memory traffic than the multiplication.
     factor_table = np.empty(4 * propositions)
     for index in range(2 * propositions):
         factor_table[index] = 1.0 - literal_truth[index]
         factor_table[2 * propositions + index] = literal_truth[index]
-    for i in range(links):
-        link_factor[i] = link_weight[i] * factor_table[link_factor_index[i]]
 
     free = np.empty(len(capacities))
     source = np.empty((modules, goals))  # sigma(A_l[g]) of the previous step
@@ -351,12 +352,13 @@ def _tick_kernel(  # type: ignore[no-untyped-def]
         # reading the links from memory)
         for g in range(0, goals - 1, 2):
             _strongest_two_goals(
-                g, base_positive, base_negative, link_start, link_source, link_factor, source, goal_activation
+                g, base_positive, base_negative, link_start, link_source, link_weight, link_factor_index,
+                factor_table, source, goal_activation,
             )
         if goals % 2 == 1:
             _strongest_one_goal(
-                goals - 1, base_positive, base_negative, link_start, link_source, link_factor, source,
-                goal_activation,
+                goals - 1, base_positive, base_negative, link_start, link_source, link_weight,
+                link_factor_index, factor_table, source, goal_activation,
             )
         for k in range(modules):
             total = 0.0
@@ -520,8 +522,6 @@ class Engine:
         self._link_weight = np.concatenate(
             [gamma * successor.probability, -delta * conflictor.probability]
         )[order]
-        # the per-tick link factors, kept so that a tick allocates nothing link-sized
-        self._link_factor = np.empty(len(self._link_weight), dtype=np.float64)
 
         declared = {resource.name for resource in network.resources}
         names: list[str] = [resource.name for resource in network.resources]
@@ -608,7 +608,6 @@ class Engine:
             self._precondition, self._relevance, self._importance,
             self._goal_module, self._goal_goal, self._goal_weight,
             self._link_start, self._link_source, self._link_factor_index, self._link_weight,
-            self._link_factor,
             self._need_start, self._need_resource, self._need_units, self._capacities,
             self._goal_activation, self._activation, self._thresholds,
             self._settings, self._switches,

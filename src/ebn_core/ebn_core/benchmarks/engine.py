@@ -31,6 +31,7 @@ DEFAULT_SIZES: Final = (10, 100, 200, 1000, 10000)
 TARGET_STEP_US_AT_200: Final = 30.0
 TARGET_TICK_US_AT_200: Final = 100.0
 TARGET_RATIO_AT_1000: Final = 30.0
+CLOCKS: Final[dict[str, Callable[[], float]]] = {"cpu": time.thread_time, "wall": time.perf_counter}
 
 
 @dataclass
@@ -73,15 +74,16 @@ def _median_us(
     repetitions: int,
     budget_s: float,
     minimum: int = 1,
+    clock: Callable[[], float] = time.thread_time,
 ) -> tuple[float, int]:
-    """Median wall time of ``call(truth)`` over cycling truth vectors, within a time budget."""
+    """Median time of ``call(truth)`` over cycling truth vectors, within a (wall) time budget."""
     times: list[float] = []
     spent_from = time.perf_counter()
     for index in range(repetitions):
         truth = truths[index % len(truths)]
-        start = time.perf_counter()
+        start = clock()
         call(truth)
-        times.append(time.perf_counter() - start)
+        times.append(clock() - start)
         if len(times) >= minimum and time.perf_counter() - spent_from > budget_s:
             break
     return statistics.median(times) * 1e6, len(times)
@@ -95,8 +97,14 @@ def measure(
     repetitions: int = 2000,
     budget_s: float = 2.0,
     reference_max_links: int = 25_000_000,
+    clock: str = "cpu",
 ) -> EngineMeasurement:
-    """Measure engine and reference on one synthetic network of ``modules`` modules."""
+    """Measure engine and reference on one synthetic network of ``modules`` modules.
+
+    ``clock``: "cpu" times each call by this thread's CPU time (what it costs on one core, even
+    while other processes share the machine), "wall" by the wall clock.
+    """
+    timer = CLOCKS[clock]
     network = random_network(modules, seed=seed, propositions=propositions)
     truths = random_truth(network, 256, seed=seed + 1)
 
@@ -108,14 +116,18 @@ def measure(
     engine.reset()
     for truth in truths[:20]:
         engine.tick(truth)  # warm caches and reach running activations, as in a control loop
-    step_us, _count = _median_us(engine.step, truths, repetitions=repetitions, budget_s=budget_s, minimum=50)
+    step_us, _count = _median_us(
+        engine.step, truths, repetitions=repetitions, budget_s=budget_s, minimum=50, clock=timer
+    )
     engine.reset()
     steps: list[int] = []
 
     def engine_tick(truth: npt.NDArray[np.float64]) -> None:
         steps.append(engine.tick(truth).steps)
 
-    tick_us, _count = _median_us(engine_tick, truths, repetitions=repetitions, budget_s=budget_s, minimum=50)
+    tick_us, _count = _median_us(
+        engine_tick, truths, repetitions=repetitions, budget_s=budget_s, minimum=50, clock=timer
+    )
     engine_bytes = engine.nbytes + sum(
         array.nbytes for kind in vars(engine.links).values() for array in vars(kind).values()
     )
@@ -133,11 +145,11 @@ def measure(
         for truth in truths[:2]:
             reference.tick(truth)  # the same warm-up as the engine's, shortened
         reference_step_us, reference_repetitions = _median_us(
-            reference.step, truths, repetitions=max(1, repetitions // 10), budget_s=budget_s
+            reference.step, truths, repetitions=max(1, repetitions // 10), budget_s=budget_s, clock=timer
         )
         reference.reset()
         reference_tick_us, _count = _median_us(
-            reference.tick, truths, repetitions=max(1, repetitions // 10), budget_s=budget_s
+            reference.tick, truths, repetitions=max(1, repetitions // 10), budget_s=budget_s, clock=timer
         )
         del reference
         gc.collect()
@@ -233,6 +245,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--budget", type=float, default=2.0, help="seconds at most per measurement before stopping early"
     )
     parser.add_argument(
+        "--clock",
+        choices=tuple(CLOCKS),
+        default="cpu",
+        help="time calls by this thread's CPU time (default; robust to other load) or the wall clock",
+    )
+    parser.add_argument(
         "--reference-max-links",
         type=int,
         default=25_000_000,
@@ -261,6 +279,7 @@ def run(args: argparse.Namespace) -> int:
                 repetitions=max(1, args.repetitions),
                 budget_s=args.budget,
                 reference_max_links=args.reference_max_links,
+                clock=args.clock,
             )
         )
     if args.json:
@@ -268,5 +287,5 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps(payload, indent=2))
     else:
         print(table(rows))
-        print(f"({time.perf_counter() - start:.1f} s in all)")
+        print(f"({args.clock} clock; {time.perf_counter() - start:.1f} s in all)")
     return 0
