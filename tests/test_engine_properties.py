@@ -36,7 +36,7 @@ parameters_strategy = st.builds(
 def networks(draw: st.DrawFn, parameters: st.SearchStrategy[Parameters] = parameters_strategy) -> Network:
     """Small random networks: any size, vocabulary, goal count, resource layout and parameters."""
     return random_network(
-        draw(st.integers(0, 25)),
+        draw(st.integers(0, 40)),
         seed=draw(st.integers(0, 2**32 - 1)),
         propositions=draw(st.integers(1, 8)),
         precondition_literals=draw(st.sampled_from([1.0, 2.0, 3.0])),
@@ -60,7 +60,7 @@ def assert_same_tick(left: Tick, right: Tick, tolerance: float = 1e-9) -> None:
         assert abs(value - right.thresholds[name]) <= tolerance
 
 
-@settings(max_examples=80, deadline=None)
+@settings(max_examples=150, deadline=None)
 @given(network=networks(), truth_seed=st.integers(0, 1000))
 def test_engine_agrees_with_the_reference(network: Network, truth_seed: int) -> None:
     engine, reference = Engine(network), ReferenceEngine(network)
