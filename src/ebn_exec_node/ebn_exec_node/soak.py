@@ -7,8 +7,8 @@ the executor runs the network at the same control rate, each in its own process.
 listens to /ball and /cmd_vel and counts, per step:
 
 - latency: receive time of the /cmd_vel carrying the step's stamp minus that of the step's /ball;
-- missed control periods: steps answered later than one period or never, and sim ticks that came
-  more than one period late (a gap between two /ball messages longer than two periods);
+- missed control periods: steps answered later than one period or never; beside them the sim's
+  late ticks (a gap between two /ball messages longer than two periods: the machine's scheduling);
 - resident memory (VmRSS) of the executor and the sim, sampled every few seconds; the growth is the
   last sample minus the first one taken after the warm-up.
 
@@ -61,10 +61,16 @@ class SoakResult:
     sim_rss_growth_mib: float
     executor_cpu_percent: float
 
+    load_average: tuple[float, float]  # 1-minute load average at the start and at the end
+
     @property
     def missed_periods(self) -> int:
-        """Every period the loop did not keep."""
-        return self.late_answers + self.unanswered + self.late_sim_ticks
+        """Control periods the executor did not keep: answers later than a period, or none.
+
+        The sim's own late ticks are reported beside it: they are the machine's scheduling of the
+        sim process, not the control loop.
+        """
+        return self.late_answers + self.unanswered
 
     @property
     def executor_rss_growth_mib(self) -> float:
@@ -190,6 +196,7 @@ def run_soak(
             time.sleep(0.05)
         time.sleep(WARM_UP_S)  # discovery, the first episodes, the engine's first ticks
         cpu_before = cpu_seconds(executor_process.pid)
+        load_before = os.getloadavg()[0]
         started = time.monotonic()
         measuring.set()
         next_sample = started
@@ -203,7 +210,7 @@ def run_soak(
                     print(
                         f"\rsoak: {elapsed:5.0f} / {seconds:.0f} s, {len(ball_times)} steps, "
                         f"executor {executor_samples[-1]:.1f} MiB",
-                        end="",
+                        end="" if sys.stderr.isatty() else "\n",
                         file=sys.stderr,
                         flush=True,
                     )
@@ -213,6 +220,7 @@ def run_soak(
         executor_samples.append(rss_mib(executor_process.pid))
         sim_samples.append(rss_mib(sim_process.pid))
         cpu = cpu_seconds(executor_process.pid) - cpu_before
+        load = (load_before, os.getloadavg()[0])
         if progress:
             print(file=sys.stderr)
     finally:
@@ -221,7 +229,7 @@ def run_soak(
         node.destroy_node()
         context.try_shutdown()
         processes.stop(["executor-soak", "sim-soak"])
-    return _summarise(rate, wall, ball_times, command_times, executor_samples, sim_samples, cpu)
+    return _summarise(rate, wall, ball_times, command_times, executor_samples, sim_samples, cpu, load)
 
 
 def _summarise(
@@ -232,6 +240,7 @@ def _summarise(
     executor_samples: list[float],
     sim_samples: list[float],
     cpu: float,
+    load: tuple[float, float],
 ) -> SoakResult:
     period_ns = 1e9 / rate
     stamps = sorted(ball_times)[:-1]  # the window's last step may be answered after it closed
@@ -259,6 +268,7 @@ def _summarise(
         executor_rss_max_mib=max(executor_samples),
         sim_rss_growth_mib=sim_samples[-1] - sim_samples[0],
         executor_cpu_percent=100.0 * cpu / wall,
+        load_average=load,
     )
 
 
@@ -290,6 +300,7 @@ def print_result(result: SoakResult) -> None:
          f"{result.executor_rss_max_mib:.1f}", ""),
         ("sim RSS growth (MiB)", f"{result.sim_rss_growth_mib:+.2f}", ""),
         ("executor CPU (% of one core)", f"{result.executor_cpu_percent:.1f}", ""),
+        ("machine load (1 min) start / end", "{:.2f} / {:.2f}".format(*result.load_average), ""),
     ]
     for name, value, target in rows:
         print(f"{name:<40} {value:>22}  {target}")

@@ -233,6 +233,10 @@ class DemonstrationRecorder:
 
     def _finish(self, current: _Open) -> None:
         assert current.end_raw is not None and current.final_stamp is not None
+        if not current.percept_stamps:
+            # a latched start and end of an episode that ran before this node listened
+            self._abandon(current, f"no step of episode {current.episode} arrived")
+            return
         self._write(EPISODE_TOPIC, current.end_raw, current.final_stamp)
         path = current.writer.path
         self._close_open()
