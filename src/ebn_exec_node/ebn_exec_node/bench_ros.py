@@ -5,8 +5,8 @@
 2. Real time: the sim steps at ``--rate`` Hz (50) for ``--duration`` seconds (60) while the
    executor runs at the same control rate; this process listens to /ball and /cmd_vel and measures
    the percept -> command latency per step (the receive time of the /cmd_vel carrying a step's stamp
-   minus that of the step's /ball, both taken here), the steps whose answer came later than one
-   control period or never (missed periods), and the executor's CPU share from /proc.
+   minus that of the step's /ball, both taken by the middleware here), the steps whose answer came
+   later than one control period or never (missed periods), and the executor's CPU share.
 
 Targets (issue 5): >= 500 lockstep steps/s; latency p99 <= 5 ms; no missed control periods.
 """
@@ -126,17 +126,20 @@ def realtime_latency(
     def stamp_of(message: Any) -> int:
         return int(message.header.stamp.sec) * 1_000_000_000 + int(message.header.stamp.nanosec)
 
-    def on_ball(message: PointStamped) -> None:
+    # The middleware's receive times (MessageInfo), not the callbacks' clock: this process's own
+    # scheduling then does not count as the loop's latency.
+    def on_ball(message: PointStamped, info: dict[str, int]) -> None:
         if measuring.is_set():
-            ball_times.setdefault(stamp_of(message), time.perf_counter_ns())
+            ball_times.setdefault(stamp_of(message), int(info["received_timestamp"]))
 
-    def on_command(message: TwistStamped) -> None:
+    def on_command(message: TwistStamped, info: dict[str, int]) -> None:
         if measuring.is_set():
-            command_times.setdefault(stamp_of(message), time.perf_counter_ns())
+            command_times.setdefault(stamp_of(message), int(info["received_timestamp"]))
 
     qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
-    node.create_subscription(PointStamped, "/ball", on_ball, qos)
-    node.create_subscription(TwistStamped, "/cmd_vel", on_command, qos)
+    # rclpy passes MessageInfo to two-argument callbacks; its stubs know only the one-argument form.
+    node.create_subscription(PointStamped, "/ball", on_ball, qos)  # type: ignore[arg-type]
+    node.create_subscription(TwistStamped, "/cmd_vel", on_command, qos)  # type: ignore[arg-type]
     spinning = True
 
     def spin() -> None:
