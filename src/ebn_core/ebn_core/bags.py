@@ -393,15 +393,23 @@ def write_demonstration_bag(
             ),
         )
         writer.close()
-    except BaseException:
+    except BaseException as error:
         # an interrupted write of a demonstration we hold in full leaves nothing behind: the bag
         # is closed (so rosbags releases the file) and removed; the caller can write it again
         if writer is not None:
             with contextlib.suppress(Exception):
                 writer.close()
         shutil.rmtree(path, ignore_errors=True)
+        if isinstance(error, Exception) and not isinstance(error, BagError):
+            raise _write_failure(path, error) from None
         raise
     return path
+
+
+def _write_failure(path: Path, error: Exception) -> BagError:
+    """A failed write (a full disk shows up as OSError from rosbags) as one line naming the bag."""
+    reason = error.strerror if isinstance(error, OSError) and error.strerror else str(error)
+    return BagError(f"{path}: cannot write the bag ({' '.join(reason.split()) or type(error).__name__})")
 
 
 def _custom_data_of_mcap(path: Path) -> dict[str, str]:
