@@ -29,6 +29,7 @@ parameters_strategy = st.builds(
     decay=st.sampled_from(["multiplicative", "subtractive"]),
     selection=st.sampled_from(["concurrent", "sequential"]),
     max_steps=st.integers(1, 10),
+    synchronous=st.booleans(),
 )
 
 
@@ -114,8 +115,15 @@ def test_runs_are_deterministic(network: Network, truth_seed: int) -> None:
         assert_same_tick(left, right, tolerance=0.0)
 
 
+synchronous_parameters = parameters_strategy.filter(lambda parameters: parameters.synchronous)
+
+
 @settings(max_examples=60, deadline=None)
-@given(network=networks(), truth_seed=st.integers(0, 1000), permutation_seed=st.integers(0, 1000))
+@given(
+    network=networks(synchronous_parameters),
+    truth_seed=st.integers(0, 1000),
+    permutation_seed=st.integers(0, 1000),
+)
 def test_results_do_not_depend_on_the_order_of_the_modules(
     network: Network, truth_seed: int, permutation_seed: int
 ) -> None:

@@ -113,6 +113,18 @@ def test_subtractive_rule_lets_approach_run_at_step_two(engine_class: type[Engin
 
 
 @pytest.mark.parametrize("engine_class", ENGINES)
+def test_in_place_updates_depend_on_the_order_of_the_modules(engine_class: type[Engine]) -> None:
+    # Dorer's in-place update (synchronous=False): A reads K's new activation in the same step
+    in_place = Parameters(synchronous=False)
+    listed = engine_class(kick_approach_search(in_place)).step(TRUTH)
+    assert listed.activation == pytest.approx([0.432, 0.244944, -0.031104], abs=1e-12)
+    network = kick_approach_search(in_place)
+    reversed_order = dataclasses.replace(network, modules=network.modules[::-1])  # S, A, K
+    reversed_tick = engine_class(reversed_order).step(TRUTH)
+    assert reversed_tick.activation == pytest.approx([0.0, 0.0, 0.432], abs=1e-12)
+
+
+@pytest.mark.parametrize("engine_class", ENGINES)
 def test_product_t_norm_in_executability(engine_class: type[Engine]) -> None:
     network = Network(
         propositions=(Proposition("x"), Proposition("y"), Proposition("goal")),

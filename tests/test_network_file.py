@@ -61,7 +61,9 @@ def sample_network() -> Network:
             CompetenceModule("lift", (), "turn_right", (), {"legs": 1, "arms": 2}),
         ),
         resources=(Resource("legs", 1), Resource("arms", 3)),
-        parameters=Parameters(beta=0.25, t_norm="product", sigmoid=True, decay="subtractive", max_steps=3),
+        parameters=Parameters(
+            beta=0.25, t_norm="product", sigmoid=True, decay="subtractive", max_steps=3, synchronous=False
+        ),
         source={"learned_from": ["bags/a", "bags/b"], "seed": 7, "notes": {"method": "tree"}},
     )
 

@@ -192,15 +192,24 @@ def _select(  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
+def _sigma(value, sigmoid, sigmoid_lambda, sigmoid_mu):  # type: ignore[no-untyped-def]
+    """sigma(A): the identity, or the sigmoid 1 / (1 + exp(lambda (mu - A)))."""
+    if sigmoid:
+        return 1.0 / (1.0 + math.exp(sigmoid_lambda * (sigmoid_mu - value)))
+    return value
+
+
+@njit(cache=True)
 def _strongest_one_goal(  # type: ignore[no-untyped-def]
     g, base_positive, base_negative, link_start, link_source, link_weight, link_factor_index, factor_table,
-    source, goal_activation,
+    source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
 ):
     """A_k[g] for every module k: the strongest of its goal and module contributions for goal g.
 
     The strongest contribution (largest |x|, its sign kept) is the larger of the largest positive
     and the most negative one, the positive one on a tie; both start at 0, the value of a module
     without links. Four independent max/min chains: one chain would be bound by its latency.
+    In place (not synchronous), a module's new value is what the modules after it read.
     """
     modules = len(link_start) - 1
     for k in range(modules):
@@ -232,12 +241,14 @@ def _strongest_one_goal(  # type: ignore[no-untyped-def]
         positive = max(max(p0, p1), max(p2, p3))
         negative = min(min(n0, n1), min(n2, n3))
         goal_activation[k, g] = positive if positive >= -negative else negative
+        if in_place:
+            source[k, g] = _sigma(goal_activation[k, g], sigmoid, sigmoid_lambda, sigmoid_mu)
 
 
 @njit(cache=True)
 def _strongest_two_goals(  # type: ignore[no-untyped-def]
     g, base_positive, base_negative, link_start, link_source, link_weight, link_factor_index, factor_table,
-    source, goal_activation,
+    source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
 ):
     """:func:`_strongest_one_goal` for goals g and g + 1 in one pass over the links."""
     modules = len(link_start) - 1
@@ -283,6 +294,9 @@ def _strongest_two_goals(  # type: ignore[no-untyped-def]
         positive = max(ph0, ph1)
         negative = min(nh0, nh1)
         goal_activation[k, h] = positive if positive >= -negative else negative
+        if in_place:
+            source[k, g] = _sigma(goal_activation[k, g], sigmoid, sigmoid_lambda, sigmoid_mu)
+            source[k, h] = _sigma(goal_activation[k, h], sigmoid, sigmoid_lambda, sigmoid_mu)
 
 
 @njit(cache=True)
@@ -302,7 +316,7 @@ def _tick_kernel(  # type: ignore[no-untyped-def]
     and the modules that ran; returns (steps taken, how many ran).
     """
     beta, p, sigmoid_lambda, sigmoid_mu = settings[0], settings[1], settings[2], settings[3]
-    product, sigmoid = switches[0], switches[1]
+    product, sigmoid, in_place = switches[0], switches[1], switches[4]
     propositions = len(truth)
     modules, goals = goal_activation.shape
 
@@ -341,24 +355,22 @@ def _tick_kernel(  # type: ignore[no-untyped-def]
     free = np.empty(len(capacities))
     source = np.empty((modules, goals))  # sigma(A_l[g]) of the previous step
     for step in range(steps_allowed):
-        # synchronous: every module reads the previous step's A_l[g]
+        # synchronous: every module reads the previous step's A_l[g] (in place: see the passes)
         for l in range(modules):
             for g in range(goals):
-                value = goal_activation[l, g]
-                if sigmoid:
-                    value = 1.0 / (1.0 + math.exp(sigmoid_lambda * (sigmoid_mu - value)))
-                source[l, g] = value
+                source[l, g] = _sigma(goal_activation[l, g], sigmoid, sigmoid_lambda, sigmoid_mu)
         # goals two at a time: one pass over the links serves both (large networks are bound by
         # reading the links from memory)
         for g in range(0, goals - 1, 2):
             _strongest_two_goals(
                 g, base_positive, base_negative, link_start, link_source, link_weight, link_factor_index,
-                factor_table, source, goal_activation,
+                factor_table, source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
             )
         if goals % 2 == 1:
             _strongest_one_goal(
                 goals - 1, base_positive, base_negative, link_start, link_source, link_weight,
-                link_factor_index, factor_table, source, goal_activation,
+                link_factor_index, factor_table, source, goal_activation, in_place, sigmoid,
+                sigmoid_lambda, sigmoid_mu,
             )
         for k in range(modules):
             total = 0.0
@@ -441,11 +453,12 @@ def _settings(parameters: Parameters) -> FloatArray:
 
 
 def _switches(parameters: Parameters) -> npt.NDArray[np.bool_]:
-    """The kernel's switches: product t-norm, sigmoid, subtractive decay, sequential selection."""
+    """The kernel's switches: product t-norm, sigmoid, subtractive decay, sequential, in place."""
     return np.array(
         [
             parameters.t_norm == "product", bool(parameters.sigmoid),
             parameters.decay == "subtractive", parameters.selection == "sequential",
+            not parameters.synchronous,
         ],
         dtype=np.bool_,
     )

@@ -143,6 +143,7 @@ class Parameters:
     max_steps: int = 10  # N_max spreading steps per control tick
     epsilon: float = 0.01  # candidates need h >= epsilon
     threshold_floor: float = 1e-5
+    synchronous: bool = True  # Jacobi: step t reads only step t - 1; False: in place, in module order
 
 
 @dataclass(frozen=True)

@@ -234,7 +234,7 @@ def _read_parameters(reader: _Reader, value: object) -> Parameters:
             if text not in _CHOICES[key]:
                 raise reader.fail(where, f"{_short(text)} is not one of {', '.join(_CHOICES[key])}")
             chosen[key] = text
-        elif key == "sigmoid":
+        elif key in ("sigmoid", "synchronous"):
             chosen[key] = reader.boolean(raw, where)
         elif key == "max_steps":
             chosen[key] = reader.integer(raw, where, low=1, high=10_000)

@@ -189,8 +189,8 @@ class ReferenceEngine:
             goal_strength(self._conjunction(goal.relevance, truth), goal.importance, parameters.p)
             for goal in network.goals
         ]
-        previous = [row[:] for row in self.A]
-        new_A: list[list[float]] = []
+        # synchronous: read a copy of the previous step; in place: read self.A as it is rewritten
+        previous = [row[:] for row in self.A] if parameters.synchronous else self.A
         for k in range(len(network.modules)):
             row: list[float] = []
             for g in range(len(network.goals)):
@@ -213,8 +213,7 @@ class ReferenceEngine:
                     ):
                         strongest = contribution
                 row.append(strongest)
-            new_A.append(row)
-        self.A = new_A
+            self.A[k] = row
         h = []
         for k in range(len(network.modules)):
             self.a[k] = parameters.beta * self.a[k] + sum(self.A[k])
