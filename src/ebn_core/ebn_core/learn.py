@@ -8,7 +8,8 @@ The pipeline, one stage per module:
    mapping of effects to parallel actions, and so does this learner — both actions are credited
    with the step's change. Idle steps give no pair but still count as time for T.
 2. **discretize** — Fayyad–Irani MDLP of each percept against the steps' command labels
-   (:mod:`ebn_core.discretize`), or the expert's file.
+   (:mod:`ebn_core.discretize`), or the expert's file; only the percepts the goals file names
+   as the skill's are split (all four by default).
 3. **fuzzy** — intervals -> propositions with soft edges; the state l_t is the best-matching
    interval of each split percept (eq. 6, :mod:`ebn_core.fuzzy`).
 4. **modules** — ``tree``: an entropy decision tree over l_t (one per resource with two resources:
