@@ -253,3 +253,31 @@ def test_only_bad_bags_is_an_error_that_names_each(
     for bag in hopeless:
         assert len([line for line in text.splitlines() if f"skipped {bag.path}: " in line]) == 1
     assert "skipped" in text and f"{hopeless[0].path}: an empty folder" in text
+
+
+def test_no_single_bit_flip_changes_a_demonstration_silently(
+    recorded: tuple[Path, list[Demonstration]], tmp_path: Path
+) -> None:
+    # rosbags writes MCAP chunks without a CRC: before the bag's digest, about 6 % of single bit
+    # flips decoded to other numbers without an error (measured with this loop)
+    intact_folder, _ = recorded
+    original = sorted(intact_folder.iterdir())[0]
+    reference = read_demonstration_bag(original)
+    data = _mcap(original).read_bytes()
+    rng = random.Random(SEED + 1)
+    copy = _copy(original, tmp_path, "flipped")
+    mcap = _mcap(copy)
+    outcomes = {"rejected": 0, "intact": 0}
+    for _ in range(200):
+        flipped = bytearray(data)
+        flipped[rng.randrange(len(flipped))] ^= 1 << rng.randrange(8)
+        mcap.write_bytes(bytes(flipped))
+        try:
+            demonstration = read_demonstration_bag(copy)
+        except BagError as error:
+            assert "\n" not in str(error) and str(copy) in str(error)
+            outcomes["rejected"] += 1
+            continue
+        assert demonstration.same_as(reference), "a flipped bit changed the demonstration silently"
+        outcomes["intact"] += 1
+    assert outcomes["rejected"] >= 40, outcomes  # the flips that matter are caught, not rare luck

@@ -1,0 +1,38 @@
+"""The soak run in two minutes: sim + executor in real time at 50 Hz (``scripts/soak`` runs ten).
+
+Targets (issue 7): no missed control period, percept -> /cmd_vel latency p99 <= 5 ms, resident
+memory growth of the executor <= 5 MiB. The measured numbers are printed (``pytest -s``).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+
+import pytest
+from ros_helpers import require_workspace
+
+MEASURED_S = 90.0  # + learning the network, start-up and warm-up: under two minutes in all
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.timeout(180)]
+
+
+def test_two_minutes_at_50_hz_keep_every_period_fast_and_without_leaks(
+    ros_domain: int, tmp_path: Path
+) -> None:
+    require_workspace()
+    from ebn_core.commands.demo import NodeProcesses, default_install
+    from ebn_exec_node.soak import TARGET_P99_MS, TARGET_RSS_GROWTH_MIB, default_network, run_soak
+
+    began = time.monotonic()
+    network = default_network(tmp_path)
+    with NodeProcesses(default_install(), tmp_path / "logs", domain=ros_domain) as processes:
+        result = run_soak(processes, network, rate=50.0, seconds=MEASURED_S)
+    took = time.monotonic() - began
+    print(result.to_json(), f"load average {os.getloadavg()}", f"{took:.0f} s in all")
+    assert took <= 120.0
+    assert result.steps >= 0.95 * 50.0 * MEASURED_S
+    assert result.missed_periods == 0, result.to_json()
+    assert result.latency_p99_ms <= TARGET_P99_MS, result.to_json()
+    assert result.executor_rss_growth_mib <= TARGET_RSS_GROWTH_MIB, result.to_json()
