@@ -75,7 +75,7 @@ def lockstep_speed(
 ) -> dict[str, Any]:
     """Steps per second of sim + executor in lockstep over ``episodes`` situations."""
     results = folder / "lockstep.jsonl"
-    processes.start(
+    executor = processes.start(
         "ebn_exec_node", "executor", "executor-lockstep", {"network_files": [str(network)], "status": status}
     )
     simulator = processes.start(
@@ -86,22 +86,41 @@ def lockstep_speed(
             "experiment": "exp1",
             "split": "test",
             "episodes": episodes,
-            "exit_when_done": True,
             "markers": False,
             "results_file": str(results),
         },
     )
+
+    def finished() -> int:
+        return len(results.read_text().splitlines()) if results.exists() else 0
+
     deadline = time.monotonic() + 300
-    while simulator.poll() is None:
-        processes.check_alive()
-        if time.monotonic() > deadline:
-            raise DemoError("the lockstep run did not finish within 300 s")
-        time.sleep(0.1)
+
+    def wait_for(count: int) -> None:
+        while finished() < count:
+            processes.check_alive()
+            if time.monotonic() > deadline:
+                raise DemoError("the lockstep run did not finish within 300 s")
+            time.sleep(0.01)
+
+    # CPU time of both processes from the end of the first episode to the end of the last, so
+    # start-up does not count: CPU per step does not depend on how busy the machine is.
+    wait_for(1)
+    cpu_before = _cpu_seconds(simulator.pid) + _cpu_seconds(executor.pid)
+    wait_for(episodes)
+    cpu = _cpu_seconds(simulator.pid) + _cpu_seconds(executor.pid) - cpu_before
     processes.stop(["executor-lockstep", "sim-lockstep"])
     records = [json.loads(line) for line in results.read_text().splitlines()]
     steps = sum(r["steps"] for r in records)
     seconds = sum(r["seconds"] for r in records)
-    return {"episodes": len(records), "steps": steps, "seconds": seconds, "steps_per_second": steps / seconds}
+    measured_steps = steps - records[0]["steps"]
+    return {
+        "episodes": len(records),
+        "steps": steps,
+        "seconds": seconds,
+        "steps_per_second": steps / seconds,
+        "cpu_ms_per_step": 1000.0 * cpu / measured_steps if measured_steps else float("nan"),
+    }
 
 
 def realtime_latency(
@@ -245,6 +264,7 @@ def run(args: argparse.Namespace) -> int:
         f">= {TARGET_STEPS_PER_SECOND:.0f} {'ok' if steps_ok else 'MISSED'}"
     )
     print(f"{'  steps / episodes':<38} {lockstep['steps']:>7} / {lockstep['episodes']:<4}")
+    print(f"{'  CPU ms per step (sim + executor)':<38} {lockstep['cpu_ms_per_step']:>12.2f}")
     print(f"{'realtime percept->cmd_vel median (ms)':<38} {realtime['latency_median_ms']:>12.2f}")
     print(
         f"{'realtime percept->cmd_vel p99 (ms)':<38} {realtime['latency_p99_ms']:>12.2f}  "
