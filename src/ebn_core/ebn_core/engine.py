@@ -83,6 +83,10 @@ def goal_strength(relevance: float, importance: float, p: float) -> float:
     return float((relevance * importance) ** (2.0 * p))
 
 
+# The kernels below are compiled by numba, which types them from the arrays they are called with
+# (float64 values, int32/int64 indices, bool switches); mypy sees them as untyped functions.
+
+
 @njit(cache=True)
 def _conjunctions(literal_truth, rows, product):  # type: ignore[no-untyped-def]
     """The t-norm of each row of literal indices (-1 pads a row; an empty row is true)."""
