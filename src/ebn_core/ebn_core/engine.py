@@ -1,9 +1,10 @@
 """The Extended Behavior Network engine: activation spreading and resource selection (``EBN_SPEC.md``).
 
 :class:`Engine` compiles a network to arrays once; a control tick then runs in one compiled call
-(numba, cached on disk) with no per-module Python loop: up to N_max synchronous spreading steps,
-each followed by one resource pass, stopping at the first pass in which a module runs. Activations
-and thresholds persist from tick to tick until :meth:`Engine.reset`.
+(numba, cached on disk) with no per-module Python loop: up to N_max spreading steps (synchronous,
+or in place with ``Parameters.synchronous=False``), each followed by one resource pass, stopping at
+the first pass in which a module runs. Activations and thresholds persist from tick to tick until
+:meth:`Engine.reset`.
 
 The arithmetic is done in the same order as :mod:`ebn_core.reference_engine` (the oracle of the
 tests), so both give the same numbers and, above all, the same strongest path when two
