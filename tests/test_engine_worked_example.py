@@ -241,6 +241,10 @@ def test_bad_input_gets_a_clear_error(engine_class: type[Engine]) -> None:
         engine_class(broken)
     with pytest.raises(EngineError, match="t-norm"):
         engine_class(kick_approach_search(Parameters(t_norm="max")))
+    network = kick_approach_search()
+    twice = dataclasses.replace(network, propositions=(*network.propositions, network.propositions[0]))
+    with pytest.raises(EngineError, match="twice"):
+        engine_class(twice)
 
 
 def test_warm_up_loads_the_compiled_kernels() -> None:

@@ -492,6 +492,10 @@ class Engine:
         network, parameters = self.network, self.parameters
         index = network.proposition_index()
         propositions = len(network.propositions)
+        if len(index) != propositions:
+            listed = [proposition.name for proposition in network.propositions]
+            duplicate = next(name for name in listed if listed.count(name) > 1)
+            raise EngineError(f"proposition {duplicate!r} is listed twice")
         self._propositions = propositions
 
         def literal_rows(rows: list[tuple[Literal, ...]], where: list[str]) -> npt.NDArray[np.int32]:

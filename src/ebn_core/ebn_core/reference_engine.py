@@ -75,6 +75,8 @@ class ReferenceEngine:
         self.parameters = parameters if parameters is not None else network.parameters
         check_parameters(self.parameters)
         self._index = network.proposition_index()
+        if len(self._index) != len(network.propositions):
+            raise EngineError("a proposition is listed twice")
         for module in network.modules:
             for literal in (*module.precondition, *(effect.literal for effect in module.effects)):
                 self._check(literal, f"module {module.name!r}")
