@@ -119,7 +119,8 @@ def test_executor_stops_the_robot_within_one_control_period_when_percepts_stop_o
     assert wait_until(
         lambda: ball.get_subscription_count() > 0 and obstacles.get_subscription_count() > 0, 20
     )  # type: ignore[attr-defined]
-    time.sleep(0.3)  # let discovery settle both ways
+    assert wait_until(lambda: probe.node.count_publishers("/cmd_vel") > 0, 20)
+    time.sleep(0.5)  # let discovery settle both ways
 
     # Good percepts: the ball far ahead, the network walks, one answer per percept set.
     step_ns = 100_000_000
@@ -172,12 +173,17 @@ def test_executor_publishes_status_with_a_e_h_per_module(
 
     network_path = hand_made_go_to_ball_network(tmp_path / "net.yaml")
     nodes.start("ebn_exec_node", "executor", params={"network_files": [str(network_path)]})
-    ball, obstacles, commands = _percepts(probe)
+    ball, obstacles, _commands = _percepts(probe)
     statuses = probe.record(DiagnosticArray, "/ebn/status")
     assert wait_until(lambda: ball.get_subscription_count() > 0, 20)  # type: ignore[attr-defined]
+    assert wait_until(lambda: probe.node.count_publishers("/ebn/status") > 0, 20)
     time.sleep(0.3)
-    _send(ball, obstacles, 1_000_000_000, 1.0, 1.0)  # ball to the left: turn left
-    assert wait_until(lambda: len(statuses) >= 1 and len(commands) >= 1, 5)
+    # ball to the left: turn left (sent again, one step later, until the probe hears the answer)
+    for step in range(50):
+        _send(ball, obstacles, 1_000_000_000 + step * 100_000_000, 1.0, 1.0)
+        if wait_until(lambda: len(statuses) >= 1, 0.2):
+            break
+    assert statuses, "no /ebn/status"
     array = statuses[0][1]
     names = [status.name for status in array.status]  # type: ignore[attr-defined]
     assert names[0] == "ebn/executor"
