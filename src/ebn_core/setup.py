@@ -1,4 +1,4 @@
-"""ament_python package ebn_core: Extended Behavior Networks learned from demonstration: logic, network, engine, learner, simulator, teacher, experiments, the ebn command (no rclpy)."""
+"""ament_python package ebn_core: Extended Behavior Networks learned from demonstration (no rclpy)."""
 
 from setuptools import find_packages, setup
 
@@ -18,7 +18,10 @@ setup(
     zip_safe=True,
     maintainer="EBN developers",
     maintainer_email="ebn@example.org",
-    description="Extended Behavior Networks learned from demonstration: logic, network, engine, learner, simulator, teacher, experiments, the ebn command (no rclpy).",
+    description=(
+        "Extended Behavior Networks learned from demonstration: logic, network, engine, learner,"
+        " simulator, teacher, experiments, the ebn command (no rclpy)."
+    ),
     license="Apache-2.0",
     entry_points={
         "console_scripts": [

@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
-from typing import Sequence
+from collections.abc import Sequence
 
 # name -> (module, one-line help). Modules that need rclpy sit in node packages.
 SUBCOMMANDS: dict[str, tuple[str, str]] = {

@@ -8,8 +8,9 @@ arrays; the network file (:mod:`ebn_core.network_file`) saves and loads it; the 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Final, Mapping
+from typing import Final
 
 GLOBAL_RESOURCE: Final = "_global"  # the implicit resource of modules that declare none
 
