@@ -94,7 +94,7 @@ def test_sigterm_during_recording_leaves_every_finished_bag_readable(
         readable += 1
         assert demonstration.outcome == "success"
         assert demonstration.steps == len(demonstration.commands)
-    assert readable >= 3
+    assert readable >= 3, (readable, skipped, sorted(p.name for p in folder.iterdir()))
     # at most the one in progress is lost, and the reader says why
     assert len(skipped) <= 1
     for reason in skipped:

@@ -15,6 +15,7 @@ sim:
     command_timeout: 0.5    # realtime: seconds a command is held
     resend_period: 0.5      # lockstep: resend a step after this many seconds without an answer
     autostart: true
+    start_delay: 0.5        # autostart: seconds after a controller appeared
     autoadvance: true
     exit_when_done: false
     markers: true

@@ -84,6 +84,7 @@ PARAMETERS = (
     ParameterSpec("command_timeout", 0.5, "realtime: seconds a command is held when no newer one came"),
     ParameterSpec("resend_period", 0.5, "lockstep: seconds without an answer before a step is sent again"),
     ParameterSpec("autostart", True, "start the first situation once a controller listens (else /sim/next)"),
+    ParameterSpec("start_delay", 0.5, "autostart: seconds to wait after the controller appeared"),
     ParameterSpec("autoadvance", True, "start the next situation when one ends (else wait for /sim/next)"),
     ParameterSpec("exit_when_done", False, "stop the node after the last situation"),
     ParameterSpec("markers", True, "publish /sim/markers every step"),
@@ -187,6 +188,10 @@ class SimNode(Node):
         if not self.situations:
             raise ParameterError(f"parameters episode_index/episodes: no situation from index {first}")
         self.autostart = bool(values["autostart"])
+        self.start_delay = float(values["start_delay"])
+        if not (math.isfinite(self.start_delay) and self.start_delay >= 0.0):
+            raise ParameterError(f"parameter start_delay: must be a number >= 0, not {self.start_delay}")
+        self._listening_since: float | None = None
         self.autoadvance = bool(values["autoadvance"])
         self.exit_when_done = bool(values["exit_when_done"])
         self.publish_markers = bool(values["markers"])
@@ -195,7 +200,14 @@ class SimNode(Node):
     # -- situations -------------------------------------------------------------------------
 
     def _controller_listening(self) -> bool:
-        return self.count_publishers(CMD_VEL_TOPIC) > 0 and self.ball_publisher.get_subscription_count() > 0
+        """True ``start_delay`` seconds after a controller was first seen (its /cmd_vel and a /ball
+        subscriber): the delay lets the rest of the nodes' subscriptions (a recorder's /odom, a
+        teacher's) match too, which matters in real time, where a step is never sent again."""
+        if self._listening_since is None:
+            if self.count_publishers(CMD_VEL_TOPIC) > 0 and self.ball_publisher.get_subscription_count() > 0:
+                self._listening_since = time.monotonic()
+            return False
+        return time.monotonic() - self._listening_since >= self.start_delay
 
     def start_next(self) -> str:
         """Start the next situation; returns what happened, for the service's answer."""

@@ -237,6 +237,18 @@ class DemonstrationRecorder:
             # a latched start and end of an episode that ran before this node listened
             self._abandon(current, f"no step of episode {current.episode} arrived")
             return
+        incomplete = sorted(
+            stamp
+            for stamp in current.percept_stamps
+            if any((topic, stamp) not in current.written for topic in _PERCEPT_TOPICS)
+        )
+        if incomplete:
+            # a percept message lost (a subscription that matched late, in real time): a bag with
+            # a hole would be rejected by the reader anyway; say so now and keep no broken bag
+            self._abandon(
+                current, f"{len(incomplete)} step(s) miss a percept message (first at {incomplete[0]} ns)"
+            )
+            return
         self._write(EPISODE_TOPIC, current.end_raw, current.final_stamp)
         path = current.writer.path
         self._close_open()
