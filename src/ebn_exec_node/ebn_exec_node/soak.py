@@ -127,8 +127,13 @@ def run_soak(
     rate: float,
     seconds: float,
     progress: bool = False,
+    nice: int = 0,
 ) -> SoakResult:
-    """Run sim + executor in real time for ``seconds`` after a warm-up and measure (module doc)."""
+    """Run sim + executor in real time for ``seconds`` after a warm-up and measure (module doc).
+
+    ``nice`` (below 0 needs root) is given to the sim, the executor and this process: on a busy
+    machine a controller's processes get the CPU first, as a robot's would.
+    """
     import rclpy
     from geometry_msgs.msg import PointStamped, TwistStamped
     from rclpy.context import Context
@@ -188,6 +193,9 @@ def run_soak(
                 "markers": False,
             },
         )
+        if nice:
+            for pid in (executor_process.pid, sim_process.pid, os.getpid()):
+                os.setpriority(os.PRIO_PROCESS, pid, nice)
         deadline = time.monotonic() + 30
         while node.count_publishers("/ball") == 0 or node.count_publishers("/cmd_vel") == 0:
             processes.check_alive()
@@ -314,6 +322,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--network", type=Path, default=None, help="network file (default: learned from 60)")
     parser.add_argument("--install", type=Path, default=None, help="colcon install folder (ros2_ws/install)")
     parser.add_argument("--domain", type=int, default=None, help="ROS_DOMAIN_ID (default: from the pid)")
+    parser.add_argument(
+        "--nice", type=int, default=0, help="nice value of sim, executor and the probe (< 0 needs root)"
+    )
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
     args = parser.parse_args(argv)
     if args.minutes <= 0 or args.rate <= 0:
@@ -327,9 +338,14 @@ def main(argv: list[str] | None = None) -> int:
             install = args.install or default_install()
             with NodeProcesses(install, folder / "logs", domain=domain) as processes:
                 result = run_soak(
-                    processes, network, rate=args.rate, seconds=60.0 * args.minutes, progress=not args.json
+                    processes,
+                    network,
+                    rate=args.rate,
+                    seconds=60.0 * args.minutes,
+                    progress=not args.json,
+                    nice=args.nice,
                 )
-        except (DemoError, SoakError) as error:
+        except (DemoError, SoakError, PermissionError) as error:
             print(f"soak: {error}", file=sys.stderr)
             return 2
     if args.json:
