@@ -180,3 +180,59 @@ def test_teach_ignores_a_joy_with_too_few_axes_and_says_so_once(
     time.sleep(0.3)
     assert teach.output().count("ignoring /joy") == 1
     assert "need 4" in teach.output()
+
+
+def test_teach_maps_the_stick_and_sends_one_zero_command_when_the_deadman_is_released(
+    nodes: Nodes,  # noqa: F811
+    probe: RosProbe,  # noqa: F811
+) -> None:
+    require_workspace()
+    from geometry_msgs.msg import PointStamped, PoseArray, TwistStamped
+    from sensor_msgs.msg import Joy
+
+    nodes.start(
+        "ebn_teach_node",
+        "teach",
+        params={"record": False, "stepping": "realtime", "enable_button": 2, "axis_linear.x": 1},
+    )
+    joy = probe.publisher(Joy, "/joy")
+    ball = probe.publisher(PointStamped, "/ball")
+    obstacles = probe.publisher(PoseArray, "/obstacles")
+    commands = probe.record(TwistStamped, "/cmd_vel")
+    assert wait_until(lambda: joy.get_subscription_count() > 0 and ball.get_subscription_count() > 0, 20)  # type: ignore[attr-defined]
+    assert wait_until(lambda: probe.node.count_publishers("/cmd_vel") > 0, 20)
+    time.sleep(0.5)
+
+    def percepts(stamp: int) -> None:
+        message = PointStamped()
+        message.header.stamp.sec, message.header.stamp.nanosec = divmod(stamp, 1_000_000_000)
+        obstacles.publish(PoseArray(header=message.header))  # type: ignore[attr-defined]
+        ball.publish(message)  # type: ignore[attr-defined]
+
+    def answer(stamp: int) -> object:
+        assert wait_until(lambda: any(_stamp(m) == stamp for _, m in commands), 5), stamp
+        return next(m for _, m in commands if _stamp(m) == stamp)
+
+    held = Joy(axes=[0.0, 1.0], buttons=[0, 0, 1])
+    joy.publish(held)  # type: ignore[attr-defined]
+    time.sleep(0.2)
+    percepts(1_000_000_000)
+    walking = answer(1_000_000_000)
+    assert walking.twist.linear.x > 0 and walking.twist.angular.z == 0  # type: ignore[attr-defined]
+    before = len(commands)
+    joy.publish(Joy(axes=[0.0, 1.0], buttons=[0, 0, 0]))  # deadman released, stick still pushed
+    assert wait_until(lambda: len(commands) > before, 5)
+    time.sleep(0.3)
+    released = [m for _, m in commands[before:]]
+    assert len(released) == 1 and released[0].twist.linear.x == 0.0  # type: ignore[attr-defined]
+    joy.publish(Joy(axes=[0.0, 1.0], buttons=[0, 0, 0]))  # still released: nothing more
+    time.sleep(0.3)
+    assert len(commands) == before + 1
+    percepts(1_100_000_000)  # the next step is answered, with a zero command
+    stopped = answer(1_100_000_000)
+    assert stopped.twist.linear.x == 0.0 and stopped.twist.angular.z == 0.0  # type: ignore[attr-defined]
+
+
+def _stamp(message: object) -> int:
+    header = message.header  # type: ignore[attr-defined]
+    return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
