@@ -27,7 +27,8 @@ def repo() -> Path:
     return REPO
 
 
-_domain_counter = [int(os.environ.get("EBN_TEST_DOMAIN_BASE", "40"))]
+# Start at a place that depends on the pid, so two test sessions on one machine rarely share domains.
+_domain_counter = [int(os.environ.get("EBN_TEST_DOMAIN_BASE", str(40 + os.getpid() % 150)))]
 
 
 @pytest.fixture
