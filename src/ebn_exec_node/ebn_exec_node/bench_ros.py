@@ -181,7 +181,7 @@ def realtime_latency(
             {
                 "experiment": "exp1",
                 "split": "test",
-                "episodes": 100000,
+                "episodes": max(200, int(duration * rate / 10)),  # episodes last about 30 steps
                 "stepping": "realtime",
                 "rate": rate,
                 "markers": False,
