@@ -121,6 +121,19 @@ class TruthFunction:
                 f"got {np.shape(percepts)}"
             )
         extra = extra or {}
+        if single:
+            # One percept vector (a control tick): the scalar membership, which agrees bit for bit
+            # with the vectorised one and costs a microsecond instead of a few numpy calls each.
+            row = x[0].tolist()
+            return np.array(
+                [
+                    float(extra.get(proposition.name, 0.0))
+                    if proposition.membership is None
+                    else proposition.membership.membership(row[column])
+                    for proposition, column in zip(self.propositions, self._columns, strict=True)
+                ],
+                dtype=np.float64,
+            )
         truth = np.zeros((x.shape[0], len(self.propositions)), dtype=np.float64)
         for index, (proposition, column) in enumerate(zip(self.propositions, self._columns, strict=True)):
             if proposition.membership is None:
