@@ -70,6 +70,16 @@ INFO_FIELDS: Final = (
 # The noise of an episode is seeded by the training seed and the situation, so every behaviour of
 # one training seed meets the same noisy percepts in the same situation (a paired comparison).
 NOISE_SEED_STRIDE: Final = 100_000
+EXAMPLE_PREFERENCE: Final = (
+    "combined-tuned",
+    "ebn-expert-1",
+    "ebn",
+    "ebn-1",
+    "ebn-expert-2",
+    "ebn-2",
+    "combined",
+    "exp1-network",
+)
 _WARM_UP_PERCEPTS: Final = np.array([1000.0, 30.0, 5000.0, 0.0])
 
 
@@ -449,10 +459,14 @@ def _write_experiment(
     for stale in examples_folder.glob("*.json"):
         stale.unlink()
     chosen: dict[str, tuple[JobResult, Demonstration]] = {}
-    # The learned networks' failures make the most telling examples: look at them first.
-    ordered = sorted(
-        results, key=lambda r: (not r.job.variant.startswith(("ebn", "combined", "exp1-")), r.job)
-    )
+
+    # The best learned networks' failures make the most telling examples: look at them first.
+    def preference(result: JobResult) -> tuple[int, Job]:
+        name = result.job.variant
+        rank = EXAMPLE_PREFERENCE.index(name) if name in EXAMPLE_PREFERENCE else len(EXAMPLE_PREFERENCE)
+        return (rank, result.job)
+
+    ordered = sorted(results, key=preference)
     for result in ordered:
         for failure, episode in result.examples.items():
             chosen.setdefault(failure, (result, episode))
