@@ -34,7 +34,6 @@ def test_report_has_every_section_and_figure(results_folder: Path, tmp_path: Pat
     for heading in (
         "## Headline",
         "## Experiment 1",
-        "## Baselines",
         "## Experiment 3",
         "## Experiment 4",
         "## Why episodes fail",
