@@ -14,3 +14,4 @@ executor:
     rate: 10.0              # control rate (Hz)
     timeout: 0.3            # seconds without percepts before the robot is stopped
     status: true
+    realtime_priority: 0    # 1-99: SCHED_FIFO for the control loop (needs CAP_SYS_NICE)

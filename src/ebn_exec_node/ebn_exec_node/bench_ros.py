@@ -45,6 +45,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--status", action="store_true", help="executor publishes /ebn/status every tick too")
     parser.add_argument(
+        "--priority",
+        type=int,
+        default=0,
+        help="executor's realtime_priority (SCHED_FIFO 1-99; 0: normal, default)",
+    )
+    parser.add_argument(
         "--install", type=Path, default=None, help="the colcon install folder (ros2_ws/install)"
     )
     parser.add_argument("--domain", type=int, default=None, help="ROS_DOMAIN_ID (default: from the pid)")
@@ -124,7 +130,7 @@ def lockstep_speed(
 
 
 def realtime_latency(
-    processes: NodeProcesses, network: Path, rate: float, duration: float, status: bool
+    processes: NodeProcesses, network: Path, rate: float, duration: float, status: bool, priority: int = 0
 ) -> dict[str, Any]:
     """Percept -> /cmd_vel latency, missed periods and the executor's CPU share in real time."""
     import rclpy
@@ -172,7 +178,7 @@ def realtime_latency(
             "ebn_exec_node",
             "executor",
             "executor-realtime",
-            {"network_files": [str(network)], "rate": rate, "status": status},
+            {"network_files": [str(network)], "rate": rate, "status": status, "realtime_priority": priority},
         )
         processes.start(
             "ebn_sim_node",
@@ -248,11 +254,18 @@ def run(args: argparse.Namespace) -> int:
                 lockstep = lockstep_speed(processes, network, folder, args.episodes, args.status)
                 if not args.json:
                     print(f"real time: {args.rate:g} Hz for {args.duration:g} s ...", file=sys.stderr)
-                realtime = realtime_latency(processes, network, args.rate, args.duration, args.status)
+                realtime = realtime_latency(
+                    processes, network, args.rate, args.duration, args.status, args.priority
+                )
         except DemoError as error:
             print(f"ebn bench ros: {error}", file=sys.stderr)
             return 1
-    result = {"lockstep": lockstep, "realtime": realtime, "status_topic": args.status}
+    result = {
+        "lockstep": lockstep,
+        "realtime": realtime,
+        "status_topic": args.status,
+        "priority": args.priority,
+    }
     if args.json:
         print(json.dumps(result, indent=2))
         return 0

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import sys
 import time
 from collections.abc import Sequence
@@ -63,6 +64,9 @@ PARAMETERS = (
     ParameterSpec("rate", 10.0, "control rate in Hz: the watchdog's and /ebn/status's period"),
     ParameterSpec("timeout", 0.3, "seconds without percepts before the robot is stopped"),
     ParameterSpec("status", True, "publish /ebn/status after every tick"),
+    ParameterSpec(
+        "realtime_priority", 0, "SCHED_FIFO priority 1-99 for all threads (0: the normal scheduler)"
+    ),
 )
 
 
@@ -108,6 +112,17 @@ def _load_networks(files: Sequence[str], importance: Sequence[str]) -> Network:
     return combined
 
 
+def _realtime_scheduling(priority: int) -> str | None:
+    """Put every thread of this process (the middleware's receive threads too) under SCHED_FIFO, as
+    a robot's control loop runs, so a busy machine does not delay the answer; None when done."""
+    try:
+        for task in os.listdir("/proc/self/task"):
+            os.sched_setscheduler(int(task), os.SCHED_FIFO, os.sched_param(priority))
+    except (OSError, AttributeError) as error:  # no CAP_SYS_NICE, or not Linux
+        return str(error)
+    return None
+
+
 class ExecutorNode(Node):
     """Runs a network on the percepts of each step and publishes the command."""
 
@@ -139,6 +154,13 @@ class ExecutorNode(Node):
         self.rate = _check("rate", float(values["rate"]), values["rate"] > 0.0, "> 0 Hz")
         self.timeout = _check("timeout", float(values["timeout"]), values["timeout"] > 0.0, "> 0 s")
         self.publish_status = bool(values["status"])
+        priority = int(values["realtime_priority"])
+        if not 0 <= priority <= 99:
+            raise ParameterError(f"parameter realtime_priority: must be in 0..99, not {priority}")
+        if priority:
+            problem = _realtime_scheduling(priority)
+            if problem:
+                self.get_logger().warn(f"realtime_priority {priority} not applied: {problem}")
         try:
             self.policy = NetworkPolicy(network, parameters)
         except ValueError as error:
