@@ -174,16 +174,28 @@ def test_executor_stops_the_robot_when_the_sim_stops_restarts_or_slows_and_resum
     def moving_after(moment: float) -> bool:
         return any(t > moment and _moving(m) for t, m in list(commands))
 
-    assert wait_until(lambda: moving_after(0.0), 30), executor.output() + sim.output()
+    assert wait_until(lambda: moving_after(0.0) and len(balls) > 5, 30), executor.output() + sim.output()
     time.sleep(1.0)
 
-    def stopped_in_time(last_ball: float, until: float) -> float:
-        """Seconds from the last percept to the first zero command; no motion after it until ``until``."""
-        after = [(t, m) for t, m in list(commands) if t > last_ball]
-        first_zero = next(t for t, m in after if not _moving(m))
-        delay = first_zero - last_ball
-        assert delay <= timeout + period + slack, f"stopped {delay:.3f} s after the last percept"
-        assert not any(_moving(m) for t, m in after if first_zero < t < until), "moved while stopped"
+    step_ns = 100_000_000
+
+    def stopped_in_time(ball: tuple[float, Any], until: float, phase: str) -> float:
+        """Seconds from the last percept set to the first zero command after its answer; asserts
+        that nothing moved the robot after that until ``until``, except answers to newer percepts.
+
+        This process receives /ball and /cmd_vel independently, so an answer may come in before
+        its percepts: commands are told apart by their stamps, not by the order of arrival."""
+        arrived, message = ball
+        stamp = _stamp(message)
+        received = list(commands)
+        answers = [t for t, m in received if _stamp(m) == stamp and t > arrived - 0.5]
+        assert answers, f"{phase}: the percepts of stamp {stamp} were never answered"
+        first_zero = next(t for t, m in received if t > answers[0] and not _moving(m))
+        delay = first_zero - arrived
+        assert delay <= timeout + period + slack, f"{phase}: stopped {delay:.3f} s after the last percept"
+        window = [(t, m) for t, m in received if first_zero < t < until and _stamp(m) < stamp + step_ns]
+        moved = [(round(t - arrived, 3), _stamp(m)) for t, m in window if _moving(m)]
+        assert not moved, f"{phase}: moved while stopped: {moved} (s after the last percept, stamp)"
         return delay
 
     # 1. the sim stops (SIGSTOP: no exit, no goodbye)
@@ -191,8 +203,10 @@ def test_executor_stops_the_robot_when_the_sim_stops_restarts_or_slows_and_resum
     stopped_at = time.monotonic()
     try:
         time.sleep(1.5)
-        last_ball = max(t for t, _ in list(balls) if t <= stopped_at + 0.05)
-        delays = [stopped_in_time(last_ball, time.monotonic())]
+        # a stopped sim sends nothing: what arrived until now was sent before (late, under load)
+        last_ball = max(list(balls), key=lambda entry: entry[0])
+        assert last_ball[0] < stopped_at + 0.5
+        delays = [stopped_in_time(last_ball, time.monotonic(), "sim stopped")]
     finally:
         os.killpg(sim.pid, signal.SIGCONT)
     resumed = time.monotonic()
@@ -202,19 +216,26 @@ def test_executor_stops_the_robot_when_the_sim_stops_restarts_or_slows_and_resum
     # 2. the sim is restarted (a new process; its stamps start again from the beginning) ...
     sim.stop(signal.SIGINT)
     down = time.monotonic()
-    last_ball = max(t for t, _ in list(balls))
     # 3. ... stepping at a tenth of the rate
     slow = nodes.start("ebn_sim_node", "sim", params={**sim_params, "rate": rate / 10}, label="sim-slow")
     assert wait_until(lambda: any(t > down for t, _ in list(balls)), 30), slow.output()
     first_new = min(t for t, _ in list(balls) if t > down)
-    delays.append(stopped_in_time(last_ball, first_new))
+    last_ball = max((entry for entry in list(balls) if entry[0] < first_new), key=lambda entry: entry[0])
+    # The new sim's stamps start again from the first step, and the executor may hear it before
+    # this process does: the restart shows first as an answer to a stamp older than the last one.
+    old_stamp = _stamp(last_ball[1])
+    restart = min(
+        [first_new]
+        + [t for t, m in list(commands) if t > down and _stamp(m) % step_ns == 0 and _stamp(m) < old_stamp]
+    )
+    delays.append(stopped_in_time(last_ball, restart - 0.05, "sim restarted"))
     time.sleep(4.5)
     window = [(t, m) for t, m in list(balls) if t >= first_new]
     assert len(window) >= 4, f"{len(window)} percept sets at a tenth of the rate"
     answered = {_stamp(m) for _, m in list(commands)}
     for (arrived, ball), (next_arrival, _) in itertools.pairwise(window):
         assert _stamp(ball) in answered, "a percept set of the slow sim was not answered"
-        delays.append(stopped_in_time(arrived, next_arrival))  # stopped between two slow steps
+        delays.append(stopped_in_time((arrived, ball), next_arrival, "tenth of the rate"))
     assert moving_after(first_new), "the network never moved the robot of the restarted sim"
     assert executor.poll() is None  # the same executor process throughout
     print(f"stop delays after the last percept (s): {[round(d, 3) for d in delays]}")
