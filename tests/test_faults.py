@@ -275,6 +275,7 @@ def test_a_full_disk_stops_recording_with_a_clear_message_and_keeps_finished_bag
         assert wait_until(lambda: "recording stopped" in teach.output(), 60), teach.output()
         message = next(line for line in teach.output().splitlines() if "recording stopped" in line)
         assert "No space left on device" in message and "finished bags are intact" in message, message
+        print(message)
         time.sleep(0.5)
         teach.stop(signal.SIGINT)
         assert "Traceback" not in teach.output()
