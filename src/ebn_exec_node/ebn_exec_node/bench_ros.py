@@ -173,6 +173,11 @@ def realtime_latency(
 
     spinner = threading.Thread(target=spin, daemon=True)
     spinner.start()
+    if priority:
+        # the measuring end must not be the slow one: this process's middleware threads as well
+        from ebn_exec_node.runtime import realtime_scheduling
+
+        realtime_scheduling(priority)
     try:
         executor_process = processes.start(
             "ebn_exec_node",
@@ -190,6 +195,7 @@ def realtime_latency(
                 "episodes": max(200, int(duration * rate / 10)),  # episodes last about 30 steps
                 "stepping": "realtime",
                 "rate": rate,
+                "realtime_priority": priority,
                 "markers": False,
             },
         )

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
 import sys
 import time
 from collections.abc import Sequence
@@ -45,7 +44,13 @@ from ebn_exec_node.conversions import (
     stamp_ns,
     status_message,
 )
-from ebn_exec_node.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
+from ebn_exec_node.runtime import (
+    ParameterError,
+    ParameterSpec,
+    declare_parameters,
+    realtime_scheduling,
+    run_node,
+)
 
 PARAMETERS = (
     ParameterSpec(
@@ -112,17 +117,6 @@ def _load_networks(files: Sequence[str], importance: Sequence[str]) -> Network:
     return combined
 
 
-def _realtime_scheduling(priority: int) -> str | None:
-    """Put every thread of this process (the middleware's receive threads too) under SCHED_FIFO, as
-    a robot's control loop runs, so a busy machine does not delay the answer; None when done."""
-    try:
-        for task in os.listdir("/proc/self/task"):
-            os.sched_setscheduler(int(task), os.SCHED_FIFO, os.sched_param(priority))
-    except (OSError, AttributeError) as error:  # no CAP_SYS_NICE, or not Linux
-        return str(error)
-    return None
-
-
 class ExecutorNode(Node):
     """Runs a network on the percepts of each step and publishes the command."""
 
@@ -158,7 +152,7 @@ class ExecutorNode(Node):
         if not 0 <= priority <= 99:
             raise ParameterError(f"parameter realtime_priority: must be in 0..99, not {priority}")
         if priority:
-            problem = _realtime_scheduling(priority)
+            problem = realtime_scheduling(priority)
             if problem:
                 self.get_logger().warn(f"realtime_priority {priority} not applied: {problem}")
         try:

@@ -48,6 +48,17 @@ class ClosableNode(Protocol):
         """rclpy's Node.destroy_node."""
 
 
+def realtime_scheduling(priority: int) -> str | None:
+    """Put every thread of this process (the middleware's too) under SCHED_FIFO at ``priority``, as a
+    robot's control loop runs, so a busy machine does not delay it; None when done, else why not."""
+    try:
+        for task in os.listdir("/proc/self/task"):
+            os.sched_setscheduler(int(task), os.SCHED_FIFO, os.sched_param(priority))
+    except (OSError, AttributeError) as error:  # no CAP_SYS_NICE, or not Linux
+        return str(error)
+    return None
+
+
 def declare_parameters(node: Node, specs: Sequence[ParameterSpec]) -> dict[str, Any]:
     """Declare every parameter of ``specs`` and return their values by name."""
     values: dict[str, Any] = {}

@@ -20,3 +20,4 @@ sim:
     exit_when_done: false
     markers: true
     results_file: ""
+    realtime_priority: 0    # 1-99: SCHED_FIFO (needs CAP_SYS_NICE)

@@ -64,7 +64,13 @@ from ebn_sim_node.conversions import (
     odometry_message,
     stamp_ns,
 )
-from ebn_sim_node.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
+from ebn_sim_node.runtime import (
+    ParameterError,
+    ParameterSpec,
+    declare_parameters,
+    realtime_scheduling,
+    run_node,
+)
 
 LOCKSTEP = "lockstep"
 REALTIME = "realtime"
@@ -89,6 +95,9 @@ PARAMETERS = (
     ParameterSpec("exit_when_done", False, "stop the node after the last situation"),
     ParameterSpec("markers", True, "publish /sim/markers every step"),
     ParameterSpec("results_file", "", "append one JSON line per finished episode to this file"),
+    ParameterSpec(
+        "realtime_priority", 0, "SCHED_FIFO priority 1-99 for all threads (0: the normal scheduler)"
+    ),
 )
 
 
@@ -196,6 +205,13 @@ class SimNode(Node):
         self.exit_when_done = bool(values["exit_when_done"])
         self.publish_markers = bool(values["markers"])
         self.results_path = Path(values["results_file"]) if values["results_file"] else None
+        priority = int(values["realtime_priority"])
+        if not 0 <= priority <= 99:
+            raise ParameterError(f"parameter realtime_priority: must be in 0..99, not {priority}")
+        if priority:
+            problem = realtime_scheduling(priority)
+            if problem:
+                self.get_logger().warn(f"realtime_priority {priority} not applied: {problem}")
 
     # -- situations -------------------------------------------------------------------------
 
