@@ -8,6 +8,7 @@ loop (rclpy's signal handlers shut the context down) and ``close()`` runs in ``f
 
 from __future__ import annotations
 
+import gc
 import os
 import sys
 from collections.abc import Callable, Sequence
@@ -127,6 +128,10 @@ def run_node(
     status = 0
     try:
         node = factory()
+        # Everything built so far (rclpy, numpy, numba, the network) lives as long as the node: take
+        # it out of the garbage collector's reach, or a full collection stalls a tick by ~100 ms.
+        gc.collect()
+        gc.freeze()
         executor = _executor()
         executor.add_node(node)  # type: ignore[arg-type]
         while rclpy.ok() and not node.finished:
