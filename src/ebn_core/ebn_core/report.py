@@ -30,6 +30,7 @@ from ebn_core.experiments.runner import (
 )
 from ebn_core.protocol import (
     EXP1_TABLE_COUNTS,
+    EXP3_SITUATIONS,
     PAPER_EXP1_COMPETENCES,
     PAPER_EXP1_SUCCESS_EXPERT,
     PAPER_EXP1_SUCCESS_FAYYAD_IRANI,
@@ -992,11 +993,17 @@ def write_report(results_folder: Path, output: Path, figures: Path) -> Path:
     for name, results in found.items():
         metadata = results.summary.get("metadata", {})
         settings = metadata.get("settings", {})
-        size = "the extended set" if settings.get("tests", 100) >= 500 else "the paper's size"
         quick = ", quick mode" if settings.get("quick") else ""
+        tests = settings.get("tests", "?")
+        if name == "exp3" and not settings.get("quick"):
+            sets = f"{EXP3_SITUATIONS} test situations per obstacle count (the protocol's)"
+        else:
+            size = "the extended set" if settings.get("tests", 100) >= 500 else "the paper's size"
+            sets = f"{tests} test situations per set ({size}{quick})"
         lines.append(
-            f"- {name}: {settings.get('seeds', '?')} training seeds, {settings.get('tests', '?')} test "
-            f"situations per set ({size}{quick}); run of {', '.join(metadata.get('experiments', []))}"
+            f"- {name}: {settings.get('seeds', '?')} training seeds, {sets}; "
+            f"run of {', '.join(metadata.get('experiments', []))}"
+            f"{' (`' + metadata['command'] + '`)' if metadata.get('command') else ''}"
             f" took {_number(metadata.get('elapsed_s'), 0)} s on {metadata.get('processes', '?')} processes, "
             f"finished {metadata.get('finished', '?')}."
         )

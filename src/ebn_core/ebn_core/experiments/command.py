@@ -69,8 +69,15 @@ def run(experiment: str, args: argparse.Namespace) -> int:
     settings = Settings(seeds=args.seeds, tests=tests, quick=args.quick)
     processes = args.jobs if args.jobs is not None else (os.cpu_count() or 1)
     try:
+        quick = " --quick" if args.quick else ""
+        line = f"ebn experiment {experiment} --seeds {args.seeds} --tests {tests}{quick} --out {args.out}"
         summaries = run_experiments(
-            [experiment], settings, args.out, processes=max(1, processes), progress=not args.no_progress
+            [experiment],
+            settings,
+            args.out,
+            processes=max(1, processes),
+            progress=not args.no_progress,
+            command=line,
         )
     except (ExperimentError, PlanError) as error:
         print(f"ebn experiment: {error}", file=sys.stderr)

@@ -491,6 +491,7 @@ def run_experiments(
     *,
     processes: int | None = None,
     progress: bool = True,
+    command: str = "",
 ) -> dict[str, dict[str, Any]]:
     """Run experiments by name (``all`` = every one) and write their results to ``out``."""
     selected = list(EXPERIMENTS) if "all" in names else list(dict.fromkeys(names))
@@ -508,6 +509,7 @@ def run_experiments(
     elapsed = time.monotonic() - start
     metadata = {
         "experiments": selected,
+        "command": command,
         "processes": processes,
         "elapsed_s": elapsed,
         "jobs": len(planned),
