@@ -108,6 +108,13 @@ def cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
+def _renice(pid: int, nice: int) -> None:
+    """Give every thread of a process the nice value (Linux: nice is per thread, and the DDS
+    middleware receives and sends in threads of its own)."""
+    for task in Path(f"/proc/{pid}/task").iterdir():
+        os.setpriority(os.PRIO_PROCESS, int(task.name), nice)
+
+
 def default_network(folder: Path) -> Path:
     """A go-to-ball network learned from 60 of the scripted teacher's demonstrations (seed 1)."""
     from ebn_core.episode import record_demonstrations
@@ -195,7 +202,7 @@ def run_soak(
         )
         if nice:
             for pid in (executor_process.pid, sim_process.pid, os.getpid()):
-                os.setpriority(os.PRIO_PROCESS, pid, nice)
+                _renice(pid, nice)
         deadline = time.monotonic() + 30
         while node.count_publishers("/ball") == 0 or node.count_publishers("/cmd_vel") == 0:
             processes.check_alive()
