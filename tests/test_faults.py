@@ -351,3 +351,66 @@ def test_nothing_is_overwritten_silently(tmp_path: Path, capsys: pytest.CaptureF
     assert (network.read_bytes(), tree.read_bytes()) == before and not other.exists()
     assert ebn([*learn, "--method", "trivial", "-o", str(network), "--force"]) == 0
     assert network.read_bytes() != before[0]
+
+
+@pytest.mark.ros
+@pytest.mark.timeout(60)
+def test_invalid_percepts_are_answered_with_zero_and_one_throttled_warning(
+    nodes: Nodes,  # noqa: F811
+    probe: RosProbe,  # noqa: F811
+    tmp_path: Path,
+) -> None:
+    require_workspace()
+    import math
+
+    from geometry_msgs.msg import Point, PointStamped, Pose, PoseArray, TwistStamped
+
+    from ebn_core.percepts import validate_percepts
+
+    # the percept check itself: every kind of absurd value, and a valid vector passes
+    for percepts in ([-1.0, 0, 5000, 0], [10, 181, 5000, 0], [10, 0, -301, 0], [10, 0, 0, -180.5],
+                     [math.nan, 0, 0, 0], [10, 0, math.inf, 0], [10, 0, 0]):
+        assert validate_percepts(percepts) is not None, percepts
+    assert validate_percepts([10.0, 180.0, -300.0, -180.0]) is None
+
+    network = hand_made_go_to_ball_network(tmp_path / "net.yaml")
+    executor = nodes.start(
+        "ebn_exec_node", "executor", params={"network_files": [str(network)], "status": False}
+    )
+    commands = probe.record(TwistStamped, "/cmd_vel")
+    ball = probe.publisher(PointStamped, "/ball")
+    obstacles = probe.publisher(PoseArray, "/obstacles")
+    def listening() -> bool:
+        return bool(ball.get_subscription_count() > 0 and obstacles.get_subscription_count() > 0)  # type: ignore[attr-defined]
+
+    assert wait_until(listening, 20)
+    time.sleep(0.3)
+
+    def send(stamp: int, x: float, y: float, obstacle: tuple[float, float] | None = None) -> None:
+        sec, nanosec = divmod(stamp, 1_000_000_000)
+        message = PointStamped()
+        message.header.stamp.sec, message.header.stamp.nanosec = sec, nanosec
+        message.header.frame_id = "base_link"
+        message.point.x, message.point.y = x, y
+        poses = PoseArray()
+        poses.header = message.header
+        if obstacle is not None:
+            poses.poses = [Pose(position=Point(x=obstacle[0], y=obstacle[1]))]
+        ball.publish(message)  # type: ignore[attr-defined]
+        obstacles.publish(poses)  # type: ignore[attr-defined]
+
+    stamp = 1_000_000_000
+    bad = [(math.nan, 0.0, None), (math.inf, 1.0, None), (1e308, 1e308, None), (2.0, 0.0, (math.nan, 0.0))]
+    sent = []
+    for k in range(24):
+        x, y, obstacle = bad[k % len(bad)]
+        send(stamp, x, y, obstacle)
+        sent.append(stamp)
+        stamp += 100_000_000
+        time.sleep(0.04)
+    assert wait_until(lambda: {_stamp(m) for _, m in list(commands)} >= set(sent), 10), executor.output()
+    answers = [m for _, m in list(commands) if _stamp(m) in set(sent)]
+    assert answers and not any(_moving(m) for m in answers)  # a zero command for every bad set
+    send(stamp, 2.0, 0.0)  # the ball ahead: valid again, the robot walks, no restart
+    assert wait_until(lambda: any(_stamp(m) == stamp and _moving(m) for _, m in list(commands)), 5)
+    assert executor.output().count("invalid percepts") == 1, executor.output()  # throttled: one line
