@@ -135,7 +135,12 @@ def run_node(
         executor = _executor()
         executor.add_node(node)  # type: ignore[arg-type]
         while rclpy.ok() and not node.finished:
-            executor.spin_once(timeout_sec=0.1)
+            try:
+                executor.spin_once(timeout_sec=0.1)
+            except Exception:
+                if rclpy.ok():
+                    raise
+                break  # a signal shut the context down while a callback was publishing: stop
         status = node.exit_status
     except ParameterError as error:
         print(f"{program}: {error}", file=sys.stderr)

@@ -20,6 +20,7 @@ episode (situation, outcome, perceived percepts, commands, poses) for ``ebn demo
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import sys
@@ -31,6 +32,7 @@ from typing import IO, Any
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PointStamped, PoseArray, TwistStamped
 from nav_msgs.msg import Odometry
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -367,10 +369,16 @@ class SimNode(Node):
         self._apply(command)
 
     def close(self) -> None:
-        """Close the results file."""
+        """Close the results file; when the last situation is done, let the last messages arrive."""
         if self._results is not None:
             self._results.close()
             self._results = None
+        if self.finished:
+            # exit_when_done: the final step and the end of the last episode were just published;
+            # a writer that goes away at once can take them with it, so wait for the acknowledgements.
+            for publisher in (self.episode_publisher, self.odom_publisher, self.ball_publisher):
+                with contextlib.suppress(Exception):
+                    publisher.wait_for_all_acked(Duration(seconds=1.0))
 
 
 def main(args: Sequence[str] | None = None) -> int:
