@@ -83,6 +83,7 @@ def test_sigterm_during_recording_leaves_every_finished_bag_readable(
     teach.send(signal.SIGTERM)  # type: ignore[attr-defined]
     assert teach.wait(timeout=5) == 0, teach.output()  # type: ignore[attr-defined]
     assert time.monotonic() - begin < 1.5
+    assert "Traceback" not in teach.output()  # type: ignore[attr-defined]
     readable, skipped = 0, []
     for bag in sorted(folder.iterdir()):
         assert (bag / "metadata.yaml").exists(), f"{bag} was left without metadata.yaml"
