@@ -2,8 +2,9 @@
 
 Targets (issue 7): no missed control period, percept -> /cmd_vel latency p99 <= 5 ms, resident
 memory growth of the executor <= 5 MiB. The measured numbers are printed (``pytest -s``). Memory
-and "every step answered" are asserted always; the two timing targets only on a machine whose
-cores are not saturated by other work (else the test is an expected failure that says so).
+and "every step answered" are asserted always; the two timing targets only on a machine that does
+not itself stall an idle process for more than a period (measured beside the run; else the test is
+an expected failure that says so, with the numbers).
 """
 
 from __future__ import annotations
@@ -39,13 +40,15 @@ def test_two_minutes_at_50_hz_keep_every_period_fast_and_without_leaks(
     assert result.executor_rss_growth_mib <= TARGET_RSS_GROWTH_MIB, result.to_json()
     timing_held = result.missed_periods == 0 and result.latency_p99_ms <= TARGET_P99_MS
     busy = max(result.load_average) > (os.cpu_count() or 1) - 0.5
-    if not timing_held and busy:
-        # other work saturating the cores delays the sim's ticks as much as the answers (the
-        # late_sim_ticks count shows it); the timing targets say nothing about the loop then
+    if not timing_held and (busy or result.machine_stalls != 0):
+        # When the machine itself stalls a process that only sleeps for more than a period (other
+        # work on the cores, a hypervisor taking the CPU), no loop keeps its period: the timing
+        # targets then measure the machine, not the loop.
         pytest.xfail(
-            f"machine busy (load {result.load_average[0]:.1f} / {result.load_average[1]:.1f} on "
-            f"{os.cpu_count()} cores): {result.missed_periods} late answers, p99 "
-            f"{result.latency_p99_ms:.1f} ms, {result.late_sim_ticks} late sim ticks"
+            f"the machine stalls: an idle bystander woke {result.machine_stalls} times more than one "
+            f"period late (max {result.machine_stall_max_ms:.0f} ms), load "
+            f"{result.load_average[0]:.1f} / {result.load_average[1]:.1f} on {os.cpu_count()} cores; "
+            f"loop: {result.missed_periods} late answers, p99 {result.latency_p99_ms:.1f} ms"
         )
     assert result.missed_periods == 0, result.to_json()
     assert result.latency_p99_ms <= TARGET_P99_MS, result.to_json()

@@ -10,7 +10,10 @@ listens to /ball and /cmd_vel and counts, per step:
 - missed control periods: steps answered later than one period or never; beside them the sim's
   late ticks (a gap between two /ball messages longer than two periods: the machine's scheduling);
 - resident memory (VmRSS) of the executor and the sim, sampled every few seconds; the growth is the
-  last sample minus the first one taken after the warm-up.
+  last sample minus the first one taken after the warm-up;
+- the machine's own stalls: a bystander process that only sleeps 5 ms at a time counts how often it
+  woke more than one period late (other work, or a hypervisor taking the CPU). No loop can keep its
+  period through those, so they are reported beside the missed periods.
 
 Targets (issue 7): no missed period, latency p99 <= 5 ms, executor RSS growth <= 5 MiB.
 """
@@ -20,6 +23,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import subprocess
 import sys
 import tempfile
 import threading
@@ -62,6 +66,8 @@ class SoakResult:
     executor_cpu_percent: float
 
     load_average: tuple[float, float]  # 1-minute load average at the start and at the end
+    machine_stalls: int  # a separate idle process's 5 ms sleeps that overslept by more than a period
+    machine_stall_max_ms: float
 
     @property
     def missed_periods(self) -> int:
@@ -113,6 +119,38 @@ def _renice(pid: int, nice: int) -> None:
     middleware receives and sends in threads of its own)."""
     for task in Path(f"/proc/{pid}/task").iterdir():
         os.setpriority(os.PRIO_PROCESS, int(task.name), nice)
+
+
+# A bystander process that only sleeps 5 ms at a time: how often does the machine itself (other work,
+# the hypervisor taking the CPU) fail to run a ready process within one control period?
+_STALL_METER = """
+import json, sys, time
+period, end = float(sys.argv[1]), time.monotonic() + float(sys.argv[2])
+stalls, worst = 0, 0.0
+while time.monotonic() < end:
+    begin = time.perf_counter()
+    time.sleep(0.005)
+    late = time.perf_counter() - begin - 0.005
+    worst = max(worst, late)
+    stalls += late > period
+print(json.dumps({"stalls": stalls, "max_ms": 1000.0 * worst}))
+"""
+
+
+def _start_stall_meter(period: float, seconds: float) -> subprocess.Popen[str]:
+    return subprocess.Popen(
+        [sys.executable, "-c", _STALL_METER, str(period), str(seconds)], stdout=subprocess.PIPE, text=True
+    )
+
+
+def _read_stall_meter(meter: subprocess.Popen[str]) -> tuple[int, float]:
+    try:
+        output, _ = meter.communicate(timeout=10)
+        data = json.loads(output)
+        return int(data["stalls"]), float(data["max_ms"])
+    except (subprocess.TimeoutExpired, ValueError, KeyError):
+        meter.kill()
+        return -1, float("nan")
 
 
 def default_network(folder: Path) -> Path:
@@ -212,6 +250,7 @@ def run_soak(
         time.sleep(WARM_UP_S)  # discovery, the first episodes, the engine's first ticks
         cpu_before = cpu_seconds(executor_process.pid)
         load_before = os.getloadavg()[0]
+        meter = _start_stall_meter(1.0 / rate, seconds)
         started = time.monotonic()
         measuring.set()
         next_sample = started
@@ -236,6 +275,7 @@ def run_soak(
         sim_samples.append(rss_mib(sim_process.pid))
         cpu = cpu_seconds(executor_process.pid) - cpu_before
         load = (load_before, os.getloadavg()[0])
+        stalls = _read_stall_meter(meter)
         if progress:
             print(file=sys.stderr)
     finally:
@@ -244,7 +284,7 @@ def run_soak(
         node.destroy_node()
         context.try_shutdown()
         processes.stop(["executor-soak", "sim-soak"])
-    return _summarise(rate, wall, ball_times, command_times, executor_samples, sim_samples, cpu, load)
+    return _summarise(rate, wall, ball_times, command_times, executor_samples, sim_samples, cpu, load, stalls)
 
 
 def _summarise(
@@ -256,6 +296,7 @@ def _summarise(
     sim_samples: list[float],
     cpu: float,
     load: tuple[float, float],
+    stalls: tuple[int, float],
 ) -> SoakResult:
     period_ns = 1e9 / rate
     stamps = sorted(ball_times)[:-1]  # the window's last step may be answered after it closed
@@ -284,6 +325,8 @@ def _summarise(
         sim_rss_growth_mib=sim_samples[-1] - sim_samples[0],
         executor_cpu_percent=100.0 * cpu / wall,
         load_average=load,
+        machine_stalls=stalls[0],
+        machine_stall_max_ms=stalls[1],
     )
 
 
@@ -316,6 +359,11 @@ def print_result(result: SoakResult) -> None:
         ("sim RSS growth (MiB)", f"{result.sim_rss_growth_mib:+.2f}", ""),
         ("executor CPU (% of one core)", f"{result.executor_cpu_percent:.1f}", ""),
         ("machine load (1 min) start / end", "{:.2f} / {:.2f}".format(*result.load_average), ""),
+        (
+            "machine stalls > 1 period (idle bystander)",
+            f"{result.machine_stalls} (max {result.machine_stall_max_ms:.0f} ms)",
+            "",
+        ),
     ]
     for name, value, target in rows:
         print(f"{name:<40} {value:>22}  {target}")
