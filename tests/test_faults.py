@@ -156,7 +156,7 @@ def test_executor_stops_the_robot_when_the_sim_stops_restarts_or_slows_and_resum
 
     rate, timeout = 10.0, 0.3
     period = 1.0 / rate
-    slack = 0.1  # DDS delivery and timer jitter on a loaded 2-core machine
+    slack = 0.15  # DDS delivery, timer jitter and this VM's stalls (up to ~0.14 s, docs/reliability.md)
     commands = probe.record(TwistStamped, "/cmd_vel")
     balls = probe.record(PointStamped, "/ball")
     network = hand_made_go_to_ball_network(tmp_path / "net.yaml")
