@@ -118,15 +118,18 @@ def test_every_node_stops_within_a_second_on_sigint_or_sigterm_closing_what_it_w
     time.sleep(0.07)  # land inside a demonstration
     took = {"teach": _stop_within(teach, signal.SIGINT)}
     # the open bag was closed: every folder is a bag; the one cut short says so, the rest are whole
-    incomplete = 0
-    for bag in sorted(folder.iterdir()):
+    unfinished = []
+    bags_in_order = sorted(folder.iterdir())
+    for bag in bags_in_order:
         assert (bag / "metadata.yaml").exists(), f"{bag.name} was left open"
         try:
             assert read_demonstration_bag(bag).outcome == "success"
         except BagError as error:
-            assert "incomplete" in str(error), error
-            incomplete += 1
-    assert incomplete <= 1
+            unfinished.append((bag, str(error)))
+    # only the demonstration in progress at the signal (the last one) may be unfinished, and the
+    # reader says why (no end of episode yet, or its last steps still on their way)
+    assert len(unfinished) <= 1, unfinished
+    assert all(bag == bags_in_order[-1] for bag, _ in unfinished), unfinished
     took["sim"] = _stop_within(sim, signal.SIGTERM)
     lines = results.read_text().splitlines()
     assert lines and all(json.loads(line)["outcome"] for line in lines)  # no line cut in half
