@@ -1,4 +1,5 @@
-"""What every node of this package shares: declared parameters with help, and the Jazzy main idiom.
+"""What every node of the project shares (the sim and teach packages depend on this one for it):
+declared parameters with help, and the Jazzy main idiom.
 
 A node lists its parameters once (:class:`ParameterSpec`); they are declared from that list, shown
 by ``--help``, and a bad value raises :class:`ParameterError`, which ``run_node`` turns into one

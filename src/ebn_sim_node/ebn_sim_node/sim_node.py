@@ -55,6 +55,13 @@ from ebn_core.topics import (
     step_stamp_ns,
 )
 from ebn_core.world import World, WorldError
+from ebn_exec_node.runtime import (
+    ParameterError,
+    ParameterSpec,
+    declare_parameters,
+    realtime_scheduling,
+    run_node,
+)
 from ebn_sim_node.conversions import (
     ball_message,
     clock_message,
@@ -65,13 +72,6 @@ from ebn_sim_node.conversions import (
     obstacles_message,
     odometry_message,
     stamp_ns,
-)
-from ebn_sim_node.runtime import (
-    ParameterError,
-    ParameterSpec,
-    declare_parameters,
-    realtime_scheduling,
-    run_node,
 )
 
 LOCKSTEP = "lockstep"

@@ -42,10 +42,10 @@ from ebn_core.topics import (
     TopicsError,
     situation_from_values,
 )
+from ebn_exec_node.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
 from ebn_teach_node.conversions import cmd_vel_message, key_values, stamp_ns
 from ebn_teach_node.joy_mapping import Deadman, JoyLayout
 from ebn_teach_node.recorder import PERSON, DemonstrationRecorder, episode_of_stamp
-from ebn_teach_node.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
 
 LOCKSTEP = "lockstep"
 REALTIME = "realtime"

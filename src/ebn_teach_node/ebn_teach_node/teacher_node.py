@@ -29,10 +29,10 @@ from ebn_core.topics import (
     TopicsError,
     situation_from_values,
 )
+from ebn_exec_node.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
 from ebn_teach_node.conversions import exact_positions, joy_message, key_values, stamp_ns
 from ebn_teach_node.joy_mapping import JoyLayout, command_to_joy
 from ebn_teach_node.recorder import episode_of_stamp
-from ebn_teach_node.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
 
 PARAMETERS = (
     ParameterSpec("seed", 0, "base seed: situation i is taught with teacher_seed(seed, i)"),

@@ -29,10 +29,10 @@ from ebn_core.topics import (
     ODOM_TOPIC,
     command_from_twist,
 )
+from ebn_exec_node.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
 from ebn_teach_node.conversions import joy_message, pose_from_odometry_message
 from ebn_teach_node.field_view import FieldState, FieldView, base_link_to_world
 from ebn_teach_node.joy_mapping import JoyLayout, command_to_joy, keys_to_command
-from ebn_teach_node.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
 
 PARAMETERS = (
     ParameterSpec("width", 800, "window width in pixels"),
