@@ -21,6 +21,8 @@ from pathlib import Path
 
 import pytest
 
+from ebn_core.commands.demo import parameter_text
+
 REPO = Path(__file__).resolve().parents[1]
 WORKSPACE = REPO / "ros2_ws"
 INSTALL = WORKSPACE / "install"
@@ -165,7 +167,7 @@ class Nodes:
         if params_file is not None:
             ros_args += ["--params-file", str(params_file)]
         for key, value in (params or {}).items():
-            ros_args += ["-p", f"{key}:={_parameter_text(value)}"]
+            ros_args += ["-p", f"{key}:={parameter_text(value)}"]
         if ros_args:
             command += ["--ros-args", *ros_args]
         label = label or f"{name}-{len(self.started)}"
@@ -185,17 +187,6 @@ class Nodes:
             with contextlib.suppress(subprocess.TimeoutExpired):
                 node.process.wait(timeout=remaining)
             node.close()
-
-
-def _parameter_text(value: object) -> str:
-    """A ROS parameter value as ``-p name:=value`` expects it (YAML)."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(_parameter_text(item) for item in value) + "]"
-    if isinstance(value, str):
-        return f"'{value}'" if value == "" or any(c in value for c in ":,[]{}#") else value
-    return repr(value)
 
 
 @pytest.fixture

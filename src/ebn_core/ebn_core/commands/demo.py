@@ -89,7 +89,7 @@ class NodeProcesses:
             raise DemoError(f"{path} is missing: run scripts/setup (it builds the workspace)")
         command = [str(path), "--ros-args"]
         for key, value in params.items():
-            command += ["-p", f"{key}:={_parameter_text(value)}"]
+            command += ["-p", f"{key}:={parameter_text(value)}"]
         log = (self.log_dir / f"{name}.log").open("ab")
         process = subprocess.Popen(
             command, env=self.env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True
@@ -137,11 +137,12 @@ class NodeProcesses:
         self.stop()
 
 
-def _parameter_text(value: object) -> str:
+def parameter_text(value: object) -> str:
+    """A ROS parameter value as ``-p name:=value`` expects it (YAML)."""
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(_parameter_text(item) for item in value) + "]"
+        return "[" + ", ".join(parameter_text(item) for item in value) + "]"
     if isinstance(value, str):
         return f"'{value}'" if value == "" or any(c in value for c in ":,[]{}#") else value
     return repr(value)
