@@ -37,7 +37,7 @@ FORBIDDEN_ATTRIBUTES = {
     "unsafe_load", "unsafe_load_all", "full_load", "full_load_all", "Loader", "FullLoader",
     "UnsafeLoader", "CLoader", "CFullLoader", "CUnsafeLoader", "read_pickle", "load_pickle",
 }
-SAFE_YAML_LOADERS = {"SafeLoader", "CSafeLoader", "BaseLoader", "CBaseLoader", "_SAFE_LOADER"}
+SAFE_YAML_LOADERS = {"SafeLoader", "CSafeLoader", "BaseLoader", "CBaseLoader", "SAFE_LOADER"}
 # import_module with a computed name: where the name comes from and why that is safe
 COMPUTED_IMPORTS = {
     "src/ebn_core/ebn_core/cli.py": "the SUBCOMMANDS registry (fixed names)",

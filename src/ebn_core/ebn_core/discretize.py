@@ -29,9 +29,9 @@ from typing import Any, Final
 
 import numpy as np
 import numpy.typing as npt
-import yaml
 
 from ebn_core.protocol import PERCEPT_NAMES
+from ebn_core.yaml_files import read_yaml
 
 EXPERT: Final = "expert"
 MDLP: Final = "mdlp"
@@ -228,18 +228,7 @@ def load_discretization(path: str | Path) -> Discretization:
     listed are not split. Errors name the file and the field.
     """
     file = expert_path() if str(path) == EXPERT else Path(path)
-    try:
-        document = yaml.safe_load(file.read_text(encoding="utf-8"))
-    except OSError as error:
-        raise DiscretizationError(f"{file}: cannot read ({error.strerror or error})") from error
-    except UnicodeDecodeError:
-        raise DiscretizationError(f"{file}: not a text file (not UTF-8)") from None
-    except (yaml.YAMLError, RecursionError) as error:
-        # one line: the position and the problem, not PyYAML's multi-line excerpt of the file
-        mark = getattr(error, "problem_mark", None)
-        place = f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
-        problem = getattr(error, "problem", None) or " ".join(str(error).split())
-        raise DiscretizationError(f"{file}: {place}not valid YAML ({problem})") from None
+    document = read_yaml(file, DiscretizationError)
     if not isinstance(document, dict) or not isinstance(document.get("percepts"), dict):
         raise DiscretizationError(f"{file}: needs a mapping 'percepts' of percept name -> cuts and names")
     entries: list[PerceptIntervals] = []

@@ -35,10 +35,9 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from ebn_core.network import Goal, Literal, Proposition, Trapezoid
 from ebn_core.protocol import PERCEPT_NAMES
+from ebn_core.yaml_files import read_yaml
 
 
 class GoalsError(ValueError):
@@ -181,18 +180,7 @@ def parse_goals(document: Any, source: str = "<goals>") -> GoalSet:
 def load_goals(name_or_path: str | Path) -> GoalSet:
     """Read a goals file, or a shipped one by name (``go_to_ball``, ``avoid_obstacle``)."""
     path = resolve_goals_path(name_or_path)
-    try:
-        document = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except OSError as error:
-        raise GoalsError(f"{path}: cannot read ({error.strerror or error})") from error
-    except UnicodeDecodeError:
-        raise GoalsError(f"{path}: not a text file (not UTF-8)") from None
-    except (yaml.YAMLError, RecursionError) as error:
-        # one line: the position and the problem, not PyYAML's multi-line excerpt of the file
-        mark = getattr(error, "problem_mark", None)
-        place = f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
-        problem = getattr(error, "problem", None) or " ".join(str(error).split())
-        raise GoalsError(f"{path}: {place}not valid YAML ({problem})") from None
+    document = read_yaml(path, GoalsError)
     goals = parse_goals(document, str(path))
     # A shipped file is recorded by its name, so learned network files do not depend on where
     # the package is installed.

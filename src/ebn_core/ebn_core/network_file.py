@@ -51,6 +51,7 @@ from ebn_core.network import (
     Trapezoid,
 )
 from ebn_core.protocol import PERCEPT_NAMES
+from ebn_core.yaml_files import parse_yaml, read_text
 
 FORMAT_NAME: Final = "ebn-network"
 FORMAT_VERSION: Final = 1
@@ -73,7 +74,6 @@ _REPR: Final = reprlib.Repr()  # Python 3.11's Repr takes no keyword arguments
 _REPR.maxlevel, _REPR.maxlist, _REPR.maxdict, _REPR.maxset = 3, 6, 4, 6
 _REPR.maxstring, _REPR.maxlong, _REPR.maxother = 60, 40, 60
 # The safe loader only (no Python tags, nothing that runs code); libyaml's when present: 20x faster.
-_SAFE_LOADER: Final = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 MAX_SOURCE_VALUES: Final = 10_000  # `source` is a note of provenance, not data
 
 
@@ -534,16 +534,7 @@ def dumps_network(network: Network) -> str:
 
 def loads_network(text: str, origin: str = "<memory>") -> Network:
     """Parse and validate a network file's text."""
-    try:
-        data = yaml.load(text, Loader=_SAFE_LOADER)
-    except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        place = f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
-        problem = getattr(error, "problem", None) or str(error).splitlines()[0]
-        raise NetworkFileError(f"{origin}: {place}not valid YAML ({problem})") from None
-    except (RecursionError, ValueError, TypeError) as error:
-        raise NetworkFileError(f"{origin}: not valid YAML ({_short(str(error))})") from None
-    return network_from_dict(data, origin)
+    return network_from_dict(parse_yaml(text, origin, NetworkFileError), origin)
 
 
 def save_network(network: Network, path: str | os.PathLike[str]) -> None:
@@ -557,15 +548,4 @@ def save_network(network: Network, path: str | os.PathLike[str]) -> None:
 
 def load_network(path: str | os.PathLike[str]) -> Network:
     """Read and validate a network file; raises :class:`NetworkFileError` naming the entry."""
-    origin = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise NetworkFileError(f"{origin}: no such file") from None
-    except IsADirectoryError:
-        raise NetworkFileError(f"{origin}: is a directory, not a network file") from None
-    except UnicodeDecodeError:
-        raise NetworkFileError(f"{origin}: not a text file (not UTF-8)") from None
-    except OSError as error:
-        raise NetworkFileError(f"{origin}: cannot read ({error.strerror or error})") from None
-    return loads_network(text, origin)
+    return loads_network(read_text(path, NetworkFileError), str(path))
