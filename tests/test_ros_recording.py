@@ -85,21 +85,22 @@ def test_sigterm_during_recording_leaves_every_finished_bag_readable(
     assert time.monotonic() - begin < 1.5
     assert "Traceback" not in teach.output()  # type: ignore[attr-defined]
     readable, skipped = 0, []
-    for bag in sorted(folder.iterdir()):
+    bags_in_order = sorted(folder.iterdir())
+    for bag in bags_in_order:
         assert (bag / "metadata.yaml").exists(), f"{bag} was left without metadata.yaml"
         try:
             demonstration = read_demonstration_bag(bag)
         except BagError as error:
-            skipped.append(str(error))
+            skipped.append((bag, str(error)))
             continue
         readable += 1
         assert demonstration.outcome == "success"
         assert demonstration.steps == len(demonstration.commands)
-    assert readable >= 3, (readable, skipped, sorted(p.name for p in folder.iterdir()))
-    # at most the one in progress is lost, and the reader says why
-    assert len(skipped) <= 1
-    for reason in skipped:
-        assert "incomplete" in reason
+    assert readable >= 3, (readable, skipped, [p.name for p in bags_in_order])
+    # at most the one in progress (the last) is lost, and the reader says why: no end of episode
+    # yet, or its last steps still on their way when the signal came (as in test_faults)
+    assert len(skipped) <= 1, skipped
+    assert all(bag == bags_in_order[-1] and reason for bag, reason in skipped), skipped
 
 
 @pytest.mark.ros
@@ -153,8 +154,14 @@ def test_recorder_sorts_raw_messages_into_one_complete_bag_per_episode(tmp_path:
     from rclpy.serialization import serialize_message
 
     from ebn_core.scenarios import situations
-    from ebn_core.topics import episode_end_values, episode_start_values, step_stamp_ns
-    from ebn_teach_node.recorder import DemonstrationRecorder, cdr_header_stamp, episode_start_stamp
+    from ebn_core.topics import (
+        cdr_header_stamp,
+        episode_end_values,
+        episode_start_ns,
+        episode_start_values,
+        step_stamp_ns,
+    )
+    from ebn_teach_node.recorder import DemonstrationRecorder
 
     situation = situations("exp1", "train", count=1)[0]
     lines: list[str] = []
@@ -163,7 +170,7 @@ def test_recorder_sorts_raw_messages_into_one_complete_bag_per_episode(tmp_path:
     def status(values: list[tuple[str, str]]) -> bytes:
         return serialize_message(DiagnosticStatus(values=[KeyValue(key=k, value=v) for k, v in values]))
 
-    start = episode_start_stamp(3)
+    start = episode_start_ns(3)
     steps = [_raw_step(step_stamp_ns(k, start), 2.0 - 0.1 * k) for k in range(3)]
     assert cdr_header_stamp(steps[1]["/ball"]) == step_stamp_ns(1, start)
     # step 0 arrives before the episode's start status: it waits

@@ -67,6 +67,10 @@ RECORDED_TOPICS: Final = {
 # means "unset" in ROS tools).
 STEP_PERIOD_NS: Final = round(STEP_PERIOD_S * 1e9)
 EPISODE_START_NS: Final = 1_000_000_000
+# A ROS run lays its episodes on sim time: episode e (the e-th situation one sim process runs)
+# starts at EPISODE_START_NS + e * EPISODE_SPAN_NS, longer than any episode (300 steps of 0.1 s), so
+# every message's stamp names its episode and step.
+EPISODE_SPAN_NS: Final = 1000 * 1_000_000_000
 
 # Velocities that perform one action within one step period.
 WALK_SPEED_M_S: Final = WALK_STEP_MM / 1000.0 / STEP_PERIOD_S
@@ -264,3 +268,24 @@ def resources_from_values(values: Mapping[str, str] | Iterable[tuple[str, str]],
 def obstacle_values(obstacles: Sequence[tuple[float, float]]) -> list[tuple[float, float, float]]:
     """PoseArray positions (x, y, z) of base_link obstacle centres (metres)."""
     return [(x, y, 0.0) for x, y in obstacles]
+
+
+def episode_start_ns(episode: int) -> int:
+    """The sim-time stamp (ns) of step 0 of the ``episode``-th situation of a ROS run."""
+    return EPISODE_START_NS + episode * EPISODE_SPAN_NS
+
+
+def episode_of_stamp(stamp: int) -> int:
+    """Which episode of a ROS run a stamp belongs to."""
+    return max(0, (stamp - EPISODE_START_NS) // EPISODE_SPAN_NS)
+
+
+def cdr_header_stamp(raw: bytes) -> int:
+    """``header.stamp`` (ns) of a CDR-serialized stamped message (the first field after the
+    4-byte encapsulation header, little or big endian), without decoding the rest."""
+    if len(raw) < 12:
+        raise ValueError(f"a CDR message of {len(raw)} bytes has no header")
+    little = raw[1] in (0x01, 0x03)
+    sec = int.from_bytes(raw[4:8], "little" if little else "big", signed=True)
+    nanosec = int.from_bytes(raw[8:12], "little" if little else "big")
+    return stamp_from_sec_nanosec(sec, nanosec)

@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from ebn_core.commands.demo import DemoError, NodeProcesses, default_install
+from ebn_core.topics import stamp_from_sec_nanosec
 
 TARGET_STEPS_PER_SECOND = 500.0
 TARGET_P99_MS = 5.0
@@ -149,7 +150,7 @@ def realtime_latency(
     measuring = threading.Event()
 
     def stamp_of(message: Any) -> int:
-        return int(message.header.stamp.sec) * 1_000_000_000 + int(message.header.stamp.nanosec)
+        return stamp_from_sec_nanosec(message.header.stamp.sec, message.header.stamp.nanosec)
 
     # The middleware's receive times (MessageInfo), not the callbacks' clock: this process's own
     # scheduling then does not count as the loop's latency.

@@ -17,15 +17,11 @@ from geometry_msgs.msg import PointStamped, PoseArray, TwistStamped
 from ebn_core.actions import Command
 from ebn_core.topics import (
     BASE_FRAME,
-    EPISODE_START_NS,
     stamp_from_sec_nanosec,
     stamp_to_sec_nanosec,
     twist_from_command,
 )
 
-# The sim's layout of episodes on sim time (ebn_sim_node.conversions.EPISODE_SPAN_NS): repeated
-# here because the executor package does not depend on the sim package.
-EPISODE_SPAN_NS: Final = 1000 * 1_000_000_000
 STATUS_NAME: Final = "ebn/executor"
 
 Point2 = tuple[float, float]
@@ -40,11 +36,6 @@ def time_message(stamp: int) -> Time:
 def stamp_ns(stamp: Time) -> int:
     """Nanoseconds of a builtin_interfaces/Time."""
     return stamp_from_sec_nanosec(stamp.sec, stamp.nanosec)
-
-
-def episode_of_stamp(stamp: int) -> int:
-    """Which episode of a ROS run a percept stamp belongs to (see ebn_sim_node.conversions)."""
-    return max(0, (stamp - EPISODE_START_NS) // EPISODE_SPAN_NS)
 
 
 def ball_position(message: PointStamped) -> Point2:

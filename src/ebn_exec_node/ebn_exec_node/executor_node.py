@@ -35,11 +35,10 @@ from ebn_core.network_file import NetworkFileError, load_network
 from ebn_core.percepts import percepts_from_positions, validate_positions
 from ebn_core.policy import NetworkPolicy
 from ebn_core.protocol import PAPER_PARAMETERS
-from ebn_core.topics import BALL_TOPIC, CMD_VEL_TOPIC, OBSTACLES_TOPIC, STATUS_TOPIC
+from ebn_core.topics import BALL_TOPIC, CMD_VEL_TOPIC, OBSTACLES_TOPIC, STATUS_TOPIC, episode_of_stamp
 from ebn_exec_node.conversions import (
     ball_position,
     cmd_vel_message,
-    episode_of_stamp,
     obstacle_positions,
     stamp_ns,
     status_message,

@@ -22,7 +22,14 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from ebn_core.topics import BALL_TOPIC, CLOCK_TOPIC, CMD_VEL_TOPIC, OBSTACLES_TOPIC
+from ebn_core.topics import (
+    BALL_TOPIC,
+    CLOCK_TOPIC,
+    CMD_VEL_TOPIC,
+    OBSTACLES_TOPIC,
+    cdr_header_stamp,
+    stamp_from_sec_nanosec,
+)
 
 
 class PlayError(RuntimeError):
@@ -114,12 +121,6 @@ def _topics(path: Path) -> dict[str, str]:
         raise PlayError(f"{path}: unreadable bag ({' '.join(str(error).split())})") from None
 
 
-def _header_stamp(raw: bytes) -> int:
-    sec = int.from_bytes(raw[4:8], "little", signed=True)
-    nanosec = int.from_bytes(raw[8:12], "little")
-    return sec * 1_000_000_000 + nanosec
-
-
 def run(args: argparse.Namespace) -> int:
     """Play the bags; exit status 0, 1 when a bag could not be read."""
     import rclpy
@@ -151,7 +152,7 @@ def run(args: argparse.Namespace) -> int:
         from geometry_msgs.msg import TwistStamped
 
         def on_answer(message: TwistStamped) -> None:
-            answered.add(message.header.stamp.sec * 1_000_000_000 + message.header.stamp.nanosec)
+            answered.add(stamp_from_sec_nanosec(message.header.stamp.sec, message.header.stamp.nanosec))
             answer_event.set()
 
         node.create_subscription(TwistStamped, CMD_VEL_TOPIC, on_answer, qos)
@@ -208,7 +209,7 @@ def run(args: argparse.Namespace) -> int:
                 played += 1
                 if lockstep and topic in (BALL_TOPIC, OBSTACLES_TOPIC):
                     # The executor answers a step once both of its percept messages are in.
-                    stamp = _header_stamp(raw)
+                    stamp = cdr_header_stamp(raw)
                     parts = step_parts.setdefault(stamp, set())
                     parts.add(topic)
                     if len(parts) < 2:

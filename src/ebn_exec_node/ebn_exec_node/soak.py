@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 
 from ebn_core.commands.demo import DemoError, NodeProcesses, default_install
+from ebn_core.topics import stamp_from_sec_nanosec
 
 TARGET_P99_MS = 5.0
 TARGET_RSS_GROWTH_MIB = 5.0
@@ -197,7 +198,7 @@ def run_soak(
     measuring = threading.Event()
 
     def stamp_of(message: Any) -> int:
-        return int(message.header.stamp.sec) * 1_000_000_000 + int(message.header.stamp.nanosec)
+        return stamp_from_sec_nanosec(message.header.stamp.sec, message.header.stamp.nanosec)
 
     def on_ball(message: PointStamped) -> None:
         if measuring.is_set():

@@ -1,17 +1,14 @@
 """rclpy messages of the simulator <-> ebn_core values (pure functions, no node state).
 
 Topic names, frames, velocities, stamps and the episode key-values are :mod:`ebn_core.topics`'s;
-this module only moves those plain values in and out of messages. It also fixes how a ROS run
-lays its episodes on sim time: episode e (the e-th situation one sim process runs) starts at
-``EPISODE_START_NS + e * EPISODE_SPAN_NS``, so every message's stamp names its episode and step,
-and a node that receives a step's percepts before the episode's start status can tell.
+this module only moves those plain values in and out of messages (how a ROS run lays its episodes
+on sim time is :func:`ebn_core.topics.episode_start_ns`'s).
 """
 
 from __future__ import annotations
 
 import re
 from collections.abc import Iterable, Sequence
-from typing import Final
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
@@ -25,7 +22,6 @@ from ebn_core.protocol import BALL_RADIUS_MM, GO_TO_BALL_DISTANCE_MM, OBSTACLE_R
 from ebn_core.topics import (
     BASE_FRAME,
     EPISODE_HARDWARE_ID,
-    EPISODE_START_NS,
     EPISODE_STATUS_NAME,
     ODOM_FRAME,
     command_from_twist,
@@ -33,21 +29,9 @@ from ebn_core.topics import (
     stamp_to_sec_nanosec,
 )
 
-# Longer than any episode (300 steps of 0.1 s), so episodes never share a stamp.
-EPISODE_SPAN_NS: Final = 1000 * 1_000_000_000
 _EPISODE_MESSAGE = re.compile(r"episode (\d+)")
 
 Point2 = tuple[float, float]
-
-
-def episode_start_ns(episode: int) -> int:
-    """The sim-time stamp (ns) of step 0 of the ``episode``-th situation of a ROS run."""
-    return EPISODE_START_NS + episode * EPISODE_SPAN_NS
-
-
-def episode_of_stamp(stamp: int) -> int:
-    """Which episode of a ROS run a stamp belongs to."""
-    return max(0, (stamp - EPISODE_START_NS) // EPISODE_SPAN_NS)
 
 
 def time_message(stamp: int) -> Time:

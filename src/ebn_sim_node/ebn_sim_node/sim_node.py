@@ -51,6 +51,7 @@ from ebn_core.topics import (
     OBSTACLES_TOPIC,
     ODOM_TOPIC,
     episode_end_values,
+    episode_start_ns,
     episode_start_values,
     step_stamp_ns,
 )
@@ -67,7 +68,6 @@ from ebn_sim_node.conversions import (
     clock_message,
     command_from_cmd_vel,
     episode_message,
-    episode_start_ns,
     markers_message,
     obstacles_message,
     odometry_message,

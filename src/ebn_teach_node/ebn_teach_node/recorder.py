@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import contextlib
 import shutil
-import struct
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -31,38 +30,22 @@ from ebn_core.teacher import teacher_seed
 from ebn_core.topics import (
     BALL_TOPIC,
     CMD_VEL_TOPIC,
-    EPISODE_START_NS,
     EPISODE_TOPIC,
     OBSTACLES_TOPIC,
     ODOM_TOPIC,
     STEP_PERIOD_NS,
+    cdr_header_stamp,
+    episode_of_stamp,
+    episode_start_ns,
 )
 
-# The sim's layout of episodes on sim time (ebn_sim_node.conversions.EPISODE_SPAN_NS).
-EPISODE_SPAN_NS: Final = 1000 * 1_000_000_000
 PERSON: Final = "person"
-_STAMP: Final = struct.Struct("<iI")
 _CLOSE_GRACE_S: Final = 1.0
 _PERCEPT_TOPICS: Final = frozenset((ODOM_TOPIC, BALL_TOPIC, OBSTACLES_TOPIC))
 
 
 class RecorderError(Exception):
     """Recording had to stop (a full disk, an unwritable folder); the message says why."""
-
-
-def episode_of_stamp(stamp: int) -> int:
-    """Which episode of a ROS run a stamp belongs to."""
-    return max(0, (stamp - EPISODE_START_NS) // EPISODE_SPAN_NS)
-
-
-def cdr_header_stamp(raw: bytes) -> int:
-    """``header.stamp`` (ns) of a CDR-serialized stamped message (the first field after the
-    4-byte encapsulation header, little or big endian)."""
-    if len(raw) < 12:
-        raise ValueError(f"a CDR message of {len(raw)} bytes has no header")
-    little = raw[1] in (0x01, 0x03)
-    sec, nanosec = (_STAMP if little else struct.Struct(">iI")).unpack_from(raw, 4)
-    return sec * 1_000_000_000 + nanosec
 
 
 @dataclass
@@ -142,7 +125,7 @@ class DemonstrationRecorder:
             self._fail(f"cannot create a bag under {self.directory}: {error}")
             return
         self._open = _Open(episode=episode, writer=writer)
-        self._write(EPISODE_TOPIC, raw, episode_start_stamp(episode))
+        self._write(EPISODE_TOPIC, raw, episode_start_ns(episode))
         for topic, payload, stamp in self._waiting.pop(episode, []):
             self.message(topic, payload, stamp)
         for old in [e for e in self._waiting if e < episode]:
@@ -155,7 +138,7 @@ class DemonstrationRecorder:
             return
         current.writer.set_outcome(outcome)
         current.end_raw = raw
-        current.final_stamp = episode_start_stamp(episode) + steps * STEP_PERIOD_NS
+        current.final_stamp = episode_start_ns(episode) + steps * STEP_PERIOD_NS
         current.ending_since = time.monotonic()
         self._maybe_finish()
 
@@ -182,7 +165,7 @@ class DemonstrationRecorder:
         key = (topic, stamp)
         if key in current.written:
             return  # a step sent again
-        if topic in _PERCEPT_TOPICS and not current.percept_stamps and stamp != episode_start_stamp(episode):
+        if topic in _PERCEPT_TOPICS and not current.percept_stamps and stamp != episode_start_ns(episode):
             # joined after the episode began (the node was restarted, or discovery finished late):
             # its first steps are gone, so there is no demonstration to keep, only a broken bag
             self._abandon(current, f"joined episode {episode} after it began (step {stamp})")
@@ -293,8 +276,3 @@ class DemonstrationRecorder:
             self._closed_episodes.add(current.episode)
             with contextlib.suppress(Exception):  # nothing more can be saved of this one
                 current.writer.close()
-
-
-def episode_start_stamp(episode: int) -> int:
-    """The stamp of step 0 of a ROS episode."""
-    return EPISODE_START_NS + episode * EPISODE_SPAN_NS

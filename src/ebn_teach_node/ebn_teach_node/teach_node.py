@@ -279,7 +279,7 @@ def _episode_number(message: DiagnosticStatus) -> int | None:
 
 
 def _stamp_of_raw(raw: bytes) -> int | None:
-    from ebn_teach_node.recorder import cdr_header_stamp
+    from ebn_core.topics import cdr_header_stamp
 
     try:
         return cdr_header_stamp(raw)
