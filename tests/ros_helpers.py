@@ -222,7 +222,7 @@ def hand_made_go_to_ball_network(path: Path) -> Path:
     Propositions on ball.bearing (left / ahead / right, soft edges) and ball.distance (near); the
     goal is near and ahead; one resource, so one action per step.
     """
-    from ebn_core.network import (
+    from ebn_core.ebn.network import (
         CompetenceModule,
         Effect,
         Goal,
@@ -232,7 +232,7 @@ def hand_made_go_to_ball_network(path: Path) -> Path:
         Resource,
         Trapezoid,
     )
-    from ebn_core.network_file import save_network
+    from ebn_core.ebn.network_file import save_network
 
     inf = float("inf")
     propositions = (

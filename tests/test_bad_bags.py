@@ -18,7 +18,9 @@ from pathlib import Path
 
 import pytest
 
-from ebn_core.bags import (
+from ebn_core.cli import main
+from ebn_core.ebn.network_file import load_network
+from ebn_core.io.bags import (
     DIGEST_KEY,
     BagError,
     DemonstrationBagWriter,
@@ -26,11 +28,9 @@ from ebn_core.bags import (
     typestore,
     write_demonstration_bag,
 )
-from ebn_core.cli import main
-from ebn_core.demonstration import Demonstration
-from ebn_core.episode import record_demonstrations
-from ebn_core.network_file import load_network
-from ebn_core.topics import BALL_TOPIC, RECORDED_TOPICS, episode_start_values, step_stamp_ns
+from ebn_core.io.wire import BALL_TOPIC, RECORDED_TOPICS, episode_start_values, step_stamp_ns
+from ebn_core.worlds.demonstration import Demonstration
+from ebn_core.worlds.episode import record_demonstrations
 
 SEED = 20261213  # every random offset and bit below comes from it
 INTACT = 6

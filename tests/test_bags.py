@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from ebn_core.bags import (
+from ebn_core.io.bags import (
     BagError,
     DemonstrationBagWriter,
     ball_message,
@@ -17,11 +17,7 @@ from ebn_core.bags import (
     typestore,
     write_demonstration_bag,
 )
-from ebn_core.demonstration import Demonstration
-from ebn_core.episode import record_demonstrations, run_episode
-from ebn_core.scenarios import situation
-from ebn_core.teacher import Teacher
-from ebn_core.topics import (
+from ebn_core.io.wire import (
     BALL_TOPIC,
     BASE_FRAME,
     CMD_VEL_TOPIC,
@@ -33,6 +29,10 @@ from ebn_core.topics import (
     episode_start_values,
     step_stamp_ns,
 )
+from ebn_core.worlds.demonstration import Demonstration
+from ebn_core.worlds.episode import record_demonstrations, run_episode
+from ebn_core.worlds.scenarios import situation
+from ebn_core.worlds.teacher import Teacher
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -134,9 +134,9 @@ def test_existing_bags_are_never_overwritten(tmp_path: Path) -> None:
 
 
 def test_raw_cdr_writer_gives_the_same_demonstration(tmp_path: Path) -> None:
-    from ebn_core.bags import command_message, episode_message
-    from ebn_core.topics import episode_end_values
-    from ebn_core.world import World
+    from ebn_core.io.bags import command_message, episode_message
+    from ebn_core.io.wire import episode_end_values
+    from ebn_core.worlds.field import World
 
     (demonstration,) = record_demonstrations("exp2", 1, seed=4)
     store = typestore()

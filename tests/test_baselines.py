@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ebn_core.actions import Command
-from ebn_core.baselines import BallChaser, BaselineError, fit_knn, fit_mlp, training_pairs
-from ebn_core.demonstration import GO_TO_BALL, Demonstration, Pose, Situation
+from ebn_core.learning.baselines import BallChaser, BaselineError, fit_knn, fit_mlp, training_pairs
+from ebn_core.worlds.actions import Command
+from ebn_core.worlds.demonstration import GO_TO_BALL, Demonstration, Pose, Situation
 
 
 def _situation(index: int) -> Situation:

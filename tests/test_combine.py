@@ -7,14 +7,14 @@ from pathlib import Path
 import pytest
 
 from ebn_core.cli import main
-from ebn_core.combine import CombineError, combine_networks, parse_importance
-from ebn_core.episode import record_demonstrations, run_episode
-from ebn_core.learn import Learner
-from ebn_core.links import build_links
-from ebn_core.network import Goal, Literal, Network, Proposition, Trapezoid
-from ebn_core.network_file import load_network, save_network
-from ebn_core.policy import NetworkPolicy
-from ebn_core.scenarios import situations
+from ebn_core.ebn.combine import CombineError, combine_networks, parse_importance
+from ebn_core.ebn.links import build_links
+from ebn_core.ebn.network import Goal, Literal, Network, Proposition, Trapezoid
+from ebn_core.ebn.network_file import load_network, save_network
+from ebn_core.ebn.policy import NetworkPolicy
+from ebn_core.learning.learner import Learner
+from ebn_core.worlds.episode import record_demonstrations, run_episode
+from ebn_core.worlds.scenarios import situations
 
 
 @pytest.fixture(scope="module")

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ebn_core.discretize import (
+from ebn_core.learning.discretize import (
     DiscretizationError,
     PerceptIntervals,
     _best_cut,
@@ -16,7 +16,7 @@ from ebn_core.discretize import (
     mdlp_cuts,
     mdlp_discretization,
 )
-from ebn_core.protocol import PERCEPT_NAMES
+from ebn_core.worlds.protocol import PERCEPT_NAMES
 
 
 def _entropy(labels: np.ndarray) -> float:

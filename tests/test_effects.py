@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ebn_core.effects import EffectsError, effect_probabilities, effects_of, transitions
-from ebn_core.network import Effect, Literal
+from ebn_core.ebn.network import Effect, Literal
+from ebn_core.learning.effects import EffectsError, effect_probabilities, effects_of, transitions
 
 
 def test_transition_finds_the_earliest_change_beyond_the_threshold() -> None:

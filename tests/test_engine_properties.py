@@ -10,11 +10,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ebn_core.benchmarks.synthetic import random_network, random_truth
-from ebn_core.engine import Engine, Tick, goal_strength
-from ebn_core.links import build_links
-from ebn_core.logic import conjunction
-from ebn_core.network import CompetenceModule, Effect, Goal, Literal, Network, Parameters, Proposition
-from ebn_core.reference_engine import ReferenceEngine
+from ebn_core.ebn.engine import Engine, Tick, goal_strength
+from ebn_core.ebn.links import build_links
+from ebn_core.ebn.logic import conjunction
+from ebn_core.ebn.network import CompetenceModule, Effect, Goal, Literal, Network, Parameters, Proposition
+from ebn_core.ebn.reference_engine import ReferenceEngine
 
 parameters_strategy = st.builds(
     Parameters,

@@ -8,10 +8,10 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
-from ebn_core import engine as engine_module
-from ebn_core import reference_engine
-from ebn_core.engine import Engine, EngineError, Selection
-from ebn_core.network import (
+from ebn_core.ebn import engine as engine_module
+from ebn_core.ebn import reference_engine
+from ebn_core.ebn.engine import Engine, EngineError, Selection
+from ebn_core.ebn.network import (
     GLOBAL_RESOURCE,
     CompetenceModule,
     Effect,
@@ -22,7 +22,7 @@ from ebn_core.network import (
     Proposition,
     Resource,
 )
-from ebn_core.reference_engine import ReferenceEngine
+from ebn_core.ebn.reference_engine import ReferenceEngine
 
 ENGINES = [Engine, ReferenceEngine]
 SELECTS = [engine_module.select, reference_engine.select]

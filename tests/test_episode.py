@@ -7,12 +7,12 @@ import time
 import numpy as np
 import numpy.typing as npt
 
-from ebn_core.actions import Command
-from ebn_core.demonstration import Situation
-from ebn_core.episode import record_demonstrations, run_episode
-from ebn_core.scenarios import situation, situations
-from ebn_core.teacher import Teacher, teacher_seed
-from ebn_core.world import World
+from ebn_core.worlds.actions import Command
+from ebn_core.worlds.demonstration import Situation
+from ebn_core.worlds.episode import record_demonstrations, run_episode
+from ebn_core.worlds.field import World
+from ebn_core.worlds.scenarios import situation, situations
+from ebn_core.worlds.teacher import Teacher, teacher_seed
 
 
 class Recorder:

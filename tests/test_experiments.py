@@ -10,8 +10,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ebn_core.actions import Command
-from ebn_core.demonstration import COLLISION, GO_TO_BALL, SUCCESS, TIMEOUT, Demonstration, Pose, Situation
 from ebn_core.experiments.failures import (
     FAILURE_BEHIND,
     FAILURE_CIRCLING,
@@ -27,7 +25,17 @@ from ebn_core.experiments.runner import (
     run_jobs,
     write_results,
 )
-from ebn_core.protocol import (
+from ebn_core.worlds.actions import Command
+from ebn_core.worlds.demonstration import (
+    COLLISION,
+    GO_TO_BALL,
+    SUCCESS,
+    TIMEOUT,
+    Demonstration,
+    Pose,
+    Situation,
+)
+from ebn_core.worlds.protocol import (
     EXP1_DEMONSTRATION_COUNTS,
     EXP3_OBSTACLE_COUNTS,
     MIN_TRAINING_SEEDS,
@@ -205,8 +213,8 @@ def test_experiment_command_rejects_bad_options(tmp_path: Path, capsys: pytest.C
 
 
 def test_tuning_adds_relevance_and_inertia_only() -> None:
+    from ebn_core.ebn.network import CompetenceModule, Goal, Literal, Network, Proposition, Trapezoid
     from ebn_core.experiments.behaviours import COMBINED_INERTIA, OBSTACLE_FAR, tune_combination
-    from ebn_core.network import CompetenceModule, Goal, Literal, Network, Proposition, Trapezoid
 
     ball = Proposition("ball_close", Trapezoid("ball.distance", -np.inf, -np.inf, 300.0, 400.0))
     clear = Proposition("obstacle_clear", Trapezoid("obstacle.distance", 400.0, 500.0, np.inf, np.inf))

@@ -42,9 +42,9 @@ from ros_helpers import (  # noqa: F401  (fixtures)
     wait_until,
 )
 
-from ebn_core.bags import BagError, read_demonstration_bag
 from ebn_core.cli import main as ebn
-from ebn_core.episode import record_demonstrations
+from ebn_core.io.bags import BagError, read_demonstration_bag
+from ebn_core.worlds.episode import record_demonstrations
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -368,7 +368,7 @@ def test_invalid_percepts_are_answered_with_zero_and_one_throttled_warning(
 
     from geometry_msgs.msg import Point, PointStamped, Pose, PoseArray, TwistStamped
 
-    from ebn_core.percepts import validate_percepts
+    from ebn_core.worlds.percepts import validate_percepts
 
     # the percept check itself: every kind of absurd value, and a valid vector passes
     for percepts in ([-1.0, 0, 5000, 0], [10, 181, 5000, 0], [10, 0, -301, 0], [10, 0, 0, -180.5],

@@ -25,7 +25,7 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from ebn_core.network import (
+from ebn_core.ebn.network import (
     CompetenceModule,
     Effect,
     Goal,
@@ -36,14 +36,14 @@ from ebn_core.network import (
     Resource,
     Trapezoid,
 )
-from ebn_core.network_file import (
+from ebn_core.ebn.network_file import (
     NetworkFileError,
     dumps_network,
     load_network,
     loads_network,
     network_to_dict,
 )
-from ebn_core.policy import NetworkPolicy
+from ebn_core.ebn.policy import NetworkPolicy
 
 ORIGIN = "fuzz.yaml"
 LONG = settings.get_current_profile_name() == "long"

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ebn_core.discretize import Discretization, PerceptIntervals
-from ebn_core.fuzzy import FuzzyError, fuzzify, half_widths
-from ebn_core.logic import TruthFunction
+from ebn_core.ebn.logic import TruthFunction
+from ebn_core.learning.discretize import Discretization, PerceptIntervals
+from ebn_core.learning.fuzzy import FuzzyError, fuzzify, half_widths
 
 
 def _discretization(**cuts: tuple[float, ...]) -> Discretization:

@@ -5,17 +5,17 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ebn_core.actions import Command
-from ebn_core.demonstration import Demonstration, Pose, Situation
-from ebn_core.discretize import Discretization, PerceptIntervals
-from ebn_core.effects import effect_probabilities, transitions
-from ebn_core.episode import record_demonstrations, run_episode
-from ebn_core.learn import Learner, LearnError
-from ebn_core.links import build_links
-from ebn_core.network import Effect, Literal
-from ebn_core.network_file import dumps_network
-from ebn_core.policy import NetworkPolicy
-from ebn_core.scenarios import situations
+from ebn_core.ebn.links import build_links
+from ebn_core.ebn.network import Effect, Literal
+from ebn_core.ebn.network_file import dumps_network
+from ebn_core.ebn.policy import NetworkPolicy
+from ebn_core.learning.discretize import Discretization, PerceptIntervals
+from ebn_core.learning.effects import effect_probabilities, transitions
+from ebn_core.learning.learner import Learner, LearnError
+from ebn_core.worlds.actions import Command
+from ebn_core.worlds.demonstration import Demonstration, Pose, Situation
+from ebn_core.worlds.episode import record_demonstrations, run_episode
+from ebn_core.worlds.scenarios import situations
 
 SITUATION = Situation("exp1", "train", 0, 0, Pose(0.0, 0.0, 0.0), (1000.0, 0.0), (), "go_to_ball", 150)
 BEARING_ONLY = Discretization((PerceptIntervals("ball.bearing", (-10.0, 10.0)),), method="test")
@@ -144,7 +144,7 @@ def test_transitions_on_learned_vocabulary_are_consistent_with_module_effects() 
     demonstrations = record_demonstrations("exp1", 20, seed=6)
     result = Learner("go_to_ball", method="trivial").fit(demonstrations)
     network = result.network
-    from ebn_core.logic import TruthFunction
+    from ebn_core.ebn.logic import TruthFunction
 
     module = max(network.modules, key=lambda m: result.stats["module_support"][m.name])
     truth_function = TruthFunction(network.propositions)

@@ -9,9 +9,9 @@ from pathlib import Path
 import pytest
 
 from ebn_core.cli import main
-from ebn_core.network_file import load_network
-from ebn_core.policy import NetworkPolicy
-from ebn_core.tree import TreePolicy
+from ebn_core.ebn.network_file import load_network
+from ebn_core.ebn.policy import NetworkPolicy
+from ebn_core.learning.tree import TreePolicy
 
 REPO = Path(__file__).resolve().parents[1]
 SAMPLE = REPO / "bags" / "sample"

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ebn_core.logic import (
+from ebn_core.ebn.logic import (
     LogicError,
     TruthFunction,
     conjunction,
@@ -17,8 +17,8 @@ from ebn_core.logic import (
     literal_truth,
     trapezoid_membership,
 )
-from ebn_core.network import Literal, Proposition, Trapezoid
-from ebn_core.protocol import PERCEPT_NAMES
+from ebn_core.ebn.network import Literal, Proposition, Trapezoid
+from ebn_core.worlds.protocol import PERCEPT_NAMES
 
 
 def test_min_t_norm_of_the_spec_example() -> None:

@@ -14,7 +14,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ebn_core.benchmarks.synthetic import random_network
-from ebn_core.network import (
+from ebn_core.ebn.network import (
     CompetenceModule,
     Effect,
     Goal,
@@ -25,7 +25,7 @@ from ebn_core.network import (
     Resource,
     Trapezoid,
 )
-from ebn_core.network_file import (
+from ebn_core.ebn.network_file import (
     FORMAT_VERSION,
     NetworkFileError,
     dumps_network,

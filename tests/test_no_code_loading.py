@@ -41,6 +41,11 @@ SAFE_YAML_LOADERS = {"SafeLoader", "CSafeLoader", "BaseLoader", "CBaseLoader", "
 # import_module with a computed name: where the name comes from and why that is safe
 COMPUTED_IMPORTS = {
     "src/ebn_core/ebn_core/cli.py": "the SUBCOMMANDS registry (fixed names)",
+    "src/ebn_core/ebn_core/worlds/__init__.py": "its _PUBLIC re-export table (fixed names)",
+    "src/ebn_core/ebn_core/ebn/__init__.py": "its _PUBLIC re-export table (fixed names)",
+    "src/ebn_core/ebn_core/io/__init__.py": "its _PUBLIC re-export table (fixed names)",
+    "src/ebn_core/ebn_core/learning/__init__.py": "its _PUBLIC re-export table (fixed names)",
+    "src/ebn_core/ebn_core/analysis/__init__.py": "its _PUBLIC re-export table (fixed names)",
     "src/ebn_core/ebn_core/commands/bench.py": "its registry of benchmarks (fixed names)",
     "src/ebn_exec_node/ebn_exec_node/play.py": "a bag's message type, checked: a ROS interface package only",
 }
@@ -122,9 +127,9 @@ def test_the_exceptions_are_still_there() -> None:
 
 
 def test_loaders_refuse_python_tags_without_running_them(tmp_path: Path) -> None:
-    from ebn_core.discretize import DiscretizationError, load_discretization
-    from ebn_core.goals import GoalsError, load_goals
-    from ebn_core.network_file import NetworkFileError, load_network
+    from ebn_core.ebn.goals import GoalsError, load_goals
+    from ebn_core.ebn.network_file import NetworkFileError, load_network
+    from ebn_core.learning.discretize import DiscretizationError, load_discretization
 
     cases = [
         (load_network, NetworkFileError, "format: ebn-network\nversion: 1\nsource: {x: PAYLOAD}\n"
@@ -148,8 +153,8 @@ def test_loaders_refuse_python_tags_without_running_them(tmp_path: Path) -> None
 
 
 def test_a_bag_whose_metadata_carries_a_python_tag_is_skipped_without_running_it(tmp_path: Path) -> None:
-    from ebn_core.bags import BagError, read_demonstration_bag, write_demonstration_bag
-    from ebn_core.episode import record_demonstrations
+    from ebn_core.io.bags import BagError, read_demonstration_bag, write_demonstration_bag
+    from ebn_core.worlds.episode import record_demonstrations
 
     (demonstration,) = record_demonstrations("exp1", 1, seed=3)
     bag = write_demonstration_bag(demonstration, tmp_path / "bags")
@@ -182,11 +187,11 @@ def _only_plain_json(value: object) -> bool:
 
 
 def test_the_saved_decision_tree_and_network_are_readable_text(tmp_path: Path) -> None:
-    from ebn_core.bags import write_demonstration_bag
     from ebn_core.cli import main
-    from ebn_core.episode import record_demonstrations
-    from ebn_core.network_file import load_network
-    from ebn_core.tree import TreePolicy, load_tree
+    from ebn_core.ebn.network_file import load_network
+    from ebn_core.io.bags import write_demonstration_bag
+    from ebn_core.learning.tree import TreePolicy, load_tree
+    from ebn_core.worlds.episode import record_demonstrations
 
     for demonstration in record_demonstrations("exp1", 6, seed=9):
         write_demonstration_bag(demonstration, tmp_path / "bags")

@@ -21,7 +21,7 @@ from ros_helpers import (  # noqa: F401  (fixtures)
     require_workspace,
 )
 
-from ebn_core.network_file import dumps_network, load_network
+from ebn_core.ebn.network_file import dumps_network, load_network
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(120)]
 
@@ -44,7 +44,7 @@ def _network_files(folder: Path) -> dict[str, Path]:
     network = load_network(good)
     from dataclasses import replace
 
-    from ebn_core.network import Resource
+    from ebn_core.ebn.network import Resource
 
     two = replace(
         network,

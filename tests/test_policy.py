@@ -8,9 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from ebn_core.actions import IDLE, Command
-from ebn_core.logic import LogicError
-from ebn_core.network import (
+from ebn_core.ebn.logic import LogicError
+from ebn_core.ebn.network import (
     CompetenceModule,
     Effect,
     Goal,
@@ -20,7 +19,8 @@ from ebn_core.network import (
     Resource,
     Trapezoid,
 )
-from ebn_core.policy import NetworkPolicy
+from ebn_core.ebn.policy import NetworkPolicy
+from ebn_core.worlds.actions import IDLE, Command
 
 INF = math.inf
 

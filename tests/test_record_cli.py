@@ -13,10 +13,10 @@ from pathlib import Path
 
 import pytest
 
-from ebn_core.bags import read_demonstration_bag
 from ebn_core.cli import main
 from ebn_core.commands.experiment import teacher_reference
-from ebn_core.episode import record_demonstrations
+from ebn_core.io.bags import read_demonstration_bag
+from ebn_core.worlds.episode import record_demonstrations
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -8,12 +8,17 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from ebn_core.baselines import BallChaser
+from ebn_core.analysis.render import (
+    OUTCOME_COLOURS,
+    animate_demonstration,
+    render_demonstration,
+    render_situation,
+)
 from ebn_core.cli import main
-from ebn_core.demonstration import Demonstration
-from ebn_core.episode import record_demonstrations, run_episode
-from ebn_core.render import OUTCOME_COLOURS, animate_demonstration, render_demonstration, render_situation
-from ebn_core.scenarios import situation
+from ebn_core.learning.baselines import BallChaser
+from ebn_core.worlds.demonstration import Demonstration
+from ebn_core.worlds.episode import record_demonstrations, run_episode
+from ebn_core.worlds.scenarios import situation
 
 REPO = Path(__file__).resolve().parents[1]
 

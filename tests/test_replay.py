@@ -8,11 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from ebn_core.analysis.replay import plot_replay, replay
 from ebn_core.cli import main
-from ebn_core.episode import record_demonstrations
-from ebn_core.learn import Learner
-from ebn_core.network_file import save_network
-from ebn_core.replay import plot_replay, replay
+from ebn_core.ebn.network_file import save_network
+from ebn_core.learning.learner import Learner
+from ebn_core.worlds.episode import record_demonstrations
 
 REPO = Path(__file__).resolve().parents[1]
 

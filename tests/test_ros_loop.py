@@ -26,10 +26,10 @@ from ros_helpers import (  # noqa: F401  (fixtures)
     workspace_environment,
 )
 
-from ebn_core.episode import run_episode
-from ebn_core.network_file import load_network
-from ebn_core.policy import NetworkPolicy
-from ebn_core.scenarios import situations
+from ebn_core.ebn.network_file import load_network
+from ebn_core.ebn.policy import NetworkPolicy
+from ebn_core.worlds.episode import run_episode
+from ebn_core.worlds.scenarios import situations
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(120)]
 
@@ -222,7 +222,7 @@ def test_ebn_play_drives_the_executor_from_recorded_bags(
     require_workspace()
     from geometry_msgs.msg import TwistStamped
 
-    from ebn_core.bags import read_demonstration_bag
+    from ebn_core.io.bags import read_demonstration_bag
 
     sample = sorted(p for p in (REPO / "bags" / "sample").iterdir() if p.is_dir())[:2]
     if len(sample) < 2:
@@ -246,7 +246,7 @@ def test_ebn_play_drives_the_executor_from_recorded_bags(
     for bag in sample:
         policy.reset()
         expected += [policy(row) for row in read_demonstration_bag(bag).percepts]
-    from ebn_core.topics import command_from_twist
+    from ebn_core.io.wire import command_from_twist
 
     got = [command_from_twist(m.twist.linear.x, m.twist.angular.z) for m in answers]  # type: ignore[attr-defined]
     assert got == expected
@@ -313,7 +313,7 @@ def test_ebn_demo_stops_every_node_it_started_on_ctrl_c(tmp_path: Path, ros_doma
 
 
 def _avoid_network(path: Path) -> Path:
-    from ebn_core.network import (
+    from ebn_core.ebn.network import (
         CompetenceModule,
         Effect,
         Goal,
@@ -323,7 +323,7 @@ def _avoid_network(path: Path) -> Path:
         Resource,
         Trapezoid,
     )
-    from ebn_core.network_file import save_network
+    from ebn_core.ebn.network_file import save_network
 
     inf = float("inf")
     network = Network(

@@ -10,8 +10,8 @@ import pytest
 from mcap.reader import make_reader
 from ros_helpers import Nodes, nodes, require_workspace, wait_until  # noqa: F401  (fixtures)
 
-from ebn_core.bags import BagError, read_demonstration_bag
-from ebn_core.episode import record_demonstrations
+from ebn_core.io.bags import BagError, read_demonstration_bag
+from ebn_core.worlds.episode import record_demonstrations
 
 pytestmark = [pytest.mark.timeout(120)]
 
@@ -109,7 +109,7 @@ def test_sigkill_during_recording_loses_only_the_demonstration_in_progress(
     tmp_path: Path,
 ) -> None:
     require_workspace()
-    from ebn_core.learn import load_demonstrations
+    from ebn_core.learning.learner import load_demonstrations
 
     teach, _teacher, _simulator = _start_teaching(
         nodes, tmp_path / "bags", 5, 40, stepping="realtime", rate=100.0
@@ -153,14 +153,14 @@ def test_recorder_sorts_raw_messages_into_one_complete_bag_per_episode(tmp_path:
     from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
     from rclpy.serialization import serialize_message
 
-    from ebn_core.scenarios import situations
-    from ebn_core.topics import (
+    from ebn_core.io.wire import (
         cdr_header_stamp,
         episode_end_values,
         episode_start_ns,
         episode_start_values,
         step_stamp_ns,
     )
+    from ebn_core.worlds.scenarios import situations
     from ebn_teach_node.recorder import DemonstrationRecorder
 
     situation = situations("exp1", "train", count=1)[0]
@@ -198,10 +198,10 @@ def test_recorder_sorts_raw_messages_into_one_complete_bag_per_episode(tmp_path:
 
 
 def test_teacher_node_computes_the_worlds_exact_percepts_bit_for_bit() -> None:
-    from ebn_core.actions import Command
-    from ebn_core.percepts import percepts_from_positions
-    from ebn_core.scenarios import situations
-    from ebn_core.world import World
+    from ebn_core.worlds.actions import Command
+    from ebn_core.worlds.field import World
+    from ebn_core.worlds.percepts import percepts_from_positions
+    from ebn_core.worlds.scenarios import situations
     from ebn_teach_node.conversions import exact_positions
 
     for situation in situations("exp3", "test", count=3, obstacles=6):

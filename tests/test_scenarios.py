@@ -7,14 +7,14 @@ import math
 
 import pytest
 
-from ebn_core.demonstration import AVOID_OBSTACLE, BOTH, GO_TO_BALL
-from ebn_core.protocol import (
+from ebn_core.worlds.demonstration import AVOID_OBSTACLE, BOTH, GO_TO_BALL
+from ebn_core.worlds.protocol import (
     EXP1_TRAIN_BALLS_MM,
     EXP3_OBSTACLE_COUNTS,
     NOISE_RATIOS,
     STEP_LIMITS,
 )
-from ebn_core.scenarios import (
+from ebn_core.worlds.scenarios import (
     DEFAULT_SEEDS,
     TEST_SEEDS,
     TRAINING_SEEDS,

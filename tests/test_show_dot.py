@@ -9,8 +9,8 @@ import pytest
 
 from ebn_core import cli
 from ebn_core.commands import dot as dot_command
-from ebn_core.network import CompetenceModule, Effect, Goal, Literal, Network, Proposition, Resource
-from ebn_core.network_file import save_network
+from ebn_core.ebn.network import CompetenceModule, Effect, Goal, Literal, Network, Proposition, Resource
+from ebn_core.ebn.network_file import save_network
 
 
 def kick_approach_search() -> Network:

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from ebn_core.statistics import mcnemar_exact, mcnemar_mid_p, paired_discordance
+from ebn_core.analysis.statistics import mcnemar_exact, mcnemar_mid_p, paired_discordance
 
 
 def test_exact_p_is_twice_the_binomial_tail() -> None:

@@ -7,15 +7,15 @@ import math
 import numpy as np
 import pytest
 
-from ebn_core.actions import Command
-from ebn_core.demonstration import AVOID_OBSTACLE, BOTH, GO_TO_BALL
-from ebn_core.episode import record_demonstrations
-from ebn_core.protocol import (
+from ebn_core.worlds.actions import Command
+from ebn_core.worlds.demonstration import AVOID_OBSTACLE, BOTH, GO_TO_BALL
+from ebn_core.worlds.episode import record_demonstrations
+from ebn_core.worlds.protocol import (
     TEACHER_LATE_REACTION_PROBABILITY,
     TEACHER_SLIP_PROBABILITY,
     TEACHER_TOLERANCE_DEG,
 )
-from ebn_core.teacher import (
+from ebn_core.worlds.teacher import (
     LATE_REACTION,
     SLIP,
     Teacher,

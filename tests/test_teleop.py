@@ -11,7 +11,7 @@ from ros_helpers import Nodes, RosProbe, nodes, probe, require_workspace, wait_u
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 pygame = pytest.importorskip("pygame")
 
-from ebn_core.actions import IDLE, Command  # noqa: E402
+from ebn_core.worlds.actions import IDLE, Command  # noqa: E402
 from ebn_teach_node import field_view  # noqa: E402
 from ebn_teach_node.field_view import FieldState, FieldView, base_link_to_world  # noqa: E402
 from ebn_teach_node.joy_mapping import Deadman, JoyLayout, command_to_joy, keys_to_command  # noqa: E402

@@ -1,4 +1,4 @@
-"""Sim-time layout of a ROS run and raw CDR stamps (ebn_core.topics), shared by every node."""
+"""Sim-time layout of a ROS run and raw CDR stamps (ebn_core.io.wire), shared by every node."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import struct
 
 import pytest
 
-from ebn_core.topics import (
+from ebn_core.io.wire import (
     EPISODE_SPAN_NS,
     cdr_header_stamp,
     episode_of_stamp,

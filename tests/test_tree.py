@@ -8,9 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ebn_core.actions import Command
-from ebn_core.discretize import PerceptIntervals
-from ebn_core.tree import (
+from ebn_core.learning.discretize import PerceptIntervals
+from ebn_core.learning.tree import (
     FittedTree,
     Leaf,
     LearnedTree,
@@ -22,6 +21,7 @@ from ebn_core.tree import (
     merge_leaves,
     save_tree,
 )
+from ebn_core.worlds.actions import Command
 
 
 def _teacher_like(n: int, seed: int, error: float = 0.15) -> tuple[np.ndarray, list[str], np.ndarray]:

@@ -8,9 +8,11 @@ import time
 import numpy as np
 import pytest
 
-from ebn_core.actions import Command
-from ebn_core.demonstration import AVOID_OBSTACLE, BOTH, GO_TO_BALL, Pose, Situation
-from ebn_core.percepts import (
+from ebn_core.worlds.actions import Command
+from ebn_core.worlds.demonstration import AVOID_OBSTACLE, BOTH, GO_TO_BALL, Pose, Situation
+from ebn_core.worlds.field import World, WorldError
+from ebn_core.worlds.geometry import pose_from_odometry
+from ebn_core.worlds.percepts import (
     bearing_degrees,
     noise_draw_count,
     noisy_positions,
@@ -19,14 +21,12 @@ from ebn_core.percepts import (
     validate_positions,
     wrap_degrees,
 )
-from ebn_core.protocol import (
+from ebn_core.worlds.protocol import (
     NO_OBSTACLE_BEARING_DEG,
     NO_OBSTACLE_DISTANCE_MM,
     TURN_STEP_DEG,
     WALK_STEP_MM,
 )
-from ebn_core.topics import pose_from_odometry
-from ebn_core.world import World, WorldError
 
 WALK = Command(walk=True)
 LEFT = Command(turn=1)
@@ -237,9 +237,9 @@ def test_percepts_are_bit_identical_in_another_process() -> None:
     import sys
 
     code = (
-        "from ebn_core.scenarios import situation\n"
-        "from ebn_core.world import World\n"
-        "from ebn_core.actions import Command\n"
+        "from ebn_core.worlds.scenarios import situation\n"
+        "from ebn_core.worlds.field import World\n"
+        "from ebn_core.worlds.actions import Command\n"
         "w = World(situation('exp3', 'test', 7, obstacles=10), noise_ratio=0.05, noise_seed=3)\n"
         "for c in [Command(walk=True), Command(turn=1), Command(walk=True)]:\n"
         "    w.step(c)\n"
@@ -248,7 +248,7 @@ def test_percepts_are_bit_identical_in_another_process() -> None:
     other = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, check=True
     ).stdout.split()
-    from ebn_core.scenarios import situation
+    from ebn_core.worlds.scenarios import situation
 
     world = World(situation("exp3", "test", 7, obstacles=10), noise_ratio=0.05, noise_seed=3)
     for command in [WALK, LEFT, WALK]:

@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from ebn_core.commands.demo import DemoError, NodeProcesses, default_install
-from ebn_core.topics import stamp_from_sec_nanosec
+from ebn_core.io.wire import stamp_from_sec_nanosec
 
 TARGET_STEPS_PER_SECOND = 500.0
 TARGET_P99_MS = 5.0
@@ -61,9 +61,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def _network(path: Path | None, folder: Path) -> Path:
     if path is not None:
         return path
-    from ebn_core.episode import record_demonstrations
-    from ebn_core.learn import Learner
-    from ebn_core.network_file import save_network
+    from ebn_core.ebn.network_file import save_network
+    from ebn_core.learning.learner import Learner
+    from ebn_core.worlds.episode import record_demonstrations
 
     network = Learner("go_to_ball").fit(record_demonstrations("exp1", 60, seed=1)).network
     target = folder / "go_to_ball.yaml"

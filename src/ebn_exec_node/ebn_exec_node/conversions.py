@@ -1,8 +1,8 @@
 """rclpy messages of the executor <-> ebn_core values (pure functions, no node state).
 
 Percepts are computed from the base_link positions of /ball and /obstacles with the one function
-of :mod:`ebn_core.percepts`, so the executor sees the same bits as the simulator and the bag
-reader. Velocities and stamps come from :mod:`ebn_core.topics`.
+of :mod:`ebn_core.worlds.percepts`, so the executor sees the same bits as the simulator and the bag
+reader. Velocities and stamps come from :mod:`ebn_core.io.wire`.
 """
 
 from __future__ import annotations
@@ -14,13 +14,13 @@ from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PointStamped, PoseArray, TwistStamped
 
-from ebn_core.actions import Command
-from ebn_core.topics import (
+from ebn_core.io.wire import (
     BASE_FRAME,
     stamp_from_sec_nanosec,
     stamp_to_sec_nanosec,
     twist_from_command,
 )
+from ebn_core.worlds.actions import Command
 
 STATUS_NAME: Final = "ebn/executor"
 

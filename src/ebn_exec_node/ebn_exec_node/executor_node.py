@@ -1,9 +1,10 @@
 """The executor node: a learned Extended Behavior Network driving the robot.
 
 /ball + /obstacles (base_link positions, one stamp per step) -> the four percepts
-(:func:`ebn_core.percepts.percepts_from_positions`) -> :class:`ebn_core.policy.NetworkPolicy` (truth
-values, one engine tick) -> /cmd_vel stamped with the percepts' stamp, and /ebn/status with every
-module's activation a, executability e and execution value h and what ran.
+(:func:`ebn_core.worlds.percepts.percepts_from_positions`) ->
+:class:`ebn_core.ebn.policy.NetworkPolicy` (truth values, one engine tick) -> /cmd_vel stamped
+with the percepts' stamp, and /ebn/status with every module's activation a, executability e and
+execution value h and what ran.
 
 Each percept set is answered exactly once, as soon as both of its messages are in, which is what
 the simulator's lockstep needs and keeps the latency low in real time. A percept set sent again
@@ -29,13 +30,13 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from ebn_core.actions import IDLE, Command
-from ebn_core.network import Network
-from ebn_core.network_file import NetworkFileError, load_network
-from ebn_core.percepts import percepts_from_positions, validate_positions
-from ebn_core.policy import NetworkPolicy
-from ebn_core.protocol import PAPER_PARAMETERS
-from ebn_core.topics import BALL_TOPIC, CMD_VEL_TOPIC, OBSTACLES_TOPIC, STATUS_TOPIC, episode_of_stamp
+from ebn_core.ebn.network import Network
+from ebn_core.ebn.network_file import NetworkFileError, load_network
+from ebn_core.ebn.policy import NetworkPolicy
+from ebn_core.io.wire import BALL_TOPIC, CMD_VEL_TOPIC, OBSTACLES_TOPIC, STATUS_TOPIC, episode_of_stamp
+from ebn_core.worlds.actions import IDLE, Command
+from ebn_core.worlds.percepts import percepts_from_positions, validate_positions
+from ebn_core.worlds.protocol import PAPER_PARAMETERS
 from ebn_exec_node.conversions import (
     ball_position,
     cmd_vel_message,
@@ -104,9 +105,11 @@ def _load_networks(files: Sequence[str], importance: Sequence[str]) -> Network:
         except ValueError:
             raise ParameterError(f"parameter importance: {entry!r} is not goal=number") from None
     try:
-        from ebn_core.combine import combine_networks
+        from ebn_core.ebn.combine import combine_networks
     except ImportError:
-        raise ParameterError("parameter network_files: combining networks needs ebn_core.combine") from None
+        raise ParameterError(
+            "parameter network_files: combining networks needs ebn_core.ebn.combine"
+        ) from None
     combined = networks[0]
     for network in networks[1:]:
         try:

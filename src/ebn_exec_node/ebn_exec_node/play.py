@@ -22,7 +22,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from ebn_core.topics import (
+from ebn_core.io.wire import (
     BALL_TOPIC,
     CLOCK_TOPIC,
     CMD_VEL_TOPIC,

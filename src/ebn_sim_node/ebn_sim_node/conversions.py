@@ -1,8 +1,8 @@
 """rclpy messages of the simulator <-> ebn_core values (pure functions, no node state).
 
-Topic names, frames, velocities, stamps and the episode key-values are :mod:`ebn_core.topics`'s;
+Topic names, frames, velocities, stamps and the episode key-values are :mod:`ebn_core.io.wire`'s;
 this module only moves those plain values in and out of messages (how a ROS run lays its episodes
-on sim time is :func:`ebn_core.topics.episode_start_ns`'s).
+on sim time is :func:`ebn_core.io.wire.episode_start_ns`'s).
 """
 
 from __future__ import annotations
@@ -17,9 +17,7 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from visualization_msgs.msg import Marker, MarkerArray
 
-from ebn_core.actions import Command
-from ebn_core.protocol import BALL_RADIUS_MM, GO_TO_BALL_DISTANCE_MM, OBSTACLE_RADIUS_MM, ROBOT_RADIUS_MM
-from ebn_core.topics import (
+from ebn_core.io.wire import (
     BASE_FRAME,
     EPISODE_HARDWARE_ID,
     EPISODE_STATUS_NAME,
@@ -27,6 +25,13 @@ from ebn_core.topics import (
     command_from_twist,
     stamp_from_sec_nanosec,
     stamp_to_sec_nanosec,
+)
+from ebn_core.worlds.actions import Command
+from ebn_core.worlds.protocol import (
+    BALL_RADIUS_MM,
+    GO_TO_BALL_DISTANCE_MM,
+    OBSTACLE_RADIUS_MM,
+    ROBOT_RADIUS_MM,
 )
 
 _EPISODE_MESSAGE = re.compile(r"episode (\d+)")
@@ -88,7 +93,7 @@ def odometry_message(odometry: tuple[float, float, float, float], stamp: int) ->
 
 
 def episode_message(values: Iterable[tuple[str, str]], episode: int) -> DiagnosticStatus:
-    """/sim/episode with the key-values of :mod:`ebn_core.topics`; the text names the ROS episode."""
+    """/sim/episode with the key-values of :mod:`ebn_core.io.wire`; the text names the ROS episode."""
     values = list(values)
     event = dict(values).get("event", "")
     return DiagnosticStatus(
@@ -112,7 +117,7 @@ def key_values(message: DiagnosticStatus) -> dict[str, str]:
 
 
 def command_from_cmd_vel(message: TwistStamped, resources: int) -> Command:
-    """The discrete command of a /cmd_vel message (decoded by sign, see ebn_core.topics)."""
+    """The discrete command of a /cmd_vel message (decoded by sign, see ebn_core.io.wire)."""
     return command_from_twist(message.twist.linear.x, message.twist.angular.z, resources=resources)
 
 

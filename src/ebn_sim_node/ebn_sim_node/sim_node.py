@@ -11,7 +11,7 @@ Two ways to step (parameter ``stepping``):
   that answered the current step if it has arrived, else the latest command younger than
   ``command_timeout``, else nothing.
 
-Situations come from :mod:`ebn_core.scenarios` (``experiment``, ``split``, ``scenario_seed``,
+Situations come from :mod:`ebn_core.worlds.scenarios` (``experiment``, ``split``, ``scenario_seed``,
 ``episode_index`` .. + ``episodes``). /sim/episode announces each situation's start and end (with
 the outcome); the std_srvs/Trigger service ``/sim/next`` starts the next situation, or they follow
 each other with ``autostart``/``autoadvance``. ``results_file`` collects one JSON line per finished
@@ -39,10 +39,7 @@ from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
-from ebn_core.actions import IDLE, Command
-from ebn_core.demonstration import Situation
-from ebn_core.scenarios import ScenarioError, situations
-from ebn_core.topics import (
+from ebn_core.io.wire import (
     BALL_TOPIC,
     CLOCK_TOPIC,
     CMD_VEL_TOPIC,
@@ -55,7 +52,10 @@ from ebn_core.topics import (
     episode_start_values,
     step_stamp_ns,
 )
-from ebn_core.world import World, WorldError
+from ebn_core.worlds.actions import IDLE, Command
+from ebn_core.worlds.demonstration import Situation
+from ebn_core.worlds.field import World, WorldError
+from ebn_core.worlds.scenarios import ScenarioError, situations
 from ebn_exec_node.runtime import (
     ParameterError,
     ParameterSpec,

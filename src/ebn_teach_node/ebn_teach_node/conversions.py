@@ -1,6 +1,6 @@
 """rclpy messages <-> ebn_core values for the teaching nodes (pure functions, no node state).
 
-Topic names, frames, velocities and the episode key-values come from :mod:`ebn_core.topics`; this
+Topic names, frames, velocities and the episode key-values come from :mod:`ebn_core.io.wire`; this
 module only moves those plain values in and out of messages.
 """
 
@@ -14,15 +14,15 @@ from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Joy
 
-from ebn_core.actions import Command
-from ebn_core.demonstration import Pose, Situation
-from ebn_core.topics import (
+from ebn_core.io.wire import (
     BASE_FRAME,
-    pose_from_odometry,
     stamp_from_sec_nanosec,
     stamp_to_sec_nanosec,
     twist_from_command,
 )
+from ebn_core.worlds.actions import Command
+from ebn_core.worlds.demonstration import Pose, Situation
+from ebn_core.worlds.geometry import pose_from_odometry
 
 
 def time_message(stamp_ns: int) -> Time:
@@ -65,7 +65,7 @@ def joy_message(axes: Sequence[float], buttons: Sequence[int], stamp: int) -> Jo
 
 
 def pose_from_odometry_message(message: Odometry) -> Pose:
-    """The protocol pose (mm, degrees) of an Odometry message (exact: see ebn_core.topics)."""
+    """The protocol pose (mm, degrees) of an Odometry message (exact: see ebn_core.io.wire)."""
     position = message.pose.pose.position
     orientation = message.pose.pose.orientation
     return pose_from_odometry(position.x, position.y, orientation.z, orientation.w)
@@ -87,7 +87,7 @@ def exact_positions(
     """The exact ball and obstacle centres in base_link (metres) of a situation seen from a pose.
 
     ``odometry`` is /odom's (x m, y m, quaternion z, w). The arithmetic is the world's own, term for
-    term (:class:`ebn_core.world.World`), so the scripted teacher computes bit-identical percepts
+    term (:class:`ebn_core.worlds.field.World`), so the scripted teacher computes bit-identical percepts
     from /odom in another process (a test checks it).
     """
     x, y, z, w = odometry

@@ -14,7 +14,12 @@ from typing import Final
 
 import pygame
 
-from ebn_core.protocol import BALL_RADIUS_MM, GO_TO_BALL_DISTANCE_MM, OBSTACLE_RADIUS_MM, ROBOT_RADIUS_MM
+from ebn_core.worlds.protocol import (
+    BALL_RADIUS_MM,
+    GO_TO_BALL_DISTANCE_MM,
+    OBSTACLE_RADIUS_MM,
+    ROBOT_RADIUS_MM,
+)
 
 BACKGROUND: Final = (24, 92, 40)
 GRID: Final = (36, 110, 54)

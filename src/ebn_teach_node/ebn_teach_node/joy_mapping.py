@@ -19,7 +19,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Final
 
-from ebn_core.actions import IDLE, Command
+from ebn_core.worlds.actions import IDLE, Command
 
 # teleop_twist_keyboard's moveBindings as (forward, turn); backward motion dropped (see above).
 KEY_BINDINGS: Final[dict[str, tuple[int, int]]] = {

@@ -24,10 +24,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Final
 
-from ebn_core.bags import SCRIPTED_TEACHER, BagError, DemonstrationBagWriter, fresh_bag_path
-from ebn_core.demonstration import Situation
-from ebn_core.teacher import teacher_seed
-from ebn_core.topics import (
+from ebn_core.io.bags import SCRIPTED_TEACHER, BagError, DemonstrationBagWriter, fresh_bag_path
+from ebn_core.io.wire import (
     BALL_TOPIC,
     CMD_VEL_TOPIC,
     EPISODE_TOPIC,
@@ -38,6 +36,8 @@ from ebn_core.topics import (
     episode_of_stamp,
     episode_start_ns,
 )
+from ebn_core.worlds.demonstration import Situation
+from ebn_core.worlds.teacher import teacher_seed
 
 PERSON: Final = "person"
 _CLOSE_GRACE_S: Final = 1.0

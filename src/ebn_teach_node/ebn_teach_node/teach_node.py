@@ -28,9 +28,8 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import Joy
 
-from ebn_core.actions import IDLE, Command
-from ebn_core.bags import SCRIPTED_TEACHER
-from ebn_core.topics import (
+from ebn_core.io.bags import SCRIPTED_TEACHER
+from ebn_core.io.wire import (
     BALL_TOPIC,
     CMD_VEL_TOPIC,
     EPISODE_END,
@@ -42,6 +41,7 @@ from ebn_core.topics import (
     TopicsError,
     situation_from_values,
 )
+from ebn_core.worlds.actions import IDLE, Command
 from ebn_exec_node.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
 from ebn_teach_node.conversions import cmd_vel_message, key_values, stamp_ns
 from ebn_teach_node.joy_mapping import Deadman, JoyLayout
@@ -279,7 +279,7 @@ def _episode_number(message: DiagnosticStatus) -> int | None:
 
 
 def _stamp_of_raw(raw: bytes) -> int | None:
-    from ebn_core.topics import cdr_header_stamp
+    from ebn_core.io.wire import cdr_header_stamp
 
     try:
         return cdr_header_stamp(raw)

@@ -1,7 +1,7 @@
 """The scripted teacher as a ROS node: it watches the robot and moves a virtual gamepad.
 
 From /sim/episode (the situation: where ball and obstacles are) and /odom (the exact pose) it
-computes the exact percepts exactly as the world does, asks :class:`ebn_core.teacher.Teacher` for
+computes the exact percepts exactly as the world does, asks :class:`ebn_core.worlds.teacher.Teacher` for
 the step's command and publishes /joy as a gamepad would (enable button held, stick pushed), with
 the step's stamp, so the teach node treats it like a person. Demonstration of situation i uses the
 seed ``teacher_seed(seed, i)``, as ``ebn record`` does, so both record the same demonstrations.
@@ -18,10 +18,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Joy
 
-from ebn_core.demonstration import Situation
-from ebn_core.percepts import percepts_from_positions
-from ebn_core.teacher import Teacher, teacher_seed
-from ebn_core.topics import (
+from ebn_core.io.wire import (
     EPISODE_START,
     EPISODE_TOPIC,
     JOY_TOPIC,
@@ -29,6 +26,9 @@ from ebn_core.topics import (
     TopicsError,
     situation_from_values,
 )
+from ebn_core.worlds.demonstration import Situation
+from ebn_core.worlds.percepts import percepts_from_positions
+from ebn_core.worlds.teacher import Teacher, teacher_seed
 from ebn_exec_node.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
 from ebn_teach_node.conversions import exact_positions, joy_message, key_values, stamp_ns
 from ebn_teach_node.joy_mapping import JoyLayout, command_to_joy

@@ -20,8 +20,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Joy
 
-from ebn_core.actions import IDLE
-from ebn_core.topics import (
+from ebn_core.io.wire import (
     BALL_TOPIC,
     CMD_VEL_TOPIC,
     JOY_TOPIC,
@@ -29,6 +28,7 @@ from ebn_core.topics import (
     ODOM_TOPIC,
     command_from_twist,
 )
+from ebn_core.worlds.actions import IDLE
 from ebn_exec_node.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
 from ebn_teach_node.conversions import joy_message, pose_from_odometry_message
 from ebn_teach_node.field_view import FieldState, FieldView, base_link_to_world

@@ -24,8 +24,8 @@ import numpy as np
 import numpy.typing as npt
 
 from ebn_core.benchmarks.synthetic import random_network, random_truth
-from ebn_core.engine import Engine
-from ebn_core.reference_engine import ReferenceEngine
+from ebn_core.ebn.engine import Engine
+from ebn_core.ebn.reference_engine import ReferenceEngine
 
 DEFAULT_SIZES: Final = (10, 100, 200, 1000, 10000)
 TARGET_STEP_US_AT_200: Final = 30.0

@@ -48,7 +48,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _learn_once(demonstrations: list[Any], method: str, discretization: str) -> tuple[dict[str, float], int]:
-    from ebn_core.learn import Learner
+    from ebn_core.learning.learner import Learner
 
     result = Learner("go_to_ball", method=method, discretization=discretization).fit(demonstrations)
     return dict(result.times), len(result.network.modules)
@@ -58,7 +58,7 @@ def measure_counts(
     counts: list[int], *, method: str = "tree", discretization: str = "mdlp", repeat: int = 3, seed: int = 1
 ) -> list[dict[str, Any]]:
     """Per count: steps, modules, and the best time of each stage and in total."""
-    from ebn_core.episode import record_demonstrations
+    from ebn_core.worlds.episode import record_demonstrations
 
     rows = []
     _learn_once(record_demonstrations("exp1", 10, seed=seed), method, discretization)  # imports, caches
@@ -84,7 +84,7 @@ def measure_counts(
 
 
 def _synthetic_child(steps: int, method: str, discretization: str, seed: int, queue: Any) -> None:
-    from ebn_core.episode import record_demonstrations
+    from ebn_core.worlds.episode import record_demonstrations
 
     started = time.perf_counter()
     demonstrations: list[Any] = []

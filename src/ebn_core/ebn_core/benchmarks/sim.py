@@ -37,11 +37,11 @@ def _best(repeat: int, work: Callable[[], Any]) -> float:
 
 def measure(steps: int = 200_000, repeat: int = 3) -> dict[str, float]:
     """The simulator's speeds: world step time, episodes per second of the teacher."""
-    from ebn_core.actions import Command
-    from ebn_core.episode import run_episode
-    from ebn_core.scenarios import TEST, situations
-    from ebn_core.teacher import Teacher, teacher_seed
-    from ebn_core.world import World
+    from ebn_core.worlds.actions import Command
+    from ebn_core.worlds.episode import run_episode
+    from ebn_core.worlds.field import World
+    from ebn_core.worlds.scenarios import TEST, situations
+    from ebn_core.worlds.teacher import Teacher, teacher_seed
 
     exp3 = situations("exp3", TEST, count=100, obstacles=10)
     # a fixed pattern of walks and turns; a new world whenever an episode ends

@@ -11,8 +11,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from ebn_core.actions import ACTIONS, TURN_LEFT, TURN_RIGHT, WALK
-from ebn_core.network import (
+from ebn_core.ebn.network import (
     CompetenceModule,
     Effect,
     Goal,
@@ -22,6 +21,7 @@ from ebn_core.network import (
     Proposition,
     Resource,
 )
+from ebn_core.worlds.actions import ACTIONS, TURN_LEFT, TURN_RIGHT, WALK
 
 
 def _literal(rng: np.random.Generator, propositions: int) -> Literal:

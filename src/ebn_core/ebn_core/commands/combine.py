@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from ebn_core.combine import CombineError, combine_networks, parse_importance
+from ebn_core.ebn.combine import CombineError, combine_networks, parse_importance
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -29,8 +29,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Combine two network files; 0 on success, 1 on an error (nothing written)."""
-    from ebn_core.links import build_links
-    from ebn_core.network_file import NetworkFileError, load_network, save_network
+    from ebn_core.ebn.links import build_links
+    from ebn_core.ebn.network_file import NetworkFileError, load_network, save_network
 
     output = Path(args.output)
     if output.exists() and not args.force:

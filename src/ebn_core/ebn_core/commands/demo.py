@@ -315,8 +315,8 @@ def learn_network(
     folder: Path, out: Path, *, resources: int, discretization: str, progress: Progress
 ) -> Path:
     """Phase 2: learn the go-to-ball network from the recorded bags; the network file."""
-    from ebn_core.learn import Learner, load_demonstrations
-    from ebn_core.network_file import save_network
+    from ebn_core.ebn.network_file import save_network
+    from ebn_core.learning.learner import Learner, load_demonstrations
 
     started = time.monotonic()
     progress.update("[2/3] learning the network ...")
@@ -395,9 +395,9 @@ def execute_over_ros(
 
 def teacher_on_tests(tests: int, seed: int, resources: int) -> list[bool]:
     """The scripted teacher's successes on the same test situations (in this process)."""
-    from ebn_core.episode import run_episode
-    from ebn_core.scenarios import situations
-    from ebn_core.teacher import Teacher, teacher_seed
+    from ebn_core.worlds.episode import run_episode
+    from ebn_core.worlds.scenarios import situations
+    from ebn_core.worlds.teacher import Teacher, teacher_seed
 
     outcomes = []
     for situation in situations("exp1", "test", count=tests):
@@ -410,9 +410,9 @@ def teacher_on_tests(tests: int, seed: int, resources: int) -> list[bool]:
 
 def demonstration_of(record: dict[str, Any]) -> Any:
     """The Demonstration of one sim results record (for pictures)."""
-    from ebn_core.actions import Command
-    from ebn_core.demonstration import Demonstration
-    from ebn_core.scenarios import situation
+    from ebn_core.worlds.actions import Command
+    from ebn_core.worlds.demonstration import Demonstration
+    from ebn_core.worlds.scenarios import situation
 
     start = situation(record["experiment"], record["split"], record["index"], seed=record["seed"])
     return Demonstration(
@@ -436,8 +436,8 @@ def write_pictures(
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ebn_core.render import animate_demonstration, render_demonstration
-    from ebn_core.statistics import wilson_interval
+    from ebn_core.analysis.render import animate_demonstration, render_demonstration
+    from ebn_core.analysis.statistics import wilson_interval
 
     written: dict[str, str] = {}
     n = len(records)
@@ -487,7 +487,7 @@ def _rate(successes: int, n: int, low: float, high: float) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Record over ROS, learn, execute over ROS, report; every started process is stopped at the end."""
-    from ebn_core.statistics import wilson_interval
+    from ebn_core.analysis.statistics import wilson_interval
 
     if args.demonstrations < 1 or args.tests < 1:
         print("ebn demo: --demonstrations and --tests must be at least 1", file=sys.stderr)

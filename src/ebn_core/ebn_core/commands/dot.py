@@ -14,9 +14,9 @@ import subprocess
 import sys
 from pathlib import Path
 
-from ebn_core.links import LINK_KINDS, build_links
-from ebn_core.network import Network
-from ebn_core.network_file import NetworkFileError, load_network
+from ebn_core.ebn.links import LINK_KINDS, build_links
+from ebn_core.ebn.network import Network
+from ebn_core.ebn.network_file import NetworkFileError, load_network
 
 FORMATS = ("svg", "png")
 

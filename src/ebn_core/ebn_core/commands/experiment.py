@@ -22,7 +22,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
-from ebn_core.protocol import (
+from ebn_core.worlds.protocol import (
     EXP3_OBSTACLE_COUNTS,
     EXP3_SITUATIONS,
     PROTOCOL_TEACHER_EXP1_MEAN_STEPS,
@@ -82,11 +82,11 @@ def teacher_reference(
         seed: The base teacher seed; situation i gets ``teacher_seed(seed, i)``.
         walker: Also run the straight-to-the-ball walker on experiment 3.
     """
-    from ebn_core.baselines import BallChaser
-    from ebn_core.episode import run_episode
-    from ebn_core.scenarios import TEST, situations
-    from ebn_core.statistics import wilson_interval
-    from ebn_core.teacher import Teacher, teacher_seed
+    from ebn_core.analysis.statistics import wilson_interval
+    from ebn_core.learning.baselines import BallChaser
+    from ebn_core.worlds.episode import run_episode
+    from ebn_core.worlds.scenarios import TEST, situations
+    from ebn_core.worlds.teacher import Teacher, teacher_seed
 
     rows = []
     for label, experiment, obstacles, count in _test_sets(tests):

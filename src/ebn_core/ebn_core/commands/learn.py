@@ -14,12 +14,12 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from ebn_core.demonstration import SKILLS
-from ebn_core.discretize import DiscretizationError
-from ebn_core.effects import DEFAULT_THRESHOLD
-from ebn_core.fuzzy import DEFAULT_OVERLAP, FuzzyError
-from ebn_core.goals import GoalsError, load_goals, resolve_goals_path
-from ebn_core.learn import METHODS, TREE, Learner, LearnError, LearnResult, load_demonstrations
+from ebn_core.ebn.goals import GoalsError, load_goals, resolve_goals_path
+from ebn_core.learning.discretize import DiscretizationError
+from ebn_core.learning.effects import DEFAULT_THRESHOLD
+from ebn_core.learning.fuzzy import DEFAULT_OVERLAP, FuzzyError
+from ebn_core.learning.learner import METHODS, TREE, Learner, LearnError, LearnResult, load_demonstrations
+from ebn_core.worlds.demonstration import SKILLS
 
 EXIT_SKIPPED = 3
 
@@ -140,8 +140,8 @@ def _print_text(data: dict[str, Any], outputs: list[str]) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Learn a network from bags; see the module docstring for the exit status."""
-    from ebn_core.network_file import save_network
-    from ebn_core.tree import save_tree
+    from ebn_core.ebn.network_file import save_network
+    from ebn_core.learning.tree import save_tree
 
     outputs = [Path(args.output)] + ([Path(args.tree_out)] if args.tree_out else [])
     for output in outputs:

@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 from types import FrameType
 
-from ebn_core.protocol import EXP2_TRAIN_DEMONSTRATIONS
+from ebn_core.worlds.protocol import EXP2_TRAIN_DEMONSTRATIONS
 
 RECORDABLE: tuple[str, ...] = ("exp1", "exp2")
 
@@ -60,9 +60,9 @@ class _StopRequest:
 
 def run(args: argparse.Namespace) -> int:
     """Record the demonstrations; exit status 0, or 1 on a usage error."""
-    from ebn_core.bags import BagError, demonstration_bag_name, write_demonstration_bag
-    from ebn_core.episode import record_demonstrations
-    from ebn_core.scenarios import DEFAULT_COUNTS, TRAIN, ScenarioError
+    from ebn_core.io.bags import BagError, demonstration_bag_name, write_demonstration_bag
+    from ebn_core.worlds.episode import record_demonstrations
+    from ebn_core.worlds.scenarios import DEFAULT_COUNTS, TRAIN, ScenarioError
 
     total = DEFAULT_COUNTS[(args.experiment, TRAIN)] if args.n is None else args.n
     if total < 1:

@@ -43,12 +43,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Draw; exit status 0, or 1 with a one-line message on a bad bag or situation."""
-    from ebn_core.bags import BagError, read_demonstration_bag
-    from ebn_core.demonstration import Demonstration
-    from ebn_core.episode import run_episode
-    from ebn_core.render import animate_demonstration, render_demonstration, render_situation
-    from ebn_core.scenarios import ScenarioError, situation
-    from ebn_core.teacher import Teacher, teacher_seed
+    from ebn_core.analysis.render import animate_demonstration, render_demonstration, render_situation
+    from ebn_core.io.bags import BagError, read_demonstration_bag
+    from ebn_core.worlds.demonstration import Demonstration
+    from ebn_core.worlds.episode import run_episode
+    from ebn_core.worlds.scenarios import ScenarioError, situation
+    from ebn_core.worlds.teacher import Teacher, teacher_seed
 
     if (args.bag is None) == (args.experiment is None):
         print("ebn render: give either a BAG or --experiment (with --split, --index)", file=sys.stderr)

@@ -10,7 +10,7 @@ import json
 import sys
 from pathlib import Path
 
-from ebn_core.replay import DEFAULT_TOP_MODULES
+from ebn_core.analysis.replay import DEFAULT_TOP_MODULES
 
 EXIT_SKIPPED = 3
 
@@ -38,9 +38,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Replay bags through a network; see the module docstring for the exit status."""
-    from ebn_core.learn import load_demonstrations
-    from ebn_core.network_file import NetworkFileError, load_network
-    from ebn_core.replay import plot_replay, replay
+    from ebn_core.analysis.replay import plot_replay, replay
+    from ebn_core.ebn.network_file import NetworkFileError, load_network
+    from ebn_core.learning.learner import load_demonstrations
 
     try:
         network = load_network(args.network)

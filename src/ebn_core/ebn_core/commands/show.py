@@ -12,9 +12,9 @@ import math
 import sys
 from collections.abc import Iterable
 
-from ebn_core.links import LINK_KINDS, build_links
-from ebn_core.network import GLOBAL_RESOURCE, Literal, Network, Parameters
-from ebn_core.network_file import NetworkFileError, load_network
+from ebn_core.ebn.links import LINK_KINDS, build_links
+from ebn_core.ebn.network import GLOBAL_RESOURCE, Literal, Network, Parameters
+from ebn_core.ebn.network_file import NetworkFileError, load_network
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

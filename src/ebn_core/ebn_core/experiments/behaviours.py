@@ -16,10 +16,10 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Final
 
-from ebn_core.demonstration import Demonstration, Situation
+from ebn_core.ebn.network import Literal, Network, Proposition, Trapezoid
 from ebn_core.experiments.plan import Job, Settings, exp2_size_for_combination, training_sizes, variant
-from ebn_core.network import Literal, Network, Proposition, Trapezoid
-from ebn_core.protocol import EXP3_IMPORTANCE
+from ebn_core.worlds.demonstration import Demonstration, Situation
+from ebn_core.worlds.protocol import EXP3_IMPORTANCE
 
 # The scripted teacher acting as a test behaviour is seeded apart from the teachers that
 # recorded the training sets: base seed TEST_TEACHER_BASE + training seed, then per situation.
@@ -48,7 +48,7 @@ def demonstrations(
     experiment: str, count: int, seed: int, resources: int, settings: Settings
 ) -> list[Demonstration]:
     """The first ``count`` demonstrations of the teacher with ``seed`` on a training set."""
-    from ebn_core.episode import record_demonstrations
+    from ebn_core.worlds.episode import record_demonstrations
 
     key = (experiment, seed, resources)
     cached = _DEMONSTRATIONS.get(key)
@@ -75,7 +75,7 @@ def _same_policy(policy: Any) -> Callable[[Situation], Any]:
 
 def network_info(network: Network) -> dict[str, float]:
     """Modules, propositions and links of a network."""
-    from ebn_core.links import build_links
+    from ebn_core.ebn.links import build_links
 
     return {
         "modules": float(len(network.modules)),
@@ -97,7 +97,7 @@ def learn(
     key = (training_experiment, method, discretization, resources, size, seed, settings.quick)
     if key in _LEARNED:
         return _LEARNED[key]
-    from ebn_core.learn import Learner
+    from ebn_core.learning.learner import Learner
 
     training = demonstrations(training_experiment, size, seed, resources, settings)
     start = time.perf_counter()
@@ -115,13 +115,13 @@ def learn(
 
 
 def _network_policy(network: Network) -> Any:
-    from ebn_core.policy import NetworkPolicy
+    from ebn_core.ebn.policy import NetworkPolicy
 
     return NetworkPolicy(network)
 
 
 def _teacher_factory(seed: int) -> Callable[[Situation], Any]:
-    from ebn_core.teacher import Teacher, teacher_seed
+    from ebn_core.worlds.teacher import Teacher, teacher_seed
 
     def make(situation: Situation) -> Any:
         teacher = Teacher(
@@ -139,11 +139,11 @@ def build_behaviour(job: Job, settings: Settings) -> Behaviour:
     if spec.kind == "teacher":
         return Behaviour(_teacher_factory(job.training_seed))
     if spec.kind == "chaser":
-        from ebn_core.baselines import BallChaser
+        from ebn_core.learning.baselines import BallChaser
 
         return Behaviour(_same_policy(BallChaser()))
     if spec.kind in ("knn", "mlp"):
-        from ebn_core.baselines import fit_knn, fit_mlp
+        from ebn_core.learning.baselines import fit_knn, fit_mlp
 
         training = demonstrations(training_experiment, job.training_size, job.training_seed, 1, settings)
         start = time.perf_counter()
@@ -162,7 +162,7 @@ def build_behaviour(job: Job, settings: Settings) -> Behaviour:
         settings,
     )
     if spec.kind == "tree":
-        from ebn_core.tree import TreePolicy
+        from ebn_core.learning.tree import TreePolicy
 
         tree_policy = TreePolicy(result.tree)
         info = {"learn_time_s": elapsed, "modules": float(len(result.network.modules))}
@@ -172,7 +172,7 @@ def build_behaviour(job: Job, settings: Settings) -> Behaviour:
 
 
 def _combined(job: Job, settings: Settings) -> Behaviour:
-    from ebn_core.combine import combine_networks
+    from ebn_core.ebn.combine import combine_networks
 
     spec = variant(job.experiment, job.variant)
     go_to_ball, first = learn(

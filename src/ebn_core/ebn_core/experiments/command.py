@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from ebn_core.experiments.plan import EXPERIMENTS, PlanError, Settings
-from ebn_core.protocol import MIN_TRAINING_SEEDS, TEST_SITUATIONS, TEST_SITUATIONS_EXTENDED
+from ebn_core.worlds.protocol import MIN_TRAINING_SEEDS, TEST_SITUATIONS, TEST_SITUATIONS_EXTENDED
 
 CHOICES = (*EXPERIMENTS, "all")
 QUICK_TESTS = 10

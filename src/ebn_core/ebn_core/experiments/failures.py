@@ -20,8 +20,8 @@ from typing import Final
 
 import numpy as np
 
-from ebn_core.demonstration import COLLISION, SUCCESS, Demonstration
-from ebn_core.protocol import WALK_STEP_MM
+from ebn_core.worlds.demonstration import COLLISION, SUCCESS, Demonstration
+from ebn_core.worlds.protocol import WALK_STEP_MM
 
 WINDOW_STEPS: Final = 60
 STUCK_TRAVEL_FRACTION: Final = 0.25

@@ -11,8 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Final
 
-from ebn_core.demonstration import AVOID_OBSTACLE, BOTH, GO_TO_BALL
-from ebn_core.protocol import (
+from ebn_core.worlds.demonstration import AVOID_OBSTACLE, BOTH, GO_TO_BALL
+from ebn_core.worlds.protocol import (
     EXP1_DEMONSTRATION_COUNTS,
     EXP1_TABLE_COUNTS,
     EXP2_TRAIN_DEMONSTRATIONS,

@@ -29,7 +29,6 @@ from typing import Any, Final, TextIO
 
 import numpy as np
 
-from ebn_core.demonstration import Demonstration, Pose, Situation
 from ebn_core.experiments.behaviours import Behaviour, build_behaviour
 from ebn_core.experiments.failures import FAILURE_CLASSES, classify_failure
 from ebn_core.experiments.plan import (
@@ -42,6 +41,7 @@ from ebn_core.experiments.plan import (
     test_count,
     variant,
 )
+from ebn_core.worlds.demonstration import Demonstration, Pose, Situation
 
 RESULTS_FILE: Final = "results.csv"
 JOBS_FILE: Final = "jobs.csv"
@@ -137,7 +137,7 @@ class _TimedPolicy:
 
 def test_situations(experiment: str, settings: Settings, obstacles: int) -> list[Situation]:
     """The test situations of an experiment (experiment 4's are experiment 1's, noise apart)."""
-    from ebn_core.scenarios import situations
+    from ebn_core.worlds.scenarios import situations
 
     count = test_count(experiment, settings)
     if experiment == "exp3":
@@ -147,7 +147,7 @@ def test_situations(experiment: str, settings: Settings, obstacles: int) -> list
 
 def run_job(job: Job, settings: Settings) -> JobResult:
     """Learn a job's behaviour and execute it on all its test situations."""
-    from ebn_core.episode import run_episode
+    from ebn_core.worlds.episode import run_episode
 
     behaviour: Behaviour = build_behaviour(job, settings)
     all_conditions = conditions(job.experiment, settings)
@@ -297,8 +297,8 @@ def run_jobs(
 
 
 def wilson(successes: int, trials: int) -> tuple[float, float]:
-    """The 95 % Wilson score interval (from :mod:`ebn_core.statistics`)."""
-    from ebn_core.statistics import wilson_interval
+    """The 95 % Wilson score interval (from :mod:`ebn_core.analysis.statistics`)."""
+    from ebn_core.analysis.statistics import wilson_interval
 
     low, high = wilson_interval(successes, trials)
     return float(low), float(high)
@@ -390,7 +390,7 @@ def _demonstration_to_json(demonstration: Demonstration) -> dict[str, Any]:
 
 def demonstration_from_json(data: dict[str, Any]) -> Demonstration:
     """Inverse of the example files' encoding (used by the report to render the examples)."""
-    from ebn_core.actions import Command
+    from ebn_core.worlds.actions import Command
 
     fields = dict(data["situation"])
     fields["robot"] = Pose(**fields["robot"])

@@ -13,8 +13,8 @@ from typing import Final
 import numpy as np
 import numpy.typing as npt
 
-from ebn_core.actions import Command
-from ebn_core.protocol import PERCEPT_NAMES
+from ebn_core.worlds.actions import Command
+from ebn_core.worlds.protocol import PERCEPT_NAMES
 
 SUCCESS: Final = "success"
 COLLISION: Final = "collision"
@@ -67,7 +67,7 @@ class Demonstration:
     """One episode from a situation's start to its end, as the robot lived it.
 
     ``percepts`` has one row per step plus the final one (``steps + 1`` rows, columns in
-    :data:`ebn_core.protocol.PERCEPT_NAMES` order): row t is what the robot perceived before the
+    :data:`ebn_core.worlds.protocol.PERCEPT_NAMES` order): row t is what the robot perceived before the
     command of step t, the last row what it perceived when the episode ended. ``poses`` holds the
     ground truth (x, y, heading) on the same rows. ``seed`` is the seed of the policy that acted
     (the teacher's, or the noise seed of an executed network).

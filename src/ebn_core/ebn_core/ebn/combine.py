@@ -3,7 +3,7 @@
 Extended Behavior Networks are built to pursue several goals: the combined network has one
 vocabulary (the union of both networks' propositions), both networks' goals (with the importance
 the user gives each), all competence modules and the union of the resources. Links are never
-stored: they are rebuilt from the structure (:func:`ebn_core.links.build_links`), so a module of
+stored: they are rebuilt from the structure (:func:`ebn_core.ebn.links.build_links`), so a module of
 one skill links to the other skill's goal exactly when one of its effects is a literal of it.
 
 Names: module names are prefixed with their network's skill (its first goal's name), e.g.
@@ -17,8 +17,8 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import replace
 
-from ebn_core.links import build_links
-from ebn_core.network import CompetenceModule, Effect, Goal, Literal, Network, Proposition, Resource
+from ebn_core.ebn.links import build_links
+from ebn_core.ebn.network import CompetenceModule, Effect, Goal, Literal, Network, Proposition, Resource
 
 
 class CombineError(ValueError):

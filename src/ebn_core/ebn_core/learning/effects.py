@@ -25,7 +25,7 @@ from typing import Final
 import numpy as np
 import numpy.typing as npt
 
-from ebn_core.network import Effect, Literal
+from ebn_core.ebn.network import Effect, Literal
 
 # A fifth of full truth: low enough that T sees a proposition entering a soft edge (so a turn gets
 # credit for bringing the ball into the goal's bearing even when another cut is crossed later),

@@ -1,4 +1,4 @@
-"""The network file: a versioned, human-readable YAML form of a :class:`~ebn_core.network.Network`.
+"""The network file: a versioned, human-readable YAML form of a :class:`~ebn_core.ebn.network.Network`.
 
 Layout (version 1)::
 
@@ -37,8 +37,7 @@ from typing import Any, Final, TypeVar
 
 import yaml
 
-from ebn_core.actions import ACTIONS
-from ebn_core.network import (
+from ebn_core.ebn.network import (
     GLOBAL_RESOURCE,
     CompetenceModule,
     Effect,
@@ -50,8 +49,9 @@ from ebn_core.network import (
     Resource,
     Trapezoid,
 )
-from ebn_core.protocol import PERCEPT_NAMES
-from ebn_core.yaml_files import parse_yaml, read_text
+from ebn_core.io.yaml_files import parse_yaml, read_text
+from ebn_core.worlds.actions import ACTIONS
+from ebn_core.worlds.protocol import PERCEPT_NAMES
 
 FORMAT_NAME: Final = "ebn-network"
 FORMAT_VERSION: Final = 1

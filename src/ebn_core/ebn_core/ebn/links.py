@@ -22,7 +22,7 @@ from typing import Final
 import numpy as np
 import numpy.typing as npt
 
-from ebn_core.network import Literal, Network
+from ebn_core.ebn.network import Literal, Network
 
 GOAL: Final = "goal"
 PROTECTED_GOAL: Final = "protected_goal"

@@ -3,7 +3,7 @@
 The canonical perceived state of a step is Cartesian, in the robot frame ``base_link`` (REP 103:
 metres, x forward, y left), float64: the ball's position and each perceived obstacle's position.
 :func:`percepts_from_positions` is the ONE function that turns it into the percepts, in
-:data:`~ebn_core.protocol.PERCEPT_NAMES` order:
+:data:`~ebn_core.worlds.protocol.PERCEPT_NAMES` order:
 
 - ``ball.distance`` = hypot(x, y) * 1000 (mm, centre to centre);
 - ``ball.bearing`` = degrees(atan2(y, x)), in (-180, 180];
@@ -36,7 +36,7 @@ from typing import Final
 import numpy as np
 import numpy.typing as npt
 
-from ebn_core.protocol import (
+from ebn_core.worlds.protocol import (
     NO_OBSTACLE_BEARING_DEG,
     NO_OBSTACLE_DISTANCE_MM,
     NOISE_BEARING_SCALE_DEG,

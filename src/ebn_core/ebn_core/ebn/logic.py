@@ -14,8 +14,8 @@ from typing import Final
 import numpy as np
 import numpy.typing as npt
 
-from ebn_core.network import Literal, Proposition, Trapezoid
-from ebn_core.protocol import PERCEPT_NAMES
+from ebn_core.ebn.network import Literal, Proposition, Trapezoid
+from ebn_core.worlds.protocol import PERCEPT_NAMES
 
 T_NORMS: Final = ("min", "product")
 

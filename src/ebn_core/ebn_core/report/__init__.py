@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Final
 
+from ebn_core.analysis.statistics import mcnemar_exact, mcnemar_mid_p
 from ebn_core.experiments.failures import FAILURE_CLASSES
 from ebn_core.experiments.plan import DEFAULT_DISCRETIZATION, EXPERIMENTS
 from ebn_core.experiments.runner import (
@@ -28,7 +29,7 @@ from ebn_core.experiments.runner import (
     SUMMARY_FILE,
     demonstration_from_json,
 )
-from ebn_core.protocol import (
+from ebn_core.worlds.protocol import (
     EXP1_TABLE_COUNTS,
     EXP3_SITUATIONS,
     PAPER_EXP1_COMPETENCES,
@@ -37,7 +38,6 @@ from ebn_core.protocol import (
     PAPER_EXP3_SUCCESS,
     PAPER_EXP4_EBN_AT_15_PERCENT,
 )
-from ebn_core.statistics import mcnemar_exact, mcnemar_mid_p
 
 SIGNIFICANCE: Final = 0.05
 GOALS: Final = {
@@ -950,7 +950,7 @@ def _section_failures(found: dict[str, ExperimentResults], figures: Path, relati
         )
     lines += ["Failed episodes by class (all sizes, seeds and conditions of each behaviour):", ""]
     lines += _table(["experiment", "behaviour", "episodes", *FAILURE_CLASSES], rows)
-    from ebn_core.render import render_demonstration
+    from ebn_core.analysis.render import render_demonstration
 
     shown = 0
     for failure in FAILURE_CLASSES:

@@ -30,8 +30,8 @@ from typing import Any, Final
 import numpy as np
 import numpy.typing as npt
 
-from ebn_core.protocol import PERCEPT_NAMES
-from ebn_core.yaml_files import read_yaml
+from ebn_core.io.yaml_files import read_yaml
+from ebn_core.worlds.protocol import PERCEPT_NAMES
 
 EXPERT: Final = "expert"
 MDLP: Final = "mdlp"

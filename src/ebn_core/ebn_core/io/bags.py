@@ -1,6 +1,6 @@
 """Demonstrations as rosbag2 bags: one directory per demonstration (metadata.yaml v9 + zstd MCAP).
 
-A bag holds exactly the topics, types and frames of :mod:`ebn_core.topics`, serialized as CDR with
+A bag holds exactly the topics, types and frames of :mod:`ebn_core.io.wire`, serialized as CDR with
 the rosbags typestore of ROS 2 Jazzy, so ``ros2 bag play`` and Foxglove read it and the teach node
 records the same layout from raw subscriptions (:class:`DemonstrationBagWriter.add_raw`):
 
@@ -11,9 +11,10 @@ records the same layout from raw subscriptions (:class:`DemonstrationBagWriter.a
 - ``custom_data``: skill, seed, resources, teacher, outcome and ``metadata.<key>`` entries.
 
 The reader groups percept messages by stamp, matches commands to percepts by ``header.stamp`` and
-recomputes the percepts from the stored positions with :func:`ebn_core.percepts.percepts_from_positions`
-(bit-identical). A bag without an end of episode (an interrupted recording) is rejected with a
-:class:`BagError`, as is one that is unreadable, truncated, lacks a topic or has a wrong type.
+recomputes the percepts from the stored positions with
+:func:`ebn_core.worlds.percepts.percepts_from_positions` (bit-identical). A bag without an end of
+episode (an interrupted recording) is rejected with a :class:`BagError`, as is one that is
+unreadable, truncated, lacks a topic or has a wrong type.
 """
 
 from __future__ import annotations
@@ -31,10 +32,7 @@ from typing import Any, Final
 import numpy as np
 import yaml
 
-from ebn_core.actions import Command
-from ebn_core.demonstration import Demonstration, Situation
-from ebn_core.percepts import Point, percepts_from_positions
-from ebn_core.topics import (
+from ebn_core.io.wire import (
     BALL_TOPIC,
     BASE_FRAME,
     CMD_VEL_TOPIC,
@@ -53,7 +51,6 @@ from ebn_core.topics import (
     episode_end_values,
     episode_start_values,
     outcome_from_values,
-    pose_from_odometry,
     resources_from_values,
     situation_from_values,
     stamp_from_sec_nanosec,
@@ -61,7 +58,11 @@ from ebn_core.topics import (
     step_stamp_ns,
     twist_from_command,
 )
-from ebn_core.world import World
+from ebn_core.worlds.actions import Command
+from ebn_core.worlds.demonstration import Demonstration, Situation
+from ebn_core.worlds.field import World
+from ebn_core.worlds.geometry import pose_from_odometry
+from ebn_core.worlds.percepts import Point, percepts_from_positions
 
 SCRIPTED_TEACHER: Final = "scripted"
 # custom_data entry: SHA-256 over the sorted per-message digests (topic, stamp, CDR bytes). rosbags

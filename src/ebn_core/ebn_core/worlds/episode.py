@@ -1,10 +1,10 @@
 """The episode runner: any policy runs a situation to its end and returns the record of it.
 
 A policy is a callable from percepts (a float64 array of shape (4,), PERCEPT_NAMES order) to a
-:class:`~ebn_core.actions.Command`, with an optional ``reset(situation)`` called before the first
+:class:`~ebn_core.worlds.actions.Command`, with an optional ``reset(situation)`` called before the first
 step. A policy whose ``uses_exact_percepts`` attribute is true (the scripted teacher) is given the
 exact percepts; every other policy (a network, a decision tree, a baseline) the perceived ones,
-noisy in experiment 4. The record (:class:`~ebn_core.demonstration.Demonstration`) holds what the
+noisy in experiment 4. The record (:class:`~ebn_core.worlds.demonstration.Demonstration`) holds what the
 robot perceived either way (or the exact percepts, with ``record_exact``).
 """
 
@@ -16,11 +16,11 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 import numpy.typing as npt
 
-from ebn_core.actions import Command
-from ebn_core.demonstration import Demonstration, Situation
-from ebn_core.scenarios import TRAIN, situations
-from ebn_core.teacher import Teacher, teacher_seed
-from ebn_core.world import World
+from ebn_core.worlds.actions import Command
+from ebn_core.worlds.demonstration import Demonstration, Situation
+from ebn_core.worlds.field import World
+from ebn_core.worlds.scenarios import TRAIN, situations
+from ebn_core.worlds.teacher import Teacher, teacher_seed
 
 
 @runtime_checkable
@@ -54,11 +54,11 @@ def run_episode(
         seed: The perception noise seed; also the record's seed unless the policy has an int ``seed``
             attribute (the teacher's seed names a demonstration).
         noise_ratio: The noise ratio; None takes the situation's.
-        resources: 1 or 2 (see :class:`~ebn_core.world.World`).
+        resources: 1 or 2 (see :class:`~ebn_core.worlds.field.World`).
         record_exact: Record the exact percepts instead of the perceived ones.
 
     Returns:
-        The episode as a :class:`~ebn_core.demonstration.Demonstration`.
+        The episode as a :class:`~ebn_core.worlds.demonstration.Demonstration`.
     """
     world = World(situation, noise_ratio=noise_ratio, noise_seed=seed, resources=resources)
     reset = getattr(policy, "reset", None)

@@ -1,8 +1,8 @@
 """A network as a behaviour: percepts in, one command out (the one adapter everyone uses).
 
 The executor node, ``ebn replay`` and the experiments all run a network through
-:class:`NetworkPolicy`: percepts -> truth values (:class:`~ebn_core.logic.TruthFunction`) -> one
-control tick (:class:`~ebn_core.engine.Engine`) -> the actions of the modules that ran.
+:class:`NetworkPolicy`: percepts -> truth values (:class:`~ebn_core.ebn.logic.TruthFunction`) -> one
+control tick (:class:`~ebn_core.ebn.engine.Engine`) -> the actions of the modules that ran.
 """
 
 from __future__ import annotations
@@ -12,11 +12,11 @@ from collections.abc import Mapping
 import numpy as np
 import numpy.typing as npt
 
-from ebn_core.actions import IDLE, TURN_LEFT, TURN_RIGHT, WALK, Command
-from ebn_core.demonstration import Situation
-from ebn_core.engine import Engine, Tick
-from ebn_core.logic import TruthFunction
-from ebn_core.network import Network, Parameters
+from ebn_core.ebn.engine import Engine, Tick
+from ebn_core.ebn.logic import TruthFunction
+from ebn_core.ebn.network import Network, Parameters
+from ebn_core.worlds.actions import IDLE, TURN_LEFT, TURN_RIGHT, WALK, Command
+from ebn_core.worlds.demonstration import Situation
 
 
 class NetworkPolicy:
@@ -48,7 +48,7 @@ class NetworkPolicy:
     def __call__(self, percepts: npt.ArrayLike, extra: Mapping[str, float] | None = None) -> Command:
         """The command for one percept vector (protocol order); idle when percepts are not finite.
 
-        A vector of the wrong shape raises :class:`~ebn_core.logic.LogicError` (a programming
+        A vector of the wrong shape raises :class:`~ebn_core.ebn.logic.LogicError` (a programming
         error, unlike a lost percept).
 
         ``extra`` gives the truth of propositions that have no membership (0 when absent).

@@ -16,8 +16,15 @@ from typing import Any, Final
 import numpy as np
 import numpy.typing as npt
 
-from ebn_core.demonstration import AVOID_OBSTACLE, COLLISION, SUCCESS, TIMEOUT, Demonstration, Situation
-from ebn_core.protocol import (
+from ebn_core.worlds.demonstration import (
+    AVOID_OBSTACLE,
+    COLLISION,
+    SUCCESS,
+    TIMEOUT,
+    Demonstration,
+    Situation,
+)
+from ebn_core.worlds.protocol import (
     AVOID_OBSTACLE_DISTANCE_MM,
     BALL_RADIUS_MM,
     GO_TO_BALL_DISTANCE_MM,

@@ -8,15 +8,15 @@ The pipeline, one stage per module:
    mapping of effects to parallel actions, and so does this learner — both actions are credited
    with the step's change. Idle steps give no pair but still count as time for T.
 2. **discretize** — Fayyad–Irani MDLP of each percept against the steps' command labels
-   (:mod:`ebn_core.discretize`), or the expert's file; only the percepts the goals file names
+   (:mod:`ebn_core.learning.discretize`), or the expert's file; only the percepts the goals file names
    as the skill's are split (all four by default).
 3. **fuzzy** — intervals -> propositions with soft edges; the state l_t is the best-matching
-   interval of each split percept (eq. 6, :mod:`ebn_core.fuzzy`).
+   interval of each split percept (eq. 6, :mod:`ebn_core.learning.fuzzy`).
 4. **modules** — ``tree``: an entropy decision tree over l_t (one per resource with two resources:
    translation decides walk or not, rotation a turn or not), each root-to-leaf path one competence
-   module (:mod:`ebn_core.tree`); ``trivial``: one module per distinct (l_t, b_t).
+   module (:mod:`ebn_core.learning.tree`); ``trivial``: one module per distinct (l_t, b_t).
 5. **effects** — T over the vocabulary of the preconditions plus the goals' propositions, and each
-   effect's probability over D_k (:mod:`ebn_core.effects`).
+   effect's probability over D_k (:mod:`ebn_core.learning.effects`).
 6. **network** — goals from the goals file, resources, the paper's parameters.
 
 :class:`Learner` is configured in its constructor and fitted on demonstrations, in the manner of
@@ -37,23 +37,30 @@ from typing import Any, Final
 import numpy as np
 import numpy.typing as npt
 
-from ebn_core.actions import TURN_LEFT, TURN_RIGHT, WALK, Command
-from ebn_core.demonstration import Demonstration
-from ebn_core.discretize import (
+from ebn_core.ebn.goals import GoalSet, load_goals
+from ebn_core.ebn.links import build_links
+from ebn_core.ebn.logic import TruthFunction
+from ebn_core.ebn.network import CompetenceModule, Literal, Network, Parameters, Proposition, Resource
+from ebn_core.learning.discretize import (
     MDLP,
     Discretization,
     PerceptIntervals,
     load_discretization,
     mdlp_discretization,
 )
-from ebn_core.effects import DEFAULT_THRESHOLD, effect_probabilities, effects_of, transitions
-from ebn_core.fuzzy import DEFAULT_OVERLAP, FuzzyVocabulary, fuzzify
-from ebn_core.goals import GoalSet, load_goals
-from ebn_core.links import build_links
-from ebn_core.logic import TruthFunction
-from ebn_core.network import CompetenceModule, Literal, Network, Parameters, Proposition, Resource
-from ebn_core.protocol import PERCEPT_NAMES
-from ebn_core.tree import DEFAULT_FOLDS, DEFAULT_LEAF_SIZES, NO_ACTION, FittedTree, LearnedTree, fit_tree
+from ebn_core.learning.effects import DEFAULT_THRESHOLD, effect_probabilities, effects_of, transitions
+from ebn_core.learning.fuzzy import DEFAULT_OVERLAP, FuzzyVocabulary, fuzzify
+from ebn_core.learning.tree import (
+    DEFAULT_FOLDS,
+    DEFAULT_LEAF_SIZES,
+    NO_ACTION,
+    FittedTree,
+    LearnedTree,
+    fit_tree,
+)
+from ebn_core.worlds.actions import TURN_LEFT, TURN_RIGHT, WALK, Command
+from ebn_core.worlds.demonstration import Demonstration
+from ebn_core.worlds.protocol import PERCEPT_NAMES
 
 TREE: Final = "tree"
 TRIVIAL: Final = "trivial"
@@ -496,7 +503,7 @@ def load_demonstrations(
     Returns the demonstrations read and the skipped files with a one-line reason each (unreadable,
     truncated, missing topic, a different ``skill`` than asked for, no steps).
     """
-    from ebn_core.bags import BagError, read_demonstration_bag  # the bag reader pulls in rosbags
+    from ebn_core.io.bags import BagError, read_demonstration_bag  # the bag reader pulls in rosbags
 
     demonstrations: list[Demonstration] = []
     skipped: list[tuple[str, str]] = []

@@ -33,10 +33,10 @@ import numpy.typing as npt
 from sklearn.model_selection import GroupKFold
 from sklearn.tree import DecisionTreeClassifier
 
-from ebn_core.actions import Command
-from ebn_core.demonstration import Situation
-from ebn_core.discretize import PerceptIntervals
-from ebn_core.protocol import PERCEPT_NAMES
+from ebn_core.learning.discretize import PerceptIntervals
+from ebn_core.worlds.actions import Command
+from ebn_core.worlds.demonstration import Situation
+from ebn_core.worlds.protocol import PERCEPT_NAMES
 
 TREE_FORMAT: Final = "ebn-tree"
 TREE_VERSION: Final = 1

@@ -25,8 +25,8 @@ from typing import Final
 
 import numpy as np
 
-from ebn_core.demonstration import AVOID_OBSTACLE, BOTH, GO_TO_BALL, Pose, Situation
-from ebn_core.protocol import (
+from ebn_core.worlds.demonstration import AVOID_OBSTACLE, BOTH, GO_TO_BALL, Pose, Situation
+from ebn_core.worlds.protocol import (
     BALL_RADIUS_MM,
     EXP1_TEST_BALL_X_MM,
     EXP1_TEST_BALL_Y_MM,

@@ -25,10 +25,10 @@ from typing import Final
 
 import numpy as np
 
-from ebn_core.actions import Command
-from ebn_core.demonstration import AVOID_OBSTACLE, BOTH, GO_TO_BALL, SKILLS, Situation
-from ebn_core.percepts import PerceptVector
-from ebn_core.protocol import (
+from ebn_core.worlds.actions import Command
+from ebn_core.worlds.demonstration import AVOID_OBSTACLE, BOTH, GO_TO_BALL, SKILLS, Situation
+from ebn_core.worlds.percepts import PerceptVector
+from ebn_core.worlds.protocol import (
     TEACHER_AVOID_BEARING_DEG,
     TEACHER_AVOID_DISTANCE_MM,
     TEACHER_COMBINE_MAX_BEARING_DEG,

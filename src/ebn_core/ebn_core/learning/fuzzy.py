@@ -23,10 +23,10 @@ from typing import Final
 import numpy as np
 import numpy.typing as npt
 
-from ebn_core.discretize import Discretization, PerceptIntervals
-from ebn_core.logic import trapezoid_membership
-from ebn_core.network import Proposition, Trapezoid
-from ebn_core.protocol import PERCEPT_NAMES
+from ebn_core.ebn.logic import trapezoid_membership
+from ebn_core.ebn.network import Proposition, Trapezoid
+from ebn_core.learning.discretize import Discretization, PerceptIntervals
+from ebn_core.worlds.protocol import PERCEPT_NAMES
 
 DEFAULT_OVERLAP: Final = 0.2
 _MIN_HALF_WIDTH: Final = 1e-6  # a crisp edge still needs a > b - 0 so a value on the cut splits 1/2 : 1/2

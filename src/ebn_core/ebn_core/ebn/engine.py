@@ -6,7 +6,7 @@ or in place with ``Parameters.synchronous=False``), each followed by one resourc
 the first pass in which a module runs. Activations and thresholds persist from tick to tick until
 :meth:`Engine.reset`.
 
-The arithmetic is done in the same order as :mod:`ebn_core.reference_engine` (the oracle of the
+The arithmetic is done in the same order as :mod:`ebn_core.ebn.reference_engine` (the oracle of the
 tests), so both give the same numbers and, above all, the same strongest path when two
 contributions are equally strong.
 """
@@ -22,9 +22,9 @@ from typing import Any, Final
 import numpy as np
 import numpy.typing as npt
 
-from ebn_core.links import Links, build_links
-from ebn_core.logic import check_t_norm
-from ebn_core.network import GLOBAL_RESOURCE, Literal, Network, Parameters
+from ebn_core.ebn.links import Links, build_links
+from ebn_core.ebn.logic import check_t_norm
+from ebn_core.ebn.network import GLOBAL_RESOURCE, Literal, Network, Parameters
 
 try:
     from numba import njit
@@ -472,9 +472,9 @@ def _switches(parameters: Parameters) -> npt.NDArray[np.bool_]:
 class Engine:
     """Runs one Extended Behavior Network: truth values in, the modules that run out.
 
-    The network is compiled to arrays once (links from :func:`ebn_core.links.build_links`);
+    The network is compiled to arrays once (links from :func:`ebn_core.ebn.links.build_links`);
     ``parameters`` default to the network's own. Modules that declare no resource use the implicit
-    global resource (:data:`ebn_core.network.GLOBAL_RESOURCE`, unlimited capacity).
+    global resource (:data:`ebn_core.ebn.network.GLOBAL_RESOURCE`, unlimited capacity).
     """
 
     def __init__(self, network: Network, parameters: Parameters | None = None):
@@ -662,7 +662,7 @@ def warm_up() -> float:
     version and a fraction of a second afterwards. A node that must answer its first percepts in
     time calls it before it starts listening.
     """
-    from ebn_core.network import CompetenceModule, Effect, Goal, Proposition, Resource
+    from ebn_core.ebn.network import CompetenceModule, Effect, Goal, Proposition, Resource
 
     started = time.perf_counter()
     goal = Literal("done")

@@ -2,7 +2,7 @@
 
 Behaviour cloning on the raw percepts: a classifier from scikit-learn learns the teacher's command
 label from the four percepts of each step, and a policy maps the percepts of a step to the
-predicted :class:`~ebn_core.actions.Command`. Two classifiers are offered, k-nearest neighbours and
+predicted :class:`~ebn_core.worlds.actions.Command`. Two classifiers are offered, k-nearest neighbours and
 a small multi-layer perceptron, both seeded. They are fitted with scikit-learn; the per-step
 prediction reuses the fitted arrays in plain numpy, because scikit-learn's ``predict`` costs
 hundreds of microseconds per call for a single row, which would dominate an experiment of a
@@ -28,9 +28,9 @@ from sklearn.neighbors import KNeighborsClassifier
 from sklearn.neural_network import MLPClassifier
 from sklearn.preprocessing import StandardScaler
 
-from ebn_core.actions import IDLE, Command
-from ebn_core.demonstration import Demonstration, Situation
-from ebn_core.protocol import TEACHER_TOLERANCE_DEG
+from ebn_core.worlds.actions import IDLE, Command
+from ebn_core.worlds.demonstration import Demonstration, Situation
+from ebn_core.worlds.protocol import TEACHER_TOLERANCE_DEG
 
 KNN_NEIGHBOURS: Final = 5
 MLP_HIDDEN_LAYERS: Final = (32, 32)

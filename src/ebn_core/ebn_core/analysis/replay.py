@@ -1,7 +1,7 @@
 """Replaying recorded demonstrations through a network offline (``ebn replay``).
 
 The network runs over a demonstration's recorded percepts step by step, exactly as in execution
-(one :class:`~ebn_core.policy.NetworkPolicy` per demonstration, activations and thresholds carried
+(one :class:`~ebn_core.ebn.policy.NetworkPolicy` per demonstration, activations and thresholds carried
 from step to step), but the world does not follow the network: every step shows the teacher's
 situation. For each step the network's command is compared with the teacher's; the report gives
 the agreement per demonstration and overall, a confusion matrix of command labels, and the traces
@@ -18,9 +18,9 @@ from typing import Any, Final
 import numpy as np
 import numpy.typing as npt
 
-from ebn_core.demonstration import Demonstration
-from ebn_core.network import Network, Parameters
-from ebn_core.policy import NetworkPolicy
+from ebn_core.ebn.network import Network, Parameters
+from ebn_core.ebn.policy import NetworkPolicy
+from ebn_core.worlds.demonstration import Demonstration
 
 DEFAULT_TOP_MODULES: Final = 6
 

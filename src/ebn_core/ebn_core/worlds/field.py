@@ -2,9 +2,9 @@
 
 Units of the protocol (mm, degrees) at the interface; inside, the world keeps its state in the
 units of ``/odom`` (metres and a yaw quaternion z, w with w >= 0), so that the ground truth a bag
-stores reads back bit-for-bit (:func:`ebn_core.topics.pose_from_odometry`). Every step it computes
+stores reads back bit-for-bit (:func:`ebn_core.io.wire.pose_from_odometry`). Every step it computes
 the exact Cartesian state in the robot frame (ball and obstacle centres in base_link, metres), the
-percepts from it with :func:`ebn_core.percepts.percepts_from_positions`, and the outcome from the
+percepts from it with :func:`ebn_core.worlds.percepts.percepts_from_positions`, and the outcome from the
 exact percepts. Only what the robot perceives (:meth:`World.observe`, :meth:`World.percepts`) is
 noisy; the draws are taken eagerly each step so a run's noise does not depend on who looked.
 
@@ -19,17 +19,23 @@ from typing import Final
 import numpy as np
 import numpy.typing as npt
 
-from ebn_core.actions import Command
-from ebn_core.demonstration import AVOID_OBSTACLE, COLLISION, SKILLS, SUCCESS, TIMEOUT, Pose, Situation
-from ebn_core.percepts import Percepts, Point, noise_draw_count, noisy_positions, percepts_from_positions
-from ebn_core.protocol import (
+from ebn_core.worlds.actions import Command
+from ebn_core.worlds.demonstration import AVOID_OBSTACLE, COLLISION, SKILLS, SUCCESS, TIMEOUT, Pose, Situation
+from ebn_core.worlds.geometry import pose_from_odometry, yaw_quaternion
+from ebn_core.worlds.percepts import (
+    Percepts,
+    Point,
+    noise_draw_count,
+    noisy_positions,
+    percepts_from_positions,
+)
+from ebn_core.worlds.protocol import (
     AVOID_OBSTACLE_DISTANCE_MM,
     GO_TO_BALL_BEARING_DEG,
     GO_TO_BALL_DISTANCE_MM,
     TURN_STEP_DEG,
     WALK_STEP_MM,
 )
-from ebn_core.topics import pose_from_odometry, yaw_quaternion
 
 _WALK_M: Final = WALK_STEP_MM / 1000.0
 _TURN_COS: Final = math.cos(math.radians(TURN_STEP_DEG) / 2.0)

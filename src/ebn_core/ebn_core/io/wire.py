@@ -25,10 +25,9 @@ import math
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Final
 
-from ebn_core.actions import Command
-from ebn_core.demonstration import OUTCOMES, SKILLS, Pose, Situation
-from ebn_core.percepts import wrap_degrees
-from ebn_core.protocol import STEP_PERIOD_S, TURN_STEP_DEG, WALK_STEP_MM
+from ebn_core.worlds.actions import Command
+from ebn_core.worlds.demonstration import OUTCOMES, SKILLS, Pose, Situation
+from ebn_core.worlds.protocol import STEP_PERIOD_S, TURN_STEP_DEG, WALK_STEP_MM
 
 BALL_TOPIC: Final = "/ball"
 OBSTACLES_TOPIC: Final = "/obstacles"
@@ -128,29 +127,6 @@ def stamp_to_sec_nanosec(stamp_ns: int) -> tuple[int, int]:
 def stamp_from_sec_nanosec(sec: int, nanosec: int) -> int:
     """A builtin_interfaces/Time as ns."""
     return int(sec) * 1_000_000_000 + int(nanosec)
-
-
-def yaw_quaternion(heading_deg: float) -> tuple[float, float]:
-    """The (z, w) of the yaw quaternion of a heading, with w >= 0 (the canonical sign)."""
-    half = math.radians(heading_deg) / 2.0
-    z, w = math.sin(half), math.cos(half)
-    return (-z, -w) if w < 0.0 else (z, w)
-
-
-def heading_from_quaternion(z: float, w: float) -> float:
-    """The heading in degrees, (-180, 180], of a yaw quaternion (z, w)."""
-    if w < 0.0:
-        z, w = -z, -w
-    return wrap_degrees(math.degrees(2.0 * math.atan2(z, w)))
-
-
-def pose_from_odometry(x_m: float, y_m: float, z: float, w: float) -> Pose:
-    """The protocol pose (mm, degrees) of an odometry pose (metres, yaw quaternion).
-
-    The world keeps its state in these units, so a pose read back from a bag's /odom is bit-for-bit
-    the pose the world recorded.
-    """
-    return Pose(x_m * 1000.0, y_m * 1000.0, heading_from_quaternion(z, w))
 
 
 def _situation_values(situation: Situation, resources: int) -> list[tuple[str, str]]:

@@ -35,9 +35,9 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from ebn_core.network import Goal, Literal, Proposition, Trapezoid
-from ebn_core.protocol import PERCEPT_NAMES
-from ebn_core.yaml_files import read_yaml
+from ebn_core.ebn.network import Goal, Literal, Proposition, Trapezoid
+from ebn_core.io.yaml_files import read_yaml
+from ebn_core.worlds.protocol import PERCEPT_NAMES
 
 
 class GoalsError(ValueError):

@@ -1,8 +1,8 @@
 """The Extended Behavior Network EBN = (G, M, R, Pi) as data (paper section 2, ``EBN_SPEC.md``).
 
 Pure data: propositions with their fuzzy membership over percepts, goals, competence modules,
-resources and the parameters Pi. The engine (:mod:`ebn_core.engine`) compiles a network into
-arrays; the network file (:mod:`ebn_core.network_file`) saves and loads it; the learner builds it.
+resources and the parameters Pi. The engine (:mod:`ebn_core.ebn.engine`) compiles a network into
+arrays; the network file (:mod:`ebn_core.ebn.network_file`) saves and loads it; the learner builds it.
 """
 
 from __future__ import annotations

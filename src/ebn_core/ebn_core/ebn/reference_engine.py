@@ -1,7 +1,7 @@
 """A plain implementation of ``EBN_SPEC.md``: dicts and loops, written to be read, not to be fast.
 
 It builds its own links and follows the spec line by line; the tests use it as the oracle of
-:class:`ebn_core.engine.Engine` (both agree to 1e-9 on random networks) and ``ebn bench engine``
+:class:`ebn_core.ebn.engine.Engine` (both agree to 1e-9 on random networks) and ``ebn bench engine``
 as the baseline. Products are written in the same order as the engine's (weight, then the truth
 factor, then the source's activation) so that both pick the same strongest path on exact ties.
 """
@@ -14,8 +14,8 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import numpy.typing as npt
 
-from ebn_core.engine import EngineError, Selection, Tick, check_parameters, goal_strength
-from ebn_core.network import GLOBAL_RESOURCE, Literal, Network, Parameters
+from ebn_core.ebn.engine import EngineError, Selection, Tick, check_parameters, goal_strength
+from ebn_core.ebn.network import GLOBAL_RESOURCE, Literal, Network, Parameters
 
 
 def select(
@@ -68,7 +68,7 @@ def select(
 
 
 class ReferenceEngine:
-    """Same interface as :class:`ebn_core.engine.Engine`, straight from the spec."""
+    """Same interface as :class:`ebn_core.ebn.engine.Engine`, straight from the spec."""
 
     def __init__(self, network: Network, parameters: Parameters | None = None):
         self.network = network

@@ -1,0 +1,31 @@
+"""Files and the wire: rosbag2 bags, the ROS wire format as plain values, user YAML files.
+
+Layer 2 (uses ``worlds``). Modules:
+
+- ``bags``: one rosbag2 (MCAP) directory per demonstration, written from raw CDR and read back
+  into :class:`~ebn_core.worlds.demonstration.Demonstration` with one-line :class:`BagError`.
+- ``wire``: topic names, message types, frames, stamps and the episode key-values (no rclpy).
+- ``yaml_files``: the one safe reader of user YAML files, with one-line errors.
+"""
+
+from __future__ import annotations
+
+from importlib import import_module
+from typing import Any
+
+_PUBLIC: dict[str, str] = {
+    "BagError": "bags",
+    "DemonstrationBagWriter": "bags",
+    "read_demonstration_bag": "bags",
+    "read_yaml": "yaml_files",
+    "write_demonstration_bag": "bags",
+}
+__all__ = sorted(_PUBLIC)
+
+
+def __getattr__(name: str) -> Any:
+    # Lazy re-export: importing the subpackage stays cheap (no numba, scikit-learn or rosbags
+    # until a name that needs them is used), yet ``from ebn_core.io import X`` works.
+    if name in _PUBLIC:
+        return getattr(import_module(f"ebn_core.io.{_PUBLIC[name]}"), name)
+    raise AttributeError(f"module 'ebn_core.io' has no attribute {name!r}")

@@ -1,0 +1,37 @@
+"""Learning from demonstration (paper section 3) and the behaviour-cloning baselines.
+
+Layer 4 (uses ``worlds``, ``io``, ``ebn``). Modules:
+
+- ``discretize``: Fayyad-Irani MDLP cuts or an expert file; ``fuzzy``: intervals -> fuzzy propositions.
+- ``tree``: the C4.5-style decision tree over the propositions; ``effects``: the transition function
+  and effect probabilities.
+- ``learner``: :class:`Learner` (the six steps) and :func:`load_demonstrations` (bags, with reasons).
+- ``baselines``: kNN and MLP behaviour cloning, the ball chaser.
+"""
+
+from __future__ import annotations
+
+from importlib import import_module
+from typing import Any
+
+_PUBLIC: dict[str, str] = {
+    "Discretization": "discretize",
+    "LearnResult": "learner",
+    "Learner": "learner",
+    "TreePolicy": "tree",
+    "fit_knn": "baselines",
+    "fit_mlp": "baselines",
+    "fit_tree": "tree",
+    "fuzzify": "fuzzy",
+    "load_demonstrations": "learner",
+    "load_discretization": "discretize",
+}
+__all__ = sorted(_PUBLIC)
+
+
+def __getattr__(name: str) -> Any:
+    # Lazy re-export: importing the subpackage stays cheap (no numba, scikit-learn or rosbags
+    # until a name that needs them is used), yet ``from ebn_core.learning import X`` works.
+    if name in _PUBLIC:
+        return getattr(import_module(f"ebn_core.learning.{_PUBLIC[name]}"), name)
+    raise AttributeError(f"module 'ebn_core.learning' has no attribute {name!r}")
