@@ -15,6 +15,7 @@ setup(
     package_data={package_name: ["data/*", "data/**/*"]},
     include_package_data=True,
     install_requires=["setuptools"],
+    extras_require={"test": ["pytest"]},  # colcon test runs pytest for packages that ask for it
     zip_safe=True,
     maintainer="EBN developers",
     maintainer_email="ebn@example.org",

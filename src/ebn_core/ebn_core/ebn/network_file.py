@@ -529,7 +529,7 @@ def dumps_network(network: Network) -> str:
     text = yaml.dump(
         network_to_dict(network), Dumper=_Dumper, sort_keys=False, allow_unicode=True, width=100
     )
-    return "# Extended Behavior Network (ebn-network v1); see ebn_core/network_file.py\n" + text
+    return "# Extended Behavior Network (ebn-network v1); see ebn_core/ebn/network_file.py\n" + text
 
 
 def loads_network(text: str, origin: str = "<memory>") -> Network:

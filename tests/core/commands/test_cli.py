@@ -7,8 +7,7 @@ import sys
 from pathlib import Path
 
 from ebn_core.cli import SUBCOMMANDS, main
-
-REPO = Path(__file__).resolve().parents[1]
+from ebn_testing import REPO
 
 
 def test_top_level_help_lists_every_subcommand() -> None:

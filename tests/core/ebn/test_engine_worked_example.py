@@ -23,35 +23,19 @@ from ebn_core.ebn.network import (
     Resource,
 )
 from ebn_core.ebn.reference_engine import ReferenceEngine
+from ebn_testing.networks import hand_built_network
+
+
+def kick_approach_search(parameters: Parameters | None = None) -> Network:
+    """The spec's example: K kick, A approach, S search, all on one unit of legs."""
+    return hand_built_network("kick_approach_search", parameters)
+
 
 ENGINES = [Engine, ReferenceEngine]
 SELECTS = [engine_module.select, reference_engine.select]
 K, A, S = 0, 1, 2
 TRUTH = np.array([0.3, 0.8, 0.0])  # ballNear, ballVisible, scored
 
-
-def kick_approach_search(parameters: Parameters | None = None) -> Network:
-    """The spec's example: K kick, A approach, S search, all on one unit of legs."""
-    legs = {"legs": 1}
-    return Network(
-        propositions=(Proposition("ballNear"), Proposition("ballVisible"), Proposition("scored")),
-        goals=(Goal("score", (Literal("scored"),), 0.8),),
-        modules=(
-            CompetenceModule("K", (Literal("ballNear"),), "walk", (Effect(Literal("scored"), 0.6),), legs),
-            CompetenceModule(
-                "A", (Literal("ballVisible"),), "walk", (Effect(Literal("ballNear"), 0.9),), legs
-            ),
-            CompetenceModule(
-                "S",
-                (),
-                "turn_left",
-                (Effect(Literal("ballVisible"), 0.7), Effect(Literal("ballNear", True), 0.3)),
-                legs,
-            ),
-        ),
-        resources=(Resource("legs", 1),),
-        parameters=parameters or Parameters(),
-    )
 
 
 @pytest.mark.parametrize("engine_class", ENGINES)

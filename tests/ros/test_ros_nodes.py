@@ -7,15 +7,9 @@ import time
 from pathlib import Path
 
 import pytest
-from ros_helpers import (  # noqa: F401  (fixtures)
-    Nodes,
-    RosProbe,
-    hand_made_go_to_ball_network,
-    nodes,
-    probe,
-    require_workspace,
-    wait_until,
-)
+
+from ebn_testing.networks import copy_network
+from ebn_testing.ros import Nodes, RosProbe, require_workspace, wait_until
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(120)]
 
@@ -30,11 +24,11 @@ def _wait_for_text(node: object, text: str, timeout: float = 20.0) -> bool:
 
 
 def test_nodes_take_parameters_from_yaml_and_p_and_stop_cleanly_on_sigint(
-    nodes: Nodes,  # noqa: F811
+    nodes: Nodes,
     tmp_path: Path,
 ) -> None:
     require_workspace()
-    network = hand_made_go_to_ball_network(tmp_path / "net.yaml")
+    network = copy_network("go_to_ball_hand_made", tmp_path / "net.yaml")
     config = _write_yaml(
         tmp_path / "params.yaml",
         f"""
@@ -75,9 +69,9 @@ executor:
         assert "Traceback" not in node.output(), node.output()
 
 
-def test_nodes_stop_within_a_second_on_sigterm(nodes: Nodes, tmp_path: Path) -> None:  # noqa: F811
+def test_nodes_stop_within_a_second_on_sigterm(nodes: Nodes, tmp_path: Path) -> None:
     require_workspace()
-    network = hand_made_go_to_ball_network(tmp_path / "net.yaml")
+    network = copy_network("go_to_ball_hand_made", tmp_path / "net.yaml")
     started = [
         nodes.start("ebn_sim_node", "sim", params={"autostart": False}),
         nodes.start("ebn_teach_node", "teach", params={"bag_dir": str(tmp_path / "bags")}),
@@ -108,7 +102,7 @@ def test_nodes_stop_within_a_second_on_sigterm(nodes: Nodes, tmp_path: Path) -> 
     ],
 )
 def test_bad_parameters_give_one_line_and_a_nonzero_status(
-    nodes: Nodes,  # noqa: F811
+    nodes: Nodes,
     tmp_path: Path,
     package: str,
     name: str,
@@ -117,7 +111,10 @@ def test_bad_parameters_give_one_line_and_a_nonzero_status(
 ) -> None:
     require_workspace()
     if name == "executor" and "network_files" not in params and params:
-        params = {**params, "network_files": [str(hand_made_go_to_ball_network(tmp_path / "net.yaml"))]}
+        params = {
+            **params,
+            "network_files": [str(copy_network("go_to_ball_hand_made", tmp_path / "net.yaml"))],
+        }
     node = nodes.start(package, name, params=params)
     status = node.wait(timeout=30)
     assert status != 0
@@ -127,7 +124,7 @@ def test_bad_parameters_give_one_line_and_a_nonzero_status(
     assert "Traceback" not in node.output()
 
 
-def test_a_bad_parameter_file_is_reported_in_one_line(nodes: Nodes, tmp_path: Path) -> None:  # noqa: F811
+def test_a_bad_parameter_file_is_reported_in_one_line(nodes: Nodes, tmp_path: Path) -> None:
     require_workspace()
     bad = _write_yaml(tmp_path / "bad.yaml", "sim: [this is: not, a parameter file\n")
     node = nodes.start("ebn_sim_node", "sim", params_file=bad)
@@ -137,8 +134,8 @@ def test_a_bad_parameter_file_is_reported_in_one_line(nodes: Nodes, tmp_path: Pa
 
 
 def test_sim_starts_the_next_situation_on_the_trigger_service(
-    nodes: Nodes,  # noqa: F811
-    probe: RosProbe,  # noqa: F811
+    nodes: Nodes,
+    probe: RosProbe,
 ) -> None:
     require_workspace()
     from diagnostic_msgs.msg import DiagnosticStatus
@@ -164,8 +161,8 @@ def test_sim_starts_the_next_situation_on_the_trigger_service(
 
 
 def test_teach_ignores_a_joy_with_too_few_axes_and_says_so_once(
-    nodes: Nodes,  # noqa: F811
-    probe: RosProbe,  # noqa: F811
+    nodes: Nodes,
+    probe: RosProbe,
 ) -> None:
     require_workspace()
     from sensor_msgs.msg import Joy
@@ -183,8 +180,8 @@ def test_teach_ignores_a_joy_with_too_few_axes_and_says_so_once(
 
 
 def test_teach_maps_the_stick_and_sends_one_zero_command_when_the_deadman_is_released(
-    nodes: Nodes,  # noqa: F811
-    probe: RosProbe,  # noqa: F811
+    nodes: Nodes,
+    probe: RosProbe,
 ) -> None:
     require_workspace()
     from geometry_msgs.msg import PointStamped, PoseArray, TwistStamped

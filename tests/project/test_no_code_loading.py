@@ -18,7 +18,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-REPO = Path(__file__).resolve().parents[1]
+from ebn_testing import REPO
+
 PYTHON_SHEBANG = b"#!/usr/bin/env python"
 SOURCES = sorted(
     path

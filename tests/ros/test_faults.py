@@ -32,21 +32,13 @@ from types import ModuleType
 from typing import Any
 
 import pytest
-from ros_helpers import (  # noqa: F401  (fixtures)
-    Nodes,
-    RosProbe,
-    hand_made_go_to_ball_network,
-    nodes,
-    probe,
-    require_workspace,
-    wait_until,
-)
 
 from ebn_core.cli import main as ebn
 from ebn_core.io.bags import BagError, read_demonstration_bag
 from ebn_core.worlds.episode import record_demonstrations
-
-REPO = Path(__file__).resolve().parents[1]
+from ebn_testing import REPO
+from ebn_testing.networks import copy_network
+from ebn_testing.ros import Nodes, RosProbe, require_workspace, wait_until
 
 
 def _kill_recorder() -> ModuleType:
@@ -92,11 +84,11 @@ def _stop_within(node: Any, signum: int, limit: float = 1.0) -> float:
 @pytest.mark.ros
 @pytest.mark.timeout(120)
 def test_every_node_stops_within_a_second_on_sigint_or_sigterm_closing_what_it_writes(
-    nodes: Nodes,  # noqa: F811
+    nodes: Nodes,
     tmp_path: Path,
 ) -> None:
     require_workspace()
-    network = hand_made_go_to_ball_network(tmp_path / "net.yaml")
+    network = copy_network("go_to_ball_hand_made", tmp_path / "net.yaml")
     results = tmp_path / "results.jsonl"
     bags = tmp_path / "bags"
     teach = nodes.start("ebn_teach_node", "teach", params={"bag_dir": str(bags), "teacher_seed": 2})
@@ -150,8 +142,8 @@ def _stamp(message: Any) -> int:
 @pytest.mark.ros
 @pytest.mark.timeout(120)
 def test_executor_stops_the_robot_when_the_sim_stops_restarts_or_slows_and_resumes(
-    nodes: Nodes,  # noqa: F811
-    probe: RosProbe,  # noqa: F811
+    nodes: Nodes,
+    probe: RosProbe,
     tmp_path: Path,
 ) -> None:
     require_workspace()
@@ -162,7 +154,7 @@ def test_executor_stops_the_robot_when_the_sim_stops_restarts_or_slows_and_resum
     slack = 0.15  # DDS delivery, timer jitter and this VM's stalls (up to ~0.14 s, docs/reliability.md)
     commands = probe.record(TwistStamped, "/cmd_vel")
     balls = probe.record(PointStamped, "/ball")
-    network = hand_made_go_to_ball_network(tmp_path / "net.yaml")
+    network = copy_network("go_to_ball_hand_made", tmp_path / "net.yaml")
     executor = nodes.start(
         "ebn_exec_node",
         "executor",
@@ -265,7 +257,7 @@ def _unmount(folder: Path) -> None:
 @pytest.mark.ros
 @pytest.mark.timeout(120)
 def test_a_full_disk_stops_recording_with_a_clear_message_and_keeps_finished_bags(
-    nodes: Nodes,  # noqa: F811
+    nodes: Nodes,
     tmp_path: Path,
 ) -> None:
     require_workspace()
@@ -359,8 +351,8 @@ def test_nothing_is_overwritten_silently(tmp_path: Path, capsys: pytest.CaptureF
 @pytest.mark.ros
 @pytest.mark.timeout(60)
 def test_invalid_percepts_are_answered_with_zero_and_one_throttled_warning(
-    nodes: Nodes,  # noqa: F811
-    probe: RosProbe,  # noqa: F811
+    nodes: Nodes,
+    probe: RosProbe,
     tmp_path: Path,
 ) -> None:
     require_workspace()
@@ -376,7 +368,7 @@ def test_invalid_percepts_are_answered_with_zero_and_one_throttled_warning(
         assert validate_percepts(percepts) is not None, percepts
     assert validate_percepts([10.0, 180.0, -300.0, -180.0]) is None
 
-    network = hand_made_go_to_ball_network(tmp_path / "net.yaml")
+    network = copy_network("go_to_ball_hand_made", tmp_path / "net.yaml")
     executor = nodes.start(
         "ebn_exec_node", "executor", params={"network_files": [str(network)], "status": False}
     )

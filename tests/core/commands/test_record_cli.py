@@ -18,8 +18,6 @@ from ebn_core.commands.experiment import teacher_reference
 from ebn_core.io.bags import read_demonstration_bag
 from ebn_core.worlds.episode import record_demonstrations
 
-REPO = Path(__file__).resolve().parents[1]
-
 
 def bags_in(directory: Path) -> list[Path]:
     return sorted(p for p in directory.iterdir() if p.is_dir())

@@ -13,33 +13,24 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from ros_helpers import (  # noqa: F401  (fixtures)
-    REPO,
-    VENV_BIN,
-    Nodes,
-    RosProbe,
-    hand_made_go_to_ball_network,
-    nodes,
-    probe,
-    require_workspace,
-    wait_until,
-    workspace_environment,
-)
 
 from ebn_core.ebn.network_file import load_network
 from ebn_core.ebn.policy import NetworkPolicy
 from ebn_core.worlds.episode import run_episode
 from ebn_core.worlds.scenarios import situations
+from ebn_testing import REPO
+from ebn_testing.networks import copy_network
+from ebn_testing.ros import VENV_BIN, Nodes, RosProbe, require_workspace, wait_until, workspace_environment
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(120)]
 
 
 def test_seeded_lockstep_run_over_ros_equals_the_run_in_one_process(
-    nodes: Nodes,  # noqa: F811
+    nodes: Nodes,
     tmp_path: Path,
 ) -> None:
     require_workspace()
-    network_path = hand_made_go_to_ball_network(tmp_path / "net.yaml")
+    network_path = copy_network("go_to_ball_hand_made", tmp_path / "net.yaml")
     results = tmp_path / "results.jsonl"
     count = 6
     nodes.start("ebn_exec_node", "executor", params={"network_files": [str(network_path)]}, label="executor")
@@ -69,7 +60,7 @@ def test_seeded_lockstep_run_over_ros_equals_the_run_in_one_process(
         assert np.array_equal(np.array(record["percepts"]), reference.percepts)
 
 
-def _percepts(probe: RosProbe) -> tuple[object, object, object]:  # noqa: F811
+def _percepts(probe: RosProbe) -> tuple[object, object, object]:
     from geometry_msgs.msg import PointStamped, PoseArray, TwistStamped
 
     ball = probe.publisher(PointStamped, "/ball")
@@ -103,13 +94,13 @@ def _moving(message: object) -> bool:
 
 
 def test_executor_stops_the_robot_within_one_control_period_when_percepts_stop_or_turn_nan(
-    nodes: Nodes,  # noqa: F811
-    probe: RosProbe,  # noqa: F811
+    nodes: Nodes,
+    probe: RosProbe,
     tmp_path: Path,
 ) -> None:
     require_workspace()
     rate, timeout = 20.0, 0.2
-    network_path = hand_made_go_to_ball_network(tmp_path / "net.yaml")
+    network_path = copy_network("go_to_ball_hand_made", tmp_path / "net.yaml")
     executor = nodes.start(
         "ebn_exec_node",
         "executor",
@@ -164,14 +155,14 @@ def test_executor_stops_the_robot_within_one_control_period_when_percepts_stop_o
 
 
 def test_executor_publishes_status_with_a_e_h_per_module(
-    nodes: Nodes,  # noqa: F811
-    probe: RosProbe,  # noqa: F811
+    nodes: Nodes,
+    probe: RosProbe,
     tmp_path: Path,
 ) -> None:
     require_workspace()
     from diagnostic_msgs.msg import DiagnosticArray
 
-    network_path = hand_made_go_to_ball_network(tmp_path / "net.yaml")
+    network_path = copy_network("go_to_ball_hand_made", tmp_path / "net.yaml")
     nodes.start("ebn_exec_node", "executor", params={"network_files": [str(network_path)]})
     ball, obstacles, _commands = _percepts(probe)
     statuses = probe.record(DiagnosticArray, "/ebn/status")
@@ -215,8 +206,8 @@ def _ebn(args: list[str], **kwargs: object) -> subprocess.Popen[str]:
 
 
 def test_ebn_play_drives_the_executor_from_recorded_bags(
-    nodes: Nodes,  # noqa: F811
-    probe: RosProbe,  # noqa: F811
+    nodes: Nodes,
+    probe: RosProbe,
     tmp_path: Path,
 ) -> None:
     require_workspace()
@@ -227,7 +218,7 @@ def test_ebn_play_drives_the_executor_from_recorded_bags(
     sample = sorted(p for p in (REPO / "bags" / "sample").iterdir() if p.is_dir())[:2]
     if len(sample) < 2:
         pytest.skip("bags/sample is missing")
-    network_path = hand_made_go_to_ball_network(tmp_path / "net.yaml")
+    network_path = copy_network("go_to_ball_hand_made", tmp_path / "net.yaml")
     nodes.start("ebn_exec_node", "executor", params={"network_files": [str(network_path)], "timeout": 5.0})
     commands = probe.record(TwistStamped, "/cmd_vel")
     assert wait_until(lambda: probe.node.count_publishers("/cmd_vel") > 0, 20)
@@ -312,47 +303,13 @@ def test_ebn_demo_stops_every_node_it_started_on_ctrl_c(tmp_path: Path, ros_doma
     assert wait_until(lambda: not _processes_in_domain(ros_domain), 5), _processes_in_domain(ros_domain)
 
 
-def _avoid_network(path: Path) -> Path:
-    from ebn_core.ebn.network import (
-        CompetenceModule,
-        Effect,
-        Goal,
-        Literal,
-        Network,
-        Proposition,
-        Resource,
-        Trapezoid,
-    )
-    from ebn_core.ebn.network_file import save_network
-
-    inf = float("inf")
-    network = Network(
-        (
-            Proposition("obstacle_close", Trapezoid("obstacle.distance", -inf, -inf, 400.0, 600.0)),
-            Proposition("obstacle_left", Trapezoid("obstacle.bearing", 0.0, 5.0, inf, inf)),
-        ),
-        (Goal("avoid_obstacle", (Literal("obstacle_close", True),), 1.0),),
-        (
-            CompetenceModule(
-                "turn_away_right",
-                (Literal("obstacle_close"), Literal("obstacle_left")),
-                "turn_right",
-                (Effect(Literal("obstacle_close", True), 0.5),),
-                {"legs": 1},
-            ),
-        ),
-        (Resource("legs", 1),),
-    )
-    save_network(network, path)
-    return path
-
 
 @pytest.mark.ros
-def test_executor_combines_several_network_files(nodes: Nodes, tmp_path: Path) -> None:  # noqa: F811
+def test_executor_combines_several_network_files(nodes: Nodes, tmp_path: Path) -> None:
     require_workspace()
     files = [
-        str(hand_made_go_to_ball_network(tmp_path / "ball.yaml")),
-        str(_avoid_network(tmp_path / "avoid.yaml")),
+        str(copy_network("go_to_ball_hand_made", tmp_path / "ball.yaml")),
+        str(copy_network("avoid_obstacle_hand_made", tmp_path / "avoid.yaml")),
     ]
     executor = nodes.start(
         "ebn_exec_node",
@@ -365,7 +322,7 @@ def test_executor_combines_several_network_files(nodes: Nodes, tmp_path: Path) -
 @pytest.mark.ros
 def test_ebn_bench_ros_measures_lockstep_speed_and_realtime_latency(tmp_path: Path, ros_domain: int) -> None:
     require_workspace()
-    network = hand_made_go_to_ball_network(tmp_path / "net.yaml")
+    network = copy_network("go_to_ball_hand_made", tmp_path / "net.yaml")
     bench = _ebn(
         [
             *("bench", "ros", "--duration", "2", "--episodes", "3", "--network", str(network)),

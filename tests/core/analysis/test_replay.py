@@ -13,8 +13,7 @@ from ebn_core.cli import main
 from ebn_core.ebn.network_file import save_network
 from ebn_core.learning.learner import Learner
 from ebn_core.worlds.episode import record_demonstrations
-
-REPO = Path(__file__).resolve().parents[1]
+from ebn_testing import REPO
 
 
 def test_replay_agrees_with_the_teacher_on_most_steps_and_counts_every_step() -> None:

@@ -12,8 +12,8 @@ from ebn_core.cli import main
 from ebn_core.ebn.network_file import load_network
 from ebn_core.ebn.policy import NetworkPolicy
 from ebn_core.learning.tree import TreePolicy
+from ebn_testing import REPO
 
-REPO = Path(__file__).resolve().parents[1]
 SAMPLE = REPO / "bags" / "sample"
 
 

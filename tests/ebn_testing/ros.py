@@ -14,16 +14,15 @@ import os
 import signal
 import subprocess
 import sys
-import tempfile
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import pytest
 
 from ebn_core.commands.demo import parameter_text
+from ebn_testing import REPO
 
-REPO = Path(__file__).resolve().parents[1]
 WORKSPACE = REPO / "ros2_ws"
 INSTALL = WORKSPACE / "install"
 VENV_BIN = Path(sys.executable).parent
@@ -189,17 +188,6 @@ class Nodes:
             node.close()
 
 
-@pytest.fixture
-def nodes(ros_domain: int) -> Iterator[Nodes]:
-    """Start installed executables in this test's ROS domain; all are killed on teardown."""
-    with tempfile.TemporaryDirectory(prefix=f"ebn-ros-{ros_domain}-") as log_dir:
-        started = Nodes(Path(log_dir))
-        try:
-            yield started
-        finally:
-            started.close()
-
-
 def wait_until(predicate: Callable[[], bool], timeout: float, interval: float = 0.05) -> bool:
     """Poll ``predicate`` until it is true or ``timeout`` seconds have passed."""
     deadline = time.monotonic() + timeout
@@ -215,56 +203,6 @@ def require_workspace() -> None:
     if not (INSTALL / "setup.bash").exists():
         pytest.skip("ros2_ws/install is missing: run scripts/setup (it builds the workspace with colcon)")
 
-
-def hand_made_go_to_ball_network(path: Path) -> Path:
-    """A small go-to-ball network written by hand (no learner needed): turn toward the ball, walk.
-
-    Propositions on ball.bearing (left / ahead / right, soft edges) and ball.distance (near); the
-    goal is near and ahead; one resource, so one action per step.
-    """
-    from ebn_core.ebn.network import (
-        CompetenceModule,
-        Effect,
-        Goal,
-        Literal,
-        Network,
-        Proposition,
-        Resource,
-        Trapezoid,
-    )
-    from ebn_core.ebn.network_file import save_network
-
-    inf = float("inf")
-    propositions = (
-        Proposition("ball_left", Trapezoid("ball.bearing", 8.0, 16.0, inf, inf)),
-        Proposition("ball_ahead", Trapezoid("ball.bearing", -16.0, -8.0, 8.0, 16.0)),
-        Proposition("ball_right", Trapezoid("ball.bearing", -inf, -inf, -16.0, -8.0)),
-        Proposition("ball_near", Trapezoid("ball.distance", -inf, -inf, 250.0, 350.0)),
-    )
-    legs = {"legs": 1}
-    modules = (
-        CompetenceModule(
-            "turn_left_to_ball",
-            (Literal("ball_left"),),
-            "turn_left",
-            (Effect(Literal("ball_ahead"), 0.8),),
-            legs,
-        ),
-        CompetenceModule(
-            "turn_right_to_ball",
-            (Literal("ball_right"),),
-            "turn_right",
-            (Effect(Literal("ball_ahead"), 0.8),),
-            legs,
-        ),
-        CompetenceModule(
-            "walk_to_ball", (Literal("ball_ahead"),), "walk", (Effect(Literal("ball_near"), 0.7),), legs
-        ),
-    )
-    goals = (Goal("go_to_ball", (Literal("ball_near"), Literal("ball_ahead")), 1.0),)
-    network = Network(propositions, goals, modules, (Resource("legs", 1),))
-    save_network(network, path)
-    return path
 
 
 class RosProbe:
@@ -332,14 +270,3 @@ class RosProbe:
         self._thread.join(timeout=2)
         self.node.destroy_node()
         self.context.try_shutdown()
-
-
-@pytest.fixture
-def probe(ros_domain: int) -> Iterator[RosProbe]:
-    """An rclpy node in the test process, in this test's ROS domain."""
-    del ros_domain
-    node = RosProbe()
-    try:
-        yield node
-    finally:
-        node.close()

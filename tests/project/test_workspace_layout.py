@@ -6,7 +6,8 @@ import os
 import subprocess
 
 import pytest
-from ros_helpers import EXECUTABLES, INSTALL, executable, require_workspace, workspace_environment
+
+from ebn_testing.ros import EXECUTABLES, INSTALL, executable, require_workspace, workspace_environment
 
 
 def _ros2_run_lookup(package: str, name: str, env: dict[str, str]) -> str:
@@ -59,7 +60,7 @@ def test_each_node_package_installs_its_config_and_launch_files(package: str) ->
 def test_launch_files_are_valid_python_with_a_launch_description() -> None:
     import ast
 
-    from ros_helpers import REPO
+    from ebn_testing.ros import REPO
 
     files = sorted(REPO.glob("src/ebn_*/launch/*.launch.py"))
     assert {path.name for path in files} >= {"teach.launch.py", "execute.launch.py"}
@@ -71,7 +72,8 @@ def test_launch_files_are_valid_python_with_a_launch_description() -> None:
 
 def test_config_files_are_keyed_by_node_name_under_ros_parameters() -> None:
     import yaml
-    from ros_helpers import REPO
+
+    from ebn_testing.ros import REPO
 
     expected = {
         "ebn_sim_node": {"sim"},

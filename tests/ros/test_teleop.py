@@ -6,7 +6,8 @@ import os
 import time
 
 import pytest
-from ros_helpers import Nodes, RosProbe, nodes, probe, require_workspace, wait_until  # noqa: F401  (fixtures)
+
+from ebn_testing.ros import Nodes, RosProbe, require_workspace, wait_until
 
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 pygame = pytest.importorskip("pygame")
@@ -113,8 +114,8 @@ def test_command_to_joy_round_trips_through_the_layout() -> None:
 @pytest.mark.ros
 @pytest.mark.timeout(120)
 def test_teleop_window_runs_headless_shows_the_robot_and_publishes_joy(
-    nodes: Nodes,  # noqa: F811
-    probe: RosProbe,  # noqa: F811
+    nodes: Nodes,
+    probe: RosProbe,
     tmp_path: object,
 ) -> None:
     require_workspace()

@@ -19,8 +19,7 @@ from ebn_core.learning.baselines import BallChaser
 from ebn_core.worlds.demonstration import Demonstration
 from ebn_core.worlds.episode import record_demonstrations, run_episode
 from ebn_core.worlds.scenarios import situation
-
-REPO = Path(__file__).resolve().parents[1]
+from ebn_testing import REPO
 
 
 def colour_pixels(path: Path, hex_colour: str, tolerance: int = 40) -> int:

@@ -1,14 +1,17 @@
-"""Shared fixtures. ROS tests get their own DDS domain and stay on this machine."""
+"""Fixtures for the whole suite. ROS tests get their own DDS domain and stay on this machine."""
 
 from __future__ import annotations
 
 import os
+import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 from hypothesis import settings
 
-REPO = Path(__file__).resolve().parents[1]
+from ebn_testing import REPO
+from ebn_testing.ros import Nodes, RosProbe
 
 # `pytest --hypothesis-profile=long`: the fuzz tests' long run (they read the profile's name and make
 # 20,000 examples each); the profile must exist before pytest parses that option, hence here.
@@ -39,3 +42,25 @@ def ros_domain(monkeypatch: pytest.MonkeyPatch) -> int:
     monkeypatch.setenv("ROS_DOMAIN_ID", str(domain))
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     return domain
+
+
+@pytest.fixture
+def nodes(ros_domain: int) -> Iterator[Nodes]:
+    """Start installed executables in this test's ROS domain; all are killed on teardown."""
+    with tempfile.TemporaryDirectory(prefix=f"ebn-ros-{ros_domain}-") as log_dir:
+        started = Nodes(Path(log_dir))
+        try:
+            yield started
+        finally:
+            started.close()
+
+
+@pytest.fixture
+def probe(ros_domain: int) -> Iterator[RosProbe]:
+    """An rclpy node in the test process, in this test's ROS domain."""
+    del ros_domain
+    node = RosProbe()
+    try:
+        yield node
+    finally:
+        node.close()

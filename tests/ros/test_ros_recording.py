@@ -8,16 +8,16 @@ from pathlib import Path
 
 import pytest
 from mcap.reader import make_reader
-from ros_helpers import Nodes, nodes, require_workspace, wait_until  # noqa: F401  (fixtures)
 
 from ebn_core.io.bags import BagError, read_demonstration_bag
 from ebn_core.worlds.episode import record_demonstrations
+from ebn_testing.ros import Nodes, require_workspace, wait_until
 
 pytestmark = [pytest.mark.timeout(120)]
 
 
 def _start_teaching(
-    nodes: Nodes,  # noqa: F811
+    nodes: Nodes,
     bag_dir: Path,
     seed: int,
     episodes: int,
@@ -38,7 +38,7 @@ def _start_teaching(
 
 @pytest.mark.ros
 def test_demonstrations_recorded_over_ros_equal_ebn_record_for_the_same_seed(
-    nodes: Nodes,  # noqa: F811
+    nodes: Nodes,
     tmp_path: Path,
 ) -> None:
     require_workspace()
@@ -68,7 +68,7 @@ def test_demonstrations_recorded_over_ros_equal_ebn_record_for_the_same_seed(
 
 @pytest.mark.ros
 def test_sigterm_during_recording_leaves_every_finished_bag_readable(
-    nodes: Nodes,  # noqa: F811
+    nodes: Nodes,
     tmp_path: Path,
 ) -> None:
     require_workspace()
@@ -105,7 +105,7 @@ def test_sigterm_during_recording_leaves_every_finished_bag_readable(
 
 @pytest.mark.ros
 def test_sigkill_during_recording_loses_only_the_demonstration_in_progress(
-    nodes: Nodes,  # noqa: F811
+    nodes: Nodes,
     tmp_path: Path,
 ) -> None:
     require_workspace()

@@ -10,53 +10,22 @@ import pytest
 
 from ebn_core.ebn.logic import LogicError
 from ebn_core.ebn.network import (
-    CompetenceModule,
     Effect,
-    Goal,
     Literal,
     Network,
-    Proposition,
     Resource,
-    Trapezoid,
 )
 from ebn_core.ebn.policy import NetworkPolicy
 from ebn_core.worlds.actions import IDLE, Command
+from ebn_testing.networks import hand_built_network
 
 INF = math.inf
 
 
+
 def go_to_ball(two_resources: bool = False) -> Network:
     """A hand-made go-to-ball network over the protocol's percepts."""
-    propositions = (
-        Proposition("near", Trapezoid("ball.distance", -INF, -INF, 250.0, 350.0)),
-        Proposition("ahead", Trapezoid("ball.bearing", -25.0, -15.0, 15.0, 25.0)),
-        Proposition("left", Trapezoid("ball.bearing", 15.0, 25.0, INF, INF)),
-        Proposition("right", Trapezoid("ball.bearing", -INF, -INF, -25.0, -15.0)),
-        Proposition("reached", Trapezoid("ball.distance", -INF, -INF, 300.0, 300.0)),
-    )
-    walk_resource = {"translation": 1} if two_resources else {"legs": 1}
-    turn_resource = {"rotation": 1} if two_resources else {"legs": 1}
-    modules = (
-        CompetenceModule(
-            "walk_to_ball",
-            (Literal("ahead"), Literal("near", True)),
-            "walk",
-            (Effect(Literal("near"), 0.8), Effect(Literal("reached"), 0.5)),
-            walk_resource,
-        ),
-        CompetenceModule(
-            "turn_to_left", (Literal("left"),), "turn_left", (Effect(Literal("ahead"), 0.9),), turn_resource
-        ),
-        CompetenceModule(
-            "turn_to_right",
-            (Literal("right"),),
-            "turn_right",
-            (Effect(Literal("ahead"), 0.9),),
-            turn_resource,
-        ),
-    )
-    resources = (Resource("translation"), Resource("rotation")) if two_resources else (Resource("legs"),)
-    return Network(propositions, (Goal("go_to_ball", (Literal("reached"),), 1.0),), modules, resources)
+    return hand_built_network("go_to_ball_two_resources" if two_resources else "go_to_ball_one_resource")
 
 
 def percepts(distance: float, bearing: float) -> np.ndarray:

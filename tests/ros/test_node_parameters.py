@@ -12,23 +12,17 @@ import time
 from pathlib import Path
 
 import pytest
-from ros_helpers import (  # noqa: F401  (fixtures)
-    Nodes,
-    RosProbe,
-    hand_made_go_to_ball_network,
-    nodes,
-    probe,
-    require_workspace,
-)
 
 from ebn_core.ebn.network_file import dumps_network, load_network
+from ebn_testing.networks import copy_network
+from ebn_testing.ros import Nodes, RosProbe, require_workspace
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(120)]
 
 
 def _network_files(folder: Path) -> dict[str, Path]:
     """A good network and broken variants of it."""
-    good = hand_made_go_to_ball_network(folder / "good.yaml")
+    good = copy_network("go_to_ball_hand_made", folder / "good.yaml")
     text = good.read_text()
     files = {"good": good}
     files["garbled"] = folder / "garbled.yaml"
@@ -93,8 +87,8 @@ def _cases(files: dict[str, Path]) -> list[tuple[str, str, dict[str, object], tu
 
 
 def test_bad_parameters_stop_every_node_before_it_publishes(
-    nodes: Nodes,  # noqa: F811
-    probe: RosProbe,  # noqa: F811
+    nodes: Nodes,
+    probe: RosProbe,
     tmp_path: Path,
 ) -> None:
     require_workspace()

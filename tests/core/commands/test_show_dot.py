@@ -9,36 +9,14 @@ import pytest
 
 from ebn_core import cli
 from ebn_core.commands import dot as dot_command
-from ebn_core.ebn.network import CompetenceModule, Effect, Goal, Literal, Network, Proposition, Resource
 from ebn_core.ebn.network_file import save_network
-
-
-def kick_approach_search() -> Network:
-    legs = {"legs": 1}
-    return Network(
-        propositions=(Proposition("ballNear"), Proposition("ballVisible"), Proposition("scored")),
-        goals=(Goal("score", (Literal("scored"),), 0.8, (Literal("ballVisible"),)),),
-        modules=(
-            CompetenceModule("K", (Literal("ballNear"),), "walk", (Effect(Literal("scored"), 0.6),), legs),
-            CompetenceModule(
-                "A", (Literal("ballVisible"),), "walk", (Effect(Literal("ballNear"), 0.9),), legs
-            ),
-            CompetenceModule(
-                "S",
-                (),
-                "turn_left",
-                (Effect(Literal("ballVisible"), 0.7), Effect(Literal("ballNear", True), 0.3)),
-            ),
-        ),
-        resources=(Resource("legs", 1),),
-        source={"learned_from": "hand"},
-    )
+from ebn_testing.networks import hand_built_network
 
 
 @pytest.fixture
 def network_path(tmp_path: Path) -> Path:
     path = tmp_path / "kick.yaml"
-    save_network(kick_approach_search(), path)
+    save_network(hand_built_network("kick_approach_search_relevance"), path)
     return path
 
 

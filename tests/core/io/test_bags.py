@@ -33,8 +33,7 @@ from ebn_core.worlds.demonstration import Demonstration
 from ebn_core.worlds.episode import record_demonstrations, run_episode
 from ebn_core.worlds.scenarios import situation
 from ebn_core.worlds.teacher import Teacher
-
-REPO = Path(__file__).resolve().parents[1]
+from ebn_testing import REPO
 
 
 def mcap_of(bag: Path) -> Path:

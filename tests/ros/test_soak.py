@@ -14,7 +14,8 @@ import time
 from pathlib import Path
 
 import pytest
-from ros_helpers import require_workspace
+
+from ebn_testing.ros import require_workspace
 
 MEASURED_S = 90.0  # + learning the network, start-up and warm-up: under two minutes in all
 
