@@ -1,0 +1,106 @@
+"""ebn_core's subpackages form layers: every import goes down (or stays inside its subpackage), and
+no module imports itself back through others. ebn_core never imports rclpy or a ROS package.
+
+The order is docs/architecture.md's picture; a new subpackage takes its place in LAYERS.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+from ebn_testing import REPO
+
+CORE = REPO / "src" / "ebn_core" / "ebn_core"
+# Lower number = lower layer. A module may import its own subpackage and any lower layer.
+LAYERS: dict[str, int] = {
+    "worlds": 0,
+    "io": 1,
+    "skills": 1,
+    "ebn": 2,
+    "learning": 3,
+    "analysis": 4,
+    "experiments": 5,
+    "report": 6,
+    "commands": 7,
+    "benchmarks": 7,
+    "cli": 8,
+    "__init__": 0,
+}
+ROS_PACKAGES = ("rclpy", "ebn_ros", "ebn_sim_node", "ebn_teach_node", "ebn_exec_node", "launch")
+
+
+def _module_name(path: Path) -> str:
+    parts = path.relative_to(CORE.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _imports(path: Path, *, top_level_only: bool) -> list[tuple[int, str]]:
+    tree = ast.parse(path.read_text(), filename=str(path))
+    nodes = tree.body if top_level_only else list(ast.walk(tree))
+    found: list[tuple[int, str]] = []
+    for node in nodes:
+        if isinstance(node, ast.Import):
+            found += [(node.lineno, alias.name) for alias in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            found.append((node.lineno, node.module))
+            # `from ebn_core.ebn import engine` imports the module ebn_core.ebn.engine
+            found += [(node.lineno, f"{node.module}.{alias.name}") for alias in node.names]
+    return found
+
+
+def _layer(module: str) -> str:
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else "__init__"
+
+
+def test_every_import_of_ebn_core_goes_down_its_layers() -> None:
+    wrong: list[str] = []
+    for path in sorted(CORE.rglob("*.py")):
+        here = _layer(_module_name(path))
+        assert here in LAYERS, f"{path}: subpackage {here!r} has no place in LAYERS (this file)"
+        for line, target in _imports(path, top_level_only=False):
+            if not target.startswith("ebn_core."):
+                continue
+            there = _layer(target)
+            if there != here and LAYERS.get(there, 99) > LAYERS[here]:
+                wrong.append(f"{path.relative_to(REPO)}:{line}: {here} imports {target} (layer {there})")
+    assert not wrong, "\n".join(wrong)
+
+
+def test_ebn_core_never_imports_rclpy_or_a_ros_package() -> None:
+    found = [
+        f"{path.relative_to(REPO)}:{line}: {target}"
+        for path in sorted(CORE.rglob("*.py"))
+        for line, target in _imports(path, top_level_only=False)
+        if target.split(".")[0] in ROS_PACKAGES
+    ]
+    assert not found, "\n".join(found)
+
+
+def test_no_module_of_ebn_core_imports_itself_back_at_import_time() -> None:
+    modules = {_module_name(path): path for path in CORE.rglob("*.py")}
+    graph = {
+        name: {
+            target
+            for _, target in _imports(path, top_level_only=True)
+            if target in modules and target != name
+        }
+        for name, path in modules.items()
+    }
+    cycles: list[str] = []
+    state: dict[str, int] = {}  # 1 = on the current path, 2 = done
+
+    def visit(name: str, path: list[str]) -> None:
+        state[name] = 1
+        for target in sorted(graph[name]):
+            if state.get(target) == 1:
+                cycles.append(" -> ".join([*path[path.index(target) :], target]))
+            elif target not in state:
+                visit(target, [*path, target])
+        state[name] = 2
+
+    for name in sorted(graph):
+        if name not in state:
+            visit(name, [name])
+    assert not cycles, "\n".join(cycles)
