@@ -28,5 +28,14 @@ setup(
         "console_scripts": [
             "ebn = ebn_core.cli:main",
         ],
+        # The `ebn` subcommands and `ebn bench` subjects (ebn_core.plugins); ROS packages add theirs.
+        "ebn.commands": [
+            f"{name} = ebn_core.commands.{name}"
+            for name in (
+                "record", "render", "learn", "combine", "show", "dot", "replay",
+                "experiment", "report", "bench", "demo",
+            )
+        ],
+        "ebn.benchmarks": [f"{name} = ebn_core.benchmarks.{name}" for name in ("engine", "sim", "learn")],
     },
 )

@@ -24,6 +24,7 @@ LAYERS: dict[str, int] = {
     "report": 6,
     "commands": 7,
     "benchmarks": 7,
+    "plugins": 7,  # finds the commands and benchmarks (entry points) for cli and `ebn bench`
     "cli": 8,
     "__init__": 0,
 }

@@ -1,36 +1,22 @@
-"""The ``ebn`` command: one entry point, one module per subcommand, imported only when used.
+"""The ``ebn`` command: one entry point; its subcommands register themselves.
 
-Each subcommand lives in ``ebn_core.commands.<name>`` (or, for the ones that need rclpy, in a node
-package) and provides ``add_arguments(parser)`` and ``run(args) -> int``. Importing lazily keeps
-``ebn --help`` fast and keeps rclpy out of every offline command.
+Each subcommand is an entry point of the group ``ebn.commands`` (see :mod:`ebn_core.plugins`):
+ebn_core registers its own in its ``setup.py``, and a ROS package adds ``play`` and the ROS
+benchmark in its own, so this module never imports a node or ROS package. A command is imported
+only when chosen, which keeps ``ebn --help`` fast and rclpy out of every offline command.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
 import os
 import sys
 from collections.abc import Sequence
 
-# name -> (module, one-line help). Modules that need rclpy sit in node packages.
-SUBCOMMANDS: dict[str, tuple[str, str]] = {
-    "record": ("ebn_core.commands.record", "record the scripted teacher's demonstrations as rosbag2 bags"),
-    "render": ("ebn_core.commands.render", "draw a situation or a recorded demonstration (PNG, GIF)"),
-    "learn": ("ebn_core.commands.learn", "learn a network from demonstrations (bags)"),
-    "combine": ("ebn_core.commands.combine", "join the networks of two skills into one"),
-    "show": ("ebn_core.commands.show", "print a readable summary of a network file"),
-    "dot": ("ebn_core.commands.dot", "write a network as Graphviz (and SVG/PNG when dot is installed)"),
-    "replay": ("ebn_core.commands.replay", "run a network over recorded demonstrations offline"),
-    "experiment": ("ebn_core.commands.experiment", "run the paper's experiments (or the teacher alone)"),
-    "report": ("ebn_core.commands.report", "write docs/results.md and plots from experiment results"),
-    "bench": ("ebn_core.commands.bench", "benchmarks: engine, sim, learn, ros"),
-    "demo": ("ebn_core.commands.demo", "the whole loop over ROS: record, learn, execute, report"),
-    "play": ("ebn_exec_node.play", "publish a recorded bag's topics (a stand-in for ros2 bag play)"),
-}
+from ebn_core.plugins import COMMANDS, Plugin, PluginError, discover, load_and_parse
 
 
-def _top_parser() -> argparse.ArgumentParser:
+def _top_parser(commands: dict[str, Plugin]) -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="ebn",
         description="Learn Extended Behavior Networks from demonstrations and run them.",
@@ -38,30 +24,29 @@ def _top_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version="ebn 0.1.0")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for name, (_module, help_text) in SUBCOMMANDS.items():
-        sub.add_parser(name, help=help_text, add_help=False)
+    for name, plugin in commands.items():
+        sub.add_parser(name, help=plugin.summary(), add_help=False)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``ebn``; returns the process exit status."""
     args = list(sys.argv[1:] if argv is None else argv)
-    if not args or args[0] not in SUBCOMMANDS:
-        _top_parser().parse_args(args or ["--help"])
+    commands = discover(COMMANDS)
+    if not commands:
+        print("ebn: no commands are registered (is ebn_core installed? run scripts/setup)", file=sys.stderr)
+        return 2
+    if not args or args[0] not in commands:
+        _top_parser(commands).parse_args(args or ["--help"])
         return 2
     name, rest = args[0], args[1:]
-    module_name, help_text = SUBCOMMANDS[name]
     try:
-        module = importlib.import_module(module_name)
-    except ModuleNotFoundError as error:
-        missing = error.name or module_name
-        print(f"ebn {name}: not available ({missing} is not installed)", file=sys.stderr)
+        command, parsed = load_and_parse(commands[name], f"ebn {name}", rest)
+    except PluginError as error:
+        print(f"ebn {name}: not available ({error})", file=sys.stderr)
         return 2
-    parser = argparse.ArgumentParser(prog=f"ebn {name}", description=help_text)
-    module.add_arguments(parser)
-    parsed = parser.parse_args(rest)
     try:
-        return int(module.run(parsed) or 0)
+        return int(command.run(parsed) or 0)
     except KeyboardInterrupt:
         print(f"ebn {name}: interrupted", file=sys.stderr)
         return 130

@@ -9,6 +9,7 @@ import pytest
 from ebn_core import cli
 from ebn_core.benchmarks.engine import measure, table
 from ebn_core.commands import bench
+from ebn_core.plugins import Plugin
 
 
 def test_measure_reports_both_engines_on_a_tiny_network() -> None:
@@ -38,6 +39,11 @@ def test_bench_rejects_bad_sizes_and_reports_missing_benchmarks(
     capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
     assert cli.main(["bench", "engine", "--sizes", "ten"]) == 2
-    monkeypatch.setitem(bench.BENCHMARKS, "sim", ("ebn_core.benchmarks.not_written_yet", "missing"))
+    registered = bench.discover
+
+    def without_sim(group: str) -> dict[str, Plugin]:
+        return {**registered(group), "sim": Plugin("sim", "ebn_core.benchmarks.not_written_yet", "test")}
+
+    monkeypatch.setattr(bench, "discover", without_sim)
     assert cli.main(["bench", "sim"]) == 2
     assert "ebn bench sim: not available" in capsys.readouterr().err

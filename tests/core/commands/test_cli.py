@@ -6,7 +6,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-from ebn_core.cli import SUBCOMMANDS, main
+from ebn_core.cli import main
+from ebn_core.plugins import COMMANDS, discover
 from ebn_testing import REPO
 
 
@@ -14,7 +15,9 @@ def test_top_level_help_lists_every_subcommand() -> None:
     result = subprocess.run(
         [sys.executable, "-m", "ebn_core.cli", "--help"], capture_output=True, text=True, check=True
     )
-    for name in SUBCOMMANDS:
+    names = set(discover(COMMANDS))
+    assert {"record", "learn", "experiment", "report", "bench", "demo", "play"} <= names
+    for name in names:
         assert name in result.stdout
 
 
