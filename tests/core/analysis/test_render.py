@@ -83,3 +83,12 @@ def test_render_command_draws_a_bag_and_a_situation(
     assert "no such file" in capsys.readouterr().err
     assert main(["render", "--experiment", "exp3", "--obstacles", "7", "-o", str(out)]) == 1
     assert main(["render"]) == 1
+
+
+def test_render_takes_gif_before_or_after_the_bag(tmp_path: Path) -> None:
+    bag = sorted((REPO / "bags" / "sample").iterdir())[0]
+    assert main(["render", "--gif", str(bag), "-o", str(tmp_path / "first.png")]) == 0
+    assert Image.open(tmp_path / "first.gif").n_frames > 10
+    gif_out = ["--gif-out", str(tmp_path / "elsewhere.gif")]
+    assert main(["render", str(bag), *gif_out, "-o", str(tmp_path / "b.png")]) == 0
+    assert Image.open(tmp_path / "elsewhere.gif").n_frames > 10 and not (tmp_path / "b.gif").exists()

@@ -119,3 +119,14 @@ def test_wrong_skill_and_unknown_goals_are_refused(
     assert "holds skill 'go_to_ball'" in capsys.readouterr().err
     assert main(["learn", str(sample_copy), "--goals", "no_such_goals", "-o", str(tmp_path / "b.yaml")]) == 1
     assert "not a shipped goals name" in capsys.readouterr().err
+
+
+def test_a_misspelled_discretization_lists_the_choices(
+    sample_copy: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    argv = ["learn", str(sample_copy), "--goals", "go_to_ball", "--discretization", "expret"]
+    assert main([*argv, "-o", str(tmp_path / "n.yaml")]) == 1
+    error = capsys.readouterr().err
+    assert error.count("\n") == 1 and error.startswith("ebn learn: expret:")
+    assert "'mdlp'" in error and "'expert'" in error and "discretization file" in error
+    assert not (tmp_path / "n.yaml").exists()

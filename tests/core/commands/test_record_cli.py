@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from ebn_core.cli import main
-from ebn_core.commands.experiment import teacher_reference
+from ebn_core.experiments.reference import teacher_reference
 from ebn_core.io.bags import read_demonstration_bag
 from ebn_core.worlds.episode import record_demonstrations
 
@@ -109,6 +109,13 @@ def test_experiment_teacher_command_prints_json(capsys: pytest.CaptureFixture[st
     rows = json.loads(capsys.readouterr().out)
     assert [r["test_set"] for r in rows][:2] == ["exp1 test", "exp2 test"]
     assert all(r["behaviour"] == "teacher" for r in rows)
+
+
+def test_experiment_teacher_quick_runs_ten_situations_per_set(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["experiment", "teacher", "--quick", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert len(rows) == 2 + 2 * 3  # exp1, exp2, and teacher + walker on each exp3 obstacle count
+    assert all(r["situations"] == 10 for r in rows)
 
 
 def test_bench_sim_reports_the_targets(capsys: pytest.CaptureFixture[str]) -> None:

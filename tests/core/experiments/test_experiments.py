@@ -5,6 +5,12 @@ from __future__ import annotations
 import csv
 import io
 import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -202,7 +208,10 @@ def test_experiment_command_writes_results(tmp_path: Path, capsys: pytest.Captur
         rows = list(csv.DictReader(stream))
     assert {row["variant"] for row in rows} >= {"ebn-1", "ebn-2", "tree", "teacher", "knn", "mlp", "trivial"}
     assert all(row["training_seed"] == "1" for row in rows)
-    assert "next: ebn report" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "next: ebn report" in out
+    # The suggestion writes beside the results, never over the shipped docs/results.md.
+    assert f"next: ebn report {tmp_path} -o {tmp_path / 'results.md'}" in out
 
 
 def test_experiment_command_rejects_bad_options(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -238,3 +247,51 @@ def test_tuning_adds_relevance_and_inertia_only() -> None:
     assert tuned.modules == network.modules
     with pytest.raises(ValueError, match="unknown tuning"):
         tune_combination(network, ("magic",))
+
+
+def _started_experiment(out: Path) -> tuple[subprocess.Popen[bytes], list[bytes]]:
+    """``ebn experiment exp1 --quick`` in its own process group, its stderr collected by a thread."""
+    command = ["experiment", "exp1", "--quick", "--jobs", "2", "--out", str(out)]
+    process = subprocess.Popen(
+        [sys.executable, "-m", "ebn_core.cli", *command],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        start_new_session=True,  # a terminal's Ctrl-C reaches the whole group: so do we, below
+    )
+    chunks: list[bytes] = []
+    assert process.stderr is not None
+    stream = process.stderr
+    threading.Thread(target=lambda: chunks.extend(iter(lambda: stream.read1(4096), b"")), daemon=True).start()
+    return process, chunks
+
+
+@pytest.mark.parametrize(("signal_name", "status"), [("SIGINT", 130), ("SIGTERM", 143)])
+def test_a_signal_in_the_middle_of_work_ends_with_one_line_and_keeps_finished_jobs(
+    tmp_path: Path, signal_name: str, status: int
+) -> None:
+    process, chunks = _started_experiment(tmp_path)
+    deadline = time.monotonic() + 120
+    while b"".join(chunks).count(b" jobs, ") < 3:  # progress shows: three jobs have finished
+        assert process.poll() is None and time.monotonic() < deadline, b"".join(chunks).decode()
+        time.sleep(0.05)
+    number = getattr(signal, signal_name)
+    if number == signal.SIGINT:
+        os.killpg(process.pid, number)  # as Ctrl-C in a terminal: the workers get it too
+    else:
+        process.send_signal(number)  # as `kill PID`
+    assert process.wait(timeout=60) == status
+    time.sleep(0.2)  # the reader thread's last chunk
+    stderr = b"".join(chunks).decode()
+    last_lines = stderr.rsplit("\r", 1)[-1].splitlines()  # after the progress bar's last redraw
+    assert "Traceback" not in stderr and "ForkPoolWorker" not in stderr, stderr
+    message = last_lines[-1]
+    assert last_lines[1:] == [message]
+    assert message.startswith(f"ebn experiment: interrupted by {signal_name} after ")
+    finished = int(message.split(" after ")[1].split(" of ")[0])
+    assert finished >= 3
+    with (tmp_path / "exp1" / "results.csv").open() as stream:
+        rows = list(csv.DictReader(stream))
+    jobs_written = {(row["variant"], row["training_size"], row["training_seed"]) for row in rows}
+    assert len(jobs_written) == finished
+    summary = json.loads((tmp_path / "exp1" / "summary.json").read_text())
+    assert summary["metadata"]["interrupted"].startswith(f"{signal_name} after {finished} of ")

@@ -97,3 +97,21 @@ def test_missing_results_are_a_one_line_error(tmp_path: Path, capsys: pytest.Cap
     assert main(["report", str(tmp_path / "empty"), "-o", str(tmp_path / "r.md")]) == 1
     error = capsys.readouterr().err
     assert error.startswith("ebn report:") and error.count("\n") == 1
+
+
+def test_an_existing_report_or_its_figures_are_kept_without_force(
+    results_folder: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    output, figures = tmp_path / "docs" / "results.md", tmp_path / "docs" / "figures"
+    figures.mkdir(parents=True)
+    (figures / "exp1_success.png").write_bytes(b"the shipped figure")
+    assert main(["report", str(results_folder), "-o", str(output)]) == 1
+    error = capsys.readouterr().err
+    assert error.startswith("ebn report:") and error.count("\n") == 1 and "--force" in error
+    assert not output.exists() and (figures / "exp1_success.png").read_bytes() == b"the shipped figure"
+    output.write_text("the shipped report")
+    assert main(["report", str(results_folder), "-o", str(output), "--figures", str(tmp_path / "new")]) == 1
+    assert str(output) in capsys.readouterr().err and output.read_text() == "the shipped report"
+    assert main(["report", str(results_folder), "-o", str(output), "--force"]) == 0
+    assert output.read_text().startswith("#")
+    assert (figures / "exp1_success.png").read_bytes()[:8] == PNG_MAGIC

@@ -1,139 +1,121 @@
-"""``ebn experiment``: the protocol's experiments in one process, one sub-command each.
+"""``ebn experiment``: the protocol's experiments, or the scripted teacher alone.
 
-    ebn experiment teacher [--tests 100|500] [--seed N] [--json]
+    ebn experiment exp1|exp2|exp3|exp4|all [--seeds 3] [--tests 100|500] [--jobs N] [--out results/] [--quick]
+    ebn experiment teacher [--tests 100|500] [--quick] [--seed N] [--no-walker] [--json]
 
-Each sub-command registers itself in :data:`EXPERIMENTS` (name -> (help, add_arguments, run)); a
-new experiment is one more entry.
-
-``teacher``: the scripted teacher's own success rate on each test set with its 95 % Wilson
-interval, the reference the learned behaviours are compared with. Test situation i is run by the
-teacher seeded with ``teacher_seed(seed, i)``. Experiment 3 also runs the straight-to-the-ball
-walker (no avoidance, no errors), the protocol's check of the obstacle placement.
+``exp1`` .. ``exp4`` learn from the teacher, execute and write one results folder each
+(:mod:`ebn_core.experiments`); ``all`` runs them in one pool of processes. ``teacher`` prints the
+scripted teacher's own success on every test set (:mod:`ebn_core.experiments.reference`), the
+reference the learned behaviours are compared with.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
-from collections import Counter
-from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass
-from typing import Any
+from collections.abc import Callable
+from dataclasses import asdict
+from functools import partial
+from pathlib import Path
 
-from ebn_core.worlds.protocol import (
-    EXP3_OBSTACLE_COUNTS,
-    EXP3_SITUATIONS,
-    PROTOCOL_TEACHER_EXP1_MEAN_STEPS,
-    PROTOCOL_TEACHER_SUCCESS,
-    PROTOCOL_WALKER_SUCCESS_EXP3,
-    TEST_SITUATIONS,
-    TEST_SITUATIONS_EXTENDED,
-)
+from ebn_core.experiments.plan import EXPERIMENTS, PlanError, Settings
+from ebn_core.worlds.protocol import MIN_TRAINING_SEEDS, TEST_SITUATIONS, TEST_SITUATIONS_EXTENDED
 
+QUICK_TESTS = 10
 
-@dataclass(frozen=True)
-class ReferenceRow:
-    """One test set's success of one behaviour."""
-
-    test_set: str
-    behaviour: str
-    situations: int
-    successes: int
-    collisions: int
-    timeouts: int
-    rate: float
-    wilson_low: float
-    wilson_high: float
-    mean_steps: float  # of the successful episodes
-    protocol: str  # what PROTOCOL.md reports for it
+_PROTOCOL_HELP = {
+    "exp1": "go to ball: success vs demonstrations (figure 2, table 1)",
+    "exp2": "avoid obstacle: success vs demonstrations (figure 3)",
+    "exp3": "both goals among 6/8/10 obstacles (table 2)",
+    "exp4": "go to ball with noisy percepts (figure 4)",
+    "all": "every experiment, in one pool of processes",
+}
 
 
-def _test_sets(tests: int) -> list[tuple[str, str, int | None, int]]:
-    """(label, experiment, obstacles, count) of every test set; exp3 has at least its 300."""
-    sets: list[tuple[str, str, int | None, int]] = [
-        ("exp1 test", "exp1", None, tests),
-        ("exp2 test", "exp2", None, tests),
-    ]
-    for obstacles in EXP3_OBSTACLE_COUNTS:
-        sets.append((f"exp3 test, {obstacles} obstacles", "exp3", obstacles, max(tests, EXP3_SITUATIONS)))
-    return sets
-
-
-def _protocol_text(experiment: str, behaviour: str, obstacles: int | None) -> str:
-    if behaviour == "walker":
-        assert obstacles is not None
-        return f"{100 * PROTOCOL_WALKER_SUCCESS_EXP3[obstacles]:.0f} %"
-    low, high = PROTOCOL_TEACHER_SUCCESS[experiment]
-    text = f"{100 * low:.0f} %" if low == high else f"{100 * low:.0f}-{100 * high:.0f} %"
-    if experiment == "exp1":
-        text += f", ~{PROTOCOL_TEACHER_EXP1_MEAN_STEPS:.0f} steps"
-    return text
-
-
-def teacher_reference(
-    tests: int = TEST_SITUATIONS, seed: int = 1, *, walker: bool = True
-) -> list[ReferenceRow]:
-    """The teacher's success on every test set (and the straight walker's on experiment 3).
-
-    Args:
-        tests: Test situations of experiments 1 and 2 (experiment 3 runs max(tests, 300)).
-        seed: The base teacher seed; situation i gets ``teacher_seed(seed, i)``.
-        walker: Also run the straight-to-the-ball walker on experiment 3.
-    """
-    from ebn_core.analysis.statistics import wilson_interval
-    from ebn_core.learning.baselines import BallChaser
-    from ebn_core.worlds.episode import run_episode
-    from ebn_core.worlds.scenarios import TEST, situations
-    from ebn_core.worlds.teacher import Teacher, teacher_seed
-
-    rows = []
-    for label, experiment, obstacles, count in _test_sets(tests):
-        test_situations = situations(experiment, TEST, count=count, obstacles=obstacles)
-        behaviours: list[tuple[str, Callable[[Any], Any]]] = [
-            ("teacher", lambda s: Teacher(seed=teacher_seed(seed, s.index), skill=s.skill))
-        ]
-        if walker and experiment == "exp3":
-            behaviours.append(("walker", lambda s: BallChaser()))
-        for behaviour, make in behaviours:
-            episodes = [run_episode(s, make(s)) for s in test_situations]
-            outcomes = Counter(d.outcome for d in episodes)
-            successes = outcomes["success"]
-            low, high = wilson_interval(successes, len(episodes))
-            steps = [d.steps for d in episodes if d.succeeded]
-            rows.append(
-                ReferenceRow(
-                    test_set=label,
-                    behaviour=behaviour,
-                    situations=len(episodes),
-                    successes=successes,
-                    collisions=outcomes["collision"],
-                    timeouts=outcomes["timeout"],
-                    rate=successes / len(episodes),
-                    wilson_low=low,
-                    wilson_high=high,
-                    mean_steps=sum(steps) / len(steps) if steps else float("nan"),
-                    protocol=_protocol_text(experiment, behaviour, obstacles),
-                )
-            )
-    return rows
-
-
-def format_reference(rows: Sequence[ReferenceRow]) -> str:
-    """The rows as an aligned text table."""
-    header = (
-        f"{'test set':<26} {'behaviour':<9} {'n':>4} {'success':>8} {'95 % Wilson':>15} "
-        f"{'collisions':>10} {'timeouts':>8} {'steps':>6}  protocol"
+def _add_protocol_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--seeds",
+        type=int,
+        default=MIN_TRAINING_SEEDS,
+        help=f"training sets (teacher seeds 1..N) per point (default {MIN_TRAINING_SEEDS})",
     )
-    lines = [header, "-" * len(header)]
-    for row in rows:
-        lines.append(
-            f"{row.test_set:<26} {row.behaviour:<9} {row.situations:>4} {100 * row.rate:>7.1f}% "
-            f"[{100 * row.wilson_low:5.1f}, {100 * row.wilson_high:5.1f}] {row.collisions:>10} "
-            f"{row.timeouts:>8} {row.mean_steps:>6.1f}  {row.protocol}"
+    parser.add_argument(
+        "--tests",
+        type=int,
+        default=None,
+        help=f"test situations per set: {TEST_SITUATIONS} (the paper's) or "
+        f"{TEST_SITUATIONS_EXTENDED} (extended); experiment 3 always has 300 "
+        f"(default {TEST_SITUATIONS}; {QUICK_TESTS} with --quick)",
+    )
+    parser.add_argument(
+        "--jobs",
+        type=int,
+        default=None,
+        help="worker processes (default: the number of cores); results do not depend on it",
+    )
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=Path("results"),
+        help="results folder; each experiment writes its own subfolder (default results/)",
+    )
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help="tiny sizes and few tests: a smoke run of the whole pipeline in seconds",
+    )
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+
+
+def _run_protocol(experiment: str, args: argparse.Namespace) -> int:
+    """Run ``experiment`` (or ``all``) with the parsed options; print where the results went."""
+    from ebn_core.experiments.runner import ExperimentError, InterruptedRunError, run_experiments
+
+    if args.seeds < 1:
+        print(f"ebn experiment: --seeds must be at least 1, not {args.seeds}", file=sys.stderr)
+        return 2
+    tests = args.tests if args.tests is not None else (QUICK_TESTS if args.quick else TEST_SITUATIONS)
+    if tests < 1:
+        print(f"ebn experiment: --tests must be at least 1, not {tests}", file=sys.stderr)
+        return 2
+    if args.seeds < MIN_TRAINING_SEEDS and not args.quick:
+        print(
+            f"ebn experiment: note: the protocol asks for at least {MIN_TRAINING_SEEDS} training seeds",
+            file=sys.stderr,
         )
-    return "\n".join(lines)
+    settings = Settings(seeds=args.seeds, tests=tests, quick=args.quick)
+    processes = args.jobs if args.jobs is not None else (os.cpu_count() or 1)
+    quick = " --quick" if args.quick else ""
+    line = f"ebn experiment {experiment} --seeds {args.seeds} --tests {tests}{quick} --out {args.out}"
+    try:
+        summaries = run_experiments(
+            [experiment],
+            settings,
+            args.out,
+            processes=max(1, processes),
+            progress=not args.no_progress,
+            command=line,
+        )
+    except (ExperimentError, PlanError) as error:
+        print(f"ebn experiment: {error}", file=sys.stderr)
+        return 1
+    except InterruptedRunError as stop:
+        kept = ", ".join(f"{args.out / name}/" for name in stop.summaries) or "nothing had finished"
+        print(
+            f"ebn experiment: interrupted by {stop.signal_name} after {stop.finished} of {stop.total} jobs;"
+            f" kept: {kept}",
+            file=sys.stderr,
+        )
+        return 130 if stop.signal_name == "SIGINT" else 143
+    for name, summary in summaries.items():
+        elapsed = summary["metadata"]["elapsed_s"]
+        print(f"{name}: {len(summary['points'])} points -> {args.out / name}/ ({elapsed:.0f} s for the run)")
+    # The report of these results goes beside them: the default output is the shipped docs/results.md.
+    print(f"next: ebn report {args.out} -o {args.out / 'results.md'}")
+    return 0
 
 
 def _add_teacher_arguments(parser: argparse.ArgumentParser) -> None:
@@ -141,8 +123,14 @@ def _add_teacher_arguments(parser: argparse.ArgumentParser) -> None:
         "--tests",
         type=int,
         choices=(TEST_SITUATIONS, TEST_SITUATIONS_EXTENDED),
-        default=TEST_SITUATIONS,
-        help="test situations of exp1 and exp2 (the paper's 100 or the extended 500; exp3 runs 300 or 500)",
+        default=None,
+        help="test situations of exp1 and exp2 (the paper's 100 or the extended 500; exp3 runs "
+        f"300 or 500); default {TEST_SITUATIONS}",
+    )
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help=f"{QUICK_TESTS} test situations per set (exp3 included): a smoke run in seconds",
     )
     parser.add_argument("--seed", type=int, default=1, help="base teacher seed")
     parser.add_argument("--no-walker", action="store_true", help="skip the straight walker on exp3")
@@ -150,8 +138,16 @@ def _add_teacher_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _run_teacher(args: argparse.Namespace) -> int:
+    from ebn_core.experiments.reference import format_reference, teacher_reference
+
     start = time.perf_counter()
-    rows = teacher_reference(args.tests, args.seed, walker=not args.no_walker)
+    if args.tests is not None:
+        tests, exp3_tests = args.tests, None
+    elif args.quick:
+        tests, exp3_tests = QUICK_TESTS, QUICK_TESTS
+    else:
+        tests, exp3_tests = TEST_SITUATIONS, None
+    rows = teacher_reference(tests, args.seed, walker=not args.no_walker, exp3_tests=exp3_tests)
     if args.json:
         print(json.dumps([asdict(row) for row in rows], indent=2))
     else:
@@ -161,39 +157,25 @@ def _run_teacher(args: argparse.Namespace) -> int:
     return 0
 
 
-# name -> (help, add_arguments, run)
-EXPERIMENTS: dict[
+# sub-command -> (help, add_arguments, run); one more experiment is one more entry.
+_SUBCOMMANDS: dict[
     str, tuple[str, Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]
 ] = {
     "teacher": ("the scripted teacher's success on every test set", _add_teacher_arguments, _run_teacher),
+    **{
+        name: (_PROTOCOL_HELP[name], _add_protocol_arguments, partial(_run_protocol, name))
+        for name in (*EXPERIMENTS, "all")
+    },
 }
 
 
-def _register_protocol_experiments() -> None:
-    """exp1 .. exp4 and all: learn from the teacher, execute, write results (ebn_core.experiments)."""
-    from functools import partial
-
-    from ebn_core.experiments import command
-
-    helps = {"exp1": "go to ball: success vs demonstrations (figure 2, table 1)",
-             "exp2": "avoid obstacle: success vs demonstrations (figure 3)",
-             "exp3": "both goals among 6/8/10 obstacles (table 2)",
-             "exp4": "go to ball with noisy percepts (figure 4)",
-             "all": "every experiment, in one pool of processes"}
-    for name in command.CHOICES:
-        EXPERIMENTS[name] = (helps[name], command.add_arguments, partial(command.run, name))
-
-
-_register_protocol_experiments()
-
-
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """One sub-parser per registered experiment."""
+    """One sub-parser per experiment (and one for the teacher alone)."""
     sub = parser.add_subparsers(dest="experiment", metavar="EXPERIMENT", required=True)
-    for name, (help_text, add, _run) in EXPERIMENTS.items():
+    for name, (help_text, add, _run) in _SUBCOMMANDS.items():
         add(sub.add_parser(name, help=help_text, description=help_text))
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the chosen experiment."""
-    return EXPERIMENTS[args.experiment][2](args)
+    return _SUBCOMMANDS[args.experiment][2](args)

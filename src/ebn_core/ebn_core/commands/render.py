@@ -30,13 +30,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "-o", "--out", type=Path, default=None, help="the PNG to write (default out/NAME.png)"
     )
+    # A flag, not an option with an optional value: `ebn render --gif BAG` must not read BAG as the GIF.
+    parser.add_argument("--gif", action="store_true", help="also write an animation beside the PNG")
     parser.add_argument(
-        "--gif",
-        nargs="?",
-        const=True,
-        default=None,
-        metavar="GIF",
-        help="also write an animation (default: beside the PNG)",
+        "--gif-out", type=Path, default=None, metavar="GIF", help="write the animation here (implies --gif)"
     )
     parser.add_argument("--title", default=None, help="the picture's title")
 
@@ -81,14 +78,14 @@ def run(args: argparse.Namespace) -> int:
             )
             demonstration = run_episode(start, teacher, resources=args.resources)
     out: Path = args.out if args.out is not None else Path("out") / f"{name}.png"
+    gif: Path | None = args.gif_out or (out.with_suffix(".gif") if args.gif else None)
     if demonstration is None:
         print(render_situation(start, out, title=args.title))
-        if args.gif:
+        if gif is not None:
             print("ebn render: --gif needs an episode; drop --start-only", file=sys.stderr)
             return 1
         return 0
     print(render_demonstration(demonstration, out, title=args.title))
-    if args.gif:
-        gif = out.with_suffix(".gif") if args.gif is True else Path(args.gif)
+    if gif is not None:
         print(animate_demonstration(demonstration, gif, title=args.title))
     return 0

@@ -1,4 +1,8 @@
-"""``ebn report RESULTS``: write docs/results.md and its figures from ``ebn experiment``'s results."""
+"""``ebn report RESULTS``: write docs/results.md and its figures from ``ebn experiment``'s results.
+
+The default output is the shipped report, so an existing report or figures folder is kept unless
+``--force`` is given (``-o`` and ``--figures`` write elsewhere).
+"""
 
 from __future__ import annotations
 
@@ -29,13 +33,24 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="where the PNG figures go (default: figures/ beside the report)",
     )
+    parser.add_argument(
+        "--force", action="store_true", help="overwrite an existing report and its figures"
+    )
 
 
 def run(args: argparse.Namespace) -> int:
-    """Write the report; 0 on success, 1 when the results cannot be read."""
+    """Write the report; 0 on success, 1 when the results cannot be read or the report exists."""
     from ebn_core.report import ReportError, write_report
 
     figures = args.figures if args.figures is not None else args.output.parent / "figures"
+    existing = [str(path) for path in (args.output, figures) if _holds_something(path)]
+    if existing and not args.force:
+        print(
+            f"ebn report: {' and '.join(existing)} exist; "
+            "--force overwrites them, -o/--figures write elsewhere",
+            file=sys.stderr,
+        )
+        return 1
     try:
         path = write_report(args.results, args.output, figures)
     except ReportError as error:
@@ -43,3 +58,8 @@ def run(args: argparse.Namespace) -> int:
         return 1
     print(f"wrote {path} and its figures in {figures}")
     return 0
+
+
+def _holds_something(path: Path) -> bool:
+    """A file, or a folder that is not empty: what writing the report there would overwrite."""
+    return path.is_file() or (path.is_dir() and any(path.iterdir()))

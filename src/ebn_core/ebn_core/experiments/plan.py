@@ -11,7 +11,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Final
 
-from ebn_core.worlds.demonstration import AVOID_OBSTACLE, BOTH, GO_TO_BALL
 from ebn_core.worlds.protocol import (
     EXP1_DEMONSTRATION_COUNTS,
     EXP1_TABLE_COUNTS,
@@ -21,8 +20,8 @@ from ebn_core.worlds.protocol import (
     NOISE_RATIOS,
 )
 
-EXPERIMENTS: Final = ("exp1", "exp2", "exp3", "exp4")
-SKILL_OF: Final = {"exp1": GO_TO_BALL, "exp2": AVOID_OBSTACLE, "exp3": BOTH, "exp4": GO_TO_BALL}
+# The experiments' names live with their situations; the plan adds what each one runs.
+from ebn_core.worlds.scenarios import EXPERIMENTS
 
 EXP2_DEMONSTRATION_COUNTS: Final = tuple(range(50, EXP2_TRAIN_DEMONSTRATIONS + 1, 50))
 # The discretization of the networks that experiments 2-4 reuse (experiment 1 runs both).

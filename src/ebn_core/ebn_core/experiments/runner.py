@@ -19,10 +19,12 @@ import csv
 import json
 import multiprocessing
 import os
+import signal
 import sys
 import time
 from collections import defaultdict
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Final, TextIO
@@ -85,6 +87,28 @@ _WARM_UP_PERCEPTS: Final = np.array([1000.0, 30.0, 5000.0, 0.0])
 
 class ExperimentError(RuntimeError):
     """An experiment could not be run (e.g. a behaviour failed to learn)."""
+
+
+class Terminated(BaseException):
+    """SIGTERM arrived during a run (a BaseException, like KeyboardInterrupt for SIGINT)."""
+
+
+class InterruptedRunError(RuntimeError):
+    """A run stopped by SIGINT or SIGTERM; the jobs that had finished were written.
+
+    Attributes:
+        signal_name: ``"SIGINT"`` or ``"SIGTERM"``.
+        finished: Jobs finished (and written) before the signal.
+        total: Jobs the run had planned.
+        summaries: What was written, by experiment (as :func:`write_results` returns it).
+    """
+
+    def __init__(self, signal_name: str, finished: int, total: int, summaries: dict[str, dict[str, Any]]):
+        self.signal_name = signal_name
+        self.finished = finished
+        self.total = total
+        self.summaries = summaries
+        super().__init__(f"{signal_name} after {finished} of {total} jobs")
 
 
 @dataclass(frozen=True)
@@ -268,6 +292,54 @@ class Progress:
         self.stream.flush()
 
 
+def _quiet_worker() -> None:
+    """Pool initializer: Ctrl-C reaches the whole process group, but only the parent stops the run.
+
+    A worker ignores SIGINT and dies silently on SIGTERM (what ``Pool.terminate`` sends), so a
+    stopped run prints no worker tracebacks.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+@contextmanager
+def _signals_stop_the_run() -> Iterator[None]:
+    """While inside: SIGINT raises KeyboardInterrupt and SIGTERM :class:`Terminated` in this process.
+
+    A worker forked before its initializer ran inherits the handler; there it ignores SIGINT and
+    exits on SIGTERM instead of raising (which would print a traceback). Outside the main thread
+    signals cannot be handled, so nothing changes there.
+    """
+    if sys.platform == "win32" or not _in_main_thread():
+        yield
+        return
+    parent = os.getpid()
+    stopping: list[int] = []
+
+    def handler(signum: int, _frame: object) -> None:
+        if os.getpid() != parent:
+            if signum == signal.SIGTERM:
+                os._exit(128 + signum)
+            return
+        if stopping:  # already stopping: a second Ctrl-C must not break the pool's clean-up
+            return
+        stopping.append(signum)
+        raise KeyboardInterrupt if signum == signal.SIGINT else Terminated
+
+    previous = {number: signal.signal(number, handler) for number in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for number, old in previous.items():
+            signal.signal(number, old)
+
+
+def _in_main_thread() -> bool:
+    import threading
+
+    return threading.current_thread() is threading.main_thread()
+
+
 def run_jobs(
     planned: Sequence[Job],
     settings: Settings,
@@ -290,7 +362,7 @@ def run_jobs(
             collect(_run_bundle_task(task))
     else:
         context = multiprocessing.get_context("fork")
-        with context.Pool(min(processes, len(tasks))) as pool:
+        with context.Pool(min(processes, len(tasks)), initializer=_quiet_worker) as pool:
             for finished in pool.imap_unordered(_run_bundle_task, tasks, chunksize=1):
                 collect(finished)
     return sorted(results, key=lambda result: result.job)
@@ -493,21 +565,39 @@ def run_experiments(
     progress: bool = True,
     command: str = "",
 ) -> dict[str, dict[str, Any]]:
-    """Run experiments by name (``all`` = every one) and write their results to ``out``."""
+    """Run experiments by name (``all`` = every one) and write their results to ``out``.
+
+    Raises:
+        InterruptedRunError: SIGINT or SIGTERM stopped the run; the jobs finished before it
+            were written (their summaries say ``"interrupted"``).
+    """
     selected = list(EXPERIMENTS) if "all" in names else list(dict.fromkeys(names))
     planned = [job for name in selected for job in jobs(name, settings)]
     processes = processes or os.cpu_count() or 1
     bar = Progress(len(planned), label=",".join(selected)) if progress else None
+    finished: list[JobResult] = []
+
+    def on_result(result: JobResult) -> None:
+        finished.append(result)
+        if bar is not None:
+            bar.update(result)
+
     start = time.monotonic()
+    stopped_by = ""
     try:
-        results = run_jobs(
-            planned, settings, processes=processes, on_result=bar.update if bar is not None else None
-        )
+        with _signals_stop_the_run():
+            results = run_jobs(planned, settings, processes=processes, on_result=on_result)
+    except KeyboardInterrupt:
+        stopped_by = "SIGINT"
+    except Terminated:
+        stopped_by = "SIGTERM"
     finally:
         if bar is not None:
             bar.close()
+    if stopped_by:
+        results = sorted(finished, key=lambda result: result.job)
     elapsed = time.monotonic() - start
-    metadata = {
+    metadata: dict[str, Any] = {
         "experiments": selected,
         "command": command,
         "processes": processes,
@@ -516,4 +606,8 @@ def run_experiments(
         "episodes": sum(len(result.rows) for result in results),
         "finished": time.strftime("%Y-%m-%d %H:%M:%S"),
     }
-    return write_results(results, settings, out, metadata=metadata)
+    if not stopped_by:
+        return write_results(results, settings, out, metadata=metadata)
+    metadata["interrupted"] = f"{stopped_by} after {len(results)} of {len(planned)} jobs"
+    summaries = write_results(results, settings, out, metadata=metadata)
+    raise InterruptedRunError(stopped_by, len(results), len(planned), summaries)

@@ -228,6 +228,11 @@ def load_discretization(path: str | Path) -> Discretization:
     listed are not split. Errors name the file and the field.
     """
     file = expert_path() if str(path) == EXPERT else Path(path)
+    if not file.exists():  # most often a misspelled method name: say what would have been valid
+        raise DiscretizationError(
+            f"{path}: no such discretization file; expected '{MDLP}' (Fayyad-Irani), '{EXPERT}' "
+            "or the path of a discretization file"
+        )
     document = read_yaml(file, DiscretizationError)
     if not isinstance(document, dict) or not isinstance(document.get("percepts"), dict):
         raise DiscretizationError(f"{file}: needs a mapping 'percepts' of percept name -> cuts and names")
