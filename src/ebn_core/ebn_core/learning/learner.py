@@ -234,7 +234,38 @@ class Learner:
         self.folds = folds
         self.parameters = parameters or Parameters()  # the paper's values (section 4)
 
+    def fit(self, demonstrations: Sequence[Demonstration]) -> LearnResult:
+        """Learn the network (and, with ``method="tree"``, the tree behaviour) from demonstrations.
+
+        The six stages of the module's docstring, each timed in ``LearnResult.times``.
+
+        Raises:
+            LearnError: no demonstration pair to learn from.
+        """
+        clock = _StageClock()
+        pairs = _pairs(demonstrations)
+        if len(pairs.pair_actions) == 0:
+            raise LearnError("no demonstration pairs: every demonstration is empty or idle")
+        clock.lap("pairs")
+        discretization = self._discretize(pairs)
+        clock.lap("discretize")
+        vocabulary, states = self._fuzzify(discretization, pairs)
+        clock.lap("fuzzy")
+        specs, trees = self._module_specs(pairs, vocabulary, states)
+        clock.lap("modules")
+        propositions, preconditions = self._propositions(vocabulary, specs)
+        modules, support = self._competence_modules(pairs, states, specs, preconditions, propositions)
+        clock.lap("effects")
+        source = self._source(discretization, demonstrations, pairs)
+        network = self._network(propositions, modules, source)
+        links = build_links(network)
+        clock.lap("network")
+        learned_tree = _learned_tree(trees, vocabulary, source)
+        stats = _stats(len(demonstrations), pairs, vocabulary, network, support, links.counts, trees)
+        return LearnResult(network, learned_tree, discretization, vocabulary, stats, clock.times)
+
     def _discretize(self, pairs: _Pairs) -> Discretization:
+        """Stage 2: the intervals of each percept the goals file names as the skill's."""
         if isinstance(self.discretization, Discretization):
             found = self.discretization
         elif str(self.discretization) == MDLP:
@@ -248,9 +279,30 @@ class Learner:
         )
         return replace(found, percepts=kept)
 
+    def _fuzzify(
+        self, discretization: Discretization, pairs: _Pairs
+    ) -> tuple[FuzzyVocabulary, npt.NDArray[np.int64]]:
+        """Stage 3: the propositions of the intervals, and the state l_t of every row."""
+        step_percepts = pairs.percepts[pairs.step_rows]
+        spans = {
+            name: (float(np.nanmin(step_percepts[:, index])), float(np.nanmax(step_percepts[:, index])))
+            for index, name in enumerate(PERCEPT_NAMES)
+        }
+        vocabulary = fuzzify(discretization, self.overlap, spans)
+        return vocabulary, vocabulary.state(pairs.percepts)
+
+    def _module_specs(
+        self, pairs: _Pairs, vocabulary: FuzzyVocabulary, states: npt.NDArray[np.int64]
+    ) -> tuple[list[_ModuleSpec], list[FittedTree]]:
+        """Stage 4: the modules' actions and state ranges (and the fitted trees, for ``tree``)."""
+        if self.method == TREE:
+            return self._tree_specs(pairs, states, [fuzzy.count for fuzzy in vocabulary.percepts])
+        return self._trivial_specs(pairs, states), []
+
     def _tree_specs(
         self, pairs: _Pairs, states: npt.NDArray[np.int64], sizes: list[int]
     ) -> tuple[list[_ModuleSpec], list[FittedTree]]:
+        """One tree per resource problem; each path to a leaf with an action is one module."""
         step_states = states[pairs.step_rows]
         step_groups = pairs.groups[pairs.step_rows]
         problems: list[tuple[str, npt.NDArray[np.int64], npt.NDArray[np.int64], list[str]]] = []
@@ -286,6 +338,7 @@ class Learner:
 
     @staticmethod
     def _trivial_specs(pairs: _Pairs, states: npt.NDArray[np.int64]) -> list[_ModuleSpec]:
+        """One module per distinct (state, action) of the pairs (the paper's trivial network)."""
         pair_states = states[pairs.step_rows][pairs.pair_steps]
         if len(pairs.pair_actions) == 0:
             return []
@@ -304,58 +357,28 @@ class Learner:
             for index in order
         ]
 
-    def fit(self, demonstrations: Sequence[Demonstration]) -> LearnResult:
-        """Learn the network (and, with ``method="tree"``, the tree behaviour) from demonstrations.
+    def _propositions(
+        self, vocabulary: FuzzyVocabulary, specs: Sequence[_ModuleSpec]
+    ) -> tuple[tuple[Proposition, ...], list[tuple[Proposition, ...]]]:
+        """Stage 5a: each module's precondition, and the network's propositions in vocabulary order.
 
-        Raises:
-            LearnError: no demonstration pair to learn from.
+        The precondition of a module has, per split percept whose range is narrower than all of
+        it, the one proposition of that range (an interval or a union of adjacent intervals). The
+        network's propositions are the ones some precondition uses (percept by percept, intervals
+        ascending), then the goal propositions.
         """
-        times: dict[str, float] = {}
-        clock = time.perf_counter()
-
-        def lap(stage: str) -> None:
-            nonlocal clock
-            now = time.perf_counter()
-            times[stage] = now - clock
-            clock = now
-
-        pairs = _pairs(demonstrations)
-        if len(pairs.pair_actions) == 0:
-            raise LearnError("no demonstration pairs: every demonstration is empty or idle")
-        lap("pairs")
-        discretization = self._discretize(pairs)
-        lap("discretize")
-        step_percepts = pairs.percepts[pairs.step_rows]
-        spans = {
-            name: (float(np.nanmin(step_percepts[:, index])), float(np.nanmax(step_percepts[:, index])))
-            for index, name in enumerate(PERCEPT_NAMES)
-        }
-        vocabulary = fuzzify(discretization, self.overlap, spans)
-        states = vocabulary.state(pairs.percepts)
-        sizes = [fuzzy.count for fuzzy in vocabulary.percepts]
-        lap("fuzzy")
-        trees: list[FittedTree] = []
-        if self.method == TREE:
-            specs, trees = self._tree_specs(pairs, states, sizes)
-        else:
-            specs = self._trivial_specs(pairs, states)
-        lap("modules")
-        # The precondition of each module: per split percept whose range is narrower than all of
-        # it, the one proposition of that range (an interval or a union of adjacent intervals).
-        preconditions: list[tuple[Proposition, ...]] = []
-        for spec in specs:
-            preconditions.append(
-                tuple(
-                    fuzzy.range_proposition(low, high)
-                    for fuzzy, (low, high) in zip(vocabulary.percepts, spec.ranges, strict=True)
-                    if (low, high) != (0, fuzzy.count - 1)
-                )
+        preconditions = [
+            tuple(
+                fuzzy.range_proposition(low, high)
+                for fuzzy, (low, high) in zip(vocabulary.percepts, spec.ranges, strict=True)
+                if (low, high) != (0, fuzzy.count - 1)
             )
+            for spec in specs
+        ]
         used: dict[str, Proposition] = {}
         for precondition in preconditions:
             for proposition in precondition:
                 used.setdefault(proposition.name, proposition)
-        # Vocabulary order: percept by percept, intervals ascending, then the goal propositions.
         ordered = sorted(
             used.values(),
             key=lambda p: (
@@ -368,37 +391,50 @@ class Learner:
         clashes = sorted(goal_names & set(used))
         if clashes:
             raise LearnError(f"goal propositions clash with learned ones: {', '.join(clashes)}")
-        propositions = tuple(ordered) + self.goals.propositions
+        return tuple(ordered) + self.goals.propositions, preconditions
+
+    def _competence_modules(
+        self,
+        pairs: _Pairs,
+        states: npt.NDArray[np.int64],
+        specs: Sequence[_ModuleSpec],
+        preconditions: Sequence[tuple[Proposition, ...]],
+        propositions: tuple[Proposition, ...],
+    ) -> tuple[list[CompetenceModule], dict[str, int]]:
+        """Stage 5b: T over the propositions, and each module with its effects over its pairs D_k.
+
+        Returns the modules and the number of pairs behind each (its support), by module name.
+        """
         truth = TruthFunction(propositions)(pairs.percepts)
         found = transitions(truth, pairs.step_rows, pairs.last_rows, self.effect_threshold)
         names = [proposition.name for proposition in propositions]
-        step_states = states[pairs.step_rows]
-        pair_states = step_states[pairs.pair_steps]
+        pair_states = states[pairs.step_rows][pairs.pair_steps]
         _, needs = resources_for(self.resources)
-        resources, _ = resources_for(self.resources)
         modules: list[CompetenceModule] = []
+        support: dict[str, int] = {}
         counters: dict[str, int] = {}
-        module_sizes: list[int] = []
         for spec, precondition in zip(specs, preconditions, strict=True):
             members = pairs.pair_actions == spec.action
             for column, (low, high) in enumerate(spec.ranges):
                 members &= (pair_states[:, column] >= low) & (pair_states[:, column] <= high)
             rise, fall, size = effect_probabilities(found, pairs.pair_steps, members)
-            effects = effects_of(rise, fall, names, min_probability=self.min_effect_probability)
             counters[spec.action] = counters.get(spec.action, 0) + 1
-            modules.append(
-                CompetenceModule(
-                    f"{spec.action}_{counters[spec.action]}",
-                    tuple(Literal(proposition.name) for proposition in precondition),
-                    spec.action,
-                    effects,
-                    dict(needs[spec.action]),
-                )
+            module = CompetenceModule(
+                f"{spec.action}_{counters[spec.action]}",
+                tuple(Literal(proposition.name) for proposition in precondition),
+                spec.action,
+                effects_of(rise, fall, names, min_probability=self.min_effect_probability),
+                dict(needs[spec.action]),
             )
-            module_sizes.append(size)
-        lap("effects")
-        demonstration_count = len(demonstrations)
-        source: dict[str, Any] = {
+            modules.append(module)
+            support[module.name] = size
+        return modules, support
+
+    def _source(
+        self, discretization: Discretization, demonstrations: Sequence[Demonstration], pairs: _Pairs
+    ) -> dict[str, Any]:
+        """Stage 6a: how the network was learned, stored in its file."""
+        return {
             "learner": "ebn learn",
             "method": self.method,
             "discretization": (
@@ -412,59 +448,99 @@ class Learner:
             "effect_threshold": self.effect_threshold,
             "min_effect_probability": self.min_effect_probability,
             "seed": self.seed,
-            "demonstrations": demonstration_count,
+            "demonstrations": len(demonstrations),
             "steps": len(pairs.step_rows),
             "pairs": len(pairs.pair_actions),
             "skills": sorted({demonstration.skill for demonstration in demonstrations}),
         }
-        network = Network(propositions, self.goals.goals, tuple(modules), resources, self.parameters, source)
-        links = build_links(network)
-        lap("network")
-        learned_tree = None
-        if trees:
-            learned_tree = LearnedTree(
-                tuple(fuzzy.intervals for fuzzy in vocabulary.percepts),
-                tuple(trees),
-                {
-                    key: value
-                    for key, value in source.items()
-                    if key not in ("effect_threshold", "min_effect_probability")
-                },
-            )
-        stats: dict[str, Any] = {
-            "demonstrations": demonstration_count,
-            "steps": len(pairs.step_rows),
-            "pairs": len(pairs.pair_actions),
-            "actions": {
-                str(a): int(n)
-                for a, n in zip(*np.unique(pairs.pair_actions, return_counts=True), strict=True)
-            },
-            "propositions": {
-                fuzzy.percept: {
-                    "cuts": [round(cut, 3) for cut in fuzzy.intervals.cuts],
-                    "intervals": [p.name for p in fuzzy.propositions],
-                }
-                for fuzzy in vocabulary.percepts
-            },
-            "unsplit_percepts": [name for name in PERCEPT_NAMES if vocabulary.for_percept(name) is None],
-            "network_propositions": len(propositions),
-            "modules": len(modules),
-            "modules_by_action": dict(sorted(counters.items())),
-            "module_support": {module.name: size for module, size in zip(modules, module_sizes, strict=True)},
-            "links": links.counts,
-            "trees": [
-                {
-                    "resource": tree.resource,
-                    "leaves": tree.leaves(),
-                    "min_samples_leaf": tree.min_samples_leaf,
-                    "ccp_alpha": tree.ccp_alpha,
-                    "cv_accuracy": tree.cv_accuracy,
-                    "cv_folds": tree.cv_folds,
-                }
-                for tree in trees
-            ],
-        }
-        return LearnResult(network, learned_tree, discretization, vocabulary, stats, times)
+
+    def _network(
+        self,
+        propositions: tuple[Proposition, ...],
+        modules: Sequence[CompetenceModule],
+        source: dict[str, Any],
+    ) -> Network:
+        """Stage 6b: the network: the goals file's goals, the resources, the parameters Pi."""
+        resources, _ = resources_for(self.resources)
+        return Network(propositions, self.goals.goals, tuple(modules), resources, self.parameters, source)
+
+
+class _StageClock:
+    """The time of each stage of a fit, lap by lap."""
+
+    def __init__(self) -> None:
+        self.times: dict[str, float] = {}
+        self._last = time.perf_counter()
+
+    def lap(self, stage: str) -> None:
+        """The time since the previous lap is ``stage``'s."""
+        now = time.perf_counter()
+        self.times[stage] = now - self._last
+        self._last = now
+
+
+# How effects were chosen says nothing about the tree.
+_NOT_TREE_SOURCE: Final = ("effect_threshold", "min_effect_probability")
+
+
+def _learned_tree(
+    trees: Sequence[FittedTree], vocabulary: FuzzyVocabulary, source: dict[str, Any]
+) -> LearnedTree | None:
+    """The decision tree as a behaviour of its own (``tree`` method only)."""
+    if not trees:
+        return None
+    return LearnedTree(
+        tuple(fuzzy.intervals for fuzzy in vocabulary.percepts),
+        tuple(trees),
+        {key: value for key, value in source.items() if key not in _NOT_TREE_SOURCE},
+    )
+
+
+def _stats(
+    demonstrations: int,
+    pairs: _Pairs,
+    vocabulary: FuzzyVocabulary,
+    network: Network,
+    support: dict[str, int],
+    links: dict[str, int],
+    trees: Sequence[FittedTree],
+) -> dict[str, Any]:
+    """What ``ebn learn`` reports about a fit: its data, propositions, modules, links and trees."""
+    by_action: dict[str, int] = {}
+    for module in network.modules:
+        by_action[module.action] = by_action.get(module.action, 0) + 1
+    return {
+        "demonstrations": demonstrations,
+        "steps": len(pairs.step_rows),
+        "pairs": len(pairs.pair_actions),
+        "actions": {
+            str(a): int(n) for a, n in zip(*np.unique(pairs.pair_actions, return_counts=True), strict=True)
+        },
+        "propositions": {
+            fuzzy.percept: {
+                "cuts": [round(cut, 3) for cut in fuzzy.intervals.cuts],
+                "intervals": [p.name for p in fuzzy.propositions],
+            }
+            for fuzzy in vocabulary.percepts
+        },
+        "unsplit_percepts": [name for name in PERCEPT_NAMES if vocabulary.for_percept(name) is None],
+        "network_propositions": len(network.propositions),
+        "modules": len(network.modules),
+        "modules_by_action": dict(sorted(by_action.items())),
+        "module_support": support,
+        "links": links,
+        "trees": [
+            {
+                "resource": tree.resource,
+                "leaves": tree.leaves(),
+                "min_samples_leaf": tree.min_samples_leaf,
+                "ccp_alpha": tree.ccp_alpha,
+                "cv_accuracy": tree.cv_accuracy,
+                "cv_folds": tree.cv_folds,
+            }
+            for tree in trees
+        ],
+    }
 
 
 def _holds_own_mcap(folder: Path) -> bool:
