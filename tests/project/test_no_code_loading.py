@@ -43,6 +43,7 @@ SAFE_YAML_LOADERS = {"SafeLoader", "CSafeLoader", "BaseLoader", "CBaseLoader", "
 COMPUTED_IMPORTS = {
     "src/ebn_core/ebn_core/plugins.py": "entry points of ebn.commands / ebn.benchmarks (installed packages)",
     "src/ebn_core/ebn_core/worlds/__init__.py": "its _PUBLIC re-export table (fixed names)",
+    "src/ebn_core/ebn_core/worlds/striker/__init__.py": "its _PUBLIC re-export table (fixed names)",
     "src/ebn_core/ebn_core/ebn/__init__.py": "its _PUBLIC re-export table (fixed names)",
     "src/ebn_core/ebn_core/io/__init__.py": "its _PUBLIC re-export table (fixed names)",
     "src/ebn_core/ebn_core/learning/__init__.py": "its _PUBLIC re-export table (fixed names)",

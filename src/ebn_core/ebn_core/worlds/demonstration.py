@@ -19,7 +19,12 @@ from ebn_core.worlds.protocol import PERCEPT_NAMES
 SUCCESS: Final = "success"
 COLLISION: Final = "collision"
 TIMEOUT: Final = "timeout"
-OUTCOMES: Final = (SUCCESS, COLLISION, TIMEOUT)
+# The striker world's outcomes (PROTOCOL_STRIKER.md): the ball left the field elsewhere, went into
+# the robot's own goal, or the physics produced a non-finite state (the episode cannot go on).
+OUT: Final = "out"
+OWN_GOAL: Final = "own_goal"
+INVALID: Final = "invalid"
+OUTCOMES: Final = (SUCCESS, COLLISION, TIMEOUT, OUT, OWN_GOAL, INVALID)
 
 GO_TO_BALL: Final = "go_to_ball"
 AVOID_OBSTACLE: Final = "avoid_obstacle"
@@ -66,11 +71,15 @@ class Situation:
 class Demonstration:
     """One episode from a situation's start to its end, as the robot lived it.
 
-    ``percepts`` has one row per step plus the final one (``steps + 1`` rows, columns in
-    :data:`ebn_core.worlds.protocol.PERCEPT_NAMES` order): row t is what the robot perceived before the
-    command of step t, the last row what it perceived when the episode ended. ``poses`` holds the
-    ground truth (x, y, heading) on the same rows. ``seed`` is the seed of the policy that acted
-    (the teacher's, or the noise seed of an executed network).
+    ``percepts`` has one row per step plus the final one (``steps + 1`` rows, one column per name
+    of ``percept_names``, by default the paper's :data:`ebn_core.worlds.protocol.PERCEPT_NAMES`):
+    row t is what the robot perceived before the command of step t, the last row what it perceived
+    when the episode ended. ``poses`` holds the ground truth (x, y, heading) on the same rows.
+    ``seed`` is the seed of the policy that acted (the teacher's, or the noise seed of an executed
+    network).
+
+    ``balls`` (worlds where the ball moves, the striker's) is the ball's ground-truth centre
+    (x, y mm, odom frame) on the same rows; None where the ball never moves.
     """
 
     situation: Situation
@@ -82,16 +91,23 @@ class Demonstration:
     outcome: str
     resources: int = 1
     metadata: dict[str, str] = field(default_factory=dict)
+    percept_names: tuple[str, ...] = PERCEPT_NAMES
+    balls: npt.NDArray[np.float64] | None = None
 
     def __post_init__(self) -> None:
         steps = len(self.commands)
-        if self.percepts.shape != (steps + 1, len(PERCEPT_NAMES)):
+        width = len(self.percept_names)
+        if len(set(self.percept_names)) != width or width == 0:
+            raise ValueError(f"percept_names must be distinct and not empty, not {self.percept_names!r}")
+        if self.percepts.shape != (steps + 1, width):
             raise ValueError(
-                f"percepts must have shape ({steps + 1}, {len(PERCEPT_NAMES)}) for {steps} commands, "
+                f"percepts must have shape ({steps + 1}, {width}) for {steps} commands, "
                 f"not {self.percepts.shape}"
             )
         if self.poses.shape != (steps + 1, 3):
             raise ValueError(f"poses must have shape ({steps + 1}, 3), not {self.poses.shape}")
+        if self.balls is not None and self.balls.shape != (steps + 1, 2):
+            raise ValueError(f"balls must have shape ({steps + 1}, 2), not {self.balls.shape}")
         if self.outcome not in OUTCOMES:
             raise ValueError(f"outcome must be one of {OUTCOMES}, not {self.outcome!r}")
 
@@ -115,6 +131,14 @@ class Demonstration:
             and self.outcome == other.outcome
             and self.resources == other.resources
             and self.metadata == other.metadata
+            and self.percept_names == other.percept_names
             and np.array_equal(self.percepts, other.percepts)
             and np.array_equal(self.poses, other.poses)
+            and _same_optional(self.balls, other.balls)
         )
+
+
+def _same_optional(a: npt.NDArray[np.float64] | None, b: npt.NDArray[np.float64] | None) -> bool:
+    if a is None or b is None:
+        return a is b
+    return bool(np.array_equal(a, b))

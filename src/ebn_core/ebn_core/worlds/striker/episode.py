@@ -1,0 +1,117 @@
+"""A striker episode in one process: any policy runs a situation to its end; the one record of it.
+
+A policy maps the percepts (float64, the world's percept-name order) to a
+:class:`~ebn_core.worlds.actions.Command`, with an optional ``reset(situation)``. A policy whose
+``uses_exact_percepts`` is true (the scripted teacher) gets the exact percepts unless
+``teacher_sees_noise``; one whose ``uses_pose`` is true also gets the robot's pose (odometry) as
+a ``pose`` keyword. The record is the project's :class:`~ebn_core.worlds.demonstration.Demonstration`
+with the world's percept names and the ball's ground truth.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from ebn_core.worlds.actions import Command
+from ebn_core.worlds.demonstration import Demonstration, Situation
+from ebn_core.worlds.striker.protocol import STRIKER
+from ebn_core.worlds.striker.scenarios import TRAIN, avoid_situation, striker_situation
+from ebn_core.worlds.striker.teacher import StrikerTeacher
+from ebn_core.worlds.striker.world import StrikerWorld
+from ebn_core.worlds.teacher import teacher_seed
+
+
+def run_striker_episode(
+    situation: Situation,
+    policy: Callable[..., Command],
+    *,
+    seed: int = 0,
+    noise_ratio: float | None = None,
+    resources: int = 1,
+    record_exact: bool = False,
+    teacher_sees_noise: bool = False,
+    with_obstacle_percepts: bool | None = None,
+) -> Demonstration:
+    """Run ``policy`` on a striker ``situation`` until its outcome.
+
+    Args:
+        situation: The start of the episode.
+        policy: Percepts -> Command (see the module docstring for its optional attributes).
+        seed: The perception noise seed; the record's seed unless the policy has an int ``seed``.
+        noise_ratio: The noise ratio; None takes the situation's.
+        resources: 1 or 2.
+        record_exact: Record the exact percepts instead of the perceived ones.
+        teacher_sees_noise: Give even an exact-percept policy the perceived percepts (exp. 7's
+            teacher "following its rules on noisy percepts").
+        with_obstacle_percepts: Passed to the world (default: when the situation has obstacles).
+
+    Returns:
+        The episode; an ``invalid`` one carries ``metadata["invalid"]`` naming the step.
+    """
+    world = StrikerWorld(
+        situation,
+        noise_ratio=noise_ratio,
+        noise_seed=seed,
+        resources=resources,
+        with_obstacle_percepts=with_obstacle_percepts,
+    )
+    reset = getattr(policy, "reset", None)
+    if callable(reset):
+        reset(situation)
+    give_exact = bool(getattr(policy, "uses_exact_percepts", False)) and not teacher_sees_noise
+    give_pose = bool(getattr(policy, "uses_pose", False))
+    percept_rows: list[tuple[float, ...]] = []
+    pose_rows: list[tuple[float, float, float]] = []
+    ball_rows: list[tuple[float, float]] = []
+    commands: list[Command] = []
+    while True:
+        perceived = world.percept_values()
+        exact = world.exact_percept_values()
+        percept_rows.append(exact if record_exact else perceived)
+        pose = world.pose
+        pose_rows.append((pose.x, pose.y, pose.heading))
+        ball_rows.append(world.ball)
+        if world.done:
+            break
+        values = np.array(exact if give_exact else perceived, dtype=np.float64)
+        command = policy(values, pose=pose) if give_pose else policy(values)
+        commands.append(command)
+        world.step(command)
+    assert world.outcome is not None
+    metadata = {"invalid": world.invalid_reason} if world.invalid_reason else {}
+    if world.clamped_commands:
+        metadata["clamped_commands"] = str(world.clamped_commands)
+    return Demonstration(
+        situation=situation,
+        skill=situation.skill,
+        seed=_policy_seed(policy, seed),
+        percepts=np.array(percept_rows, dtype=np.float64),
+        commands=tuple(commands),
+        poses=np.array(pose_rows, dtype=np.float64),
+        outcome=world.outcome,
+        resources=resources,
+        metadata=metadata,
+        percept_names=world.percept_names,
+        balls=np.array(ball_rows, dtype=np.float64),
+    )
+
+
+def _policy_seed(policy: Any, default: int) -> int:
+    value = getattr(policy, "seed", None)
+    return value if isinstance(value, int) and not isinstance(value, bool) else default
+
+
+def record_striker_demonstrations(
+    n: int, seed: int, resources: int = 1, *, skill: str = STRIKER, start: int = 0
+) -> list[Demonstration]:
+    """The scripted teacher's demonstrations ``start .. n - 1`` on the striker's (or the avoidance
+    skill's) training set; demonstration i is the teacher seeded ``teacher_seed(seed, i)``."""
+    result = []
+    for index in range(start, n):
+        situation = striker_situation(TRAIN, index) if skill == STRIKER else avoid_situation(TRAIN, index)
+        teacher = StrikerTeacher(seed=teacher_seed(seed, index), skill=situation.skill, resources=resources)
+        result.append(run_striker_episode(situation, teacher, resources=resources))
+    return result

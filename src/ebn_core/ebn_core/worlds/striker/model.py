@@ -1,0 +1,126 @@
+"""The striker world's MuJoCo model: the shipped MJCF file, loaded and checked once per process.
+
+The model file (``ebn_core/data/striker/field.xml``) is package data, readable and commented. The
+world needs some of its elements by name (the ball, the robot, its joints and actuators, the
+obstacle geoms, the goals' geoms); :func:`load_model` checks they exist and that the physics
+step respects the protocol, so a broken or foreign file fails with one line naming the file and
+the element, not somewhere inside an episode.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Final
+
+import mujoco
+
+from ebn_core.worlds.striker.protocol import MAX_OBSTACLES, PHYSICS_TIMESTEP_S
+
+MODEL_FILE: Final = "field.xml"
+BODIES: Final = ("ball", "robot", *(f"obstacle{k}" for k in range(MAX_OBSTACLES)))
+JOINTS: Final = ("ball", "robot_x", "robot_y", "robot_yaw")
+ACTUATORS: Final = ("forward", "lateral", "yaw")
+GEOMS: Final = ("floor", "ball", "robot", *(f"obstacle{k}" for k in range(MAX_OBSTACLES)))
+
+
+class StrikerModelError(ValueError):
+    """A model file that does not load or lacks what the striker world needs."""
+
+
+@dataclass(frozen=True)
+class ModelLayout:
+    """Where the world finds its state in ``qpos`` / ``qvel`` / ``ctrl`` and its geoms by id."""
+
+    ball_qpos: int  # x, y, z, qw, qx, qy, qz of the ball's free joint
+    ball_qvel: int
+    robot_qpos: int  # x, y, yaw (the three joints are consecutive)
+    robot_qvel: int
+    forward: int
+    lateral: int
+    yaw: int
+    robot_geom: int
+    ball_geom: int
+    obstacle_geoms: tuple[int, ...]
+    obstacle_mocaps: tuple[int, ...]  # rows of data.mocap_pos
+
+
+def default_model_path() -> Path:
+    """The path of the shipped model file."""
+    return Path(str(resources.files("ebn_core") / "data" / "striker" / MODEL_FILE))
+
+
+def _id(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str, source: str) -> int:
+    index = int(mujoco.mj_name2id(model, kind, name))
+    if index < 0:
+        label = str(kind).split(".")[-1].removeprefix("mjOBJ_").lower()
+        raise StrikerModelError(f"{source}: the model has no {label} named {name!r}")
+    return index
+
+
+def layout_of(model: mujoco.MjModel, source: str = "model") -> ModelLayout:
+    """Check the named elements the world needs and return where they are.
+
+    Raises:
+        StrikerModelError: An element is missing, or the physics step exceeds the protocol's 5 ms.
+    """
+    bodies = {name: _id(model, mujoco.mjtObj.mjOBJ_BODY, name, source) for name in BODIES}
+    mocaps = tuple(int(model.body_mocapid[bodies[f"obstacle{k}"]]) for k in range(MAX_OBSTACLES))
+    if min(mocaps) < 0:
+        raise StrikerModelError(f"{source}: the obstacle bodies must be mocap bodies")
+    joints = {name: _id(model, mujoco.mjtObj.mjOBJ_JOINT, name, source) for name in JOINTS}
+    actuators = {name: _id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name, source) for name in ACTUATORS}
+    geoms = {name: _id(model, mujoco.mjtObj.mjOBJ_GEOM, name, source) for name in GEOMS}
+    if model.jnt_type[joints["ball"]] != mujoco.mjtJoint.mjJNT_FREE:
+        raise StrikerModelError(f"{source}: joint 'ball' must be a free joint")
+    robot = [int(model.jnt_qposadr[joints[name]]) for name in ("robot_x", "robot_y", "robot_yaw")]
+    if robot != [robot[0], robot[0] + 1, robot[0] + 2]:
+        raise StrikerModelError(f"{source}: joints robot_x, robot_y, robot_yaw must be consecutive")
+    if not 0.0 < float(model.opt.timestep) <= PHYSICS_TIMESTEP_S:
+        raise StrikerModelError(
+            f"{source}: option timestep {model.opt.timestep:g} s; "
+            f"the protocol allows at most {PHYSICS_TIMESTEP_S} s"
+        )
+    return ModelLayout(
+        ball_qpos=int(model.jnt_qposadr[joints["ball"]]),
+        ball_qvel=int(model.jnt_dofadr[joints["ball"]]),
+        robot_qpos=robot[0],
+        robot_qvel=int(model.jnt_dofadr[joints["robot_x"]]),
+        forward=actuators["forward"],
+        lateral=actuators["lateral"],
+        yaw=actuators["yaw"],
+        robot_geom=geoms["robot"],
+        ball_geom=geoms["ball"],
+        obstacle_geoms=tuple(geoms[f"obstacle{k}"] for k in range(MAX_OBSTACLES)),
+        obstacle_mocaps=mocaps,
+    )
+
+
+def load_model(path: Path | str | None = None) -> tuple[mujoco.MjModel, ModelLayout]:
+    """Load (and check) a striker model file; the shipped one by default.
+
+    The model is compiled once per file and process and shared: worlds never change it (the
+    obstacles are mocap bodies, placed in each world's own ``MjData``).
+
+    Raises:
+        StrikerModelError: The file does not exist, does not parse, or lacks a named element.
+    """
+    source = Path(path) if path is not None else default_model_path()
+    model = _compiled(str(source))
+    return model, layout_of(model, str(source))
+
+
+@functools.lru_cache(maxsize=8)
+def _compiled(path: str) -> mujoco.MjModel:
+    # Compiling the XML takes a few milliseconds; copying a compiled model a few microseconds.
+    if not Path(path).is_file():
+        raise StrikerModelError(f"{path}: no such model file")
+    try:
+        model = mujoco.MjModel.from_xml_path(path)
+    except ValueError as error:  # mujoco reports XML and compile errors as ValueError
+        message = " ".join(str(error).split())
+        raise StrikerModelError(f"{path}: does not load: {message}") from None
+    layout_of(model, path)
+    return model

@@ -1,0 +1,339 @@
+"""The striker world: one episode of the MuJoCo field, stepped by one command per 0.1 s.
+
+The physics runs the shipped model (:mod:`ebn_core.worlds.striker.model`) at its 5 ms step, 20
+steps per command, inside one ``mujoco.mj_step(model, data, nstep)`` call: no Python runs between
+physics steps. The robot's command becomes the velocity servos' targets in base_link (forward
+speed, yaw rate; the lateral servo holds sideways speed at 0), so the robot turns and walks as one
+planar body and pushes the ball by contact.
+
+After each command the world reads its state once: the outcome from the ball's centre (goal, own
+goal, out) and from MuJoCo's contact list (the robot touching an obstacle), the percepts
+(:mod:`ebn_core.worlds.striker.percepts`), and whether the physics is still finite (a blow-up ends
+the episode as ``invalid``, naming the step).
+
+Deterministic: MuJoCo is deterministic on one machine and build, the noise draws come from the
+world's own seeded generator, and nothing depends on wall time.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from typing import Final
+
+import mujoco
+import numpy as np
+
+from ebn_core.worlds.actions import Command
+from ebn_core.worlds.demonstration import COLLISION, INVALID, OUT, OWN_GOAL, SUCCESS, TIMEOUT, Pose, Situation
+from ebn_core.worlds.percepts import wrap_degrees
+from ebn_core.worlds.striker.model import ModelLayout, load_model
+from ebn_core.worlds.striker.percepts import noise_draw_count, percept_names, striker_percepts
+from ebn_core.worlds.striker.protocol import (
+    AVOID_DONE_BEARING_DEG,
+    AVOID_DONE_GAP_M,
+    BALL_RADIUS_M,
+    CONTROL_PERIOD_S,
+    FIELD_HALF_LENGTH_M,
+    FIELD_HALF_WIDTH_M,
+    GOAL_CENTRE_M,
+    GOAL_LINE_X_M,
+    GOAL_SCORE_HALF_WIDTH_M,
+    MAX_OBSTACLES,
+    OBSTACLE_CLEARANCE_M,
+    OBSTACLE_RADIUS_M,
+    ROBOT_RADIUS_M,
+    STRIKER_AVOID,
+    STRIKER_SKILLS,
+    TURN_RATE_RAD_S,
+    WALK_SPEED_M_S,
+)
+
+_MM: Final = 1000.0
+_PARKED_X_M: Final = 100.0  # unused obstacle geoms wait here, far off the field
+
+
+class StrikerWorldError(ValueError):
+    """A situation or command the striker world cannot run (the message says which and why)."""
+
+
+def _check_situation(situation: Situation) -> None:
+    """Reject a situation whose bodies overlap, lie off the field or are not finite."""
+    name = situation.name
+    robot = (situation.robot.x / _MM, situation.robot.y / _MM)
+    ball = (situation.ball[0] / _MM, situation.ball[1] / _MM)
+    obstacles = [(x / _MM, y / _MM) for x, y in situation.obstacles]
+    values = [*robot, situation.robot.heading, *ball, *(v for o in obstacles for v in o)]
+    if not all(math.isfinite(v) for v in values):
+        raise StrikerWorldError(f"situation {name}: a position or heading is not finite")
+    if len(obstacles) > MAX_OBSTACLES:
+        raise StrikerWorldError(
+            f"situation {name}: {len(obstacles)} obstacles; the model has {MAX_OBSTACLES}"
+        )
+    bodies = [("robot", robot, ROBOT_RADIUS_M), ("ball", ball, BALL_RADIUS_M)]
+    bodies += [(f"obstacle {k}", o, OBSTACLE_RADIUS_M) for k, o in enumerate(obstacles)]
+    for label, (x, y), _ in bodies:
+        if abs(x) > FIELD_HALF_LENGTH_M or abs(y) > FIELD_HALF_WIDTH_M:
+            raise StrikerWorldError(f"situation {name}: the {label} at ({x:g}, {y:g}) m is off the field")
+    for i, (label_a, a, radius_a) in enumerate(bodies):
+        for label_b, b, radius_b in bodies[i + 1 :]:
+            if math.dist(a, b) < radius_a + radius_b:
+                raise StrikerWorldError(
+                    f"situation {name}: the {label_a} and the {label_b} overlap "
+                    f"(centres {math.dist(a, b):.3f} m apart, radii {radius_a:g} + {radius_b:g} m)"
+                )
+
+
+class StrikerWorld:
+    """One striker episode from a situation to its outcome.
+
+    Args:
+        situation: Robot, ball and obstacles at the start (mm, degrees), skill and step limit.
+        noise_ratio: The perception noise ratio r; None takes the situation's.
+        noise_seed: Seed of the perception noise (used only when r > 0).
+        resources: 1 (walk or one turn per step) or 2 (walk and a turn together).
+        with_obstacle_percepts: Whether the percepts include the obstacle's (default: when the
+            situation has obstacles or is the avoidance skill's).
+        model_path: Another model file (default: the shipped one).
+    """
+
+    def __init__(
+        self,
+        situation: Situation,
+        *,
+        noise_ratio: float | None = None,
+        noise_seed: int = 0,
+        resources: int = 1,
+        with_obstacle_percepts: bool | None = None,
+        model_path: str | None = None,
+    ) -> None:
+        if resources not in (1, 2):
+            raise StrikerWorldError(f"resources must be 1 or 2, not {resources!r}")
+        if situation.skill not in STRIKER_SKILLS:
+            raise StrikerWorldError(
+                f"situation {situation.name}: skill {situation.skill!r} is not a striker skill "
+                f"({', '.join(STRIKER_SKILLS)})"
+            )
+        if situation.step_limit < 1:
+            raise StrikerWorldError(f"situation {situation.name}: step_limit must be >= 1")
+        ratio = situation.noise_ratio if noise_ratio is None else float(noise_ratio)
+        if not (ratio >= 0.0 and math.isfinite(ratio)):
+            raise StrikerWorldError(f"noise_ratio must be a finite number >= 0, not {ratio!r}")
+        _check_situation(situation)
+        self.situation: Final = situation
+        self.resources: Final = resources
+        self.noise_ratio: Final = ratio
+        self.with_obstacles: Final = (
+            bool(situation.obstacles) or situation.skill != STRIKER_SKILLS[0]
+            if with_obstacle_percepts is None
+            else with_obstacle_percepts
+        )
+        self.percept_names: Final = percept_names(self.with_obstacles)
+        self._rng = np.random.default_rng(noise_seed) if ratio > 0.0 else None
+        self.model, self._layout = load_model(model_path)
+        self.data = mujoco.MjData(self.model)
+        self._substeps = max(1, round(CONTROL_PERIOD_S / float(self.model.opt.timestep)))
+        self._place(situation)
+        self._steps = 0
+        self._outcome: str | None = None
+        self.invalid_reason: str | None = None
+        self.clamped_commands = 0
+        self._update()
+
+    def _place(self, situation: Situation) -> None:
+        layout: ModelLayout = self._layout
+        for k, mocap in enumerate(layout.obstacle_mocaps):
+            if k < len(situation.obstacles):
+                x, y = situation.obstacles[k]
+                self.data.mocap_pos[mocap, :2] = (x / _MM, y / _MM)
+            else:
+                self.data.mocap_pos[mocap, :2] = (_PARKED_X_M + k, 0.0)
+        self._obstacles = tuple((x / _MM, y / _MM) for x, y in situation.obstacles)
+        self._obstacle_geoms = frozenset(layout.obstacle_geoms[: len(situation.obstacles)])
+        qpos = self.data.qpos
+        b = layout.ball_qpos
+        qpos[b : b + 7] = (
+            situation.ball[0] / _MM,
+            situation.ball[1] / _MM,
+            BALL_RADIUS_M,
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+        )
+        r = layout.robot_qpos
+        qpos[r : r + 3] = (
+            situation.robot.x / _MM,
+            situation.robot.y / _MM,
+            math.radians(situation.robot.heading),
+        )
+        mujoco.mj_forward(self.model, self.data)
+        self._time = float(self.data.time)
+
+    # ----- state
+    @property
+    def steps(self) -> int:
+        """Commands applied so far."""
+        return self._steps
+
+    @property
+    def outcome(self) -> str | None:
+        """None while running, else success, out, own_goal, timeout, collision or invalid."""
+        return self._outcome
+
+    @property
+    def done(self) -> bool:
+        """True once the episode has ended."""
+        return self._outcome is not None
+
+    @property
+    def pose(self) -> Pose:
+        """The robot's ground-truth pose (mm, degrees in (-180, 180])."""
+        x, y, yaw = self._robot
+        return Pose(x * _MM, y * _MM, wrap_degrees(math.degrees(yaw)))
+
+    @property
+    def ball(self) -> tuple[float, float]:
+        """The ball's ground-truth centre (mm, odom frame)."""
+        return (self._ball[0] * _MM, self._ball[1] * _MM)
+
+    @property
+    def ball_velocity(self) -> tuple[float, float]:
+        """The ball's ground-truth velocity (m/s, odom frame)."""
+        v = self._layout.ball_qvel
+        return (float(self.data.qvel[v]), float(self.data.qvel[v + 1]))
+
+    @property
+    def obstacles(self) -> tuple[tuple[float, float], ...]:
+        """The obstacles' centres (metres, odom frame)."""
+        return self._obstacles
+
+    def percept_values(self) -> tuple[float, ...]:
+        """What the robot perceives this step (noisy when r > 0), :attr:`percept_names` order."""
+        return self._perceived
+
+    def exact_percept_values(self) -> tuple[float, ...]:
+        """The exact percepts this step, :attr:`percept_names` order."""
+        return self._exact
+
+    # ----- stepping
+    def step(self, command: Command) -> str | None:
+        """Apply one step's command (0.1 s of physics) and return the outcome (None while running).
+
+        Raises:
+            StrikerWorldError: The episode has ended, or one resource got walk and a turn at once.
+        """
+        if command.walk and command.turn and self.resources == 1:
+            raise StrikerWorldError(
+                f"command {command.label} combines two actions, but the world has one resource"
+            )
+        return self.step_velocity(WALK_SPEED_M_S if command.walk else 0.0, TURN_RATE_RAD_S * command.turn)
+
+    def step_velocity(self, forward: float, yaw_rate: float) -> str | None:
+        """Apply a velocity command (m/s along the heading, rad/s) for one control period.
+
+        A command outside the actions' limits (0 .. 0.3 m/s forward: the robot has no backward
+        action; +-60 deg/s) is clamped to them, a NaN one read as 0; the first such command of
+        an episode is warned about (``RuntimeWarning``), the rest are counted in
+        :attr:`clamped_commands`.
+        """
+        if self._outcome is not None:
+            raise StrikerWorldError(
+                f"situation {self.situation.name}: the episode has ended ({self._outcome})"
+            )
+        clamped_forward = 0.0 if math.isnan(forward) else min(max(forward, 0.0), WALK_SPEED_M_S)
+        clamped_yaw = 0.0 if math.isnan(yaw_rate) else min(max(yaw_rate, -TURN_RATE_RAD_S), TURN_RATE_RAD_S)
+        if clamped_forward != forward or clamped_yaw != yaw_rate:
+            if self.clamped_commands == 0:
+                warnings.warn(
+                    f"situation {self.situation.name} step {self._steps}: command ({forward}, {yaw_rate}) "
+                    f"outside the actions' limits, clamped to ({clamped_forward}, {clamped_yaw})",
+                    RuntimeWarning,
+                    stacklevel=2,
+                )
+            self.clamped_commands += 1
+        ctrl = self.data.ctrl
+        layout = self._layout
+        ctrl[layout.forward] = clamped_forward
+        ctrl[layout.lateral] = 0.0
+        ctrl[layout.yaw] = clamped_yaw
+        mujoco.mj_step(self.model, self.data, self._substeps)
+        self._steps += 1
+        self._update()
+        return self._outcome
+
+    def _touching_obstacle(self) -> bool:
+        if not self._obstacle_geoms or self.data.ncon == 0:
+            return False
+        robot = self._layout.robot_geom
+        for pair in self.data.contact.geom[: self.data.ncon]:
+            a, b = int(pair[0]), int(pair[1])
+            if (a == robot and b in self._obstacle_geoms) or (b == robot and a in self._obstacle_geoms):
+                return True
+        return False
+
+    def _update(self) -> None:
+        layout = self._layout
+        qpos = self.data.qpos
+        b, r = layout.ball_qpos, layout.robot_qpos
+        bx, by = float(qpos[b]), float(qpos[b + 1])
+        x, y, yaw = float(qpos[r]), float(qpos[r + 1]), float(qpos[r + 2])
+        time = float(self.data.time)
+        expected = self._time + self._substeps * float(self.model.opt.timestep) if self._steps else self._time
+        if not math.isfinite(bx + by + x + y + yaw) or abs(time - expected) > 1e-6:
+            # MuJoCo resets a diverged state (bad qpos, qvel or qacc) to the model's rest pose,
+            # time 0, and warns; either way the trajectory is gone. Keep the last good state.
+            self.invalid_reason = f"step {self._steps}: the physics state became non-finite (diverged)"
+            self._outcome = INVALID
+            return
+        self._time = time
+        self._ball, self._robot = (bx, by), (x, y, yaw)
+        cos, sin = math.cos(yaw), math.sin(yaw)
+
+        def local(px: float, py: float) -> tuple[float, float]:
+            dx, dy = px - x, py - y
+            return (cos * dx + sin * dy, cos * dy - sin * dx)
+
+        ball = local(bx, by)
+        goal = local(*GOAL_CENTRE_M)
+        obstacles = [local(ox, oy) for ox, oy in self._obstacles]
+        self._exact = striker_percepts(ball, goal, obstacles, with_obstacles=self.with_obstacles)
+        if self._rng is None:
+            self._perceived = self._exact
+        else:
+            normals = self._rng.standard_normal(noise_draw_count(len(obstacles))).tolist()
+            self._perceived = striker_percepts(
+                ball,
+                goal,
+                obstacles,
+                with_obstacles=self.with_obstacles,
+                ratio=self.noise_ratio,
+                normals=normals,
+            )
+        self._outcome = self._judge(bx, by)
+
+    def _judge(self, bx: float, by: float) -> str | None:
+        if self._touching_obstacle():
+            return COLLISION
+        if self.situation.skill == STRIKER_AVOID and self._avoided():
+            return SUCCESS
+        if bx > GOAL_LINE_X_M:
+            return SUCCESS if abs(by) < GOAL_SCORE_HALF_WIDTH_M else OUT
+        if bx < -GOAL_LINE_X_M:
+            return OWN_GOAL if abs(by) < GOAL_SCORE_HALF_WIDTH_M else OUT
+        if abs(by) > FIELD_HALF_WIDTH_M:
+            return OUT
+        if self._steps >= self.situation.step_limit:
+            return TIMEOUT
+        return None
+
+    def _avoided(self) -> bool:
+        # The avoidance skill's demonstration ends once the nearest obstacle is more than 60 deg
+        # off the heading or its gap exceeds 1.0 m (exact percepts).
+        gap, bearing = self._exact[4], self._exact[5]
+        return abs(bearing) > AVOID_DONE_BEARING_DEG or gap > AVOID_DONE_GAP_M * _MM
+
+    def obstacle_gaps(self) -> list[float]:
+        """Each obstacle's exact gap to the robot (metres; for tests and the avoidance skill)."""
+        x, y, _ = self._robot
+        return [math.dist((x, y), o) - OBSTACLE_CLEARANCE_M for o in self._obstacles]
