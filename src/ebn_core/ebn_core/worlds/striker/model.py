@@ -47,6 +47,23 @@ class ModelLayout:
     obstacle_mocaps: tuple[int, ...]  # rows of data.mocap_pos
 
 
+_last_warning: list[str] = []
+
+
+def _on_mujoco_warning(message: str) -> None:
+    # MuJoCo's default prints the warning and appends it to MUJOCO_LOG.TXT in the working folder;
+    # the world reports a diverged episode itself (outcome ``invalid``), so keep the text only.
+    _last_warning[:] = [" ".join(str(message).split())]
+
+
+def last_mujoco_warning(*, clear: bool = False) -> str | None:
+    """The text of MuJoCo's last warning in this process (None before any); ``clear`` forgets it."""
+    text = _last_warning[0] if _last_warning else None
+    if clear:
+        _last_warning.clear()
+    return text
+
+
 def default_model_path() -> Path:
     """The path of the shipped model file."""
     return Path(str(resources.files("ebn_core") / "data" / "striker" / MODEL_FILE))
@@ -115,6 +132,7 @@ def load_model(path: Path | str | None = None) -> tuple[mujoco.MjModel, ModelLay
 @functools.lru_cache(maxsize=8)
 def _compiled(path: str) -> mujoco.MjModel:
     # Compiling the XML takes a few milliseconds; copying a compiled model a few microseconds.
+    mujoco.set_mju_user_warning(_on_mujoco_warning)
     if not Path(path).is_file():
         raise StrikerModelError(f"{path}: no such model file")
     try:

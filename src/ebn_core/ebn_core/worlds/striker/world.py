@@ -27,7 +27,7 @@ import numpy as np
 from ebn_core.worlds.actions import Command
 from ebn_core.worlds.demonstration import COLLISION, INVALID, OUT, OWN_GOAL, SUCCESS, TIMEOUT, Pose, Situation
 from ebn_core.worlds.percepts import wrap_degrees
-from ebn_core.worlds.striker.model import ModelLayout, load_model
+from ebn_core.worlds.striker.model import ModelLayout, last_mujoco_warning, load_model
 from ebn_core.worlds.striker.percepts import noise_draw_count, percept_names, striker_percepts
 from ebn_core.worlds.striker.protocol import (
     AVOID_DONE_BEARING_DEG,
@@ -169,6 +169,7 @@ class StrikerWorld:
         )
         mujoco.mj_forward(self.model, self.data)
         self._time = float(self.data.time)
+        last_mujoco_warning(clear=True)  # a warning of an earlier episode is not this one's
 
     # ----- state
     @property
@@ -283,7 +284,10 @@ class StrikerWorld:
         if not math.isfinite(bx + by + x + y + yaw) or abs(time - expected) > 1e-6:
             # MuJoCo resets a diverged state (bad qpos, qvel or qacc) to the model's rest pose,
             # time 0, and warns; either way the trajectory is gone. Keep the last good state.
-            self.invalid_reason = f"step {self._steps}: the physics state became non-finite (diverged)"
+            warning = last_mujoco_warning()
+            self.invalid_reason = f"step {self._steps}: the physics state became non-finite (diverged)" + (
+                f"; MuJoCo: {warning}" if warning else ""
+            )
             self._outcome = INVALID
             return
         self._time = time
