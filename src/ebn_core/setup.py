@@ -32,7 +32,7 @@ setup(
         "ebn.commands": [
             f"{name} = ebn_core.commands.{name}"
             for name in (
-                "record", "render", "learn", "combine", "show", "dot", "replay",
+                "record", "render", "learn", "combine", "skill", "show", "dot", "replay",
                 "experiment", "report", "bench", "demo",
             )
         ],

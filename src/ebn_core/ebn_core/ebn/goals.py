@@ -84,12 +84,12 @@ def _number(value: Any, where: str) -> float:
     return float(value)
 
 
-def _membership(name: str, entry: Any, where: str) -> Trapezoid:
+def _membership(name: str, entry: Any, where: str, percept_names: tuple[str, ...]) -> Trapezoid:
     if not isinstance(entry, dict):
         raise GoalsError(f"{where}: needs 'percept' and one of 'at_most', 'at_least', 'between'")
     percept = entry.get("percept")
-    if percept not in PERCEPT_NAMES:
-        raise GoalsError(f"{where}.percept: {percept!r} is not one of {', '.join(PERCEPT_NAMES)}")
+    if percept not in percept_names:
+        raise GoalsError(f"{where}.percept: {percept!r} is not one of {', '.join(percept_names)}")
     soft = _number(entry.get("soft", 0.0), f"{where}.soft")
     if soft < 0:
         raise GoalsError(f"{where}.soft: must be >= 0, got {soft}")
@@ -130,8 +130,13 @@ def _literals(value: Any, where: str, known: set[str]) -> tuple[Literal, ...]:
     return tuple(literals)
 
 
-def parse_goals(document: Any, source: str = "<goals>") -> GoalSet:
-    """A :class:`GoalSet` from a parsed goals document; errors name ``source`` and the field."""
+def parse_goals(
+    document: Any, source: str = "<goals>", *, percept_names: tuple[str, ...] = PERCEPT_NAMES
+) -> GoalSet:
+    """A :class:`GoalSet` from a parsed goals document; errors name ``source`` and the field.
+
+    ``percept_names`` are the percepts the conditions may name: the paper's four, or a skill's.
+    """
     if not isinstance(document, dict):
         raise GoalsError(f"{source}: needs a mapping with 'propositions' and 'goals'")
     raw_propositions = document.get("propositions") or {}
@@ -142,7 +147,7 @@ def parse_goals(document: Any, source: str = "<goals>") -> GoalSet:
         where = f"{source}: propositions.{name}"
         description = str(entry.get("description", "")) if isinstance(entry, dict) else ""
         try:
-            membership = _membership(str(name), entry, where)
+            membership = _membership(str(name), entry, where, percept_names)
         except ValueError as error:  # Trapezoid's own check
             raise GoalsError(f"{where}: {error}") from error
         propositions.append(Proposition(str(name), membership, description))
@@ -167,21 +172,21 @@ def parse_goals(document: Any, source: str = "<goals>") -> GoalSet:
     names = [goal.name for goal in goals]
     if len(set(names)) != len(names):
         raise GoalsError(f"{source}: goal names must be unique")
-    raw_percepts = document.get("percepts", list(PERCEPT_NAMES))
+    raw_percepts = document.get("percepts", list(percept_names))
     if not isinstance(raw_percepts, list) or not raw_percepts:
         raise GoalsError(f"{source}: 'percepts' must be a non-empty list of percept names")
     for percept in raw_percepts:
-        if percept not in PERCEPT_NAMES:
-            raise GoalsError(f"{source}: percepts: {percept!r} is not one of {', '.join(PERCEPT_NAMES)}")
-    percepts = tuple(name for name in PERCEPT_NAMES if name in raw_percepts)
+        if percept not in percept_names:
+            raise GoalsError(f"{source}: percepts: {percept!r} is not one of {', '.join(percept_names)}")
+    percepts = tuple(name for name in percept_names if name in raw_percepts)
     return GoalSet(tuple(propositions), tuple(goals), source, percepts)
 
 
-def load_goals(name_or_path: str | Path) -> GoalSet:
+def load_goals(name_or_path: str | Path, *, percept_names: tuple[str, ...] = PERCEPT_NAMES) -> GoalSet:
     """Read a goals file, or a shipped one by name (``go_to_ball``, ``avoid_obstacle``)."""
     path = resolve_goals_path(name_or_path)
     document = read_yaml(path, GoalsError)
-    goals = parse_goals(document, str(path))
+    goals = parse_goals(document, str(path), percept_names=percept_names)
     # A shipped file is recorded by its name, so learned network files do not depend on where
     # the package is installed.
     shipped = not Path(name_or_path).is_file() and str(name_or_path) in packaged_goals()

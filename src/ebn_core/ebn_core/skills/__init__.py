@@ -1,0 +1,44 @@
+"""Skills described in a file over standard ROS messages: percepts, step rule, actions, goals.
+
+Layer 4, between ``ebn`` and ``learning`` (uses ``worlds.percepts`` for the bearing and wrap
+functions, ``io`` for YAML and bags, ``ebn.goals`` for the goals; ``learning`` and everything above
+may use it). Pure Python, no rclpy: the extractors read attributes only, so rosbags' deserialized
+messages, rclpy messages and plain objects all work. Modules:
+
+- ``model``: :class:`Skill` and its parts (percept sources, derived percepts, step rule, actions,
+  gamepad), :class:`SkillError`.
+- ``extractors``: the fixed set of extractors per message type and their units.
+- ``skill_file``: reading and checking ``format: ebn-skill`` files; the shipped skills.
+- ``steps``: :class:`PerceptReader`, messages -> percept vectors, exact or latest matching.
+- ``commands``: actions <-> Twist, gamepad (teleop_twist_joy) -> Twist.
+- ``bag_source``: a bag's messages through a skill, and ``ebn skill check``'s report.
+"""
+
+from __future__ import annotations
+
+from importlib import import_module
+from typing import Any
+
+_PUBLIC: dict[str, str] = {
+    "PerceptReader": "steps",
+    "Skill": "model",
+    "SkillError": "model",
+    "actions_of_twist": "commands",
+    "check_bag": "bag_source",
+    "exact_steps": "steps",
+    "latest_steps": "steps",
+    "load_skill": "skill_file",
+    "loads_skill": "skill_file",
+    "packaged_skills": "skill_file",
+    "skill_from_dict": "skill_file",
+    "twist_of": "commands",
+    "twist_of_joy": "commands",
+}
+__all__ = sorted(_PUBLIC)
+
+
+def __getattr__(name: str) -> Any:
+    # Lazy re-export, as in the other subpackages: importing ebn_core.skills stays cheap.
+    if name in _PUBLIC:
+        return getattr(import_module(f"ebn_core.skills.{_PUBLIC[name]}"), name)
+    raise AttributeError(f"module 'ebn_core.skills' has no attribute {name!r}")

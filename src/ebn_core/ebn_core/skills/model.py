@@ -1,0 +1,164 @@
+"""A skill as data: what the robot perceives, how percepts form a step, what it can do, its goals.
+
+Every object is immutable and holds plain values; :mod:`ebn_core.skills.skill_file` builds them
+from a file and checks them, :mod:`ebn_core.skills.steps` turns messages into percept vectors with
+them. Units are the file's: a percept declares its own.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, Final
+
+from ebn_core.ebn.goals import GoalSet
+from ebn_core.skills.extractors import Extract
+
+EXACT: Final = "exact"
+LATEST: Final = "latest"
+MATCHES: Final = (EXACT, LATEST)
+
+TWIST_FIELDS: Final = ("linear.x", "linear.y", "angular.z")
+# teleop_twist_joy's parameter names for the axis that drives each Twist field
+AXIS_OF_FIELD: Final = {
+    "linear.x": "axis_linear.x",
+    "linear.y": "axis_linear.y",
+    "angular.z": "axis_angular.yaw",
+}
+SCALE_OF_FIELD: Final = {
+    "linear.x": "scale_linear.x",
+    "linear.y": "scale_linear.y",
+    "angular.z": "scale_angular.yaw",
+}
+
+DERIVED_OPERATIONS: Final = {
+    # name -> (fewest inputs, most inputs)
+    "difference": (2, 2),
+    "absolute": (1, 1),
+    "minimum": (2, 16),
+    "maximum": (2, 16),
+    "angle_difference": (2, 2),
+}
+
+
+class SkillError(ValueError):
+    """A skill file that cannot be read or is malformed, or a source that does not fit it (one line
+    naming the file, the entry and the reason)."""
+
+
+@dataclass(frozen=True)
+class PerceptSource:
+    """A percept read from one topic by one extractor.
+
+    ``absent`` is the value when the source has nothing (no message within its maximum age, or a
+    message with nothing in it); None makes such a step unusable.
+    """
+
+    name: str
+    topic: str
+    message_type: str
+    extractor: str
+    units: str
+    absent: float | None = None
+    frame: str | None = None
+    parameters: Mapping[str, Any] = field(default_factory=dict)
+    extract: Extract | None = field(default=None, compare=False, repr=False)
+
+
+@dataclass(frozen=True)
+class DerivedPercept:
+    """A percept computed from other percepts by one fixed operation (never code)."""
+
+    name: str
+    operation: str
+    inputs: tuple[str, ...]
+    units: str = ""
+
+
+@dataclass(frozen=True)
+class StepRule:
+    """How the percepts form one step.
+
+    ``exact``: the messages of every source carrying one ``header.stamp`` (the lockstep simulator).
+    ``latest``: at ``rate_hz``, each source's latest message, missing when older than its max age.
+    """
+
+    match: str = EXACT
+    rate_hz: float | None = None
+    max_age_s: Mapping[str, float] = field(default_factory=dict)
+    default_max_age_s: float = math.inf
+
+    def max_age(self, topic: str) -> float:
+        """The maximum age (s) of ``topic``'s latest message."""
+        return self.max_age_s.get(topic, self.default_max_age_s)
+
+
+@dataclass(frozen=True)
+class SkillAction:
+    """An action: the Twist it commands (fields of :data:`TWIST_FIELDS`) and the resources it needs."""
+
+    name: str
+    twist: Mapping[str, float]
+    resources: Mapping[str, int]
+
+
+@dataclass(frozen=True)
+class Gamepad:
+    """The teleop_twist_joy mapping of a gamepad to the skill's Twist fields."""
+
+    axes: Mapping[str, int]  # Twist field -> Joy axis index
+    scales: Mapping[str, float]  # Twist field -> scale
+    enable_button: int = 0
+    require_enable_button: bool = True
+    axis_threshold: float = 0.5
+    joy_axes: int | None = None  # how many axes the Joy has, when declared
+    joy_buttons: int | None = None
+
+
+@dataclass(frozen=True)
+class Skill:
+    """One skill: percepts (read and derived), the step rule, actions, resources, gamepad, goals."""
+
+    name: str
+    percepts: tuple[PerceptSource, ...]
+    derived: tuple[DerivedPercept, ...]
+    step: StepRule
+    actions: tuple[SkillAction, ...]
+    resources: Mapping[str, int]
+    goals: GoalSet
+    gamepad: Gamepad | None = None
+    source: str = ""
+    document: Mapping[str, Any] = field(default_factory=dict, compare=False, repr=False)
+
+    @property
+    def percept_names(self) -> tuple[str, ...]:
+        """All percept names in vector order: the read ones, then the derived ones, as declared."""
+        return tuple(p.name for p in self.percepts) + tuple(d.name for d in self.derived)
+
+    @property
+    def action_names(self) -> tuple[str, ...]:
+        """The action names, as declared."""
+        return tuple(action.name for action in self.actions)
+
+    @property
+    def topics(self) -> dict[str, str]:
+        """Topic -> message type of every source, in declaration order."""
+        return {p.topic: p.message_type for p in self.percepts}
+
+    def action(self, name: str) -> SkillAction:
+        """The action called ``name``."""
+        for action in self.actions:
+            if action.name == name:
+                return action
+        raise KeyError(name)
+
+    def units(self, name: str) -> str:
+        """The units of a percept."""
+        for percept in self.percepts:
+            if percept.name == name:
+                return percept.units
+        for derived in self.derived:
+            if derived.name == name:
+                return derived.units
+        raise KeyError(name)

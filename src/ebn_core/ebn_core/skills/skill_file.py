@@ -1,0 +1,451 @@
+"""Skill files: a skill's percepts, step rule, actions, resources, gamepad and goals in YAML.
+
+```yaml
+format: ebn-skill
+version: 1
+name: go_to_ball
+percepts:                      # read from topics, in vector order
+  ball.distance: {topic: /ball, type: geometry_msgs/msg/PointStamped, extractor: distance,
+                  units: mm, frame: base_link}
+  obstacle.distance: {topic: /obstacles, type: geometry_msgs/msg/PoseArray, extractor: nearest_gap,
+                      units: mm, frame: base_link, absent: 5000, parameters: {clearance: 300}}
+derived:                       # fixed operations on other percepts (never code)
+  bearing.gap: {operation: angle_difference, of: [ball.bearing, obstacle.bearing], units: deg}
+step: {match: exact}           # or {match: latest, rate_hz: 10, max_age_s: {default: 0.5, /scan: 0.2}}
+resources: {legs: 1}
+actions:
+  walk: {twist: {linear.x: 1.0}, resources: [legs]}
+gamepad: {joy: {axes: 8, buttons: 11}, enable_button: 5, axis_linear.x: 1, scale_linear.x: 1.0}
+goals: go_to_ball              # a shipped goals name, a file next to this one, or the goals inline
+```
+
+Every problem is one :class:`SkillError` line ``<file>: <entry>: <reason>``. Shipped skill files
+(``ebn_core/data/skills/*.yaml``) are found by their name.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+from collections.abc import Mapping
+from dataclasses import replace
+from importlib import resources
+from pathlib import Path
+from typing import Any, Final
+
+from ebn_core.ebn.goals import GoalsError, load_goals, parse_goals, resolve_goals_path
+from ebn_core.io.yaml_files import parse_yaml, read_text
+from ebn_core.skills.extractors import (
+    EXTRACTORS,
+    ExtractorError,
+    build_extractor,
+    is_stamped,
+    message_type_name,
+)
+from ebn_core.skills.model import (
+    AXIS_OF_FIELD,
+    DERIVED_OPERATIONS,
+    EXACT,
+    LATEST,
+    MATCHES,
+    SCALE_OF_FIELD,
+    TWIST_FIELDS,
+    DerivedPercept,
+    Gamepad,
+    PerceptSource,
+    Skill,
+    SkillAction,
+    SkillError,
+    StepRule,
+)
+
+FORMAT: Final = "ebn-skill"
+VERSION: Final = 1
+_NAME: Final = re.compile(r"^[A-Za-z_][A-Za-z0-9_.\-]*$")
+_TOPIC: Final = re.compile(r"^/?[A-Za-z_~][A-Za-z0-9_/]*$")
+_PERCEPT_KEYS: Final = {"topic", "type", "extractor", "units", "frame", "absent", "parameters", "description"}
+_DERIVED_KEYS: Final = {"operation", "of", "units", "description"}
+_TOP_KEYS: Final = {
+    "format",
+    "version",
+    "name",
+    "description",
+    "percepts",
+    "derived",
+    "step",
+    "resources",
+    "actions",
+    "gamepad",
+    "goals",
+}
+_GAMEPAD_KEYS: Final = {
+    "joy",
+    "enable_button",
+    "require_enable_button",
+    "axis_threshold",
+    *AXIS_OF_FIELD.values(),
+    *SCALE_OF_FIELD.values(),
+}
+_MAX_UNITS: Final = 1000
+
+
+def _short(value: object) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _one_line(message: str) -> str:
+    # names come from the file: a key with a line break must not split the error line
+    return message.replace("\r", "\\r").replace("\n", "\\n")
+
+
+class _Reader:
+    """Typed access to a parsed document; every failure names the file and the entry."""
+
+    def __init__(self, origin: str):
+        self.origin = origin
+
+    def fail(self, where: str, reason: str) -> SkillError:
+        return SkillError(_one_line(f"{self.origin}: {where}: {reason}"))
+
+    def mapping(self, value: object, where: str, allowed: set[str] | None = None) -> dict[str, Any]:
+        if not isinstance(value, dict):
+            raise self.fail(where, f"must be a mapping, got {_short(value)}")
+        for key in value:
+            if not isinstance(key, str):
+                raise self.fail(where, f"key {_short(key)} must be text")
+            if allowed is not None and key not in allowed:
+                raise self.fail(
+                    f"{where}.{key}", f"unknown entry (expected one of {', '.join(sorted(allowed))})"
+                )
+        return value
+
+    def text(self, value: object, where: str) -> str:
+        if not isinstance(value, str) or not value.strip():
+            raise self.fail(where, f"must be non-empty text, got {_short(value)}")
+        return value
+
+    def name(self, value: object, where: str) -> str:
+        text = self.text(value, where)
+        if not _NAME.match(text):
+            raise self.fail(where, f"{_short(text)} is not a name (letters, digits, '_', '.', '-')")
+        return text
+
+    def number(self, value: object, where: str, *, positive: bool = False) -> float:
+        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+            raise self.fail(where, f"must be a finite number, got {_short(value)}")
+        if positive and value <= 0:
+            raise self.fail(where, f"must be > 0, got {_short(value)}")
+        return float(value)
+
+    def integer(self, value: object, where: str, *, low: int = 0, high: int = _MAX_UNITS) -> int:
+        if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+            raise self.fail(where, f"must be an integer in [{low}, {high}], got {_short(value)}")
+        return value
+
+    def boolean(self, value: object, where: str) -> bool:
+        if not isinstance(value, bool):
+            raise self.fail(where, f"must be true or false, got {_short(value)}")
+        return value
+
+
+def _read_percept(reader: _Reader, name: str, value: object, match: str) -> PerceptSource:
+    where = f"percepts.{name}"
+    entry = reader.mapping(value, where, _PERCEPT_KEYS)
+    for key in ("topic", "type", "extractor", "units"):
+        if key not in entry:
+            raise reader.fail(where, f"needs {key!r}")
+    topic = reader.text(entry["topic"], f"{where}.topic")
+    if not _TOPIC.match(topic):
+        raise reader.fail(f"{where}.topic", f"{_short(topic)} is not a ROS topic name")
+    message_type = message_type_name(reader.text(entry["type"], f"{where}.type"))
+    if message_type not in EXTRACTORS:
+        raise reader.fail(
+            f"{where}.type", f"{message_type} has no extractors (supported: {', '.join(sorted(EXTRACTORS))})"
+        )
+    extractor = reader.text(entry["extractor"], f"{where}.extractor")
+    units = reader.text(entry["units"], f"{where}.units")
+    parameters = reader.mapping(entry.get("parameters", {}), f"{where}.parameters")
+    try:
+        extract = build_extractor(message_type, extractor, units, parameters)
+    except ExtractorError as error:
+        raise reader.fail(f"{where}.{error.entry}", str(error)) from None
+    frame = None
+    if "frame" in entry:
+        frame = reader.text(entry["frame"], f"{where}.frame")
+        if not is_stamped(message_type):
+            raise reader.fail(f"{where}.frame", f"{message_type} has no header, so no frame to check")
+    if match == EXACT and not is_stamped(message_type):
+        raise reader.fail(
+            f"{where}.type",
+            f"{message_type} has no header stamp; exact matching needs one (use match: latest)",
+        )
+    absent = None if entry.get("absent") is None else reader.number(entry["absent"], f"{where}.absent")
+    return PerceptSource(
+        name, topic, message_type, extractor, units, absent, frame, dict(parameters), extract
+    )
+
+
+def _read_step(reader: _Reader, value: object) -> StepRule:
+    entry = reader.mapping(value, "step", {"match", "rate_hz", "max_age_s"})
+    match = entry.get("match", EXACT)
+    if match not in MATCHES:
+        raise reader.fail("step.match", f"{_short(match)} is not one of {', '.join(MATCHES)}")
+    if match == EXACT:
+        for key in ("rate_hz", "max_age_s"):
+            if key in entry:
+                raise reader.fail(
+                    f"step.{key}", "only for match: latest (exact matching waits for the stamp)"
+                )
+        return StepRule(EXACT)
+    if "rate_hz" not in entry:
+        raise reader.fail("step.rate_hz", "match: latest needs the control rate")
+    rate = reader.number(entry["rate_hz"], "step.rate_hz", positive=True)
+    ages = reader.mapping(entry.get("max_age_s", {}), "step.max_age_s")
+    max_age = {str(k): reader.number(v, f"step.max_age_s.{k}", positive=True) for k, v in ages.items()}
+    default = max_age.pop("default", math.inf)
+    return StepRule(LATEST, rate, max_age, default)
+
+
+def _read_derived(reader: _Reader, name: str, value: object) -> DerivedPercept:
+    where = f"derived.{name}"
+    entry = reader.mapping(value, where, _DERIVED_KEYS)
+    operation = entry.get("operation")
+    if not isinstance(operation, str) or operation not in DERIVED_OPERATIONS:
+        raise reader.fail(
+            f"{where}.operation", f"{_short(operation)} is not one of {', '.join(DERIVED_OPERATIONS)}"
+        )
+    inputs = entry.get("of")
+    if isinstance(inputs, str):
+        inputs = [inputs]
+    if not isinstance(inputs, list) or not all(isinstance(i, str) for i in inputs):
+        raise reader.fail(f"{where}.of", "must list the percepts it combines")
+    fewest, most = DERIVED_OPERATIONS[operation]
+    if not fewest <= len(inputs) <= most:
+        count = str(fewest) if fewest == most else f"{fewest} to {most}"
+        raise reader.fail(f"{where}.of", f"{operation} takes {count} percepts, got {len(inputs)}")
+    units = str(entry.get("units", ""))
+    if operation == "angle_difference" and units not in ("deg", "rad"):
+        raise reader.fail(f"{where}.units", "angle_difference needs units deg or rad (to wrap the angle)")
+    return DerivedPercept(name, operation, tuple(inputs), units)
+
+
+def _check_derived(reader: _Reader, percepts: list[PerceptSource], derived: list[DerivedPercept]) -> None:
+    known = {p.name for p in percepts} | {d.name for d in derived}
+    by_name = {d.name: d for d in derived}
+    for item in derived:
+        for source in item.inputs:
+            if source not in known:
+                raise reader.fail(f"derived.{item.name}.of", f"unknown percept {source!r}")
+    # a derived percept may use another one; the order of evaluation must exist (no cycle)
+    state: dict[str, int] = {}
+
+    def visit(name: str, path: list[str]) -> None:
+        if state.get(name) == 2 or name not in by_name:
+            return
+        if state.get(name) == 1:
+            cycle = " -> ".join([*path[path.index(name) :], name])
+            raise reader.fail(f"derived.{name}.of", f"forms a cycle ({cycle})")
+        state[name] = 1
+        for source in by_name[name].inputs:
+            visit(source, [*path, name])
+        state[name] = 2
+
+    for item in derived:
+        visit(item.name, [])
+
+
+def _read_resources(reader: _Reader, value: object) -> dict[str, int]:
+    entry = reader.mapping(value, "resources")
+    if not entry:
+        raise reader.fail("resources", "needs at least one resource with its capacity")
+    return {
+        reader.name(k, f"resources.{k}"): reader.integer(v, f"resources.{k}", low=1) for k, v in entry.items()
+    }
+
+
+def _read_action(reader: _Reader, name: str, value: object, capacities: Mapping[str, int]) -> SkillAction:
+    where = f"actions.{name}"
+    entry = reader.mapping(value, where, {"twist", "resources", "description"})
+    raw_twist = reader.mapping(entry.get("twist"), f"{where}.twist", set(TWIST_FIELDS))
+    twist = {k: reader.number(v, f"{where}.twist.{k}") for k, v in raw_twist.items()}
+    if not any(twist.values()):
+        raise reader.fail(f"{where}.twist", "must set a non-zero linear.x, linear.y or angular.z")
+    needs = entry.get("resources")
+    if isinstance(needs, str):
+        needs = [needs]
+    if isinstance(needs, list):
+        needs = {
+            reader.name(item, f"{where}.resources") if not isinstance(item, str) else item: 1
+            for item in needs
+        }
+    needs = reader.mapping(needs, f"{where}.resources")
+    if not needs:
+        raise reader.fail(f"{where}.resources", "needs at least one resource")
+    units = {}
+    for resource, amount in needs.items():
+        if resource not in capacities:
+            declared = ", ".join(capacities)
+            raise reader.fail(
+                f"{where}.resources", f"needs undeclared resource {resource!r} (declared: {declared})"
+            )
+        units[resource] = reader.integer(amount, f"{where}.resources.{resource}", low=1)
+        if units[resource] > capacities[resource]:
+            raise reader.fail(
+                f"{where}.resources.{resource}",
+                f"needs {units[resource]} units, the capacity is {capacities[resource]}",
+            )
+    return SkillAction(name, twist, units)
+
+
+def _read_gamepad(reader: _Reader, value: object, actions: list[SkillAction]) -> Gamepad:
+    entry = reader.mapping(value, "gamepad", _GAMEPAD_KEYS)
+    joy = reader.mapping(entry.get("joy", {}), "gamepad.joy", {"axes", "buttons"})
+    joy_axes = None if "axes" not in joy else reader.integer(joy["axes"], "gamepad.joy.axes", low=1, high=64)
+    joy_buttons = (
+        None
+        if "buttons" not in joy
+        else reader.integer(joy["buttons"], "gamepad.joy.buttons", low=1, high=64)
+    )
+    used = [f for f in TWIST_FIELDS if any(action.twist.get(f) for action in actions)]
+    axes: dict[str, int] = {}
+    scales: dict[str, float] = {}
+    for twist_field in TWIST_FIELDS:
+        axis_key, scale_key = AXIS_OF_FIELD[twist_field], SCALE_OF_FIELD[twist_field]
+        if axis_key not in entry:
+            if twist_field in used:
+                raise reader.fail(f"gamepad.{axis_key}", f"missing: an action commands {twist_field}")
+            continue
+        axis = reader.integer(entry[axis_key], f"gamepad.{axis_key}", high=63)
+        if joy_axes is not None and axis >= joy_axes:
+            raise reader.fail(f"gamepad.{axis_key}", f"axis {axis}, but the Joy has {joy_axes} axes")
+        axes[twist_field] = axis
+        scales[twist_field] = reader.number(entry.get(scale_key, 1.0), f"gamepad.{scale_key}", positive=True)
+    enable = reader.integer(entry.get("enable_button", 0), "gamepad.enable_button", high=63)
+    require = reader.boolean(entry.get("require_enable_button", True), "gamepad.require_enable_button")
+    if require and joy_buttons is not None and enable >= joy_buttons:
+        raise reader.fail("gamepad.enable_button", f"button {enable}, but the Joy has {joy_buttons} buttons")
+    threshold = reader.number(entry.get("axis_threshold", 0.5), "gamepad.axis_threshold")
+    if not 0.0 < threshold < 1.0:
+        raise reader.fail("gamepad.axis_threshold", f"must lie in (0, 1), got {threshold}")
+    return Gamepad(axes, scales, enable, require, threshold, joy_axes, joy_buttons)
+
+
+def _read_goals(reader: _Reader, value: object, names: tuple[str, ...], base: Path | None) -> Any:
+    try:
+        if isinstance(value, str):
+            local = base / value if base is not None else None
+            target: str | Path = local if local is not None and local.is_file() else value
+            resolve_goals_path(target)
+            return load_goals(target, percept_names=names)
+        document = reader.mapping(value, "goals")
+        return parse_goals(document, f"{reader.origin}: goals", percept_names=names)
+    except GoalsError as error:
+        message = str(error)
+        if isinstance(value, str):
+            message = f"{reader.origin}: goals: {message}"
+        raise SkillError(_one_line(message)) from None
+
+
+def skill_from_dict(document: object, origin: str = "<skill>", *, base: Path | None = None) -> Skill:
+    """A checked :class:`Skill` from a parsed skill document.
+
+    Args:
+        document: The parsed YAML.
+        origin: The file's name, the start of every error line.
+        base: The folder a referenced goals file is looked up in (the skill file's).
+
+    Raises:
+        SkillError: One line naming ``origin``, the entry and the reason.
+    """
+    reader = _Reader(origin)
+    top = reader.mapping(document, "file", _TOP_KEYS)
+    if top.get("format") != FORMAT:
+        raise reader.fail("format", f"must be {FORMAT!r}, got {_short(top.get('format'))}")
+    if top.get("version") != VERSION or isinstance(top.get("version"), bool):
+        raise reader.fail(
+            "version", f"must be {VERSION}, got {_short(top.get('version'))} (newer than this ebn?)"
+        )
+    name = reader.name(top.get("name"), "name")
+    step = _read_step(reader, top.get("step", {}))
+    raw_percepts = reader.mapping(top.get("percepts"), "percepts")
+    if not raw_percepts:
+        raise reader.fail("percepts", "needs at least one percept")
+    percepts = [
+        _read_percept(reader, reader.name(k, f"percepts.{k}"), v, step.match) for k, v in raw_percepts.items()
+    ]
+    raw_derived = reader.mapping(top.get("derived", {}) or {}, "derived")
+    derived = []
+    read_names = {p.name for p in percepts}
+    for key, value in raw_derived.items():
+        item = _read_derived(reader, reader.name(key, f"derived.{key}"), value)
+        if item.name in read_names:
+            raise reader.fail(f"derived.{item.name}", "a read percept has the same name")
+        derived.append(item)
+    _check_derived(reader, percepts, derived)
+    for topic in step.max_age_s:
+        if topic not in {p.topic for p in percepts}:
+            raise reader.fail(f"step.max_age_s.{topic}", "no percept reads this topic")
+    capacities = _read_resources(reader, top.get("resources"))
+    raw_actions = reader.mapping(top.get("actions"), "actions")
+    if not raw_actions:
+        raise reader.fail("actions", "needs at least one action")
+    actions = [
+        _read_action(reader, reader.name(k, f"actions.{k}"), v, capacities) for k, v in raw_actions.items()
+    ]
+    gamepad = None if top.get("gamepad") is None else _read_gamepad(reader, top["gamepad"], actions)
+    if "goals" not in top:
+        raise reader.fail("goals", "needs the skill's goals (a goals file's name or path, or inline)")
+    names = tuple(p.name for p in percepts) + tuple(d.name for d in derived)
+    goals = _read_goals(reader, top["goals"], names, base)
+    return Skill(
+        name=name,
+        percepts=tuple(percepts),
+        derived=tuple(derived),
+        step=step,
+        actions=tuple(actions),
+        resources=capacities,
+        goals=goals,
+        gamepad=gamepad,
+        source=origin,
+        document=document if isinstance(document, dict) else {},
+    )
+
+
+def loads_skill(text: str, origin: str = "<skill>", *, base: Path | None = None) -> Skill:
+    """A skill from YAML text."""
+    return skill_from_dict(parse_yaml(text, origin, SkillError), origin, base=base)
+
+
+def packaged_skills() -> dict[str, Path]:
+    """Name -> path of the skill files shipped in ``ebn_core/data/skills``."""
+    folder = Path(str(resources.files("ebn_core") / "data" / "skills"))
+    return {path.stem: path for path in sorted(folder.glob("*.yaml"))}
+
+
+def resolve_skill_path(name_or_path: str | os.PathLike[str]) -> Path:
+    """A skill file's path: an existing file, or the name of a shipped one (``go_to_ball``)."""
+    path = Path(name_or_path)
+    if path.is_file():
+        return path
+    shipped = packaged_skills()
+    if str(name_or_path) in shipped:
+        return shipped[str(name_or_path)]
+    if path.exists():
+        raise SkillError(f"{name_or_path}: is a directory, not a skill file")
+    raise SkillError(
+        f"{name_or_path}: no such skill file, and not a shipped skill ({', '.join(shipped) or 'none'})"
+    )
+
+
+def load_skill(name_or_path: str | os.PathLike[str]) -> Skill:
+    """Read a skill file, or a shipped one by name (``go_to_ball``, ``avoid_obstacle``).
+
+    A shipped skill keeps its name as its source, so files that record it do not depend on where
+    the package is installed.
+    """
+    path = resolve_skill_path(name_or_path)
+    skill = loads_skill(read_text(path, SkillError), str(path), base=path.parent)
+    shipped = not Path(name_or_path).is_file() and str(name_or_path) in packaged_skills()
+    return replace(skill, source=str(name_or_path)) if shipped else skill

@@ -1,0 +1,172 @@
+"""From messages to percept vectors: the skill's extractors, derived percepts and step rule.
+
+:class:`PerceptReader` compiles a skill once (extractors per topic, derived percepts in an order
+that evaluates every input first) and then turns the messages of one step (topic -> message or
+None) into a float64 vector in :attr:`Skill.percept_names` order. A percept without a message or
+with nothing in it takes its ``absent`` value; without one it is NaN, and :meth:`missing` names it.
+
+Steps are formed as the skill says: :func:`exact_steps` groups messages by ``header.stamp`` (the
+lockstep simulator), :func:`latest_steps` samples each source's latest message at the control rate
+and drops those older than their maximum age (sensors that are not synchronised).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable, Mapping
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from ebn_core.skills.extractors import Extract, frame_of, stamp_of
+from ebn_core.skills.model import EXACT, Skill, SkillError
+from ebn_core.worlds.percepts import wrap_degrees
+
+_NAN = math.nan
+
+
+def _wrap_radians(angle: float) -> float:
+    angle = math.fmod(angle, 2.0 * math.pi)
+    if angle <= -math.pi:
+        angle += 2.0 * math.pi
+    elif angle > math.pi:
+        angle -= 2.0 * math.pi
+    return angle
+
+
+def _operation(name: str, units: str) -> Callable[[list[float]], float]:
+    if name == "difference":
+        return lambda v: v[0] - v[1]
+    if name == "absolute":
+        return lambda v: abs(v[0])
+    if name == "minimum":
+        return min
+    if name == "maximum":
+        return max
+    wrap = wrap_degrees if units == "deg" else _wrap_radians
+    return lambda v: wrap(v[0] - v[1])
+
+
+class PerceptReader:
+    """A skill compiled for reading: messages of one step -> the percept vector."""
+
+    def __init__(self, skill: Skill):
+        self.skill = skill
+        self.names = skill.percept_names
+        index = {name: k for k, name in enumerate(self.names)}
+        self._sources: dict[str, list[tuple[int, Extract, str | None, float, str]]] = {}
+        for k, percept in enumerate(skill.percepts):
+            if percept.extract is None:
+                raise SkillError(f"{skill.source}: percepts.{percept.name}: no compiled extractor")
+            absent = _NAN if percept.absent is None else percept.absent
+            self._sources.setdefault(percept.topic, []).append(
+                (k, percept.extract, percept.frame, absent, percept.name)
+            )
+        self._absent = np.array(
+            [_NAN if p.absent is None else p.absent for p in skill.percepts] + [_NAN] * len(skill.derived)
+        )
+        self._derived: list[tuple[int, Callable[[list[float]], float], list[int]]] = []
+        done = {p.name for p in skill.percepts}
+        pending = list(skill.derived)
+        while pending:  # the file reader rejected cycles, so each pass places at least one
+            for item in list(pending):
+                if all(source in done for source in item.inputs):
+                    self._derived.append(
+                        (
+                            index[item.name],
+                            _operation(item.operation, item.units),
+                            [index[s] for s in item.inputs],
+                        )
+                    )
+                    done.add(item.name)
+                    pending.remove(item)
+
+    @property
+    def topics(self) -> dict[str, str]:
+        """Topic -> message type of the sources."""
+        return self.skill.topics
+
+    def vector(self, messages: Mapping[str, Any]) -> npt.NDArray[np.float64]:
+        """The percepts of one step from each source topic's message (absent: missing or None).
+
+        Raises:
+            SkillError: A message's frame differs from the frame its percept declares.
+        """
+        values = self._absent.copy()
+        for topic, readers in self._sources.items():
+            message = messages.get(topic)
+            if message is None:
+                continue
+            for k, extract, frame, absent, name in readers:
+                if frame is not None and frame_of(message) != frame:
+                    raise SkillError(
+                        f"{topic}: frame {frame_of(message)!r}, but {self.skill.source}: "
+                        f"percepts.{name} declares {frame!r}"
+                    )
+                value = extract(message)
+                values[k] = absent if value is None else value
+        for k, operation, inputs in self._derived:
+            arguments = [float(values[i]) for i in inputs]
+            values[k] = _NAN if any(math.isnan(a) for a in arguments) else operation(arguments)
+        return values
+
+    def missing(self, vector: npt.NDArray[np.float64]) -> list[str]:
+        """The names of the percepts a vector lacks (NaN: no message and no absent value)."""
+        return [self.names[k] for k in np.flatnonzero(np.isnan(vector))]
+
+
+def exact_steps(
+    reader: PerceptReader, messages: Iterable[tuple[str, Any]]
+) -> list[tuple[int, npt.NDArray[np.float64]]]:
+    """(stamp ns, percepts) of each stamp any source carries, in stamp order (exact matching)."""
+    by_stamp: dict[int, dict[str, Any]] = {}
+    for topic, message in messages:
+        if topic not in reader.topics:
+            continue
+        stamp = stamp_of(message)
+        if stamp is None:
+            raise SkillError(f"{topic}: a message without header.stamp cannot be matched exactly")
+        by_stamp.setdefault(stamp, {}).setdefault(topic, message)  # the first of a stamp counts
+    return [(stamp, reader.vector(by_stamp[stamp])) for stamp in sorted(by_stamp)]
+
+
+def latest_steps(
+    reader: PerceptReader,
+    messages: Iterable[tuple[str, int, Any]],
+    *,
+    start_ns: int | None = None,
+    end_ns: int | None = None,
+) -> list[tuple[int, npt.NDArray[np.float64]]]:
+    """(tick ns, percepts) at the skill's control rate from each source's latest message.
+
+    Args:
+        reader: The compiled skill (its step rule gives the rate and the maximum ages).
+        messages: (topic, time ns, message) in time order; the time is the receive (log) time.
+        start_ns: The first tick (default: the first message's time).
+        end_ns: The last tick at most (default: the last message's time).
+    """
+    rule = reader.skill.step
+    if rule.match == EXACT or rule.rate_hz is None:
+        raise SkillError(f"{reader.skill.source}: step: latest_steps needs match: latest and rate_hz")
+    timeline = [(t, topic, m) for topic, t, m in messages if topic in reader.topics]
+    if not timeline:
+        return []
+    timeline.sort(key=lambda item: item[0])
+    first = timeline[0][0] if start_ns is None else start_ns
+    last = timeline[-1][0] if end_ns is None else end_ns
+    period = round(1e9 / rule.rate_hz)
+    ages = {topic: rule.max_age(topic) * 1e9 for topic in reader.topics}
+    latest: dict[str, tuple[int, Any]] = {}
+    steps = []
+    position = 0
+    tick = first
+    while tick <= last:
+        while position < len(timeline) and timeline[position][0] <= tick:
+            time, topic, message = timeline[position]
+            latest[topic] = (time, message)
+            position += 1
+        fresh = {topic: m for topic, (t, m) in latest.items() if tick - t <= ages[topic]}
+        steps.append((tick, reader.vector(fresh)))
+        tick += period
+    return steps

@@ -1,0 +1,171 @@
+"""Fuzzing skill files: a mutated file either loads or raises one SkillError line naming the file.
+
+The valid skill files (a test skill with every section, and the shipped go-to-ball skill) are
+mutated (entries deleted, replaced by odd values, renamed, swapped with values from elsewhere,
+extra keys, YAML aliases, garbled text) and loaded. The property: loading never raises anything but
+:class:`SkillError`, whose message is one line that starts with the file's name; and a skill that
+loads can read a step. ``--hypothesis-profile=long`` makes 20,000 new examples per test.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from pathlib import Path
+from typing import Any
+
+import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from ebn_core.skills.model import SkillError
+from ebn_core.skills.skill_file import loads_skill, resolve_skill_path
+from ebn_core.skills.steps import PerceptReader
+
+ORIGIN = "fuzz.yaml"
+LONG = settings.get_current_profile_name() == "long"
+BASES = [
+    yaml.safe_load(Path(__file__).with_name("keep_distance.yaml").read_text()),
+    yaml.safe_load(resolve_skill_path("go_to_ball").read_text()),
+]
+_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+
+
+def _fuzz(examples: int) -> settings:
+    return settings(
+        max_examples=20_000 if LONG else examples,
+        deadline=None,
+        database=None,
+        derandomize=not LONG,
+        suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+    )
+
+
+ODD = [
+    "",
+    " ",
+    "not",
+    "base",
+    "/scan",
+    "/ball",
+    "marker.distance",
+    "ball.bearing",
+    "distance",
+    "nearest_gap",
+    "min_range",
+    "geometry_msgs/msg/PoseArray",
+    "std_msgs/msg/Bool",
+    "mm",
+    "deg",
+    "m/s",
+    "latest",
+    "exact",
+    "linear.x",
+    "angular.z",
+    "angle_difference",
+    "minimum",
+    "go_to_ball",
+    "x\ny",
+    "ünï",
+    "a" * 200,
+]
+scalars = st.one_of(
+    st.none(),
+    st.booleans(),
+    st.integers(min_value=-3, max_value=70),
+    st.sampled_from([10**20, 2**63, 10**400, 1e308, -0.0, 5e-324]),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.sampled_from(ODD),
+    st.text(max_size=10),
+)
+values = st.recursive(
+    scalars,
+    lambda children: st.one_of(
+        st.lists(children, max_size=3), st.dictionaries(st.sampled_from(ODD), children, max_size=3)
+    ),
+    max_leaves=6,
+)
+
+
+def _paths(
+    node: Any, prefix: tuple[Any, ...] = (), above: frozenset[int] = frozenset()
+) -> list[tuple[Any, ...]]:
+    """Every path to a node; a node that is its own ancestor (an alias made a cycle) is not entered."""
+    found = [prefix]
+    if id(node) in above:
+        return found
+    above = above | {id(node)}
+    if isinstance(node, dict):
+        for key, value in node.items():
+            found += _paths(value, (*prefix, key), above)
+    elif isinstance(node, list):
+        for index, value in enumerate(node):
+            found += _paths(value, (*prefix, index), above)
+    return found
+
+
+def _get(node: Any, path: tuple[Any, ...]) -> Any:
+    for key in path:
+        node = node[key]
+    return node
+
+
+@st.composite
+def mutated(draw: Any) -> str:
+    data = copy.deepcopy(draw(st.sampled_from(BASES)))
+    for _ in range(draw(st.integers(1, 3))):
+        paths = _paths(data)
+        path = draw(st.sampled_from(paths))
+        parent = _get(data, path[:-1]) if path else None
+        key = path[-1] if path else None
+        operation = draw(st.sampled_from(["delete", "replace", "extra", "rename", "swap", "alias"]))
+        target = _get(data, path)
+        if operation == "delete" and parent is not None:
+            del parent[key]
+        elif operation == "replace":
+            if parent is None:
+                data = draw(values)
+            else:
+                parent[key] = draw(values)
+        elif operation == "extra" and isinstance(target, dict):
+            target[draw(st.sampled_from(ODD))] = draw(values)
+        elif operation == "rename" and isinstance(parent, dict):
+            parent[draw(st.sampled_from(ODD))] = parent.pop(key)
+        elif operation in ("swap", "alias") and parent is not None:
+            other = _get(data, draw(st.sampled_from(paths)))
+            parent[key] = copy.deepcopy(other) if operation == "swap" else other
+    try:
+        text = yaml.dump(data, Dumper=_DUMPER, sort_keys=False, allow_unicode=True)
+    except (yaml.YAMLError, RecursionError, ValueError):
+        text = "format: ebn-skill\n"
+    if draw(st.integers(0, 9)) == 0:  # garble the text itself
+        cut = draw(st.integers(0, len(text)))
+        text = text[:cut] + draw(st.sampled_from(["\t", ": :", "[", "*x", "&a", "\x00", "'"])) + text[cut:]
+    return text
+
+
+def _check(text: str) -> None:
+    try:
+        skill = loads_skill(text, ORIGIN)
+    except SkillError as error:
+        message = str(error)
+        assert "\n" not in message, message
+        assert message.startswith(f"{ORIGIN}: ") or message.startswith("fuzz.yaml"), message
+        return
+    reader = PerceptReader(skill)
+    vector = reader.vector({})
+    assert len(vector) == len(skill.percept_names)
+    for value, percept in zip(vector, skill.percepts, strict=False):
+        assert math.isnan(value) or value == percept.absent
+
+
+@_fuzz(1500)
+@given(mutated())
+def test_a_mutated_skill_file_loads_or_fails_in_one_line_naming_the_file(text: str) -> None:
+    _check(text)
+
+
+@_fuzz(300)
+@given(st.text(max_size=200))
+def test_arbitrary_text_loads_or_fails_in_one_line(text: str) -> None:
+    _check(text)

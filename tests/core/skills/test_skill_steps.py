@@ -1,0 +1,116 @@
+"""Messages -> percept vectors: absent values, derived percepts, exact and latest matching, frames."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from types import SimpleNamespace as NS  # noqa: N814 (short: the tests build many)
+from typing import Any
+
+import numpy as np
+import pytest
+import yaml
+
+from ebn_core.skills.model import SkillError
+from ebn_core.skills.skill_file import skill_from_dict
+from ebn_core.skills.steps import PerceptReader, exact_steps, latest_steps
+
+BASE = Path(__file__).with_name("keep_distance.yaml")
+
+
+def _skill(change: dict[str, Any] | None = None) -> Any:
+    document = yaml.safe_load(BASE.read_text())
+    document.update(change or {})
+    return skill_from_dict(document, "keep.yaml")
+
+
+def _marker(x: float, y: float, stamp: int = 0, frame: str = "base_link") -> Any:
+    return NS(header=NS(frame_id=frame, stamp=NS(sec=stamp, nanosec=0)), point=NS(x=x, y=y, z=0.0))
+
+
+def _scan(ranges: list[float], stamp: int = 0) -> Any:
+    return NS(
+        header=NS(frame_id="laser", stamp=NS(sec=stamp, nanosec=0)),
+        angle_min=-math.pi / 2,
+        angle_increment=math.pi / 2,
+        range_min=0.1,
+        range_max=20.0,
+        ranges=ranges,
+    )
+
+
+def test_a_step_reads_each_source_and_computes_the_derived_percepts() -> None:
+    reader = PerceptReader(_skill())
+    vector = reader.vector({"/marker": _marker(0.0, 1.0), "/scan": _scan([3.0, 2.0, 4.0])})
+    assert list(vector) == [1000.0, 90.0, 2000.0, -1000.0, 90.0]
+    assert reader.missing(vector) == []
+
+
+def test_a_missing_source_takes_its_absent_value_or_is_missing() -> None:
+    reader = PerceptReader(_skill())
+    vector = reader.vector({"/marker": _marker(0.0, -1.0)})
+    assert vector[2] == 10000.0 and vector[4] == 90.0
+    vector = reader.vector({"/scan": _scan([3.0, 2.0, 4.0])})
+    assert reader.missing(vector) == ["marker.distance", "marker.bearing", "marker.error", "marker.offset"]
+
+
+def test_wrapped_angle_difference_minimum_and_maximum() -> None:
+    skill = _skill(
+        {
+            "derived": {
+                "turn": {
+                    "operation": "angle_difference",
+                    "of": ["marker.bearing", "wall.range"],
+                    "units": "deg",
+                },
+                "low": {"operation": "minimum", "of": ["marker.distance", "wall.range", "turn"]},
+                "high": {"operation": "maximum", "of": ["marker.distance", "wall.range"]},
+            }
+        }
+    )
+    reader = PerceptReader(skill)
+    # bearing 170 deg, "angle" 2000 -> 170 - 2000 wrapped into (-180, 180]
+    vector = reader.vector({"/marker": _marker(-1.0, math.tan(math.radians(10))), "/scan": _scan([3, 2, 4])})
+    turn = vector[3]
+    assert -180 < turn <= 180 and math.isclose((vector[1] - 2000.0 - turn) % 360.0, 0.0, abs_tol=1e-9)
+    assert vector[4] == min(vector[0], 2000.0, turn) and vector[5] == max(vector[0], 2000.0)
+
+
+def test_a_frame_other_than_the_declared_one_is_refused_naming_topic_and_percept() -> None:
+    reader = PerceptReader(_skill())
+    with pytest.raises(
+        SkillError, match=r"/marker: frame 'map', but keep.yaml: percepts.marker.distance declares"
+    ):
+        reader.vector({"/marker": _marker(1.0, 0.0, frame="map")})
+
+
+def test_exact_matching_groups_by_header_stamp() -> None:
+    reader = PerceptReader(_skill())
+    messages = [
+        ("/marker", _marker(1.0, 0.0, stamp=1)),
+        ("/scan", _scan([5.0, 5.0, 5.0], stamp=1)),
+        ("/other", object()),
+        ("/marker", _marker(2.0, 0.0, stamp=2)),  # its scan was lost
+    ]
+    steps = exact_steps(reader, messages)
+    assert [stamp for stamp, _ in steps] == [1_000_000_000, 2_000_000_000]
+    assert steps[0][1][2] == 5000.0 and steps[1][1][2] == 10000.0
+
+
+def test_latest_matching_samples_at_the_rate_and_drops_stale_sources() -> None:
+    skill = _skill({"step": {"match": "latest", "rate_hz": 10, "max_age_s": {"/scan": 0.15, "default": 1.0}}})
+    reader = PerceptReader(skill)
+    ms = 1_000_000
+    messages = [
+        ("/marker", 0, _marker(1.0, 0.0)),
+        ("/scan", 10 * ms, _scan([1.0, 1.0, 1.0])),
+        ("/marker", 250 * ms, _marker(2.0, 0.0)),
+    ]
+    steps = latest_steps(reader, messages, end_ns=400 * ms)
+    assert [t // ms for t, _ in steps] == [0, 100, 200, 300, 400]
+    distances = [v[0] for _, v in steps]
+    scans = [v[2] for _, v in steps]
+    assert distances == [1000.0, 1000.0, 1000.0, 2000.0, 2000.0]
+    # the scan at 10 ms is fresh at 100 ms, stale (older than 0.15 s) from 200 ms on
+    assert scans == [10000.0, 1000.0, 10000.0, 10000.0, 10000.0]
+    assert np.isnan(latest_steps(reader, [("/scan", 0, _scan([1.0, 1.0, 1.0]))])[0][1][0])
