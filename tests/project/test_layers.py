@@ -16,16 +16,16 @@ CORE = REPO / "src" / "ebn_core" / "ebn_core"
 LAYERS: dict[str, int] = {
     "worlds": 0,
     "io": 1,
-    "skills": 1,
     "ebn": 2,
-    "learning": 3,
-    "analysis": 4,
-    "experiments": 5,
-    "report": 6,
-    "commands": 7,
-    "benchmarks": 7,
-    "plugins": 7,  # finds the commands and benchmarks (entry points) for cli and `ebn bench`
-    "cli": 8,
+    "skills": 3,  # a skill holds its goals (ebn.goals); the learner and everything above read skills
+    "learning": 4,
+    "analysis": 5,
+    "experiments": 6,
+    "report": 7,
+    "commands": 8,
+    "benchmarks": 8,
+    "plugins": 8,  # finds the commands and benchmarks (entry points) for cli and `ebn bench`
+    "cli": 9,
     "__init__": 0,
 }
 ROS_PACKAGES = ("rclpy", "ebn_ros", "ebn_sim_node", "ebn_teach_node", "ebn_exec_node", "launch")

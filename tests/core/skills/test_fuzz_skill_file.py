@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import copy
 import math
-from pathlib import Path
 from typing import Any
 
 import yaml
@@ -21,11 +20,12 @@ from hypothesis import strategies as st
 from ebn_core.skills.model import SkillError
 from ebn_core.skills.skill_file import loads_skill, resolve_skill_path
 from ebn_core.skills.steps import PerceptReader
+from ebn_testing import DATA
 
 ORIGIN = "fuzz.yaml"
 LONG = settings.get_current_profile_name() == "long"
 BASES = [
-    yaml.safe_load(Path(__file__).with_name("keep_distance.yaml").read_text()),
+    yaml.safe_load((DATA / "skills" / "keep_distance.yaml").read_text()),
     yaml.safe_load(resolve_skill_path("go_to_ball").read_text()),
 ]
 _DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)

@@ -13,9 +13,9 @@ import yaml
 from ebn_core.cli import main
 from ebn_core.io.bags import typestore
 from ebn_core.skills.bag_source import write_bag
+from ebn_testing import DATA, REPO
 
-REPO = Path(__file__).resolve().parents[3]
-BASE = Path(__file__).with_name("keep_distance.yaml")
+BASE = DATA / "skills" / "keep_distance.yaml"
 SAMPLE = sorted((REPO / "bags" / "sample").iterdir())[0]
 
 

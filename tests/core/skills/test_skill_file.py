@@ -10,9 +10,10 @@ import yaml
 
 from ebn_core.skills.model import SkillError
 from ebn_core.skills.skill_file import load_skill, skill_from_dict
+from ebn_testing import DATA
 
 ORIGIN = "robot.yaml"
-BASE = Path(__file__).with_name("keep_distance.yaml")
+BASE = DATA / "skills" / "keep_distance.yaml"
 
 
 def base_document() -> Any:

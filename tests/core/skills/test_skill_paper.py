@@ -17,8 +17,8 @@ from ebn_core.worlds.actions import Command
 from ebn_core.worlds.episode import record_demonstrations, run_episode
 from ebn_core.worlds.protocol import PERCEPT_NAMES
 from ebn_core.worlds.scenarios import situation
+from ebn_testing import REPO
 
-REPO = Path(__file__).resolve().parents[3]
 SAMPLE_BAGS = sorted((REPO / "bags" / "sample").iterdir())
 
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
 from types import SimpleNamespace as NS  # noqa: N814 (short: the tests build many)
 from typing import Any
 
@@ -14,8 +13,9 @@ import yaml
 from ebn_core.skills.model import SkillError
 from ebn_core.skills.skill_file import skill_from_dict
 from ebn_core.skills.steps import PerceptReader, exact_steps, latest_steps
+from ebn_testing import DATA
 
-BASE = Path(__file__).with_name("keep_distance.yaml")
+BASE = DATA / "skills" / "keep_distance.yaml"
 
 
 def _skill(change: dict[str, Any] | None = None) -> Any:

@@ -1,6 +1,6 @@
 """Skills described in a file over standard ROS messages: percepts, step rule, actions, goals.
 
-Layer 4, between ``ebn`` and ``learning`` (uses ``worlds.percepts`` for the bearing and wrap
+Layer 3, between ``ebn`` and ``learning`` (uses ``worlds.percepts`` for the bearing and wrap
 functions, ``io`` for YAML and bags, ``ebn.goals`` for the goals; ``learning`` and everything above
 may use it). Pure Python, no rclpy: the extractors read attributes only, so rosbags' deserialized
 messages, rclpy messages and plain objects all work. Modules:
