@@ -493,6 +493,9 @@ def run(args: argparse.Namespace) -> int:
         print("ebn demo: --demonstrations and --tests must be at least 1", file=sys.stderr)
         return 2
     install = args.install or default_install()
+    # Ctrl-C must stop the demo even when it was started from a shell that ignores SIGINT (a
+    # background job, nohup): Python then keeps SIG_IGN and KeyboardInterrupt would never come.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     # 200-229: away from the test suite's domains (40-190); the highest ids Fast DDS maps to ports.
     domain = args.domain if args.domain is not None else 200 + os.getpid() % 30
     progress = Progress(quiet=args.quiet)
