@@ -105,3 +105,17 @@ def test_no_module_of_ebn_core_imports_itself_back_at_import_time() -> None:
         if name not in state:
             visit(name, [name])
     assert not cycles, "\n".join(cycles)
+
+
+def test_ebn_core_names_no_module_of_a_ros_package_even_as_a_string() -> None:
+    # A registry of "package.module" strings is an import too (import_module); ROS packages plug
+    # themselves in through entry points instead. Package names alone (to start executables) are fine.
+    found = [
+        f"{path.relative_to(REPO)}:{node.lineno}: {node.value!r}"
+        for path in sorted(CORE.rglob("*.py"))
+        for node in ast.walk(ast.parse(path.read_text()))
+        if isinstance(node, ast.Constant)
+        and isinstance(node.value, str)
+        and any(node.value.startswith(f"{package}.") for package in ROS_PACKAGES if package != "launch")
+    ]
+    assert not found, "\n".join(found)
