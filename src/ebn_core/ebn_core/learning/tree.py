@@ -256,67 +256,15 @@ def fit_tree(
         raise TreeError("no demonstration pairs to learn a tree from")
     classes, codes = np.unique(np.asarray(labels, dtype=str), return_inverse=True)
     class_names = tuple(str(label) for label in classes)
-    groups = np.asarray(groups, dtype=np.int64)
-    features = states.shape[1]
-    if features == 0:
-        # No percept was split: the tree is one leaf, the most frequent label.
-        counts = np.bincount(codes, minlength=len(classes)).astype(np.float64)
-        leaf = Leaf(
-            class_names[int(np.argmax(counts))],
-            {c: float(n) for c, n in zip(class_names, counts, strict=True)},
-        )
-        return FittedTree(leaf, class_names, 1, 0.0, float(counts.max() / counts.sum()), 0, resource)
-    # One row per (demonstration, state, label) with its count: folds select demonstrations.
-    keys = np.concatenate(
-        [np.unique(groups, return_inverse=True)[1][:, None], states, codes[:, None]], axis=1
-    )
-    grouped, grouped_weights, _ = _aggregate(keys)
-    # Every fold fits on the distinct (state, label) rows of the whole set, weighted by the fold's
-    # counts (rows absent from the fold dropped): one bincount per fold instead of a sort.
-    all_rows, all_weights, row_of_grouped = _aggregate(grouped[:, 1:], grouped_weights)
-    all_states, all_codes = all_rows[:, :features], all_rows[:, features]
-    distinct_groups = np.unique(groups)
-    n_folds = min(folds, len(distinct_groups))
+    if states.shape[1] == 0:
+        return _one_leaf(codes, class_names, resource)
+    rows = _weighted_rows(states, codes, np.asarray(groups, dtype=np.int64))
+    n_folds = min(folds, len(rows.groups))
     grid: list[tuple[int, float, float, float]] = []
     if n_folds >= 2 and len(classes) > 1:
-        splitter = GroupKFold(n_splits=n_folds, shuffle=True, random_state=seed)
-        fold_indices = list(splitter.split(grouped, groups=grouped[:, 0]))
-        for leaf_size in leaf_sizes:
-            alphas = _candidate_alphas(all_states, all_codes, all_weights, leaf_size)
-            scores = np.zeros((len(alphas), n_folds))
-            for fold, (train, test) in enumerate(fold_indices):
-                size = len(all_rows)
-                train_weights = np.bincount(
-                    row_of_grouped[train], grouped_weights[train], minlength=size
-                ).astype(np.float64)
-                test_weights = np.bincount(
-                    row_of_grouped[test], grouped_weights[test], minlength=size
-                ).astype(np.float64)
-                present = train_weights > 0
-                for index, alpha in enumerate(alphas):
-                    model = _fit(
-                        all_states[present],
-                        all_codes[present],
-                        train_weights[present],
-                        leaf_size,
-                        alpha,
-                        seed,
-                    )
-                    correct = model.predict(all_states) == all_codes
-                    scores[index, fold] = float(test_weights[correct].sum() / test_weights.sum())
-            for index, alpha in enumerate(alphas):
-                mean = float(scores[index].mean())
-                error = float(scores[index].std(ddof=1) / math.sqrt(n_folds)) if n_folds > 1 else 0.0
-                grid.append((leaf_size, alpha, mean, error))
-    if grid:
-        best = max(grid, key=lambda entry: entry[2])
-        # One-standard-error rule: the most pruned setting still within one SE of the best.
-        eligible = [entry for entry in grid if entry[2] >= best[2] - best[3]]
-        leaf_size, alpha, accuracy, _ = max(eligible, key=lambda entry: (entry[1], entry[0]))
-        cv_accuracy: float | None = accuracy
-    else:
-        leaf_size, alpha, cv_accuracy = 1, 0.0, None
-    model = _fit(all_states, all_codes, all_weights, leaf_size, alpha, seed)
+        grid = _cross_validate(rows, n_folds, leaf_sizes, seed)
+    leaf_size, alpha, cv_accuracy = _one_standard_error(grid)
+    model = _fit(rows.states, rows.codes, rows.weights, leaf_size, alpha, seed)
     model.classes_ = np.asarray(class_names)  # codes -> label names for the conversion
     root = merge_leaves(_from_sklearn(model))
     return FittedTree(
@@ -329,6 +277,96 @@ def fit_tree(
         resource,
         tuple((size, a, mean) for size, a, mean, _ in grid),
     )
+
+
+def _one_leaf(codes: npt.NDArray[np.int64], class_names: tuple[str, ...], resource: str) -> FittedTree:
+    """No percept was split: the tree is one leaf, the most frequent label."""
+    counts = np.bincount(codes, minlength=len(class_names)).astype(np.float64)
+    leaf = Leaf(
+        class_names[int(np.argmax(counts))],
+        {c: float(n) for c, n in zip(class_names, counts, strict=True)},
+    )
+    return FittedTree(leaf, class_names, 1, 0.0, float(counts.max() / counts.sum()), 0, resource)
+
+
+@dataclass(frozen=True)
+class _WeightedRows:
+    """The pairs aggregated for fitting: distinct (state, label) rows with their counts, and the
+    distinct (demonstration, state, label) rows that folds select from."""
+
+    states: npt.NDArray[np.int64]  # distinct (state, label) rows: the state part (D, F)
+    codes: npt.NDArray[np.int64]  # ... and the label code (D,)
+    weights: npt.NDArray[np.float64]  # pairs behind each distinct row (D,)
+    grouped: npt.NDArray[np.int64]  # distinct (demonstration, state, label) rows (G, 1 + F + 1)
+    grouped_weights: npt.NDArray[np.float64]  # pairs behind each (G,)
+    row_of_grouped: npt.NDArray[np.int64]  # the distinct (state, label) row of each grouped row (G,)
+    groups: npt.NDArray[np.int64]  # the distinct demonstrations
+
+
+def _weighted_rows(
+    states: npt.NDArray[np.int64], codes: npt.NDArray[np.int64], groups: npt.NDArray[np.int64]
+) -> _WeightedRows:
+    features = states.shape[1]
+    # One row per (demonstration, state, label) with its count: folds select demonstrations.
+    keys = np.concatenate(
+        [np.unique(groups, return_inverse=True)[1][:, None], states, codes[:, None]], axis=1
+    )
+    grouped, grouped_weights, _ = _aggregate(keys)
+    # Every fold fits on the distinct (state, label) rows of the whole set, weighted by the fold's
+    # counts (rows absent from the fold dropped): one bincount per fold instead of a sort.
+    all_rows, all_weights, row_of_grouped = _aggregate(grouped[:, 1:], grouped_weights)
+    return _WeightedRows(
+        all_rows[:, :features],
+        all_rows[:, features],
+        all_weights,
+        grouped,
+        grouped_weights,
+        row_of_grouped,
+        np.unique(groups),
+    )
+
+
+def _cross_validate(
+    rows: _WeightedRows, n_folds: int, leaf_sizes: Sequence[int], seed: int
+) -> list[tuple[int, float, float, float]]:
+    """(leaf size, alpha, mean accuracy, its standard error) of every setting, over grouped folds."""
+    splitter = GroupKFold(n_splits=n_folds, shuffle=True, random_state=seed)
+    fold_indices = list(splitter.split(rows.grouped, groups=rows.grouped[:, 0]))
+    size = len(rows.codes)
+    grid: list[tuple[int, float, float, float]] = []
+    for leaf_size in leaf_sizes:
+        alphas = _candidate_alphas(rows.states, rows.codes, rows.weights, leaf_size)
+        scores = np.zeros((len(alphas), n_folds))
+        for fold, (train, test) in enumerate(fold_indices):
+            train_weights = np.bincount(
+                rows.row_of_grouped[train], rows.grouped_weights[train], minlength=size
+            ).astype(np.float64)
+            test_weights = np.bincount(
+                rows.row_of_grouped[test], rows.grouped_weights[test], minlength=size
+            ).astype(np.float64)
+            present = train_weights > 0
+            for index, alpha in enumerate(alphas):
+                model = _fit(
+                    rows.states[present], rows.codes[present], train_weights[present], leaf_size, alpha, seed
+                )
+                correct = model.predict(rows.states) == rows.codes
+                scores[index, fold] = float(test_weights[correct].sum() / test_weights.sum())
+        for index, alpha in enumerate(alphas):
+            mean = float(scores[index].mean())
+            error = float(scores[index].std(ddof=1) / math.sqrt(n_folds)) if n_folds > 1 else 0.0
+            grid.append((leaf_size, alpha, mean, error))
+    return grid
+
+
+def _one_standard_error(grid: Sequence[tuple[int, float, float, float]]) -> tuple[int, float, float | None]:
+    """The most pruned setting still within one standard error of the best: (leaf size, alpha,
+    its accuracy); without a grid (too few demonstrations or one label) no pruning, no accuracy."""
+    if not grid:
+        return 1, 0.0, None
+    best = max(grid, key=lambda entry: entry[2])
+    eligible = [entry for entry in grid if entry[2] >= best[2] - best[3]]
+    leaf_size, alpha, accuracy, _ = max(eligible, key=lambda entry: (entry[1], entry[0]))
+    return leaf_size, alpha, accuracy
 
 
 def _node_to_json(node: Node, intervals: Sequence[PerceptIntervals]) -> dict[str, Any]:
