@@ -8,6 +8,11 @@
 Each count's timing is the best of ``--repeat`` runs. The large set is learned in a child
 process, so its peak resident memory (``ru_maxrss``) is its own, not the parent's; the peak
 includes holding the demonstrations themselves.
+
+The "from bags" row (:mod:`ebn_core.benchmarks.bag_reading`) reads and learns N bags (360 freshly
+recorded ones, or ``--bags FOLDER``) against mcap's reader iterating every message of the same
+files in the same process, and reports the ratios; beside it, the import time of the heavy
+modules and of ``ebn learn`` itself.
 """
 
 from __future__ import annotations
@@ -17,6 +22,7 @@ import json
 import multiprocessing
 import resource
 import time
+from pathlib import Path
 from typing import Any, Final
 
 COUNTS: Final = (30, 90, 360)
@@ -44,6 +50,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--discretization", default="mdlp", help="mdlp (default), expert or a file")
     parser.add_argument("--repeat", type=int, default=3, help="runs per count; the best counts (default 3)")
     parser.add_argument("--seed", type=int, default=1, help="the teacher's base seed (default 1)")
+    parser.add_argument(
+        "--bags", type=Path, default=None, help="folder of bags for the from-bags row (default: record them)"
+    )
+    parser.add_argument(
+        "--bag-count", type=int, default=360, help="bags to record for the from-bags row (360; 0 skips it)"
+    )
+    parser.add_argument(
+        "--rounds", type=int, default=5, help="alternating rounds of the from-bags row (default 5)"
+    )
+    parser.add_argument("--skip-imports", action="store_true", help="do not measure import times")
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
 
 
@@ -60,7 +76,9 @@ def measure_counts(
     """Per count: steps, modules, and the best time of each stage and in total."""
     from ebn_core.worlds.episode import record_demonstrations
 
-    rows = []
+    rows: list[dict[str, Any]] = []
+    if not counts:
+        return rows
     _learn_once(record_demonstrations("exp1", 10, seed=seed), method, discretization)  # imports, caches
     for count in counts:
         demonstrations = record_demonstrations("exp1", count, seed=seed)
@@ -142,11 +160,26 @@ def run(args: argparse.Namespace) -> int:
         if args.synthetic_steps > 0
         else None
     )
+    from ebn_core.benchmarks.bag_reading import measure_from_bags, measure_imports
+
+    from_bags = None
+    if args.bags is not None or args.bag_count > 0:
+        from_bags = measure_from_bags(
+            args.bags,
+            count=args.bag_count,
+            rounds=args.rounds,
+            method=args.method,
+            discretization=args.discretization,
+            seed=args.seed,
+        )
+    imports = None if args.skip_imports else measure_imports(args.bags)
     results: dict[str, Any] = {
         "method": args.method,
         "discretization": args.discretization,
         "counts": rows,
         "synthetic": synthetic,
+        "from_bags": from_bags,
+        "imports": imports,
         "targets": {
             "360_demonstrations_s": TARGET_360_S,
             "synthetic_1e6_steps_s": TARGET_SYNTHETIC_S,
@@ -172,6 +205,10 @@ def run(args: argparse.Namespace) -> int:
                 f"360 demonstrations -> network in {row['total_s']:.3f} s "
                 f"({verdict} the target of {TARGET_360_S} s)"
             )
+    if from_bags is not None:
+        _print_from_bags(from_bags)
+    if imports is not None:
+        _print_imports(imports)
     if synthetic is not None:
         cells = " ".join(f"{stage} {seconds:.2f}" for stage, seconds in synthetic["stages_s"].items())
         time_verdict = "meets" if synthetic["total_s"] <= TARGET_SYNTHETIC_S else "MISSES"
@@ -189,3 +226,36 @@ def run(args: argparse.Namespace) -> int:
             f"{synthetic['rss_before_learning_gib']:.2f} GiB before learning)"
         )
     return 0
+
+
+def _print_from_bags(row: dict[str, Any]) -> None:
+    bare, read, learn = row["bare_read_s"], row["read_s"], row["learn_s"]
+    targets = row["targets"]
+    print(
+        f"from bags: {row['bags']} bags, {row['messages']} messages, {row['demonstrations']} demonstrations; "
+        f"seconds, min / median of {row['rounds']} alternating rounds"
+    )
+    print(f"  bare mcap read (baseline)  {bare['min']:8.3f} / {bare['median']:.3f}")
+    for name, times, key in (("read stage", read, "read"), ("all stages (ebn learn)", learn, "learn")):
+        ratio, median, target = row[f"{key}_ratio"], row[f"{key}_ratio_median"], targets[f"{key}_ratio"]
+        verdict = "meets" if ratio <= target else "MISSES"
+        print(
+            f"  {name:<26} {times['min']:8.3f} / {times['median']:.3f}  = {ratio:.2f}x bare "
+            f"(median of rounds {median:.2f}x; {verdict} the target of {target:g}x)"
+        )
+    print(
+        f"  memory: the read holds {row['read_holds_kib_per_bag']:.1f} KiB per bag "
+        f"({row['rss_before_reading_mib']:.0f} MiB before it); "
+        f"peak with the fit {row['peak_rss_mib']:.0f} MiB"
+    )
+
+
+def _print_imports(imports: dict[str, Any]) -> None:
+    modules = ", ".join(f"{name} {seconds:.2f}" for name, seconds in imports["modules_s"].items())
+    print(f"imports (s, each alone in a fresh interpreter): {modules}")
+    learn = imports.get("ebn_learn")
+    if learn is not None:
+        print(
+            f"  ebn learn: process {learn['process_s']:.2f} s, its stages {learn['stages_s']} s, "
+            f"its imports {learn['imports_s']:.2f} s ({', '.join(learn['heavy_modules'])})"
+        )

@@ -316,7 +316,8 @@ def learn_network(
 ) -> Path:
     """Phase 2: learn the go-to-ball network from the recorded bags; the network file."""
     from ebn_core.ebn.network_file import save_network
-    from ebn_core.learning.learner import Learner, load_demonstrations
+    from ebn_core.io.bag_folders import load_demonstrations
+    from ebn_core.learning.learner import Learner
 
     started = time.monotonic()
     progress.update("[2/3] learning the network ...")

@@ -12,13 +12,14 @@ import sys
 import time
 from dataclasses import replace
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 from ebn_core.ebn.goals import GoalsError, load_goals, resolve_goals_path
+from ebn_core.io.bag_folders import Progress, load_demonstrations
 from ebn_core.learning.discretize import DiscretizationError
 from ebn_core.learning.effects import DEFAULT_THRESHOLD
 from ebn_core.learning.fuzzy import DEFAULT_OVERLAP, FuzzyError
-from ebn_core.learning.learner import METHODS, TREE, Learner, LearnError, LearnResult, load_demonstrations
+from ebn_core.learning.learner import METHODS, TREE, Learner, LearnError, LearnResult
 from ebn_core.worlds.demonstration import SKILLS
 
 EXIT_SKIPPED = 3
@@ -65,6 +66,28 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--tree-out", metavar="TREE.json", help="also write the decision tree (method tree)")
     parser.add_argument("--force", action="store_true", help="overwrite existing output files")
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
+    parser.add_argument("--quiet", action="store_true", help="no progress line while reading the bags")
+
+
+def reading_progress(stream: IO[str], *, quiet: bool = False) -> Progress | None:
+    """A progress line for reading bags on a terminal (rewritten at most 10 times a second, then
+    cleared); None on a pipe or file, whose readers want the report only."""
+    if quiet or not stream.isatty():
+        return None
+    shown = [0.0]
+
+    def show(done: int, total: int) -> None:
+        now = time.monotonic()
+        if done == total:
+            stream.write("\r\033[K")
+        elif now - shown[0] >= 0.1:
+            shown[0] = now
+            stream.write(f"\r\033[Kreading bags: {done:,} of {total:,}")
+        else:
+            return
+        stream.flush()
+
+    return show
 
 
 def _fail(message: str) -> int:
@@ -151,7 +174,8 @@ def run(args: argparse.Namespace) -> int:
         goals = load_goals(args.goals)
         skill = _skill(args)
         started = time.perf_counter()
-        demonstrations, skipped = load_demonstrations(args.bags, skill=skill)
+        progress = reading_progress(sys.stderr, quiet=args.quiet)
+        demonstrations, skipped = load_demonstrations(args.bags, skill=skill, progress=progress)
         read_seconds = time.perf_counter() - started
         if not demonstrations:
             for path, reason in skipped:

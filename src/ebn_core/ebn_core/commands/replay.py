@@ -40,7 +40,7 @@ def run(args: argparse.Namespace) -> int:
     """Replay bags through a network; see the module docstring for the exit status."""
     from ebn_core.analysis.replay import plot_replay, replay
     from ebn_core.ebn.network_file import NetworkFileError, load_network
-    from ebn_core.learning.learner import load_demonstrations
+    from ebn_core.io.bag_folders import load_demonstrations
 
     try:
         network = load_network(args.network)

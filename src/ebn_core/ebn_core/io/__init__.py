@@ -3,7 +3,10 @@
 Layer 2 (uses ``worlds``). Modules:
 
 - ``bags``: one rosbag2 (MCAP) directory per demonstration, written from raw CDR and read back
-  into :class:`~ebn_core.worlds.demonstration.Demonstration` with one-line :class:`BagError`.
+  into :class:`~ebn_core.worlds.demonstration.Demonstration` with one-line :class:`BagError`;
+  :func:`read_bag`: any bag's raw messages per topic.
+- ``bag_folders``: :func:`load_demonstrations`, many bags (folders, globs) with skip reasons.
+- ``mcap_records``, ``cdr``: the MCAP records and the five message types, read straight from bytes.
 - ``wire``: topic names, message types, frames, stamps and the episode key-values (no rclpy).
 - ``yaml_files``: the one safe reader of user YAML files, with one-line errors.
 """
@@ -15,7 +18,10 @@ from typing import Any
 
 _PUBLIC: dict[str, str] = {
     "BagError": "bags",
+    "BagMessages": "bags",
     "DemonstrationBagWriter": "bags",
+    "load_demonstrations": "bag_folders",
+    "read_bag": "bags",
     "read_demonstration_bag": "bags",
     "read_yaml": "yaml_files",
     "write_demonstration_bag": "bags",

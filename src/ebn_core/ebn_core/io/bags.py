@@ -15,6 +15,11 @@ recomputes the percepts from the stored positions with
 :func:`ebn_core.worlds.percepts.percepts_from_positions` (bit-identical). A bag without an end of
 episode (an interrupted recording) is rejected with a :class:`BagError`, as is one that is
 unreadable, truncated, lacks a topic or has a wrong type.
+
+Reading runs at the speed of the format, not of a general reader: metadata.yaml goes through
+libyaml, the MCAP file through :mod:`ebn_core.io.mcap_records` (one read, one walk of its records)
+and the five message types through :mod:`ebn_core.io.cdr` (the needed fields straight from the
+bytes). :func:`read_bag` gives any bag's raw messages per topic, for readers of other topics.
 """
 
 from __future__ import annotations
@@ -24,14 +29,16 @@ import hashlib
 import math
 import shutil
 from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 from types import TracebackType
 from typing import Any, Final
 
 import numpy as np
-import yaml
 
+from ebn_core.io import cdr
+from ebn_core.io.mcap_records import McapContents, McapError, read_mcap
 from ebn_core.io.wire import (
     BALL_TOPIC,
     BASE_FRAME,
@@ -53,11 +60,11 @@ from ebn_core.io.wire import (
     outcome_from_values,
     resources_from_values,
     situation_from_values,
-    stamp_from_sec_nanosec,
     stamp_to_sec_nanosec,
     step_stamp_ns,
     twist_from_command,
 )
+from ebn_core.io.yaml_files import parse_yaml
 from ebn_core.worlds.actions import Command
 from ebn_core.worlds.demonstration import Demonstration, Situation
 from ebn_core.worlds.field import World
@@ -413,21 +420,172 @@ def _write_failure(path: Path, error: Exception) -> BagError:
     return BagError(f"{path}: cannot write the bag ({' '.join(reason.split()) or type(error).__name__})")
 
 
-def _custom_data_of_mcap(path: Path) -> dict[str, str]:
-    """custom_data of a bare .mcap file, from the rosbag2 metadata record rosbag2 writes into it."""
-    from mcap.reader import make_reader
+@dataclass(frozen=True)
+class BagMessages:
+    """Every message of one bag as recorded: raw CDR bytes, in time order.
 
-    with path.open("rb") as stream:
-        for record in make_reader(stream).iter_metadata():
-            if record.name == "rosbag2" and "serialized_metadata" in record.metadata:
-                info: dict[str, Any] = yaml.safe_load(record.metadata["serialized_metadata"]) or {}
-                info = info.get("rosbag2_bagfile_information") or info
-                return {str(k): str(v) for k, v in (info.get("custom_data") or {}).items()}
-    return {}
+    Attributes:
+        path: The bag directory or bare ``.mcap`` file.
+        custom_data: The bag's custom_data (metadata.yaml, or the rosbag2 record of a bare .mcap).
+        topics: Topic -> ROS message type (e.g. ``geometry_msgs/msg/PointStamped``).
+        messages: (topic, log time ns, CDR bytes), in log-time order (stable: messages of one
+            time keep their order in the file), as ``ros2 bag play`` and rosbags give them.
+    """
+
+    path: Path
+    custom_data: dict[str, str]
+    topics: dict[str, str]
+    messages: list[tuple[str, int, bytes]]
+
+    def by_topic(self, topics: Iterable[str] | None = None) -> dict[str, list[tuple[int, bytes]]]:
+        """(log time ns, CDR bytes) per topic, in time order; only ``topics`` when given.
+
+        A topic the bag declares but that has no messages maps to an empty list; deserialize a
+        payload with ``typestore().deserialize_cdr(data, bag.topics[topic])``.
+        """
+        wanted = set(self.topics) if topics is None else set(topics)
+        grouped: dict[str, list[tuple[int, bytes]]] = {topic: [] for topic in wanted if topic in self.topics}
+        for topic, log_time, data in self.messages:
+            if topic in grouped:
+                grouped[topic].append((log_time, data))
+        return grouped
 
 
-def _key_values(message: Any) -> dict[str, str]:
-    return {kv.key: kv.value for kv in message.values}
+def read_bag(path: str | Path) -> BagMessages:
+    """Every message of a bag directory (rosbag2, metadata.yaml) or of a bare ``.mcap`` file.
+
+    MCAP bags (the ones this project writes, and ``ros2 bag record``'s default) are read by
+    :mod:`ebn_core.io.mcap_records` at the speed of the format; other storage (sqlite3, whole-file
+    compression) by rosbags. A bag carrying the digest this project writes is checked against it.
+
+    Raises:
+        BagError: No bag there, an unreadable, truncated or damaged one; one line naming the file.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise BagError(f"{path}: no such file or directory")
+    if path.is_dir() and not (path / "metadata.yaml").exists():
+        raise BagError(f"{path}: not a rosbag2 bag (no metadata.yaml; an unfinished recording?)")
+    try:
+        if path.is_dir():
+            information = _bag_information(path)
+            if _mcap_storage(information):
+                bag = _read_mcap_bag(path, information)
+            else:
+                bag = _read_with_rosbags(path)
+        else:
+            bag = _read_bare_mcap(path)
+    except BagError:
+        raise
+    except Exception as error:  # McapError, OSError, rosbags' errors: the bag, not the program
+        reason = " ".join(str(error).split()) or type(error).__name__
+        raise BagError(f"{path}: unreadable bag ({reason})") from None
+    expected = bag.custom_data.get(DIGEST_KEY)
+    if expected is not None:
+        digests = [_message_digest(topic, log_time, data) for topic, log_time, data in bag.messages]
+        if _messages_digest(digests) != expected:
+            raise BagError(f"{path}: corrupt bag (its messages do not match the digest written with them)")
+    return bag
+
+
+def bag_messages(path: str | Path, topics: Iterable[str] | None = None) -> dict[str, list[tuple[int, bytes]]]:
+    """(log time ns, CDR bytes) per topic of one bag: :func:`read_bag` then :meth:`BagMessages.by_topic`."""
+    return read_bag(path).by_topic(topics)
+
+
+class _MetadataError(Exception):
+    pass
+
+
+def _bag_information(path: Path) -> dict[str, Any]:
+    """``rosbag2_bagfile_information`` of metadata.yaml (libyaml's safe loader: 10x PyYAML's)."""
+    try:
+        text = (path / "metadata.yaml").read_bytes().decode()
+        document = parse_yaml(text, "metadata.yaml", _MetadataError)
+    except UnicodeDecodeError:
+        raise BagError(f"{path}: unreadable bag (metadata.yaml is not UTF-8 text)") from None
+    except _MetadataError as error:
+        raise BagError(f"{path}: unreadable bag ({error})") from None
+    information = document.get("rosbag2_bagfile_information") if isinstance(document, dict) else None
+    if not isinstance(information, dict):
+        raise BagError(f"{path}: unreadable bag (metadata.yaml has no rosbag2_bagfile_information)")
+    return information
+
+
+def _mcap_storage(information: Mapping[str, Any]) -> bool:
+    """Whether the bag's files are plain MCAP (chunk compression inside them is fine)."""
+    compression = str(information.get("compression_mode") or "").upper()
+    return information.get("storage_identifier") == "mcap" and compression in ("", "NONE")
+
+
+def _custom(values: object) -> dict[str, str]:
+    return {str(k): str(v) for k, v in values.items()} if isinstance(values, dict) else {}
+
+
+def _read_mcap_bag(path: Path, information: Mapping[str, Any]) -> BagMessages:
+    files = information.get("relative_file_paths")
+    if not isinstance(files, list) or not files or not all(isinstance(name, str) for name in files):
+        raise BagError(f"{path}: unreadable bag (metadata.yaml lists no storage files)")
+    topics: dict[str, str] = {}
+    messages: list[tuple[str, int, bytes]] = []
+    for name in files:
+        file = path / name
+        try:
+            data = file.read_bytes()
+        except FileNotFoundError:
+            raise BagError(f"{path}: unreadable bag (its file {name} is missing)") from None
+        try:
+            _add_mcap(read_mcap(data), topics, messages)
+        except McapError as error:
+            raise BagError(f"{path}: unreadable bag ({name}: {error})") from None
+    messages.sort(key=_log_time)
+    return BagMessages(path, _custom(information.get("custom_data")), topics, messages)
+
+
+def _read_bare_mcap(path: Path) -> BagMessages:
+    contents = read_mcap(path.read_bytes())
+    topics: dict[str, str] = {}
+    messages: list[tuple[str, int, bytes]] = []
+    _add_mcap(contents, topics, messages)
+    messages.sort(key=_log_time)
+    custom: dict[str, str] = {}
+    serialized = contents.metadata.get("rosbag2", {}).get("serialized_metadata")
+    if serialized is not None:  # the copy of metadata.yaml rosbag2 writes into the file
+        information = parse_yaml(serialized, "the rosbag2 metadata record", _MetadataError)
+        if isinstance(information, dict):
+            information = information.get("rosbag2_bagfile_information") or information
+            custom = _custom(information.get("custom_data"))
+    return BagMessages(path, custom, topics, messages)
+
+
+def _log_time(message: tuple[str, int, bytes]) -> int:
+    return message[1]
+
+
+def _add_mcap(contents: McapContents, topics: dict[str, str], messages: list[tuple[str, int, bytes]]) -> None:
+    for channel in contents.channels.values():
+        if channel.message_encoding != "cdr":
+            raise McapError(f"topic {channel.topic} is {channel.message_encoding!r}, not CDR")
+        if topics.setdefault(channel.topic, channel.schema) != channel.schema:
+            raise McapError(
+                f"topic {channel.topic} has two types, {topics[channel.topic]} and {channel.schema}"
+            )
+    names = {channel_id: channel.topic for channel_id, channel in contents.channels.items()}
+    messages.extend((names[channel_id], log_time, data) for channel_id, log_time, data in contents.messages)
+
+
+def _read_with_rosbags(path: Path) -> BagMessages:
+    """Any other bag rosbags reads (sqlite3 storage, whole-file compression)."""
+    from rosbags.rosbag2 import Reader
+
+    with Reader(path) as reader:
+        custom = _custom(reader.storage.metadata.custom) if hasattr(reader, "storage") else {}
+        topics: dict[str, str] = {}
+        for connection in reader.connections:
+            if topics.setdefault(connection.topic, connection.msgtype) != connection.msgtype:
+                raise BagError(f"{path}: topic {connection.topic} has two types")
+        messages = [(c.topic, timestamp, bytes(raw)) for c, timestamp, raw in reader.messages()]
+    return BagMessages(path, custom, topics, messages)
 
 
 def read_demonstration_bag(path: str | Path) -> Demonstration:
@@ -437,70 +595,47 @@ def read_demonstration_bag(path: str | Path) -> Demonstration:
         BagError: The bag is unreadable, truncated, incomplete, lacks a topic or has a wrong type;
             the message is one line that names the file.
     """
-    from rosbags.rosbag2 import Reader
-
-    path = Path(path)
-    if not path.exists():
-        raise BagError(f"{path}: no such file or directory")
-    if path.is_dir() and not (path / "metadata.yaml").exists():
-        raise BagError(f"{path}: not a rosbag2 bag (no metadata.yaml; an unfinished recording?)")
-    store = typestore()
+    bag = read_bag(path)
+    path = bag.path
+    for topic, msgtype in RECORDED_TOPICS.items():
+        if topic not in bag.topics:
+            raise BagError(f"{path}: missing topic {topic}")
+        if bag.topics[topic] != msgtype:
+            raise BagError(f"{path}: topic {topic} has type {bag.topics[topic]}, expected {msgtype}")
     episode_start: dict[str, str] | None = None
     episode_end: dict[str, str] | None = None
     balls: dict[int, Point] = {}
     obstacle_sets: dict[int, tuple[Point, ...]] = {}
     odometry: dict[int, tuple[float, float, float, float]] = {}
     twists: dict[int, tuple[float, float]] = {}
-    digests: list[bytes] = []
+    topic = ""
     try:
-        with Reader(path) as reader:
-            if path.is_dir():
-                custom = {str(k): str(v) for k, v in (reader.storage.metadata.custom or {}).items()}
-            else:
-                custom = _custom_data_of_mcap(path)
-            topics = {c.topic: c.msgtype for c in reader.connections}
-            for topic, msgtype in RECORDED_TOPICS.items():
-                if topic not in topics:
-                    raise BagError(f"{path}: missing topic {topic}")
-                if topics[topic] != msgtype:
-                    raise BagError(f"{path}: topic {topic} has type {topics[topic]}, expected {msgtype}")
-            wanted = [c for c in reader.connections if c.topic in RECORDED_TOPICS]
-            for connection, timestamp, raw in reader.messages(connections=wanted):
-                digests.append(_message_digest(connection.topic, timestamp, bytes(raw)))
-                message = store.deserialize_cdr(raw, connection.msgtype)
-                topic = connection.topic
-                if topic == EPISODE_TOPIC:
-                    values = _key_values(message)
-                    event = values.get("event", message.message)
-                    if event == EPISODE_START and episode_start is None:
-                        episode_start = values
-                    elif event == EPISODE_END:
-                        episode_end = values
-                    continue
-                stamp = stamp_from_sec_nanosec(message.header.stamp.sec, message.header.stamp.nanosec)
-                if topic == BALL_TOPIC:
-                    balls[stamp] = (message.point.x, message.point.y)
-                elif topic == OBSTACLES_TOPIC:
-                    obstacle_sets[stamp] = tuple((p.position.x, p.position.y) for p in message.poses)
-                elif topic == ODOM_TOPIC:
-                    pose = message.pose.pose
-                    odometry[stamp] = (
-                        pose.position.x,
-                        pose.position.y,
-                        pose.orientation.z,
-                        pose.orientation.w,
-                    )
-                elif topic == CMD_VEL_TOPIC:
-                    # lockstep answers each percept set once; keep the first answer of a stamp
-                    twists.setdefault(stamp, (message.twist.linear.x, message.twist.angular.z))
-    except BagError:
-        raise
-    except Exception as error:
-        reason = " ".join(str(error).split()) or type(error).__name__
-        raise BagError(f"{path}: unreadable bag ({reason})") from None
-    if DIGEST_KEY in custom and custom[DIGEST_KEY] != _messages_digest(digests):
-        raise BagError(f"{path}: corrupt bag (its messages do not match the digest written with them)")
-    return _assemble(path, custom, episode_start, episode_end, balls, obstacle_sets, odometry, twists)
+        for topic, _log_time, data in bag.messages:
+            if topic == BALL_TOPIC:
+                stamp, x, y = cdr.point_stamped(data)
+                balls[stamp] = (x, y)
+            elif topic == ODOM_TOPIC:
+                stamp, pose = cdr.odometry(data)
+                odometry[stamp] = pose
+            elif topic == OBSTACLES_TOPIC:
+                stamp, points = cdr.pose_array(data)
+                obstacle_sets[stamp] = points
+            elif topic == CMD_VEL_TOPIC:
+                stamp, linear_x, angular_z = cdr.twist_stamped(data)
+                # lockstep answers each percept set once; keep the first answer of a stamp
+                twists.setdefault(stamp, (linear_x, angular_z))
+            elif topic == EPISODE_TOPIC:
+                text, values = cdr.diagnostic_status(data)
+                event = values.get("event", text)
+                if event == EPISODE_START and episode_start is None:
+                    episode_start = values
+                elif event == EPISODE_END:
+                    episode_end = values
+    except cdr.CdrError as error:
+        raise BagError(f"{path}: unreadable bag (a {topic} message: {error})") from None
+    return _assemble(
+        path, bag.custom_data, episode_start, episode_end, balls, obstacle_sets, odometry, twists
+    )
 
 
 def _assemble(
@@ -569,17 +704,18 @@ def _assemble(
 def bag_teacher(path: str | Path) -> str | None:
     """The ``teacher`` entry of a bag directory's custom_data (None when absent or unreadable)."""
     try:
-        info = yaml.safe_load((Path(path) / "metadata.yaml").read_text())
-        custom = info["rosbag2_bagfile_information"].get("custom_data") or {}
-        return str(custom["teacher"]) if "teacher" in custom else None
-    except (OSError, KeyError, TypeError, yaml.YAMLError):
+        return _custom(_bag_information(Path(path)).get("custom_data")).get("teacher")
+    except (BagError, OSError):
         return None
 
 
 __all__ = [
     "BagError",
+    "BagMessages",
     "DemonstrationBagWriter",
+    "bag_messages",
     "fresh_bag_path",
+    "read_bag",
     "read_demonstration_bag",
     "write_demonstration_bag",
 ]

@@ -23,7 +23,7 @@ _PUBLIC: dict[str, str] = {
     "fit_mlp": "baselines",
     "fit_tree": "tree",
     "fuzzify": "fuzzy",
-    "load_demonstrations": "learner",
+    "load_demonstrations": "learner",  # moved to ebn_core.io.bag_folders
     "load_discretization": "discretize",
 }
 __all__ = sorted(_PUBLIC)

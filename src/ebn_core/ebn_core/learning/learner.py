@@ -20,14 +20,12 @@ The pipeline, one stage per module:
 6. **network** — goals from the goals file, resources, the paper's parameters.
 
 :class:`Learner` is configured in its constructor and fitted on demonstrations, in the manner of
-scikit-learn; :func:`load_demonstrations` reads bags into the same records the in-process
-experiments use, so both share one path after reading.
+scikit-learn; :func:`ebn_core.io.bag_folders.load_demonstrations` reads bags into the same records the
+in-process experiments use, so both share one path after reading.
 """
 
 from __future__ import annotations
 
-import glob
-import os
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
@@ -41,6 +39,7 @@ from ebn_core.ebn.goals import GoalSet, load_goals
 from ebn_core.ebn.links import build_links
 from ebn_core.ebn.logic import TruthFunction
 from ebn_core.ebn.network import CompetenceModule, Literal, Network, Parameters, Proposition, Resource
+from ebn_core.io.bag_folders import load_demonstrations  # noqa: F401  (its old place; moved to io)
 from ebn_core.learning.discretize import (
     MDLP,
     Discretization,
@@ -541,75 +540,3 @@ def _stats(
             for tree in trees
         ],
     }
-
-
-def _holds_own_mcap(folder: Path) -> bool:
-    """Whether a folder without metadata.yaml is a bag (a killed recording, to be reported as such).
-
-    A bag directory holds ``<folder>[_N].mcap`` (or one .mcap if renamed) and no subfolders; a
-    folder with bag directories beside bare .mcap files is a folder of bags.
-    """
-    mcaps = list(folder.glob("*.mcap"))
-    if any(mcap.stem == folder.name or mcap.stem.startswith(folder.name + "_") for mcap in mcaps):
-        return True
-    return len(mcaps) == 1 and not any(child.is_dir() for child in folder.iterdir())
-
-
-def _expand(pattern: str) -> list[Path]:
-    """Bag paths of one argument: a bag (directory with metadata.yaml, or .mcap), a folder of bags, a glob."""
-    if glob.has_magic(pattern):
-        matches = sorted(glob.glob(pattern))
-        found: list[Path] = []
-        for match in matches:
-            found.extend(_expand(match))
-        return found
-    path = Path(pattern)
-    if path.is_dir() and not (path / "metadata.yaml").exists() and not _holds_own_mcap(path):
-        # A folder of bags: its bag directories and bare .mcap files, in name order.
-        children = sorted(path.iterdir())
-        return [child for child in children if child.is_dir() or child.suffix == ".mcap"]
-    return [path]
-
-
-def load_demonstrations(
-    paths_or_globs: Sequence[str | os.PathLike[str]], *, skill: str | None = None
-) -> tuple[list[Demonstration], list[tuple[str, str]]]:
-    """Read demonstrations from bags: bag directories, bare ``.mcap`` files, folders of bags, globs.
-
-    Returns the demonstrations read and the skipped files with a one-line reason each (unreadable,
-    truncated, missing topic, a different ``skill`` than asked for, no steps).
-    """
-    from ebn_core.io.bags import BagError, read_demonstration_bag  # the bag reader pulls in rosbags
-
-    demonstrations: list[Demonstration] = []
-    skipped: list[tuple[str, str]] = []
-    seen: set[Path] = set()
-    for argument in paths_or_globs:
-        paths = _expand(str(argument))
-        if not paths:
-            reason = "an empty folder, no bags" if Path(argument).is_dir() else "no such file or no match"
-            skipped.append((str(argument), reason))
-        for path in paths:
-            if path in seen:
-                continue
-            seen.add(path)
-            if not path.exists():
-                skipped.append((str(path), "no such file or directory"))
-                continue
-            try:
-                demonstration = read_demonstration_bag(path)
-            except BagError as error:
-                reason = str(error)
-                # The bag reader's messages name the file already; the report names it once.
-                for prefix in (f"{path}: ", f"{path.resolve()}: "):
-                    reason = reason.removeprefix(prefix)
-                skipped.append((str(path), reason))
-                continue
-            if skill is not None and demonstration.skill != skill:
-                skipped.append((str(path), f"holds skill {demonstration.skill!r}, not {skill!r}"))
-                continue
-            if demonstration.steps == 0:
-                skipped.append((str(path), "has no steps"))
-                continue
-            demonstrations.append(demonstration)
-    return demonstrations, skipped

@@ -1,0 +1,42 @@
+"""``ebn bench learn --json``: the from-bags row carries its baseline and ratios (a smoke run, no timing)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from ebn_core import cli
+from ebn_core.benchmarks.bag_reading import bare_read, mcap_files, measure_imports, record_bags
+
+
+def test_bench_learn_json_has_the_bare_baseline_and_the_ratios(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    folder = record_bags(tmp_path / "bags", 6, seed=1)
+    arguments = ["--counts", "", "--synthetic-steps", "0", "--bags", str(folder), "--rounds", "2"]
+    arguments += ["--skip-imports", "--json"]
+    assert cli.main(["bench", "learn", *arguments]) == 0
+    data = json.loads(capsys.readouterr().out)
+    row = data["from_bags"]
+    assert row["bags"] == row["demonstrations"] == 6 and row["skipped"] == 0 and row["rounds"] == 2
+    assert row["messages"] == bare_read(mcap_files(sorted(folder.iterdir())))
+    for stage in ("bare_read_s", "read_s", "learn_s"):
+        assert 0 < row[stage]["min"] <= row[stage]["median"]
+    assert row["read_ratio"] == pytest.approx(row["read_s"]["min"] / row["bare_read_s"]["min"], rel=0.01)
+    assert row["learn_ratio"] == pytest.approx(row["learn_s"]["min"] / row["bare_read_s"]["min"], rel=0.01)
+    assert row["targets"] == {"read_ratio": 2.0, "learn_ratio": 3.0}
+    assert row["read_ratio_median"] > 0 and row["learn_ratio"] >= row["read_ratio"]
+    assert data["imports"] is None  # --skip-imports
+
+
+def test_ebn_learn_imports_neither_rosbags_nor_numba(tmp_path: Path) -> None:
+    folder = record_bags(tmp_path / "bags", 6, seed=1)
+    imports = measure_imports(folder, modules=("rosbags",))
+    assert imports["modules_s"]["rosbags"] > 0
+    learn = imports["ebn_learn"]
+    assert learn["process_s"] > learn["imports_s"] > 0 and learn["stages_s"] > 0
+    # ebn learn reads bags without rosbags and never loads the engine's numba kernels
+    assert "sklearn" in learn["heavy_modules"]
+    assert "rosbags" not in learn["heavy_modules"] and "numba" not in learn["heavy_modules"]
