@@ -2,14 +2,18 @@
 
 from __future__ import annotations
 
+import json
+import shutil
 from pathlib import Path
 
 import pytest
 
 from ebn_core.cli import main
 from ebn_core.experiments.plan import Job, Settings
+from ebn_core.experiments.points import ResultPoint
 from ebn_core.experiments.runner import run_jobs, write_results
 from ebn_core.report import ExperimentResults, ReportError, compare, load_results, rate_text, write_report
+from ebn_core.report.tables import BEHAVIOUR, DEMONSTRATIONS, MODULES, SUCCESS, PointRow, point_table, versus
 
 QUICK = Settings(seeds=2, tests=6, quick=True)
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -55,7 +59,7 @@ def test_rates_carry_interval_and_seed_range(results_folder: Path) -> None:
     assert point is not None
     text = rate_text(point)
     assert "%" in text and "[" in text and "(" in text
-    assert point["trials"] == 2 * QUICK.tests
+    assert point.trials == 2 * QUICK.tests
 
 
 def _results(rows: list[tuple[str, str, str, bool]]) -> ExperimentResults:
@@ -115,3 +119,63 @@ def test_an_existing_report_or_its_figures_are_kept_without_force(
     assert main(["report", str(results_folder), "-o", str(output), "--force"]) == 0
     assert output.read_text().startswith("#")
     assert (figures / "exp1_success.png").read_bytes()[:8] == PNG_MAGIC
+
+
+def test_points_read_back_as_the_runner_wrote_them(results_folder: Path) -> None:
+    summary = json.loads((results_folder / "exp1" / "summary.json").read_text())
+    points = load_results(results_folder)["exp1"].points
+    assert [point.to_json() for point in points] == summary["points"]
+    knn = next(point for point in points if point.variant == "knn")
+    assert (knn.training_size, knn.seeds, knn.trials) == (30, (1, 2), 2 * QUICK.tests)
+    assert knn.key == ("exp1", "knn", 30, "")
+
+
+def test_a_malformed_point_is_one_line_naming_the_file_and_field(
+    results_folder: Path, tmp_path: Path
+) -> None:
+    broken = tmp_path / "results"
+    shutil.copytree(results_folder, broken)
+    path = broken / "exp1" / "summary.json"
+    summary = json.loads(path.read_text())
+    del summary["points"][0]["wilson_low"]
+    summary["points"][1]["trials"] = "many"
+    path.write_text(json.dumps(summary))
+    with pytest.raises(ReportError, match=r"exp1/summary.json: a point has no 'wilson_low'"):
+        load_results(broken)
+    del summary["points"][0]
+    path.write_text(json.dumps(summary))
+    with pytest.raises(ReportError, match=r"'trials' is not of type int: 'many'"):
+        load_results(broken)
+
+
+def test_every_per_behaviour_table_comes_from_one_builder() -> None:
+    point = ResultPoint.from_json(
+        {
+            "experiment": "exp1", "variant": "knn", "label": "kNN cloning", "training_size": 30,
+            "condition": "", "seeds": [1], "successes_per_seed": [9], "tests_per_seed": [10],
+            "successes": 9, "trials": 10, "rate": 0.9, "rate_min": 0.9, "rate_max": 0.9,
+            "wilson_low": 0.6, "wilson_high": 0.98, "mean_steps_success": 31.5,
+            "failures": {"collision": 1}, "modules": float("nan"), "propositions": float("nan"),
+            "links": float("nan"), "learn_time_s": 0.25, "decision_time_us": 12.0, "decisions": 300.0,
+        }
+    )
+    columns = [BEHAVIOUR, DEMONSTRATIONS, SUCCESS, MODULES, versus("vs")]
+    lines = point_table([point, PointRow(point, ("3 vs 1 of 10",))], columns)
+    assert lines == [
+        "| behaviour | demos | success | modules | vs |",
+        "|---|---|---|---|---|",
+        "| kNN cloning | 30 | 90.0 % [60.0–98.0] | – | – |",
+        "| kNN cloning | 30 | 90.0 % [60.0–98.0] | – | 3 vs 1 of 10 |",
+        "",
+    ]
+
+
+def test_an_interrupted_run_is_marked_incomplete_in_the_report(results_folder: Path, tmp_path: Path) -> None:
+    folder = tmp_path / "results"
+    shutil.copytree(results_folder, folder)
+    path = folder / "exp1" / "summary.json"
+    summary = json.loads(path.read_text())
+    summary["metadata"]["interrupted"] = "SIGINT after 3 of 57 jobs"
+    path.write_text(json.dumps(summary))
+    text = write_report(folder, tmp_path / "r.md", tmp_path / "figures").read_text()
+    assert "**Interrupted (SIGINT after 3 of 57 jobs): incomplete.**" in text

@@ -43,6 +43,7 @@ from ebn_core.experiments.plan import (
     test_count,
     variant,
 )
+from ebn_core.experiments.points import ResultPoint
 from ebn_core.worlds.demonstration import Demonstration, Pose, Situation
 
 RESULTS_FILE: Final = "results.csv"
@@ -376,8 +377,8 @@ def wilson(successes: int, trials: int) -> tuple[float, float]:
     return float(low), float(high)
 
 
-def summarise(results: Iterable[JobResult], settings: Settings) -> list[dict[str, Any]]:
-    """One entry per (experiment, variant, training size, condition): rates over the seeds."""
+def summarise(results: Iterable[JobResult], settings: Settings) -> list[ResultPoint]:
+    """One point per (experiment, variant, training size, condition): rates over the seeds."""
     groups: dict[tuple[str, str, int, str], list[JobResult]] = defaultdict(list)
     condition_order: dict[str, int] = {}
     for result in results:
@@ -387,62 +388,66 @@ def summarise(results: Iterable[JobResult], settings: Settings) -> list[dict[str
             groups[(result.job.experiment, result.job.variant, result.job.training_size, label)].append(
                 result
             )
-    points: list[dict[str, Any]] = []
-    for (experiment, variant_name, size, label), members in groups.items():
-        per_seed: dict[int, tuple[int, int]] = {}
-        steps: list[int] = []
-        failures: dict[str, int] = dict.fromkeys(FAILURE_CLASSES, 0)
-        for result in members:
-            rows = [row for row in result.rows if row.condition == label]
-            per_seed[result.job.training_seed] = (sum(row.success for row in rows), len(rows))
-            steps.extend(row.steps for row in rows if row.success)
-            for row in rows:
-                if row.failure:
-                    failures[row.failure] += 1
-        successes = sum(s for s, _ in per_seed.values())
-        trials = sum(n for _, n in per_seed.values())
-        rates = [s / n for s, n in per_seed.values() if n]
-        low, high = wilson(successes, trials)
+    points = [_point(*key, members) for key, members in groups.items()]
 
-        def mean_info(key: str, members: list[JobResult] = members) -> float:
-            values = [result.info.get(key, float("nan")) for result in members]
-            finite = [value for value in values if np.isfinite(value)]
-            return float(np.mean(finite)) if finite else float("nan")
-
-        points.append(
-            {
-                "experiment": experiment,
-                "variant": variant_name,
-                "label": variant(experiment, variant_name).label,
-                "training_size": size,
-                "condition": label,
-                "seeds": sorted(per_seed),
-                "successes_per_seed": [per_seed[s][0] for s in sorted(per_seed)],
-                "tests_per_seed": [per_seed[s][1] for s in sorted(per_seed)],
-                "successes": successes,
-                "trials": trials,
-                "rate": successes / trials if trials else float("nan"),
-                "rate_min": min(rates) if rates else float("nan"),
-                "rate_max": max(rates) if rates else float("nan"),
-                "wilson_low": low,
-                "wilson_high": high,
-                "mean_steps_success": float(np.mean(steps)) if steps else float("nan"),
-                "failures": failures,
-                **{key: mean_info(key) for key in INFO_FIELDS},
-            }
-        )
-
-    def order(point: dict[str, Any]) -> tuple[int, int, int, int]:
-        names = [v.name for v in VARIANTS[point["experiment"]]]
+    def order(point: ResultPoint) -> tuple[int, int, int, int]:
+        names = [v.name for v in VARIANTS[point.experiment]]
         return (
-            EXPERIMENTS.index(point["experiment"]),
-            names.index(point["variant"]),
-            int(point["training_size"]),
-            condition_order[str(point["condition"])],
+            EXPERIMENTS.index(point.experiment),
+            names.index(point.variant),
+            point.training_size,
+            condition_order[point.condition],
         )
 
     points.sort(key=order)
     return points
+
+
+def _point(
+    experiment: str, variant_name: str, size: int, condition: str, members: list[JobResult]
+) -> ResultPoint:
+    """The jobs of one point (one per training seed), pooled."""
+    per_seed: dict[int, tuple[int, int]] = {}
+    steps: list[int] = []
+    failures: dict[str, int] = dict.fromkeys(FAILURE_CLASSES, 0)
+    for result in members:
+        rows = [row for row in result.rows if row.condition == condition]
+        per_seed[result.job.training_seed] = (sum(row.success for row in rows), len(rows))
+        steps.extend(row.steps for row in rows if row.success)
+        for row in rows:
+            if row.failure:
+                failures[row.failure] += 1
+    successes = sum(s for s, _ in per_seed.values())
+    trials = sum(n for _, n in per_seed.values())
+    rates = [s / n for s, n in per_seed.values() if n]
+    low, high = wilson(successes, trials)
+
+    def mean_info(key: str) -> float:
+        values = [result.info.get(key, float("nan")) for result in members]
+        finite = [value for value in values if np.isfinite(value)]
+        return float(np.mean(finite)) if finite else float("nan")
+
+    seeds = sorted(per_seed)
+    return ResultPoint(
+        experiment=experiment,
+        variant=variant_name,
+        label=variant(experiment, variant_name).label,
+        training_size=size,
+        condition=condition,
+        seeds=tuple(seeds),
+        successes_per_seed=tuple(per_seed[s][0] for s in seeds),
+        tests_per_seed=tuple(per_seed[s][1] for s in seeds),
+        successes=successes,
+        trials=trials,
+        rate=successes / trials if trials else float("nan"),
+        rate_min=min(rates) if rates else float("nan"),
+        rate_max=max(rates) if rates else float("nan"),
+        wilson_low=low,
+        wilson_high=high,
+        mean_steps_success=float(np.mean(steps)) if steps else float("nan"),
+        failures=failures,
+        **{key: mean_info(key) for key in INFO_FIELDS},
+    )
 
 
 def _demonstration_to_json(demonstration: Demonstration) -> dict[str, Any]:
@@ -550,7 +555,7 @@ def _write_experiment(
     summary = {
         "experiment": name,
         "metadata": {**metadata, "settings": asdict(settings)},
-        "points": summarise(results, settings),
+        "points": [point.to_json() for point in summarise(results, settings)],
     }
     (out / SUMMARY_FILE).write_text(json.dumps(summary, indent=1, allow_nan=True))
     return summary
