@@ -4,7 +4,8 @@ What a person should see at a glance: where the robot started and how it went (p
 tick per step, the start and end disks), the ball with its goal radius (the robot's centre must
 come within 300 mm, facing it within 20 degrees), the obstacles with their collision radius (the
 robot's centre inside it means contact), and the outcome in the title and the colour of the end.
-Matplotlib with the Agg backend: no display needed.
+Matplotlib with the Agg backend: no display needed. The striker world's situations are drawn on
+their whole field with both goals and the ball's track (:mod:`ebn_core.analysis.striker_render`).
 """
 
 from __future__ import annotations
@@ -16,9 +17,13 @@ from typing import Any, Final
 import numpy as np
 import numpy.typing as npt
 
+from ebn_core.analysis import striker_render
 from ebn_core.worlds.demonstration import (
     AVOID_OBSTACLE,
     COLLISION,
+    INVALID,
+    OUT,
+    OWN_GOAL,
     SUCCESS,
     TIMEOUT,
     Demonstration,
@@ -33,7 +38,15 @@ from ebn_core.worlds.protocol import (
     ROBOT_RADIUS_MM,
 )
 
-OUTCOME_COLOURS: Final = {SUCCESS: "#2e7d32", COLLISION: "#c62828", TIMEOUT: "#6a1b9a", None: "#1565c0"}
+OUTCOME_COLOURS: Final = {
+    SUCCESS: "#2e7d32",
+    COLLISION: "#c62828",
+    TIMEOUT: "#6a1b9a",
+    OUT: "#ad1457",
+    OWN_GOAL: "#b71c1c",
+    INVALID: "#000000",
+    None: "#1565c0",
+}
 _PATH_COLOUR: Final = "#1565c0"
 _BALL_COLOUR: Final = "#ff9800"
 _OBSTACLE_COLOUR: Final = "#616161"
@@ -51,6 +64,8 @@ def _pyplot() -> Any:
 
 
 def _extent(situation: Situation, poses: npt.NDArray[np.float64]) -> tuple[float, float, float, float]:
+    if striker_render.is_striker(situation):
+        return striker_render.field_extent()
     xs = [situation.ball[0], *(x for x, _ in situation.obstacles), *poses[:, 0].tolist()]
     ys = [situation.ball[1], *(y for _, y in situation.obstacles), *poses[:, 1].tolist()]
     return (min(xs) - _MARGIN_MM, max(xs) + _MARGIN_MM, min(ys) - _MARGIN_MM, max(ys) + _MARGIN_MM)
@@ -59,6 +74,10 @@ def _extent(situation: Situation, poses: npt.NDArray[np.float64]) -> tuple[float
 def _draw_scene(axes: Any, situation: Situation) -> None:
     """Ball with its goal radius, obstacles with their collision (and avoidance) radius."""
     from matplotlib.patches import Circle
+
+    if striker_render.is_striker(situation):
+        striker_render.draw_field(axes, situation)
+        return
 
     for ox, oy in situation.obstacles:
         axes.add_patch(Circle((ox, oy), OBSTACLE_RADIUS_MM, color=_OBSTACLE_COLOUR, alpha=0.85, zorder=2))
@@ -119,6 +138,14 @@ def _heading_ticks(poses: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
 def _legend(axes: Any, with_path: bool, situation: Situation) -> None:
     from matplotlib.lines import Line2D
 
+    if striker_render.is_striker(situation):
+        handles = striker_render.legend_handles(situation)
+        if with_path:
+            handles.append(Line2D([], [], color=_PATH_COLOUR, label="robot path, heading ticks"))
+        axes.legend(
+            handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, borderaxespad=0.0
+        )
+        return
     handles = [
         Line2D([], [], marker="o", ls="", color=_BALL_COLOUR, label="ball"),
         Line2D([], [], ls="--", color="#2e7d32", label=f"goal radius {GO_TO_BALL_DISTANCE_MM:.0f} mm"),
@@ -179,6 +206,7 @@ def render_demonstration(demonstration: Demonstration, path: str | Path, *, titl
     axes.add_collection(
         LineCollection(list(_heading_ticks(poses)), colors=_PATH_COLOUR, linewidths=0.9, zorder=3)
     )
+    striker_render.draw_ball_track(axes, demonstration.balls)
     _robot(axes, *_xyh(poses[0]), _PATH_COLOUR, filled=False)
     _robot(axes, *_xyh(poses[-1]), colour, filled=True)
     axes.annotate("start", poses[0, :2], xytext=(6, 8), textcoords="offset points", fontsize=8, zorder=7)
@@ -228,6 +256,11 @@ def animate_demonstration(
     # data (mm) -> pixels; matplotlib's origin is bottom-left, Pillow's top-left
     pixels = axes.transData.transform(poses[:, :2])
     pixels[:, 1] = height - pixels[:, 1]
+    balls = demonstration.balls
+    ball_pixels = None
+    if balls is not None:
+        ball_pixels = axes.transData.transform(balls)
+        ball_pixels[:, 1] = height - ball_pixels[:, 1]
     scale = float(
         axes.transData.transform((ROBOT_RADIUS_MM, 0.0))[0] - axes.transData.transform((0.0, 0.0))[0]
     )
@@ -246,6 +279,15 @@ def animate_demonstration(
             draw.line(trail, fill=_PATH_COLOUR, width=2)
         last = index == len(poses) - 1
         colour = final_colour if last else _PATH_COLOUR
+        if ball_pixels is not None:
+            ball_trail = [tuple(p) for p in ball_pixels[: index + 1].tolist()]
+            if len(ball_trail) > 1:
+                draw.line(ball_trail, fill=striker_render.BALL_TRACK_COLOUR, width=2)
+            bx, by = ball_pixels[index]
+            radius = max(2.0, scale / 3.0)
+            draw.ellipse(
+                (bx - radius, by - radius, bx + radius, by + radius), fill=striker_render.BALL_TRACK_COLOUR
+            )
         x, y = pixels[index]
         draw.ellipse((x - scale, y - scale, x + scale, y + scale), fill=colour, outline="black")
         angle = math.radians(poses[index, 2])

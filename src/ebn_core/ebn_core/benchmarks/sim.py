@@ -2,7 +2,10 @@
 
 - the world alone: steps per second with 10 obstacles (target: a step in <= 10 us);
 - the teacher on experiment 1's 100 test situations (target: <= 0.5 s for all of them);
-- the teacher on experiment 3 with 10 obstacles (episodes per second, up to 300 steps each).
+- the teacher on experiment 3 with 10 obstacles (episodes per second, up to 300 steps each);
+- the striker world (MuJoCo, :mod:`ebn_core.benchmarks.striker`): simulated seconds per wall second
+  of whole teacher episodes (targets >= 800x, >= 400x with 5 obstacles) and one control step's cost
+  beside a bare ``mujoco.mj_step`` loop.
 
 Each measurement is the best of ``--repeat`` runs (the least disturbed by other processes).
 """
@@ -24,6 +27,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--steps", type=int, default=200_000, help="world steps to time (default 200000)")
     parser.add_argument("--repeat", type=int, default=3, help="runs per measurement; the best counts")
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
+    parser.add_argument(
+        "--world",
+        choices=("paper", "striker", "all"),
+        default="all",
+        help="which world to measure: the paper's 2D one, the striker's MuJoCo one, or both (default)",
+    )
+    parser.add_argument(
+        "--episodes", type=int, default=30, help="striker: teacher episodes per obstacle count (default 30)"
+    )
 
 
 def _best(repeat: int, work: Callable[[], Any]) -> float:
@@ -90,9 +102,18 @@ def measure(steps: int = 200_000, repeat: int = 3) -> dict[str, float]:
 
 def run(args: argparse.Namespace) -> int:
     """Measure and print the simulator's speeds beside the targets."""
-    results = measure(args.steps, args.repeat)
+    from ebn_core.benchmarks import striker
+
+    results: dict[str, float] = {}
+    if args.world in ("paper", "all"):
+        results.update(measure(args.steps, args.repeat))
+    if args.world in ("striker", "all"):
+        results.update(striker.measure(args.episodes, repeat=1 if args.world == "all" else args.repeat))
     if args.json:
         print(json.dumps(results, indent=2))
+        return 0
+    if args.world == "striker":
+        print("\n".join(striker.report(results)))
         return 0
     step_ok = "ok" if results["world_step_us"] <= WORLD_STEP_TARGET_US else "MISSED"
     exp1_ok = "ok" if results["exp1_test_100_episodes_s"] <= EXP1_TEST_TARGET_S else "MISSED"
@@ -109,4 +130,6 @@ def run(args: argparse.Namespace) -> int:
     )
     exp3_rate = results["exp3_10_obstacles_episodes_per_s"]
     print(f"{'teacher, exp3 with 10 obstacles':<46} {exp3_rate:>7.0f} episodes/s")
+    if args.world == "all":
+        print("\n".join(striker.report(results)))
     return 0

@@ -2,6 +2,7 @@
 
     ebn render bags/sample/exp1-train-s1000-0000-t1835504127 -o out/demo.png --gif
     ebn render --experiment exp3 --split test --index 4 --obstacles 10 -o out/exp3-4.png
+    ebn render --experiment exp6 --index 3 --obstacles 5 --gif      (the striker's MuJoCo world)
 
 A situation is run by the scripted teacher (``--teacher-seed``) unless ``--start-only``.
 """
@@ -11,17 +12,27 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING, Final
+
+if TYPE_CHECKING:
+    from ebn_core.worlds.demonstration import Demonstration, Situation
+
+STRIKER_EXPERIMENTS: Final = ("exp5", "exp6", "exp7", "striker_avoid")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of ``ebn render``."""
     parser.add_argument("bag", nargs="?", type=Path, help="a demonstration bag (directory or .mcap)")
     parser.add_argument(
-        "--experiment", choices=("exp1", "exp2", "exp3", "exp4"), help="draw a situation instead"
+        "--experiment",
+        choices=("exp1", "exp2", "exp3", "exp4", *STRIKER_EXPERIMENTS),
+        help="draw a situation instead (exp5-exp7, striker_avoid: the striker world)",
     )
     parser.add_argument("--split", choices=("train", "test"), default="test", help="the situation's set")
     parser.add_argument("--index", type=int, default=0, help="the situation's index in its set")
-    parser.add_argument("--obstacles", type=int, default=None, help="exp3: 6, 8 or 10 obstacles")
+    parser.add_argument(
+        "--obstacles", type=int, default=None, help="exp3: 6, 8 or 10 obstacles; exp6: 3 or 5"
+    )
     parser.add_argument("--seed", type=int, default=None, help="the set's generator seed (default: fixed)")
     parser.add_argument("--noise", type=float, default=0.0, help="exp4: the noise ratio")
     parser.add_argument("--teacher-seed", type=int, default=1, help="seed of the teacher that runs it")
@@ -42,7 +53,6 @@ def run(args: argparse.Namespace) -> int:
     """Draw; exit status 0, or 1 with a one-line message on a bad bag or situation."""
     from ebn_core.analysis.render import animate_demonstration, render_demonstration, render_situation
     from ebn_core.io.bags import BagError, read_demonstration_bag
-    from ebn_core.worlds.demonstration import Demonstration
     from ebn_core.worlds.episode import run_episode
     from ebn_core.worlds.scenarios import ScenarioError, situation
     from ebn_core.worlds.teacher import Teacher, teacher_seed
@@ -58,6 +68,13 @@ def run(args: argparse.Namespace) -> int:
             print(f"ebn render: {error}", file=sys.stderr)
             return 1
         name = demonstration.situation.name
+    elif args.experiment in STRIKER_EXPERIMENTS:
+        try:
+            start, demonstration = _striker(args)
+        except ValueError as error:  # the striker's scenario, world and teacher errors
+            print(f"ebn render: {error}", file=sys.stderr)
+            return 1
+        name = start.name
     else:
         try:
             start = situation(
@@ -89,3 +106,25 @@ def run(args: argparse.Namespace) -> int:
     if gif is not None:
         print(animate_demonstration(demonstration, gif, title=args.title))
     return 0
+
+
+def _striker(args: argparse.Namespace) -> tuple[Situation, Demonstration | None]:
+    """A striker situation and (unless --start-only) the teacher's episode from it."""
+    from ebn_core.worlds.striker.episode import run_striker_episode
+    from ebn_core.worlds.striker.scenarios import avoid_situation, striker_situation
+    from ebn_core.worlds.striker.teacher import StrikerTeacher
+    from ebn_core.worlds.teacher import teacher_seed
+
+    if args.experiment == "striker_avoid":
+        start = avoid_situation(args.split, args.index, seed=args.seed)
+    else:
+        obstacles = args.obstacles or (5 if args.experiment == "exp6" else 0)
+        start = striker_situation(args.split, args.index, obstacles=obstacles, seed=args.seed)
+    if args.start_only:
+        return start, None
+    teacher = StrikerTeacher(
+        seed=teacher_seed(args.teacher_seed, start.index), skill=start.skill, resources=args.resources
+    )
+    return start, run_striker_episode(
+        start, teacher, resources=args.resources, noise_ratio=args.noise, teacher_sees_noise=True
+    )

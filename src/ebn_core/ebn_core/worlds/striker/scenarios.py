@@ -73,9 +73,13 @@ def _mouth_distance(x: float, y: float) -> float:
 
 
 def striker_situation(
-    split: str, index: int, *, obstacles: int = 0, seed: int | None = None, experiment: str = "exp5"
+    split: str, index: int, *, obstacles: int = 0, seed: int | None = None, experiment: str | None = None
 ) -> Situation:
-    """Situation ``index`` of the striker's training or test set (with 0, 3 or 5 obstacles)."""
+    """Situation ``index`` of the striker's training or test set (with 0, 3 or 5 obstacles).
+
+    ``experiment`` labels it (default exp5, exp6 with obstacles); the label is not part of the draw.
+    """
+    experiment = experiment or ("exp6" if obstacles else "exp5")
     if split not in (TRAIN, TEST):
         raise StrikerScenarioError(f"unknown split {split!r}; expected {TRAIN} or {TEST}")
     if obstacles not in (0, *OBSTACLE_COUNTS):
@@ -122,7 +126,7 @@ def striker_situations(
     obstacles: int = 0,
     seed: int | None = None,
     start: int = 0,
-    experiment: str = "exp5",
+    experiment: str | None = None,
 ) -> list[Situation]:
     """Situations ``start .. count - 1`` of a set (default count: 1000 train, 300 test)."""
     total = (TRAIN_SITUATIONS if split == TRAIN else TEST_SITUATIONS) if count is None else count

@@ -1,0 +1,120 @@
+"""The striker world's speed (``ebn bench sim --world striker``): PROTOCOL_STRIKER.md's targets.
+
+- whole teacher episodes on the first N test situations without obstacles and with 5: simulated
+  seconds per wall second (targets >= 800x and >= 400x);
+- one control step (0.1 s: 20 physics steps, the outcome and the percepts) of :class:`StrikerWorld`
+  beside a bare ``mujoco.mj_step(model, data, 20)`` loop of the same model, measured in the same
+  run on the same states (the ratio is the world's own cost over MuJoCo's).
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Final
+
+X_REAL_TIME_TARGETS: Final = {0: 800.0, 5: 400.0}
+
+
+def _teacher_episodes(count: int, obstacles: int) -> tuple[float, float, int]:
+    from ebn_core.worlds.striker.episode import run_striker_episode
+    from ebn_core.worlds.striker.scenarios import TEST, striker_situations
+    from ebn_core.worlds.striker.teacher import StrikerTeacher
+    from ebn_core.worlds.teacher import teacher_seed
+
+    situations = striker_situations(TEST, count=count, obstacles=obstacles)
+    steps = 0
+    start = time.perf_counter()
+    for situation in situations:
+        teacher = StrikerTeacher(seed=teacher_seed(1, situation.index), skill=situation.skill)
+        steps += run_striker_episode(situation, teacher).steps
+    return time.perf_counter() - start, steps * 0.1, steps
+
+
+def _control_steps(steps: int) -> tuple[float, float]:
+    """Seconds per control step: the world's, and a bare mj_step loop's on the same model."""
+    import mujoco
+
+    from ebn_core.worlds.actions import Command
+    from ebn_core.worlds.striker.scenarios import TEST, striker_situations
+    from ebn_core.worlds.striker.world import StrikerWorld
+
+    situations = striker_situations(TEST, count=20, obstacles=5)
+    pattern = (
+        [Command(walk=True)] * 5
+        + [Command(turn=1)] * 2
+        + [Command(walk=True)] * 5
+        + [Command(turn=-1)]
+    )
+    world_time = bare_time = 0.0
+    done = 0
+    k = 0
+    while done < steps:
+        world = StrikerWorld(situations[k % len(situations)])
+        k += 1
+        # the bare loop runs the same model from the same start, the same commands as ctrl
+        model, data = world.model, mujoco.MjData(world.model)
+        data.qpos[:] = world.data.qpos
+        data.mocap_pos[:] = world.data.mocap_pos
+        mujoco.mj_forward(model, data)
+        substeps = round(0.1 / model.opt.timestep)
+        chunk: list[Command] = []
+        start = time.perf_counter()
+        while not world.done and done + len(chunk) < steps and len(chunk) < 300:
+            command = pattern[len(chunk) % len(pattern)]
+            world.step(command)
+            chunk.append(command)
+        world_time += time.perf_counter() - start
+        controls = [(0.3 if c.walk else 0.0, 1.0471975511965976 * c.turn) for c in chunk]
+        start = time.perf_counter()
+        for forward, yaw in controls:
+            data.ctrl[0] = forward
+            data.ctrl[2] = yaw
+            mujoco.mj_step(model, data, substeps)
+        bare_time += time.perf_counter() - start
+        done += len(chunk)
+    return world_time / done, bare_time / done
+
+
+def measure(episodes: int = 30, control_steps: int = 3000, repeat: int = 1) -> dict[str, float]:
+    """The striker world's speeds (the best of ``repeat`` runs of each)."""
+    results: dict[str, float] = {}
+    for obstacles in (0, 5):
+        best = None
+        for _ in range(max(1, repeat)):
+            wall, simulated, steps = _teacher_episodes(episodes, obstacles)
+            if best is None or wall < best[0]:
+                best = (wall, simulated, steps)
+        assert best is not None
+        wall, simulated, steps = best
+        results[f"striker_{obstacles}_obstacles_x_real_time"] = simulated / wall
+        results[f"striker_{obstacles}_obstacles_episode_step_us"] = wall / steps * 1e6
+        results[f"striker_{obstacles}_obstacles_episodes"] = float(episodes)
+    pairs = [_control_steps(control_steps) for _ in range(max(1, repeat))]
+    world_step, bare_step = min(pairs)
+    results["striker_world_control_step_us"] = world_step * 1e6
+    results["striker_bare_mj_step_control_step_us"] = bare_step * 1e6
+    results["striker_world_over_bare_ratio"] = world_step / bare_step
+    return results
+
+
+def report(results: dict[str, float]) -> list[str]:
+    """The lines ``ebn bench sim`` prints for the striker world."""
+    lines = []
+    for obstacles, target in X_REAL_TIME_TARGETS.items():
+        speed = results[f"striker_{obstacles}_obstacles_x_real_time"]
+        verdict = "ok" if speed >= target else "MISSED"
+        episodes = int(results[f"striker_{obstacles}_obstacles_episodes"])
+        label = f"striker teacher, {obstacles} obstacles ({episodes} episodes)"
+        step = results[f"striker_{obstacles}_obstacles_episode_step_us"]
+        lines.append(
+            f"{label:<46} {speed:>10.0f} x real time  >= {target:g}x  {verdict}  ({step:.0f} us per step)"
+        )
+    world, bare = (
+        results["striker_world_control_step_us"],
+        results["striker_bare_mj_step_control_step_us"],
+    )
+    lines.append(
+        f"{'striker control step (0.1 s), 5 obstacles':<46} {world:>11.1f} us   bare mj_step x20: "
+        f"{bare:.1f} us  (ratio {results['striker_world_over_bare_ratio']:.2f})"
+    )
+    return lines
