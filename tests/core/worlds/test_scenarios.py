@@ -115,11 +115,19 @@ def test_sets_are_reproducible_and_seeded() -> None:
 
 
 def test_sets_outside_the_protocol_are_refused() -> None:
-    with pytest.raises(ScenarioError, match="no situation set 'exp3 train'"):
-        situations("exp3", "train")
+    with pytest.raises(ScenarioError, match="no situation set 'exp4 train'"):
+        situations("exp4", "train")
     with pytest.raises(ScenarioError, match="not 7"):
         situations("exp3", "test", obstacles=7)
     with pytest.raises(ScenarioError, match="obstacles is an option of exp3"):
         situations("exp1", "test", obstacles=6)
     with pytest.raises(ScenarioError, match="noise_ratio is an option of exp4"):
         situations("exp1", "test", noise_ratio=0.1)
+
+
+def test_exp3_has_a_training_set_of_its_own_apart_from_the_test_set() -> None:
+    train = situations("exp3", "train", count=5)
+    test = situations("exp3", "test", count=5)
+    assert all(s.split == "train" and s.seed == DEFAULT_SEEDS[("exp3", "train")] for s in train)
+    assert {s.robot for s in train}.isdisjoint({s.robot for s in test})
+    assert all(len(s.obstacles) == 10 and s.skill == "both" for s in train)

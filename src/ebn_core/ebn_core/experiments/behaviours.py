@@ -26,7 +26,7 @@ from ebn_core.worlds.protocol import EXP3_IMPORTANCE
 TEST_TEACHER_BASE: Final = 10_000
 GOALS_OF: Final = {"exp1": "go_to_ball", "exp2": "avoid_obstacle"}
 # Experiment 3's tuning of the combined network (measured: see docs/results.md).
-OBSTACLE_FAR: Final = "obstacle_far"
+OBSTACLE_FAR: Final = "no_obstacle_near"  # not "obstacle_far": the expert file names an interval so
 GO_TO_BALL_RELEVANT_GAP_MM: Final = (480.0, 580.0)
 COMBINED_INERTIA: Final = 0.8
 

@@ -15,6 +15,9 @@ test situations start with the 100 of the paper) and any situation can be made a
 - exp3 test, 6, 8 or 10 obstacles, 300 each: robot and ball as exp1 test; obstacles x ~ U(robot x +
   300, ball x - 300), y ~ U(-3000, 3000), no two overlapping, none within 200 of the robot's or the
   ball's surface, each redrawn until placed.
+- exp3 train (not in the paper, which trains experiment 3 on experiments 1 and 2): the same
+  generator with its own seed, the situations in which corrections are taught (``ebn_core.
+  experiments.corrections``) or a person teaches both goals at once.
 - exp4 test: exp1's test situations (same seed) with a noise ratio, experiment label ``exp4``.
 """
 
@@ -66,6 +69,7 @@ DEFAULT_SEEDS: Final = {
     ("exp1", TEST): 1001,
     ("exp2", TRAIN): 2000,
     ("exp2", TEST): 2001,
+    ("exp3", TRAIN): 3000,
     ("exp3", TEST): 3001,
     ("exp4", TEST): 1001,
 }
@@ -79,6 +83,7 @@ DEFAULT_COUNTS: Final = {
     ("exp1", TEST): TEST_SITUATIONS,
     ("exp2", TRAIN): EXP2_TRAIN_DEMONSTRATIONS,
     ("exp2", TEST): TEST_SITUATIONS,
+    ("exp3", TRAIN): EXP3_SITUATIONS,
     ("exp3", TEST): EXP3_SITUATIONS,
     ("exp4", TEST): TEST_SITUATIONS,
 }
@@ -188,7 +193,7 @@ def _place_obstacles(
     return tuple(placed)
 
 
-def _exp3(seed: int, index: int, obstacles: int) -> Situation:
+def _exp3(split: str, seed: int, index: int, obstacles: int) -> Situation:
     rng = _rng(seed, obstacles, index)
     while True:
         # a robot and ball too close in x for the obstacles to fit are drawn again (never seen with
@@ -196,7 +201,7 @@ def _exp3(seed: int, index: int, obstacles: int) -> Situation:
         robot, ball = _exp1_test_pose_and_ball(rng)
         placed = _place_obstacles(rng, robot, ball, obstacles)
         if placed is not None:
-            return Situation("exp3", TEST, index, seed, robot, ball, placed, BOTH, STEP_LIMITS["exp3"])
+            return Situation("exp3", split, index, seed, robot, ball, placed, BOTH, STEP_LIMITS["exp3"])
 
 
 def situation(
@@ -234,7 +239,7 @@ def situations(
 
     Args:
         experiment: ``exp1`` .. ``exp4``.
-        split: ``train`` (exp1, exp2) or ``test`` (all).
+        split: ``train`` (exp1, exp2, exp3) or ``test`` (all).
         count: How many (default: the protocol's size; test sets may go to 500 and beyond).
         seed: The generator seed (default: the set's fixed seed). A training set never takes a
             test set's seed.
@@ -274,5 +279,5 @@ def situations(
             raise ScenarioError(
                 f"exp3 places {', '.join(map(str, EXP3_OBSTACLE_COUNTS))} obstacles, not {obstacle_count}"
             )
-        return [_exp3(seed, i, obstacle_count) for i in indices]
+        return [_exp3(split, seed, i, obstacle_count) for i in indices]
     return [_exp1_test(seed, i, "exp4", float(noise_ratio)) for i in indices]

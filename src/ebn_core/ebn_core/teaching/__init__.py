@@ -1,0 +1,35 @@
+"""Teaching as a person does it: the session's state machine, command arbitration, the corrector.
+
+Layer 2 (imports only ``worlds``). Modules:
+
+- ``session``: :class:`TeachingSession`, the state machine of a recording session a person drives
+  with gamepad buttons or keys (start when ready, end, discard the last, re-record), and
+  :class:`SessionButtons`, the buttons' edges in Joy messages.
+- ``arbitration``: :class:`TwistMux`, twist_mux's arbitration of command sources (priorities,
+  timeouts, locks), and :class:`JoySources`, one gamepad chosen among several /joy publishers.
+- ``corrector``: :class:`ScriptedCorrector`, the scripted teacher taking over from a running
+  network by a stated rule (human-gated corrections, as in HG-DAgger).
+"""
+
+from __future__ import annotations
+
+from importlib import import_module
+from typing import Any
+
+_PUBLIC: dict[str, str] = {
+    "CorrectionRule": "corrector",
+    "JoySources": "arbitration",
+    "MuxInput": "arbitration",
+    "ScriptedCorrector": "corrector",
+    "SessionButtons": "session",
+    "SessionStatus": "session",
+    "TeachingSession": "session",
+    "TwistMux": "arbitration",
+}
+__all__ = sorted(_PUBLIC)
+
+
+def __getattr__(name: str) -> Any:
+    if name in _PUBLIC:
+        return getattr(import_module(f"ebn_core.teaching.{_PUBLIC[name]}"), name)
+    raise AttributeError(f"module 'ebn_core.teaching' has no attribute {name!r}")

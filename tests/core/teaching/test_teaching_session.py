@@ -1,0 +1,165 @@
+"""The teaching session's state machine: start when ready, end, discard, re-record, faults."""
+
+from __future__ import annotations
+
+import pytest
+
+from ebn_core.teaching.session import (
+    BEGIN,
+    DISCARD,
+    DISCARD_BAG,
+    DROP,
+    END,
+    END_EPISODE,
+    FINISHED,
+    INTERRUPT_BAG,
+    KEEP,
+    NEXT_SITUATION,
+    RECORDING,
+    REPEAT_SITUATION,
+    RERECORD,
+    START,
+    WAITING,
+    Action,
+    ButtonEdges,
+    SessionButtons,
+    SessionStatus,
+    TeachingSession,
+)
+
+
+def kinds(actions: list[Action]) -> list[str]:
+    return [action.kind for action in actions]
+
+
+def test_a_situation_waits_until_the_person_presses_start() -> None:
+    session = TeachingSession(target=2)
+    assert session.situation_ready(1, "exp1-train-s1000-0000") == []
+    assert session.phase == WAITING and not session.may_drive
+    assert session.press(END) == []  # nothing to end yet
+    assert kinds(session.press(START)) == [BEGIN]
+    assert session.phase == RECORDING and session.may_drive
+    assert session.status().situation == "exp1-train-s1000-0000"
+
+
+def test_a_start_pressed_before_the_situation_is_set_up_begins_it_when_it_is() -> None:
+    session = TeachingSession()
+    assert session.press(START) == []
+    assert kinds(session.situation_ready(1, "a")) == [BEGIN]
+
+
+def test_demonstrations_are_counted_until_the_target_then_the_session_finishes() -> None:
+    session = TeachingSession(target=2)
+    session.situation_ready(1, "a")
+    session.press(START)
+    assert kinds(session.episode_ended(1, "success")) == [KEEP, NEXT_SITUATION]
+    status = session.status()
+    assert (status.phase, status.number, status.target, status.kept) == (WAITING, 2, 2, 1)
+    assert status.last == "1 success, kept"
+    session.situation_ready(2, "b")
+    session.press(START)
+    assert session.status().lines()[0].startswith("RECORDING demonstration 2 of 2")
+    assert kinds(session.episode_ended(2, "timeout")) == [KEEP]
+    assert session.phase == FINISHED and session.press(START) == []
+
+
+def test_end_asks_the_sim_to_end_and_keeps_the_demonstration() -> None:
+    session = TeachingSession()
+    session.situation_ready(1, "a")
+    session.press(START)
+    assert session.press(END) == [Action(END_EPISODE, 1, "ended by the person")]
+    assert kinds(session.episode_ended(1, "timeout")) == [KEEP, NEXT_SITUATION]
+
+
+def test_discard_while_recording_sets_the_demonstration_apart_and_goes_on() -> None:
+    session = TeachingSession(target=1)
+    session.situation_ready(1, "a")
+    session.press(START)
+    assert kinds(session.press(DISCARD)) == [END_EPISODE]
+    assert kinds(session.episode_ended(1, "collision")) == [DISCARD_BAG, NEXT_SITUATION]
+    assert session.kept == 0 and session.status().discarded == 1 and session.phase == WAITING
+
+
+def test_discard_while_waiting_throws_away_the_last_kept_one_only_once() -> None:
+    session = TeachingSession(target=3)
+    session.situation_ready(1, "a")
+    session.press(START)
+    session.episode_ended(1, "success")
+    session.situation_ready(2, "b")
+    assert session.press(DISCARD) == [Action(DISCARD_BAG, 1, "discard pressed")]
+    assert session.press(DISCARD) == []  # nothing kept left
+    assert session.status().number == 1 and session.held == (2, "b")  # the next situation stays
+
+
+def test_rerecord_repeats_the_same_situation_and_drops_the_one_set_up() -> None:
+    session = TeachingSession()
+    session.situation_ready(1, "a")
+    session.press(START)
+    session.episode_ended(1, "collision")
+    session.situation_ready(2, "b")
+    assert kinds(session.press(RERECORD)) == [DISCARD_BAG, DROP, REPEAT_SITUATION]
+    # re-record while recording: the demonstration is discarded and its situation comes again
+    session.situation_ready(3, "a")
+    session.press(START)
+    assert kinds(session.press(RERECORD)) == [END_EPISODE]
+    assert kinds(session.episode_ended(3, "timeout")) == [DISCARD_BAG, REPEAT_SITUATION]
+
+
+def test_discard_after_finishing_reopens_the_session() -> None:
+    session = TeachingSession(target=1)
+    session.situation_ready(1, "a")
+    session.press(START)
+    session.episode_ended(1, "success")
+    assert session.phase == FINISHED
+    assert kinds(session.press(DISCARD)) == [DISCARD_BAG, NEXT_SITUATION]
+    assert session.phase == WAITING
+
+
+def test_a_silent_gamepad_interrupts_the_open_demonstration_at_once() -> None:
+    session = TeachingSession()
+    session.situation_ready(1, "a")
+    session.press(START)
+    assert kinds(session.joy_lost()) == [INTERRUPT_BAG, END_EPISODE]
+    assert not session.may_drive and session.status().interrupted == 1
+    # the sim's end of that episode only sets up the next situation
+    assert kinds(session.episode_ended(1, "timeout")) == [NEXT_SITUATION]
+    assert session.joy_lost() == []  # nothing open
+
+
+def test_shutdown_interrupts_the_open_demonstration_and_drops_a_held_situation() -> None:
+    session = TeachingSession()
+    session.situation_ready(1, "a")
+    session.press(START)
+    assert kinds(session.shutdown()) == [INTERRUPT_BAG]
+    other = TeachingSession()
+    other.situation_ready(5, "x")
+    assert other.shutdown() == [Action(DROP, 5, "the session was stopped")]
+
+
+def test_status_round_trips_through_key_values_and_rejects_bad_ones() -> None:
+    status = SessionStatus(RECORDING, 3, 10, 2, 1, 0, "exp1-train-s1000-0002", "2 success, kept")
+    assert SessionStatus.from_values(status.values()) == status
+    with pytest.raises(ValueError, match="without 'kept'"):
+        SessionStatus.from_values({k: v for k, v in status.values().items() if k != "kept"})
+    with pytest.raises(ValueError, match="phase must be"):
+        SessionStatus.from_values({**status.values(), "phase": "dancing"})
+
+
+def test_button_edges_count_a_press_once_and_per_source() -> None:
+    edges = ButtonEdges(SessionButtons(start_button=2, end_button=3, discard_button=4, rerecord_button=5))
+    assert edges.presses("pad", [0, 0, 1]) == [START]
+    assert edges.presses("pad", [0, 0, 1]) == []  # still held
+    # a second publisher at rest does not make the first one's held button flap
+    assert edges.presses("window", [0, 0, 0]) == []
+    assert edges.presses("pad", [0, 0, 1]) == []
+    assert edges.presses("pad", [0, 0, 0, 1, 1]) == [END, DISCARD]
+    assert edges.presses("pad", [1]) == []  # a short Joy: missing buttons are released
+
+
+def test_session_buttons_must_be_distinct_indices() -> None:
+    with pytest.raises(ValueError, match="must differ"):
+        SessionButtons(start_button=1, end_button=1)
+    with pytest.raises(ValueError, match=">= 0"):
+        SessionButtons(start_button=-1)
+    with pytest.raises(ValueError, match="unknown session button"):
+        TeachingSession().press("jump")
