@@ -14,3 +14,24 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
 DATA = REPO / "tests" / "data"
+
+
+def require_program(name: str, package: str) -> str:
+    """The path of program ``name``; skips the test where it is missing, but fails it on CI.
+
+    ``scripts/setup`` installs ``package`` (a Debian package) where it may (root with apt-get, as
+    on CI), so on CI (``CI`` set, as ``.ci/run`` does) a missing program is a broken set-up, not a
+    reason to skip.
+    """
+    import os
+    import shutil
+
+    import pytest
+
+    found = shutil.which(name)
+    if found is not None:
+        return found
+    message = f"{name} is not installed (Debian package {package}; scripts/setup installs it as root)"
+    if os.environ.get("CI"):
+        pytest.fail(message)
+    pytest.skip(message)

@@ -16,6 +16,7 @@ CORE = REPO / "src" / "ebn_core" / "ebn_core"
 LAYERS: dict[str, int] = {
     "worlds": 0,
     "io": 1,
+    "teaching": 1,
     "ebn": 2,
     "skills": 3,  # a skill holds its goals (ebn.goals); the learner and everything above read skills
     "learning": 4,

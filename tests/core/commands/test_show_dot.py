@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 import pytest
@@ -10,6 +9,7 @@ import pytest
 from ebn_core import cli
 from ebn_core.commands import dot as dot_command
 from ebn_core.ebn.network_file import save_network
+from ebn_testing import require_program
 from ebn_testing.networks import hand_built_network
 
 
@@ -77,8 +77,8 @@ def test_dot_to_standard_output_with_only_some_kinds(
     assert cli.main(["dot", str(network_path), "--kinds", "predecessor"]) == 2
 
 
-@pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz is not installed")
 def test_dot_renders_svg_and_png_with_graphviz(network_path: Path, tmp_path: Path) -> None:
+    require_program("dot", "graphviz")
     output = tmp_path / "graph.dot"
     assert cli.main(["dot", str(network_path), "-o", str(output), "--format", "svg"]) == 0
     assert "<svg" in (tmp_path / "graph.svg").read_text()

@@ -16,6 +16,7 @@ from typing import IO, Any
 
 from ebn_core.ebn.goals import GoalsError, load_goals, resolve_goals_path
 from ebn_core.io.bag_folders import Progress, load_demonstrations
+from ebn_core.learning.corrections import DEFAULT_CORRECTION_WEIGHT, CorrectionError, Folded, fold_corrections
 from ebn_core.learning.discretize import DiscretizationError
 from ebn_core.learning.effects import DEFAULT_THRESHOLD
 from ebn_core.learning.fuzzy import DEFAULT_OVERLAP, FuzzyError
@@ -62,6 +63,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="only use demonstrations of this skill (default: the goals' skill; 'any': all)",
     )
+    parser.add_argument(
+        "--correction-weight",
+        type=int,
+        default=DEFAULT_CORRECTION_WEIGHT,
+        metavar="W",
+        help=(
+            "how many times each corrected step counts (correction bags, recorded while the network "
+            f"drove); 0 leaves corrections out (default {DEFAULT_CORRECTION_WEIGHT})"
+        ),
+    )
     parser.add_argument("-o", "--output", required=True, metavar="NET.yaml", help="the network file to write")
     parser.add_argument("--tree-out", metavar="TREE.json", help="also write the decision tree (method tree)")
     parser.add_argument("--force", action="store_true", help="overwrite existing output files")
@@ -104,12 +115,29 @@ def _skill(args: argparse.Namespace) -> str | None:
     return stem if stem in SKILLS else None
 
 
-def report(result: LearnResult, skipped: list[tuple[str, str]], read_seconds: float) -> dict[str, Any]:
-    """The learn report as plain data (what ``--json`` prints)."""
+def report(
+    result: LearnResult, skipped: list[tuple[str, str]], read_seconds: float, folded: Folded | None = None
+) -> dict[str, Any]:
+    """The learn report as plain data (what ``--json`` prints).
+
+    With ``folded``, demonstrations and corrections are counted apart (the learner's own counts
+    are of training records: each correction's stretches, ``weight`` times).
+    """
     stats = result.stats
     times = {"read": read_seconds, **result.times}
+    kept_apart = (
+        {
+            "demonstrations": folded.demonstrations,
+            "demonstration_steps": folded.demonstration_steps,
+            "corrections": folded.corrections,
+            "corrected_steps": folded.corrected_steps,
+            "correction_weight": folded.weight,
+        }
+        if folded is not None
+        else {"demonstrations": stats["demonstrations"]}
+    )
     return {
-        "demonstrations": stats["demonstrations"],
+        **kept_apart,
         "steps": stats["steps"],
         "pairs": stats["pairs"],
         "actions": stats["actions"],
@@ -128,9 +156,15 @@ def report(result: LearnResult, skipped: list[tuple[str, str]], read_seconds: fl
 
 
 def _print_text(data: dict[str, Any], outputs: list[str]) -> None:
+    corrections = ""
+    if data.get("corrections"):
+        corrections = (
+            f" and {data['corrections']} corrections ({data['corrected_steps']} corrected steps, "
+            f"each counted {data['correction_weight']} times)"
+        )
     print(
-        f"learned from {data['demonstrations']} demonstrations, {data['steps']} steps, {data['pairs']} pairs "
-        f"({', '.join(f'{a} {n}' for a, n in data['actions'].items())})"
+        f"learned from {data['demonstrations']} demonstrations{corrections}: {data['steps']} steps, "
+        f"{data['pairs']} pairs ({', '.join(f'{a} {n}' for a, n in data['actions'].items())})"
     )
     if data["skipped"]:
         print(f"skipped {len(data['skipped'])} input(s):")
@@ -190,19 +224,29 @@ def run(args: argparse.Namespace) -> int:
             effect_threshold=args.effect_threshold,
             seed=args.seed,
         )
-        result = learner.fit(demonstrations)
-    except (GoalsError, DiscretizationError, FuzzyError, LearnError) as error:
+        folded = fold_corrections(demonstrations, weight=args.correction_weight)
+        if not folded.training:
+            return _fail("nothing to learn from: only corrections, and --correction-weight 0")
+        result = learner.fit(folded.training)
+    except (GoalsError, DiscretizationError, FuzzyError, LearnError, CorrectionError) as error:
         return _fail(str(error))
     if args.tree_out and result.tree is None:
         return _fail("--tree-out needs --method tree (the trivial method learns no tree)")
     for output in outputs:
         output.parent.mkdir(parents=True, exist_ok=True)
     # Where it was learned from: the inputs as given, and how many were skipped.
-    source = {**result.network.source, "inputs": [str(bag) for bag in args.bags], "skipped": len(skipped)}
+    source = {
+        **result.network.source,
+        "inputs": [str(bag) for bag in args.bags],
+        "skipped": len(skipped),
+        "demonstrations": folded.demonstrations,
+    }
+    if folded.corrections:
+        source.update(corrections=folded.corrections, correction_weight=folded.weight)
     save_network(replace(result.network, source=source), outputs[0])
     if args.tree_out and result.tree is not None:
         save_tree(result.tree, outputs[1])
-    data = report(result, skipped, read_seconds)
+    data = report(result, skipped, read_seconds, folded)
     data["outputs"] = [str(output) for output in outputs]
     if args.json:
         print(json.dumps(data, indent=2))

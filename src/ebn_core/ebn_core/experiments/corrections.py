@@ -158,7 +158,9 @@ def run_corrected_episode(
 def split_by_rule(episode: Demonstration, steps: dict[str, list[int]]) -> dict[str, Demonstration]:
     """Per skill, the episode as a correction record of that skill's steps (skills without steps left out)."""
     return {
-        skill: correction_record(episode, chosen, skill_rule=skill) for skill, chosen in steps.items() if chosen
+        skill: correction_record(episode, chosen, skill_rule=skill)
+        for skill, chosen in steps.items()
+        if chosen
     }
 
 
@@ -179,7 +181,9 @@ def _learn(skill: str, records: Sequence[Demonstration], weight: int, seed: int)
     return Learner(goals, discretization="expert", seed=seed).fit(folded.training).network
 
 
-def combined_network(go_records: Sequence[Demonstration], avoid_records: Sequence[Demonstration], *, weight: int, seed: int) -> Network:
+def combined_network(
+    go_records: Sequence[Demonstration], avoid_records: Sequence[Demonstration], *, weight: int, seed: int
+) -> Network:
     """Experiment 3's tuned combined network (relevance + inertia) learned from both record sets."""
     from ebn_core.ebn.combine import combine_networks
     from ebn_core.experiments.behaviours import tune_combination
@@ -217,7 +221,9 @@ class ArmRound:
         return sum(self.outcomes)
 
 
-def run_seed(seed: int, settings: StudySettings, progress: Callable[[str], None] = lambda _: None) -> list[ArmRound]:
+def run_seed(
+    seed: int, settings: StudySettings, progress: Callable[[str], None] = lambda _: None
+) -> list[ArmRound]:
     """Both arms, every round, for one training seed."""
     from ebn_core.experiments.behaviours import demonstrations
     from ebn_core.experiments.plan import Settings
@@ -236,7 +242,9 @@ def run_seed(seed: int, settings: StudySettings, progress: Callable[[str], None]
     takeovers = 0
     for round_ in range(1, settings.rounds + 1):
         start = (round_ - 1) * settings.per_round
-        batch = situations("exp3", TRAIN, count=start + settings.per_round, obstacles=settings.obstacles, start=start)
+        batch = situations(
+            "exp3", TRAIN, count=start + settings.per_round, obstacles=settings.obstacles, start=start
+        )
         from ebn_core.ebn.policy import NetworkPolicy
 
         policy = NetworkPolicy(networks[CORRECTIONS])
@@ -275,7 +283,9 @@ def run_seed(seed: int, settings: StudySettings, progress: Callable[[str], None]
             )
         progress(
             f"seed {seed} round {round_}: "
-            + ", ".join(f"{r.arm} {r.successes}/{len(r.outcomes)} ({r.recorded_steps} steps)" for r in results[-2:])
+            + ", ".join(
+                f"{r.arm} {r.successes}/{len(r.outcomes)} ({r.recorded_steps} steps)" for r in results[-2:]
+            )
         )
     return results
 
@@ -340,7 +350,9 @@ def _settings_dict(settings: StudySettings) -> dict[str, Any]:
     return data
 
 
-def run_study(settings: StudySettings, out: Path | None = None, progress: Callable[[str], None] = print) -> dict[str, Any]:
+def run_study(
+    settings: StudySettings, out: Path | None = None, progress: Callable[[str], None] = print
+) -> dict[str, Any]:
     """Run every seed, summarise, and write ``summary.json`` (plus ``rows.json``) under ``out``."""
     started = time.perf_counter()
     rows: list[ArmRound] = []
@@ -351,15 +363,17 @@ def run_study(settings: StudySettings, out: Path | None = None, progress: Callab
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
         (out / SUMMARY_FILE).write_text(json.dumps(summary, indent=2) + "\n")
-        (out / "rows.json").write_text(json.dumps([{**asdict(r), "successes": r.successes} for r in rows]) + "\n")
+        (out / "rows.json").write_text(
+            json.dumps([{**asdict(r), "successes": r.successes} for r in rows]) + "\n"
+        )
     return summary
 
 
 def format_summary(summary: dict[str, Any]) -> str:
     """The study as a text table and its verdict."""
     lines = [
-        "round | corrections: success [95 % Wilson] (seeds), steps | fresh: success [95 % Wilson] (seeds), steps "
-        "| only c / only f, mid-p"
+        "round | corrections: success [95 % Wilson] (seeds), steps "
+        "| fresh: success [95 % Wilson] (seeds), steps | only c / only f, mid-p"
     ]
     for entry in summary["rounds"]:
         cells = []
@@ -372,13 +386,14 @@ def format_summary(summary: dict[str, Any]) -> str:
                 f"({100 * seed_low:.0f}-{100 * seed_high:.0f}), {data['recorded_steps_mean']:.0f}"
             )
         lines.append(
-            f"{entry['round']} | {cells[0]} | {cells[1]} | {entry['only_corrections']} / {entry['only_fresh']}, "
-            f"{entry['mid_p']:.3g}"
+            f"{entry['round']} | {cells[0]} | {cells[1]} | "
+            f"{entry['only_corrections']} / {entry['only_fresh']}, {entry['mid_p']:.3g}"
         )
     goal = summary["goal"]
     if goal["corrections_round"] is None:
         lines.append(
-            f"goal not met: corrections never reached the fresh demonstrations' {100 * goal['fresh_success']:.1f} %"
+            "goal not met: corrections never reached the fresh demonstrations' "
+            f"{100 * goal['fresh_success']:.1f} %"
         )
     else:
         lines.append(

@@ -12,9 +12,13 @@ import glob
 import os
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Final
 
 from ebn_core.io.bags import BagError, read_demonstration_bag
+from ebn_core.teaching.session import SET_APART_FOLDERS
 from ebn_core.worlds.demonstration import Demonstration
+
+CORRECTIONS_FOLDER: Final = "corrections"  # bags/<skill>/corrections/: correction bags, read with the rest
 
 Progress = Callable[[int, int], None]
 """Called after each bag with (bags done, bags in all)."""
@@ -35,15 +39,24 @@ def _holds_own_mcap(folder: Path) -> bool:
 def expand_bag_argument(pattern: str) -> list[Path]:
     """Bag paths of one argument: a bag (directory with metadata.yaml, or .mcap), a folder of bags, a glob."""
     if glob.has_magic(pattern):
-        found: list[Path] = []
+        matched: list[Path] = []
         for match in sorted(glob.glob(pattern)):
-            found.extend(expand_bag_argument(match))
-        return found
+            matched.extend(expand_bag_argument(match))
+        return matched
     path = Path(pattern)
     if path.is_dir() and not (path / "metadata.yaml").exists() and not _holds_own_mcap(path):
-        # A folder of bags: its bag directories and bare .mcap files, in name order.
-        children = sorted(path.iterdir())
-        return [child for child in children if child.is_dir() or child.suffix == ".mcap"]
+        # A folder of bags: its bag directories and bare .mcap files, in name order. The teaching
+        # session's discarded/ and interrupted/ hold what the person threw away: never read from
+        # a folder (name one explicitly to look at it); corrections/ holds bags to read.
+        found: list[Path] = []
+        for child in sorted(path.iterdir()):
+            if child.is_dir() and child.name in SET_APART_FOLDERS:
+                continue
+            if child.is_dir() and child.name == CORRECTIONS_FOLDER:
+                found.extend(expand_bag_argument(str(child)))
+            elif child.is_dir() or child.suffix == ".mcap":
+                found.append(child)
+        return found
     return [path]
 
 

@@ -74,7 +74,7 @@ class TwistMux:
     """
 
     def __init__(self, inputs: Sequence[MuxInput] = DEFAULT_INPUTS, locks: Sequence[MuxLock] = ()) -> None:
-        names = [entry.name for entry in (*inputs, *locks)]
+        names = [entry.name for entry in inputs] + [entry.name for entry in locks]
         if len(set(names)) != len(names):
             raise ValueError(f"mux inputs and locks need unique names, not {names}")
         self.inputs = {entry.name: entry for entry in inputs}
@@ -108,7 +108,8 @@ class TwistMux:
         engaged = [
             self.locks[name].priority
             for name, (stamp, on) in self._locked.items()
-            if on and (self.locks[name].timeout_s == 0 or now_ns - stamp < self.locks[name].timeout_s * NANOSECONDS)
+            if on
+            and (self.locks[name].timeout_s == 0 or now_ns - stamp < self.locks[name].timeout_s * NANOSECONDS)
         ]
         return max(engaged, default=-1)
 
@@ -117,7 +118,11 @@ class TwistMux:
         floor = self.lock_priority(now_ns)
         best: tuple[int, str] | None = None
         for name, entry in self.inputs.items():
-            if entry.priority > floor and self.active(name, now_ns) and (best is None or entry.priority > best[0]):
+            if (
+                entry.priority > floor
+                and self.active(name, now_ns)
+                and (best is None or entry.priority > best[0])
+            ):
                 best = (entry.priority, name)
         if best is None:
             return None

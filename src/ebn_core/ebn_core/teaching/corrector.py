@@ -64,7 +64,7 @@ class ScriptedCorrector:
         self.holding = False
         self.reason: str | None = None
         self._held_for = 0
-        self._distances: deque[float] = deque(maxlen=rule.stall_steps + 1)
+        self._distances: deque[float] = deque(maxlen=rule.stall_steps)
 
     def reset(self, situation: Situation | None = None) -> None:
         """Start an episode: nothing held, no history."""
@@ -77,9 +77,13 @@ class ScriptedCorrector:
     def trouble(self, percepts: PerceptVector, network_command: Command) -> str | None:
         """Why the network's episode is going wrong at this step, or None."""
         gap, bearing = float(percepts[2]), float(percepts[3])
-        if network_command.walk and gap <= self.rule.danger_gap_mm and abs(bearing) < self.rule.danger_bearing_deg:
+        if (
+            network_command.walk
+            and gap <= self.rule.danger_gap_mm
+            and abs(bearing) < self.rule.danger_bearing_deg
+        ):
             return DANGER
-        if len(self._distances) > self.rule.stall_steps:
+        if len(self._distances) == self.rule.stall_steps:  # [0]: stall_steps steps ago
             progress = self._distances[0] - float(percepts[0])
             if progress < self.rule.stall_progress_mm:
                 return STALL

@@ -163,7 +163,17 @@ class SessionStatus:
             raise ValueError(f"session status: {error}") from None
         if phase not in PHASES:
             raise ValueError(f"session status: phase must be one of {', '.join(PHASES)}, not {phase!r}")
-        return cls(phase, *counts, situation=values.get("situation", ""), last=values.get("last", ""))
+        number, target, kept, discarded, interrupted = counts
+        return cls(
+            phase,
+            number,
+            target,
+            kept,
+            discarded,
+            interrupted,
+            situation=values.get("situation", ""),
+            last=values.get("last", ""),
+        )
 
     def lines(self) -> list[str]:
         """Two lines for a person: what is happening and what to press; the counts and the last."""

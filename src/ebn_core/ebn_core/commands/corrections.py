@@ -1,0 +1,81 @@
+"""``ebn corrections``: corrections while the network runs against fresh demonstrations (exp. 3).
+
+See :mod:`ebn_core.experiments.corrections` for what is measured. Prints one row per round (both
+arms' pooled success with its Wilson interval, the per-seed range, the recorded steps, McNemar's
+mid-p on the paired test episodes) and whether corrections reach the fresh demonstrations'
+final success with at most half the recorded steps; writes ``summary.json`` and ``rows.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from ebn_core.learning.corrections import DEFAULT_CORRECTION_WEIGHT
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``ebn corrections``."""
+    parser.add_argument("--seeds", type=int, default=3, help="training seeds 1..N (default 3)")
+    parser.add_argument("--rounds", type=int, default=5, help="rounds of teaching, k = 1..R (default 5)")
+    parser.add_argument(
+        "--per-round", type=int, default=10, help="training situations per round (default 10)"
+    )
+    parser.add_argument(
+        "--base-go", type=int, default=5, help="go-to-ball demonstrations of the base (default 5)"
+    )
+    parser.add_argument(
+        "--base-avoid", type=int, default=5, help="avoid-obstacle demonstrations of the base (default 5)"
+    )
+    parser.add_argument(
+        "--tests", type=int, default=100, help="exp. 3 test situations per seed (default 100)"
+    )
+    parser.add_argument(
+        "--obstacles", type=int, choices=(6, 8, 10), default=10, help="obstacles (default 10)"
+    )
+    parser.add_argument(
+        "--weight",
+        type=int,
+        default=DEFAULT_CORRECTION_WEIGHT,
+        help=f"how many times a corrected step counts (default {DEFAULT_CORRECTION_WEIGHT})",
+    )
+    parser.add_argument(
+        "--out", default="results/corrections", help="output folder (default results/corrections)"
+    )
+    parser.add_argument("--quick", action="store_true", help="1 seed, 2 rounds of 4, 20 tests (a smoke run)")
+    parser.add_argument("--json", action="store_true", help="print the summary as JSON")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the study; exit 0 (whatever the verdict), 1 on bad options."""
+    from ebn_core.experiments.corrections import StudySettings, format_summary, run_study
+
+    if args.quick:
+        args.seeds, args.rounds, args.per_round, args.tests = 1, 2, 4, 20
+    for name in ("seeds", "rounds", "per_round", "tests"):
+        if getattr(args, name) < 1:
+            print(f"ebn corrections: --{name.replace('_', '-')} must be >= 1", file=sys.stderr)
+            return 1
+    if args.weight < 1 or args.base_go < 1 or args.base_avoid < 1:
+        print("ebn corrections: --weight, --base-go and --base-avoid must be >= 1", file=sys.stderr)
+        return 1
+    settings = StudySettings(
+        seeds=tuple(range(1, args.seeds + 1)),
+        rounds=args.rounds,
+        per_round=args.per_round,
+        base_go=args.base_go,
+        base_avoid=args.base_avoid,
+        tests=args.tests,
+        obstacles=args.obstacles,
+        weight=args.weight,
+    )
+    progress = (lambda _: None) if args.json else (lambda line: print(line, file=sys.stderr, flush=True))
+    summary = run_study(settings, Path(args.out), progress)
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        print(format_summary(summary))
+        print(f"{summary['seconds']:.0f} s; wrote {Path(args.out) / 'summary.json'}")
+    return 0
