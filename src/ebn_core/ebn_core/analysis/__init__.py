@@ -5,6 +5,7 @@ Layer 5 (uses everything below, never ``experiments``). Modules:
 - ``replay``: a network over recorded demonstrations (agreement, activation traces, plots).
 - ``render``: a situation or a demonstration as PNG / GIF.
 - ``statistics``: Wilson intervals and McNemar's paired tests.
+- ``evaluation``: a run against the sim as a success rate with its interval, beside the network.
 """
 
 from __future__ import annotations
@@ -13,8 +14,10 @@ from importlib import import_module
 from typing import Any
 
 _PUBLIC: dict[str, str] = {
+    "Evaluation": "evaluation",
     "ReplayReport": "replay",
     "animate_demonstration": "render",
+    "evaluate_results": "evaluation",
     "mcnemar_exact": "statistics",
     "render_demonstration": "render",
     "render_situation": "render",
