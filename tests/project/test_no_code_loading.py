@@ -50,6 +50,7 @@ COMPUTED_IMPORTS = {
     "src/ebn_core/ebn_core/analysis/__init__.py": "its _PUBLIC re-export table (fixed names)",
     "src/ebn_core/ebn_core/report/__init__.py": "its _PUBLIC re-export table (fixed names)",
     "src/ebn_core/ebn_core/skills/__init__.py": "its _PUBLIC re-export table (fixed names)",
+    "src/ebn_core/ebn_core/teaching/__init__.py": "its _PUBLIC re-export table (fixed names)",
     "src/ebn_exec_node/ebn_exec_node/play.py": "a bag's message type, checked: a ROS interface package only",
 }
 PAYLOAD = "!!python/object/apply:os.system ['touch {marker}']"
