@@ -70,12 +70,13 @@ class Evaluation:
         low, high = self.interval
         rate = 100.0 * self.successes / self.episodes if self.episodes else 0.0
         others = ", ".join(
-            f"{outcome} {self.outcomes[outcome]}" for outcome in OUTCOMES if outcome != SUCCESS
+            f"{outcome} {count}" for outcome, count in self.outcomes.items() if outcome != SUCCESS and count
         )
         where = f"{self.situations}: " if self.situations else ""
         return (
             f"{where}success {self.successes}/{self.episodes} = {rate:.1f} % "
-            f"[{100 * low:.1f}-{100 * high:.1f} %, 95 % Wilson] ({others}; mean {self.mean_steps:.1f} steps)"
+            f"[{100 * low:.1f}-{100 * high:.1f} %, 95 % Wilson] ({others or 'no failure'}; "
+            f"mean {self.mean_steps:.1f} steps)"
         )
 
     def to_dict(self) -> dict[str, Any]:
