@@ -29,11 +29,11 @@ SAMPLE = REPO / "bags" / "sample"
 
 
 def test_corrected_steps_are_written_as_half_open_ranges_and_read_back() -> None:
-    assert format_steps([9, 3, 4, 5]) == "3:6,9:10"
-    assert parse_steps("3:6,9:10", 10) == [3, 4, 5, 9]
+    assert format_steps([9, 3, 4, 5]) == "3..6,9..10"
+    assert parse_steps("3..6,9..10", 10) == [3, 4, 5, 9]
     assert format_steps([]) == "" and parse_steps("", 5) == []
     with pytest.raises(CorrectionError, match="outside the record's 10 steps"):
-        parse_steps("8:12", 10)
+        parse_steps("8..12", 10)
     with pytest.raises(CorrectionError, match="not a range"):
         parse_steps("3-6", 10)
 

@@ -4,7 +4,8 @@ A correction is recorded while the network drives: whenever the person holds the
 person's commands drive instead. Its record is an ordinary
 :class:`~ebn_core.worlds.demonstration.Demonstration` of the whole episode (the states the network
 led to, then the person's stretch, ...), marked in its metadata with ``kind: correction`` and the
-steps the person drove (``corrected_steps``, half-open ranges such as ``12:20,41:47``). So a
+steps the person drove (``corrected_steps``, half-open ranges such as ``12..20,41..47``; not
+``12:20``, which YAML 1.1 reads back as a number in base 60). So a
 correction bag is a valid bag that replays, renders and reads like any other.
 
 For the learner only the person's steps are labels: :func:`fold_corrections` cuts a correction
@@ -34,23 +35,23 @@ class CorrectionError(ValueError):
 
 
 def format_steps(steps: Iterable[int]) -> str:
-    """Step indices as half-open ranges: ``{3, 4, 5, 9}`` -> ``"3:6,9:10"``."""
+    """Step indices as half-open ranges: ``{3, 4, 5, 9}`` -> ``"3..6,9..10"``."""
     ranges: list[list[int]] = []
     for step in sorted(set(steps)):
         if ranges and ranges[-1][1] == step:
             ranges[-1][1] = step + 1
         else:
             ranges.append([step, step + 1])
-    return ",".join(f"{low}:{high}" for low, high in ranges)
+    return ",".join(f"{low}..{high}" for low, high in ranges)
 
 
 def parse_steps(text: str, steps: int) -> list[int]:
     """Inverse of :func:`format_steps`, checked against a record of ``steps`` steps."""
     found: list[int] = []
     for part in filter(None, (piece.strip() for piece in text.split(","))):
-        low_text, colon, high_text = part.partition(":")
-        if not colon or not low_text.isdigit() or not high_text.isdigit():
-            raise CorrectionError(f"corrected_steps: {part!r} is not a range 'first:end'")
+        low_text, dots, high_text = part.partition("..")
+        if not dots or not low_text.isdigit() or not high_text.isdigit():
+            raise CorrectionError(f"corrected_steps: {part!r} is not a range 'first..end'")
         low, high = int(low_text), int(high_text)
         if not 0 <= low < high <= steps:
             raise CorrectionError(f"corrected_steps: {part!r} lies outside the record's {steps} steps")
@@ -137,7 +138,7 @@ def stretches(record: Demonstration, steps: Sequence[int]) -> list[Demonstration
                 percepts=record.percepts[low : high + 1],
                 poses=record.poses[low : high + 1],
                 commands=record.commands[low:high],
-                metadata={**record.metadata, CORRECTED_STEPS_KEY: f"{low}:{high}"},
+                metadata={**record.metadata, CORRECTED_STEPS_KEY: f"{low}..{high}"},
             )
         )
     return pieces
