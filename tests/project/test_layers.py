@@ -28,6 +28,7 @@ LAYERS: dict[str, int] = {
     "plugins": 8,  # finds the commands and benchmarks (entry points) for cli and `ebn bench`
     "cli": 9,
     "__init__": 0,
+    "_exports": 0,
 }
 ROS_PACKAGES = ("rclpy", "ebn_ros", "ebn_sim_node", "ebn_teach_node", "ebn_exec_node", "launch")
 

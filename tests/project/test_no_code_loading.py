@@ -41,16 +41,8 @@ FORBIDDEN_ATTRIBUTES = {
 SAFE_YAML_LOADERS = {"SafeLoader", "CSafeLoader", "BaseLoader", "CBaseLoader", "SAFE_LOADER"}
 # import_module with a computed name: where the name comes from and why that is safe
 COMPUTED_IMPORTS = {
+    "src/ebn_core/ebn_core/_exports.py": "the subpackages' _PUBLIC re-export tables (fixed names)",
     "src/ebn_core/ebn_core/plugins.py": "entry points of ebn.commands / ebn.benchmarks (installed packages)",
-    "src/ebn_core/ebn_core/worlds/__init__.py": "its _PUBLIC re-export table (fixed names)",
-    "src/ebn_core/ebn_core/worlds/striker/__init__.py": "its _PUBLIC re-export table (fixed names)",
-    "src/ebn_core/ebn_core/ebn/__init__.py": "its _PUBLIC re-export table (fixed names)",
-    "src/ebn_core/ebn_core/io/__init__.py": "its _PUBLIC re-export table (fixed names)",
-    "src/ebn_core/ebn_core/learning/__init__.py": "its _PUBLIC re-export table (fixed names)",
-    "src/ebn_core/ebn_core/analysis/__init__.py": "its _PUBLIC re-export table (fixed names)",
-    "src/ebn_core/ebn_core/report/__init__.py": "its _PUBLIC re-export table (fixed names)",
-    "src/ebn_core/ebn_core/skills/__init__.py": "its _PUBLIC re-export table (fixed names)",
-    "src/ebn_core/ebn_core/teaching/__init__.py": "its _PUBLIC re-export table (fixed names)",
     "src/ebn_exec_node/ebn_exec_node/play.py": "a bag's message type, checked: a ROS interface package only",
 }
 PAYLOAD = "!!python/object/apply:os.system ['touch {marker}']"

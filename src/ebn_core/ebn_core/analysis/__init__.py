@@ -10,8 +10,9 @@ Layer 5 (uses everything below, never ``experiments``). Modules:
 
 from __future__ import annotations
 
-from importlib import import_module
 from typing import Any
+
+from ebn_core._exports import public_attribute
 
 _PUBLIC: dict[str, str] = {
     "Evaluation": "evaluation",
@@ -28,8 +29,4 @@ __all__ = sorted(_PUBLIC)
 
 
 def __getattr__(name: str) -> Any:
-    # Lazy re-export: importing the subpackage stays cheap (no numba, scikit-learn or rosbags
-    # until a name that needs them is used), yet ``from ebn_core.analysis import X`` works.
-    if name in _PUBLIC:
-        return getattr(import_module(f"ebn_core.analysis.{_PUBLIC[name]}"), name)
-    raise AttributeError(f"module 'ebn_core.analysis' has no attribute {name!r}")
+    return public_attribute(__name__, _PUBLIC, name)

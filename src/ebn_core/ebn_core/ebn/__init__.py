@@ -12,8 +12,9 @@ Layer 3 (uses ``worlds`` for the action names and ``io.yaml_files``). Modules:
 
 from __future__ import annotations
 
-from importlib import import_module
 from typing import Any
+
+from ebn_core._exports import public_attribute
 
 _PUBLIC: dict[str, str] = {
     "CompetenceModule": "network",
@@ -39,8 +40,4 @@ __all__ = sorted(_PUBLIC)
 
 
 def __getattr__(name: str) -> Any:
-    # Lazy re-export: importing the subpackage stays cheap (no numba, scikit-learn or rosbags
-    # until a name that needs them is used), yet ``from ebn_core.ebn import X`` works.
-    if name in _PUBLIC:
-        return getattr(import_module(f"ebn_core.ebn.{_PUBLIC[name]}"), name)
-    raise AttributeError(f"module 'ebn_core.ebn' has no attribute {name!r}")
+    return public_attribute(__name__, _PUBLIC, name)

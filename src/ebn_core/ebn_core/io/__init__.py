@@ -13,8 +13,9 @@ Layer 2 (uses ``worlds``). Modules:
 
 from __future__ import annotations
 
-from importlib import import_module
 from typing import Any
+
+from ebn_core._exports import public_attribute
 
 _PUBLIC: dict[str, str] = {
     "BagError": "bags",
@@ -30,8 +31,4 @@ __all__ = sorted(_PUBLIC)
 
 
 def __getattr__(name: str) -> Any:
-    # Lazy re-export: importing the subpackage stays cheap (no numba, scikit-learn or rosbags
-    # until a name that needs them is used), yet ``from ebn_core.io import X`` works.
-    if name in _PUBLIC:
-        return getattr(import_module(f"ebn_core.io.{_PUBLIC[name]}"), name)
-    raise AttributeError(f"module 'ebn_core.io' has no attribute {name!r}")
+    return public_attribute(__name__, _PUBLIC, name)

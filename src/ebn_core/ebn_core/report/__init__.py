@@ -20,8 +20,9 @@ Layer 6 (uses experiments and below). Modules:
 
 from __future__ import annotations
 
-from importlib import import_module
 from typing import Any
+
+from ebn_core._exports import public_attribute
 
 _PUBLIC: dict[str, str] = {
     "Comparison": "comparisons",
@@ -37,7 +38,4 @@ __all__ = sorted(_PUBLIC)
 
 
 def __getattr__(name: str) -> Any:
-    # Lazy re-export, as the other subpackages do: `ebn report --help` does not load matplotlib.
-    if name in _PUBLIC:
-        return getattr(import_module(f"ebn_core.report.{_PUBLIC[name]}"), name)
-    raise AttributeError(f"module 'ebn_core.report' has no attribute {name!r}")
+    return public_attribute(__name__, _PUBLIC, name)

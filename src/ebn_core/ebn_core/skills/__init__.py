@@ -16,8 +16,9 @@ messages, rclpy messages and plain objects all work. Modules:
 
 from __future__ import annotations
 
-from importlib import import_module
 from typing import Any
+
+from ebn_core._exports import public_attribute
 
 _PUBLIC: dict[str, str] = {
     "PerceptReader": "steps",
@@ -38,7 +39,4 @@ __all__ = sorted(_PUBLIC)
 
 
 def __getattr__(name: str) -> Any:
-    # Lazy re-export, as in the other subpackages: importing ebn_core.skills stays cheap.
-    if name in _PUBLIC:
-        return getattr(import_module(f"ebn_core.skills.{_PUBLIC[name]}"), name)
-    raise AttributeError(f"module 'ebn_core.skills' has no attribute {name!r}")
+    return public_attribute(__name__, _PUBLIC, name)

@@ -13,8 +13,9 @@ Layer 2 (imports only ``worlds``). Modules:
 
 from __future__ import annotations
 
-from importlib import import_module
 from typing import Any
+
+from ebn_core._exports import public_attribute
 
 _PUBLIC: dict[str, str] = {
     "CorrectionRule": "corrector",
@@ -30,6 +31,4 @@ __all__ = sorted(_PUBLIC)
 
 
 def __getattr__(name: str) -> Any:
-    if name in _PUBLIC:
-        return getattr(import_module(f"ebn_core.teaching.{_PUBLIC[name]}"), name)
-    raise AttributeError(f"module 'ebn_core.teaching' has no attribute {name!r}")
+    return public_attribute(__name__, _PUBLIC, name)

@@ -15,8 +15,9 @@ Layer 1 (imports nothing else of ebn_core). Modules:
 
 from __future__ import annotations
 
-from importlib import import_module
 from typing import Any
+
+from ebn_core._exports import public_attribute
 
 _PUBLIC: dict[str, str] = {
     "Command": "actions",
@@ -36,8 +37,4 @@ __all__ = sorted(_PUBLIC)
 
 
 def __getattr__(name: str) -> Any:
-    # Lazy re-export: importing the subpackage stays cheap (no numba, scikit-learn or rosbags
-    # until a name that needs them is used), yet ``from ebn_core.worlds import X`` works.
-    if name in _PUBLIC:
-        return getattr(import_module(f"ebn_core.worlds.{_PUBLIC[name]}"), name)
-    raise AttributeError(f"module 'ebn_core.worlds' has no attribute {name!r}")
+    return public_attribute(__name__, _PUBLIC, name)

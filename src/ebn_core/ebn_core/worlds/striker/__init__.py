@@ -12,8 +12,9 @@ Part of the worlds layer (imports only ``ebn_core.worlds``). Modules:
 
 from __future__ import annotations
 
-from importlib import import_module
 from typing import Any
+
+from ebn_core._exports import public_attribute
 
 _PUBLIC: dict[str, str] = {
     "StrikerModelError": "model",
@@ -32,7 +33,4 @@ __all__ = sorted(_PUBLIC)
 
 
 def __getattr__(name: str) -> Any:
-    # Lazy: importing the package does not import mujoco until a name that needs it is used.
-    if name in _PUBLIC:
-        return getattr(import_module(f"ebn_core.worlds.striker.{_PUBLIC[name]}"), name)
-    raise AttributeError(f"module 'ebn_core.worlds.striker' has no attribute {name!r}")
+    return public_attribute(__name__, _PUBLIC, name)
