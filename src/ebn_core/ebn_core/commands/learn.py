@@ -16,12 +16,17 @@ from typing import IO, Any
 
 from ebn_core.ebn.goals import GoalsError, load_goals, resolve_goals_path
 from ebn_core.io.bag_folders import Progress, load_demonstrations
+from ebn_core.io.bags import read_demonstration_bag
 from ebn_core.learning.corrections import DEFAULT_CORRECTION_WEIGHT, CorrectionError, Folded, fold_corrections
 from ebn_core.learning.discretize import DiscretizationError
 from ebn_core.learning.effects import DEFAULT_THRESHOLD
 from ebn_core.learning.fuzzy import DEFAULT_OVERLAP, FuzzyError
 from ebn_core.learning.learner import METHODS, TREE, Learner, LearnError, LearnResult
+from ebn_core.skills.bag_source import skill_demonstration_reader
+from ebn_core.skills.model import Skill, SkillError
+from ebn_core.skills.skill_file import load_skill
 from ebn_core.worlds.demonstration import SKILLS
+from ebn_core.worlds.protocol import PERCEPT_NAMES
 
 EXIT_SKIPPED = 3
 
@@ -32,7 +37,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "bags", nargs="+", metavar="BAGS", help="bag directories, .mcap files, folders of bags or globs"
     )
     parser.add_argument(
-        "--goals", required=True, help="goals file, or a shipped name: go_to_ball, avoid_obstacle"
+        "--goals",
+        help="goals file, or a shipped name: go_to_ball, avoid_obstacle (default: the --skill file's goals)",
     )
     parser.add_argument(
         "--discretization",
@@ -61,7 +67,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--skill",
         default=None,
-        help="only use demonstrations of this skill (default: the goals' skill; 'any': all)",
+        help=(
+            "a skill file (or a shipped skill: go_to_ball, avoid_obstacle): read the percepts from the"
+            " recorded messages with its extractors, learn its goals, record it in the network; only"
+            " demonstrations of that skill are used (default: the goals' skill; 'any': all, no skill file)"
+        ),
     )
     parser.add_argument(
         "--correction-weight",
@@ -106,11 +116,12 @@ def _fail(message: str) -> int:
     return 1
 
 
-def _skill(args: argparse.Namespace) -> str | None:
+def _skill(args: argparse.Namespace, skill_file: Skill | None) -> str | None:
+    """The demonstrations' skill to keep (None: all)."""
     if args.skill == "any":
         return None
-    if args.skill is not None:
-        return str(args.skill)
+    if skill_file is not None:
+        return skill_file.name if skill_file.name in SKILLS else None
     stem = resolve_goals_path(args.goals).stem
     return stem if stem in SKILLS else None
 
@@ -205,11 +216,21 @@ def run(args: argparse.Namespace) -> int:
         if output.exists() and not args.force:
             return _fail(f"{output} exists; use --force to overwrite it")
     try:
-        goals = load_goals(args.goals)
-        skill = _skill(args)
+        skill_file = None if args.skill in (None, "any") else load_skill(args.skill)
+        if args.goals is None and skill_file is None:
+            return _fail("needs --goals, or --skill with a skill file (whose goals are learned)")
+        if args.goals is not None:
+            names = skill_file.percept_names if skill_file is not None else PERCEPT_NAMES
+            goals = load_goals(args.goals, percept_names=names)
+        else:
+            assert skill_file is not None
+            goals = skill_file.goals
+        skill = _skill(args, skill_file)
         started = time.perf_counter()
         progress = reading_progress(sys.stderr, quiet=args.quiet)
-        demonstrations, skipped = load_demonstrations(args.bags, skill=skill, progress=progress)
+        # with a skill file the percepts come from its extractors over the recorded messages
+        read = read_demonstration_bag if skill_file is None else skill_demonstration_reader(skill_file)
+        demonstrations, skipped = load_demonstrations(args.bags, skill=skill, progress=progress, read=read)
         read_seconds = time.perf_counter() - started
         if not demonstrations:
             for path, reason in skipped:
@@ -223,12 +244,13 @@ def run(args: argparse.Namespace) -> int:
             overlap=args.overlap,
             effect_threshold=args.effect_threshold,
             seed=args.seed,
+            skill=skill_file,
         )
         folded = fold_corrections(demonstrations, weight=args.correction_weight)
         if not folded.training:
             return _fail("nothing to learn from: only corrections, and --correction-weight 0")
         result = learner.fit(folded.training)
-    except (GoalsError, DiscretizationError, FuzzyError, LearnError, CorrectionError) as error:
+    except (GoalsError, DiscretizationError, FuzzyError, LearnError, CorrectionError, SkillError) as error:
         return _fail(str(error))
     if args.tree_out and result.tree is None:
         return _fail("--tree-out needs --method tree (the trivial method learns no tree)")

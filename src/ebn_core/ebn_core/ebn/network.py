@@ -12,6 +12,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Final
 
+from ebn_core.worlds.actions import ACTIONS
+from ebn_core.worlds.protocol import PERCEPT_NAMES
+
 GLOBAL_RESOURCE: Final = "_global"  # the implicit resource of modules that declare none
 
 
@@ -149,7 +152,13 @@ class Parameters:
 
 @dataclass(frozen=True)
 class Network:
-    """EBN = (G, M, R, Pi) over a vocabulary of propositions; ``source`` says where it came from."""
+    """EBN = (G, M, R, Pi) over a vocabulary of propositions; ``source`` says where it came from.
+
+    ``percept_names`` are the columns of the percept vectors it reads and ``action_names`` the
+    actions its modules may take: the paper's by default, a skill file's otherwise. ``skill`` is
+    that skill file's document as plain data (None for the paper's world), so a network carries
+    what the executor must subscribe to and publish.
+    """
 
     propositions: tuple[Proposition, ...]
     goals: tuple[Goal, ...]
@@ -157,6 +166,9 @@ class Network:
     resources: tuple[Resource, ...] = ()
     parameters: Parameters = Parameters()
     source: Mapping[str, object] = field(default_factory=dict)
+    percept_names: tuple[str, ...] = PERCEPT_NAMES
+    action_names: tuple[str, ...] = ACTIONS
+    skill: Mapping[str, object] | None = None
 
     def proposition_index(self) -> dict[str, int]:
         """Proposition name -> its position in :attr:`propositions`."""

@@ -5,6 +5,9 @@ Layout (version 1)::
     format: ebn-network
     version: 1
     source: {learned_from: bags/go_to_ball, ...}       # free mapping: where it came from
+    skill: {format: ebn-skill, ...}                     # optional: the skill file it was learned with
+    percepts: [wall.range, wall.bearing]                # optional: the percept vector's columns
+    actions: [forward, left, right]                     # optional: the actions modules may take
     parameters: {beta: 0.5, gamma: 0.9, ...}            # any subset; the rest take their defaults
     propositions:
       - {name: ball_near, membership: {percept: ball.distance, trapezoid: [-.inf, -.inf, 300.0, 400.0]}}
@@ -19,6 +22,9 @@ Layout (version 1)::
         action: walk
         effects: [{literal: ball_near, probability: 0.9}]
         resources: {legs: 1}                            # omitted or {}: the implicit global resource
+
+Without ``percepts`` and ``actions`` the network reads the paper's four percepts and takes its three
+actions (files of the paper's world are written without these keys, as before skills existed).
 
 Loading validates everything and raises :class:`NetworkFileError` naming the file and the entry
 (``net.yaml: modules[3].effects[0].probability: 1.7 is outside [0, 1]``), never another exception.
@@ -255,13 +261,15 @@ def _read_parameters(reader: _Reader, value: object) -> Parameters:
     return parameters
 
 
-def _read_membership(reader: _Reader, value: object, where: str) -> Trapezoid | None:
+def _read_membership(
+    reader: _Reader, value: object, where: str, percept_names: tuple[str, ...]
+) -> Trapezoid | None:
     if value is None:
         return None
     data = reader.mapping(value, where, ("percept", "trapezoid"))
     percept = reader.string(data["percept"], f"{where}.percept")
-    if percept not in PERCEPT_NAMES:
-        expected = ", ".join(PERCEPT_NAMES)
+    if percept not in percept_names:
+        expected = ", ".join(percept_names)
         raise reader.fail(f"{where}.percept", f"unknown percept {percept!r}; expected one of {expected}")
     points = reader.sequence(data["trapezoid"], f"{where}.trapezoid")
     if len(points) != 4:
@@ -280,10 +288,12 @@ def _read_membership(reader: _Reader, value: object, where: str) -> Trapezoid | 
     return Trapezoid(percept, a, b, c, d)
 
 
-def _read_proposition(reader: _Reader, value: object, where: str) -> Proposition:
+def _read_proposition(
+    reader: _Reader, value: object, where: str, percept_names: tuple[str, ...]
+) -> Proposition:
     data = reader.mapping(value, where, ("name",), ("membership", "description"))
     name = reader.name(data["name"], f"{where}.name")
-    membership = _read_membership(reader, data.get("membership"), f"{where}.membership")
+    membership = _read_membership(reader, data.get("membership"), f"{where}.membership", percept_names)
     description = reader.string(data.get("description", ""), f"{where}.description")
     return Proposition(name, membership, description)
 
@@ -309,14 +319,19 @@ def _read_resource(reader: _Reader, value: object, where: str) -> Resource:
 
 
 def _read_module(
-    reader: _Reader, value: object, where: str, known: Mapping[str, object], resources: Mapping[str, object]
+    reader: _Reader,
+    value: object,
+    where: str,
+    known: Mapping[str, object],
+    resources: Mapping[str, object],
+    actions: tuple[str, ...],
 ) -> CompetenceModule:
     data = reader.mapping(value, where, ("name", "precondition", "action", "effects"), ("resources",))
     name = reader.name(data["name"], f"{where}.name")
     precondition = reader.literals(data["precondition"], f"{where}.precondition", known)
     action = reader.string(data["action"], f"{where}.action")
-    if action not in ACTIONS:
-        expected = ", ".join(ACTIONS)
+    if action not in actions:
+        expected = ", ".join(actions)
         raise reader.fail(f"{where}.action", f"unknown action {action!r}; expected one of {expected}")
     effects = []
     for j, item in enumerate(reader.sequence(data["effects"], f"{where}.effects")):
@@ -363,7 +378,7 @@ def _network_from_dict(reader: _Reader, data: object) -> Network:
         data,
         "",
         ("format", "version", "propositions", "goals", "modules"),
-        ("resources", "parameters", "source"),
+        ("resources", "parameters", "source", "percepts", "actions", "skill"),
     )
     if top["format"] != FORMAT_NAME:
         raise reader.fail("format", f"{_short(top['format'])} is not {FORMAT_NAME!r}")
@@ -372,8 +387,15 @@ def _network_from_dict(reader: _Reader, data: object) -> Network:
         raise reader.fail(
             "version", f"unknown version {_short(version)}; this program reads version {FORMAT_VERSION}"
         )
+    percept_names = _read_names(reader, top.get("percepts"), "percepts", PERCEPT_NAMES)
+    action_names = _read_names(reader, top.get("actions"), "actions", ACTIONS)
+    skill = top.get("skill")
+    if skill is not None:
+        if not isinstance(skill, dict):
+            raise reader.fail("skill", f"expected the skill file's mapping, got {_type_name(skill)}")
+        _check_source(reader, skill, "skill")
     propositions = [
-        _read_proposition(reader, item, f"propositions[{i}]")
+        _read_proposition(reader, item, f"propositions[{i}]", percept_names)
         for i, item in enumerate(reader.sequence(top["propositions"], "propositions"))
     ]
     reader.unique(propositions, lambda proposition: proposition.name, "propositions")
@@ -391,7 +413,7 @@ def _network_from_dict(reader: _Reader, data: object) -> Network:
     reader.unique(resources, lambda resource: resource.name, "resources")
     resource_names = {resource.name: resource for resource in resources}
     modules = [
-        _read_module(reader, item, f"modules[{i}]", known, resource_names)
+        _read_module(reader, item, f"modules[{i}]", known, resource_names, action_names)
         for i, item in enumerate(reader.sequence(top["modules"], "modules"))
     ]
     reader.unique(modules, lambda module: module.name, "modules")
@@ -407,23 +429,43 @@ def _network_from_dict(reader: _Reader, data: object) -> Network:
             raise reader.fail("source", f"keys must be strings, got {_short(key)}")
     _check_source(reader, source)
     return Network(
-        tuple(propositions), tuple(goals), tuple(modules), tuple(resources), parameters, dict(source)
+        tuple(propositions),
+        tuple(goals),
+        tuple(modules),
+        tuple(resources),
+        parameters,
+        dict(source),
+        percept_names,
+        action_names,
+        None if skill is None else dict(skill),
     )
 
 
-def _check_source(reader: _Reader, source: dict[str, Any]) -> None:
-    """``source`` must be a finite tree: YAML aliases can make it cyclic or expand it enormously,
-    and such a network could be loaded but never saved or printed again."""
+def _read_names(reader: _Reader, value: object, where: str, default: tuple[str, ...]) -> tuple[str, ...]:
+    """The percept or action names a network declares (a skill's); the paper's when absent."""
+    if value is None:
+        return default
+    names = tuple(reader.name(item, f"{where}[{i}]") for i, item in enumerate(reader.sequence(value, where)))
+    if not names:
+        raise reader.fail(where, "needs at least one name")
+    if len(set(names)) != len(names):
+        raise reader.fail(where, "names must be unique")
+    return names
+
+
+def _check_source(reader: _Reader, source: dict[str, Any], where: str = "source") -> None:
+    """``source`` (and ``skill``) must be a finite tree: YAML aliases can make it cyclic or expand
+    it enormously, and such a network could be loaded but never saved or printed again."""
     count = 0
     stack: list[tuple[object, tuple[int, ...]]] = [(source, ())]
     while stack:
         node, above = stack.pop()
         count += 1
         if count > MAX_SOURCE_VALUES:
-            raise reader.fail("source", f"more than {MAX_SOURCE_VALUES} values (expanded YAML aliases?)")
+            raise reader.fail(where, f"more than {MAX_SOURCE_VALUES} values (expanded YAML aliases?)")
         if isinstance(node, dict | list):
             if id(node) in above:
-                raise reader.fail("source", "contains itself (a YAML alias cycle)")
+                raise reader.fail(where, "contains itself (a YAML alias cycle)")
             children = node.values() if isinstance(node, dict) else node
             stack.extend((child, (*above, id(node))) for child in children)
 
@@ -492,16 +534,28 @@ def network_to_dict(network: Network) -> dict[str, Any]:
     for field in dataclasses.fields(Parameters):
         value = getattr(network.parameters, field.name)
         parameters[field.name] = _float(value) if isinstance(value, float) else value
-    return {
+    document: dict[str, Any] = {
         "format": FORMAT_NAME,
         "version": FORMAT_VERSION,
         "source": _plain(dict(network.source)),
-        "parameters": parameters,
-        "propositions": propositions,
-        "goals": goals,
-        "resources": resources,
-        "modules": modules,
     }
+    # written only when they differ from the paper's world, so its network files stay as they were
+    if network.skill is not None:
+        document["skill"] = _plain(dict(network.skill))
+    if network.percept_names != PERCEPT_NAMES:
+        document["percepts"] = list(network.percept_names)
+    if network.action_names != ACTIONS:
+        document["actions"] = list(network.action_names)
+    document.update(
+        {
+            "parameters": parameters,
+            "propositions": propositions,
+            "goals": goals,
+            "resources": resources,
+            "modules": modules,
+        }
+    )
+    return document
 
 
 class _Dumper(yaml.SafeDumper):

@@ -29,7 +29,7 @@ class NetworkPolicy:
     def __init__(self, network: Network, parameters: Parameters | None = None):
         self.network = network
         self.engine = Engine(network, parameters)
-        self.truth_function = TruthFunction(network.propositions)
+        self.truth_function = TruthFunction(network.propositions, network.percept_names)
         self.last_tick: Tick | None = None
         self.last_truth: npt.NDArray[np.float64] | None = None
 
@@ -65,12 +65,26 @@ class NetworkPolicy:
         self.last_tick = tick
         return command_of(self.network, tick)
 
+    def actions(self) -> tuple[str, ...]:
+        """The action names of the last tick (a skill's actions; () before the first)."""
+        return () if self.last_tick is None else actions_of(self.network, self.last_tick)
+
     def ran_names(self) -> tuple[str, ...]:
         """Names of the modules that ran in the last tick."""
         if self.last_tick is None:
             return ()
         names = self.engine.module_names
         return tuple(names[k] for k in self.last_tick.ran)
+
+
+def actions_of(network: Network, tick: Tick) -> tuple[str, ...]:
+    """The actions of the modules that ran, in binding order, each once (any skill's names)."""
+    names: list[str] = []
+    for k in tick.ran:
+        action = network.modules[k].action
+        if action not in names:
+            names.append(action)
+    return tuple(names)
 
 
 def command_of(network: Network, tick: Tick) -> Command:

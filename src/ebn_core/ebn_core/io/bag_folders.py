@@ -65,6 +65,7 @@ def load_demonstrations(
     *,
     skill: str | None = None,
     progress: Progress | None = None,
+    read: Callable[[Path], Demonstration] = read_demonstration_bag,
 ) -> tuple[list[Demonstration], list[tuple[str, str]]]:
     """Read demonstrations from bags: bag directories, bare ``.mcap`` files, folders of bags, globs.
 
@@ -72,6 +73,8 @@ def load_demonstrations(
         paths_or_globs: What the user named; each is expanded by :func:`expand_bag_argument`.
         skill: Skip bags of another skill (None: keep every skill).
         progress: Called after each bag with (done, total), e.g. for a progress line.
+        read: Reads one bag (raising :class:`BagError`): the paper's percepts by default, a skill
+            file's with :func:`ebn_core.skills.bag_source.skill_demonstration_reader`.
 
     Returns:
         The demonstrations read, in argument and name order, and the skipped files with a
@@ -98,7 +101,7 @@ def load_demonstrations(
         if before is not None:
             skipped.append((str(item), before))
             continue
-        demonstration, why = _read(Path(item), skill)
+        demonstration, why = _read(Path(item), skill, read)
         if demonstration is not None:
             demonstrations.append(demonstration)
         else:
@@ -109,12 +112,14 @@ def load_demonstrations(
     return demonstrations, skipped
 
 
-def _read(path: Path, skill: str | None) -> tuple[Demonstration | None, str]:
+def _read(
+    path: Path, skill: str | None, read: Callable[[Path], Demonstration]
+) -> tuple[Demonstration | None, str]:
     """The demonstration of one bag, or None and why it is skipped."""
     if not path.exists():
         return None, "no such file or directory"
     try:
-        demonstration = read_demonstration_bag(path)
+        demonstration = read(path)
     except BagError as error:
         reason = str(error)
         # The bag reader's messages name the file already; the report names it once.

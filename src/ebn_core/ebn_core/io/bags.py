@@ -595,7 +595,16 @@ def read_demonstration_bag(path: str | Path) -> Demonstration:
         BagError: The bag is unreadable, truncated, incomplete, lacks a topic or has a wrong type;
             the message is one line that names the file.
     """
-    bag = read_bag(path)
+    return demonstration_from_messages(read_bag(path))
+
+
+def demonstration_from_messages(bag: BagMessages) -> Demonstration:
+    """The demonstration of a bag already read with :func:`read_bag` (so a caller that needs other
+    topics of the same bag, a skill's sources, reads the file once).
+
+    Raises:
+        BagError: As :func:`read_demonstration_bag`.
+    """
     path = bag.path
     for topic, msgtype in RECORDED_TOPICS.items():
         if topic not in bag.topics:

@@ -93,10 +93,12 @@ class Discretization:
                 return intervals
         return PerceptIntervals(percept, ())
 
-    def bins(self, percepts: npt.NDArray[np.float64]) -> npt.NDArray[np.int64]:
-        """Crisp interval indices of a percept matrix (N, 4) -> (N, 4), columns in protocol order."""
+    def bins(
+        self, percepts: npt.NDArray[np.float64], percept_names: Sequence[str] = PERCEPT_NAMES
+    ) -> npt.NDArray[np.int64]:
+        """Crisp interval indices of a percept matrix (N, P) -> (N, P), columns ``percept_names``."""
         matrix = np.asarray(percepts, dtype=np.float64)
-        columns = [self.for_percept(name).bins(matrix[:, index]) for index, name in enumerate(PERCEPT_NAMES)]
+        columns = [self.for_percept(name).bins(matrix[:, index]) for index, name in enumerate(percept_names)]
         return np.stack(columns, axis=1) if columns else np.zeros((len(matrix), 0), dtype=np.int64)
 
 
@@ -200,17 +202,20 @@ def mdlp_cuts(values: npt.ArrayLike, labels: npt.ArrayLike, *, max_depth: int = 
 
 
 def mdlp_discretization(
-    percepts: npt.NDArray[np.float64], labels: Sequence[str] | npt.NDArray[Any]
+    percepts: npt.NDArray[np.float64],
+    labels: Sequence[str] | npt.NDArray[Any],
+    *,
+    percept_names: Sequence[str] = PERCEPT_NAMES,
 ) -> Discretization:
-    """Fayyad–Irani MDLP on each percept column (protocol order) against the step labels."""
+    """Fayyad–Irani MDLP on each percept column (``percept_names`` order) against the step labels."""
     matrix = np.asarray(percepts, dtype=np.float64)
-    if matrix.ndim != 2 or matrix.shape[1] != len(PERCEPT_NAMES):
-        raise DiscretizationError(f"percepts must have shape (N, {len(PERCEPT_NAMES)}), got {matrix.shape}")
+    if matrix.ndim != 2 or matrix.shape[1] != len(percept_names):
+        raise DiscretizationError(f"percepts must have shape (N, {len(percept_names)}), got {matrix.shape}")
     label_array = np.asarray(labels)
     return Discretization(
         tuple(
             PerceptIntervals(name, mdlp_cuts(matrix[:, index], label_array))
-            for index, name in enumerate(PERCEPT_NAMES)
+            for index, name in enumerate(percept_names)
         ),
         method=MDLP,
     )
@@ -221,7 +226,7 @@ def expert_path() -> Path:
     return Path(str(resources.files("ebn_core") / "data" / "discretization" / "expert.yaml"))
 
 
-def load_discretization(path: str | Path) -> Discretization:
+def load_discretization(path: str | Path, *, percept_names: Sequence[str] = PERCEPT_NAMES) -> Discretization:
     """Read a discretization file (``expert`` names the packaged one).
 
     Format: ``percepts: {<percept>: {cuts: [...], names: [...], overlap: W}}``; percepts not
@@ -239,8 +244,8 @@ def load_discretization(path: str | Path) -> Discretization:
     entries: list[PerceptIntervals] = []
     for percept, entry in document["percepts"].items():
         where = f"{file}: percepts.{percept}"
-        if percept not in PERCEPT_NAMES:
-            raise DiscretizationError(f"{where}: unknown percept; expected one of {', '.join(PERCEPT_NAMES)}")
+        if percept not in percept_names:
+            raise DiscretizationError(f"{where}: unknown percept; expected one of {', '.join(percept_names)}")
         if not isinstance(entry, dict):
             raise DiscretizationError(f"{where}: needs 'cuts' and 'names'")
         try:
@@ -253,7 +258,8 @@ def load_discretization(path: str | Path) -> Discretization:
         if overlap is not None and overlap < 0:
             raise DiscretizationError(f"{where}.overlap: must be >= 0, got {overlap}")
     listed = {entry.percept for entry in entries}
-    ordered = [entry for name in PERCEPT_NAMES for entry in entries if entry.percept == name]
-    ordered += [PerceptIntervals(name, ()) for name in PERCEPT_NAMES if name not in listed]
-    ordered.sort(key=lambda entry: PERCEPT_NAMES.index(entry.percept))
+    order = list(percept_names)
+    ordered = [entry for name in order for entry in entries if entry.percept == name]
+    ordered += [PerceptIntervals(name, ()) for name in order if name not in listed]
+    ordered.sort(key=lambda entry: order.index(entry.percept))
     return Discretization(tuple(ordered), method=EXPERT, source=str(file))

@@ -16,7 +16,7 @@ A percept without cut points yields no proposition: it cannot tell situations ap
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Final
 
@@ -155,6 +155,7 @@ class FuzzyVocabulary:
 
     percepts: tuple[FuzzyPercept, ...]
     overlap: float = DEFAULT_OVERLAP
+    percept_names: tuple[str, ...] = PERCEPT_NAMES  # the columns of the percept matrices it reads
 
     def for_percept(self, percept: str) -> FuzzyPercept | None:
         """The fuzzy intervals of a percept, or ``None`` when it has no cut."""
@@ -178,9 +179,8 @@ class FuzzyVocabulary:
         # The soft edges are centred on the cuts and never cross, so the best-matching interval
         # is the crisp interval of the value (ties on a cut go to the lower one): a binary search
         # instead of evaluating every membership.
-        columns = [
-            fuzzy.intervals.bins(matrix[:, PERCEPT_NAMES.index(fuzzy.percept)]) for fuzzy in self.percepts
-        ]
+        column = {name: index for index, name in enumerate(self.percept_names)}
+        columns = [fuzzy.intervals.bins(matrix[:, column[fuzzy.percept]]) for fuzzy in self.percepts]
         if not columns:
             return np.zeros((len(matrix), 0), dtype=np.int64)
         return np.stack(columns, axis=1).astype(np.int64)
@@ -194,6 +194,8 @@ def fuzzify(
     discretization: Discretization,
     overlap: float = DEFAULT_OVERLAP,
     spans: Mapping[str, tuple[float, float]] | None = None,
+    *,
+    percept_names: Sequence[str] = PERCEPT_NAMES,
 ) -> FuzzyVocabulary:
     """The fuzzy vocabulary of a discretization; percepts without cut points are left out.
 
@@ -201,6 +203,7 @@ def fuzzify(
         discretization: cut points (and names) per percept.
         overlap: the relative soft-edge width in [0, 1] (0: crisp).
         spans: per percept, the (min, max) of the data, to size the outer soft edges.
+        percept_names: the columns of the percept matrices the vocabulary reads (a skill's).
     """
     spans = spans or {}
     fuzzies = []
@@ -212,4 +215,4 @@ def fuzzify(
     duplicates = sorted({name for name in names if names.count(name) > 1})
     if duplicates:
         raise FuzzyError(f"interval names must be unique across percepts; repeated: {', '.join(duplicates)}")
-    return FuzzyVocabulary(tuple(fuzzies), overlap)
+    return FuzzyVocabulary(tuple(fuzzies), overlap, tuple(percept_names))

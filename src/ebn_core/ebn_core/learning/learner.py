@@ -57,6 +57,7 @@ from ebn_core.learning.tree import (
     LearnedTree,
     fit_tree,
 )
+from ebn_core.skills.model import Skill
 from ebn_core.worlds.actions import TURN_LEFT, TURN_RIGHT, WALK, Command
 from ebn_core.worlds.demonstration import Demonstration
 from ebn_core.worlds.protocol import PERCEPT_NAMES
@@ -112,9 +113,17 @@ class _Pairs:
     last_rows: npt.NDArray[np.int64]  # last row of each step's demonstration
     pair_steps: npt.NDArray[np.int64]  # index into steps of each pair (P,)
     pair_actions: npt.NDArray[np.str_]
+    percept_names: tuple[str, ...] = PERCEPT_NAMES  # the columns of ``percepts``
 
 
 def _pairs(demonstrations: Sequence[Demonstration]) -> _Pairs:
+    names = demonstrations[0].percept_names if demonstrations else PERCEPT_NAMES
+    for demonstration in demonstrations:
+        if demonstration.percept_names != names:
+            raise LearnError(
+                f"demonstrations perceive different percepts: {', '.join(names)} and "
+                f"{', '.join(demonstration.percept_names)}"
+            )
     # Commands are coded once per distinct command (a handful), then everything is array work:
     # a million steps take well under a second.
     code_of: dict[Command, int] = {}
@@ -154,7 +163,7 @@ def _pairs(demonstrations: Sequence[Demonstration]) -> _Pairs:
     percepts = (
         np.concatenate([np.asarray(d.percepts, dtype=np.float64) for d in demonstrations])
         if demonstrations
-        else np.zeros((0, len(PERCEPT_NAMES)))
+        else np.zeros((0, len(names)))
     )
     return _Pairs(
         percepts,
@@ -166,6 +175,7 @@ def _pairs(demonstrations: Sequence[Demonstration]) -> _Pairs:
         last_rows.astype(np.int64),
         pair_steps.astype(np.int64),
         pair_actions.astype(str),
+        tuple(names),
     )
 
 
@@ -197,6 +207,8 @@ class Learner:
         leaf_sizes: candidate minimal leaf sizes for the tree's cross-validation.
         folds: the number of cross-validation folds (grouped by demonstration).
         parameters: Pi of the learned network (the paper's values by default).
+        skill: the skill file the demonstrations were read with (None: the paper's world); the
+            network records it, reads its percepts and takes its actions.
     """
 
     def __init__(
@@ -213,6 +225,7 @@ class Learner:
         leaf_sizes: Sequence[int] = DEFAULT_LEAF_SIZES,
         folds: int = DEFAULT_FOLDS,
         parameters: Parameters | None = None,
+        skill: Skill | None = None,
     ) -> None:
         if method not in METHODS:
             raise LearnError(f"method must be one of {', '.join(METHODS)}, not {method!r}")
@@ -232,6 +245,16 @@ class Learner:
         self.leaf_sizes = tuple(leaf_sizes)
         self.folds = folds
         self.parameters = parameters or Parameters()  # the paper's values (section 4)
+        self.skill = skill
+        if skill is not None:
+            # demonstrations hold commands of the paper's robot (walk and turns), so a skill's actions
+            # must be among them until commands of any skill are recorded
+            other = [name for name in skill.action_names if name not in (WALK, TURN_LEFT, TURN_RIGHT)]
+            if other:
+                raise LearnError(
+                    f"{skill.source}: actions {', '.join(other)}: the learner takes walk, turn_left and "
+                    "turn_right only"
+                )
 
     def fit(self, demonstrations: Sequence[Demonstration]) -> LearnResult:
         """Learn the network (and, with ``method="tree"``, the tree behaviour) from demonstrations.
@@ -268,9 +291,13 @@ class Learner:
         if isinstance(self.discretization, Discretization):
             found = self.discretization
         elif str(self.discretization) == MDLP:
-            found = mdlp_discretization(pairs.percepts[pairs.step_rows], np.asarray(pairs.step_labels))
+            found = mdlp_discretization(
+                pairs.percepts[pairs.step_rows],
+                np.asarray(pairs.step_labels),
+                percept_names=pairs.percept_names,
+            )
         else:
-            found = load_discretization(self.discretization)
+            found = load_discretization(self.discretization, percept_names=pairs.percept_names)
         # Only the percepts the goals file says the skill depends on are split.
         kept = tuple(
             entry if entry.percept in self.goals.percepts else PerceptIntervals(entry.percept, ())
@@ -285,9 +312,9 @@ class Learner:
         step_percepts = pairs.percepts[pairs.step_rows]
         spans = {
             name: (float(np.nanmin(step_percepts[:, index])), float(np.nanmax(step_percepts[:, index])))
-            for index, name in enumerate(PERCEPT_NAMES)
+            for index, name in enumerate(pairs.percept_names)
         }
-        vocabulary = fuzzify(discretization, self.overlap, spans)
+        vocabulary = fuzzify(discretization, self.overlap, spans, percept_names=pairs.percept_names)
         return vocabulary, vocabulary.state(pairs.percepts)
 
     def _module_specs(
@@ -381,7 +408,7 @@ class Learner:
         ordered = sorted(
             used.values(),
             key=lambda p: (
-                PERCEPT_NAMES.index(p.membership.percept) if p.membership else 99,
+                vocabulary.percept_names.index(p.membership.percept) if p.membership else 99,
                 p.membership.b if p.membership else 0.0,
                 p.membership.c if p.membership else 0.0,
             ),
@@ -404,7 +431,7 @@ class Learner:
 
         Returns the modules and the number of pairs behind each (its support), by module name.
         """
-        truth = TruthFunction(propositions)(pairs.percepts)
+        truth = TruthFunction(propositions, pairs.percept_names)(pairs.percepts)
         found = transitions(truth, pairs.step_rows, pairs.last_rows, self.effect_threshold)
         names = [proposition.name for proposition in propositions]
         pair_states = states[pairs.step_rows][pairs.pair_steps]
@@ -461,7 +488,15 @@ class Learner:
     ) -> Network:
         """Stage 6b: the network: the goals file's goals, the resources, the parameters Pi."""
         resources, _ = resources_for(self.resources)
-        return Network(propositions, self.goals.goals, tuple(modules), resources, self.parameters, source)
+        network = Network(propositions, self.goals.goals, tuple(modules), resources, self.parameters, source)
+        if self.skill is None:
+            return network
+        return replace(
+            network,
+            percept_names=self.skill.percept_names,
+            action_names=self.skill.action_names,
+            skill=dict(self.skill.document),
+        )
 
 
 class _StageClock:
@@ -492,6 +527,7 @@ def _learned_tree(
         tuple(fuzzy.intervals for fuzzy in vocabulary.percepts),
         tuple(trees),
         {key: value for key, value in source.items() if key not in _NOT_TREE_SOURCE},
+        vocabulary.percept_names,
     )
 
 
@@ -522,7 +558,9 @@ def _stats(
             }
             for fuzzy in vocabulary.percepts
         },
-        "unsplit_percepts": [name for name in PERCEPT_NAMES if vocabulary.for_percept(name) is None],
+        "unsplit_percepts": [
+            name for name in vocabulary.percept_names if vocabulary.for_percept(name) is None
+        ],
         "network_propositions": len(network.propositions),
         "modules": len(network.modules),
         "modules_by_action": dict(sorted(by_action.items())),

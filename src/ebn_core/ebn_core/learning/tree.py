@@ -417,9 +417,16 @@ class LearnedTree:
     intervals: tuple[PerceptIntervals, ...]
     trees: tuple[FittedTree, ...]
     source: dict[str, Any] = field(default_factory=dict)
+    percept_names: tuple[str, ...] = PERCEPT_NAMES  # the columns of the percept vectors it reads
 
     def to_json(self) -> dict[str, Any]:
         """The readable document saved by :func:`save_tree`."""
+        document = self._document()
+        if self.percept_names != PERCEPT_NAMES:  # a skill's; the paper's tree files stay as they were
+            document["percept_names"] = list(self.percept_names)
+        return document
+
+    def _document(self) -> dict[str, Any]:
         return {
             "format": TREE_FORMAT,
             "version": TREE_VERSION,
@@ -453,7 +460,7 @@ class TreePolicy:
 
     def __init__(self, tree: LearnedTree | str | Path) -> None:
         self.tree = tree if isinstance(tree, LearnedTree) else load_tree(tree)
-        self._columns = [PERCEPT_NAMES.index(entry.percept) for entry in self.tree.intervals]
+        self._columns = [self.tree.percept_names.index(entry.percept) for entry in self.tree.intervals]
         self._cuts = [np.asarray(entry.cuts, dtype=np.float64) for entry in self.tree.intervals]
 
     def reset(self, situation: Situation | None = None) -> None:
@@ -510,8 +517,9 @@ def load_tree(path: str | Path) -> LearnedTree:
         )
     except (KeyError, TypeError, ValueError) as error:
         raise TreeError(f"{file}: percepts: {error}") from error
+    percept_names = tuple(str(name) for name in document.get("percept_names", PERCEPT_NAMES))
     for entry in intervals:
-        if entry.percept not in PERCEPT_NAMES:
+        if entry.percept not in percept_names:
             raise TreeError(f"{file}: percepts: unknown percept {entry.percept!r}")
     names = [entry.percept for entry in intervals]
     trees = []
@@ -533,4 +541,4 @@ def load_tree(path: str | Path) -> LearnedTree:
         )
     if not trees:
         raise TreeError(f"{file}: trees: needs at least one tree")
-    return LearnedTree(intervals, tuple(trees), dict(document.get("source", {})))
+    return LearnedTree(intervals, tuple(trees), dict(document.get("source", {})), percept_names)

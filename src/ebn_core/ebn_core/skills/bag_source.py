@@ -10,69 +10,59 @@ what each percept reads.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Iterator
-from dataclasses import dataclass, field
+from collections.abc import Callable, Iterable, Iterator, Mapping
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-from ebn_core.io.bags import typestore
+from ebn_core.io.bags import BagError, BagMessages, demonstration_from_messages, read_bag, typestore
 from ebn_core.skills.extractors import frame_of, stamp_of
 from ebn_core.skills.model import EXACT, Skill, SkillError
 from ebn_core.skills.steps import PerceptReader, exact_steps, latest_steps
+from ebn_core.worlds.demonstration import Demonstration
 
 JOY_TYPE = "sensor_msgs/msg/Joy"
 
 
-def _open(path: Path) -> Any:
-    from rosbags.rosbag2 import Reader
-
-    if not path.exists():
-        raise SkillError(f"{path}: no such bag")
-    if path.is_dir() and not (path / "metadata.yaml").exists():
-        raise SkillError(f"{path}: not a rosbag2 bag (no metadata.yaml)")
-    return Reader(path)
+def _read(path: Path) -> BagMessages:
+    try:
+        return read_bag(path)
+    except BagError as error:
+        raise SkillError(str(error)) from None
 
 
 def bag_topics(path: str | Path) -> dict[str, str]:
     """Topic -> message type of every connection of a bag."""
-    path = Path(path)
-    try:
-        with _open(path) as reader:
-            return {c.topic: c.msgtype for c in reader.connections}
-    except SkillError:
-        raise
-    except Exception as error:
-        raise SkillError(f"{path}: unreadable bag ({' '.join(str(error).split())})") from None
+    return dict(_read(Path(path)).topics)
 
 
-def bag_messages(path: str | Path, topics: dict[str, str]) -> Iterator[tuple[str, int, Any]]:
-    """(topic, log time ns, deserialized message) of the given topics, in log-time order.
+def messages_of(bag: BagMessages, topics: Mapping[str, str]) -> Iterator[tuple[str, int, Any]]:
+    """(topic, log time ns, deserialized message) of the given topics of a read bag, in time order.
 
     Raises:
-        SkillError: The bag is unreadable, or a topic's type differs from the one given.
+        SkillError: A topic's type differs from the one given, or a message does not decode.
     """
-    path = Path(path)
     store = typestore()
-    try:
-        with _open(path) as reader:
-            present = {c.topic: c.msgtype for c in reader.connections}
-            for topic, message_type in topics.items():
-                if topic in present and present[topic] != message_type:
-                    raise SkillError(
-                        f"{path}: topic {topic} has type {present[topic]}, the skill reads {message_type}"
-                    )
-            wanted = [c for c in reader.connections if c.topic in topics]
-            for connection, timestamp, raw in reader.messages(connections=wanted):
-                yield connection.topic, timestamp, store.deserialize_cdr(raw, connection.msgtype)
-    except SkillError:
-        raise
-    except Exception as error:
-        raise SkillError(
-            f"{path}: unreadable bag ({' '.join(str(error).split()) or type(error).__name__})"
-        ) from None
+    for topic, message_type in topics.items():
+        if topic in bag.topics and bag.topics[topic] != message_type:
+            raise SkillError(
+                f"{bag.path}: topic {topic} has type {bag.topics[topic]}, the skill reads {message_type}"
+            )
+    for topic, log_time, data in bag.messages:
+        if topic in topics:
+            try:
+                message = store.deserialize_cdr(data, topics[topic])
+            except Exception as error:  # rosbags' decoder: the bag's bytes, not the program
+                raise SkillError(f"{bag.path}: a {topic} message does not decode ({error})") from None
+            yield topic, log_time, message
+
+
+def bag_messages(path: str | Path, topics: Mapping[str, str]) -> Iterator[tuple[str, int, Any]]:
+    """(topic, log time ns, deserialized message) of the given topics of a bag, in log-time order."""
+    return messages_of(_read(Path(path)), topics)
 
 
 def write_bag(path: str | Path, messages: Iterable[tuple[str, str, int, Any]]) -> Path:
@@ -103,12 +93,16 @@ def bag_steps(skill: Skill, path: str | Path) -> tuple[list[int], npt.NDArray[np
     Raises:
         SkillError: A source topic is missing or has another type, or a frame differs.
     """
-    present = bag_topics(path)
+    return steps_of(skill, _read(Path(path)))
+
+
+def steps_of(skill: Skill, bag: BagMessages) -> tuple[list[int], npt.NDArray[np.float64]]:
+    """:func:`bag_steps` of a bag already read."""
     for topic in skill.topics:
-        if topic not in present:
-            raise SkillError(f"{path}: no topic {topic} (the skill {skill.name} reads it)")
+        if topic not in bag.topics:
+            raise SkillError(f"{bag.path}: no topic {topic} (the skill {skill.name} reads it)")
     reader = PerceptReader(skill)
-    messages = bag_messages(path, skill.topics)
+    messages = messages_of(bag, skill.topics)
     if skill.step.match == EXACT:
         steps = exact_steps(reader, ((topic, message) for topic, _, message in messages))
     else:
@@ -117,6 +111,36 @@ def bag_steps(skill: Skill, path: str | Path) -> tuple[list[int], npt.NDArray[np
         len(steps), len(reader.names)
     )
     return [stamp for stamp, _ in steps], matrix
+
+
+def skill_demonstration_reader(skill: Skill) -> Callable[[Path], Demonstration]:
+    """A bag reader for :func:`ebn_core.io.bag_folders.load_demonstrations` that takes the percepts
+    from the recorded messages through ``skill``'s extractors (the file is read once).
+
+    The bag must hold a demonstration (episode, commands, poses); its percepts are replaced by
+    the skill's, row by row. A bag whose skill sources give another number of steps, or a percept
+    missing in a step (no absent value), raises :class:`BagError` naming the file.
+    """
+
+    def read(path: Path) -> Demonstration:
+        bag = read_bag(path)
+        demonstration = demonstration_from_messages(bag)
+        try:
+            _, percepts = steps_of(skill, bag)
+        except SkillError as error:
+            raise BagError(str(error)) from None
+        if percepts.shape[0] != demonstration.percepts.shape[0]:
+            raise BagError(
+                f"{path}: the skill {skill.name} reads {percepts.shape[0]} steps, the demonstration has "
+                f"{demonstration.percepts.shape[0]}"
+            )
+        missing = np.isnan(percepts).any(axis=0).tolist()
+        lacking = [name for k, name in enumerate(skill.percept_names) if missing[k]]
+        if lacking:
+            raise BagError(f"{path}: percept {lacking[0]} is missing in some steps (and has no absent value)")
+        return replace(demonstration, percepts=percepts, percept_names=skill.percept_names)
+
+    return read
 
 
 @dataclass
