@@ -134,8 +134,7 @@ def skill_demonstration_reader(skill: Skill) -> Callable[[Path], Demonstration]:
                 f"{path}: the skill {skill.name} reads {percepts.shape[0]} steps, the demonstration has "
                 f"{demonstration.percepts.shape[0]}"
             )
-        missing = np.isnan(percepts).any(axis=0).tolist()
-        lacking = [name for k, name in enumerate(skill.percept_names) if missing[k]]
+        lacking = [name for k, name in enumerate(skill.percept_names) if np.isnan(percepts[:, k]).any()]
         if lacking:
             raise BagError(f"{path}: percept {lacking[0]} is missing in some steps (and has no absent value)")
         return replace(demonstration, percepts=percepts, percept_names=skill.percept_names)
