@@ -169,3 +169,14 @@ def test_a_mutated_skill_file_loads_or_fails_in_one_line_naming_the_file(text: s
 @given(st.text(max_size=200))
 def test_arbitrary_text_loads_or_fails_in_one_line(text: str) -> None:
     _check(text)
+
+
+def test_an_integer_too_large_for_a_float_fails_in_one_line_wherever_a_number_goes() -> None:
+    # Found by the fuzzer: math.isfinite(10**400) raises OverflowError instead of saying no.
+    for base in BASES:
+        for path in _paths(base):
+            value = _get(base, path)
+            if isinstance(value, int | float) and not isinstance(value, bool):
+                document = copy.deepcopy(base)
+                _get(document, path[:-1])[path[-1]] = 10**400
+                _check(yaml.dump(document, Dumper=_DUMPER))

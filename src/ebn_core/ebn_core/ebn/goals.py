@@ -81,7 +81,10 @@ def resolve_goals_path(name_or_path: str | Path) -> Path:
 def _number(value: Any, where: str) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise GoalsError(f"{where}: must be a number, got {value!r}")
-    return float(value)
+    try:
+        return float(value)
+    except OverflowError:  # an integer beyond any float
+        raise GoalsError(f"{where}: must be a number, got an integer too large for a float") from None
 
 
 def _membership(name: str, entry: Any, where: str, percept_names: tuple[str, ...]) -> Trapezoid:

@@ -385,7 +385,12 @@ def _check_parameters(spec: ExtractorSpec, parameters: Mapping[str, Any]) -> Non
 
 
 def _finite(value: Any) -> bool:
-    return not isinstance(value, bool) and isinstance(value, int | float) and math.isfinite(value)
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return False
+    try:
+        return math.isfinite(value)
+    except OverflowError:  # an integer beyond any float (a fuzzed or mistyped file)
+        return False
 
 
 def build_extractor(message_type: str, name: str, units: str, parameters: Mapping[str, Any]) -> Extract:

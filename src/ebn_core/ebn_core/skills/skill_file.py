@@ -133,7 +133,7 @@ class _Reader:
         return text
 
     def number(self, value: object, where: str, *, positive: bool = False) -> float:
-        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        if isinstance(value, bool) or not isinstance(value, int | float) or not _finite(value):
             raise self.fail(where, f"must be a finite number, got {_short(value)}")
         if positive and value <= 0:
             raise self.fail(where, f"must be > 0, got {_short(value)}")
@@ -346,6 +346,13 @@ def _read_goals(reader: _Reader, value: object, names: tuple[str, ...], base: Pa
         if isinstance(value, str):
             message = f"{reader.origin}: goals: {message}"
         raise SkillError(_one_line(message)) from None
+
+
+def _finite(value: int | float) -> bool:
+    try:
+        return math.isfinite(value)
+    except OverflowError:  # an integer beyond any float (a fuzzed or mistyped file)
+        return False
 
 
 def skill_from_dict(document: object, origin: str = "<skill>", *, base: Path | None = None) -> Skill:
