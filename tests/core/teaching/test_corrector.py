@@ -50,3 +50,10 @@ def test_no_progress_toward_the_ball_makes_it_take_over() -> None:
 def test_steady_progress_never_triggers_it() -> None:
     watcher = corrector(stall_steps=5)
     assert all(watcher.step(percepts(3000 - 100 * k, 0.0), WALK) is None for k in range(25))
+
+
+def test_it_hands_back_after_max_hold_steps_even_if_the_trouble_lasts() -> None:
+    watcher = corrector(hold_steps=2, max_hold_steps=4)
+    trapped = percepts(2000, 120.0, gap=200, obstacle_bearing=10)  # never settles
+    held = [watcher.step(trapped, WALK) is not None for _ in range(6)]
+    assert held[:4] == [True] * 4 and held[4] is False

@@ -46,7 +46,7 @@ import numpy as np
 
 from ebn_core.analysis.statistics import mcnemar_mid_p, paired_discordance, wilson_interval
 from ebn_core.ebn.network import Network
-from ebn_core.learning.corrections import correction_record, fold_corrections
+from ebn_core.learning.corrections import DEFAULT_CORRECTION_WEIGHT, correction_record, fold_corrections
 from ebn_core.teaching.arbitration import JOYSTICK, NAVIGATION, TwistMux
 from ebn_core.teaching.corrector import CorrectionRule, ScriptedCorrector
 from ebn_core.worlds.actions import IDLE, Command
@@ -75,7 +75,7 @@ class StudySettings:
     base_avoid: int = 5
     tests: int = 100
     obstacles: int = 10
-    weight: int = 2
+    weight: int = DEFAULT_CORRECTION_WEIGHT
     rule: CorrectionRule = field(default_factory=CorrectionRule)
 
 

@@ -27,7 +27,7 @@ from ebn_core.worlds.demonstration import Demonstration
 KIND_KEY: Final = "kind"
 CORRECTION: Final = "correction"
 CORRECTED_STEPS_KEY: Final = "corrected_steps"
-DEFAULT_CORRECTION_WEIGHT: Final = 2
+DEFAULT_CORRECTION_WEIGHT: Final = 1  # measured: 2 did worse in `ebn corrections` (README)
 
 
 class CorrectionError(ValueError):

@@ -10,8 +10,12 @@ It stands in for a person watching the robot with a thumb on the deadman (HG-DAg
 Then it holds the deadman, driving with the scripted teacher (its rules and its human-like errors,
 seeded), for at least :attr:`CorrectionRule.hold_steps` steps and until the trouble is over: no
 obstacle in the teacher's avoidance zone and the ball within the teacher's heading tolerance;
-then it lets go and the network drives again. Each step it reports whether it holds the deadman
-and its command; the arbitration (:class:`~ebn_core.teaching.arbitration.TwistMux`) decides.
+then it lets go and the network drives again. It hands back after
+:attr:`CorrectionRule.max_hold_steps` at the latest, as a person does who has shown the way out:
+the scripted teacher itself dithers among experiment 3's obstacles (19.9 % success alone), and a
+corrector that waited for it to settle would record whole episodes of its dithering. Each step it
+reports whether it holds the deadman and its command; the arbitration
+(:class:`~ebn_core.teaching.arbitration.TwistMux`) decides.
 """
 
 from __future__ import annotations
@@ -38,10 +42,13 @@ class CorrectionRule:
     stall_steps: int = 25
     stall_progress_mm: float = 200.0
     hold_steps: int = 6
+    max_hold_steps: int = 20
 
     def __post_init__(self) -> None:
         if self.stall_steps < 1 or self.hold_steps < 1:
             raise ValueError("stall_steps and hold_steps must be >= 1")
+        if self.max_hold_steps < self.hold_steps:
+            raise ValueError("max_hold_steps must be >= hold_steps")
 
 
 class ScriptedCorrector:
@@ -95,7 +102,10 @@ class ScriptedCorrector:
         self._distances.append(float(percepts[0]))
         if not self.holding and trouble is not None:
             self.holding, self.reason, self._held_for = True, trouble, 0
-        elif self.holding and self._held_for >= self.rule.hold_steps and self._settled(percepts):
+        elif self.holding and (
+            self._held_for >= self.rule.max_hold_steps
+            or (self._held_for >= self.rule.hold_steps and self._settled(percepts))
+        ):
             self.holding = False
             self._distances.clear()  # judge the network afresh after handing back
         if not self.holding:
