@@ -1,6 +1,6 @@
 """``ebn record``: the scripted teacher's demonstrations as rosbag2 bags, without ROS.
 
-    ebn record --experiment exp1 --n 360 --seed 1 --out bags/exp1/
+    ebn record --experiment exp1 --n 360 --seed 1          # -> bags/go_to_ball/, where teach records too
 
 Demonstration i is the teacher seeded with ``teacher_seed(seed, i)`` on training situation i, one
 bag directory per demonstration, named after the situation and the teacher seed. A name that is
@@ -43,7 +43,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="generator seed of the training situations (default: the protocol's fixed seed)",
     )
-    parser.add_argument("--out", type=Path, default=None, help="output directory (bags/EXPERIMENT/)")
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="output directory (default bags/SKILL/: bags/go_to_ball/ for exp1, where teach records)",
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress line")
 
 
@@ -68,7 +73,10 @@ def run(args: argparse.Namespace) -> int:
     if total < 1:
         print(f"ebn record: --n must be at least 1, not {total}", file=sys.stderr)
         return 1
-    out: Path = args.out if args.out is not None else Path("bags") / args.experiment
+    from ebn_core.worlds.scenarios import SKILL_OF
+
+    # bags/<skill>/, where the teach node records (bag_dir/<skill>/): one place for a skill's bags
+    out: Path = args.out if args.out is not None else Path("bags") / SKILL_OF[args.experiment]
     if out.exists() and not out.is_dir():
         print(f"ebn record: --out {out} is a file, not a directory", file=sys.stderr)
         return 1
