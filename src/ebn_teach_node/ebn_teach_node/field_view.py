@@ -1,5 +1,8 @@
 """The teleop window's picture of the field (pygame, no rclpy): robot, heading, ball, goal radius,
-obstacles and the current action, drawn top-down in world coordinates (x right, y up, mm).
+obstacles and the current action, drawn top-down in world coordinates (x right, y up, mm), and the
+teaching session's state (a coloured square in the top right corner: yellow waiting, red
+recording, green finished; its two lines of text: demonstration k of n, the counts, the last one's
+outcome) and the keys.
 
 Kept apart from the node so a test can draw a known state on an off-screen surface and check its
 pixels.
@@ -29,6 +32,12 @@ BALL: Final = (250, 140, 20)
 GOAL_RADIUS: Final = (250, 220, 90)
 OBSTACLE: Final = (200, 40, 40)
 TEXT: Final = (250, 250, 250)
+PHASE_COLOURS: Final = {"waiting": (240, 200, 40), "recording": (220, 30, 30), "finished": (60, 200, 90)}
+PHASE_SQUARE: Final = 18  # pixels, in the top right corner
+KEY_LINES: Final = (
+    "drive: i walk, j / l turn, u / o walk+turn (2 resources), k stop",
+    "session: Enter start, e end, Backspace discard last, r re-record",
+)
 _MINIMUM_SPAN_MM: Final = 5000.0
 _MARGIN_MM: Final = 600.0
 
@@ -42,6 +51,8 @@ class FieldState:
     obstacles: list[tuple[float, float]] = field(default_factory=list)
     action: str = "none"
     info: str = ""
+    phase: str = ""  # the teaching session's phase ("" when no session runs)
+    session: list[str] = field(default_factory=list)  # its lines of text
 
 
 def base_link_to_world(
@@ -114,7 +125,13 @@ class FieldView:
         self._draw_text(surface, f"action: {state.action}", (8, 8))
         if state.info:
             self._draw_text(surface, state.info, (8, 30))
-        self._draw_text(surface, "keys: u i o / j k l / m , .  (k: stop)", (8, self.size[1] - 24))
+        for row, line in enumerate(state.session):
+            self._draw_text(surface, line, (8, 52 + 22 * row))
+        if state.phase in PHASE_COLOURS:
+            corner = pygame.Rect(self.size[0] - PHASE_SQUARE - 6, 6, PHASE_SQUARE, PHASE_SQUARE)
+            pygame.draw.rect(surface, PHASE_COLOURS[state.phase], corner)
+        for row, line in enumerate(reversed(KEY_LINES)):
+            self._draw_text(surface, line, (8, self.size[1] - 24 - 20 * row))
 
     def _draw_grid(self, surface: pygame.Surface) -> None:
         # One line per metre, so a person can judge distances.

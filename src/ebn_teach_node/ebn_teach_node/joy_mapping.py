@@ -10,7 +10,9 @@ one action, the axis pushed further wins; with two, walk and a turn combine.
 
 The keyboard follows teleop_twist_keyboard's layout (u i o / j k l / m , .). The robot cannot walk
 backwards, so the bottom row keeps only its rotation: ``m`` turns right, ``.`` turns left, ``,``
-stops, like ``k``.
+stops, like ``k``. The teaching session's buttons have keys too (:data:`SESSION_KEYS`: Enter
+start, ``e`` end, Backspace discard, ``r`` re-record); the window presses the session button of a
+held key in the Joy it publishes, as a gamepad would.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Final
 
+from ebn_core.teaching.session import DISCARD, END, RERECORD, START, SessionButtons
 from ebn_core.worlds.actions import IDLE, Command
 
 # teleop_twist_keyboard's moveBindings as (forward, turn); backward motion dropped (see above).
@@ -33,6 +36,20 @@ KEY_BINDINGS: Final[dict[str, tuple[int, int]]] = {
     ",": (0, 0),
     ".": (0, 1),
 }
+
+
+# key name (pygame.key.name) -> session button
+SESSION_KEYS: Final[dict[str, str]] = {"return": START, "e": END, "backspace": DISCARD, "r": RERECORD}
+
+
+def press_session_buttons(buttons: list[int], held: Sequence[str], session: SessionButtons) -> list[int]:
+    """``buttons`` with the session buttons of the held session keys pressed (the list grows as needed)."""
+    indices = session.indices()
+    pressed = [indices[SESSION_KEYS[key]] for key in held if key in SESSION_KEYS]
+    out = list(buttons) + [0] * max(0, max(indices.values()) + 1 - len(buttons))
+    for index in pressed:
+        out[index] = 1
+    return out
 
 
 @dataclass(frozen=True)

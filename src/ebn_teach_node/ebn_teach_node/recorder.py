@@ -8,6 +8,13 @@ step before the last has its /cmd_vel (the last step, the end state, has none). 
 episode whose start has not arrived yet wait in memory; messages of an episode already closed and
 repeated sends of a step are dropped, so every bag holds each step exactly once.
 
+A teaching session (:mod:`ebn_core.teaching.session`) decides what becomes of each demonstration:
+:meth:`DemonstrationRecorder.set_apart` moves a finished bag (or closes the open one and moves it)
+into ``<skill>/discarded/`` or ``<skill>/interrupted/``, where ``ebn learn`` never reads from a
+folder, so nothing the person threw away is lost or learned from; :meth:`DemonstrationRecorder.drop`
+forgets a situation that was set up but never started (its bag holds no step that was acted on);
+:meth:`DemonstrationRecorder.mark` adds a custom_data entry to the open bag (a correction's steps).
+
 ``close()`` (SIGINT, SIGTERM, the node's end) closes the open bag, so it is a valid rosbag2 bag;
 without its end of episode the bag reader rejects it as incomplete, so the learner skips it with a
 message. Killed with SIGKILL, the recorder loses only the open bag: every finished one was closed.
@@ -24,7 +31,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Final
 
-from ebn_core.io.bags import SCRIPTED_TEACHER, BagError, DemonstrationBagWriter, fresh_bag_path
+from ebn_core.io.bags import (
+    METADATA_PREFIX,
+    SCRIPTED_TEACHER,
+    BagError,
+    DemonstrationBagWriter,
+    fresh_bag_path,
+)
 from ebn_core.io.wire import (
     BALL_TOPIC,
     CMD_VEL_TOPIC,
@@ -87,6 +100,8 @@ class DemonstrationRecorder:
         self.resources = resources
         self.log = log
         self.finished: list[Path] = []
+        self.set_apart_bags: list[Path] = []
+        self.bags: dict[int, Path] = {}  # episode -> its bag (open or finished)
         self.failed: str | None = None
         self._open: _Open | None = None
         self._closed_episodes: set[int] = set()
@@ -125,6 +140,7 @@ class DemonstrationRecorder:
             self._fail(f"cannot create a bag under {self.directory}: {error}")
             return
         self._open = _Open(episode=episode, writer=writer)
+        self.bags[episode] = writer.path
         self._write(EPISODE_TOPIC, raw, episode_start_ns(episode))
         for topic, payload, stamp in self._waiting.pop(episode, []):
             self.message(topic, payload, stamp)
@@ -198,6 +214,45 @@ class DemonstrationRecorder:
             return
         self.log(f"{current.writer.path}: closed before its episode ended (the learner will skip it)")
         self._close_open()
+
+    def mark(self, episode: int, key: str, value: str) -> None:
+        """Add ``metadata.<key>: value`` to the custom_data of the open bag of ``episode``."""
+        current = self._open
+        if current is not None and current.episode == episode:
+            current.writer.set_custom_data(METADATA_PREFIX + key, value)
+
+    def set_apart(self, episode: int, folder: str, reason: str) -> Path | None:
+        """Move the bag of ``episode`` into ``<skill>/<folder>/`` (closing it first if open).
+
+        Returns where it went, or None when the episode has no bag (nothing was recorded).
+        """
+        current = self._open
+        if current is not None and current.episode == episode:
+            current.writer.set_custom_data(METADATA_PREFIX + "set_apart", reason)
+            self._close_open()
+        path = self.bags.pop(episode, None)
+        if path is None or not path.exists():
+            return None
+        target_folder = path.parent / folder
+        try:
+            target_folder.mkdir(parents=True, exist_ok=True)
+            target = fresh_bag_path(target_folder, path.name)
+            path.rename(target)
+        except OSError as error:
+            self.log(f"{path}: cannot move it to {target_folder}/: {error}; it stays where it is")
+            return None
+        if path in self.finished:
+            self.finished.remove(path)
+        self.set_apart_bags.append(target)
+        self.log(f"{folder} {target} ({reason})")
+        return target
+
+    def drop(self, episode: int) -> None:
+        """Forget a situation that was set up but never started: its open bag is removed."""
+        current = self._open
+        if current is not None and current.episode == episode and current.end_raw is None:
+            self.bags.pop(episode, None)
+            self._abandon(current, "the situation was never started")
 
     def _missing_commands(self, current: _Open) -> list[int]:
         assert current.final_stamp is not None
