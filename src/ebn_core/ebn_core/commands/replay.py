@@ -8,9 +8,11 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 from ebn_core.analysis.replay import DEFAULT_TOP_MODULES
+from ebn_core.worlds.demonstration import Demonstration
 
 EXIT_SKIPPED = 3
 
@@ -41,13 +43,26 @@ def run(args: argparse.Namespace) -> int:
     from ebn_core.analysis.replay import plot_replay, replay
     from ebn_core.ebn.network_file import NetworkFileError, load_network
     from ebn_core.io.bag_folders import load_demonstrations
+    from ebn_core.io.bags import read_demonstration_bag
+    from ebn_core.skills.bag_source import skill_demonstration_reader
+    from ebn_core.skills.model import SkillError
+    from ebn_core.skills.skill_file import skill_from_dict
 
     try:
         network = load_network(args.network)
     except NetworkFileError as error:
         print(f"ebn replay: {error}", file=sys.stderr)
         return 1
-    demonstrations, skipped = load_demonstrations(args.bags)
+    read: Callable[[Path], Demonstration] = read_demonstration_bag
+    if network.skill is not None:
+        # the network reads its skill's percepts: take them from the recorded messages the same way
+        try:
+            skill = skill_from_dict(network.skill, f"{args.network}: skill")
+        except SkillError as error:
+            print(f"ebn replay: {error}", file=sys.stderr)
+            return 1
+        read = skill_demonstration_reader(skill)
+    demonstrations, skipped = load_demonstrations(args.bags, read=read)
     for path, reason in skipped:
         print(f"ebn replay: skipped {path}: {reason}", file=sys.stderr)
     if not demonstrations:

@@ -15,6 +15,7 @@ from collections.abc import Iterable
 from ebn_core.ebn.links import LINK_KINDS, build_links
 from ebn_core.ebn.network import GLOBAL_RESOURCE, Literal, Network, Parameters
 from ebn_core.ebn.network_file import NetworkFileError, load_network
+from ebn_core.worlds.protocol import PERCEPT_NAMES
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -44,6 +45,11 @@ def summary(network: Network, title: str = "network", *, links: bool = False) ->
     ]
     if network.source:
         lines.append("source: " + ", ".join(f"{key}={value}" for key, value in network.source.items()))
+    if network.skill is not None:
+        lines.append(f"skill: {network.skill.get('name', '?')} (recorded in the file)")
+    if network.skill is not None or network.percept_names != PERCEPT_NAMES:
+        lines.append("percepts: " + ", ".join(network.percept_names))
+        lines.append("actions: " + ", ".join(network.action_names))
 
     lines += ["", "Propositions"]
     for proposition in network.propositions:

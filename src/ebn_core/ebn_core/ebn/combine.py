@@ -112,6 +112,9 @@ def combine_networks(
             "combined": [dict(first.source), dict(second.source)],
             "importance": {goal.name: goal.importance for goal in goals},
         },
+        # the union of both skills' percepts and actions (the paper's two skills share all of them)
+        (*first.percept_names, *(n for n in second.percept_names if n not in first.percept_names)),
+        (*first.action_names, *(n for n in second.action_names if n not in first.action_names)),
     )
     build_links(combined)  # validates every name; the engine rebuilds the links itself
     return combined
@@ -129,3 +132,61 @@ def parse_importance(text: str) -> dict[str, float]:
         except ValueError as error:
             raise CombineError(f"importance of {name.strip()}: {value!r} is not a number") from error
     return result
+
+
+def tune_network(network: Network, document: object, origin: str) -> Network:
+    """A combined network with the goals' relevance conditions and Pi a user gives.
+
+    ``document`` (a small YAML file, or built from the command line)::
+
+        propositions:   # new goal propositions, as in a goals file
+          obstacle_far: {percept: obstacle.distance, at_least: 580, soft: 100}
+        relevance:      # literals added to each goal's relevance condition
+          go_to_ball: [obstacle_far]
+        parameters: {beta: 0.8}   # any of Pi, as in a network file
+
+    Raises:
+        CombineError: One line naming ``origin`` and the entry.
+    """
+    from ebn_core.ebn.goals import GoalsError, parse_propositions
+    from ebn_core.ebn.network_file import NetworkFileError, network_from_dict, network_to_dict
+
+    if not isinstance(document, dict) or not set(document) <= {"propositions", "relevance", "parameters"}:
+        raise CombineError(f"{origin}: needs a mapping of 'propositions', 'relevance' and 'parameters'")
+    try:
+        added = parse_propositions(document.get("propositions"), origin, percept_names=network.percept_names)
+    except GoalsError as error:
+        raise CombineError(str(error)) from None
+    taken = {p.name for p in network.propositions}
+    for proposition in added:
+        if proposition.name in taken:
+            raise CombineError(f"{origin}: propositions.{proposition.name}: the network has one of that name")
+    known = taken | {p.name for p in added}
+    relevance = document.get("relevance") or {}
+    if not isinstance(relevance, dict):
+        raise CombineError(f"{origin}: relevance: must map goal names to literals")
+    goals = {goal.name: goal for goal in network.goals}
+    for name, literals in relevance.items():
+        if name not in goals:
+            raise CombineError(f"{origin}: relevance.{name}: no such goal (the goals are {', '.join(goals)})")
+        items = [literals] if isinstance(literals, str) else literals
+        if not isinstance(items, list) or not all(isinstance(item, str) for item in items):
+            raise CombineError(f"{origin}: relevance.{name}: must list literals like 'p' or 'not p'")
+        parsed = tuple(Literal.parse(item) for item in items)
+        for literal in parsed:
+            if literal.proposition not in known:
+                raise CombineError(f"{origin}: relevance.{name}: unknown proposition {literal.proposition!r}")
+        goals[name] = replace(goals[name], relevance=(*goals[name].relevance, *parsed))
+    tuned = replace(network, propositions=(*network.propositions, *added), goals=tuple(goals.values()))
+    parameters = document.get("parameters") or {}
+    if parameters:
+        if not isinstance(parameters, dict):
+            raise CombineError(f"{origin}: parameters: must map names of Pi to values")
+        data = network_to_dict(tuned)
+        data["parameters"] = {**data["parameters"], **parameters}
+        try:  # the network file's reader checks every parameter, naming it
+            tuned = replace(tuned, parameters=network_from_dict(data, origin).parameters)
+        except NetworkFileError as error:
+            raise CombineError(str(error)) from None
+    build_links(tuned)
+    return tuned

@@ -133,6 +133,27 @@ def _literals(value: Any, where: str, known: set[str]) -> tuple[Literal, ...]:
     return tuple(literals)
 
 
+def parse_propositions(
+    raw: Any, source: str, *, percept_names: tuple[str, ...] = PERCEPT_NAMES
+) -> list[Proposition]:
+    """Goal propositions (``name: {percept, at_most | at_least | between, soft}``) of a document."""
+    raw_propositions = raw or {}
+    if not isinstance(raw_propositions, dict):
+        raise GoalsError(f"{source}: 'propositions' must map names to conditions")
+    propositions = []
+    for name, entry in raw_propositions.items():
+        where = f"{source}: propositions.{name}"
+        description = str(entry.get("description", "")) if isinstance(entry, dict) else ""
+        try:
+            membership = _membership(str(name), entry, where, percept_names)
+        except GoalsError:
+            raise
+        except ValueError as error:  # Trapezoid's own check
+            raise GoalsError(f"{where}: {error}") from error
+        propositions.append(Proposition(str(name), membership, description))
+    return propositions
+
+
 def parse_goals(
     document: Any, source: str = "<goals>", *, percept_names: tuple[str, ...] = PERCEPT_NAMES
 ) -> GoalSet:
@@ -142,18 +163,7 @@ def parse_goals(
     """
     if not isinstance(document, dict):
         raise GoalsError(f"{source}: needs a mapping with 'propositions' and 'goals'")
-    raw_propositions = document.get("propositions") or {}
-    if not isinstance(raw_propositions, dict):
-        raise GoalsError(f"{source}: 'propositions' must map names to conditions")
-    propositions = []
-    for name, entry in raw_propositions.items():
-        where = f"{source}: propositions.{name}"
-        description = str(entry.get("description", "")) if isinstance(entry, dict) else ""
-        try:
-            membership = _membership(str(name), entry, where, percept_names)
-        except ValueError as error:  # Trapezoid's own check
-            raise GoalsError(f"{where}: {error}") from error
-        propositions.append(Proposition(str(name), membership, description))
+    propositions = parse_propositions(document.get("propositions"), source, percept_names=percept_names)
     known = {proposition.name for proposition in propositions}
     raw_goals = document.get("goals")
     if not isinstance(raw_goals, list) or not raw_goals:
