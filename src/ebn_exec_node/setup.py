@@ -32,8 +32,5 @@ setup(
         "console_scripts": [
             "executor = ebn_exec_node.executor_node:main",
         ],
-        # `ebn play` and `ebn bench ros` (found by ebn_core.plugins; the core never imports them).
-        "ebn.commands": ["play = ebn_exec_node.play"],
-        "ebn.benchmarks": ["ros = ebn_exec_node.bench_ros"],
     },
 )

@@ -9,7 +9,7 @@
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>ebn_core</exec_depend>
-  <exec_depend>ebn_exec_node</exec_depend>  <!-- the shared node runtime: ebn_exec_node.runtime -->
+  <exec_depend>ebn_ros</exec_depend>  <!-- the node runtime, shared conversions and QoS -->
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>

@@ -8,47 +8,60 @@ execution value h and what ran.
 
 Each percept set is answered exactly once, as soon as both of its messages are in, which is what
 the simulator's lockstep needs and keeps the latency low in real time. A percept set sent again
-(same stamp) gets the same answer again without another tick. A new episode (its stamp lies in a
-later episode of the sim's time line, or time went backwards as when bags are played one after
-another) resets the network's activations first. Invalid percepts (NaN, inf, absurd values) are
-answered with a zero command and a throttled warning; a watchdog at the control rate publishes a
-zero command while no percepts came for ``timeout`` seconds. Both resume on the next good percepts.
+(same stamp) gets the same answer again without another tick. The network's activations start
+afresh on an explicit episode start (a /sim/episode start message; when it names its first stamp,
+from that stamp on), when time goes backwards (bags played one after another, a restarted source)
+and after a gap of more than ``timeout`` seconds between percept stamps (a source that paused or
+began a new run): nothing here knows how any source lays out its time. Invalid percepts (NaN, inf,
+absurd values) are answered with a zero command and a throttled warning; a watchdog at the control
+rate publishes a zero command while no percepts came for ``timeout`` seconds. Both resume on the
+next good percepts.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
 import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
-from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PointStamped, PoseArray, TwistStamped
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import PointStamped, PoseArray, Twist, TwistStamped
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from ebn_core.ebn.network import Network
 from ebn_core.ebn.network_file import NetworkFileError, load_network
 from ebn_core.ebn.policy import NetworkPolicy
-from ebn_core.io.wire import BALL_TOPIC, CMD_VEL_TOPIC, OBSTACLES_TOPIC, STATUS_TOPIC, episode_of_stamp
+from ebn_core.io.wire import (
+    BALL_TOPIC,
+    CMD_VEL_TOPIC,
+    EPISODE_START,
+    EPISODE_TOPIC,
+    OBSTACLES_TOPIC,
+    STATUS_TOPIC,
+    episode_first_stamp,
+)
 from ebn_core.worlds.actions import IDLE, Command
 from ebn_core.worlds.percepts import percepts_from_positions, validate_positions
 from ebn_core.worlds.protocol import PAPER_PARAMETERS
-from ebn_exec_node.conversions import (
+from ebn_exec_node.conversions import status_message
+from ebn_ros.conversions import (
     ball_position,
     cmd_vel_message,
+    header_stamp_ns,
+    key_values,
     obstacle_positions,
-    stamp_ns,
-    status_message,
 )
-from ebn_exec_node.runtime import (
+from ebn_ros.pairing import PerceptPairing
+from ebn_ros.qos import episode_qos, reliable
+from ebn_ros.runtime import (
     ParameterError,
     ParameterSpec,
+    apply_realtime_priority,
     declare_parameters,
-    realtime_scheduling,
     run_node,
 )
 
@@ -59,31 +72,48 @@ PARAMETERS = (
     ParameterSpec(
         "importance", Parameter.Type.STRING_ARRAY, "with several networks: goal=importance entries"
     ),
-    ParameterSpec("beta", PAPER_PARAMETERS["beta"], "inertia beta of the activation, in [0, 1)"),
-    ParameterSpec("gamma", PAPER_PARAMETERS["gamma"], "activation weight gamma, >= 0"),
-    ParameterSpec("delta", PAPER_PARAMETERS["delta"], "inhibition weight delta, >= 0"),
-    ParameterSpec("theta", PAPER_PARAMETERS["theta"], "initial activation threshold theta, in (0, 1]"),
-    ParameterSpec("theta_decay", PAPER_PARAMETERS["theta_decay"], "threshold decay Theta, in (0, 1)"),
-    ParameterSpec("p", 0.5, "risk readiness p of the goal strength u = (r i)^(2p), > 0"),
-    ParameterSpec("resources", 0, "1 or 2: the resources the network must use (0: whatever it has)"),
-    ParameterSpec("rate", 10.0, "control rate in Hz: the watchdog's and /ebn/status's period"),
-    ParameterSpec("timeout", 0.3, "seconds without percepts before the robot is stopped"),
+    ParameterSpec(
+        "beta", PAPER_PARAMETERS["beta"], "inertia beta of the activation", minimum=0.0, maximum=1.0,
+        exclusive_maximum=True,
+    ),
+    ParameterSpec("gamma", PAPER_PARAMETERS["gamma"], "activation weight gamma", minimum=0.0),
+    ParameterSpec("delta", PAPER_PARAMETERS["delta"], "inhibition weight delta", minimum=0.0),
+    ParameterSpec(
+        "theta", PAPER_PARAMETERS["theta"], "initial activation threshold theta", minimum=0.0, maximum=1.0,
+        exclusive_minimum=True,
+    ),
+    ParameterSpec(
+        "theta_decay", PAPER_PARAMETERS["theta_decay"], "threshold decay Theta", minimum=0.0, maximum=1.0,
+        exclusive_minimum=True, exclusive_maximum=True,
+    ),
+    ParameterSpec(
+        "p", 0.5, "risk readiness p of the goal strength u = (r i)^(2p)", minimum=0.0, exclusive_minimum=True
+    ),
+    ParameterSpec(
+        "resources", 0, "1 or 2: the resources the network must use (0: whatever it has)", minimum=0,
+        maximum=2,
+    ),
+    ParameterSpec(
+        "rate", 10.0, "control rate in Hz: the watchdog's and /ebn/status's period", minimum=0.0,
+        exclusive_minimum=True,
+    ),
+    ParameterSpec(
+        "timeout", 0.3, "seconds without percepts before the robot is stopped and, between two percept "
+        "stamps, before the activations start afresh", minimum=0.0, exclusive_minimum=True,
+    ),
     ParameterSpec("status", True, "publish /ebn/status after every tick"),
     ParameterSpec(
-        "realtime_priority", 0, "SCHED_FIFO priority 1-99 for all threads (0: the normal scheduler)"
+        "realtime_priority", 0, "SCHED_FIFO priority for all threads (0: the normal scheduler)", minimum=0,
+        maximum=99,
     ),
 )
 
-
-def _check(name: str, value: float, ok: bool, expected: str) -> float:
-    if not (math.isfinite(value) and ok):
-        raise ParameterError(f"parameter {name}: must be {expected}, not {value}")
-    return value
+NETWORK_HINT = "--ros-args -p network_files:=[net.yaml]"
 
 
 def _load_networks(files: Sequence[str], importance: Sequence[str]) -> Network:
     if not files:
-        raise ParameterError("parameter network_files: no network file given (-p network_files:=[net.yaml])")
+        raise ParameterError(f"parameter network_files: no network file given ({NETWORK_HINT})")
     networks = []
     for name in files:
         path = Path(name)
@@ -104,12 +134,8 @@ def _load_networks(files: Sequence[str], importance: Sequence[str]) -> Network:
             weights[goal.strip()] = float(text)
         except ValueError:
             raise ParameterError(f"parameter importance: {entry!r} is not goal=number") from None
-    try:
-        from ebn_core.ebn.combine import combine_networks
-    except ImportError:
-        raise ParameterError(
-            "parameter network_files: combining networks needs ebn_core.ebn.combine"
-        ) from None
+    from ebn_core.ebn.combine import combine_networks
+
     combined = networks[0]
     for network in networks[1:]:
         try:
@@ -117,6 +143,65 @@ def _load_networks(files: Sequence[str], importance: Sequence[str]) -> Network:
         except ValueError as error:
             raise ParameterError(f"parameter network_files: cannot combine: {error}") from None
     return combined
+
+
+def _policy(network: Network, values: dict[str, Any]) -> NetworkPolicy:
+    """The network with Pi and p from the parameters, checked against the resources asked for."""
+    parameters = dataclasses.replace(
+        network.parameters,
+        beta=float(values["beta"]),
+        gamma=float(values["gamma"]),
+        delta=float(values["delta"]),
+        theta=float(values["theta"]),
+        theta_decay=float(values["theta_decay"]),
+        p=float(values["p"]),
+    )
+    resources = int(values["resources"])
+    if resources and network.resources and len(network.resources) != resources:
+        raise ParameterError(
+            f"parameter resources: {resources}, but the network uses {len(network.resources)} "
+            f"({', '.join(r.name for r in network.resources)})"
+        )
+    try:
+        return NetworkPolicy(network, parameters)
+    except ValueError as error:
+        raise ParameterError(f"parameters: the network cannot run: {error}") from None
+
+
+class EpisodeResets:
+    """When the network's activations must start afresh, from the percept stamps and /sim/episode.
+
+    ``due(stamp)`` is asked once per new percept set, in order of answering; it is true on the first
+    set of an announced episode, when time went backwards, and after a stamp gap of more than
+    ``gap_ns``. An announced start that names its first stamp takes effect from that stamp on (the
+    announcement may overtake the previous episode's last step); one without a stamp (a bag written
+    by ``ebn record``) takes effect on the next new set; one for a stamp already answered (it came
+    late, the gap rule already reset) is ignored.
+    """
+
+    def __init__(self, gap_ns: int) -> None:
+        self.gap_ns = gap_ns
+        self._last: int | None = None
+        self._announced: int | None = None  # the first stamp of an announced episode
+        self._announced_next = False  # an announced episode without a first stamp
+
+    def announced(self, first_stamp: int | None) -> None:
+        """A /sim/episode start arrived (``first_stamp``: the stamp of its step 0, if it says)."""
+        if first_stamp is None:
+            self._announced_next = True
+        elif self._last is None or first_stamp > self._last:
+            self._announced = first_stamp
+
+    def due(self, stamp: int) -> bool:
+        """Whether the set stamped ``stamp`` starts afresh (and remember it as the last answered)."""
+        last, self._last = self._last, stamp
+        reset = self._announced_next or (self._announced is not None and stamp >= self._announced)
+        if reset:
+            self._announced_next = False
+            self._announced = None
+        if last is None:
+            return reset
+        return reset or stamp < last or stamp - last > self.gap_ns
 
 
 class ExecutorNode(Node):
@@ -128,54 +213,27 @@ class ExecutorNode(Node):
         self.finished = False
         self.exit_status = 0
         network = _load_networks(values["network_files"] or [], values["importance"] or [])
-        parameters = dataclasses.replace(
-            network.parameters,
-            beta=_check("beta", float(values["beta"]), 0.0 <= values["beta"] < 1.0, "in [0, 1)"),
-            gamma=_check("gamma", float(values["gamma"]), values["gamma"] >= 0.0, ">= 0"),
-            delta=_check("delta", float(values["delta"]), values["delta"] >= 0.0, ">= 0"),
-            theta=_check("theta", float(values["theta"]), 0.0 < values["theta"] <= 1.0, "in (0, 1]"),
-            theta_decay=_check(
-                "theta_decay", float(values["theta_decay"]), 0.0 < values["theta_decay"] < 1.0, "in (0, 1)"
-            ),
-            p=_check("p", float(values["p"]), values["p"] > 0.0, "> 0"),
-        )
-        resources = int(values["resources"])
-        if resources not in (0, 1, 2):
-            raise ParameterError(f"parameter resources: must be 1 or 2 (0: the network's), not {resources}")
-        if resources and network.resources and len(network.resources) != resources:
-            raise ParameterError(
-                f"parameter resources: {resources}, but the network uses {len(network.resources)} "
-                f"({', '.join(r.name for r in network.resources)})"
-            )
-        self.rate = _check("rate", float(values["rate"]), values["rate"] > 0.0, "> 0 Hz")
-        self.timeout = _check("timeout", float(values["timeout"]), values["timeout"] > 0.0, "> 0 s")
+        self.policy = _policy(network, values)
+        self.rate = float(values["rate"])
+        self.timeout = float(values["timeout"])
         self.publish_status = bool(values["status"])
-        priority = int(values["realtime_priority"])
-        if not 0 <= priority <= 99:
-            raise ParameterError(f"parameter realtime_priority: must be in 0..99, not {priority}")
-        if priority:
-            problem = realtime_scheduling(priority)
-            if problem:
-                self.get_logger().warn(f"realtime_priority {priority} not applied: {problem}")
-        try:
-            self.policy = NetworkPolicy(network, parameters)
-        except ValueError as error:
-            raise ParameterError(f"parameters: the network cannot run: {error}") from None
+        apply_realtime_priority(self, int(values["realtime_priority"]))
         self.module_names = [module.name for module in network.modules]
         self.module_actions = [module.action for module in network.modules]
 
-        self._balls: dict[int, PointStamped] = {}
-        self._obstacles: dict[int, PoseArray] = {}
+        self._pairing: PerceptPairing[PointStamped | PoseArray] = PerceptPairing()
+        self._resets = EpisodeResets(round(self.timeout * 1e9))
         self._last_stamp: int | None = None
-        self._last_answer: TwistStamped | None = None
-        self._episode: int | None = None
+        self._last_answer: TwistStamped | Twist | None = None
         self._last_percepts_at: float | None = None
         self._stopped = False
         self.ticks = 0
 
-        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        qos = reliable()
         self.cmd_publisher = self.create_publisher(TwistStamped, CMD_VEL_TOPIC, qos)
         self.status_publisher = self.create_publisher(DiagnosticArray, STATUS_TOPIC, qos)
+        # Created first: when its message and a step's are ready together, the episode goes first.
+        self.create_subscription(DiagnosticStatus, EPISODE_TOPIC, self._on_episode, episode_qos())
         self.create_subscription(PointStamped, BALL_TOPIC, self._on_ball, qos)
         self.create_subscription(PoseArray, OBSTACLES_TOPIC, self._on_obstacles, qos)
         self.create_timer(1.0 / self.rate, self._on_watchdog)
@@ -183,32 +241,33 @@ class ExecutorNode(Node):
             f"running {len(self.module_names)} modules from {', '.join(values['network_files'])}"
         )
 
+    def _on_episode(self, message: DiagnosticStatus) -> None:
+        values = key_values(message)
+        if values.get("event") == EPISODE_START:
+            self._resets.announced(episode_first_stamp(values))
+
     def _on_ball(self, message: PointStamped) -> None:
-        stamp = stamp_ns(message.header.stamp)
-        self._balls[stamp] = message
-        self._try_answer(stamp)
+        self._on_percept(BALL_TOPIC, message)
 
     def _on_obstacles(self, message: PoseArray) -> None:
-        stamp = stamp_ns(message.header.stamp)
-        self._obstacles[stamp] = message
-        self._try_answer(stamp)
+        self._on_percept(OBSTACLES_TOPIC, message)
 
-    def _try_answer(self, stamp: int) -> None:
-        if stamp not in self._balls or stamp not in self._obstacles:
-            if len(self._balls) > 50 or len(self._obstacles) > 50:  # halves of sets that never completed
-                self._forget_before(stamp)
-            return
-        ball = ball_position(self._balls.pop(stamp))
-        obstacles = obstacle_positions(self._obstacles.pop(stamp))
-        self._forget_before(stamp)
+    def _on_percept(self, topic: str, message: PointStamped | PoseArray) -> None:
+        stamp = header_stamp_ns(message)
+        pair = self._pairing.add(topic, stamp, message)
+        if pair is not None:
+            ball, obstacles = pair
+            self._answer_step(stamp, ball_position(ball), obstacle_positions(obstacles))
+
+    def _answer_step(
+        self, stamp: int, ball: tuple[float, float], obstacles: tuple[tuple[float, float], ...]
+    ) -> None:
         self._last_percepts_at = time.monotonic()
         if stamp == self._last_stamp and self._last_answer is not None:
             self.cmd_publisher.publish(self._last_answer)  # the same step sent again
             return
-        episode = episode_of_stamp(stamp)
-        if self._last_stamp is not None and (stamp < self._last_stamp or episode != self._episode):
+        if self._resets.due(stamp):
             self.policy.reset()
-        self._episode = episode
         self._last_stamp = stamp
         reason = validate_positions(ball, obstacles)
         if reason is not None:
@@ -222,11 +281,6 @@ class ExecutorNode(Node):
             self._stopped = False
         command = self.policy(percepts_from_positions(ball, obstacles))
         self._answer(stamp, command)
-
-    def _forget_before(self, stamp: int) -> None:
-        for pending in (self._balls, self._obstacles):
-            for old in [s for s in pending if s < stamp]:
-                del pending[old]
 
     def _answer(self, stamp: int, command: Command, note: str = "") -> None:
         message = cmd_vel_message(command, stamp)
@@ -279,12 +333,9 @@ class ExecutorNode(Node):
         self.cmd_publisher.publish(cmd_vel_message(IDLE, stamp))
 
     def close(self) -> None:
-        """Stop the robot on the way out."""
-        try:
-            stamp = self._last_stamp if self._last_stamp is not None else 0
-            self.cmd_publisher.publish(cmd_vel_message(IDLE, stamp))
-        except Exception:  # the context may already be shut down by a signal
-            pass
+        """Stop the robot on the way out (the runtime calls this while the context is still valid)."""
+        stamp = self._last_stamp if self._last_stamp is not None else 0
+        self.cmd_publisher.publish(cmd_vel_message(IDLE, stamp))
 
 
 def main(args: Sequence[str] | None = None) -> int:
@@ -292,6 +343,7 @@ def main(args: Sequence[str] | None = None) -> int:
     return run_node(
         ExecutorNode,
         program="executor",
+        package="ebn_exec_node",
         description="Runs a learned Extended Behavior Network: /ball + /obstacles -> /cmd_vel, /ebn/status.",
         specs=PARAMETERS,
         args=args,

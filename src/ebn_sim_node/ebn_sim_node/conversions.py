@@ -1,18 +1,16 @@
-"""rclpy messages of the simulator <-> ebn_core values (pure functions, no node state).
+"""The messages only the simulator builds: /clock, /ball, /obstacles, /odom, /sim/episode, markers.
 
-Topic names, frames, velocities, stamps and the episode key-values are :mod:`ebn_core.io.wire`'s;
-this module only moves those plain values in and out of messages (how a ROS run lays its episodes
-on sim time is :func:`ebn_core.io.wire.episode_start_ns`'s).
+Topic names, frames, stamps and the episode key-values are :mod:`ebn_core.io.wire`'s; what the nodes
+share (stamps, /cmd_vel) is :mod:`ebn_ros.conversions`'. How a ROS run lays its episodes on sim time
+is :func:`ebn_core.io.wire.episode_start_ns`'s, and only the sim and the recorder use it.
 """
 
 from __future__ import annotations
 
-import re
 from collections.abc import Iterable, Sequence
 
-from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
-from geometry_msgs.msg import Point, PointStamped, Pose, PoseArray, TwistStamped
+from geometry_msgs.msg import Point, PointStamped, Pose, PoseArray
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from visualization_msgs.msg import Marker, MarkerArray
@@ -22,32 +20,16 @@ from ebn_core.io.wire import (
     EPISODE_HARDWARE_ID,
     EPISODE_STATUS_NAME,
     ODOM_FRAME,
-    command_from_twist,
-    stamp_from_sec_nanosec,
-    stamp_to_sec_nanosec,
 )
-from ebn_core.worlds.actions import Command
 from ebn_core.worlds.protocol import (
     BALL_RADIUS_MM,
     GO_TO_BALL_DISTANCE_MM,
     OBSTACLE_RADIUS_MM,
     ROBOT_RADIUS_MM,
 )
-
-_EPISODE_MESSAGE = re.compile(r"episode (\d+)")
+from ebn_ros.conversions import time_message
 
 Point2 = tuple[float, float]
-
-
-def time_message(stamp: int) -> Time:
-    """builtin_interfaces/Time of a stamp in nanoseconds."""
-    sec, nanosec = stamp_to_sec_nanosec(stamp)
-    return Time(sec=sec, nanosec=nanosec)
-
-
-def stamp_ns(stamp: Time) -> int:
-    """Nanoseconds of a builtin_interfaces/Time."""
-    return stamp_from_sec_nanosec(stamp.sec, stamp.nanosec)
 
 
 def clock_message(stamp: int) -> Clock:
@@ -105,20 +87,10 @@ def episode_message(values: Iterable[tuple[str, str]], episode: int) -> Diagnost
     )
 
 
-def episode_number(message: DiagnosticStatus) -> int | None:
-    """The ROS episode number an /sim/episode message names (None when it names none)."""
-    match = _EPISODE_MESSAGE.match(message.message)
-    return int(match.group(1)) if match else None
 
 
-def key_values(message: DiagnosticStatus) -> dict[str, str]:
-    """A DiagnosticStatus's key-values as a dict."""
-    return {item.key: item.value for item in message.values}
 
 
-def command_from_cmd_vel(message: TwistStamped, resources: int) -> Command:
-    """The discrete command of a /cmd_vel message (decoded by sign, see ebn_core.io.wire)."""
-    return command_from_twist(message.twist.linear.x, message.twist.angular.z, resources=resources)
 
 
 def _marker(marker_id: int, namespace: str, stamp: int) -> Marker:

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import contextlib
 import json
-import math
 import sys
 import time
 from collections.abc import Sequence
@@ -34,7 +33,6 @@ from geometry_msgs.msg import PointStamped, PoseArray, TwistStamped
 from nav_msgs.msg import Odometry
 from rclpy.duration import Duration
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
@@ -56,60 +54,67 @@ from ebn_core.worlds.actions import IDLE, Command
 from ebn_core.worlds.demonstration import Situation
 from ebn_core.worlds.field import World, WorldError
 from ebn_core.worlds.scenarios import ScenarioError, situations
-from ebn_exec_node.runtime import (
+from ebn_ros.conversions import command_from_cmd_vel, header_stamp_ns
+from ebn_ros.qos import episode_qos, reliable
+from ebn_ros.runtime import (
     ParameterError,
     ParameterSpec,
+    apply_realtime_priority,
     declare_parameters,
-    realtime_scheduling,
     run_node,
 )
 from ebn_sim_node.conversions import (
     ball_message,
     clock_message,
-    command_from_cmd_vel,
     episode_message,
     markers_message,
     obstacles_message,
     odometry_message,
-    stamp_ns,
 )
 
 LOCKSTEP = "lockstep"
 REALTIME = "realtime"
 
 PARAMETERS = (
-    ParameterSpec("experiment", "exp1", "situation set: exp1, exp2, exp3 or exp4"),
-    ParameterSpec("split", "test", "train or test"),
-    ParameterSpec("scenario_seed", -1, "generator seed of the set (-1: the protocol's fixed seed)"),
-    ParameterSpec("obstacles", 0, "exp3 only: 6, 8 or 10 obstacles (0: the default)"),
-    ParameterSpec("episode_index", 0, "index of the first situation to run"),
-    ParameterSpec("episodes", 0, "how many situations to run (0: to the end of the set)"),
-    ParameterSpec("noise", 0.0, "perception noise ratio r (exp4 writes it into the situations)"),
+    ParameterSpec("experiment", "exp1", "situation set", choices=("exp1", "exp2", "exp3", "exp4")),
+    ParameterSpec("split", "test", "which situations of the set", choices=("train", "test")),
+    ParameterSpec(
+        "scenario_seed", -1, "generator seed of the set (-1: the protocol's fixed seed)", minimum=-1
+    ),
+    ParameterSpec("obstacles", 0, "exp3 only: 6, 8 or 10 obstacles (0: the default)", minimum=0),
+    ParameterSpec("episode_index", 0, "index of the first situation to run", minimum=0),
+    ParameterSpec("episodes", 0, "how many situations to run (0: to the end of the set)", minimum=0),
+    ParameterSpec("noise", 0.0, "perception noise ratio r (exp4 writes it into the situations)", minimum=0.0),
     ParameterSpec("noise_seed", 0, "seed of the perception noise (each episode starts from it)"),
-    ParameterSpec("resources", 1, "1: one action a step; 2: a turn and walk in one step"),
-    ParameterSpec("stepping", LOCKSTEP, "lockstep (step when the step's command came) or realtime"),
-    ParameterSpec("rate", 10.0, "realtime: steps per second"),
-    ParameterSpec("command_timeout", 0.5, "realtime: seconds a command is held when no newer one came"),
-    ParameterSpec("resend_period", 0.5, "lockstep: seconds without an answer before a step is sent again"),
+    ParameterSpec(
+        "resources", 1, "1: one action a step; 2: a turn and walk in one step", minimum=1, maximum=2
+    ),
+    ParameterSpec(
+        "stepping", LOCKSTEP, "lockstep (step when the step's command came) or realtime (at rate Hz)",
+        choices=(LOCKSTEP, REALTIME),
+    ),
+    ParameterSpec("rate", 10.0, "realtime: steps per second", minimum=0.0, exclusive_minimum=True),
+    ParameterSpec(
+        "command_timeout", 0.5, "realtime: seconds a command is held when no newer one came", minimum=0.0,
+        exclusive_minimum=True,
+    ),
+    ParameterSpec(
+        "resend_period", 0.5, "lockstep: seconds without an answer before a step is sent again", minimum=0.0,
+        exclusive_minimum=True,
+    ),
     ParameterSpec("autostart", True, "start the first situation once a controller listens (else /sim/next)"),
-    ParameterSpec("start_delay", 0.5, "autostart: seconds to wait after the controller appeared"),
+    ParameterSpec(
+        "start_delay", 0.5, "autostart: seconds to wait after the controller appeared", minimum=0.0
+    ),
     ParameterSpec("autoadvance", True, "start the next situation when one ends (else wait for /sim/next)"),
     ParameterSpec("exit_when_done", False, "stop the node after the last situation"),
     ParameterSpec("markers", True, "publish /sim/markers every step"),
     ParameterSpec("results_file", "", "append one JSON line per finished episode to this file"),
     ParameterSpec(
-        "realtime_priority", 0, "SCHED_FIFO priority 1-99 for all threads (0: the normal scheduler)"
+        "realtime_priority", 0, "SCHED_FIFO priority for all threads (0: the normal scheduler)", minimum=0,
+        maximum=99,
     ),
 )
-
-
-def _reliable(depth: int = 10, *, latched: bool = False) -> QoSProfile:
-    return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST,
-        depth=depth,
-        reliability=ReliabilityPolicy.RELIABLE,
-        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
-    )
 
 
 class SimNode(Node):
@@ -134,7 +139,7 @@ class SimNode(Node):
             self.results_path.parent.mkdir(parents=True, exist_ok=True)
             self._results = self.results_path.open("a", encoding="utf-8")
 
-        qos = _reliable()
+        qos = reliable()
         self.clock_publisher = self.create_publisher(Clock, CLOCK_TOPIC, qos)
         self.odom_publisher = self.create_publisher(Odometry, ODOM_TOPIC, qos)
         self.ball_publisher = self.create_publisher(PointStamped, BALL_TOPIC, qos)
@@ -142,9 +147,9 @@ class SimNode(Node):
         self.markers_publisher = self.create_publisher(MarkerArray, MARKERS_TOPIC, qos)
         # Latched, so a node that starts late still learns the running situation.
         self.episode_publisher = self.create_publisher(
-            DiagnosticStatus, EPISODE_TOPIC, _reliable(2, latched=True)
+            DiagnosticStatus, EPISODE_TOPIC, episode_qos(2)
         )
-        self.create_subscription(TwistStamped, CMD_VEL_TOPIC, self._on_cmd_vel, _reliable(100))
+        self.create_subscription(TwistStamped, CMD_VEL_TOPIC, self._on_cmd_vel, reliable(100))
         self.create_service(Trigger, "/sim/next", self._on_next)
         if self.stepping == LOCKSTEP:
             self.create_timer(0.02, self._on_lockstep_timer)
@@ -159,28 +164,13 @@ class SimNode(Node):
         self.experiment = str(values["experiment"])
         self.split = str(values["split"])
         self.stepping = str(values["stepping"])
-        if self.stepping not in (LOCKSTEP, REALTIME):
-            raise ParameterError(
-                f"parameter stepping: must be {LOCKSTEP} or {REALTIME}, not {self.stepping!r}"
-            )
         self.rate = float(values["rate"])
-        if not (math.isfinite(self.rate) and self.rate > 0.0):
-            raise ParameterError(f"parameter rate: must be a number > 0, not {self.rate}")
         self.resources = int(values["resources"])
-        if self.resources not in (1, 2):
-            raise ParameterError(f"parameter resources: must be 1 or 2, not {self.resources}")
         self.noise = float(values["noise"])
-        if not (math.isfinite(self.noise) and self.noise >= 0.0):
-            raise ParameterError(f"parameter noise: must be a number >= 0, not {self.noise}")
         self.noise_seed = int(values["noise_seed"])
-        for name in ("command_timeout", "resend_period"):
-            if not float(values[name]) > 0.0:
-                raise ParameterError(f"parameter {name}: must be > 0, not {values[name]}")
         self.command_timeout = float(values["command_timeout"])
         self.resend_period = float(values["resend_period"])
         first, count = int(values["episode_index"]), int(values["episodes"])
-        if first < 0 or count < 0:
-            raise ParameterError(f"parameters episode_index/episodes: must be >= 0, not {first}/{count}")
         seed = int(values["scenario_seed"])
         obstacles = int(values["obstacles"])
         try:
@@ -200,20 +190,12 @@ class SimNode(Node):
             raise ParameterError(f"parameters episode_index/episodes: no situation from index {first}")
         self.autostart = bool(values["autostart"])
         self.start_delay = float(values["start_delay"])
-        if not (math.isfinite(self.start_delay) and self.start_delay >= 0.0):
-            raise ParameterError(f"parameter start_delay: must be a number >= 0, not {self.start_delay}")
         self._listening_since: float | None = None
         self.autoadvance = bool(values["autoadvance"])
         self.exit_when_done = bool(values["exit_when_done"])
         self.publish_markers = bool(values["markers"])
         self.results_path = Path(values["results_file"]) if values["results_file"] else None
-        priority = int(values["realtime_priority"])
-        if not 0 <= priority <= 99:
-            raise ParameterError(f"parameter realtime_priority: must be in 0..99, not {priority}")
-        if priority:
-            problem = realtime_scheduling(priority)
-            if problem:
-                self.get_logger().warn(f"realtime_priority {priority} not applied: {problem}")
+        apply_realtime_priority(self, int(values["realtime_priority"]))
 
     # -- situations -------------------------------------------------------------------------
 
@@ -248,7 +230,12 @@ class SimNode(Node):
         self._trajectory = {"percepts": [], "poses": [], "commands": []}
         self._episode_started = time.monotonic()
         self.episode_publisher.publish(
-            episode_message(episode_start_values(situation, resources=self.resources), self.episode)
+            episode_message(
+                episode_start_values(
+                    situation, resources=self.resources, first_stamp=episode_start_ns(self.episode)
+                ),
+                self.episode,
+            )
         )
         self._publish_step()
         return f"started {situation.name}"
@@ -336,7 +323,7 @@ class SimNode(Node):
         return response
 
     def _on_cmd_vel(self, message: TwistStamped) -> None:
-        stamp = stamp_ns(message.header.stamp)
+        stamp = header_stamp_ns(message)
         command = command_from_cmd_vel(message, self.resources)
         if self.stepping == LOCKSTEP:
             if self.world is not None and stamp == self._awaited:
@@ -386,6 +373,7 @@ def main(args: Sequence[str] | None = None) -> int:
     return run_node(
         SimNode,
         program="sim",
+        package="ebn_sim_node",
         description="The protocol's 2D world over ROS 2: percepts out, /cmd_vel in (lockstep or realtime).",
         specs=PARAMETERS,
         args=args,

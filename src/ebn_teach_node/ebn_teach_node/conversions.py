@@ -1,57 +1,18 @@
-"""rclpy messages <-> ebn_core values for the teaching nodes (pure functions, no node state).
+"""The messages only the teaching nodes build or read: /joy, /odom poses, exact positions.
 
-Topic names, frames, velocities and the episode key-values come from :mod:`ebn_core.io.wire`; this
-module only moves those plain values in and out of messages.
+What they share with the other nodes (stamps, /cmd_vel, key-values) is :mod:`ebn_ros.conversions`'.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 
-from builtin_interfaces.msg import Time
-from diagnostic_msgs.msg import DiagnosticStatus
-from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Joy
 
-from ebn_core.io.wire import (
-    BASE_FRAME,
-    stamp_from_sec_nanosec,
-    stamp_to_sec_nanosec,
-    twist_from_command,
-)
-from ebn_core.worlds.actions import Command
 from ebn_core.worlds.demonstration import Pose, Situation
 from ebn_core.worlds.geometry import pose_from_odometry
-
-
-def time_message(stamp_ns: int) -> Time:
-    """builtin_interfaces/Time of a stamp in nanoseconds."""
-    sec, nanosec = stamp_to_sec_nanosec(stamp_ns)
-    return Time(sec=sec, nanosec=nanosec)
-
-
-def stamp_ns(stamp: Time) -> int:
-    """Nanoseconds of a builtin_interfaces/Time."""
-    return stamp_from_sec_nanosec(stamp.sec, stamp.nanosec)
-
-
-def cmd_vel_message(command: Command, stamp: int, *, stamped: bool = True) -> TwistStamped | Twist:
-    """The /cmd_vel message of a command answering the percepts stamped ``stamp`` (ns).
-
-    ``stamped=False`` gives a plain Twist (teleop_twist_joy's ``publish_stamped_twist: false``).
-    """
-    linear_x, angular_z = twist_from_command(command)
-    twist = Twist()
-    twist.linear.x = linear_x
-    twist.angular.z = angular_z
-    if not stamped:
-        return twist
-    message = TwistStamped()
-    message.header.stamp = time_message(stamp)
-    message.header.frame_id = BASE_FRAME
-    message.twist = twist
-    return message
+from ebn_ros.conversions import time_message
 
 
 def joy_message(axes: Sequence[float], buttons: Sequence[int], stamp: int) -> Joy:
@@ -71,9 +32,6 @@ def pose_from_odometry_message(message: Odometry) -> Pose:
     return pose_from_odometry(position.x, position.y, orientation.z, orientation.w)
 
 
-def key_values(message: DiagnosticStatus) -> dict[str, str]:
-    """A DiagnosticStatus's key-values as a dict."""
-    return {item.key: item.value for item in message.values}
 
 
 def base_link_points(points: Sequence[tuple[float, float, float]]) -> list[tuple[float, float]]:

@@ -24,7 +24,6 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PointStamped, PoseArray, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import Joy
 
@@ -42,39 +41,41 @@ from ebn_core.io.wire import (
     situation_from_values,
 )
 from ebn_core.worlds.actions import IDLE, Command
-from ebn_exec_node.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
-from ebn_teach_node.conversions import cmd_vel_message, key_values, stamp_ns
+from ebn_ros.conversions import cmd_vel_message, episode_number, header_stamp_ns, key_values, stamp_ns
+from ebn_ros.pairing import PerceptPairing
+from ebn_ros.qos import TEACH_DEPTH, episode_qos, reliable
+from ebn_ros.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
 from ebn_teach_node.joy_mapping import Deadman, JoyLayout
-from ebn_teach_node.recorder import PERSON, DemonstrationRecorder, episode_of_stamp
+from ebn_teach_node.recorder import PERSON, DemonstrationRecorder
 
 LOCKSTEP = "lockstep"
 REALTIME = "realtime"
 
 PARAMETERS = (
-    ParameterSpec("enable_button", 0, "joy button that must be held to move (the deadman)"),
+    ParameterSpec("enable_button", 0, "joy button that must be held to move (the deadman)", minimum=0),
     ParameterSpec("require_enable_button", True, "false: the stick moves the robot without the deadman"),
-    ParameterSpec("axis_linear.x", 1, "joy axis for walking (pushed forward past axis_threshold)"),
-    ParameterSpec("axis_angular.yaw", 0, "joy axis for turning (left positive)"),
-    ParameterSpec("axis_threshold", 0.5, "how far an axis must be pushed to count, in (0, 1)"),
+    ParameterSpec("axis_linear.x", 1, "joy axis for walking (pushed forward past axis_threshold)", minimum=0),
+    ParameterSpec("axis_angular.yaw", 0, "joy axis for turning (left positive)", minimum=0),
+    ParameterSpec(
+        "axis_threshold", 0.5, "how far an axis must be pushed to count", minimum=0.0, maximum=1.0,
+        exclusive_minimum=True, exclusive_maximum=True,
+    ),
     ParameterSpec(
         "publish_stamped_twist", True, "TwistStamped on /cmd_vel (false: plain Twist, no recording)"
     ),
-    ParameterSpec("resources", 1, "1: one action a step; 2: walk and a turn together"),
-    ParameterSpec("stepping", LOCKSTEP, "lockstep (wait for a /joy as new as the percepts) or realtime"),
+    ParameterSpec("resources", 1, "1: one action a step; 2: walk and a turn together", minimum=1, maximum=2),
+    ParameterSpec(
+        "stepping", LOCKSTEP, "lockstep (wait for a /joy as new as the percepts) or realtime",
+        choices=(LOCKSTEP, REALTIME),
+    ),
     ParameterSpec("record", True, "record each demonstration as a bag"),
     ParameterSpec("bag_dir", "bags", "bags go to bag_dir/<skill>/"),
-    ParameterSpec("teacher", SCRIPTED_TEACHER, "who teaches: scripted (the teacher node) or person"),
+    ParameterSpec(
+        "teacher", SCRIPTED_TEACHER, "who teaches: the scripted teacher node or a person",
+        choices=(SCRIPTED_TEACHER, PERSON),
+    ),
     ParameterSpec("teacher_seed", 0, "scripted teacher's base seed (recorded per demonstration)"),
 )
-
-
-def _reliable(depth: int, *, latched: bool = False) -> QoSProfile:
-    return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST,
-        depth=depth,
-        reliability=ReliabilityPolicy.RELIABLE,
-        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
-    )
 
 
 class TeachNode(Node):
@@ -97,16 +98,8 @@ class TeachNode(Node):
         except ValueError as error:
             raise ParameterError(f"parameters: {error}") from None
         self.stepping = str(values["stepping"])
-        if self.stepping not in (LOCKSTEP, REALTIME):
-            raise ParameterError(
-                f"parameter stepping: must be {LOCKSTEP} or {REALTIME}, not {self.stepping!r}"
-            )
         self.stamped = bool(values["publish_stamped_twist"])
         teacher = str(values["teacher"])
-        if teacher not in (SCRIPTED_TEACHER, PERSON):
-            raise ParameterError(
-                f"parameter teacher: must be {SCRIPTED_TEACHER} or {PERSON}, not {teacher!r}"
-            )
         record = bool(values["record"])
         if record and not self.stamped:
             raise ParameterError(
@@ -130,19 +123,19 @@ class TeachNode(Node):
         self.deadman = Deadman()
         self._joy: Joy | None = None
         self._joy_stamp = -1
-        self._percepts: dict[int, set[str]] = {}
+        self._pairing: PerceptPairing[None] = PerceptPairing()
         self._pending: list[int] = []  # complete percept sets waiting for a new enough /joy
         self._answered: dict[int, TwistStamped | Twist] = {}
         self._last_answered = 0
 
-        qos = _reliable(50)
+        qos = reliable(TEACH_DEPTH)
         message_type = TwistStamped if self.stamped else Twist
         self.cmd_publisher = self.create_publisher(message_type, CMD_VEL_TOPIC, qos)
         self.create_subscription(Joy, JOY_TOPIC, self._on_joy, qos)
         if self.recorder is not None:
             # Raw subscriptions: the bytes go to the bag as they came; only header stamps are read.
             self.create_subscription(
-                DiagnosticStatus, EPISODE_TOPIC, self._on_episode_raw, _reliable(10, latched=True), raw=True
+                DiagnosticStatus, EPISODE_TOPIC, self._on_episode_raw, episode_qos(), raw=True
             )
             self.create_subscription(
                 Odometry, ODOM_TOPIC, lambda raw: self._record(ODOM_TOPIC, cast(bytes, raw)), qos, raw=True
@@ -176,7 +169,7 @@ class TeachNode(Node):
         assert self.recorder is not None
         message = deserialize_message(raw, DiagnosticStatus)
         values = key_values(message)
-        episode = _episode_number(message)
+        episode = episode_number(message)
         if episode is None:
             self.get_logger().warn(
                 f"{EPISODE_TOPIC} without an episode number ignored", throttle_duration_sec=5.0
@@ -206,10 +199,10 @@ class TeachNode(Node):
     # -- answering ------------------------------------------------------------------------------
 
     def _on_ball(self, message: PointStamped) -> None:
-        self._percept_part(BALL_TOPIC, stamp_ns(message.header.stamp))
+        self._percept_part(BALL_TOPIC, header_stamp_ns(message))
 
     def _on_obstacles(self, message: PoseArray) -> None:
-        self._percept_part(OBSTACLES_TOPIC, stamp_ns(message.header.stamp))
+        self._percept_part(OBSTACLES_TOPIC, header_stamp_ns(message))
 
     def _percept_part(self, topic: str, stamp: int | None) -> None:
         if stamp is None:
@@ -220,12 +213,7 @@ class TeachNode(Node):
             return
         if stamp in self._pending:
             return  # sent again while it still waits for its /joy
-        parts = self._percepts.setdefault(stamp, set())
-        parts.add(topic)
-        if len(parts) == 2:
-            del self._percepts[stamp]
-            for old in [s for s in self._percepts if s < stamp]:
-                del self._percepts[old]
+        if self._pairing.add(topic, stamp, None) is not None:
             self._pending.append(stamp)
             self._answer_pending()
 
@@ -271,13 +259,6 @@ class TeachNode(Node):
                 self.exit_status = 1
 
 
-def _episode_number(message: DiagnosticStatus) -> int | None:
-    text = message.message.split()
-    if len(text) >= 2 and text[0] == "episode" and text[1].isdigit():
-        return int(text[1])
-    return None
-
-
 def _stamp_of_raw(raw: bytes) -> int | None:
     from ebn_core.io.wire import cdr_header_stamp
 
@@ -292,6 +273,7 @@ def main(args: Sequence[str] | None = None) -> int:
     return run_node(
         TeachNode,
         program="teach",
+        package="ebn_teach_node",
         description="Teaching: /joy -> discrete commands on /cmd_vel, one rosbag2 bag per demonstration.",
         specs=PARAMETERS,
         args=args,
@@ -302,4 +284,4 @@ if __name__ == "__main__":
     sys.exit(main())
 
 
-__all__ = ["TeachNode", "episode_of_stamp", "main"]
+__all__ = ["TeachNode", "main"]

@@ -15,7 +15,6 @@ from collections.abc import Sequence
 from diagnostic_msgs.msg import DiagnosticStatus
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Joy
 
 from ebn_core.io.wire import (
@@ -24,22 +23,30 @@ from ebn_core.io.wire import (
     JOY_TOPIC,
     ODOM_TOPIC,
     TopicsError,
+    episode_of_stamp,
     situation_from_values,
 )
 from ebn_core.worlds.demonstration import Situation
 from ebn_core.worlds.percepts import percepts_from_positions
 from ebn_core.worlds.teacher import Teacher, teacher_seed
-from ebn_exec_node.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
-from ebn_teach_node.conversions import exact_positions, joy_message, key_values, stamp_ns
+from ebn_ros.conversions import episode_number, key_values, stamp_ns
+from ebn_ros.qos import TEACH_DEPTH, episode_qos, reliable
+from ebn_ros.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
+from ebn_teach_node.conversions import exact_positions, joy_message
 from ebn_teach_node.joy_mapping import JoyLayout, command_to_joy
-from ebn_teach_node.recorder import episode_of_stamp
 
 PARAMETERS = (
     ParameterSpec("seed", 0, "base seed: situation i is taught with teacher_seed(seed, i)"),
-    ParameterSpec("resources", 1, "1, or 2 to walk and turn together (t < |bearing| < 60)"),
-    ParameterSpec("enable_button", 0, "the gamepad button the teacher holds (as the teach node expects)"),
-    ParameterSpec("axis_linear.x", 1, "the stick axis it pushes forward to walk"),
-    ParameterSpec("axis_angular.yaw", 0, "the stick axis it pushes left (+1) or right (-1) to turn"),
+    ParameterSpec(
+        "resources", 1, "1, or 2 to walk and turn together (t < |bearing| < 60)", minimum=1, maximum=2
+    ),
+    ParameterSpec(
+        "enable_button", 0, "the gamepad button the teacher holds (as the teach node expects)", minimum=0
+    ),
+    ParameterSpec("axis_linear.x", 1, "the stick axis it pushes forward to walk", minimum=0),
+    ParameterSpec(
+        "axis_angular.yaw", 0, "the stick axis it pushes left (+1) or right (-1) to turn", minimum=0
+    ),
 )
 
 
@@ -68,13 +75,8 @@ class TeacherNode(Node):
         self._waiting: list[Odometry] = []
         self._last: tuple[int, Joy] | None = None
 
-        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50, reliability=ReliabilityPolicy.RELIABLE)
-        latched = QoSProfile(
-            history=HistoryPolicy.KEEP_LAST,
-            depth=10,
-            reliability=ReliabilityPolicy.RELIABLE,
-            durability=DurabilityPolicy.TRANSIENT_LOCAL,
-        )
+        qos = reliable(TEACH_DEPTH)
+        latched = episode_qos()
         self.joy_publisher = self.create_publisher(Joy, JOY_TOPIC, qos)
         self.create_subscription(DiagnosticStatus, EPISODE_TOPIC, self._on_episode, latched)
         self.create_subscription(Odometry, ODOM_TOPIC, self._on_odom, qos)
@@ -82,15 +84,14 @@ class TeacherNode(Node):
 
     def _on_episode(self, message: DiagnosticStatus) -> None:
         values = key_values(message)
-        words = message.message.split()
-        if values.get("event") != EPISODE_START or len(words) < 2 or not words[1].isdigit():
+        episode = episode_number(message)
+        if values.get("event") != EPISODE_START or episode is None:
             return
         try:
             situation = situation_from_values(values)
         except TopicsError as error:
             self.get_logger().warn(f"{EPISODE_TOPIC}: {error}", throttle_duration_sec=5.0)
             return
-        episode = int(words[1])
         self._situations[episode] = situation
         for old in [e for e in self._situations if e < episode - 1]:
             del self._situations[old]
@@ -133,6 +134,7 @@ def main(args: Sequence[str] | None = None) -> int:
     return run_node(
         TeacherNode,
         program="teacher",
+        package="ebn_teach_node",
         description="The scripted human-like teacher: /odom + /sim/episode -> /joy, as a gamepad.",
         specs=PARAMETERS,
         args=args,

@@ -17,7 +17,6 @@ import pygame
 from geometry_msgs.msg import PointStamped, PoseArray, TwistStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Joy
 
 from ebn_core.io.wire import (
@@ -26,25 +25,33 @@ from ebn_core.io.wire import (
     JOY_TOPIC,
     OBSTACLES_TOPIC,
     ODOM_TOPIC,
-    command_from_twist,
 )
 from ebn_core.worlds.actions import IDLE
-from ebn_exec_node.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
+from ebn_ros.conversions import ball_position, command_from_cmd_vel, obstacle_positions
+from ebn_ros.qos import reliable
+from ebn_ros.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
 from ebn_teach_node.conversions import joy_message, pose_from_odometry_message
 from ebn_teach_node.field_view import FieldState, FieldView, base_link_to_world
 from ebn_teach_node.joy_mapping import JoyLayout, command_to_joy, keys_to_command
 
 PARAMETERS = (
-    ParameterSpec("width", 800, "window width in pixels"),
-    ParameterSpec("height", 800, "window height in pixels"),
-    ParameterSpec("rate", 30.0, "frames and /joy messages per second"),
-    ParameterSpec("resources", 1, "1: one action a step (diagonal keys only turn); 2: walk and turn combine"),
-    ParameterSpec("enable_button", 0, "button index the virtual stick holds while a key is pressed"),
-    ParameterSpec("axis_linear.x", 1, "axis index of the virtual stick's forward axis"),
-    ParameterSpec("axis_angular.yaw", 0, "axis index of the virtual stick's turn axis"),
+    ParameterSpec("width", 800, "window width in pixels", minimum=100),
+    ParameterSpec("height", 800, "window height in pixels", minimum=100),
+    ParameterSpec("rate", 30.0, "frames and /joy messages per second", minimum=0.0, exclusive_minimum=True),
+    ParameterSpec(
+        "resources", 1, "1: one action a step (diagonal keys only turn); 2: walk and turn combine",
+        minimum=1, maximum=2,
+    ),
+    ParameterSpec(
+        "enable_button", 0, "button index the virtual stick holds while a key is pressed", minimum=0
+    ),
+    ParameterSpec("axis_linear.x", 1, "axis index of the virtual stick's forward axis", minimum=0),
+    ParameterSpec("axis_angular.yaw", 0, "axis index of the virtual stick's turn axis", minimum=0),
     ParameterSpec("use_gamepad", True, "pass a connected gamepad through as /joy (else only the keys)"),
     ParameterSpec("screenshot", "", "save the window to this PNG after screenshot_after frames"),
-    ParameterSpec("screenshot_after", 10, "frames drawn with the robot in view before the screenshot"),
+    ParameterSpec(
+        "screenshot_after", 10, "frames drawn with the robot in view before the screenshot", minimum=1
+    ),
     ParameterSpec("exit_after_screenshot", False, "stop the node once the screenshot is saved"),
 )
 
@@ -68,10 +75,6 @@ class TeleopNode(Node):
         super().__init__("teleop")
         values = declare_parameters(self, PARAMETERS)
         width, height, rate = int(values["width"]), int(values["height"]), float(values["rate"])
-        if width < 100 or height < 100:
-            raise ParameterError(f"parameters width/height: at least 100x100, not {width}x{height}")
-        if not rate > 0.0:
-            raise ParameterError(f"parameter rate: must be > 0, not {rate}")
         try:
             self.layout = JoyLayout(
                 enable_button=int(values["enable_button"]),
@@ -103,7 +106,7 @@ class TeleopNode(Node):
                 self.gamepad = pygame.joystick.Joystick(0)
                 self.get_logger().info(f"gamepad: {self.gamepad.get_name()}")
 
-        qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        qos = reliable()
         self.joy_publisher = self.create_publisher(Joy, JOY_TOPIC, qos)
         self.create_subscription(Odometry, ODOM_TOPIC, self._on_odom, qos)
         self.create_subscription(PointStamped, BALL_TOPIC, self._on_ball, qos)
@@ -118,15 +121,15 @@ class TeleopNode(Node):
         self._place_perceived()
 
     def _on_ball(self, message: PointStamped) -> None:
-        self._ball_m = (message.point.x, message.point.y)
+        self._ball_m = ball_position(message)
         self._place_perceived()
 
     def _on_obstacles(self, message: PoseArray) -> None:
-        self._obstacles_m = [(pose.position.x, pose.position.y) for pose in message.poses]
+        self._obstacles_m = list(obstacle_positions(message))
         self._place_perceived()
 
     def _on_cmd_vel(self, message: TwistStamped) -> None:
-        command = command_from_twist(message.twist.linear.x, message.twist.angular.z, resources=2)
+        command = command_from_cmd_vel(message, resources=2)
         self.state.action = command.label
 
     def _place_perceived(self) -> None:
@@ -180,6 +183,7 @@ def main(args: Sequence[str] | None = None) -> int:
     return run_node(
         TeleopNode,
         program="teleop",
+        package="ebn_teach_node",
         description="Teleop window: shows the field, publishes /joy from a gamepad or the keyboard.",
         specs=PARAMETERS,
         args=args,

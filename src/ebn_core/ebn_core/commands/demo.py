@@ -8,7 +8,8 @@
    and writes a plot and a GIF of one episode.
 
 This module never imports rclpy: it starts the workspace's installed executables
-(``ros2_ws/install/<pkg>/lib/<pkg>/<exe>``, as ``ros2 run`` would) and reads what they write.
+(``ros2_ws/install/<pkg>/lib/<pkg>/<exe>``, as ``ros2 run`` would) with
+:mod:`ebn_core.io.processes` and reads what they write.
 Every process it starts is stopped when it ends, on an error and on Ctrl-C or SIGTERM.
 """
 
@@ -16,136 +17,23 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import functools
 import json
 import os
 import signal
-import subprocess
 import sys
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from types import FrameType
 from typing import IO, Any
 
 import numpy as np
 
-PACKAGES = ("ebn_core", "ebn_sim_node", "ebn_teach_node", "ebn_exec_node")
+from ebn_core.io.processes import NodeProcesses, ProcessError, default_install
 
 
 class DemoError(RuntimeError):
     """The demo cannot go on; the message says why and what to do."""
-
-
-def default_install() -> Path:
-    """The colcon install folder of this checkout (``ros2_ws/install``)."""
-    override = os.environ.get("EBN_INSTALL")
-    if override:
-        return Path(override)
-    return Path(__file__).resolve().parents[4] / "ros2_ws" / "install"
-
-
-@functools.lru_cache(maxsize=4)
-def _sourced(install: Path) -> dict[str, str]:
-    setup = install / "setup.bash"
-    output = subprocess.run(
-        ["bash", "-c", f"source '{setup}' >/dev/null 2>&1 && env -0"],
-        capture_output=True,
-        check=True,
-        timeout=60,
-    ).stdout.decode()
-    wanted = ("AMENT_PREFIX_PATH", "COLCON_PREFIX_PATH", "PYTHONPATH")
-    return {k: v for k, _, v in (entry.partition("=") for entry in output.split("\0")) if k in wanted}
-
-
-class NodeProcesses:
-    """Starts installed node executables in one ROS domain and stops all of them at the end.
-
-    Use as a context manager; each process gets its own process group and a log file in
-    ``log_dir``, so a stuck node can be killed with everything it started.
-    """
-
-    def __init__(self, install: Path, log_dir: Path, *, domain: int) -> None:
-        if not (install / "setup.bash").is_file():
-            raise DemoError(f"{install} holds no colcon build: run scripts/setup first")
-        self.install = install
-        self.log_dir = log_dir
-        log_dir.mkdir(parents=True, exist_ok=True)
-        self.env = dict(os.environ)
-        self.env.update(_sourced(install))
-        venv_bin = str(Path(sys.executable).parent)
-        self.env["PATH"] = venv_bin + os.pathsep + self.env.get("PATH", "")
-        self.env["ROS_DOMAIN_ID"] = str(domain)
-        self.env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-        self.env["PYTHONUNBUFFERED"] = "1"
-        self.running: list[tuple[str, subprocess.Popen[bytes], IO[bytes]]] = []
-
-    def start(
-        self, package: str, executable: str, name: str, params: dict[str, object]
-    ) -> subprocess.Popen[bytes]:
-        """Start ``install/<package>/lib/<package>/<executable>`` with ``-p`` parameters."""
-        path = self.install / package / "lib" / package / executable
-        if not path.is_file():
-            raise DemoError(f"{path} is missing: run scripts/setup (it builds the workspace)")
-        command = [str(path), "--ros-args"]
-        for key, value in params.items():
-            command += ["-p", f"{key}:={parameter_text(value)}"]
-        log = (self.log_dir / f"{name}.log").open("ab")
-        process = subprocess.Popen(
-            command, env=self.env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True
-        )
-        self.running.append((name, process, log))
-        return process
-
-    def log_of(self, name: str) -> str:
-        """What a started process wrote so far."""
-        path = self.log_dir / f"{name}.log"
-        return path.read_text(errors="replace") if path.exists() else ""
-
-    def check_alive(self) -> None:
-        """Raise DemoError naming a process that exited with an error."""
-        for name, process, _ in self.running:
-            status = process.poll()
-            if status not in (None, 0):
-                tail = "\n".join(self.log_of(name).strip().splitlines()[-5:])
-                raise DemoError(f"{name} exited with status {status}:\n{tail}")
-
-    def stop(self, names: Sequence[str] | None = None, timeout: float = 3.0) -> None:
-        """SIGINT the processes (all, or those named), then kill what is still running."""
-        chosen = [entry for entry in self.running if names is None or entry[0] in names]
-        for _, process, _ in chosen:
-            if process.poll() is None:
-                with contextlib.suppress(ProcessLookupError):
-                    process.send_signal(signal.SIGINT)
-        deadline = time.monotonic() + timeout
-        for name, process, log in chosen:
-            try:
-                process.wait(timeout=max(0.1, deadline - time.monotonic()))
-            except subprocess.TimeoutExpired:
-                with contextlib.suppress(ProcessLookupError):
-                    os.killpg(process.pid, signal.SIGKILL)
-                process.wait(timeout=5)
-            with contextlib.suppress(ProcessLookupError, PermissionError):
-                os.killpg(process.pid, signal.SIGKILL)  # anything the node started
-            log.close()
-            self.running.remove((name, process, log))
-
-    def __enter__(self) -> NodeProcesses:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.stop()
-
-
-def parameter_text(value: object) -> str:
-    """A ROS parameter value as ``-p name:=value`` expects it (YAML)."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(parameter_text(item) for item in value) + "]"
-    if isinstance(value, str):
-        return f"'{value}'" if value == "" or any(c in value for c in ":,[]{}#") else value
-    return repr(value)
 
 
 @contextlib.contextmanager
@@ -205,14 +93,10 @@ def _wait(
     show: Callable[[], None],
     what: str,
 ) -> None:
-    deadline = time.monotonic() + timeout
-    while not condition():
-        processes.check_alive()
-        show()
-        if time.monotonic() > deadline:
-            raise DemoError(f"{what} did not finish within {timeout:.0f} s (logs in {processes.log_dir})")
-        time.sleep(0.1)
-    show()
+    try:
+        processes.wait_for(condition, timeout=timeout, what=what, interval=0.1, tick=show)
+    except ProcessError as error:
+        raise DemoError(str(error)) from None
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -529,7 +413,7 @@ def run(args: argparse.Namespace) -> int:
                 timeout=args.timeout,
                 progress=progress,
             )
-    except DemoError as error:
+    except (DemoError, ProcessError) as error:
         print(f"\nebn demo: {error}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:

@@ -9,6 +9,8 @@ Layer 2 (uses ``worlds``). Modules:
 - ``mcap_records``, ``cdr``: the MCAP records and the five message types, read straight from bytes.
 - ``wire``: topic names, message types, frames, stamps and the episode key-values (no rclpy).
 - ``yaml_files``: the one safe reader of user YAML files, with one-line errors.
+- ``processes``: starting the installed node executables, waiting for them, stopping them by
+  signal, their exit status and stderr (no rclpy: ``ebn demo``, the ROS programs and tests).
 """
 
 from __future__ import annotations
@@ -23,6 +25,11 @@ _PUBLIC: dict[str, str] = {
     "DemonstrationBagWriter": "bags",
     "load_demonstrations": "bag_folders",
     "read_bag": "bags",
+    "NodeProcess": "processes",
+    "NodeProcesses": "processes",
+    "ProcessError": "processes",
+    "default_install": "processes",
+    "parameter_text": "processes",
     "read_demonstration_bag": "bags",
     "read_yaml": "yaml_files",
     "write_demonstration_bag": "bags",

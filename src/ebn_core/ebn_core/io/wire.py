@@ -79,6 +79,7 @@ EPISODE_STATUS_NAME: Final = "sim/episode"
 EPISODE_HARDWARE_ID: Final = "ebn_sim"
 EPISODE_START: Final = "start"
 EPISODE_END: Final = "end"
+FIRST_STAMP_KEY: Final = "first_stamp_ns"  # an episode start's step-0 stamp
 DIAGNOSTIC_OK: Final = 0
 
 
@@ -149,9 +150,24 @@ def _situation_values(situation: Situation, resources: int) -> list[tuple[str, s
     ]
 
 
-def episode_start_values(situation: Situation, *, resources: int = 1) -> list[tuple[str, str]]:
-    """The /sim/episode key-values at a situation's start (floats exact through ``repr``)."""
-    return [("event", EPISODE_START), *_situation_values(situation, resources)]
+def episode_start_values(
+    situation: Situation, *, resources: int = 1, first_stamp: int | None = None
+) -> list[tuple[str, str]]:
+    """The /sim/episode key-values at a situation's start (floats exact through ``repr``).
+
+    ``first_stamp``: the stamp (ns) of the episode's step 0, so a listener (the executor) knows from
+    which percepts on the new episode runs without knowing how the source lays out its time.
+    """
+    values = [("event", EPISODE_START), *_situation_values(situation, resources)]
+    if first_stamp is not None:
+        values.append((FIRST_STAMP_KEY, str(first_stamp)))
+    return values
+
+
+def episode_first_stamp(values: Mapping[str, str] | Iterable[tuple[str, str]]) -> int | None:
+    """The first stamp an episode start names (see :func:`episode_start_values`), None if none."""
+    text = _as_mapping(values).get(FIRST_STAMP_KEY, "")
+    return int(text) if text.isdigit() else None
 
 
 def episode_end_values(

@@ -3,8 +3,8 @@
     scripts/soak [--minutes 10] [--rate 50] [--network NET.yaml] [--json]
 
 The sim steps experiment 1's test situations one after another in real time at ``--rate`` Hz and
-the executor runs the network at the same control rate, each in its own process. This process
-listens to /ball and /cmd_vel and counts, per step:
+the executor runs the network at the same control rate, each in its own process. The latency
+probe (:mod:`ebn_ros.latency`, the one ``ebn bench ros`` uses too) counts, per step:
 
 - latency: receive time of the /cmd_vel carrying the step's stamp minus that of the step's /ball;
 - missed control periods: steps answered later than one period or never; beside them the sim's
@@ -26,25 +26,20 @@ import os
 import subprocess
 import sys
 import tempfile
-import threading
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from ebn_core.commands.demo import DemoError, NodeProcesses, default_install
-from ebn_core.io.wire import stamp_from_sec_nanosec
+from ebn_core.io.processes import NodeProcess, NodeProcesses, ProcessError, default_install
+from ebn_ros.latency import LatencyProbe, LatencyResult
+from ebn_ros.programs.nodes import cpu_seconds, default_network, executor_params, rss_mib, sim_params
 
 TARGET_P99_MS = 5.0
 TARGET_RSS_GROWTH_MIB = 5.0
 WARM_UP_S = 5.0
 MEMORY_SAMPLE_S = 5.0
-
-
-class SoakError(RuntimeError):
-    """The soak run could not be made (no build, nodes that did not come up)."""
+START_TIMEOUT_S = 30.0
 
 
 @dataclass
@@ -101,20 +96,6 @@ class SoakResult:
         return data
 
 
-def rss_mib(pid: int) -> float:
-    """Resident set size of a process (VmRSS) in MiB."""
-    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
-        if line.startswith("VmRSS:"):
-            return int(line.split()[1]) / 1024.0
-    raise SoakError(f"process {pid} reports no VmRSS")
-
-
-def cpu_seconds(pid: int) -> float:
-    """User + system CPU time of a process."""
-    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-
 def _renice(pid: int, nice: int) -> None:
     """Give every thread of a process the nice value (Linux: nice is per thread, and the DDS
     middleware receives and sends in threads of its own)."""
@@ -154,16 +135,67 @@ def _read_stall_meter(meter: subprocess.Popen[str]) -> tuple[int, float]:
         return -1, float("nan")
 
 
-def default_network(folder: Path) -> Path:
-    """A go-to-ball network learned from 60 of the scripted teacher's demonstrations (seed 1)."""
-    from ebn_core.ebn.network_file import save_network
-    from ebn_core.learning.learner import Learner
-    from ebn_core.worlds.episode import record_demonstrations
+@dataclass
+class _Run:
+    """The soak's processes and what is sampled of them while it measures."""
 
-    network = Learner("go_to_ball").fit(record_demonstrations("exp1", 60, seed=1)).network
-    target = folder / "go_to_ball.yaml"
-    save_network(network, target)
-    return target
+    executor: NodeProcess
+    sim: NodeProcess
+    executor_samples: list[float] = field(default_factory=list)
+    sim_samples: list[float] = field(default_factory=list)
+
+    def sample_memory(self) -> None:
+        self.executor_samples.append(rss_mib(self.executor.pid))
+        self.sim_samples.append(rss_mib(self.sim.pid))
+
+
+def _start_loop(
+    processes: NodeProcesses, network: Path, *, rate: float, seconds: float, nice: int
+) -> _Run:
+    """Start executor and real-time sim (given ``nice`` with this process)."""
+    executor = processes.start(
+        "ebn_exec_node", "executor", "executor-soak", executor_params(network, status=True, rate=rate)
+    )
+    # enough situations for the run: episodes take ~36 steps, hardly ever fewer than 5
+    episodes = int(rate * (seconds + 60.0) / 5.0) + 100
+    sim = processes.start(
+        "ebn_sim_node", "sim", "sim-soak", sim_params(episodes=episodes, realtime_rate=rate)
+    )
+    if nice:
+        for pid in (executor.pid, sim.pid, os.getpid()):
+            _renice(pid, nice)
+    return _Run(executor=executor, sim=sim)
+
+
+def _measure(
+    processes: NodeProcesses, probe: LatencyProbe, run: _Run, *, seconds: float, progress: bool
+) -> tuple[float, float]:
+    """Open the probe's window for ``seconds``, sampling memory and checking the processes every few
+    seconds; the wall time and the executor's CPU seconds of the window."""
+    cpu_before = cpu_seconds(run.executor.pid)
+    started = time.monotonic()
+    probe.start()
+    next_sample = started
+    while (elapsed := time.monotonic() - started) < seconds:
+        if time.monotonic() >= next_sample:
+            run.sample_memory()
+            next_sample += MEMORY_SAMPLE_S
+            processes.check_alive()
+            if progress:
+                print(
+                    f"\rsoak: {elapsed:5.0f} / {seconds:.0f} s, {probe.steps_seen()} steps, "
+                    f"executor {run.executor_samples[-1]:.1f} MiB",
+                    end="" if sys.stderr.isatty() else "\n",
+                    file=sys.stderr,
+                    flush=True,
+                )
+        time.sleep(0.2)
+    probe.stop()
+    wall = time.monotonic() - started
+    run.sample_memory()
+    if progress:
+        print(file=sys.stderr)
+    return wall, cpu_seconds(run.executor.pid) - cpu_before
 
 
 def run_soak(
@@ -180,150 +212,46 @@ def run_soak(
     ``nice`` (below 0 needs root) is given to the sim, the executor and this process: on a busy
     machine a controller's processes get the CPU first, as a robot's would.
     """
-    import rclpy
-    from geometry_msgs.msg import PointStamped, TwistStamped
-    from rclpy.context import Context
-    from rclpy.executors import SingleThreadedExecutor
-    from rclpy.qos import QoSProfile, ReliabilityPolicy
-
-    os.environ["ROS_DOMAIN_ID"] = processes.env["ROS_DOMAIN_ID"]
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    context = Context()
-    rclpy.init(context=context)
-    node = rclpy.create_node("ebn_soak", context=context)
-    spin_executor = SingleThreadedExecutor(context=context)
-    spin_executor.add_node(node)
-    ball_times: dict[int, int] = {}
-    command_times: dict[int, int] = {}
-    measuring = threading.Event()
-
-    def stamp_of(message: Any) -> int:
-        return stamp_from_sec_nanosec(message.header.stamp.sec, message.header.stamp.nanosec)
-
-    def on_ball(message: PointStamped) -> None:
-        if measuring.is_set():
-            ball_times.setdefault(stamp_of(message), time.perf_counter_ns())
-
-    def on_command(message: TwistStamped) -> None:
-        if measuring.is_set():
-            command_times.setdefault(stamp_of(message), time.perf_counter_ns())
-
-    qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
-    node.create_subscription(PointStamped, "/ball", on_ball, qos)
-    node.create_subscription(TwistStamped, "/cmd_vel", on_command, qos)
-    spinning = True
-
-    def spin() -> None:
-        while spinning:
-            spin_executor.spin_once(timeout_sec=0.01)
-
-    spinner = threading.Thread(target=spin, daemon=True)
-    spinner.start()
-    executor_samples: list[float] = []
-    sim_samples: list[float] = []
-    try:
-        executor_process = processes.start(
-            "ebn_exec_node", "executor", "executor-soak", {"network_files": [str(network)], "rate": rate}
-        )
-        sim_process = processes.start(
-            "ebn_sim_node",
-            "sim",
-            "sim-soak",
-            {
-                "experiment": "exp1",
-                "split": "test",
-                # enough situations for the run: episodes take ~36 steps, hardly ever fewer than 5
-                "episodes": int(rate * (seconds + 60.0) / 5.0) + 100,
-                "stepping": "realtime",
-                "rate": rate,
-                "markers": False,
-            },
-        )
-        if nice:
-            for pid in (executor_process.pid, sim_process.pid, os.getpid()):
-                _renice(pid, nice)
-        deadline = time.monotonic() + 30
-        while node.count_publishers("/ball") == 0 or node.count_publishers("/cmd_vel") == 0:
-            processes.check_alive()
-            if time.monotonic() > deadline:
-                raise SoakError("sim and executor did not come up within 30 s")
-            time.sleep(0.05)
-        time.sleep(WARM_UP_S)  # discovery, the first episodes, the engine's first ticks
-        cpu_before = cpu_seconds(executor_process.pid)
-        load_before = os.getloadavg()[0]
-        meter = _start_stall_meter(1.0 / rate, seconds)
-        started = time.monotonic()
-        measuring.set()
-        next_sample = started
-        while (elapsed := time.monotonic() - started) < seconds:
-            if time.monotonic() >= next_sample:
-                executor_samples.append(rss_mib(executor_process.pid))
-                sim_samples.append(rss_mib(sim_process.pid))
-                next_sample += MEMORY_SAMPLE_S
-                processes.check_alive()
-                if progress:
-                    print(
-                        f"\rsoak: {elapsed:5.0f} / {seconds:.0f} s, {len(ball_times)} steps, "
-                        f"executor {executor_samples[-1]:.1f} MiB",
-                        end="" if sys.stderr.isatty() else "\n",
-                        file=sys.stderr,
-                        flush=True,
-                    )
-            time.sleep(0.2)
-        measuring.clear()
-        wall = time.monotonic() - started
-        executor_samples.append(rss_mib(executor_process.pid))
-        sim_samples.append(rss_mib(sim_process.pid))
-        cpu = cpu_seconds(executor_process.pid) - cpu_before
-        load = (load_before, os.getloadavg()[0])
-        stalls = _read_stall_meter(meter)
-        if progress:
-            print(file=sys.stderr)
-    finally:
-        spinning = False
-        spinner.join(timeout=2)
-        node.destroy_node()
-        context.try_shutdown()
-        processes.stop(["executor-soak", "sim-soak"])
-    return _summarise(rate, wall, ball_times, command_times, executor_samples, sim_samples, cpu, load, stalls)
+    with LatencyProbe(int(processes.env["ROS_DOMAIN_ID"]), name="ebn_soak") as probe:
+        try:
+            run = _start_loop(processes, network, rate=rate, seconds=seconds, nice=nice)
+            processes.wait_for(
+                probe.loop_is_up, timeout=START_TIMEOUT_S, what="start-up of sim and executor"
+            )
+            time.sleep(WARM_UP_S)  # discovery, the first episodes, the engine's first ticks
+            load_before = os.getloadavg()[0]
+            meter = _start_stall_meter(1.0 / rate, seconds)
+            wall, cpu = _measure(processes, probe, run, seconds=seconds, progress=progress)
+            load = (load_before, os.getloadavg()[0])
+            stalls = _read_stall_meter(meter)
+        finally:
+            processes.stop(["executor-soak", "sim-soak"])
+        latency = probe.result(rate)
+    return _summarise(latency, wall, run, cpu, load, stalls)
 
 
 def _summarise(
-    rate: float,
+    latency: LatencyResult,
     wall: float,
-    ball_times: dict[int, int],
-    command_times: dict[int, int],
-    executor_samples: list[float],
-    sim_samples: list[float],
+    run: _Run,
     cpu: float,
     load: tuple[float, float],
     stalls: tuple[int, float],
 ) -> SoakResult:
-    period_ns = 1e9 / rate
-    stamps = sorted(ball_times)[:-1]  # the window's last step may be answered after it closed
-    answered = [s for s in stamps if s in command_times]
-    latencies = np.array([command_times[s] - ball_times[s] for s in answered], dtype=np.float64)
-    arrivals = np.array(sorted(ball_times[s] for s in stamps), dtype=np.float64)
-    gaps = np.diff(arrivals) if arrivals.size > 1 else np.zeros(0)
-
-    def milliseconds(statistic: float) -> float:
-        return float(statistic) / 1e6 if latencies.size else float("nan")
-
-    empty = not latencies.size
     return SoakResult(
-        rate_hz=rate,
+        rate_hz=latency.rate_hz,
         seconds=wall,
-        steps=len(stamps),
-        latency_median_ms=milliseconds(0.0 if empty else np.median(latencies)),
-        latency_p99_ms=milliseconds(0.0 if empty else np.percentile(latencies, 99)),
-        latency_max_ms=milliseconds(0.0 if empty else latencies.max()),
-        late_answers=int(np.sum(latencies > period_ns)),
-        unanswered=len(stamps) - len(answered),
-        late_sim_ticks=int(np.sum(gaps > 2 * period_ns)),
-        executor_rss_start_mib=executor_samples[0],
-        executor_rss_end_mib=executor_samples[-1],
-        executor_rss_max_mib=max(executor_samples),
-        sim_rss_growth_mib=sim_samples[-1] - sim_samples[0],
+        steps=latency.steps,
+        latency_median_ms=latency.latency_median_ms,
+        latency_p99_ms=latency.latency_p99_ms,
+        latency_max_ms=latency.latency_max_ms,
+        late_answers=latency.late_answers,
+        unanswered=latency.unanswered,
+        late_sim_ticks=latency.late_sim_ticks,
+        executor_rss_start_mib=run.executor_samples[0],
+        executor_rss_end_mib=run.executor_samples[-1],
+        executor_rss_max_mib=max(run.executor_samples),
+        sim_rss_growth_mib=run.sim_samples[-1] - run.sim_samples[0],
         executor_cpu_percent=100.0 * cpu / wall,
         load_average=load,
         machine_stalls=stalls[0],
@@ -401,7 +329,7 @@ def main(argv: list[str] | None = None) -> int:
                     progress=not args.json,
                     nice=args.nice,
                 )
-        except (DemoError, SoakError, PermissionError) as error:
+        except (ProcessError, PermissionError) as error:
             print(f"soak: {error}", file=sys.stderr)
             return 2
     if args.json:
