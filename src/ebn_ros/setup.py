@@ -13,6 +13,7 @@ setup(
         ("share/" + package_name, ["package.xml"]),
     ],
     install_requires=["setuptools"],
+    extras_require={"test": ["pytest"]},  # colcon test runs pytest for packages that ask for it
     zip_safe=True,
     maintainer="EBN developers",
     maintainer_email="ebn@example.org",
@@ -21,7 +22,6 @@ setup(
         "percept pairing, latency probe, and the programs ebn play, ebn bench ros and the soak run."
     ),
     license="Apache-2.0",
-    tests_require=["pytest"],
     entry_points={
         # `ebn play` and `ebn bench ros`, found by ebn_core.plugins (the core never imports ebn_ros):
         # each value is a module with add_arguments(parser) and run(args); its docstring is the help.

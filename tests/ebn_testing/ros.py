@@ -1,16 +1,15 @@
 """Starting the workspace's installed ROS 2 executables in tests, as ``ros2 run`` would.
 
-Each executable is the file colcon put at ``ros2_ws/install/<pkg>/lib/<pkg>/<exe>``, started with
-the environment that sourcing ``install/setup.bash`` gives (AMENT_PREFIX_PATH, PYTHONPATH), the
-venv first on PATH, the test's ROS_DOMAIN_ID and ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST. Every
-process runs in its own process group and is killed on teardown, whatever the test did.
+The processes are :class:`ebn_core.io.processes.NodeProcess` (the one helper ``ebn demo``, the
+benchmarks and the soak use too): the file colcon put at ``ros2_ws/install/<pkg>/lib/<pkg>/<exe>``,
+started with the environment that sourcing ``install/setup.bash`` gives, the venv first on PATH,
+the test's ROS_DOMAIN_ID and ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST. Every process runs in its own
+process group and is killed on teardown, whatever the test did.
 """
 
 from __future__ import annotations
 
 import contextlib
-import functools
-import os
 import signal
 import subprocess
 import sys
@@ -20,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from ebn_core.commands.demo import parameter_text
+from ebn_core.io.processes import NodeProcess, node_command, node_environment
 from ebn_testing import REPO
 
 WORKSPACE = REPO / "ros2_ws"
@@ -33,6 +32,9 @@ EXECUTABLES: dict[str, tuple[str, ...]] = {
     "ebn_teach_node": ("teach", "teacher", "teleop"),
     "ebn_exec_node": ("executor",),
 }
+# ROS packages without executables of their own (the libraries the nodes share)
+LIBRARIES: tuple[str, ...] = ("ebn_ros",)
+
 
 
 def executable(package: str, name: str) -> Path:
@@ -40,106 +42,16 @@ def executable(package: str, name: str) -> Path:
     return INSTALL / package / "lib" / package / name
 
 
-@functools.lru_cache(maxsize=1)
-def _sourced_environment() -> dict[str, str]:
-    """The variables that ``source install/setup.bash`` sets (what a ROS user has)."""
-    setup = INSTALL / "setup.bash"
-    if not setup.exists():
-        return {}
-    output = subprocess.run(
-        ["bash", "-c", f"source {setup} >/dev/null 2>&1 && env -0"],
-        capture_output=True,
-        check=True,
-        timeout=30,
-    ).stdout.decode()
-    wanted = ("AMENT_PREFIX_PATH", "COLCON_PREFIX_PATH", "PYTHONPATH", "CMAKE_PREFIX_PATH")
-    result: dict[str, str] = {}
-    for entry in output.split("\0"):
-        key, _, value = entry.partition("=")
-        if key in wanted:
-            result[key] = value
-    return result
-
-
 def workspace_environment(**extra: str) -> dict[str, str]:
     """The environment for an installed executable: the sourced workspace, the venv, this test's domain."""
-    env = dict(os.environ)
-    env.update(_sourced_environment())
-    env["PATH"] = f"{VENV_BIN}{os.pathsep}{env.get('PATH', '')}"
-    env["VIRTUAL_ENV"] = str(VENV_BIN.parent)
-    env["PYTHONUNBUFFERED"] = "1"
-    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    env.setdefault("SDL_VIDEODRIVER", "dummy")
-    env.setdefault("SDL_AUDIODRIVER", "dummy")
-    env.setdefault("MPLBACKEND", "Agg")
+    if not (INSTALL / "setup.bash").exists():
+        return dict(extra)
+    headless = {"SDL_VIDEODRIVER": "dummy", "SDL_AUDIODRIVER": "dummy", "MPLBACKEND": "Agg"}
+    env = node_environment(INSTALL)
+    for key, value in headless.items():
+        env.setdefault(key, value)
     env.update(extra)
     return env
-
-
-class NodeProcess:
-    """One started executable: its own process group, output captured to files."""
-
-    def __init__(self, command: Sequence[str], *, env: dict[str, str], log_dir: Path, name: str) -> None:
-        self.name = name
-        self.command = list(command)
-        self.stdout_path = log_dir / f"{name}.out"
-        self.stderr_path = log_dir / f"{name}.err"
-        self._stdout = self.stdout_path.open("wb")
-        self._stderr = self.stderr_path.open("wb")
-        self.process = subprocess.Popen(
-            self.command, env=env, stdout=self._stdout, stderr=self._stderr, start_new_session=True
-        )
-
-    @property
-    def pid(self) -> int:
-        """The process id (also its process group id)."""
-        return self.process.pid
-
-    def poll(self) -> int | None:
-        """The exit status, or None while it runs."""
-        return self.process.poll()
-
-    def send(self, signum: int) -> None:
-        """Send a signal to the process itself (as a terminal's Ctrl-C reaches the node)."""
-        if self.process.poll() is None:
-            self.process.send_signal(signum)
-
-    def wait(self, timeout: float) -> int:
-        """Wait for the exit status; raises subprocess.TimeoutExpired."""
-        return self.process.wait(timeout=timeout)
-
-    def stop(self, signum: int = signal.SIGINT, timeout: float = 5.0) -> int | None:
-        """Signal the process and wait; kill its group if it does not stop in time."""
-        self.send(signum)
-        try:
-            return self.process.wait(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            self.kill()
-            return None
-
-    def kill(self) -> None:
-        """Kill the whole process group (children included)."""
-        with contextlib.suppress(ProcessLookupError):
-            os.killpg(self.process.pid, signal.SIGKILL)
-        with contextlib.suppress(subprocess.TimeoutExpired):
-            self.process.wait(timeout=5)
-
-    def output(self) -> str:
-        """Everything the process wrote to stdout and stderr so far."""
-        self._stdout.flush()
-        self._stderr.flush()
-        return self.stdout_path.read_text(errors="replace") + self.stderr_path.read_text(errors="replace")
-
-    def close(self) -> None:
-        """Kill the group if still running and close the log files."""
-        if self.process.poll() is None:
-            self.kill()
-        else:
-            # The leader exited; make sure nothing it started stays behind.
-            with contextlib.suppress(ProcessLookupError, PermissionError):
-                os.killpg(self.process.pid, signal.SIGKILL)
-        self._stdout.close()
-        self._stderr.close()
 
 
 class Nodes:
@@ -161,14 +73,7 @@ class Nodes:
         label: str | None = None,
     ) -> NodeProcess:
         """Start ``install/<package>/lib/<package>/<name>`` with ROS arguments."""
-        command = [str(executable(package, name)), *args]
-        ros_args: list[str] = []
-        if params_file is not None:
-            ros_args += ["--params-file", str(params_file)]
-        for key, value in (params or {}).items():
-            ros_args += ["-p", f"{key}:={parameter_text(value)}"]
-        if ros_args:
-            command += ["--ros-args", *ros_args]
+        command = node_command(INSTALL, package, name, params=params, params_file=params_file, args=args)
         label = label or f"{name}-{len(self.started)}"
         environment = workspace_environment(**(env or {}))
         node = NodeProcess(command, env=environment, log_dir=self.log_dir, name=label)

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from ebn_testing.ros import EXECUTABLES, INSTALL, require_workspace
+from ebn_testing.ros import EXECUTABLES, INSTALL, LIBRARIES, require_workspace
 
 # One quick test from each package's part (the [tool:pytest] testpaths of its setup.cfg).
 QUICK = {
@@ -16,6 +16,7 @@ QUICK = {
     "ebn_sim_node": "a_bad_parameter_file_is_reported_in_one_line",
     "ebn_teach_node": "keys_follow_teleop_twist_keyboard",
     "ebn_exec_node": "executor_combines_several_network_files",
+    "ebn_ros": "unknown_parameter_names_the_closest_one",
 }
 
 
@@ -23,7 +24,7 @@ QUICK = {
 @pytest.mark.timeout(240)
 def test_colcon_test_runs_each_packages_tests_and_test_result_counts_them(tmp_path: Path) -> None:
     require_workspace()
-    packages = sorted({"ebn_core", *EXECUTABLES})
+    packages = sorted({"ebn_core", *LIBRARIES, *EXECUTABLES})
     assert set(QUICK) >= set(packages), f"add a quick test of the new package(s) to QUICK: {packages}"
     colcon = str(Path(sys.executable).parent / "colcon")
     results = tmp_path / "results"

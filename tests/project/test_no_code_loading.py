@@ -43,7 +43,7 @@ SAFE_YAML_LOADERS = {"SafeLoader", "CSafeLoader", "BaseLoader", "CBaseLoader", "
 COMPUTED_IMPORTS = {
     "src/ebn_core/ebn_core/_exports.py": "the subpackages' _PUBLIC re-export tables (fixed names)",
     "src/ebn_core/ebn_core/plugins.py": "entry points of ebn.commands / ebn.benchmarks (installed packages)",
-    "src/ebn_exec_node/ebn_exec_node/play.py": "a bag's message type, checked: a ROS interface package only",
+    "src/ebn_ros/ebn_ros/programs/play.py": "a bag's message type, checked: a ROS interface package only",
 }
 PAYLOAD = "!!python/object/apply:os.system ['touch {marker}']"
 
@@ -93,7 +93,7 @@ def _module_of(function: ast.expr) -> str | None:
 
 def test_the_source_check_sees_every_package_and_catches_what_it_should(tmp_path: Path) -> None:
     folders = {path.relative_to(REPO).parts[1] for path in SOURCES if path.parts[len(REPO.parts)] == "src"}
-    assert {"ebn_core", "ebn_sim_node", "ebn_teach_node", "ebn_exec_node"} <= folders
+    assert {"ebn_core", "ebn_ros", "ebn_sim_node", "ebn_teach_node", "ebn_exec_node"} <= folders
     bad = tmp_path / "bad.py"
     bad.write_text(
         "import pickle\nimport yaml, numpy as np, importlib\nfrom joblib import load\n"
@@ -165,7 +165,7 @@ def test_a_bag_whose_metadata_carries_a_python_tag_is_skipped_without_running_it
 
 def test_a_bag_cannot_make_ebn_play_import_a_module() -> None:
     pytest.importorskip("rclpy")
-    from ebn_exec_node.play import PlayError, _message_class
+    from ebn_ros.programs.play import PlayError, _message_class
 
     assert _message_class("geometry_msgs/msg/PointStamped").__name__ == "PointStamped"
     for msgtype in ("this/msg/Zen", "antigravity/msg/Fly", "ebn_core.commands.demo/msg/X", "os/msg/Path"):

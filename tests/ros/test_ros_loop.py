@@ -290,7 +290,7 @@ def test_ebn_demo_stops_every_node_it_started_on_ctrl_c(tmp_path: Path, ros_doma
     demo = _ebn(["demo", "--demonstrations", "300", "--domain", str(ros_domain), "--out", str(out)])
     try:
         logs = out / "logs"
-        assert wait_until(lambda: (logs / "sim-record.log").exists(), 30)
+        assert wait_until(lambda: (logs / "sim-record.err").exists(), 30)  # its stderr file
         assert wait_until(lambda: len(_processes_in_domain(ros_domain)) >= 3, 30)
         time.sleep(1.0)
         demo.send_signal(signal.SIGINT)

@@ -26,8 +26,9 @@ def test_two_minutes_at_50_hz_keep_every_period_fast_and_without_leaks(
     ros_domain: int, tmp_path: Path
 ) -> None:
     require_workspace()
-    from ebn_core.commands.demo import NodeProcesses, default_install
-    from ebn_exec_node.soak import TARGET_P99_MS, TARGET_RSS_GROWTH_MIB, default_network, run_soak
+    from ebn_core.io.processes import NodeProcesses, default_install
+    from ebn_ros.programs.nodes import default_network
+    from ebn_ros.programs.soak import TARGET_P99_MS, TARGET_RSS_GROWTH_MIB, run_soak
 
     began = time.monotonic()
     network = default_network(tmp_path)

@@ -33,6 +33,7 @@ from types import FrameType
 from typing import Any, Protocol
 
 import rclpy
+import rclpy.utilities
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.exceptions import ParameterUninitializedException
 from rclpy.executors import Executor, SingleThreadedExecutor
@@ -378,6 +379,13 @@ def run_node(
     problem = argument_problem(program, user_args) or parameter_file_problem(argv)
     if problem is not None:
         print(f"{program}: {problem}", file=sys.stderr)
+        return EXIT_USAGE
+    try:
+        # rcl parses --ros-args (and a --params-file's YAML) here without logging; rclpy.init would
+        # add a line of its own ("Failed to parse global arguments") to the same error
+        rclpy.utilities.remove_ros_args(argv)
+    except Exception as error:
+        print(f"{program}: bad ROS arguments: {str(error).splitlines()[0]}", file=sys.stderr)
         return EXIT_USAGE
     with StopRequest() as stop:
         return _run(factory, program, argv, stop)

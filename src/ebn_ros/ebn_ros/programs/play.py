@@ -34,7 +34,6 @@ from ebn_core.io.wire import (
 from ebn_ros.pairing import PERCEPT_TOPICS, PerceptPairing
 
 
-
 class PlayError(RuntimeError):
     """A bag that cannot be played (the message names it)."""
 
