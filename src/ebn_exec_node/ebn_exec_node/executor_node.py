@@ -27,10 +27,14 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from geometry_msgs.msg import PointStamped, PoseArray, Twist, TwistStamped
+from geometry_msgs.msg import PointStamped, PoseArray, PoseStamped, Twist, TwistStamped
+from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState, LaserScan, Range
+from std_msgs.msg import Bool, Float32, Float64, Int32, Int64
 
 from ebn_core.ebn.network import Network
 from ebn_core.ebn.network_file import NetworkFileError, load_network
@@ -44,6 +48,10 @@ from ebn_core.io.wire import (
     STATUS_TOPIC,
     episode_first_stamp,
 )
+from ebn_core.skills.commands import twist_of
+from ebn_core.skills.model import EXACT, Skill, SkillError
+from ebn_core.skills.skill_file import skill_from_dict
+from ebn_core.skills.steps import PerceptReader, StampedSteps
 from ebn_core.worlds.actions import IDLE, Command
 from ebn_core.worlds.percepts import percepts_from_positions, validate_positions
 from ebn_core.worlds.protocol import PAPER_PARAMETERS
@@ -109,6 +117,39 @@ PARAMETERS = (
 )
 
 NETWORK_HINT = "--ros-args -p network_files:=[net.yaml]"
+
+# The message classes a skill's percepts may be read from (the skill file's fixed set of types).
+SKILL_MESSAGE_TYPES: dict[str, Any] = {
+    "geometry_msgs/msg/PointStamped": PointStamped,
+    "geometry_msgs/msg/PoseStamped": PoseStamped,
+    "geometry_msgs/msg/PoseArray": PoseArray,
+    "sensor_msgs/msg/LaserScan": LaserScan,
+    "sensor_msgs/msg/Range": Range,
+    "sensor_msgs/msg/JointState": JointState,
+    "nav_msgs/msg/Odometry": Odometry,
+    "std_msgs/msg/Bool": Bool,
+    "std_msgs/msg/Float32": Float32,
+    "std_msgs/msg/Float64": Float64,
+    "std_msgs/msg/Int32": Int32,
+    "std_msgs/msg/Int64": Int64,
+}
+
+
+def _skill(network: Network) -> Skill | None:
+    """The skill the network records (None: the paper's /ball + /obstacles), checked for this node."""
+    if network.skill is None:
+        return None
+    try:
+        skill = skill_from_dict(network.skill, "parameter network_files: skill")
+    except SkillError as error:
+        raise ParameterError(str(error)) from None
+    for percept in skill.percepts:
+        if percept.message_type not in SKILL_MESSAGE_TYPES:
+            raise ParameterError(
+                f"parameter network_files: skill: percepts.{percept.name}: the executor cannot subscribe "
+                f"to {percept.message_type}"
+            )
+    return skill
 
 
 def _load_networks(files: Sequence[str], importance: Sequence[str]) -> Network:
@@ -234,12 +275,79 @@ class ExecutorNode(Node):
         self.status_publisher = self.create_publisher(DiagnosticArray, STATUS_TOPIC, qos)
         # Created first: when its message and a step's are ready together, the episode goes first.
         self.create_subscription(DiagnosticStatus, EPISODE_TOPIC, self._on_episode, episode_qos())
-        self.create_subscription(PointStamped, BALL_TOPIC, self._on_ball, qos)
-        self.create_subscription(PoseArray, OBSTACLES_TOPIC, self._on_obstacles, qos)
+        self.skill = _skill(network)
+        if self.skill is None:
+            self.create_subscription(PointStamped, BALL_TOPIC, self._on_ball, qos)
+            self.create_subscription(PoseArray, OBSTACLES_TOPIC, self._on_obstacles, qos)
+        else:
+            self._subscribe_skill(self.skill, qos)
         self.create_timer(1.0 / self.rate, self._on_watchdog)
         self.get_logger().info(
             f"running {len(self.module_names)} modules from {', '.join(values['network_files'])}"
         )
+
+    def _subscribe_skill(self, skill: Skill, qos: Any) -> None:
+        """Subscribe to what the skill declares; its step rule says when a step is complete."""
+        self.reader = PerceptReader(skill)
+        self._steps = StampedSteps(skill.topics)
+        self._latest: dict[str, tuple[float, Any]] = {}
+        for topic, message_type in skill.topics.items():
+            callback = self._skill_callback(topic)
+            self.create_subscription(SKILL_MESSAGE_TYPES[message_type], topic, callback, qos)
+        if skill.step.match != EXACT and skill.step.rate_hz is not None:
+            self.create_timer(1.0 / skill.step.rate_hz, self._on_control_tick)
+
+    def _skill_callback(self, topic: str) -> Any:
+        exact = self.skill is not None and self.skill.step.match == EXACT
+
+        def on_message(message: Any) -> None:
+            if exact:
+                stamp = header_stamp_ns(message)
+                step = self._steps.add(topic, stamp, message)
+                if step is not None:
+                    self._answer_skill_step(stamp, step)
+            else:
+                self._latest[topic] = (time.monotonic(), message)
+
+        return on_message
+
+    def _on_control_tick(self) -> None:
+        """match: latest: every source's latest message not older than its maximum age."""
+        assert self.skill is not None
+        now = time.monotonic()
+        fresh = {t: m for t, (at, m) in self._latest.items() if now - at <= self.skill.step.max_age(t)}
+        if fresh:
+            self._answer_skill_step(self.get_clock().now().nanoseconds, fresh)
+
+    def _answer_skill_step(self, stamp: int, messages: dict[str, Any]) -> None:
+        """One step of a skill's percepts: extractors -> network -> the declared actions' Twist."""
+        self._last_percepts_at = time.monotonic()
+        if stamp == self._last_stamp and self._last_answer is not None:
+            self.cmd_publisher.publish(self._last_answer)
+            return
+        if self._resets.due(stamp):
+            self.policy.reset()
+        self._last_stamp = stamp
+        reason = ""
+        try:
+            percepts = self.reader.vector(messages)
+        except SkillError as error:  # a frame other than the declared one
+            percepts, reason = self.reader.vector({}), str(error)
+        missing = self.reader.missing(percepts)
+        if not reason and missing:
+            reason = f"missing percepts {', '.join(missing)}"
+        if not reason and not np.isfinite(percepts).all():
+            reason = "a percept is not finite"
+        if reason:
+            self.get_logger().warn(
+                f"invalid percepts ({reason}): holding a zero command", throttle_duration_sec=2.0
+            )
+            self._answer(stamp, IDLE, note=f"invalid percepts: {reason}")
+            return
+        self._stopped = False
+        command = self.policy(percepts)
+        assert self.skill is not None
+        self._answer(stamp, command, twist=twist_of(self.skill, self.policy.actions()))
 
     def _on_episode(self, message: DiagnosticStatus) -> None:
         values = key_values(message)
@@ -282,8 +390,15 @@ class ExecutorNode(Node):
         command = self.policy(percepts_from_positions(ball, obstacles))
         self._answer(stamp, command)
 
-    def _answer(self, stamp: int, command: Command, note: str = "") -> None:
+    def _answer(
+        self, stamp: int, command: Command, note: str = "", twist: dict[str, float] | None = None
+    ) -> None:
         message = cmd_vel_message(command, stamp)
+        if twist is not None and isinstance(message, TwistStamped):
+            # the skill's actions as declared (any of linear.x, linear.y, angular.z)
+            message.twist.linear.x = twist["linear.x"]
+            message.twist.linear.y = twist["linear.y"]
+            message.twist.angular.z = twist["angular.z"]
         self.cmd_publisher.publish(message)
         self._last_answer = message
         self.ticks += 1

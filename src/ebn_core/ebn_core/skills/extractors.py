@@ -163,8 +163,22 @@ def _planar(kind: str) -> dict[str, ExtractorSpec]:
     return specs
 
 
+# The last message _nearest saw and its answer: a PoseArray's distance and bearing extractors run on
+# the same message one after the other. The message itself is held (not its id), so a new message
+# can never be mistaken for it.
+_last_nearest: list[Any] = [None, None]
+
+
 def _nearest(message: Any) -> tuple[float, float, float] | None:
     """(centre distance m, x, y) of the nearest pose; ties go to the first, as in the paper's world."""
+    if _last_nearest[0] is message:
+        return _last_nearest[1]
+    found = _nearest_of(message)
+    _last_nearest[0], _last_nearest[1] = message, found
+    return found
+
+
+def _nearest_of(message: Any) -> tuple[float, float, float] | None:
     nearest = math.inf
     nx = ny = 0.0
     for pose in message.poses:

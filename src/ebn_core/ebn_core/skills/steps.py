@@ -98,12 +98,16 @@ class PerceptReader:
             message = messages.get(topic)
             if message is None:
                 continue
+            frame_id: str | None = None
             for k, extract, frame, absent, name in readers:
-                if frame is not None and frame_of(message) != frame:
-                    raise SkillError(
-                        f"{topic}: frame {frame_of(message)!r}, but {self.skill.source}: "
-                        f"percepts.{name} declares {frame!r}"
-                    )
+                if frame is not None:
+                    if frame_id is None:
+                        frame_id = frame_of(message)  # once per message: rclpy's fields are slow
+                    if frame_id != frame:
+                        raise SkillError(
+                            f"{topic}: frame {frame_id!r}, but {self.skill.source}: "
+                            f"percepts.{name} declares {frame!r}"
+                        )
                 value = extract(message)
                 values[k] = absent if value is None else value
         for k, operation, inputs in self._derived:
@@ -113,6 +117,8 @@ class PerceptReader:
 
     def missing(self, vector: npt.NDArray[np.float64]) -> list[str]:
         """The names of the percepts a vector lacks (NaN: no message and no absent value)."""
+        if not np.isnan(vector).any():
+            return []
         return [self.names[k] for k in np.flatnonzero(np.isnan(vector))]
 
 
@@ -170,3 +176,28 @@ def latest_steps(
         steps.append((tick, reader.vector(fresh)))
         tick += period
     return steps
+
+
+class StampedSteps:
+    """Live exact matching: each source's message of one ``header.stamp``, handed out once all are in.
+
+    Messages arrive on several topics in any order; a stamp whose set never completes (a lost
+    message) is dropped once ``limit`` stamps wait, or when a later stamp completes.
+    """
+
+    def __init__(self, topics: Iterable[str], limit: int = 50) -> None:
+        self.topics = frozenset(topics)
+        self.limit = limit
+        self._pending: dict[int, dict[str, Any]] = {}
+
+    def add(self, topic: str, stamp: int, message: Any) -> dict[str, Any] | None:
+        """Keep ``message``; the step's messages (topic -> message) once every topic has one."""
+        step = self._pending.setdefault(stamp, {})
+        step[topic] = message
+        if len(step) < len(self.topics):
+            if len(self._pending) > self.limit:
+                del self._pending[min(self._pending)]
+            return None
+        for old in [s for s in self._pending if s <= stamp]:
+            del self._pending[old]
+        return step
