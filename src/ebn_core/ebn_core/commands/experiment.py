@@ -31,6 +31,9 @@ _PROTOCOL_HELP = {
     "exp2": "avoid obstacle: success vs demonstrations (figure 3)",
     "exp3": "both goals among 6/8/10 obstacles (table 2)",
     "exp4": "go to ball with noisy percepts (figure 4)",
+    "exp5": "striker (MuJoCo): success vs demonstrations, 30-480 (PROTOCOL_STRIKER.md)",
+    "exp6": "striker among 3 / 5 standing robots: alone vs combined with avoidance",
+    "exp7": "striker at 240 demonstrations with noisy percepts, r = 0-0.20",
     "all": "every experiment, in one pool of processes",
 }
 

@@ -12,6 +12,10 @@ Every failed episode gets exactly one class, tested in this order:
 - ``lost the ball behind``: it ran out of steps with the ball behind it (|ball.bearing| > 90 in the
   last percepts): it walked past or away from the ball and did not turn back.
 - ``timeout other``: any other timeout (e.g. still approaching when the step limit came).
+
+The striker world (experiments 5-7) adds, first: ``ball out`` (the ball left the field beside the
+goal or over a side line), ``own goal``, ``invalid physics`` (the simulation diverged); its
+timeouts are classed as above, with its own walking speed (30 mm per step).
 """
 
 from __future__ import annotations
@@ -20,8 +24,9 @@ from typing import Final
 
 import numpy as np
 
-from ebn_core.worlds.demonstration import COLLISION, SUCCESS, Demonstration
+from ebn_core.worlds.demonstration import COLLISION, INVALID, OUT, OWN_GOAL, SUCCESS, Demonstration
 from ebn_core.worlds.protocol import WALK_STEP_MM
+from ebn_core.worlds.striker.protocol import CONTROL_PERIOD_S, STRIKER_SKILLS, WALK_SPEED_M_S
 
 WINDOW_STEPS: Final = 60
 STUCK_TRAVEL_FRACTION: Final = 0.25
@@ -35,6 +40,11 @@ FAILURE_CIRCLING: Final = "timeout circling"
 FAILURE_BEHIND: Final = "lost the ball behind"
 FAILURE_OTHER: Final = "timeout other"
 FAILURE_CLASSES: Final = (FAILURE_COLLISION, FAILURE_STUCK, FAILURE_CIRCLING, FAILURE_BEHIND, FAILURE_OTHER)
+FAILURE_OUT: Final = "ball out"
+FAILURE_OWN_GOAL: Final = "own goal"
+FAILURE_INVALID: Final = "invalid physics"
+STRIKER_FAILURE_CLASSES: Final = (FAILURE_OUT, FAILURE_OWN_GOAL, FAILURE_INVALID, *FAILURE_CLASSES)
+_STRIKER_WALK_STEP_MM: Final = WALK_SPEED_M_S * CONTROL_PERIOD_S * 1000.0
 
 
 def _wrap_degrees(values: np.ndarray) -> np.ndarray:
@@ -49,13 +59,17 @@ def classify_failure(demonstration: Demonstration) -> str:
         return NONE
     if demonstration.outcome == COLLISION:
         return FAILURE_COLLISION
+    special = {OUT: FAILURE_OUT, OWN_GOAL: FAILURE_OWN_GOAL, INVALID: FAILURE_INVALID}
+    if demonstration.outcome in special:
+        return special[demonstration.outcome]
+    walk_step = _STRIKER_WALK_STEP_MM if demonstration.skill in STRIKER_SKILLS else WALK_STEP_MM
     poses = np.asarray(demonstration.poses, dtype=np.float64)
     window = poses[-(min(WINDOW_STEPS, demonstration.steps) + 1) :]
     steps = len(window) - 1
     if steps <= 0:
         return FAILURE_OTHER
     travel = float(np.hypot(np.diff(window[:, 0]), np.diff(window[:, 1])).sum())
-    if travel < STUCK_TRAVEL_FRACTION * steps * WALK_STEP_MM:
+    if travel < STUCK_TRAVEL_FRACTION * steps * walk_step:
         return FAILURE_STUCK
     turned = float(_wrap_degrees(np.diff(window[:, 2])).sum())
     if abs(turned) >= CIRCLING_TURN_DEG:

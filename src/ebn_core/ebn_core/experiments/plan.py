@@ -21,7 +21,14 @@ from ebn_core.worlds.protocol import (
 )
 
 # The experiments' names live with their situations; the plan adds what each one runs.
-from ebn_core.worlds.scenarios import EXPERIMENTS
+from ebn_core.worlds.scenarios import EXPERIMENTS as PAPER_EXPERIMENTS
+from ebn_core.worlds.striker.protocol import EXP5_DEMONSTRATION_COUNTS, EXP5_HEADLINE_COUNT
+from ebn_core.worlds.striker.protocol import NOISE_RATIOS as STRIKER_NOISE_RATIOS
+from ebn_core.worlds.striker.protocol import OBSTACLE_COUNTS as STRIKER_OBSTACLE_COUNTS
+
+# Experiments 5-7: the striker in the MuJoCo world (PROTOCOL_STRIKER.md, experiments/striker.py).
+STRIKER_EXPERIMENTS: Final = ("exp5", "exp6", "exp7")
+EXPERIMENTS: Final = (*PAPER_EXPERIMENTS, *STRIKER_EXPERIMENTS)
 
 EXP2_DEMONSTRATION_COUNTS: Final = tuple(range(50, EXP2_TRAIN_DEMONSTRATIONS + 1, 50))
 # The discretization of the networks that experiments 2-4 reuse (experiment 1 runs both).
@@ -136,6 +143,34 @@ VARIANTS: Final[dict[str, tuple[Variant, ...]]] = {
         _v("knn", "knn", "kNN cloning"),
         _v("mlp", "mlp", "MLP cloning"),
     ),
+    # The striker (PROTOCOL_STRIKER.md). The cloning baselines at the headline size only (240
+    # demonstrations; every episode of a failing behaviour runs 600 steps). No trivial network:
+    # from 30 demonstrations it has 2981 modules and one episode takes 217 s (docs/striker.md).
+    "exp5": (
+        _v("ebn-mdlp-1", "ebn", "EBN, F&I, 1 resource", discretization="mdlp"),
+        _v("ebn-mdlp-2", "ebn", "EBN, F&I, 2 resources", discretization="mdlp", resources=2),
+        _v("tree-mdlp", "tree", "decision tree, F&I", discretization="mdlp"),
+        _v("ebn-expert-1", "ebn", "EBN, expert, 1 resource", discretization="expert"),
+        _v("ebn-expert-2", "ebn", "EBN, expert, 2 resources", discretization="expert", resources=2),
+        _v("tree-expert", "tree", "decision tree, expert", discretization="expert"),
+        _v("knn", "knn", "kNN cloning", sizes="headline"),
+        _v("mlp", "mlp", "MLP cloning", sizes="headline"),
+        _v("teacher", "teacher", "teacher, 1 resource"),
+        _v("teacher-2", "teacher", "teacher, 2 resources", resources=2),
+    ),
+    "exp6": (
+        _v("striker-alone", "ebn", "striker network alone", discretization="mdlp"),
+        _v("combined", "combined", "striker + avoidance (ebn combine)", discretization="mdlp"),
+        _v("teacher", "teacher", "teacher (both rules, avoidance first)"),
+        _v("teacher-2", "teacher", "teacher, 2 resources (walks round)", resources=2),
+    ),
+    "exp7": (
+        _v("ebn", "ebn", "EBN, F&I", discretization="mdlp"),
+        _v("tree", "tree", "decision tree, F&I", discretization="mdlp"),
+        _v("knn", "knn", "kNN cloning"),
+        _v("mlp", "mlp", "MLP cloning"),
+        _v("teacher", "teacher", "teacher on noisy percepts"),
+    ),
 }
 
 
@@ -155,6 +190,10 @@ def training_sizes(experiment: str, settings: Settings) -> tuple[int, ...]:
         return (20, 40) if settings.quick else EXP2_DEMONSTRATION_COUNTS
     if experiment in ("exp3", "exp4"):
         return (90,) if settings.quick else (EXP1_DEMONSTRATION_COUNTS[-1],)
+    if experiment == "exp5":
+        return (30, 60) if settings.quick else EXP5_DEMONSTRATION_COUNTS
+    if experiment in ("exp6", "exp7"):
+        return (60,) if settings.quick else (EXP5_HEADLINE_COUNT,)
     raise PlanError(f"unknown experiment {experiment!r}; expected one of {', '.join(EXPERIMENTS)}")
 
 
@@ -169,6 +208,8 @@ def _sizes_of(variant_: Variant, experiment: str, settings: Settings) -> tuple[i
         return (0,)
     if variant_.sizes == "largest":
         return (sizes[-1],)
+    if variant_.sizes == "headline":
+        return (sizes[-1],) if settings.quick else (EXP5_HEADLINE_COUNT,)
     if variant_.sizes == "table" and experiment == "exp1" and not settings.quick:
         return tuple(EXP1_TABLE_COUNTS)
     if variant_.sizes == "ends" and experiment == "exp1" and not settings.quick:
@@ -196,6 +237,11 @@ def conditions(experiment: str, settings: Settings) -> tuple[tuple[str, float, i
     if experiment == "exp4":
         ratios = (0.0, 0.15) if settings.quick else NOISE_RATIOS
         return tuple((f"noise {ratio:g}", ratio, 0) for ratio in ratios)
+    if experiment == "exp6":
+        return tuple((f"{count} obstacles", 0.0, count) for count in STRIKER_OBSTACLE_COUNTS)
+    if experiment == "exp7":
+        levels: tuple[float, ...] = (0.0, 0.15) if settings.quick else STRIKER_NOISE_RATIOS
+        return tuple((f"noise {ratio:g}", ratio, 0) for ratio in levels)
     return (("", 0.0, 0),)
 
 

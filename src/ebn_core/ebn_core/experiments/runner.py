@@ -35,6 +35,7 @@ from ebn_core.experiments.behaviours import Behaviour, build_behaviour
 from ebn_core.experiments.failures import FAILURE_CLASSES, classify_failure
 from ebn_core.experiments.plan import (
     EXPERIMENTS,
+    STRIKER_EXPERIMENTS,
     VARIANTS,
     Job,
     Settings,
@@ -45,6 +46,7 @@ from ebn_core.experiments.plan import (
 )
 from ebn_core.experiments.points import ResultPoint
 from ebn_core.worlds.demonstration import Demonstration, Pose, Situation
+from ebn_core.worlds.protocol import PERCEPT_NAMES
 
 RESULTS_FILE: Final = "results.csv"
 JOBS_FILE: Final = "jobs.csv"
@@ -138,12 +140,13 @@ class JobResult:
     examples: dict[str, Demonstration] = field(default_factory=dict)
 
 
-class _TimedPolicy:
+class TimedPolicy:
     """A policy wrapper that measures the decision time of every call."""
 
     def __init__(self, policy: Any) -> None:
         self.policy = policy
         self.uses_exact_percepts = bool(getattr(policy, "uses_exact_percepts", False))
+        self.uses_pose = bool(getattr(policy, "uses_pose", False))  # the striker's teacher reads odometry
         self.nanoseconds = 0
         self.calls = 0
 
@@ -152,9 +155,9 @@ class _TimedPolicy:
         if reset is not None:
             reset(situation)
 
-    def __call__(self, percepts: np.ndarray) -> Any:
+    def __call__(self, percepts: np.ndarray, **context: Any) -> Any:
         start = time.perf_counter_ns()
-        command = self.policy(percepts)
+        command = self.policy(percepts, **context)
         self.nanoseconds += time.perf_counter_ns() - start
         self.calls += 1
         return command
@@ -172,6 +175,10 @@ def test_situations(experiment: str, settings: Settings, obstacles: int) -> list
 
 def run_job(job: Job, settings: Settings) -> JobResult:
     """Learn a job's behaviour and execute it on all its test situations."""
+    if job.experiment in STRIKER_EXPERIMENTS:
+        from ebn_core.experiments.striker import run_striker_job
+
+        return run_striker_job(job, settings)
     from ebn_core.worlds.episode import run_episode
 
     behaviour: Behaviour = build_behaviour(job, settings)
@@ -185,7 +192,7 @@ def run_job(job: Job, settings: Settings) -> JobResult:
     timed_ns = 0
     for (label, noise_ratio, _), situations in zip(all_conditions, test_sets, strict=True):
         for situation in situations:
-            policy = _TimedPolicy(behaviour.make_policy(situation))
+            policy = TimedPolicy(behaviour.make_policy(situation))
             episode = run_episode(
                 situation,
                 policy,
@@ -257,7 +264,9 @@ def bundles(planned: Sequence[Job], settings: Settings) -> list[tuple[Job, ...]]
 
 def _cost(job: Job, settings: Settings) -> float:
     """A rough relative cost, used only to start the longest jobs first (never affects results)."""
-    per_condition = {"exp1": 1.0, "exp2": 0.3, "exp3": 12.0, "exp4": 1.0}[job.experiment]
+    # a striker episode: ~350 steps of 20 physics steps each, ~30 paper episodes' worth of time
+    costs = {"exp1": 1.0, "exp2": 0.3, "exp3": 12.0, "exp4": 1.0, "exp5": 30.0, "exp6": 60.0, "exp7": 30.0}
+    per_condition = costs[job.experiment]
     return per_condition * len(conditions(job.experiment, settings)) + job.training_size / 200.0
 
 
@@ -415,8 +424,8 @@ def _point(
         per_seed[result.job.training_seed] = (sum(row.success for row in rows), len(rows))
         steps.extend(row.steps for row in rows if row.success)
         for row in rows:
-            if row.failure:
-                failures[row.failure] += 1
+            if row.failure:  # the striker's classes come on top of the paper's
+                failures[row.failure] = failures.get(row.failure, 0) + 1
     successes = sum(s for s, _ in per_seed.values())
     trials = sum(n for _, n in per_seed.values())
     rates = [s / n for s, n in per_seed.values() if n]
@@ -462,6 +471,8 @@ def _demonstration_to_json(demonstration: Demonstration) -> dict[str, Any]:
         "outcome": demonstration.outcome,
         "resources": demonstration.resources,
         "metadata": dict(demonstration.metadata),
+        "percept_names": list(demonstration.percept_names),
+        "balls": None if demonstration.balls is None else demonstration.balls.tolist(),
     }
 
 
@@ -483,6 +494,8 @@ def demonstration_from_json(data: dict[str, Any]) -> Demonstration:
         outcome=data["outcome"],
         resources=int(data["resources"]),
         metadata=dict(data["metadata"]),
+        percept_names=tuple(data.get("percept_names", PERCEPT_NAMES)),
+        balls=None if data.get("balls") is None else np.asarray(data["balls"], dtype=np.float64),
     )
 
 

@@ -6,8 +6,9 @@ from __future__ import annotations
 from collections import defaultdict
 from pathlib import Path
 
-from ebn_core.experiments.failures import FAILURE_CLASSES
+from ebn_core.experiments.failures import FAILURE_CLASSES, STRIKER_FAILURE_CLASSES
 from ebn_core.experiments.plan import DEFAULT_DISCRETIZATION
+from ebn_core.experiments.plan import STRIKER_EXPERIMENTS as STRIKER_NAMES
 from ebn_core.experiments.runner import demonstration_from_json
 from ebn_core.report.comparisons import compare, comparisons_over_sizes
 from ebn_core.report.figures import figure_exp1, figure_exp2, figure_exp3, figure_exp4
@@ -296,22 +297,24 @@ def section_failures(found: dict[str, ExperimentResults], figures: Path, relativ
 
 def _failure_counts(found: dict[str, ExperimentResults]) -> list[str]:
     """Failed episodes per class of each behaviour that failed at all."""
-    counts: dict[tuple[str, str], dict[str, int]] = defaultdict(lambda: dict.fromkeys(FAILURE_CLASSES, 0))
+    # the striker's experiments add their classes (ball out, own goal, invalid physics) in front
+    classes = STRIKER_FAILURE_CLASSES if any(name in STRIKER_NAMES for name in found) else FAILURE_CLASSES
+    counts: dict[tuple[str, str], dict[str, int]] = defaultdict(lambda: dict.fromkeys(classes, 0))
     totals: dict[tuple[str, str], int] = defaultdict(int)
     for name, results in found.items():
         for row in results.rows:
             key = (name, row["variant"])
             totals[key] += 1
             if row["failure"]:
-                counts[key][row["failure"]] += 1
+                counts[key][row["failure"]] = counts[key].get(row["failure"], 0) + 1
     rows = []
     for (name, variant), by_class in sorted(counts.items()):
         if not any(by_class.values()):
             continue
         rows.append(
-            [name, variant, str(totals[(name, variant)]), *(str(by_class[c]) for c in FAILURE_CLASSES)]
+            [name, variant, str(totals[(name, variant)]), *(str(by_class.get(c, 0)) for c in classes)]
         )
-    return markdown_table(["experiment", "behaviour", "episodes", *FAILURE_CLASSES], rows)
+    return markdown_table(["experiment", "behaviour", "episodes", *classes], rows)
 
 
 def _failure_examples(found: dict[str, ExperimentResults], figures: Path, relative: str) -> list[str]:
@@ -320,8 +323,8 @@ def _failure_examples(found: dict[str, ExperimentResults], figures: Path, relati
 
     lines: list[str] = []
     shown = 0
-    for failure in FAILURE_CLASSES:
-        for name in ("exp3", "exp1", "exp4", "exp2"):
+    for failure in STRIKER_FAILURE_CLASSES:
+        for name in ("exp3", "exp1", "exp4", "exp2", "exp6", "exp5", "exp7"):
             source = found.get(name)
             if source is None or failure not in source.examples:
                 continue

@@ -1,0 +1,20 @@
+# Goals of the striker world's avoidance skill (PROTOCOL_STRIKER.md): a demonstration ends once the
+# nearest obstacle is more than 60 deg off the heading or its gap exceeds 1.0 m. Relevant only while
+# an obstacle is close ahead, so that, combined with the striker (experiment 6), it lets go.
+propositions:
+  obstacle_ahead:
+    percept: obstacle.bearing
+    between: [-60, 60]
+    soft: 6
+    description: the nearest obstacle lies within 60 deg of the heading
+  obstacle_close:
+    percept: obstacle.distance
+    at_most: 200
+    soft: 30
+    description: the nearest obstacle's gap is below 0.2 m (the teacher's avoidance distance)
+goals:
+  - name: avoid_obstacle
+    condition: [not obstacle_ahead]
+    importance: 1.0
+    relevance: [obstacle_close]
+percepts: [obstacle.distance, obstacle.bearing]

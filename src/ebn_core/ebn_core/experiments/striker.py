@@ -1,0 +1,333 @@
+"""Experiments 5-7 (PROTOCOL_STRIKER.md): the striker in the MuJoCo world, in process.
+
+Jobs, rows, summaries and files are the paper's (:mod:`ebn_core.experiments.runner`); what
+differs is the world (:mod:`ebn_core.worlds.striker`), the training sets (the striker's teacher on
+its 1000 training situations, the avoidance skill's on its own), the skills (shipped skill files
+``striker``, ``striker_obstacles``, ``striker_avoid``: their percepts, derived percepts and goals)
+and the test sets (the first 100 test situations per learning-curve point, all 300 at the
+headline size of 240 demonstrations and in experiment 6).
+
+A learned behaviour reads its percepts by name: :class:`ByName` picks (and derives) the columns it
+was learned on from the world's percepts, so a network learned without obstacles runs among them.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import replace
+from typing import TYPE_CHECKING, Any, Final
+
+import numpy as np
+import numpy.typing as npt
+
+from ebn_core.experiments.plan import Job, Settings, variant
+from ebn_core.worlds.demonstration import Demonstration, Situation
+from ebn_core.worlds.percepts import wrap_degrees
+from ebn_core.worlds.striker.protocol import (
+    CURVE_TEST_SITUATIONS,
+    EXP5_HEADLINE_COUNT,
+    STRIKER,
+    STRIKER_AVOID,
+    TEST_SITUATIONS,
+)
+
+if TYPE_CHECKING:
+    from ebn_core.experiments.runner import JobResult
+    from ebn_core.skills.model import Skill
+
+STRIKER_EXPERIMENTS: Final = ("exp5", "exp6", "exp7")
+SKILL_OF: Final = {"exp5": "striker", "exp6": "striker", "exp7": "striker"}
+AVOID_SKILL: Final = "striker_avoid"
+EXPERT_FILE: Final = "striker_expert"
+TEST_TEACHER_BASE: Final = 10_000
+NOISE_SEED_STRIDE: Final = 100_000
+COMBINED_IMPORTANCE: Final = {"avoid_obstacle": 1.0, "score": 0.6}  # as the paper's experiment 3
+
+_SKILLS: dict[str, Any] = {}
+_DEMONSTRATIONS: dict[tuple[str, int, int], list[Demonstration]] = {}
+_LEARNED: dict[tuple[Any, ...], Any] = {}
+
+
+def skill(name: str) -> Skill:
+    """A shipped striker skill file (cached per process)."""
+    if name not in _SKILLS:
+        from ebn_core.skills.skill_file import load_skill
+
+        _SKILLS[name] = load_skill(name)
+    found: Skill = _SKILLS[name]
+    return found
+
+
+def _operation(name: str) -> Callable[[list[float]], float]:
+    # The skill files' fixed operations (ebn_core.skills.steps); angles here are degrees.
+    operations: dict[str, Callable[[list[float]], float]] = {
+        "difference": lambda v: v[0] - v[1],
+        "absolute": lambda v: abs(v[0]),
+        "minimum": min,
+        "maximum": max,
+        "angle_difference": lambda v: wrap_degrees(v[0] - v[1]),
+    }
+    return operations[name]
+
+
+class Columns:
+    """From a world's percept vector (its names) to a skill's (its read and derived percepts)."""
+
+    def __init__(self, world_names: Sequence[str], target: Skill) -> None:
+        self.names = target.percept_names
+        read = [p.name for p in target.percepts]
+        absent: dict[str, float | None] = {p.name: p.absent for p in target.percepts}
+        self._picks: list[tuple[int, float]] = []
+        for name in read:
+            if name in world_names:
+                self._picks.append((list(world_names).index(name), math.nan))
+            elif (fill := absent[name]) is not None:
+                self._picks.append((-1, float(fill)))  # e.g. no obstacle: 5000 mm, 0 deg
+            else:
+                raise ValueError(f"skill {target.name}: the world has no percept {name!r}")
+        index = {name: k for k, name in enumerate(self.names)}
+        self._derived = [(_operation(d.operation), [index[i] for i in d.inputs]) for d in target.derived]
+
+    def row(self, values: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        """One vector in the skill's order."""
+        out = [float(values[k]) if k >= 0 else fill for k, fill in self._picks]
+        for operation, inputs in self._derived:
+            out.append(operation([out[i] for i in inputs]))
+        return np.array(out, dtype=np.float64)
+
+    def demonstration(self, demonstration: Demonstration) -> Demonstration:
+        """A demonstration with the skill's percept columns."""
+        rows = np.array([self.row(r) for r in demonstration.percepts], dtype=np.float64)
+        return replace(demonstration, percepts=rows, percept_names=self.names)
+
+
+class ByName:
+    """A learned policy fed the columns it was learned on."""
+
+    def __init__(self, policy: Any, columns: Columns) -> None:
+        self.policy = policy
+        self.columns = columns
+
+    def reset(self, situation: Situation | None = None) -> None:
+        reset = getattr(self.policy, "reset", None)
+        if reset is not None:
+            reset(situation)
+
+    def __call__(self, percepts: npt.NDArray[np.float64]) -> Any:
+        return self.policy(self.columns.row(percepts))
+
+
+def training_sizes(experiment: str, settings: Settings) -> tuple[int, ...]:
+    """Exp. 5: the protocol's curve (30-480); exp. 6 and 7: the headline 240."""
+    from ebn_core.worlds.striker.protocol import EXP5_DEMONSTRATION_COUNTS
+
+    if experiment == "exp5":
+        return (30, 60) if settings.quick else EXP5_DEMONSTRATION_COUNTS
+    return (60,) if settings.quick else (EXP5_HEADLINE_COUNT,)
+
+
+def test_count(experiment: str, size: int, settings: Settings) -> int:
+    """100 test situations per learning-curve point, 300 at the headline size and in exp. 6."""
+    if settings.quick:
+        return settings.tests
+    if experiment == "exp6" or (experiment == "exp5" and size in (0, EXP5_HEADLINE_COUNT)):
+        return TEST_SITUATIONS
+    return CURVE_TEST_SITUATIONS
+
+
+def demonstrations(skill_name: str, count: int, seed: int, resources: int) -> list[Demonstration]:
+    """The first ``count`` teacher demonstrations of a skill's training set (cached per process)."""
+    from ebn_core.worlds.striker.episode import record_striker_demonstrations
+
+    key = (skill_name, seed, resources)
+    cached = _DEMONSTRATIONS.get(key, [])
+    if len(cached) < count:
+        world_skill = STRIKER_AVOID if skill_name == AVOID_SKILL else STRIKER
+        more = record_striker_demonstrations(count, seed, resources, skill=world_skill, start=len(cached))
+        cached = [*cached, *more]
+        _DEMONSTRATIONS[key] = cached
+    return cached[:count]
+
+
+def _learn(skill_name: str, method: str, discretization: str, resources: int, size: int, seed: int) -> Any:
+    key = (skill_name, method, discretization, resources, size, seed)
+    if key in _LEARNED:
+        return _LEARNED[key]
+    from ebn_core.learning.discretize import load_discretization
+    from ebn_core.learning.learner import Learner
+    from ebn_core.worlds.striker.percepts import percept_names
+
+    target = skill(skill_name)
+    world_names = percept_names(skill_name == AVOID_SKILL)
+    columns = Columns(world_names, target)
+    training = [columns.demonstration(d) for d in demonstrations(skill_name, size, seed, resources)]
+    chosen: Any = discretization
+    if discretization == "expert":
+        # one file for all three skills: it also cuts the obstacle's percepts, which only the
+        # avoidance skill reads
+        every = skill(AVOID_SKILL).percept_names
+        found = load_discretization(_expert_path(), every)
+        kept = tuple(entry for entry in found.percepts if entry.percept in target.percept_names)
+        chosen = replace(found, percepts=kept)
+    start = time.perf_counter()
+    result = Learner(
+        goals=target.goals, discretization=chosen, method=method, resources=resources, seed=seed
+    ).fit(training)
+    _LEARNED[key] = (result, time.perf_counter() - start, training)
+    return _LEARNED[key]
+
+
+def _expert_path() -> str:
+    from importlib import resources
+
+    return str(resources.files("ebn_core") / "data" / "discretization" / f"{EXPERT_FILE}.yaml")
+
+
+class Behaviour:
+    """A striker behaviour: a policy per test situation, its resources, facts, and the teacher's
+    settings (the teacher reads the pose and, in exp. 7, the noisy percepts)."""
+
+    def __init__(
+        self, make: Callable[[Situation], Any], resources: int = 1, info: dict[str, float] | None = None
+    ):
+        self.make_policy = make
+        self.resources = resources
+        self.info = info or {}
+
+
+def _reuse(policy: Any) -> Callable[[Situation], Any]:
+    def make(situation: Situation) -> Any:
+        reset = getattr(policy, "reset", None)
+        if reset is not None:
+            reset(situation)
+        return policy
+
+    return make
+
+
+def build_behaviour(job: Job, settings: Settings, world_names: Sequence[str]) -> Behaviour:
+    """The behaviour of a striker job (learned from its training set where it learns)."""
+    from ebn_core.ebn.policy import NetworkPolicy
+    from ebn_core.experiments.behaviours import network_info
+
+    spec = variant(job.experiment, job.variant)
+    if spec.kind == "teacher":
+        from ebn_core.worlds.striker.teacher import StrikerTeacher
+        from ebn_core.worlds.teacher import teacher_seed
+
+        def make_teacher(situation: Situation) -> Any:
+            return StrikerTeacher(
+                seed=teacher_seed(TEST_TEACHER_BASE + job.training_seed, situation.index),
+                skill=situation.skill,
+                resources=spec.resources,
+            )
+
+        return Behaviour(make_teacher, spec.resources)
+    striker = skill(SKILL_OF[job.experiment])
+    if spec.kind in ("knn", "mlp"):
+        from ebn_core.learning.baselines import fit_knn, fit_mlp
+
+        columns = Columns(world_names, striker)
+        base = Columns(("ball.distance", "ball.bearing", "goal.distance", "goal.bearing"), striker)
+        training = [
+            base.demonstration(d) for d in demonstrations("striker", job.training_size, job.training_seed, 1)
+        ]
+        start = time.perf_counter()
+        policy = fit_knn(training) if spec.kind == "knn" else fit_mlp(training, seed=job.training_seed)
+        return Behaviour(_reuse(ByName(policy, columns)), info={"learn_time_s": time.perf_counter() - start})
+    if spec.kind == "combined":
+        return _combined(job, world_names)
+    method = "trivial" if spec.kind == "trivial" else "tree"
+    result, elapsed, _ = _learn(
+        "striker", method, spec.discretization, spec.resources, job.training_size, job.training_seed
+    )
+    columns = Columns(world_names, striker)
+    if spec.kind == "tree":
+        from ebn_core.learning.tree import TreePolicy
+
+        info = {"learn_time_s": elapsed, "modules": float(len(result.network.modules))}
+        return Behaviour(_reuse(ByName(TreePolicy(result.tree), columns)), 1, info)
+    info = {**network_info(result.network), "learn_time_s": elapsed}
+    return Behaviour(_reuse(ByName(NetworkPolicy(result.network), columns)), spec.resources, info)
+
+
+def _combined(job: Job, world_names: Sequence[str]) -> Behaviour:
+    from ebn_core.ebn.combine import combine_networks
+    from ebn_core.ebn.policy import NetworkPolicy
+    from ebn_core.experiments.behaviours import network_info
+    from ebn_core.worlds.striker.protocol import AVOID_TRAIN_DEMONSTRATIONS
+
+    spec = variant(job.experiment, job.variant)
+    striker_result, striker_time, _ = _learn(
+        "striker", "tree", spec.discretization, spec.resources, job.training_size, job.training_seed
+    )
+    avoid_count = 60 if job.training_size < EXP5_HEADLINE_COUNT else AVOID_TRAIN_DEMONSTRATIONS
+    avoid_result, avoid_time, _ = _learn(
+        AVOID_SKILL, "tree", spec.discretization, spec.resources, avoid_count, job.training_seed
+    )
+    network = combine_networks(avoid_result.network, striker_result.network, importance=COMBINED_IMPORTANCE)
+    target = skill(AVOID_SKILL)  # its percepts are the union (striker's and the obstacle's)
+    columns = Columns(world_names, target)
+    ordered = replace(network, percept_names=target.percept_names)
+    info = {**network_info(network), "learn_time_s": striker_time + avoid_time}
+    return Behaviour(_reuse(ByName(NetworkPolicy(ordered), columns)), spec.resources, info)
+
+
+def test_situations(experiment: str, size: int, settings: Settings, obstacles: int) -> list[Situation]:
+    """The test situations of a striker job (obstacles: exp. 6's count)."""
+    from ebn_core.worlds.striker.scenarios import TEST, striker_situations
+
+    count = test_count(experiment, size, settings)
+    return striker_situations(TEST, count=count, obstacles=obstacles, experiment=experiment)
+
+
+def run_striker_job(job: Job, settings: Settings) -> JobResult:
+    """Learn a striker job's behaviour and run it on every test situation of every condition."""
+    from ebn_core.experiments.failures import classify_failure
+    from ebn_core.experiments.plan import conditions
+    from ebn_core.experiments.runner import JobResult, Row, TimedPolicy
+    from ebn_core.worlds.striker.episode import run_striker_episode
+    from ebn_core.worlds.striker.percepts import percept_names
+
+    rows: list[Row] = []
+    examples: dict[str, Demonstration] = {}
+    timed_calls = timed_ns = 0
+    behaviour: Behaviour | None = None
+    for label, noise_ratio, obstacles in conditions(job.experiment, settings):
+        world_names = percept_names(obstacles > 0)
+        behaviour = build_behaviour(job, settings, world_names)
+        for situation in test_situations(job.experiment, job.training_size, settings, obstacles):
+            policy = TimedPolicy(behaviour.make_policy(situation))
+            episode = run_striker_episode(
+                situation,
+                policy,
+                seed=job.training_seed * NOISE_SEED_STRIDE + situation.index,
+                noise_ratio=noise_ratio,
+                resources=behaviour.resources,
+                teacher_sees_noise=True,
+            )
+            timed_calls += policy.calls
+            timed_ns += policy.nanoseconds
+            failure = classify_failure(episode)
+            if failure and failure not in examples:
+                examples[failure] = episode
+            rows.append(
+                Row(
+                    job.experiment,
+                    job.variant,
+                    job.training_size,
+                    job.training_seed,
+                    label,
+                    situation.name,
+                    episode.succeeded,
+                    episode.steps,
+                    episode.outcome,
+                    failure,
+                )
+            )
+    info = dict(behaviour.info) if behaviour is not None else {}
+    info["decisions"] = float(timed_calls)
+    info["decision_time_us"] = timed_ns / 1000.0 / timed_calls if timed_calls else float("nan")
+    return JobResult(job, rows, info, examples)

@@ -1,0 +1,54 @@
+"""Experiments 5-7 (the striker): their plan, the percepts by name, and jobs run for real (small)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ebn_core.experiments.plan import EXPERIMENTS, Job, Settings, conditions, jobs
+from ebn_core.experiments.runner import run_job
+from ebn_core.experiments.striker import Columns, skill
+from ebn_core.experiments.striker import test_count as tests_per_point
+from ebn_core.worlds.striker.percepts import percept_names
+
+QUICK = Settings(seeds=1, tests=2, quick=True)
+
+
+def test_the_seven_experiments_are_planned_with_the_protocols_sizes() -> None:
+    assert EXPERIMENTS == ("exp1", "exp2", "exp3", "exp4", "exp5", "exp6", "exp7")
+    full = Settings(seeds=3)
+    sizes = {job.training_size for job in jobs("exp5", full) if job.variant == "ebn-mdlp-1"}
+    assert sizes == {30, 60, 120, 240, 480}
+    assert {job.training_size for job in jobs("exp5", full) if job.variant == "knn"} == {240}
+    assert {job.training_seed for job in jobs("exp5", full)} == {1, 2, 3}
+    assert [c[2] for c in conditions("exp6", full)] == [3, 5]
+    assert [c[1] for c in conditions("exp7", full)] == [0.0, 0.05, 0.10, 0.15, 0.20]
+    assert tests_per_point("exp5", 240, full) == 300 and tests_per_point("exp5", 120, full) == 100
+    assert tests_per_point("exp6", 240, full) == 300 and tests_per_point("exp7", 240, full) == 100
+
+
+def test_a_skill_reads_the_worlds_percepts_by_name_and_derives_its_own() -> None:
+    columns = Columns(percept_names(True), skill("striker"))
+    row = columns.row(np.array([500.0, 170.0, 4000.0, -170.0, 300.0, 10.0]))
+    assert columns.names[-1] == "goal_ball.angle"
+    assert list(row[:4]) == [500.0, 170.0, 4000.0, -170.0]
+    assert row[4] == pytest.approx(20.0)  # wrapped: -170 - 170 = -340 -> 20
+    avoid = Columns(percept_names(False), skill("striker_avoid"))  # no obstacle: its absent values
+    values = avoid.row(np.array([500.0, 0.0, 4000.0, 0.0]))
+    assert list(values[4:6]) == [5000.0, 0.0]
+
+
+def test_teacher_jobs_of_experiments_5_to_7_give_rows_of_every_condition() -> None:
+    for experiment, per_job in (("exp5", 2), ("exp6", 4), ("exp7", 4)):
+        result = run_job(Job(experiment, "teacher", 0, 1), QUICK)
+        assert len(result.rows) == per_job
+        assert all(row.steps <= 600 for row in result.rows)
+        assert {row.outcome for row in result.rows} <= {"success", "timeout", "out", "own_goal", "collision"}
+
+
+@pytest.mark.slow
+def test_a_learned_striker_tree_runs_from_its_own_training_set() -> None:
+    result = run_job(Job("exp5", "tree-mdlp", 30, 1), Settings(seeds=1, tests=1, quick=True))
+    assert len(result.rows) == 1 and result.info["modules"] > 0
+    again = run_job(Job("exp5", "tree-mdlp", 30, 1), Settings(seeds=1, tests=1, quick=True))
+    assert again.rows == result.rows  # seeded: the same rows
