@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from ebn_core.experiments import striker
 from ebn_core.experiments.plan import EXPERIMENTS, Job, Settings, conditions, jobs
 from ebn_core.experiments.runner import run_job
 from ebn_core.experiments.striker import Columns, skill
-from ebn_core.experiments.striker import test_count as tests_per_point
 from ebn_core.worlds.striker.percepts import percept_names
 
 QUICK = Settings(seeds=1, tests=2, quick=True)
@@ -23,8 +23,8 @@ def test_the_seven_experiments_are_planned_with_the_protocols_sizes() -> None:
     assert {job.training_seed for job in jobs("exp5", full)} == {1, 2, 3}
     assert [c[2] for c in conditions("exp6", full)] == [3, 5]
     assert [c[1] for c in conditions("exp7", full)] == [0.0, 0.05, 0.10, 0.15, 0.20]
-    assert tests_per_point("exp5", 240, full) == 300 and tests_per_point("exp5", 120, full) == 100
-    assert tests_per_point("exp6", 240, full) == 300 and tests_per_point("exp7", 240, full) == 100
+    assert striker.test_count("exp5", 240, full) == 300 and striker.test_count("exp5", 120, full) == 100
+    assert striker.test_count("exp6", 240, full) == 300 and striker.test_count("exp7", 240, full) == 100
 
 
 def test_a_skill_reads_the_worlds_percepts_by_name_and_derives_its_own() -> None:

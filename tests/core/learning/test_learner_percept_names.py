@@ -45,7 +45,7 @@ def _demonstration(index: int, names: tuple[str, ...] = STRIKER_PERCEPTS) -> Dem
 
 def test_a_network_learned_on_the_strikers_percepts_reads_them_by_name(tmp_path: Path) -> None:
     goals = SKILL.goals
-    result = Learner(goals=goals, discretization="mdlp", method="tree", seed=1).fit(
+    result = Learner(goals=goals, discretization="mdlp", method="tree", seed=1, skill=SKILL).fit(
         [_demonstration(i) for i in range(20)]
     )
     assert result.network.percept_names == STRIKER_PERCEPTS

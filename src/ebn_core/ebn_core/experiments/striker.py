@@ -168,12 +168,12 @@ def _learn(skill_name: str, method: str, discretization: str, resources: int, si
         # one file for all three skills: it also cuts the obstacle's percepts, which only the
         # avoidance skill reads
         every = skill(AVOID_SKILL).percept_names
-        found = load_discretization(_expert_path(), every)
+        found = load_discretization(_expert_path(), percept_names=every)
         kept = tuple(entry for entry in found.percepts if entry.percept in target.percept_names)
         chosen = replace(found, percepts=kept)
     start = time.perf_counter()
     result = Learner(
-        goals=target.goals, discretization=chosen, method=method, resources=resources, seed=seed
+        goals=target.goals, discretization=chosen, method=method, resources=resources, seed=seed, skill=target
     ).fit(training)
     _LEARNED[key] = (result, time.perf_counter() - start, training)
     return _LEARNED[key]

@@ -36,13 +36,23 @@ class FuzzyError(ValueError):
     """An overlap or interval range that cannot give memberships."""
 
 
-def format_number(value: float) -> str:
+def format_number(value: float, decimals: int = 1) -> str:
     """A cut point as it appears in proposition names: at most one decimal, no trailing zero."""
-    rounded = round(value, 1)
+    rounded = round(value, decimals)
     if rounded == 0:
         rounded = 0.0  # no "-0"
-    text = f"{rounded:.1f}".rstrip("0").rstrip(".")
+    text = f"{rounded:.{decimals}f}".rstrip("0").rstrip(".")
     return text
+
+
+def _cut_texts(cuts: tuple[float, ...]) -> list[str]:
+    # One decimal, unless two cuts of the percept would read the same (MDLP can place cuts a few
+    # hundredths apart on a derived angle): then as many decimals as tell them apart.
+    for decimals in range(1, 7):
+        texts = [format_number(cut, decimals) for cut in cuts]
+        if len(set(texts)) == len(texts):
+            return texts
+    return [repr(float(cut)) for cut in cuts]
 
 
 @dataclass(frozen=True)
@@ -67,9 +77,9 @@ class FuzzyPercept:
         names = self.intervals.names
         if names:
             return names[first] if first == last else f"{names[first]}..{names[last]}"
-        cuts = self.intervals.cuts
-        low = "" if first == 0 else format_number(cuts[first - 1])
-        high = "" if last == self.count - 1 else format_number(cuts[last])
+        texts = _cut_texts(self.intervals.cuts)
+        low = "" if first == 0 else texts[first - 1]
+        high = "" if last == self.count - 1 else texts[last]
         return f"{self.percept}:{low}..{high}"
 
     def range_trapezoid(self, first: int, last: int) -> Trapezoid:
