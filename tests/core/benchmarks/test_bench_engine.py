@@ -18,6 +18,10 @@ def test_measure_reports_both_engines_on_a_tiny_network() -> None:
     assert row.engine_step_us > 0 and row.engine_tick_us > 0 and row.steps_per_tick >= 1
     assert row.reference_step_us is not None and row.ratio is not None and row.ratio > 0
     assert row.engine_bytes > 0
+    assert 0 < row.engine_step_us <= row.engine_step_median_us
+    assert 0 < row.engine_tick_us <= row.engine_tick_median_us
+    assert row.reference_step_median_us is not None and row.reference_step_us is not None
+    assert row.ratio == row.reference_step_us / row.engine_step_us  # on the minima
     skipped = measure(12, repetitions=10, budget_s=0.1, reference_max_links=0)
     assert skipped.reference_step_us is None and skipped.ratio is None
     text = table([row, skipped])
@@ -31,7 +35,8 @@ def test_bench_engine_prints_json_rows(capsys: pytest.CaptureFixture[str]) -> No
     rows = json.loads(capsys.readouterr().out)
     assert [row["modules"] for row in rows] == [5, 15]
     for row in rows:
-        for key in ("modules", "links", "engine_step_us", "engine_tick_us", "reference_step_us", "ratio"):
+        for key in ("modules", "links", "engine_step_us", "engine_tick_us", "reference_step_us", "ratio",
+                    "engine_step_median_us", "engine_tick_median_us", "engine_batches"):
             assert key in row
 
 

@@ -2,11 +2,17 @@
 
 For each size a synthetic network (:mod:`ebn_core.benchmarks.synthetic`: about 3 precondition
 literals over 30 propositions, about 2 effects per module, 2 goals, one resource) is run by both
-engines on the same seeded truth vectors. Reported per size: links, median microseconds per
-spreading step (:meth:`Engine.step`: one step and one resource pass, including the per-tick
-set-up) and per control tick, the ratio reference / engine, and memory (the engine's arrays; the
-reference's resident-memory growth while it is built). The reference is measured with fewer
-repetitions where it is slow (a time budget per measurement), and skipped above a link count.
+engines on the same seeded truth vectors. Reported per size: links, microseconds per spreading
+step (:meth:`Engine.step`: one step and one resource pass, including the per-tick set-up) and per
+control tick, the ratio reference / engine, and memory (the engine's arrays; the reference's
+resident-memory growth while it is built). The reference is measured with fewer repetitions where
+it is slow (a time budget per measurement), and skipped above a link count.
+
+Calls are timed in batches of about 2 ms (a call of 20 us is too short to time alone), and each
+time is given as the minimum and the median over the batches. The minimum is the least disturbed
+batch: on this shared machine two back-to-back runs agree on it within a few per cent, where the
+medians of single calls once differed by half (44.8 and 29.3 us at 200 modules). The targets are
+checked on the minimum.
 """
 
 from __future__ import annotations
@@ -32,22 +38,33 @@ TARGET_STEP_US_AT_200: Final = 30.0
 TARGET_TICK_US_AT_200: Final = 100.0
 TARGET_RATIO_AT_1000: Final = 30.0
 CLOCKS: Final[dict[str, Callable[[], float]]] = {"cpu": time.thread_time, "wall": time.perf_counter}
+BATCH_S: Final = 0.002  # calls are timed in batches of about 2 ms
+DEFAULT_BATCHES: Final = 200
 
 
 @dataclass
 class EngineMeasurement:
-    """One row of the table (times in microseconds, memory in bytes; None when not measured)."""
+    """One row of the table (times in microseconds, memory in bytes; None when not measured).
+
+    ``*_us`` are minima over batches of calls (the targets are stated on them), ``*_median_us``
+    the medians beside them; ``ratio`` is reference / engine on the minima.
+    """
 
     modules: int
     links: int
     engine_step_us: float
+    engine_step_median_us: float
     engine_tick_us: float
+    engine_tick_median_us: float
+    engine_batches: int
     steps_per_tick: float
     engine_ns_per_link_step: float
     engine_build_ms: float
     engine_bytes: int
     reference_step_us: float | None
+    reference_step_median_us: float | None
     reference_tick_us: float | None
+    reference_tick_median_us: float | None
     reference_build_ms: float | None
     reference_bytes: int | None
     reference_repetitions: int
@@ -67,26 +84,50 @@ def _resident_bytes() -> int:
     return pages * resource.getpagesize()
 
 
-def _median_us(
+@dataclass(frozen=True)
+class Timing:
+    """Microseconds per call: the minimum and the median over batches of calls."""
+
+    minimum_us: float
+    median_us: float
+    calls: int
+    batches: int
+
+
+def _timed_us(
     call: Callable[[npt.NDArray[np.float64]], object],
     truths: npt.NDArray[np.float64],
     *,
-    repetitions: int,
+    batches: int,
     budget_s: float,
-    minimum: int = 1,
+    minimum_batches: int = 1,
+    batch_s: float = BATCH_S,
     clock: Callable[[], float] = time.thread_time,
-) -> tuple[float, int]:
-    """Median time of ``call(truth)`` over cycling truth vectors, within a (wall) time budget."""
-    times: list[float] = []
+) -> Timing:
+    """Time ``call(truth)`` over cycling truth vectors, in batches of about ``batch_s`` each.
+
+    A single call of a few microseconds is too short to time alone (the clock's own cost and
+    resolution are a good part of it, and one interruption decides a sample), so calls are timed
+    in batches; the minimum over batches is the least disturbed (stable from run to run on a
+    shared machine), the median shows the typical load. Stops after ``batches`` batches, or when
+    ``budget_s`` (wall) is spent and ``minimum_batches`` are done.
+    """
+    start = clock()
+    call(truths[0])
+    once = max(clock() - start, 1e-7)
+    size = max(1, min(len(truths), round(batch_s / once)))
+    per_call: list[float] = []
+    index = 0
     spent_from = time.perf_counter()
-    for index in range(repetitions):
-        truth = truths[index % len(truths)]
+    while len(per_call) < batches:
         start = clock()
-        call(truth)
-        times.append(clock() - start)
-        if len(times) >= minimum and time.perf_counter() - spent_from > budget_s:
+        for _ in range(size):
+            call(truths[index % len(truths)])
+            index += 1
+        per_call.append((clock() - start) / size)
+        if len(per_call) >= minimum_batches and time.perf_counter() - spent_from > budget_s:
             break
-    return statistics.median(times) * 1e6, len(times)
+    return Timing(min(per_call) * 1e6, statistics.median(per_call) * 1e6, index, len(per_call))
 
 
 def measure(
@@ -94,15 +135,17 @@ def measure(
     *,
     seed: int = 0,
     propositions: int = 30,
-    repetitions: int = 2000,
+    repetitions: int = DEFAULT_BATCHES,
     budget_s: float = 2.0,
     reference_max_links: int = 25_000_000,
     clock: str = "cpu",
 ) -> EngineMeasurement:
     """Measure engine and reference on one synthetic network of ``modules`` modules.
 
-    ``clock``: "cpu" times each call by this thread's CPU time (what it costs on one core, even
-    while other processes share the machine), "wall" by the wall clock.
+    ``repetitions``: batches of calls per measurement (the reference: a quarter), each batch
+    about 2 ms of calls, within ``budget_s`` per measurement. ``clock``: "cpu" times by this
+    thread's CPU time (what it costs on one core, even while other processes share the
+    machine), "wall" by the wall clock.
     """
     timer = CLOCKS[clock]
     network = random_network(modules, seed=seed, propositions=propositions)
@@ -116,25 +159,28 @@ def measure(
     engine.reset()
     for truth in truths[:20]:
         engine.tick(truth)  # warm caches and reach running activations, as in a control loop
-    step_us, _count = _median_us(
-        engine.step, truths, repetitions=repetitions, budget_s=budget_s, minimum=50, clock=timer
-    )
+
+    def timed(call: Callable[[npt.NDArray[np.float64]], object]) -> Timing:
+        return _timed_us(
+            call, truths, batches=repetitions, budget_s=budget_s, minimum_batches=20, clock=timer
+        )
+
+    step = timed(engine.step)
     engine.reset()
     steps: list[int] = []
 
     def engine_tick(truth: npt.NDArray[np.float64]) -> None:
         steps.append(engine.tick(truth).steps)
 
-    tick_us, _count = _median_us(
-        engine_tick, truths, repetitions=repetitions, budget_s=budget_s, minimum=50, clock=timer
-    )
+    tick = timed(engine_tick)
     engine_bytes = engine.nbytes + sum(
         array.nbytes for kind in vars(engine.links).values() for array in vars(kind).values()
     )
 
-    reference_step_us = reference_tick_us = reference_build_ms = None
+    reference_step: Timing | None = None
+    reference_tick: Timing | None = None
+    reference_build_ms: float | None = None
     reference_bytes: int | None = None
-    reference_repetitions = 0
     if links <= reference_max_links:
         gc.collect()
         before = _resident_bytes()
@@ -144,31 +190,33 @@ def measure(
         reference_bytes = max(0, _resident_bytes() - before)
         for truth in truths[:2]:
             reference.tick(truth)  # the same warm-up as the engine's, shortened
-        reference_step_us, reference_repetitions = _median_us(
-            reference.step, truths, repetitions=max(1, repetitions // 10), budget_s=budget_s, clock=timer
-        )
+        batches = max(1, repetitions // 4)
+        reference_step = _timed_us(reference.step, truths, batches=batches, budget_s=budget_s, clock=timer)
         reference.reset()
-        reference_tick_us, _count = _median_us(
-            reference.tick, truths, repetitions=max(1, repetitions // 10), budget_s=budget_s, clock=timer
-        )
+        reference_tick = _timed_us(reference.tick, truths, batches=batches, budget_s=budget_s, clock=timer)
         del reference
         gc.collect()
     return EngineMeasurement(
         modules=modules,
         links=links,
-        engine_step_us=step_us,
-        engine_tick_us=tick_us,
+        engine_step_us=step.minimum_us,
+        engine_step_median_us=step.median_us,
+        engine_tick_us=tick.minimum_us,
+        engine_tick_median_us=tick.median_us,
+        engine_batches=step.batches,
         steps_per_tick=float(np.mean(steps)) if steps else 0.0,
-        engine_ns_per_link_step=step_us * 1e3 / links if links else 0.0,
+        engine_ns_per_link_step=step.minimum_us * 1e3 / links if links else 0.0,
         engine_build_ms=engine_build_ms,
         engine_bytes=int(engine_bytes),
-        reference_step_us=reference_step_us,
-        reference_tick_us=reference_tick_us,
+        reference_step_us=reference_step.minimum_us if reference_step else None,
+        reference_step_median_us=reference_step.median_us if reference_step else None,
+        reference_tick_us=reference_tick.minimum_us if reference_tick else None,
+        reference_tick_median_us=reference_tick.median_us if reference_tick else None,
         reference_build_ms=reference_build_ms,
         reference_bytes=reference_bytes,
-        reference_repetitions=reference_repetitions,
-        ratio=reference_step_us / step_us if reference_step_us is not None and step_us > 0 else None,
-        tick_ratio=reference_tick_us / tick_us if reference_tick_us is not None and tick_us > 0 else None,
+        reference_repetitions=reference_step.calls if reference_step else 0,
+        ratio=reference_step.minimum_us / step.minimum_us if reference_step else None,
+        tick_ratio=reference_tick.minimum_us / tick.minimum_us if reference_tick else None,
     )
 
 
@@ -187,14 +235,16 @@ def _mib(value: int | None) -> str:
 def table(rows: Sequence[EngineMeasurement]) -> str:
     """The measurements as a fixed-width text table, with the issue's targets checked below it."""
     header = (
-        f"{'modules':>8} {'links':>11} {'step us':>9} {'tick us':>9} {'steps/tick':>10} {'ns/link':>8} "
-        f"{'ref step us':>12} {'ref tick us':>12} {'ratio':>7} {'engine MiB':>10} {'ref MiB':>8}"
+        f"{'modules':>8} {'links':>11} {'step us min/med':>17} {'tick us min/med':>17} "
+        f"{'steps/tick':>10} {'ns/link':>8} {'ref step us':>12} {'ref tick us':>12} {'ratio':>7} "
+        f"{'engine MiB':>10} {'ref MiB':>8}"
     )
     lines = [header, "-" * len(header)]
     for row in rows:
+        step = f"{_cell(row.engine_step_us)} / {_cell(row.engine_step_median_us)}"
+        tick = f"{_cell(row.engine_tick_us)} / {_cell(row.engine_tick_median_us)}"
         lines.append(
-            f"{row.modules:>8,} {row.links:>11,} "
-            f"{_cell(row.engine_step_us):>9} {_cell(row.engine_tick_us):>9} "
+            f"{row.modules:>8,} {row.links:>11,} {step:>17} {tick:>17} "
             f"{row.steps_per_tick:>10.2f} {row.engine_ns_per_link_step:>8.2f} "
             f"{_cell(row.reference_step_us, 0):>12} {_cell(row.reference_tick_us, 0):>12} "
             f"{_cell(row.ratio):>7} {_mib(row.engine_bytes):>10} {_mib(row.reference_bytes):>8}"
@@ -212,7 +262,8 @@ def table(rows: Sequence[EngineMeasurement]) -> str:
         lines += ["", "targets:", *checks]
     lines.append(
         "step: one spreading step + one resource pass (Engine.step); tick: one control tick on a fresh "
-        "random truth vector; ratio: reference step / engine step; ref MiB: resident growth while built"
+        "random truth vector;\nmin / med: minimum and median over batches of about 2 ms of calls (targets on "
+        "the minimum); ratio: reference step / engine step (minima); ref MiB: resident growth while built"
     )
     return "\n".join(lines)
 
@@ -239,7 +290,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--propositions", type=int, default=30, help="propositions of the synthetic networks (default 30)"
     )
     parser.add_argument(
-        "--repetitions", type=int, default=2000, help="engine calls per measurement (reference: a tenth)"
+        "--repetitions",
+        type=int,
+        default=DEFAULT_BATCHES,
+        help="batches of calls (about 2 ms each) per measurement, the reference a quarter (%(default)s)",
     )
     parser.add_argument(
         "--budget", type=float, default=2.0, help="seconds at most per measurement before stopping early"
