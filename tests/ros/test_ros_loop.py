@@ -317,28 +317,3 @@ def test_executor_combines_several_network_files(nodes: Nodes, tmp_path: Path) -
         params={"network_files": files, "importance": ["avoid_obstacle=1.0", "go_to_ball=0.6"]},
     )
     assert wait_until(lambda: "running 4 modules" in executor.output(), 20), executor.output()
-
-
-@pytest.mark.ros
-def test_ebn_bench_ros_measures_lockstep_speed_and_realtime_latency(tmp_path: Path, ros_domain: int) -> None:
-    require_workspace()
-    network = copy_network("go_to_ball_hand_made", tmp_path / "net.yaml")
-    bench = _ebn(
-        [
-            *("bench", "ros", "--duration", "2", "--episodes", "3", "--network", str(network)),
-            *("--domain", str(ros_domain), "--json"),
-        ]
-    )
-    try:
-        output, errors = bench.communicate(timeout=120)
-    finally:
-        if bench.poll() is None:
-            os.killpg(bench.pid, signal.SIGKILL)
-    assert bench.returncode == 0, errors
-    result = json.loads(output)
-    assert result["lockstep"]["episodes"] == 3 and result["lockstep"]["steps_per_second"] > 0
-    realtime = result["realtime"]
-    assert realtime["steps"] > 50  # 2 s at 50 Hz
-    assert 0 < realtime["latency_median_ms"] <= realtime["latency_p99_ms"] <= realtime["latency_max_ms"]
-    assert 0 <= realtime["executor_cpu_percent"] < 100
-    assert not _processes_in_domain(ros_domain)

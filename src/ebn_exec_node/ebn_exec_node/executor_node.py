@@ -16,11 +16,16 @@ began a new run): nothing here knows how any source lays out its time. Invalid p
 absurd values) are answered with a zero command and a throttled warning; a watchdog at the control
 rate publishes a zero command while no percepts came for ``timeout`` seconds. Both resume on the
 next good percepts.
+
+Ready before subscribed: the node loads its network, runs a first tick on a made-up percept set
+(the engine's kernels load then, not on the first real percepts), builds one message of each kind
+and freezes its objects out of the garbage collector's reach before it creates its subscriptions.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import gc
 import sys
 import time
 from collections.abc import Sequence
@@ -273,7 +278,10 @@ class ExecutorNode(Node):
         qos = reliable()
         self.cmd_publisher = self.create_publisher(TwistStamped, CMD_VEL_TOPIC, qos)
         self.status_publisher = self.create_publisher(DiagnosticArray, STATUS_TOPIC, qos)
-        # Created first: when its message and a step's are ready together, the episode goes first.
+        self._warm_up()
+        # Subscribed last, once ready: a source that sees these subscriptions may send at once, and
+        # the very first percept set is answered within a control period. /sim/episode first: when
+        # its message and a step's are ready together, the episode goes first.
         self.create_subscription(DiagnosticStatus, EPISODE_TOPIC, self._on_episode, episode_qos())
         self.skill = _skill(network)
         if self.skill is None:
@@ -349,6 +357,17 @@ class ExecutorNode(Node):
         assert self.skill is not None
         self._answer(stamp, command, twist=twist_of(self.skill, self.policy.actions()))
 
+    def _warm_up(self) -> None:
+        """Everything a first answer would pay, paid now: the engine's compiled kernels load on the
+        first tick (about 0.4 s), the messages' conversions run once; then the garbage collector's
+        full pass, and what exists so far is frozen out of its reach."""
+        command = self.policy([1.0] * len(self.policy.truth_function.percept_names))
+        cmd_vel_message(command, 0)
+        self._status(0, command, "")
+        self.policy.reset()
+        gc.collect()
+        gc.freeze()
+
     def _on_episode(self, message: DiagnosticStatus) -> None:
         values = key_values(message)
         if values.get("event") == EPISODE_START:
@@ -402,8 +421,10 @@ class ExecutorNode(Node):
         self.cmd_publisher.publish(message)
         self._last_answer = message
         self.ticks += 1
-        if not self.publish_status:
-            return
+        if self.publish_status:
+            self.status_publisher.publish(self._status(stamp, command, note))
+
+    def _status(self, stamp: int, command: Command, note: str) -> DiagnosticArray:
         tick = self.policy.last_tick
         if tick is None or note:
             zeros = [0.0] * len(self.module_names)
@@ -416,19 +437,17 @@ class ExecutorNode(Node):
             execution_value = tick.execution_value.tolist()
             ran = tuple(self.module_names[k] for k in tick.ran)
             thresholds = dict(tick.thresholds)
-        self.status_publisher.publish(
-            status_message(
-                stamp,
-                self.module_names,
-                self.module_actions,
-                activation,
-                executability,
-                execution_value,
-                ran,
-                command,
-                thresholds,
-                note,
-            )
+        return status_message(
+            stamp,
+            self.module_names,
+            self.module_actions,
+            activation,
+            executability,
+            execution_value,
+            ran,
+            command,
+            thresholds,
+            note,
         )
 
     def _on_watchdog(self) -> None:

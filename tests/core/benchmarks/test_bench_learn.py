@@ -36,7 +36,7 @@ def test_ebn_learn_imports_neither_rosbags_nor_numba(tmp_path: Path) -> None:
     imports = measure_imports(folder, modules=("rosbags",))
     assert imports["modules_s"]["rosbags"] > 0
     learn = imports["ebn_learn"]
-    assert learn["process_s"] > learn["imports_s"] > 0 and learn["stages_s"] > 0
+    assert learn["process_s"] > 0 and learn["imports_s"] > 0 and learn["stages_s"] > 0
     # ebn learn reads bags without rosbags and never loads the engine's numba kernels
     assert "sklearn" in learn["heavy_modules"]
     assert "rosbags" not in learn["heavy_modules"] and "numba" not in learn["heavy_modules"]

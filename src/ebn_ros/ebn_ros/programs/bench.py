@@ -1,13 +1,17 @@
-"""``ebn bench ros``: the loop's speed across processes over DDS.
+"""``ebn bench ros``: the loop's speed across processes over DDS, beside a bare rclpy node.
 
 1. Lockstep: sim + executor, each in its own process, run experiment 1's test situations as fast
    as they can; steps per second = steps / the sim's wall time of the episodes.
-2. Real time: the sim steps at ``--rate`` Hz (50) for ``--duration`` seconds (60) while the
-   executor runs at the same control rate; :class:`ebn_ros.latency.LatencyProbe` measures the
-   percept -> command latency per step, the steps answered later than one control period or never
-   (missed periods), and this module the executor's CPU share.
+2. Answer latency (:mod:`ebn_ros.answer_latency`): this process publishes percept sets at 50, 200
+   and 1000 Hz and times the /cmd_vel answering each, counted from the very first set of a freshly
+   started answerer: the bare baseline node (:mod:`ebn_ros.programs.answer_baseline`) and the
+   executor node in alternating rounds, each spinning rclpy's SingleThreadedExecutor and its
+   EventsExecutor. Reported for both: median, p99, max latency, late answers (> one period), sets
+   never answered, the first set's latency, and the ratios executor / bare.
 
-Targets (issue 5): >= 500 lockstep steps/s; latency p99 <= 5 ms; no missed control periods.
+Targets (issue 11): executor p99 <= 1.5 x the bare node's p99 at 50 and 200 Hz, no set unanswered,
+the first answer within one period; at 1 kHz the figures are reported. Lockstep >= 500 steps/s.
+The machine is shared: only the ratios, measured under the same load, are targets.
 """
 
 from __future__ import annotations
@@ -17,27 +21,26 @@ import json
 import os
 import sys
 import tempfile
-import time
 from pathlib import Path
 from typing import Any
 
 from ebn_core.io.processes import NodeProcesses, ProcessError, default_install
-from ebn_ros.latency import LatencyProbe
+from ebn_ros.answer_latency import EXECUTORS, RoundResult, answer_rounds, compare
 from ebn_ros.programs.nodes import cpu_seconds, default_network, executor_params, sim_params
-from ebn_ros.runtime import realtime_scheduling
 
 TARGET_STEPS_PER_SECOND = 500.0
-TARGET_P99_MS = 5.0
+TARGET_P99_RATIO = 1.5
+TARGET_RATES_HZ = (50.0, 200.0)  # where the ratio is a target; 1 kHz is reported
 LOCKSTEP_TIMEOUT_S = 300.0
-START_TIMEOUT_S = 30.0
-WARM_UP_S = 2.0
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of ``ebn bench ros``."""
-    parser.add_argument("--duration", type=float, default=60.0, help="seconds of the real-time run (60)")
+    parser.add_argument("--duration", type=float, default=15.0, help="seconds of each answer round (15)")
+    parser.add_argument("--rates", default="50,200,1000", help="percept rates in Hz (default 50,200,1000)")
+    parser.add_argument("--rounds", type=int, default=1, help="rounds per rate and executor (default 1)")
     parser.add_argument(
-        "--rate", type=float, default=50.0, help="real-time steps and control rate in Hz (50)"
+        "--executors", default=",".join(EXECUTORS), help="rclpy executors to measure (default single,events)"
     )
     parser.add_argument(
         "--episodes", type=int, default=100, help="exp1 test situations of the lockstep run (100)"
@@ -45,12 +48,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--network", type=Path, default=None, help="network file (default: learned from 60 demos)"
     )
-    parser.add_argument("--status", action="store_true", help="executor publishes /ebn/status every tick too")
     parser.add_argument(
-        "--priority",
-        type=int,
-        default=0,
-        help="executor's realtime_priority (SCHED_FIFO 1-99; 0: normal, default)",
+        "--status", action="store_true", help="the lockstep executor publishes /ebn/status every tick too"
     )
     parser.add_argument(
         "--install", type=Path, default=None, help="the colcon install folder (ros2_ws/install)"
@@ -98,57 +97,15 @@ def lockstep_speed(
     }
 
 
-def realtime_latency(
-    processes: NodeProcesses, network: Path, rate: float, duration: float, status: bool, priority: int = 0
-) -> dict[str, Any]:
-    """Percept -> /cmd_vel latency, missed periods and the executor's CPU share in real time."""
-    with LatencyProbe(int(processes.env["ROS_DOMAIN_ID"]), name="ebn_bench_ros") as probe:
-        if priority:
-            realtime_scheduling(priority)  # the measuring end must not be the slow one
-        try:
-            executor = processes.start(
-                "ebn_exec_node",
-                "executor",
-                "executor-realtime",
-                executor_params(network, status=status, rate=rate, realtime_priority=priority),
-            )
-            processes.start(
-                "ebn_sim_node",
-                "sim",
-                "sim-realtime",
-                sim_params(
-                    episodes=max(200, int(duration * rate / 10)),  # episodes last about 30 steps
-                    realtime_rate=rate,
-                    realtime_priority=priority,
-                ),
-            )
-            processes.wait_for(
-                probe.loop_is_up, timeout=START_TIMEOUT_S, what="start-up of sim and executor"
-            )
-            time.sleep(WARM_UP_S)  # discovery and the first episode, then measure
-            cpu_before = cpu_seconds(executor.pid)
-            wall = probe.measure(duration)
-            cpu = cpu_seconds(executor.pid) - cpu_before
-            processes.check_alive()
-        finally:
-            processes.stop(["executor-realtime", "sim-realtime"])
-        latency = probe.result(rate)
-    return {
-        "rate_hz": rate,
-        "seconds": wall,
-        "steps": latency.steps,
-        "latency_median_ms": latency.latency_median_ms,
-        "latency_p99_ms": latency.latency_p99_ms,
-        "latency_max_ms": latency.latency_max_ms,
-        "missed_periods": latency.missed_periods,
-        "executor_cpu_percent": 100.0 * cpu / wall,
-    }
+def _numbers(text: str) -> list[float]:
+    return [float(part) for part in text.split(",") if part.strip()]
 
 
 def measure(args: argparse.Namespace) -> dict[str, Any]:
     """Both measurements in a scratch folder; the result as plain data."""
     install = args.install or default_install()
     domain = args.domain if args.domain is not None else 200 + (os.getpid() + 15) % 30  # see ebn demo
+    executors = [name for name in args.executors.split(",") if name]
     with tempfile.TemporaryDirectory(prefix="ebn-bench-ros-") as temporary:
         folder = Path(temporary)
         network = args.network or default_network(folder)
@@ -159,50 +116,108 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
                     file=sys.stderr,
                 )
             lockstep = lockstep_speed(processes, network, folder, args.episodes, args.status)
+
+            def report(result: RoundResult) -> None:
+                if not args.json:
+                    print(
+                        f"  {result.answerer:<8} {result.executor:<6} {result.rate_hz:>6g} Hz: "
+                        f"p99 {result.latency_p99_ms:.2f} ms, unanswered {result.unanswered}",
+                        file=sys.stderr,
+                    )
+
             if not args.json:
-                print(f"real time: {args.rate:g} Hz for {args.duration:g} s ...", file=sys.stderr)
-            realtime = realtime_latency(
-                processes, network, args.rate, args.duration, args.status, args.priority
+                print(f"answer latency: {args.duration:g} s per round ...", file=sys.stderr)
+            rounds = answer_rounds(
+                processes,
+                network,
+                rates=_numbers(args.rates),
+                duration=args.duration,
+                rounds=args.rounds,
+                executors=executors,
+                report=report,
             )
     return {
         "lockstep": lockstep,
-        "realtime": realtime,
+        "answer": compare(rounds),
+        "rounds": [result.to_json() for result in rounds],
+        "targets": {
+            "p99_ratio": TARGET_P99_RATIO,
+            "p99_ratio_at_hz": list(TARGET_RATES_HZ),
+            "unanswered": 0,
+            "first_answer_within_period": True,
+            "lockstep_steps_per_second": TARGET_STEPS_PER_SECOND,
+        },
         "status_topic": args.status,
-        "priority": args.priority,
+    }
+
+
+def verdicts(row: dict[str, Any]) -> dict[str, bool | None]:
+    """Which targets one rate's row meets (None: not a target at that rate)."""
+    executor, ratio = row["executor"], row["ratios"]["latency_p99_ms"]
+    period_ms = 1000.0 / row["rate_hz"]
+    first = executor["first_answer_ms"]
+    return {
+        "p99_ratio": (ratio is not None and ratio <= TARGET_P99_RATIO)
+        if row["rate_hz"] in TARGET_RATES_HZ
+        else None,
+        "unanswered": executor["unanswered"] == 0,
+        "first_answer": first is not None and first <= period_ms,
     }
 
 
 def print_table(result: dict[str, Any]) -> None:
-    """The measurements beside the targets."""
-    lockstep, realtime = result["lockstep"], result["realtime"]
+    """The measurements beside the baseline and the targets."""
+    lockstep = result["lockstep"]
     steps_ok = lockstep["steps_per_second"] >= TARGET_STEPS_PER_SECOND
-    p99_ok = realtime["latency_p99_ms"] <= TARGET_P99_MS
-    print(f"{'measure':<38} {'value':>12}  target")
     print(
-        f"{'lockstep steps/s (sim + executor)':<38} {lockstep['steps_per_second']:>12.0f}  "
-        f">= {TARGET_STEPS_PER_SECOND:.0f} {'ok' if steps_ok else 'MISSED'}"
+        f"lockstep (sim + executor): {lockstep['steps_per_second']:.0f} steps/s "
+        f"(target >= {TARGET_STEPS_PER_SECOND:.0f}: {'ok' if steps_ok else 'MISSED'}), "
+        f"{lockstep['steps']} steps in {lockstep['episodes']} episodes, "
+        f"{lockstep['cpu_ms_per_step']:.2f} CPU ms per step"
     )
-    print(f"{'  steps / episodes':<38} {lockstep['steps']:>7} / {lockstep['episodes']:<4}")
-    print(f"{'  CPU ms per step (sim + executor)':<38} {lockstep['cpu_ms_per_step']:>12.2f}")
-    print(f"{'realtime percept->cmd_vel median (ms)':<38} {realtime['latency_median_ms']:>12.2f}")
+    print("answer latency from the first percept set (ms; late: > one period):")
     print(
-        f"{'realtime percept->cmd_vel p99 (ms)':<38} {realtime['latency_p99_ms']:>12.2f}  "
-        f"<= {TARGET_P99_MS:.0f} {'ok' if p99_ok else 'MISSED'}"
+        f"{'Hz':>6} {'rclpy':<7} {'answerer':<9} {'median':>7} {'p99':>7} {'max':>8} {'late':>5} "
+        f"{'unans.':>6} {'first':>7}   p99 ratio"
     )
-    print(f"{'realtime percept->cmd_vel max (ms)':<38} {realtime['latency_max_ms']:>12.2f}")
-    print(
-        f"{'missed control periods':<38} {realtime['missed_periods']:>12}  "
-        f"0 {'ok' if realtime['missed_periods'] == 0 else 'MISSED'}"
-    )
-    print(f"{'  of steps at ' + format(realtime['rate_hz'], 'g') + ' Hz':<38} {realtime['steps']:>12}")
-    print(f"{'executor CPU (% of one core)':<38} {realtime['executor_cpu_percent']:>12.1f}")
+
+    def mark(ok: bool | None) -> str:
+        return "" if ok is None else (" ok" if ok else " MISSED")
+
+    for row in result["answer"]:
+        checks = verdicts(row)
+        for answerer in ("bare", "executor"):
+            cell = row[answerer]
+            first = "never" if cell["first_answer_ms"] is None else f"{cell['first_answer_ms']:.2f}"
+            tail = ""
+            if answerer == "executor":
+                ratio = row["ratios"]["latency_p99_ms"]
+                tail = f"   {ratio:.2f}x{mark(checks['p99_ratio'])}" if ratio is not None else "   -"
+                tail += f"; unanswered{mark(checks['unanswered'])}, first{mark(checks['first_answer'])}"
+            print(
+                f"{row['rate_hz']:>6g} {row['rclpy_executor']:<7} {answerer:<9} "
+                f"{cell['latency_median_ms']:>7.2f} {cell['latency_p99_ms']:>7.2f} "
+                f"{cell['latency_max_ms']:>8.2f} "
+                f"{cell['late']:>5} {cell['unanswered']:>6} {first:>7}{tail}"
+            )
+
+
+def _usage(message: str) -> int:
+    print(f"ebn bench ros: {message}", file=sys.stderr)
+    return 2
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run both measurements and print them beside the targets (or as JSON)."""
-    if args.duration <= 0 or args.rate <= 0 or args.episodes < 1:
-        print("ebn bench ros: --duration, --rate and --episodes must be positive", file=sys.stderr)
-        return 2
+    """Run both measurements and print them beside the baseline and targets (or as JSON)."""
+    try:
+        rates = _numbers(args.rates)
+    except ValueError:
+        return _usage(f"--rates must be numbers separated by commas, not {args.rates!r}")
+    unknown = [name for name in args.executors.split(",") if name and name not in EXECUTORS]
+    if args.duration <= 0 or args.episodes < 1 or args.rounds < 1 or not rates or min(rates) <= 0:
+        return _usage("--duration, --rates, --rounds and --episodes must be positive")
+    if unknown:
+        return _usage(f"--executors: {', '.join(unknown)} (choose from {', '.join(EXECUTORS)})")
     try:
         result = measure(args)
     except ProcessError as error:
