@@ -144,26 +144,17 @@ def _child(folder: str, rounds: int, method: str, discretization: str, queue: An
 
 
 def measure_from_bags(
-    folder: Path | None,
-    *,
-    count: int = 360,
-    rounds: int = 5,
-    method: str = "tree",
-    discretization: str = "mdlp",
-    seed: int = 1,
+    folder: Path, *, rounds: int = 5, method: str = "tree", discretization: str = "mdlp"
 ) -> dict[str, Any]:
-    """The "from bags" row on the bags in ``folder`` (None: ``count`` freshly recorded ones)."""
-    with tempfile.TemporaryDirectory(prefix="ebn-bench-bags-") as scratch:
-        if folder is None:
-            folder = record_bags(Path(scratch) / "bags", count, seed=seed)
-        # spawn: a fresh interpreter, so the peak memory is the row's and not the parent's
-        context = multiprocessing.get_context("spawn")
-        queue = context.Queue()
-        child = context.Process(target=_child, args=(str(folder), rounds, method, discretization, queue))
-        child.start()
-        result: dict[str, Any] = queue.get()
-        child.join()
-    result["folder"] = str(folder) if folder is not None else None
+    """The "from bags" row on the bags in ``folder`` (see the module docstring)."""
+    # spawn: a fresh interpreter, so the memory is the row's and not the parent's
+    context = multiprocessing.get_context("spawn")
+    queue = context.Queue()
+    child = context.Process(target=_child, args=(str(folder), rounds, method, discretization, queue))
+    child.start()
+    result: dict[str, Any] = queue.get()
+    child.join()
+    result["folder"] = str(folder)
     return result
 
 

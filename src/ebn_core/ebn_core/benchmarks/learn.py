@@ -21,6 +21,7 @@ import argparse
 import json
 import multiprocessing
 import resource
+import tempfile
 import time
 from pathlib import Path
 from typing import Any, Final
@@ -160,19 +161,19 @@ def run(args: argparse.Namespace) -> int:
         if args.synthetic_steps > 0
         else None
     )
-    from ebn_core.benchmarks.bag_reading import measure_from_bags, measure_imports
+    from ebn_core.benchmarks.bag_reading import measure_from_bags, measure_imports, record_bags
 
-    from_bags = None
-    if args.bags is not None or args.bag_count > 0:
-        from_bags = measure_from_bags(
-            args.bags,
-            count=args.bag_count,
-            rounds=args.rounds,
-            method=args.method,
-            discretization=args.discretization,
-            seed=args.seed,
-        )
-    imports = None if args.skip_imports else measure_imports(args.bags)
+    from_bags = imports = None
+    with tempfile.TemporaryDirectory(prefix="ebn-bench-bags-") as scratch:
+        folder = args.bags
+        if folder is None and args.bag_count > 0:
+            folder = record_bags(Path(scratch) / "bags", args.bag_count, seed=args.seed)
+        if folder is not None:
+            from_bags = measure_from_bags(
+                folder, rounds=args.rounds, method=args.method, discretization=args.discretization
+            )
+        if not args.skip_imports:
+            imports = measure_imports(folder)
     results: dict[str, Any] = {
         "method": args.method,
         "discretization": args.discretization,
