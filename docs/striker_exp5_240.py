@@ -1,8 +1,13 @@
 """exp5 at 240 demonstrations, teacher seed 1, the first 100 test situations: tree, EBN, kNN, MLP."""
-import time, json, collections, sys
+import collections
+import json
+import sys
+import time
+
+from ebn_core.analysis.statistics import wilson_interval
 from ebn_core.experiments.plan import Job, Settings
 from ebn_core.experiments.runner import run_job
-from ebn_core.analysis.statistics import wilson_interval
+
 settings = Settings(seeds=1, tests=100, quick=True)  # quick: 100 tests at any size (the job's size is 240)
 for name in sys.argv[1].split(","):
     t = time.perf_counter()

@@ -1,10 +1,14 @@
 """Measure the striker teacher on the protocol's 300 test situations (the calibration table's rows)."""
-import sys, time, collections, json
+import collections
+import json
+import time
+
+from ebn_core.analysis.statistics import wilson_interval
+from ebn_core.worlds.striker.episode import run_striker_episode
 from ebn_core.worlds.striker.scenarios import striker_situations
 from ebn_core.worlds.striker.teacher import StrikerTeacher
-from ebn_core.worlds.striker.episode import run_striker_episode
 from ebn_core.worlds.teacher import teacher_seed
-from ebn_core.analysis.statistics import wilson_interval
+
 rows = []
 for res, obst, noise in [(1,0,0.0),(2,0,0.0),(1,0,0.10),(1,0,0.15),(1,3,0.0),(1,5,0.0),(2,3,0.0),(2,5,0.0)]:
     t = time.perf_counter(); out = collections.Counter(); steps = []; sim = 0
