@@ -73,6 +73,20 @@ class _Open:
     ending_since: float | None = None
 
 
+def _open_a_bag_ahead() -> None:
+    """Open and close a throwaway bag now, so the first demonstration's bag opens at once.
+
+    The first bag of a process pays for rosbags' import, the typestore and the message
+    definitions (about 0.3 s here, against 20-30 ms for every later bag): paid before the teach
+    node subscribes, not while the first episode's messages wait. Written to a temporary folder,
+    never the bag folder; a failure here is the real bag's to report.
+    """
+    import tempfile
+
+    with contextlib.suppress(OSError, BagError), tempfile.TemporaryDirectory(prefix="ebn-bag-") as folder:
+        DemonstrationBagWriter(Path(folder) / "ahead", skill="ahead", seed=0).close()
+
+
 class DemonstrationRecorder:
     """Sorts raw messages into one bag per demonstration under ``directory/<skill>/``.
 
@@ -106,6 +120,7 @@ class DemonstrationRecorder:
         self._open: _Open | None = None
         self._closed_episodes: set[int] = set()
         self._waiting: dict[int, list[tuple[str, bytes, int]]] = {}
+        _open_a_bag_ahead()
 
     @property
     def recording(self) -> bool:
