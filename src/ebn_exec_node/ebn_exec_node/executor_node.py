@@ -36,6 +36,7 @@ import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PointStamped, PoseArray, PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState, LaserScan, Range
@@ -122,6 +123,7 @@ PARAMETERS = (
 )
 
 NETWORK_HINT = "--ros-args -p network_files:=[net.yaml]"
+CLOSE_ACK_S = 0.3
 
 # The message classes a skill's percepts may be read from (the skill file's fixed set of types).
 SKILL_MESSAGE_TYPES: dict[str, Any] = {
@@ -470,6 +472,8 @@ class ExecutorNode(Node):
         """Stop the robot on the way out (the runtime calls this while the context is still valid)."""
         stamp = self._last_stamp if self._last_stamp is not None else 0
         self.cmd_publisher.publish(cmd_vel_message(IDLE, stamp))
+        # a writer that goes away at once can take its last message with it: let the zero arrive
+        self.cmd_publisher.wait_for_all_acked(Duration(seconds=CLOSE_ACK_S))
 
 
 def main(args: Sequence[str] | None = None) -> int:
