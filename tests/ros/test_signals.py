@@ -1,7 +1,8 @@
 """SIGINT and SIGTERM to every node in the middle of its work: a clean stop.
 
-All five nodes run together (sim in real time at 100 Hz, the scripted teacher, the teach node
-recording, the executor, the teleop window); each in turn gets the signal while it works. Each
+Two scenes, each node getting the signal while it works: recording (sim in lockstep, the scripted
+teacher, the teach node writing bags) and driving (sim in real time at 100 Hz writing its results,
+the executor, the teleop window). Each
 must exit with status 0 or 130, write no traceback, no ``[FATAL]`` line, no "publisher's context
 is invalid" and no "Failed to publish log message to rosout", and add at most one line of its own
 to stderr after the signal (its regular progress lines, an episode's end or a finished bag, may
@@ -14,7 +15,6 @@ from __future__ import annotations
 import json
 import re
 import signal
-import time
 from pathlib import Path
 
 import pytest
@@ -44,49 +44,61 @@ def _stop(node: NodeProcess, signum: int) -> tuple[int | None, list[str]]:
     return status, [line for line in after if line.strip() and not PROGRESS.match(line)]
 
 
+def _check(stopped: dict[str, tuple[int | None, list[str]]], processes: list[NodeProcess]) -> list[str]:
+    print("after the signal:", {name: (status, len(lines)) for name, (status, lines) in stopped.items()})
+    failures = [
+        f"{name}: status {status}, lines after the signal {lines}"
+        for name, (status, lines) in stopped.items()
+        if status not in (0, 130) or len(lines) > 1
+    ]
+    for node in processes:
+        broken = [line for line in node.stderr().splitlines() if any(mark in line for mark in BROKEN)]
+        if broken:
+            failures.append(f"{node.name}: {broken}")
+    return failures
+
+
+def _recorded(teach: NodeProcess) -> list[str]:
+    return [line for line in teach.stderr().splitlines() if "]: recorded " in line]
+
+
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_every_node_stops_cleanly_in_the_middle_of_its_work(
     nodes: Nodes, tmp_path: Path, signum: int
 ) -> None:
     require_workspace()
-    network = copy_network("go_to_ball_hand_made", tmp_path / "net.yaml")
+    # Recording: sim in lockstep, the scripted teacher, the teach node writing bags.
     bags, results = tmp_path / "bags", tmp_path / "episodes.jsonl"
     teach = nodes.start("ebn_teach_node", "teach", params={"bag_dir": str(bags), "teacher_seed": 2})
     teacher = nodes.start("ebn_teach_node", "teacher", params={"seed": 2})
     sim = nodes.start(
+        "ebn_sim_node", "sim", params={"experiment": "exp1", "split": "train", "markers": False}
+    )
+    assert wait_until(lambda: len(_recorded(teach)) >= 2, 60), teach.output()
+    stopped = {node.name: _stop(node, signum) for node in (teach, teacher, sim)}
+    failures = _check(stopped, [teach, teacher, sim])
+
+    # Driving: sim in real time at 100 Hz writing its results, the executor, the teleop window.
+    network = copy_network("go_to_ball_hand_made", tmp_path / "net.yaml")
+    sim = nodes.start(
         "ebn_sim_node",
         "sim",
         params={
-            "experiment": "exp1", "split": "train", "stepping": "realtime", "rate": 100.0,
+            "experiment": "exp1", "split": "test", "stepping": "realtime", "rate": 100.0,
             "markers": False, "results_file": str(results),
         },
     )  # fmt: skip
     executor = nodes.start("ebn_exec_node", "executor", params={"network_files": [str(network)]})
     teleop = nodes.start("ebn_teach_node", "teleop", params={"rate": 30.0})
-    folder = bags / "go_to_ball"
-    assert wait_until(lambda: len(list(folder.glob("*/metadata.yaml"))) >= 2, 60), teach.output()
-    assert wait_until(lambda: "running" in executor.output() and teleop.poll() is None, 20)
-    time.sleep(0.07)  # inside a demonstration
-
-    outcome = {}
-    for node in (teach, executor, teacher, teleop, sim):  # the sim last: the others work while it runs
-        outcome[node.name] = _stop(node, signum)
-    print("after the signal:", {name: (status, len(lines)) for name, (status, lines) in outcome.items()})
-    failures = [
-        f"{name}: status {status}, lines after the signal {lines}"
-        for name, (status, lines) in outcome.items()
-        if status not in (0, 130) or len(lines) > 1
-    ]
-    for node in (teach, executor, teacher, teleop, sim):
-        broken = [line for line in node.stderr().splitlines() if any(mark in line for mark in BROKEN)]
-        if broken:
-            failures.append(f"{node.name}: {broken}")
+    assert wait_until(lambda: results.exists() and results.read_text().count("\n") >= 2, 60), sim.output()
+    assert teleop.poll() is None, teleop.output()
+    stopped = {node.name: _stop(node, signum) for node in (executor, teleop, sim)}
+    failures += _check(stopped, [executor, teleop, sim])
     assert not failures, "\n".join(failures)
 
     lines = results.read_text().splitlines()
     assert lines and all(json.loads(line)["outcome"] for line in lines)  # no results line cut in half
-    recorded = [line for line in teach.stderr().splitlines() if "]: recorded " in line]
-    bags_in_order = sorted(folder.iterdir())
+    bags_in_order = sorted((bags / "go_to_ball").iterdir())
     unfinished = []
     for bag in bags_in_order:
         assert (bag / "metadata.yaml").exists(), f"{bag.name} was left open"
@@ -94,5 +106,8 @@ def test_every_node_stops_cleanly_in_the_middle_of_its_work(
             read_demonstration_bag(bag)
         except BagError as error:
             unfinished.append((bag.name, str(error)))
-    assert len(bags_in_order) - len(unfinished) == len(recorded)  # every bag it finished reads back
-    assert len(unfinished) <= 1 and all(name == bags_in_order[-1].name for name, _ in unfinished), unfinished
+    # every bag it said it finished reads back; only the one in progress at the signal may not
+    assert len(bags_in_order) - len(unfinished) == len(_recorded(teach))
+    assert len(unfinished) <= 1 and all(name == bags_in_order[-1].name for name, _ in unfinished), (
+        "\n".join(error for _, error in unfinished) + "\n" + teach.stderr()
+    )

@@ -13,7 +13,7 @@ context down under a running callback, are not installed). The loop ends after t
 progress, ``close()`` runs while the context is still valid (so a node can still publish its zero
 command and log), then the node is destroyed and rclpy shut down: no traceback, no "publisher's
 context is invalid", no "Failed to publish log message to rosout". Exit status 0; a second signal
-during the shutdown gives 130 at once.
+while the node is still stopping gives 130 (without waiting for ``close()`` to finish its work).
 """
 
 from __future__ import annotations
@@ -388,7 +388,10 @@ def run_node(
         print(f"{program}: bad ROS arguments: {str(error).splitlines()[0]}", file=sys.stderr)
         return EXIT_USAGE
     with StopRequest() as stop:
-        return _run(factory, program, argv, stop)
+        try:
+            return _run(factory, program, argv, stop)
+        except KeyboardInterrupt:  # a second signal: the shutdown itself was stuck
+            return EXIT_INTERRUPTED
 
 
 def _run(factory: Callable[[], ClosableNode], program: str, argv: list[str], stop: StopRequest) -> int:
@@ -413,8 +416,6 @@ def _run(factory: Callable[[], ClosableNode], program: str, argv: list[str], sto
     except ParameterError as error:
         print(f"{program}: {error}", file=sys.stderr)
         status = EXIT_USAGE
-    except KeyboardInterrupt:  # a second signal, or one during start-up before the loop
-        status = EXIT_INTERRUPTED if stop.requested else 0
     finally:
         if node is not None:
             try:
