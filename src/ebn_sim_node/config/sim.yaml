@@ -20,4 +20,5 @@ sim:
     exit_when_done: false
     markers: true
     results_file: ""
+    hold_first_step: false  # realtime: a situation waits at its first step for a command that moves
     realtime_priority: 0    # 1-99: SCHED_FIFO (needs CAP_SYS_NICE)

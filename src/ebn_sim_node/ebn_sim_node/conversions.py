@@ -87,12 +87,6 @@ def episode_message(values: Iterable[tuple[str, str]], episode: int) -> Diagnost
     )
 
 
-
-
-
-
-
-
 def _marker(marker_id: int, namespace: str, stamp: int) -> Marker:
     marker = Marker()
     marker.header.stamp = time_message(stamp)

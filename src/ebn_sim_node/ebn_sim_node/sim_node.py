@@ -15,7 +15,14 @@ Situations come from :mod:`ebn_core.worlds.scenarios` (``experiment``, ``split``
 ``episode_index`` .. + ``episodes``). /sim/episode announces each situation's start and end (with
 the outcome); the std_srvs/Trigger service ``/sim/next`` starts the next situation, or they follow
 each other with ``autostart``/``autoadvance``. ``results_file`` collects one JSON line per finished
-episode (situation, outcome, perceived percepts, commands, poses) for ``ebn demo`` and tests.
+episode (situation, outcome, perceived percepts, commands, poses) for ``ebn demo`` and tests; when
+the last situation is done the sim logs the success rate with its Wilson interval
+(:mod:`ebn_core.analysis.evaluation`; ``ebn evaluate`` writes it beside a network).
+
+For a person teaching (``hold_first_step``, real time): a situation waits at its first step until
+a command that moves the robot arrives, so its clock does not run and no idle step is recorded
+before the person starts. ``/sim/end`` ends the running situation now (outcome timeout, the person
+pressed end) and ``/sim/repeat`` sets up the last situation again (re-record).
 """
 
 from __future__ import annotations
@@ -51,7 +58,7 @@ from ebn_core.io.wire import (
     step_stamp_ns,
 )
 from ebn_core.worlds.actions import IDLE, Command
-from ebn_core.worlds.demonstration import Situation
+from ebn_core.worlds.demonstration import TIMEOUT, Situation
 from ebn_core.worlds.field import World, WorldError
 from ebn_core.worlds.scenarios import ScenarioError, situations
 from ebn_ros.conversions import command_from_cmd_vel, header_stamp_ns
@@ -90,16 +97,24 @@ PARAMETERS = (
         "resources", 1, "1: one action a step; 2: a turn and walk in one step", minimum=1, maximum=2
     ),
     ParameterSpec(
-        "stepping", LOCKSTEP, "lockstep (step when the step's command came) or realtime (at rate Hz)",
+        "stepping",
+        LOCKSTEP,
+        "lockstep (step when the step's command came) or realtime (at rate Hz)",
         choices=(LOCKSTEP, REALTIME),
     ),
     ParameterSpec("rate", 10.0, "realtime: steps per second", minimum=0.0, exclusive_minimum=True),
     ParameterSpec(
-        "command_timeout", 0.5, "realtime: seconds a command is held when no newer one came", minimum=0.0,
+        "command_timeout",
+        0.5,
+        "realtime: seconds a command is held when no newer one came",
+        minimum=0.0,
         exclusive_minimum=True,
     ),
     ParameterSpec(
-        "resend_period", 0.5, "lockstep: seconds without an answer before a step is sent again", minimum=0.0,
+        "resend_period",
+        0.5,
+        "lockstep: seconds without an answer before a step is sent again",
+        minimum=0.0,
         exclusive_minimum=True,
     ),
     ParameterSpec("autostart", True, "start the first situation once a controller listens (else /sim/next)"),
@@ -111,7 +126,13 @@ PARAMETERS = (
     ParameterSpec("markers", True, "publish /sim/markers every step"),
     ParameterSpec("results_file", "", "append one JSON line per finished episode to this file"),
     ParameterSpec(
-        "realtime_priority", 0, "SCHED_FIFO priority for all threads (0: the normal scheduler)", minimum=0,
+        "hold_first_step", False, "realtime: a situation waits at its first step for a command that moves"
+    ),
+    ParameterSpec(
+        "realtime_priority",
+        0,
+        "SCHED_FIFO priority for all threads (0: the normal scheduler)",
+        minimum=0,
         maximum=99,
     ),
 )
@@ -146,11 +167,12 @@ class SimNode(Node):
         self.obstacles_publisher = self.create_publisher(PoseArray, OBSTACLES_TOPIC, qos)
         self.markers_publisher = self.create_publisher(MarkerArray, MARKERS_TOPIC, qos)
         # Latched, so a node that starts late still learns the running situation.
-        self.episode_publisher = self.create_publisher(
-            DiagnosticStatus, EPISODE_TOPIC, episode_qos(2)
-        )
+        self.episode_publisher = self.create_publisher(DiagnosticStatus, EPISODE_TOPIC, episode_qos(2))
         self.create_subscription(TwistStamped, CMD_VEL_TOPIC, self._on_cmd_vel, reliable(100))
         self.create_service(Trigger, "/sim/next", self._on_next)
+        self.create_service(Trigger, "/sim/end", self._on_end)
+        self.create_service(Trigger, "/sim/repeat", self._on_repeat)
+        self._outcomes: list[dict[str, Any]] = []
         if self.stepping == LOCKSTEP:
             self.create_timer(0.02, self._on_lockstep_timer)
         else:
@@ -195,6 +217,7 @@ class SimNode(Node):
         self.exit_when_done = bool(values["exit_when_done"])
         self.publish_markers = bool(values["markers"])
         self.results_path = Path(values["results_file"]) if values["results_file"] else None
+        self.hold_first_step = bool(values["hold_first_step"])
         apply_realtime_priority(self, int(values["realtime_priority"]))
 
     # -- situations -------------------------------------------------------------------------
@@ -276,17 +299,27 @@ class SimNode(Node):
         if world.done:
             self._end_episode()
 
-    def _end_episode(self) -> None:
+    def _end_episode(self, outcome: str | None = None) -> None:
         world = self.world
-        assert world is not None and world.outcome is not None
+        assert world is not None
+        outcome = world.outcome if outcome is None else outcome
+        assert outcome is not None
         situation = world.situation
         self.episode_publisher.publish(
             episode_message(
-                episode_end_values(situation, world.outcome, world.steps, resources=self.resources),
+                episode_end_values(situation, outcome, world.steps, resources=self.resources),
                 self.episode,
             )
         )
-        self.get_logger().info(f"{situation.name}: {world.outcome} after {world.steps} steps")
+        self.get_logger().info(f"{situation.name}: {outcome} after {world.steps} steps")
+        self._outcomes.append(
+            {
+                "experiment": situation.experiment,
+                "split": situation.split,
+                "outcome": outcome,
+                "steps": world.steps,
+            }
+        )
         if self._results is not None:
             record = {
                 "episode": self.episode,
@@ -295,7 +328,7 @@ class SimNode(Node):
                 "split": situation.split,
                 "seed": situation.seed,
                 "index": situation.index,
-                "outcome": world.outcome,
+                "outcome": outcome,
                 "steps": world.steps,
                 "resources": self.resources,
                 "noise_seed": self.noise_seed,
@@ -308,6 +341,7 @@ class SimNode(Node):
         self._awaited = None
         self._latest = None
         if self._next_index >= len(self.situations):
+            self._log_evaluation()
             if self.exit_when_done:
                 self.finished = True
         elif self.autoadvance:
@@ -321,6 +355,35 @@ class SimNode(Node):
         response.success = message.startswith("started")
         response.message = message
         return response
+
+    def _on_end(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        del request
+        if self.world is None:
+            response.success, response.message = False, "no situation is running"
+            return response
+        name = self.world.situation.name
+        self._end_episode(TIMEOUT)  # ended by the person before its goal, collision or step limit
+        response.success, response.message = True, f"ended {name}"
+        return response
+
+    def _on_repeat(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        del request
+        if self.world is not None:
+            response.success, response.message = (
+                False,
+                f"situation {self.world.situation.name} is still running",
+            )
+            return response
+        self._next_index = max(0, self._next_index - 1)
+        response.message = self.start_next()
+        response.success = response.message.startswith("started")
+        return response
+
+    def _log_evaluation(self) -> None:
+        from ebn_core.analysis.evaluation import Evaluation
+
+        if self._outcomes:
+            self.get_logger().info(f"all situations done: {Evaluation.of(self._outcomes).text()}")
 
     def _on_cmd_vel(self, message: TwistStamped) -> None:
         stamp = header_stamp_ns(message)
@@ -353,6 +416,10 @@ class SimNode(Node):
             stamp, latest, received = self._latest
             if stamp == self._awaited or time.monotonic() - received <= self.command_timeout:
                 command = latest
+        if self.hold_first_step and self.world.steps == 0 and command.is_idle:
+            # the person has not started: no step, no clock; the first step again for late joiners
+            self._publish_step()
+            return
         self._apply(command)
 
     def close(self) -> None:

@@ -13,3 +13,10 @@ teach:
     bag_dir: bags               # bags/<skill>/<situation>-t<seed>/
     teacher: scripted           # scripted | person
     teacher_seed: 0
+    session: false              # true: a teaching session (a person: start, end, discard, re-record)
+    demonstrations: 0           # session: how many to keep (0: no limit)
+    start_button: 7             # Start: begin the demonstration (teleop window: Enter)
+    end_button: 6               # Back: end it now (window: e)
+    discard_button: 1           # B: throw the last one away, into discarded/ (window: Backspace)
+    rerecord_button: 3          # Y: throw it away and do its situation again (window: r)
+    joy_timeout: 0.5            # s without /joy: the robot stops, an open demonstration is interrupted

@@ -6,3 +6,4 @@ teacher:
     enable_button: 0
     axis_linear.x: 1
     axis_angular.yaw: 0
+    start_button: -1        # >= 0: press it at each situation's first step (a session's start)

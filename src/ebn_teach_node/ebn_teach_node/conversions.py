@@ -32,8 +32,6 @@ def pose_from_odometry_message(message: Odometry) -> Pose:
     return pose_from_odometry(position.x, position.y, orientation.z, orientation.w)
 
 
-
-
 def base_link_points(points: Sequence[tuple[float, float, float]]) -> list[tuple[float, float]]:
     """(x, y) of points in base_link (metres)."""
     return [(float(x), float(y)) for x, y, _ in points]

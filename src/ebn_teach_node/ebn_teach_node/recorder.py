@@ -243,8 +243,11 @@ class DemonstrationRecorder:
         """
         current = self._open
         if current is not None and current.episode == episode:
-            current.writer.set_custom_data(METADATA_PREFIX + "set_apart", reason)
-            self._close_open()
+            if current.end_raw is not None and current.final_stamp is not None:
+                self._finish(current)  # its end came: a whole bag, only in another folder
+            else:
+                current.writer.set_custom_data(METADATA_PREFIX + "set_apart", reason)
+                self._close_open()
         path = self.bags.pop(episode, None)
         if path is None or not path.exists():
             return None

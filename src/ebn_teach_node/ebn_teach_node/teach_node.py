@@ -11,21 +11,36 @@ answers, a gamepad driver with the time of day), in ``realtime`` at once from th
 Recording (``record``): raw CDR subscriptions of /sim/episode, /odom, /ball, /obstacles and
 /cmd_vel feed :class:`~ebn_teach_node.recorder.DemonstrationRecorder`, which writes one zstd MCAP
 rosbag2 bag per demonstration under ``bag_dir/<skill>/`` (fresh names, never overwriting).
+
+Teaching session (``session``, for a person; :mod:`ebn_core.teaching.session` is its state
+machine): a situation waits until the person presses ``start_button`` (the teleop window: Enter);
+until then, and until the first command that moves the robot, no step is answered (the sim holds
+its first step), so no idle time is recorded. ``end_button`` ends the demonstration,
+``discard_button`` throws the last one away, ``rerecord_button`` throws it away and sets up its
+situation again; thrown-away bags go to ``<skill>/discarded/``, bags cut short (the gamepad fell
+silent for ``joy_timeout``, or the node stopped) to ``<skill>/interrupted/``: kept, never learned.
+The state (waiting, recording, demonstration k of n, the last outcome, the counts) is published
+latched on /teach/session for the teleop window. Without /joy for ``joy_timeout`` the deadman
+counts as released: the robot stops. With two /joy publishers at once the one that pressed the
+deadman first drives until it releases it (:class:`ebn_core.teaching.arbitration.JoySources`;
+publishers are told apart by ``header.frame_id``).
 """
 
 from __future__ import annotations
 
 import sys
+import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import cast
 
-from diagnostic_msgs.msg import DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PointStamped, PoseArray, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import Joy
+from std_srvs.srv import Trigger
 
 from ebn_core.io.bags import SCRIPTED_TEACHER
 from ebn_core.io.wire import (
@@ -38,8 +53,13 @@ from ebn_core.io.wire import (
     OBSTACLES_TOPIC,
     ODOM_TOPIC,
     TopicsError,
+    episode_of_stamp,
+    episode_start_ns,
     situation_from_values,
 )
+from ebn_core.teaching import session as teaching
+from ebn_core.teaching.arbitration import JoySources
+from ebn_core.teaching.session import Action, ButtonEdges, SessionButtons, TeachingSession
 from ebn_core.worlds.actions import IDLE, Command
 from ebn_ros.conversions import cmd_vel_message, episode_number, header_stamp_ns, key_values, stamp_ns
 from ebn_ros.pairing import PerceptPairing
@@ -47,6 +67,8 @@ from ebn_ros.qos import TEACH_DEPTH, episode_qos, reliable
 from ebn_ros.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
 from ebn_teach_node.joy_mapping import Deadman, JoyLayout
 from ebn_teach_node.recorder import PERSON, DemonstrationRecorder
+
+SESSION_TOPIC = "/teach/session"
 
 LOCKSTEP = "lockstep"
 REALTIME = "realtime"
@@ -57,24 +79,40 @@ PARAMETERS = (
     ParameterSpec("axis_linear.x", 1, "joy axis for walking (pushed forward past axis_threshold)", minimum=0),
     ParameterSpec("axis_angular.yaw", 0, "joy axis for turning (left positive)", minimum=0),
     ParameterSpec(
-        "axis_threshold", 0.5, "how far an axis must be pushed to count", minimum=0.0, maximum=1.0,
-        exclusive_minimum=True, exclusive_maximum=True,
+        "axis_threshold",
+        0.5,
+        "how far an axis must be pushed to count",
+        minimum=0.0,
+        maximum=1.0,
+        exclusive_minimum=True,
+        exclusive_maximum=True,
     ),
     ParameterSpec(
         "publish_stamped_twist", True, "TwistStamped on /cmd_vel (false: plain Twist, no recording)"
     ),
     ParameterSpec("resources", 1, "1: one action a step; 2: walk and a turn together", minimum=1, maximum=2),
     ParameterSpec(
-        "stepping", LOCKSTEP, "lockstep (wait for a /joy as new as the percepts) or realtime",
+        "stepping",
+        LOCKSTEP,
+        "lockstep (wait for a /joy as new as the percepts) or realtime",
         choices=(LOCKSTEP, REALTIME),
     ),
     ParameterSpec("record", True, "record each demonstration as a bag"),
     ParameterSpec("bag_dir", "bags", "bags go to bag_dir/<skill>/"),
     ParameterSpec(
-        "teacher", SCRIPTED_TEACHER, "who teaches: the scripted teacher node or a person",
+        "teacher",
+        SCRIPTED_TEACHER,
+        "who teaches: the scripted teacher node or a person",
         choices=(SCRIPTED_TEACHER, PERSON),
     ),
     ParameterSpec("teacher_seed", 0, "scripted teacher's base seed (recorded per demonstration)"),
+    ParameterSpec("session", False, "a teaching session: situations wait for start; end, discard, re-record"),
+    ParameterSpec("demonstrations", 0, "session: demonstrations to keep (0: no limit)"),
+    ParameterSpec("start_button", 7, "session: joy button that starts a demonstration (Start)"),
+    ParameterSpec("end_button", 6, "session: joy button that ends it (Back)"),
+    ParameterSpec("discard_button", 1, "session: joy button that discards the last one (B)"),
+    ParameterSpec("rerecord_button", 3, "session: joy button that discards it and repeats its situation (Y)"),
+    ParameterSpec("joy_timeout", 0.5, "seconds without /joy after which the deadman counts as released"),
 )
 
 
@@ -120,6 +158,32 @@ class TeachNode(Node):
                 log=self.get_logger().info,
             )
 
+        self.joy_timeout = float(values["joy_timeout"])
+        if not self.joy_timeout > 0.0:
+            raise ParameterError(f"parameter joy_timeout: must be > 0, not {self.joy_timeout}")
+        self.sources = JoySources(self.layout.enable_button, self.joy_timeout)
+        self._joy_received: float | None = None
+        self._warned_sources = False
+        self.session: TeachingSession | None = None
+        if bool(values["session"]):
+            if self.recorder is None:
+                raise ParameterError("parameter session: a teaching session records (record:=true)")
+            try:
+                buttons = SessionButtons(
+                    start_button=int(values["start_button"]),
+                    end_button=int(values["end_button"]),
+                    discard_button=int(values["discard_button"]),
+                    rerecord_button=int(values["rerecord_button"]),
+                )
+                self.session = TeachingSession(target=int(values["demonstrations"]))
+            except ValueError as error:
+                raise ParameterError(
+                    f"parameters start/end/discard/rerecord_button, demonstrations: {error}"
+                ) from None
+            if self.layout.enable_button in buttons.indices().values():
+                raise ParameterError("parameters: enable_button must differ from the session's buttons")
+            self.edges = ButtonEdges(buttons)
+
         self.deadman = Deadman()
         self._joy: Joy | None = None
         self._joy_stamp = -1
@@ -132,6 +196,18 @@ class TeachNode(Node):
         message_type = TwistStamped if self.stamped else Twist
         self.cmd_publisher = self.create_publisher(message_type, CMD_VEL_TOPIC, qos)
         self.create_subscription(Joy, JOY_TOPIC, self._on_joy, qos)
+        self.create_timer(0.1, self._watch_joy)
+        if self.session is not None:
+            self.status_publisher = self.create_publisher(
+                DiagnosticStatus, SESSION_TOPIC, reliable(1, latched=True)
+            )
+            self.sim_services = {
+                teaching.END_EPISODE: self.create_client(Trigger, "/sim/end"),
+                teaching.NEXT_SITUATION: self.create_client(Trigger, "/sim/next"),
+                teaching.REPEAT_SITUATION: self.create_client(Trigger, "/sim/repeat"),
+            }
+            self.create_timer(1.0, self._publish_status)
+            self._publish_status()
         if self.recorder is not None:
             # Raw subscriptions: the bytes go to the bag as they came; only header stamps are read.
             self.create_subscription(
@@ -183,10 +259,14 @@ class TeachNode(Node):
         event = values.get("event")
         if event == EPISODE_START:
             self.recorder.episode_started(episode, situation, raw)
+            if self.session is not None:
+                self._carry_out(self.session.situation_ready(episode, situation.name))
         elif event == EPISODE_END:
             steps, outcome = values.get("steps", ""), values.get("outcome", "")
             if steps.isdigit() and outcome:
                 self.recorder.episode_ended(episode, raw, int(steps), outcome)
+                if self.session is not None:
+                    self._carry_out(self.session.episode_ended(episode, outcome))
 
     def _on_ball_raw(self, raw: bytes) -> None:
         self._record(BALL_TOPIC, raw)
@@ -214,6 +294,8 @@ class TeachNode(Node):
         if stamp in self._pending:
             return  # sent again while it still waits for its /joy
         if self._pairing.add(topic, stamp, None) is not None:
+            # an unanswered step of an episode that is over (its end state) must not block this one
+            self._pending = [s for s in self._pending if episode_of_stamp(s) == episode_of_stamp(stamp)]
             self._pending.append(stamp)
             self._answer_pending()
 
@@ -222,20 +304,42 @@ class TeachNode(Node):
         if problem is not None:
             self.get_logger().warn(f"ignoring /joy: {problem}", throttle_duration_sec=10.0)
             return
+        # Sources are told apart by header.frame_id (joy_node "joy", the teleop window "teleop",
+        # the scripted teacher "teacher"): this rclpy build cannot hand callbacks the publisher's id.
+        source = message.header.frame_id
+        if not self.sources.accept(source, message.buttons, self.get_clock().now().nanoseconds):
+            if not self._warned_sources:
+                self._warned_sources = True
+                self.get_logger().warn(
+                    f"{self.sources.sources} /joy publishers at once: the one holding the deadman drives"
+                )
+            return
         self._joy = message
         self._joy_stamp = stamp_ns(message.header.stamp)
+        self._joy_received = time.monotonic()
+        if self.session is not None:
+            for button in self.edges.presses(source, message.buttons):
+                self._carry_out(self.session.press(button))
         enabled = self.layout.enabled(message.buttons)
         released = self.deadman.update(enabled, self.layout.command(message.axes, message.buttons))
-        if self.stepping == REALTIME and not enabled and released is not None:
+        if self.stepping == REALTIME and not enabled and released is not None and self._may_drive():
             # teleop_twist_joy's one zero command on release; off the step grid, so it answers no step.
             self.cmd_publisher.publish(cmd_vel_message(IDLE, self._last_answered + 1, stamped=self.stamped))
         self._answer_pending()
+
+    def _may_drive(self) -> bool:
+        return self.session is None or self.session.may_drive
 
     def _answer_pending(self) -> None:
         while self._pending:
             stamp = self._pending[0]
             if self.stepping == LOCKSTEP and (self._joy is None or self._joy_stamp < stamp):
                 return
+            if self.session is not None and (
+                not self.session.may_drive
+                or (stamp == episode_start_ns(episode_of_stamp(stamp)) and self._command().is_idle)
+            ):
+                return  # not started, or started but not moved yet: the sim holds the first step
             self._pending.pop(0)
             command = self._command()
             message = cmd_vel_message(command, stamp, stamped=self.stamped)
@@ -251,8 +355,50 @@ class TeachNode(Node):
             return IDLE
         return self.layout.command(self._joy.axes, self._joy.buttons)
 
+    # -- the teaching session -------------------------------------------------------------------
+
+    def _watch_joy(self) -> None:
+        """No /joy for joy_timeout: the deadman counts as released; an open demonstration is cut."""
+        if self._joy_received is None or time.monotonic() - self._joy_received <= self.joy_timeout:
+            return
+        self._joy_received = None
+        self._joy = None  # every answer from now on is the zero command
+        self.deadman.update(False, IDLE)
+        self.get_logger().warn(f"no /joy for {self.joy_timeout:g} s (gamepad unplugged?): the robot stops")
+        if self.session is not None:
+            self._carry_out(self.session.joy_lost(f"no /joy for {self.joy_timeout:g} s"))
+
+    def _carry_out(self, actions: list[Action]) -> None:
+        assert self.session is not None and self.recorder is not None
+        for action in actions:
+            if action.kind == teaching.BEGIN:
+                self.get_logger().info(f"recording demonstration {self.session.status().number}")
+                self._answer_pending()
+            elif action.kind in self.sim_services:
+                client = self.sim_services[action.kind]
+                if not client.service_is_ready():
+                    self.get_logger().warn(f"{client.srv_name} is not available: is the sim running?")
+                client.call_async(Trigger.Request())
+            elif action.kind == teaching.DISCARD_BAG and action.episode is not None:
+                self.recorder.set_apart(action.episode, teaching.DISCARDED_FOLDER, action.reason)
+            elif action.kind == teaching.INTERRUPT_BAG and action.episode is not None:
+                self.recorder.set_apart(action.episode, teaching.INTERRUPTED_FOLDER, action.reason)
+            elif action.kind == teaching.DROP and action.episode is not None:
+                self.recorder.drop(action.episode)
+        self._publish_status()
+
+    def _publish_status(self) -> None:
+        if self.session is None:
+            return
+        status = self.session.status()
+        message = DiagnosticStatus(name="teach session", message=status.lines()[0], hardware_id="teach")
+        message.values = [KeyValue(key=key, value=value) for key, value in status.values().items()]
+        self.status_publisher.publish(message)
+
     def close(self) -> None:
         """Close the open bag (a valid bag; unfinished ones are skipped by the learner)."""
+        if self.session is not None:
+            self._carry_out(self.session.shutdown())
         if self.recorder is not None:
             self.recorder.close()
             if self.recorder.failed is not None:

@@ -5,6 +5,8 @@ computes the exact percepts exactly as the world does, asks :class:`ebn_core.wor
 the step's command and publishes /joy as a gamepad would (enable button held, stick pushed), with
 the step's stamp, so the teach node treats it like a person. Demonstration of situation i uses the
 seed ``teacher_seed(seed, i)``, as ``ebn record`` does, so both record the same demonstrations.
+With ``start_button`` >= 0 it presses that button at each situation's first step, as a person
+starts a teaching session's demonstration (the teach node's ``session``).
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from ebn_core.io.wire import (
     ODOM_TOPIC,
     TopicsError,
     episode_of_stamp,
+    episode_start_ns,
     situation_from_values,
 )
 from ebn_core.worlds.demonstration import Situation
@@ -47,6 +50,12 @@ PARAMETERS = (
     ParameterSpec(
         "axis_angular.yaw", 0, "the stick axis it pushes left (+1) or right (-1) to turn", minimum=0
     ),
+    ParameterSpec(
+        "start_button",
+        -1,
+        ">= 0: press this button at each situation's first step (session start)",
+        minimum=-1,
+    ),
 )
 
 
@@ -69,6 +78,9 @@ class TeacherNode(Node):
             )
         except ValueError as error:
             raise ParameterError(f"parameters: {error}") from None
+        self.start_button = int(values["start_button"])
+        if self.start_button == self.layout.enable_button:
+            raise ParameterError("parameter start_button: must differ from enable_button")
         self._situations: dict[int, Situation] = {}
         self._teacher: Teacher | None = None
         self._teacher_episode: int | None = None
@@ -121,7 +133,11 @@ class TeacherNode(Node):
         ball, obstacles = exact_positions(situation, odometry)
         command = self._teacher(percepts_from_positions(ball, obstacles))
         axes, buttons = command_to_joy(command, self.layout)
+        if self.start_button >= 0:
+            buttons += [0] * (self.start_button + 1 - len(buttons))
+            buttons[self.start_button] = int(stamp == episode_start_ns(episode))  # released after
         joy = joy_message(axes, buttons, stamp)
+        joy.header.frame_id = "teacher"  # the teach node tells /joy publishers apart by it
         self.joy_publisher.publish(joy)
         self._last = (stamp, joy)
 

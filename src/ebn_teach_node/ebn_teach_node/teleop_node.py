@@ -4,6 +4,9 @@ A person without ROS's joy driver teaches through this window: it publishes sens
 gamepad would (a connected gamepad's axes and buttons as joy_node reports them, axes negated to
 joy_node's sign convention; else the keyboard's u i o / j k l / m , . keys as a virtual stick with
 the enable button held while a key is held), so the teach node cannot tell it from a gamepad.
+The teaching session's keys (Enter start, e end, Backspace discard, r re-record) press the
+session's buttons in that Joy, and the session's state from /teach/session is drawn: a square in
+the top right corner (yellow waiting, red recording, green finished) and two lines of text.
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import pygame
+from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PointStamped, PoseArray, TwistStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
@@ -26,21 +30,32 @@ from ebn_core.io.wire import (
     OBSTACLES_TOPIC,
     ODOM_TOPIC,
 )
+from ebn_core.teaching.session import SessionButtons, SessionStatus
 from ebn_core.worlds.actions import IDLE
 from ebn_ros.conversions import ball_position, command_from_cmd_vel, obstacle_positions
 from ebn_ros.qos import reliable
 from ebn_ros.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
 from ebn_teach_node.conversions import joy_message, pose_from_odometry_message
 from ebn_teach_node.field_view import FieldState, FieldView, base_link_to_world
-from ebn_teach_node.joy_mapping import JoyLayout, command_to_joy, keys_to_command
+from ebn_teach_node.joy_mapping import (
+    SESSION_KEYS,
+    JoyLayout,
+    command_to_joy,
+    keys_to_command,
+    press_session_buttons,
+)
+from ebn_teach_node.teach_node import SESSION_TOPIC
 
 PARAMETERS = (
     ParameterSpec("width", 800, "window width in pixels", minimum=100),
     ParameterSpec("height", 800, "window height in pixels", minimum=100),
     ParameterSpec("rate", 30.0, "frames and /joy messages per second", minimum=0.0, exclusive_minimum=True),
     ParameterSpec(
-        "resources", 1, "1: one action a step (diagonal keys only turn); 2: walk and turn combine",
-        minimum=1, maximum=2,
+        "resources",
+        1,
+        "1: one action a step (diagonal keys only turn); 2: walk and turn combine",
+        minimum=1,
+        maximum=2,
     ),
     ParameterSpec(
         "enable_button", 0, "button index the virtual stick holds while a key is pressed", minimum=0
@@ -48,6 +63,10 @@ PARAMETERS = (
     ParameterSpec("axis_linear.x", 1, "axis index of the virtual stick's forward axis", minimum=0),
     ParameterSpec("axis_angular.yaw", 0, "axis index of the virtual stick's turn axis", minimum=0),
     ParameterSpec("use_gamepad", True, "pass a connected gamepad through as /joy (else only the keys)"),
+    ParameterSpec("start_button", 7, "the session's start button (key Enter)"),
+    ParameterSpec("end_button", 6, "the session's end button (key e)"),
+    ParameterSpec("discard_button", 1, "the session's discard button (key Backspace)"),
+    ParameterSpec("rerecord_button", 3, "the session's re-record button (key r)"),
     ParameterSpec("screenshot", "", "save the window to this PNG after screenshot_after frames"),
     ParameterSpec(
         "screenshot_after", 10, "frames drawn with the robot in view before the screenshot", minimum=1
@@ -82,6 +101,12 @@ class TeleopNode(Node):
                 axis_angular_yaw=int(values["axis_angular.yaw"]),
                 resources=int(values["resources"]),
             )
+            self.session_buttons = SessionButtons(
+                start_button=int(values["start_button"]),
+                end_button=int(values["end_button"]),
+                discard_button=int(values["discard_button"]),
+                rerecord_button=int(values["rerecord_button"]),
+            )
         except ValueError as error:
             raise ParameterError(f"parameters: {error}") from None
         self.screenshot = Path(values["screenshot"]) if values["screenshot"] else None
@@ -112,6 +137,7 @@ class TeleopNode(Node):
         self.create_subscription(PointStamped, BALL_TOPIC, self._on_ball, qos)
         self.create_subscription(PoseArray, OBSTACLES_TOPIC, self._on_obstacles, qos)
         self.create_subscription(TwistStamped, CMD_VEL_TOPIC, self._on_cmd_vel, qos)
+        self.create_subscription(DiagnosticStatus, SESSION_TOPIC, self._on_session, reliable(1, latched=True))
         self.create_timer(1.0 / rate, self._on_frame)
 
     def _on_odom(self, message: Odometry) -> None:
@@ -131,6 +157,15 @@ class TeleopNode(Node):
     def _on_cmd_vel(self, message: TwistStamped) -> None:
         command = command_from_cmd_vel(message, resources=2)
         self.state.action = command.label
+
+    def _on_session(self, message: DiagnosticStatus) -> None:
+        try:
+            status = SessionStatus.from_values({kv.key: kv.value for kv in message.values})
+        except ValueError as error:
+            self.get_logger().warn(f"{SESSION_TOPIC}: {error}", throttle_duration_sec=10.0)
+            return
+        self.state.phase = status.phase
+        self.state.session = status.lines()
 
     def _place_perceived(self) -> None:
         # What the robot perceives, drawn where it perceives it.
@@ -160,7 +195,12 @@ class TeleopNode(Node):
         keys = pygame.key.get_pressed()
         pressed = [name for code, name in _KEY_NAMES.items() if keys[code]]
         axes, buttons = self._joy_values(pressed)
-        self.joy_publisher.publish(joy_message(axes, buttons, self.get_clock().now().nanoseconds))
+        held = [name for name in SESSION_KEYS if keys[pygame.key.key_code(name)]]
+        if held:
+            buttons = press_session_buttons(buttons, held, self.session_buttons)
+        joy = joy_message(axes, buttons, self.get_clock().now().nanoseconds)
+        joy.header.frame_id = "teleop"  # the teach node tells /joy publishers apart by it
+        self.joy_publisher.publish(joy)
         self.view.fit(self.state)
         self.view.draw(self.surface, self.state)
         pygame.display.flip()
