@@ -20,3 +20,4 @@ teach:
     discard_button: 1           # B: throw the last one away, into discarded/ (window: Backspace)
     rerecord_button: 3          # Y: throw it away and do its situation again (window: r)
     joy_timeout: 0.5            # s without /joy: the robot stops, an open demonstration is interrupted
+    corrections: false          # true: the executor drives (remapped to /nav_vel), the deadman takes over

@@ -97,6 +97,7 @@ class DemonstrationRecorder:
             ``teacher_seed(base_seed, i)``, as ``ebn record`` gives it.
         resources: Written into custom_data.
         log: Called with one line per finished bag or problem.
+        subfolder: Under each skill's folder (``corrections`` for correction bags).
     """
 
     def __init__(
@@ -107,8 +108,10 @@ class DemonstrationRecorder:
         base_seed: int = 0,
         resources: int = 1,
         log: Callable[[str], None] = print,
+        subfolder: str = "",
     ) -> None:
         self.directory = Path(directory)
+        self.subfolder = subfolder  # "corrections": bags go to <skill>/corrections/
         self.teacher = teacher
         self.base_seed = base_seed
         self.resources = resources
@@ -127,6 +130,11 @@ class DemonstrationRecorder:
         """True while a demonstration's bag is open."""
         return self._open is not None
 
+    @property
+    def open_episode(self) -> int | None:
+        """The episode whose bag is open, or None."""
+        return self._open.episode if self._open is not None else None
+
     def seed_of(self, situation: Situation) -> int:
         """The seed recorded for a demonstration of ``situation``."""
         return teacher_seed(self.base_seed, situation.index) if self.teacher == SCRIPTED_TEACHER else 0
@@ -142,7 +150,7 @@ class DemonstrationRecorder:
             self._close_open()
         seed = self.seed_of(situation)
         try:
-            folder = self.directory / situation.skill
+            folder = self.directory / situation.skill / self.subfolder
             folder.mkdir(parents=True, exist_ok=True)
             writer = DemonstrationBagWriter(
                 fresh_bag_path(folder, f"{situation.name}-t{seed}"),
@@ -265,12 +273,12 @@ class DemonstrationRecorder:
         self.log(f"{folder} {target} ({reason})")
         return target
 
-    def drop(self, episode: int) -> None:
-        """Forget a situation that was set up but never started: its open bag is removed."""
+    def drop(self, episode: int, reason: str = "the situation was never started") -> None:
+        """Forget the open bag of ``episode`` (a situation never started, an episode nobody corrected)."""
         current = self._open
-        if current is not None and current.episode == episode and current.end_raw is None:
+        if current is not None and current.episode == episode:
             self.bags.pop(episode, None)
-            self._abandon(current, "the situation was never started")
+            self._abandon(current, reason)
 
     def _missing_commands(self, current: _Open) -> list[int]:
         assert current.final_stamp is not None

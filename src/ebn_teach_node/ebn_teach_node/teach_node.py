@@ -24,6 +24,15 @@ latched on /teach/session for the teleop window. Without /joy for ``joy_timeout`
 counts as released: the robot stops. With two /joy publishers at once the one that pressed the
 deadman first drives until it releases it (:class:`ebn_core.teaching.arbitration.JoySources`;
 publishers are told apart by ``header.frame_id``).
+
+Corrections (``corrections``, HG-DAgger's human gate): the executor drives, its /cmd_vel
+remapped to /nav_vel (twist_mux's name for a planner); holding the deadman takes over, arbitrated
+as twist_mux does (:class:`ebn_core.teaching.arbitration.TwistMux`: joystick priority 100 above
+navigation 10, both with 0.5 s timeouts on the steps' sim time, so after the release the zero
+command holds 0.5 s before the network drives again). Every episode in which the person took over
+is recorded as a correction bag under ``bag_dir/<skill>/corrections/`` with the states the network
+led to and the steps the person drove (custom_data ``metadata.kind: correction``,
+``metadata.corrected_steps``); episodes nobody corrected are not kept.
 """
 
 from __future__ import annotations
@@ -52,13 +61,16 @@ from ebn_core.io.wire import (
     JOY_TOPIC,
     OBSTACLES_TOPIC,
     ODOM_TOPIC,
+    STEP_PERIOD_NS,
     TopicsError,
+    command_from_twist,
     episode_of_stamp,
     episode_start_ns,
     situation_from_values,
 )
+from ebn_core.learning.corrections import CORRECTED_STEPS_KEY, CORRECTION, KIND_KEY, format_steps
 from ebn_core.teaching import session as teaching
-from ebn_core.teaching.arbitration import JoySources
+from ebn_core.teaching.arbitration import JOYSTICK, NAVIGATION, NAVIGATION_TOPIC, JoySources, TwistMux
 from ebn_core.teaching.session import Action, ButtonEdges, SessionButtons, TeachingSession
 from ebn_core.worlds.actions import IDLE, Command
 from ebn_ros.conversions import cmd_vel_message, episode_number, header_stamp_ns, key_values, stamp_ns
@@ -69,6 +81,7 @@ from ebn_teach_node.joy_mapping import Deadman, JoyLayout
 from ebn_teach_node.recorder import PERSON, DemonstrationRecorder
 
 SESSION_TOPIC = "/teach/session"
+CORRECTIONS_FOLDER = "corrections"  # what ebn learn reads beside a skill's demonstrations
 
 LOCKSTEP = "lockstep"
 REALTIME = "realtime"
@@ -113,6 +126,9 @@ PARAMETERS = (
     ParameterSpec("discard_button", 1, "session: joy button that discards the last one (B)"),
     ParameterSpec("rerecord_button", 3, "session: joy button that discards it and repeats its situation (Y)"),
     ParameterSpec("joy_timeout", 0.5, "seconds without /joy after which the deadman counts as released"),
+    ParameterSpec(
+        "corrections", False, "the executor drives (on /nav_vel); the deadman takes over; correction bags"
+    ),
 )
 
 
@@ -184,6 +200,16 @@ class TeachNode(Node):
                 raise ParameterError("parameters: enable_button must differ from the session's buttons")
             self.edges = ButtonEdges(buttons)
 
+        self.corrections = bool(values["corrections"])
+        if self.corrections and (self.recorder is None or self.session is not None):
+            raise ParameterError("parameter corrections: needs record:=true and no session")
+        if self.corrections and self.recorder is not None:
+            self.recorder.subfolder = CORRECTIONS_FOLDER
+        self.mux = TwistMux()
+        self._nav: dict[int, Command] = {}  # the executor's answer per step stamp
+        self._corrected: dict[int, set[int]] = {}  # episode -> steps the person drove
+        self._was_holding = False
+
         self.deadman = Deadman()
         self._joy: Joy | None = None
         self._joy_stamp = -1
@@ -197,6 +223,8 @@ class TeachNode(Node):
         self.cmd_publisher = self.create_publisher(message_type, CMD_VEL_TOPIC, qos)
         self.create_subscription(Joy, JOY_TOPIC, self._on_joy, qos)
         self.create_timer(0.1, self._watch_joy)
+        if self.corrections:
+            self.create_subscription(TwistStamped, NAVIGATION_TOPIC, self._on_nav, qos)
         if self.session is not None:
             self.status_publisher = self.create_publisher(
                 DiagnosticStatus, SESSION_TOPIC, reliable(1, latched=True)
@@ -264,6 +292,8 @@ class TeachNode(Node):
         elif event == EPISODE_END:
             steps, outcome = values.get("steps", ""), values.get("outcome", "")
             if steps.isdigit() and outcome:
+                if self.corrections:
+                    self._mark_correction(episode, int(steps))
                 self.recorder.episode_ended(episode, raw, int(steps), outcome)
                 if self.session is not None:
                     self._carry_out(self.session.episode_ended(episode, outcome))
@@ -333,6 +363,13 @@ class TeachNode(Node):
     def _answer_pending(self) -> None:
         while self._pending:
             stamp = self._pending[0]
+            if self.corrections:
+                command = self._arbitrate(stamp)
+                if command is None:
+                    return  # the executor's answer to this step has not come yet
+                self._pending.pop(0)
+                self._publish_answer(command, stamp)
+                continue
             if self.stepping == LOCKSTEP and (self._joy is None or self._joy_stamp < stamp):
                 return
             if self.session is not None and (
@@ -341,14 +378,57 @@ class TeachNode(Node):
             ):
                 return  # not started, or started but not moved yet: the sim holds the first step
             self._pending.pop(0)
-            command = self._command()
-            message = cmd_vel_message(command, stamp, stamped=self.stamped)
-            self.cmd_publisher.publish(message)
-            self._answered[stamp] = message
-            self._last_answered = stamp
-            if len(self._answered) > 20:
-                for old in sorted(self._answered)[:-10]:
-                    del self._answered[old]
+            self._publish_answer(self._command(), stamp)
+
+    def _publish_answer(self, command: Command, stamp: int) -> None:
+        message = cmd_vel_message(command, stamp, stamped=self.stamped)
+        self.cmd_publisher.publish(message)
+        self._answered[stamp] = message
+        self._last_answered = stamp
+        if len(self._answered) > 20:
+            for old in sorted(self._answered)[:-10]:
+                del self._answered[old]
+
+    # -- corrections ----------------------------------------------------------------------------
+
+    def _on_nav(self, message: TwistStamped) -> None:
+        stamp = header_stamp_ns(message)
+        self._nav[stamp] = command_from_twist(
+            message.twist.linear.x, message.twist.angular.z, resources=self.layout.resources
+        )
+        for old in sorted(self._nav)[:-20]:
+            del self._nav[old]
+        self._answer_pending()
+
+    def _arbitrate(self, stamp: int) -> Command | None:
+        """twist_mux on the step's sim time: the held deadman, its zero on release, else the executor."""
+        holding = self._joy is not None and self.layout.enabled(self._joy.buttons)
+        if holding:
+            self.mux.offer(JOYSTICK, self._command(), stamp)
+            episode = episode_of_stamp(stamp)
+            step = (stamp - episode_start_ns(episode)) // STEP_PERIOD_NS
+            self._corrected.setdefault(episode, set()).add(int(step))
+        elif self._was_holding:
+            self.mux.offer(JOYSTICK, IDLE, stamp)  # teleop_twist_joy's one zero command on release
+        self._was_holding = holding
+        if stamp in self._nav:
+            self.mux.offer(NAVIGATION, self._nav[stamp], stamp)
+        elif not self.mux.active(JOYSTICK, stamp):
+            return None
+        chosen = self.mux.select(stamp)
+        return IDLE if chosen is None else chosen[1]
+
+    def _mark_correction(self, episode: int, length: int) -> None:
+        """At an episode's end: a correction bag if the person took over, else no bag."""
+        assert self.recorder is not None
+        # an answer to the end state (the sim sends it in real time) is no step of the episode
+        steps = {step for step in self._corrected.pop(episode, set()) if step < length}
+        if steps:
+            self.recorder.mark(episode, KIND_KEY, CORRECTION)
+            self.recorder.mark(episode, CORRECTED_STEPS_KEY, format_steps(steps))
+            self.get_logger().info(f"correction: the person drove {len(steps)} steps of episode {episode}")
+        else:
+            self.recorder.drop(episode, "nobody took over: not a correction")
 
     def _command(self) -> Command:
         if self._joy is None:
@@ -399,6 +479,11 @@ class TeachNode(Node):
         """Close the open bag (a valid bag; unfinished ones are skipped by the learner)."""
         if self.session is not None:
             self._carry_out(self.session.shutdown())
+        if self.corrections and self.recorder is not None and self.recorder.open_episode is not None:
+            # an episode cut short is no correction to learn from: kept apart, as a session's
+            self.recorder.set_apart(
+                self.recorder.open_episode, teaching.INTERRUPTED_FOLDER, "stopped during the episode"
+            )
         if self.recorder is not None:
             self.recorder.close()
             if self.recorder.failed is not None:
