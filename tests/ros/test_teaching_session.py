@@ -78,7 +78,9 @@ def test_a_session_keeps_what_the_person_keeps_and_sets_discarded_ones_apart(
     joy.publish(_joy("pad"))  # type: ignore[attr-defined]
     # the session reopens and the sim sets up the next situation; the teacher records it
     assert wait_until(lambda: (folder / "discarded").is_dir() and any((folder / "discarded").iterdir()), 20)
-    assert wait_until(lambda: _status(statuses).get("phase") == "finished", 60), sim.output()
+    assert wait_until(
+        lambda: _status(statuses).get("discarded") == "1" and _status(statuses).get("phase") == "finished", 60
+    ), sim.output()
     status = _status(statuses)
     assert (status["kept"], status["discarded"]) == ("2", "1")
     (discarded,) = (folder / "discarded").iterdir()
