@@ -197,6 +197,49 @@ def test_recorder_sorts_raw_messages_into_one_complete_bag_per_episode(tmp_path:
     assert not recorder.recording and lines[-1].startswith("recorded")
 
 
+def test_the_next_episode_starting_before_the_last_messages_arrive_loses_no_bag(tmp_path: Path) -> None:
+    """/sim/episode is not ordered with /ball, /obstacles, /cmd_vel: the next start may overtake the
+    ended episode's last percepts and command (seen under load). Both demonstrations stay whole."""
+    from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+    from rclpy.serialization import serialize_message
+
+    from ebn_core.io.wire import episode_end_values, episode_start_ns, episode_start_values, step_stamp_ns
+    from ebn_core.worlds.scenarios import situations
+    from ebn_teach_node.recorder import DemonstrationRecorder
+
+    first, second = situations("exp1", "train", count=2)
+    recorder = DemonstrationRecorder(tmp_path, base_seed=7, log=lambda _: None)
+
+    def status(values: list[tuple[str, str]]) -> bytes:
+        return serialize_message(DiagnosticStatus(values=[KeyValue(key=k, value=v) for k, v in values]))
+
+    def steps_of(episode: int) -> list[dict[str, bytes]]:
+        start = episode_start_ns(episode)
+        return [_raw_step(step_stamp_ns(k, start), 2.0 - 0.1 * k) for k in range(3)]
+
+    one, two = steps_of(0), steps_of(1)
+    recorder.episode_started(0, first, status(episode_start_values(first)))
+    for step in one[:2]:
+        for topic in ("/odom", "/obstacles", "/ball"):
+            recorder.message(topic, step[topic])
+    recorder.message("/cmd_vel", one[0]["/cmd_vel"])
+    recorder.episode_ended(0, status(episode_end_values(first, "success", 2)), 2, "success")
+    # the next episode's start and first step overtake episode 0's last command and end state
+    recorder.episode_started(1, second, status(episode_start_values(second)))
+    for topic in ("/odom", "/obstacles", "/ball"):
+        recorder.message(topic, two[0][topic])
+    recorder.message("/cmd_vel", one[1]["/cmd_vel"])
+    for topic in ("/odom", "/obstacles", "/ball"):
+        recorder.message(topic, one[2][topic])
+    assert len(recorder.finished) == 1 and recorder.open_episode == 1
+    recorder.message("/cmd_vel", two[0]["/cmd_vel"])
+    for topic in ("/odom", "/obstacles", "/ball"):
+        recorder.message(topic, two[1][topic])
+    recorder.episode_ended(1, status(episode_end_values(second, "success", 1)), 1, "success")
+    assert not recorder.recording
+    assert [read_demonstration_bag(bag).steps for bag in recorder.finished] == [2, 1]
+
+
 def test_teacher_node_computes_the_worlds_exact_percepts_bit_for_bit() -> None:
     from ebn_core.worlds.actions import Command
     from ebn_core.worlds.field import World

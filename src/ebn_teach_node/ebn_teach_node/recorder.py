@@ -123,6 +123,9 @@ class DemonstrationRecorder:
         self._open: _Open | None = None
         self._closed_episodes: set[int] = set()
         self._waiting: dict[int, list[tuple[str, bytes, int]]] = {}
+        # The start of the next episode, held while the open one has ended but its last messages
+        # (other topics, which DDS does not order with /sim/episode) are still on their way.
+        self._next_start: tuple[int, Situation, bytes] | None = None
         _open_a_bag_ahead()
 
     @property
@@ -146,6 +149,9 @@ class DemonstrationRecorder:
         if self._open is not None:
             if self._open.episode == episode:
                 return  # the latched start again
+            if self._open.end_raw is not None:
+                self._next_start = (episode, situation, raw)  # opened once this one is finished
+                return
             self.log(f"{self._open.writer.path}: a new episode began before this one ended; closing it")
             self._close_open()
         seed = self.seed_of(situation)
@@ -229,6 +235,7 @@ class DemonstrationRecorder:
 
     def close(self) -> None:
         """Close the open bag (on shutdown): valid rosbag2, rejected by the reader if unfinished."""
+        self._next_start = None  # shutting down: no new bag
         current = self._open
         if current is None:
             return
@@ -319,6 +326,14 @@ class DemonstrationRecorder:
         if self.failed is None:
             self.finished.append(path)
             self.log(f"recorded {path}")
+        self._open_next()
+
+    def _open_next(self) -> None:
+        """Open the bag of an episode whose start came while the previous bag was finishing."""
+        if self._next_start is not None and self._open is None:
+            episode, situation, raw = self._next_start
+            self._next_start = None
+            self.episode_started(episode, situation, raw)
 
     def _close_open(self) -> None:
         current = self._open
@@ -347,6 +362,7 @@ class DemonstrationRecorder:
             current.writer.close()
         shutil.rmtree(current.writer.path, ignore_errors=True)
         self.log(f"not recording {current.writer.path.name}: {reason}")
+        self._open_next()
 
     def _fail(self, reason: str) -> None:
         if self.failed is None:

@@ -24,8 +24,10 @@ def test_bench_learn_json_has_the_bare_baseline_and_the_ratios(
     assert row["messages"] == bare_read(mcap_files(sorted(folder.iterdir())))
     for stage in ("bare_read_s", "read_s", "learn_s"):
         assert 0 < row[stage]["min"] <= row[stage]["median"]
-    assert row["read_ratio"] == pytest.approx(row["read_s"]["min"] / row["bare_read_s"]["min"], rel=0.01)
-    assert row["learn_ratio"] == pytest.approx(row["learn_s"]["min"] / row["bare_read_s"]["min"], rel=0.01)
+    read_ratio = row["read_s"]["min"] / row["bare_read_s"]["min"]  # of the rounded times
+    assert row["read_ratio"] == pytest.approx(read_ratio, rel=0.01, abs=0.002)
+    learn_ratio = row["learn_s"]["min"] / row["bare_read_s"]["min"]  # of the rounded times
+    assert row["learn_ratio"] == pytest.approx(learn_ratio, rel=0.01, abs=0.002)
     assert row["targets"] == {"read_ratio": 2.0, "learn_ratio": 3.0}
     # learn_ratio >= read_ratio holds on a quiet machine only (separate rounds): not asserted here
     assert row["read_ratio_median"] > 0 and row["learn_ratio"] > 0

@@ -136,7 +136,7 @@ def _resident_kib() -> int:
 
 
 def _summary(times: list[float]) -> dict[str, float]:
-    return {"min": round(min(times), 4), "median": round(statistics.median(times), 4)}
+    return {"min": round(min(times), 6), "median": round(statistics.median(times), 6)}
 
 
 def _child(folder: str, rounds: int, method: str, discretization: str, queue: Any) -> None:
