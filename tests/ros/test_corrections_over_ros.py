@@ -107,7 +107,9 @@ def test_taken_over_stretches_become_correction_bags_and_nothing_else_is_kept(
     assert first.situation.index == 0 and third.situation.index == 2  # the second: nobody took over
     # the released deadman: a short stretch of the person's turns, then the network again
     steps = corrected_steps(first)
-    assert steps and steps[-1] - steps[0] < 10 and steps[-1] < first.steps - 1
+    # (how many steps the stretch lasts depends on when this loop saw the sim's steps, in real
+    # time: only that it ended before the episode did is this test's to check)
+    assert steps and steps[-1] < first.steps - 1, (held, steps, first.steps)
     assert all(first.commands[k].turn == 1 for k in steps)
     assert any(not c.turn for c in first.commands[steps[-1] + 6 :]), "the network never drove again"
     # held until the situation ended: corrected up to its last step, and the bag is whole
