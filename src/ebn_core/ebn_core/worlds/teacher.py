@@ -21,6 +21,7 @@ The teacher stops when its goal is reached: the world ends the episode there.
 from __future__ import annotations
 
 import random
+from collections.abc import Sequence
 from typing import Final
 
 import numpy as np
@@ -139,13 +140,24 @@ class Teacher:
 
     def __call__(self, percepts: PerceptVector) -> Command:
         """The command of one step for the exact percepts (PERCEPT_NAMES order)."""
-        intended = self.intention(percepts)
-        if self._previous is not None and self._random.random() < TEACHER_LATE_REACTION_PROBABILITY:
-            command, self.last_choice = self._previous, LATE_REACTION
-        elif self._random.random() < TEACHER_SLIP_PROBABILITY:
-            others = [c for c in self.repertoire if c != intended]
-            command, self.last_choice = self._random.choice(others), SLIP
-        else:
-            command, self.last_choice = intended, INTENTION
+        command, self.last_choice = human_errors(
+            self.intention(percepts), self._previous, self.repertoire, self._random
+        )
         self._previous = command
         return command
+
+
+def human_errors(
+    intended: Command, previous: Command | None, repertoire: Sequence[Command], draw: random.Random
+) -> tuple[Command, str]:
+    """PROTOCOL.md's errors of a person on one step: the command given and which choice it was.
+
+    A late reaction (the previous command again) with probability 0.15, else a slip (a uniformly
+    random other command of the repertoire) with probability 0.05, else the intention. Both worlds'
+    teachers draw through this one rule, in this order, so a seed gives the same errors in each.
+    """
+    if previous is not None and draw.random() < TEACHER_LATE_REACTION_PROBABILITY:
+        return previous, LATE_REACTION
+    if draw.random() < TEACHER_SLIP_PROBABILITY:
+        return draw.choice([c for c in repertoire if c != intended]), SLIP
+    return intended, INTENTION

@@ -90,8 +90,7 @@ AVOID_TRAIN_DEMONSTRATIONS: Final = 400  # (ours) as experiment 2
 APPROACH_OFFSET_M: Final = 0.35  # P = ball - 0.35 (goal - ball)/|goal - ball|
 DRIFT_LIMIT_M: Final = 0.25  # back to P when the ball leaves the push line by more than this
 TEACHER_TOLERANCE_DEG: Final = (9.0, 20.0)
-TEACHER_LATE_REACTION_PROBABILITY: Final = 0.15
-TEACHER_SLIP_PROBABILITY: Final = 0.05
+# Late reactions and slips: PROTOCOL.md's, one rule for both worlds (ebn_core.worlds.teacher.human_errors).
 TEACHER_COMBINE_MAX_BEARING_DEG: Final = 60.0  # two resources: walk + turn while t < |bearing| < 60
 TEACHER_AVOID_GAP_M: Final = 0.2  # turn away while the nearest obstacle's gap is below this ...
 TEACHER_AVOID_BEARING_DEG: Final = 60.0  # ... and it lies within +-60 deg ahead

@@ -47,16 +47,9 @@ from ebn_core.worlds.striker.protocol import (
     TEACHER_AVOID_GAP_M,
     TEACHER_AVOID_WALK_BEARING_DEG,
     TEACHER_COMBINE_MAX_BEARING_DEG,
-    TEACHER_LATE_REACTION_PROBABILITY,
-    TEACHER_SLIP_PROBABILITY,
     TEACHER_TOLERANCE_DEG,
 )
-
-WALK: Final = Command(walk=True)
-LEFT: Final = Command(turn=1)
-RIGHT: Final = Command(turn=-1)
-WALK_LEFT: Final = Command(walk=True, turn=1)
-WALK_RIGHT: Final = Command(walk=True, turn=-1)
+from ebn_core.worlds.teacher import INTENTION, LEFT, RIGHT, WALK, WALK_LEFT, WALK_RIGHT, human_errors
 
 APPROACH: Final = "approach"
 ALIGN: Final = "align"
@@ -225,14 +218,9 @@ class StrikerTeacher:
         """The command of one step (percepts in the episode's percept-name order)."""
         intended = self.intention(percepts, pose)
         if not self.errors:
-            command, self.last_choice = intended, "intention"
-        elif self._previous is not None and self._random.random() < TEACHER_LATE_REACTION_PROBABILITY:
-            command, self.last_choice = self._previous, "late_reaction"
-        elif self._random.random() < TEACHER_SLIP_PROBABILITY:
-            others = [c for c in self.repertoire if c != intended]
-            command, self.last_choice = self._random.choice(others), "slip"
+            command, self.last_choice = intended, INTENTION
         else:
-            command, self.last_choice = intended, "intention"
+            command, self.last_choice = human_errors(intended, self._previous, self.repertoire, self._random)
         self._previous = command
         return command
 
