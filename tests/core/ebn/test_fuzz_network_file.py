@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 import pytest
 import yaml
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
 from ebn_core.ebn.network import (
@@ -44,25 +44,19 @@ from ebn_core.ebn.network_file import (
     network_to_dict,
 )
 from ebn_core.ebn.policy import NetworkPolicy
+from ebn_testing.yaml_fuzz import (
+    DUMPER,
+    HUGE_NUMBERS,
+    LOADER,
+    SPECIAL_FLOATS,
+    fuzz_settings,
+    get_at,
+    mutate,
+    paths,
+)
 
 ORIGIN = "fuzz.yaml"
-LONG = settings.get_current_profile_name() == "long"
-
-
-def _fuzz(examples: int) -> settings:
-    """``examples`` in the suite (the same ones every run); 20,000 new ones in the long profile."""
-    return settings(
-        max_examples=20_000 if LONG else examples,
-        deadline=None,
-        database=None,  # the suite must not depend on examples stored by an earlier run
-        derandomize=not LONG,
-        suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
-    )
-
-
-# The test's own YAML work goes through libyaml when present (20 times faster), as the loader does.
-_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
-_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+_fuzz = fuzz_settings
 
 
 def _network(resources: int) -> Network:
@@ -94,7 +88,10 @@ def _network(resources: int) -> Network:
             needs[0],
         ),
         CompetenceModule(
-            "face_left", (Literal("ball_ahead", True),), "turn_left", (Effect(Literal("ball_ahead"), 0.4),),
+            "face_left",
+            (Literal("ball_ahead", True),),
+            "turn_left",
+            (Effect(Literal("ball_ahead"), 0.4),),
             needs[1],
         ),
         CompetenceModule(
@@ -114,96 +111,32 @@ BASES = [network_to_dict(_network(1)), network_to_dict(_network(2))]
 BASE_TEXTS = [dumps_network(_network(1)), dumps_network(_network(2))]  # as save_network writes them
 
 
-def _paths(
-    node: Any, prefix: tuple[Any, ...] = (), above: frozenset[int] = frozenset()
-) -> list[tuple[Any, ...]]:
-    """Every path (keys and indices) to a node of the plain YAML data, the root included.
-
-    A node that is its own ancestor (a cycle made by an earlier mutation) is not entered again.
-    """
-    found = [prefix]
-    if id(node) in above:
-        return found
-    above = above | {id(node)}
-    if isinstance(node, dict):
-        for key, value in node.items():
-            found += _paths(value, (*prefix, key), above)
-    elif isinstance(node, list):
-        for index, value in enumerate(node):
-            found += _paths(value, (*prefix, index), above)
-    return found
-
-
-def _get(node: Any, path: tuple[Any, ...]) -> Any:
-    for key in path:
-        node = node[key]
-    return node
-
-
 # Names that are unknown, reserved, read as a negation, or blank; and real names in wrong places.
 ODD_NAMES = [
-    "", " ", "ball_near ", "not", "not ", "not ball_near", "not not ball_near", "_global", "legs",
-    "rotation", "walk", "turn_left", "jump", "ball.distance", "ball.range", "approach", "go_to_ball",
-    "ebn-network", "x\ny", "\t", "ünïcödé", "a" * 300,
+    "",
+    " ",
+    "ball_near ",
+    "not",
+    "not ",
+    "not ball_near",
+    "not not ball_near",
+    "_global",
+    "legs",
+    "rotation",
+    "walk",
+    "turn_left",
+    "jump",
+    "ball.distance",
+    "ball.range",
+    "approach",
+    "go_to_ball",
+    "ebn-network",
+    "x\ny",
+    "\t",
+    "ünïcödé",
+    "a" * 300,
 ]
-HUGE_NUMBERS = [10**20, -(10**20), 2**31, 2**31 - 1, 2**63, 10**300, 10**4000, 1e308, -1e308, 5e-324]
-SPECIAL_FLOATS = [math.nan, math.inf, -math.inf, -0.0, 0.0, 1.0, 1.0000001, -1e-9, 0.9999999]
-
-scalars = st.one_of(
-    st.none(),
-    st.booleans(),
-    st.integers(min_value=-5, max_value=5),
-    st.sampled_from(HUGE_NUMBERS),
-    st.floats(allow_nan=True, allow_infinity=True),
-    st.sampled_from(SPECIAL_FLOATS),
-    st.sampled_from(ODD_NAMES),
-    st.text(alphabet=st.characters(codec="utf-8"), max_size=12),
-)
-values = st.recursive(
-    scalars,
-    lambda children: st.one_of(
-        st.lists(children, max_size=4),
-        st.dictionaries(st.one_of(st.sampled_from(ODD_NAMES), st.text(max_size=8)), children, max_size=3),
-    ),
-    max_leaves=8,
-)
-OPERATIONS = ("delete", "replace", "extra_key", "rename", "duplicate", "swap", "alias", "cycle", "empty")
-
-
-def _mutate(data: Any, draw: Any) -> Any:
-    """One mutation at a random place of the document; returns the (possibly new) root."""
-    paths = _paths(data)
-    path = draw(st.sampled_from(paths))
-    operation = draw(st.sampled_from(OPERATIONS))
-    target = _get(data, path)
-    parent = _get(data, path[:-1]) if path else None
-    key = path[-1] if path else None
-    if operation == "delete" and parent is not None:
-        del parent[key]
-    elif operation == "replace":
-        value = draw(values)
-        if parent is None:
-            return value
-        parent[key] = value
-    elif operation == "extra_key" and isinstance(target, dict):
-        target[draw(st.sampled_from([*ODD_NAMES, "format", "notes", "probability", "name"]))] = draw(values)
-    elif operation == "rename" and isinstance(target, str) and parent is not None:
-        parent[key] = draw(st.sampled_from(ODD_NAMES))
-    elif operation == "duplicate" and isinstance(target, list) and target:
-        target.append(copy.deepcopy(target[draw(st.integers(0, len(target) - 1))]))
-    elif operation == "swap" and parent is not None:
-        # a value from elsewhere in the file: right syntax, wrong place (type confusion)
-        parent[key] = copy.deepcopy(_get(data, draw(st.sampled_from(paths))))
-    elif operation == "alias" and parent is not None:
-        # the same object twice: the YAML dumper writes an anchor and an alias
-        parent[key] = _get(data, draw(st.sampled_from(paths)))
-    elif operation == "cycle" and parent is not None and path:
-        # a node that contains one of its ancestors: a recursive YAML structure (&id ... *id)
-        ancestor = _get(data, path[: draw(st.integers(0, len(path) - 1))])
-        parent[key] = [ancestor] if draw(st.booleans()) else {"name": ancestor}
-    elif operation == "empty" and parent is not None:
-        parent[key] = draw(st.sampled_from([[], {}, "", None]))
-    return data
+EXTRA_KEYS = ["format", "notes", "probability", "name"]
 
 
 @st.composite
@@ -211,7 +144,7 @@ def mutated_documents(draw: Any) -> Any:
     """A valid network file's data with one to four mutations."""
     data = copy.deepcopy(draw(st.sampled_from(BASES)))
     for _ in range(draw(st.integers(1, 4))):
-        data = _mutate(data, draw)
+        data = mutate(data, draw, ODD_NAMES, EXTRA_KEYS)
     return data
 
 
@@ -286,10 +219,10 @@ def test_the_base_files_load_and_run() -> None:
 def test_mutated_documents_load_or_fail_naming_the_entry(data: Any) -> None:
     # the SafeDumper writes shared and recursive objects as anchors and aliases (&id001 / *id001)
     try:
-        text = yaml.dump(data, Dumper=_DUMPER, sort_keys=False, allow_unicode=True)
+        text = yaml.dump(data, Dumper=DUMPER, sort_keys=False, allow_unicode=True)
     except (RecursionError, yaml.representer.RepresenterError):
         return  # not a YAML document: nothing a user could hand the loader
-    _load(text, yaml.load(text, Loader=_LOADER))
+    _load(text, yaml.load(text, Loader=LOADER))
 
 
 @_fuzz(1_500)
@@ -324,7 +257,7 @@ def test_garbled_text_loads_or_fails_with_one_line(base: Any, edits: list[tuple[
                 lines[line] = "  " + lines[line]
             text = "\n".join(lines)
     try:
-        data = yaml.load(text, Loader=_LOADER)
+        data = yaml.load(text, Loader=LOADER)
     except Exception:
         data = None  # the loader must report it as not valid YAML
     _load(text, data)
@@ -332,28 +265,52 @@ def test_garbled_text_loads_or_fails_with_one_line(base: Any, edits: list[tuple[
 
 @_fuzz(500)
 @given(
-    st.sampled_from([p for p in _paths(BASES[0]) if isinstance(_get(BASES[0], p), int | float)]),
+    st.sampled_from([p for p in paths(BASES[0]) if isinstance(get_at(BASES[0], p), int | float)]),
     st.one_of(st.sampled_from(HUGE_NUMBERS + SPECIAL_FLOATS), st.floats(), st.integers()),
 )
 def test_every_number_replaced_by_an_extreme_one(path: tuple[Any, ...], number: float) -> None:
     data = copy.deepcopy(BASES[0])
-    _get(data, path[:-1])[path[-1]] = number
-    _load(yaml.dump(data, Dumper=_DUMPER, sort_keys=False), data)
+    get_at(data, path[:-1])[path[-1]] = number
+    _load(yaml.dump(data, Dumper=DUMPER, sort_keys=False), data)
 
 
 @pytest.mark.parametrize(
     "text",
     [
-        "", " ", "\n\n", "---", "---\n...\n", "~", "null", "[]", "{}", "0", "ebn-network", "- a\n- b",
-        "format: ebn-network", "format: ebn-network\nversion: 1", "\ufeff", "%YAML 1.1\n---\n",
-        "[" * 5000, "{a: " * 3000, "- " * 3000 + "x", "&a [*a]", "&a {x: *a}", "*undefined",
-        "!!python/object/apply:os.system ['true']", "!!binary aGVsbG8=", "!!set {a, b}", "? [a, b]\n: c",
-        "a: 1\na: 2", "\x00", "\x85\u2028",
+        "",
+        " ",
+        "\n\n",
+        "---",
+        "---\n...\n",
+        "~",
+        "null",
+        "[]",
+        "{}",
+        "0",
+        "ebn-network",
+        "- a\n- b",
+        "format: ebn-network",
+        "format: ebn-network\nversion: 1",
+        "\ufeff",
+        "%YAML 1.1\n---\n",
+        "[" * 5000,
+        "{a: " * 3000,
+        "- " * 3000 + "x",
+        "&a [*a]",
+        "&a {x: *a}",
+        "*undefined",
+        "!!python/object/apply:os.system ['true']",
+        "!!binary aGVsbG8=",
+        "!!set {a, b}",
+        "? [a, b]\n: c",
+        "a: 1\na: 2",
+        "\x00",
+        "\x85\u2028",
     ],
 )
 def test_empty_and_degenerate_documents_fail_with_one_line(text: str) -> None:
     try:
-        data = yaml.load(text, Loader=_LOADER)
+        data = yaml.load(text, Loader=LOADER)
     except Exception:
         data = None
     with pytest.raises(NetworkFileError) as caught:

@@ -14,31 +14,21 @@ import math
 from typing import Any
 
 import yaml
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
 from ebn_core.skills.model import SkillError
 from ebn_core.skills.skill_file import loads_skill, resolve_skill_path
 from ebn_core.skills.steps import PerceptReader
 from ebn_testing import DATA
+from ebn_testing.yaml_fuzz import DUMPER, fuzz_settings, get_at, mutate, paths
 
 ORIGIN = "fuzz.yaml"
-LONG = settings.get_current_profile_name() == "long"
 BASES = [
     yaml.safe_load((DATA / "skills" / "keep_distance.yaml").read_text()),
     yaml.safe_load(resolve_skill_path("go_to_ball").read_text()),
 ]
-_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
-
-
-def _fuzz(examples: int) -> settings:
-    return settings(
-        max_examples=20_000 if LONG else examples,
-        deadline=None,
-        database=None,
-        derandomize=not LONG,
-        suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
-    )
+_fuzz = fuzz_settings
 
 
 ODD = [
@@ -69,73 +59,16 @@ ODD = [
     "ünï",
     "a" * 200,
 ]
-scalars = st.one_of(
-    st.none(),
-    st.booleans(),
-    st.integers(min_value=-3, max_value=70),
-    st.sampled_from([10**20, 2**63, 10**400, 1e308, -0.0, 5e-324]),
-    st.floats(allow_nan=True, allow_infinity=True),
-    st.sampled_from(ODD),
-    st.text(max_size=10),
-)
-values = st.recursive(
-    scalars,
-    lambda children: st.one_of(
-        st.lists(children, max_size=3), st.dictionaries(st.sampled_from(ODD), children, max_size=3)
-    ),
-    max_leaves=6,
-)
-
-
-def _paths(
-    node: Any, prefix: tuple[Any, ...] = (), above: frozenset[int] = frozenset()
-) -> list[tuple[Any, ...]]:
-    """Every path to a node; a node that is its own ancestor (an alias made a cycle) is not entered."""
-    found = [prefix]
-    if id(node) in above:
-        return found
-    above = above | {id(node)}
-    if isinstance(node, dict):
-        for key, value in node.items():
-            found += _paths(value, (*prefix, key), above)
-    elif isinstance(node, list):
-        for index, value in enumerate(node):
-            found += _paths(value, (*prefix, index), above)
-    return found
-
-
-def _get(node: Any, path: tuple[Any, ...]) -> Any:
-    for key in path:
-        node = node[key]
-    return node
+EXTRA_KEYS = ["format", "version", "percepts", "actions", "goals", "topic", "type"]
 
 
 @st.composite
 def mutated(draw: Any) -> str:
     data = copy.deepcopy(draw(st.sampled_from(BASES)))
     for _ in range(draw(st.integers(1, 3))):
-        paths = _paths(data)
-        path = draw(st.sampled_from(paths))
-        parent = _get(data, path[:-1]) if path else None
-        key = path[-1] if path else None
-        operation = draw(st.sampled_from(["delete", "replace", "extra", "rename", "swap", "alias"]))
-        target = _get(data, path)
-        if operation == "delete" and parent is not None:
-            del parent[key]
-        elif operation == "replace":
-            if parent is None:
-                data = draw(values)
-            else:
-                parent[key] = draw(values)
-        elif operation == "extra" and isinstance(target, dict):
-            target[draw(st.sampled_from(ODD))] = draw(values)
-        elif operation == "rename" and isinstance(parent, dict):
-            parent[draw(st.sampled_from(ODD))] = parent.pop(key)
-        elif operation in ("swap", "alias") and parent is not None:
-            other = _get(data, draw(st.sampled_from(paths)))
-            parent[key] = copy.deepcopy(other) if operation == "swap" else other
+        data = mutate(data, draw, ODD, EXTRA_KEYS)
     try:
-        text = yaml.dump(data, Dumper=_DUMPER, sort_keys=False, allow_unicode=True)
+        text = yaml.dump(data, Dumper=DUMPER, sort_keys=False, allow_unicode=True)
     except (yaml.YAMLError, RecursionError, ValueError):
         text = "format: ebn-skill\n"
     if draw(st.integers(0, 9)) == 0:  # garble the text itself
@@ -174,9 +107,9 @@ def test_arbitrary_text_loads_or_fails_in_one_line(text: str) -> None:
 def test_an_integer_too_large_for_a_float_fails_in_one_line_wherever_a_number_goes() -> None:
     # Found by the fuzzer: math.isfinite(10**400) raises OverflowError instead of saying no.
     for base in BASES:
-        for path in _paths(base):
-            value = _get(base, path)
+        for path in paths(base):
+            value = get_at(base, path)
             if isinstance(value, int | float) and not isinstance(value, bool):
                 document = copy.deepcopy(base)
-                _get(document, path[:-1])[path[-1]] = 10**400
-                _check(yaml.dump(document, Dumper=_DUMPER))
+                get_at(document, path[:-1])[path[-1]] = 10**400
+                _check(yaml.dump(document, Dumper=DUMPER))
