@@ -36,7 +36,6 @@ EXECUTABLES: dict[str, tuple[str, ...]] = {
 LIBRARIES: tuple[str, ...] = ("ebn_ros",)
 
 
-
 def executable(package: str, name: str) -> Path:
     """The installed executable ``install/<package>/lib/<package>/<name>``."""
     return INSTALL / package / "lib" / package / name
@@ -109,7 +108,6 @@ def require_workspace() -> None:
         pytest.skip("ros2_ws/install is missing: run scripts/setup (it builds the workspace with colcon)")
 
 
-
 class RosProbe:
     """An rclpy node inside the test process (its own context), spun in a background thread.
 
@@ -175,3 +173,28 @@ class RosProbe:
         self._thread.join(timeout=2)
         self.node.destroy_node()
         self.context.try_shutdown()
+
+
+def raw_step(stamp: int, ball_x: float) -> dict[str, bytes]:
+    """One recorded step of the paper's world as the teach node's recorder receives it.
+
+    Serialized /odom, /ball (at ``ball_x`` m ahead), /obstacles and /cmd_vel (walking), all
+    stamped ``stamp`` ns.
+    """
+    from geometry_msgs.msg import PointStamped, PoseArray, TwistStamped
+    from nav_msgs.msg import Odometry
+    from rclpy.serialization import serialize_message
+
+    sec, nanosec = divmod(stamp, 1_000_000_000)
+    messages: dict[str, object] = {
+        "/odom": Odometry(),
+        "/ball": PointStamped(),
+        "/obstacles": PoseArray(),
+        "/cmd_vel": TwistStamped(),
+    }
+    for message in messages.values():
+        message.header.stamp.sec, message.header.stamp.nanosec = sec, nanosec  # type: ignore[attr-defined]
+    messages["/odom"].pose.pose.orientation.w = 1.0  # type: ignore[attr-defined]
+    messages["/ball"].point.x = ball_x  # type: ignore[attr-defined]
+    messages["/cmd_vel"].twist.linear.x = 1.0  # type: ignore[attr-defined]
+    return {topic: serialize_message(message) for topic, message in messages.items()}

@@ -11,7 +11,7 @@ from mcap.reader import make_reader
 
 from ebn_core.io.bags import BagError, read_demonstration_bag
 from ebn_core.worlds.episode import record_demonstrations
-from ebn_testing.ros import Nodes, require_workspace, wait_until
+from ebn_testing.ros import Nodes, raw_step, require_workspace, wait_until
 
 pytestmark = [pytest.mark.timeout(120)]
 
@@ -128,26 +128,6 @@ def test_sigkill_during_recording_loses_only_the_demonstration_in_progress(
         assert Path(path) not in finished and "metadata.yaml" in reason
 
 
-def _raw_step(stamp: int, x: float) -> dict[str, bytes]:
-    from geometry_msgs.msg import PointStamped, PoseArray, TwistStamped
-    from nav_msgs.msg import Odometry
-    from rclpy.serialization import serialize_message
-
-    sec, nanosec = divmod(stamp, 1_000_000_000)
-    messages: dict[str, object] = {
-        "/odom": Odometry(),
-        "/ball": PointStamped(),
-        "/obstacles": PoseArray(),
-        "/cmd_vel": TwistStamped(),
-    }
-    for message in messages.values():
-        message.header.stamp.sec, message.header.stamp.nanosec = sec, nanosec  # type: ignore[attr-defined]
-    messages["/odom"].pose.pose.orientation.w = 1.0  # type: ignore[attr-defined]
-    messages["/ball"].point.x = x  # type: ignore[attr-defined]
-    messages["/cmd_vel"].twist.linear.x = 1.0  # type: ignore[attr-defined]
-    return {topic: serialize_message(message) for topic, message in messages.items()}
-
-
 def test_recorder_sorts_raw_messages_into_one_complete_bag_per_episode(tmp_path: Path) -> None:
     """Out-of-order arrival, resends, answers to the end state: each bag still holds each step once."""
     from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
@@ -171,7 +151,7 @@ def test_recorder_sorts_raw_messages_into_one_complete_bag_per_episode(tmp_path:
         return serialize_message(DiagnosticStatus(values=[KeyValue(key=k, value=v) for k, v in values]))
 
     start = episode_start_ns(3)
-    steps = [_raw_step(step_stamp_ns(k, start), 2.0 - 0.1 * k) for k in range(3)]
+    steps = [raw_step(step_stamp_ns(k, start), 2.0 - 0.1 * k) for k in range(3)]
     assert cdr_header_stamp(steps[1]["/ball"]) == step_stamp_ns(1, start)
     # step 0 arrives before the episode's start status: it waits
     recorder.message("/ball", steps[0]["/ball"])
@@ -215,7 +195,7 @@ def test_the_next_episode_starting_before_the_last_messages_arrive_loses_no_bag(
 
     def steps_of(episode: int) -> list[dict[str, bytes]]:
         start = episode_start_ns(episode)
-        return [_raw_step(step_stamp_ns(k, start), 2.0 - 0.1 * k) for k in range(3)]
+        return [raw_step(step_stamp_ns(k, start), 2.0 - 0.1 * k) for k in range(3)]
 
     one, two = steps_of(0), steps_of(1)
     recorder.episode_started(0, first, status(episode_start_values(first)))

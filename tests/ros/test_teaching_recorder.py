@@ -7,26 +7,7 @@ from pathlib import Path
 from ebn_core.io.bag_folders import load_demonstrations
 from ebn_core.io.bags import read_demonstration_bag
 from ebn_core.learning.corrections import corrected_steps, is_correction
-
-
-def _raw_step(stamp: int, x: float) -> dict[str, bytes]:
-    from geometry_msgs.msg import PointStamped, PoseArray, TwistStamped
-    from nav_msgs.msg import Odometry
-    from rclpy.serialization import serialize_message
-
-    sec, nanosec = divmod(stamp, 1_000_000_000)
-    messages: dict[str, object] = {
-        "/odom": Odometry(),
-        "/ball": PointStamped(),
-        "/obstacles": PoseArray(),
-        "/cmd_vel": TwistStamped(),
-    }
-    for message in messages.values():
-        message.header.stamp.sec, message.header.stamp.nanosec = sec, nanosec  # type: ignore[attr-defined]
-    messages["/odom"].pose.pose.orientation.w = 1.0  # type: ignore[attr-defined]
-    messages["/ball"].point.x = x  # type: ignore[attr-defined]
-    messages["/cmd_vel"].twist.linear.x = 1.0  # type: ignore[attr-defined]
-    return {topic: serialize_message(message) for topic, message in messages.items()}
+from ebn_testing.ros import raw_step
 
 
 def _status(values: list[tuple[str, str]]) -> bytes:
@@ -46,7 +27,7 @@ def _record(
     start = episode_start_ns(episode)
     recorder.episode_started(episode, situation, _status(episode_start_values(situation)))  # type: ignore[attr-defined]
     for k in range(steps + 1 if end else steps):
-        step = _raw_step(step_stamp_ns(k, start), 2.0 - 0.1 * k)
+        step = raw_step(step_stamp_ns(k, start), 2.0 - 0.1 * k)
         for topic in ("/odom", "/obstacles", "/ball"):
             recorder.message(topic, step[topic])  # type: ignore[attr-defined]
         if k < steps:
