@@ -1,6 +1,7 @@
 """``ebn experiment``: the protocol's experiments, or the scripted teacher alone.
 
-    ebn experiment exp1|exp2|exp3|exp4|all [--seeds 3] [--tests 100|500] [--jobs N] [--out results/] [--quick]
+    ebn experiment exp1|...|exp7|all [--seeds 3] [--tests 100|500] [--jobs N | --cluster ADDRESS]
+                   [--out results/] [--quick]
     ebn experiment teacher [--tests 100|500] [--quick] [--seed N] [--no-walker] [--json]
 
 ``exp1`` .. ``exp4`` learn from the teacher, execute and write one results folder each
@@ -70,11 +71,19 @@ def _add_protocol_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="tiny sizes and few tests: a smoke run of the whole pipeline in seconds",
     )
+    parser.add_argument(
+        "--cluster",
+        metavar="ADDRESS",
+        default=None,
+        help="run the tasks on the Dask scheduler at ADDRESS (tcp://host:8786) instead of local "
+        "processes; same results row for row (needs Dask's distributed on every worker)",
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
 
 
 def _run_protocol(experiment: str, args: argparse.Namespace) -> int:
     """Run ``experiment`` (or ``all``) with the parsed options; print where the results went."""
+    from ebn_core.experiments.cluster import ClusterError
     from ebn_core.experiments.runner import ExperimentError, InterruptedRunError, run_experiments
 
     if args.seeds < 1:
@@ -92,7 +101,8 @@ def _run_protocol(experiment: str, args: argparse.Namespace) -> int:
     settings = Settings(seeds=args.seeds, tests=tests, quick=args.quick)
     processes = args.jobs if args.jobs is not None else (os.cpu_count() or 1)
     quick = " --quick" if args.quick else ""
-    line = f"ebn experiment {experiment} --seeds {args.seeds} --tests {tests}{quick} --out {args.out}"
+    on = f" --cluster {args.cluster}" if args.cluster else ""
+    line = f"ebn experiment {experiment} --seeds {args.seeds} --tests {tests}{quick}{on} --out {args.out}"
     try:
         summaries = run_experiments(
             [experiment],
@@ -101,8 +111,9 @@ def _run_protocol(experiment: str, args: argparse.Namespace) -> int:
             processes=max(1, processes),
             progress=not args.no_progress,
             command=line,
+            cluster=args.cluster,
         )
-    except (ExperimentError, PlanError) as error:
+    except (ExperimentError, PlanError, ClusterError) as error:
         print(f"ebn experiment: {error}", file=sys.stderr)
         return 1
     except InterruptedRunError as stop:

@@ -61,7 +61,7 @@ def demonstrations(
     return cached[:count]
 
 
-def _same_policy(policy: Any) -> Callable[[Situation], Any]:
+def same_policy(policy: Any) -> Callable[[Situation], Any]:
     """A policy factory that resets and reuses one policy object."""
 
     def make(situation: Situation) -> Any:
@@ -141,14 +141,14 @@ def build_behaviour(job: Job, settings: Settings) -> Behaviour:
     if spec.kind == "chaser":
         from ebn_core.learning.baselines import BallChaser
 
-        return Behaviour(_same_policy(BallChaser()))
+        return Behaviour(same_policy(BallChaser()))
     if spec.kind in ("knn", "mlp"):
         from ebn_core.learning.baselines import fit_knn, fit_mlp
 
         training = demonstrations(training_experiment, job.training_size, job.training_seed, 1, settings)
         start = time.perf_counter()
         policy = fit_knn(training) if spec.kind == "knn" else fit_mlp(training, seed=job.training_seed)
-        return Behaviour(_same_policy(policy), info={"learn_time_s": time.perf_counter() - start})
+        return Behaviour(same_policy(policy), info={"learn_time_s": time.perf_counter() - start})
     if spec.kind == "combined":
         return _combined(job, settings)
     method = "trivial" if spec.kind == "trivial" else "tree"
@@ -166,9 +166,9 @@ def build_behaviour(job: Job, settings: Settings) -> Behaviour:
 
         tree_policy = TreePolicy(result.tree)
         info = {"learn_time_s": elapsed, "modules": float(len(result.network.modules))}
-        return Behaviour(_same_policy(tree_policy), resources=1, info=info)
+        return Behaviour(same_policy(tree_policy), resources=1, info=info)
     info = {**network_info(result.network), "learn_time_s": elapsed}
-    return Behaviour(_same_policy(_network_policy(result.network)), resources=spec.resources, info=info)
+    return Behaviour(same_policy(_network_policy(result.network)), resources=spec.resources, info=info)
 
 
 def _combined(job: Job, settings: Settings) -> Behaviour:
@@ -192,7 +192,7 @@ def _combined(job: Job, settings: Settings) -> Behaviour:
     network = tune_combination(network, spec.tuning)
     elapsed = first + second + time.perf_counter() - start
     info = {**network_info(network), "learn_time_s": elapsed}
-    return Behaviour(_same_policy(_network_policy(network)), info=info)
+    return Behaviour(same_policy(_network_policy(network)), info=info)
 
 
 def tune_combination(network: Network, tuning: tuple[str, ...]) -> Network:

@@ -186,40 +186,65 @@ def run_job(job: Job, settings: Settings) -> JobResult:
     test_sets = [test_situations(job.experiment, settings, obstacles) for _, _, obstacles in all_conditions]
     # One decision before timing: the first call in a process pays the engine's JIT (or cache load).
     behaviour.make_policy(test_sets[0][0])(_WARM_UP_PERCEPTS)
+    trials = [
+        TestSet(label, noise_ratio, situations, behaviour)
+        for (label, noise_ratio, _), situations in zip(all_conditions, test_sets, strict=True)
+    ]
+    return evaluate(job, trials, run_episode)
+
+
+@dataclass(frozen=True)
+class TestSet:
+    """One test condition of a job: its label, noise ratio, situations and the behaviour run on them."""
+
+    label: str
+    noise_ratio: float
+    situations: Sequence[Situation]
+    behaviour: Behaviour
+
+
+def evaluate(job: Job, trials: Sequence[TestSet], episode: Callable[..., Demonstration]) -> JobResult:
+    """Run each test set's behaviour on its situations (the one evaluation loop of every world).
+
+    ``episode(situation, policy, *, seed, noise_ratio, resources)`` runs one episode of the world;
+    the noise seed is the training seed's stride plus the situation's index, so every behaviour of
+    one training seed meets the same noisy percepts in the same situation. The job's facts are
+    those of its last test set's behaviour, with the decisions timed over all of them.
+    """
     rows: list[Row] = []
     examples: dict[str, Demonstration] = {}
     timed_calls = 0
     timed_ns = 0
-    for (label, noise_ratio, _), situations in zip(all_conditions, test_sets, strict=True):
-        for situation in situations:
-            policy = TimedPolicy(behaviour.make_policy(situation))
-            episode = run_episode(
+    for trial in trials:
+        for situation in trial.situations:
+            policy = TimedPolicy(trial.behaviour.make_policy(situation))
+            record = episode(
                 situation,
                 policy,
                 seed=job.training_seed * NOISE_SEED_STRIDE + situation.index,
-                noise_ratio=noise_ratio,
-                resources=behaviour.resources,
+                noise_ratio=trial.noise_ratio,
+                resources=trial.behaviour.resources,
             )
             timed_calls += policy.calls
             timed_ns += policy.nanoseconds
-            failure = classify_failure(episode)
+            failure = classify_failure(record)
             if failure and failure not in examples:
-                examples[failure] = episode
+                examples[failure] = record
             rows.append(
                 Row(
                     job.experiment,
                     job.variant,
                     job.training_size,
                     job.training_seed,
-                    label,
+                    trial.label,
                     situation.name,
-                    episode.succeeded,
-                    episode.steps,
-                    episode.outcome,
+                    record.succeeded,
+                    record.steps,
+                    record.outcome,
                     failure,
                 )
             )
-    info = dict(behaviour.info)
+    info = dict(trials[-1].behaviour.info) if trials else {}
     info["decisions"] = float(timed_calls)
     info["decision_time_us"] = timed_ns / 1000.0 / timed_calls if timed_calls else float("nan")
     return JobResult(job, rows, info, examples)
@@ -356,8 +381,10 @@ def run_jobs(
     *,
     processes: int = 1,
     on_result: Callable[[JobResult], None] | None = None,
+    cluster: str | None = None,
 ) -> list[JobResult]:
-    """Run jobs (in a pool when ``processes`` > 1) and return their results sorted by job."""
+    """Run jobs (in a pool when ``processes`` > 1, on the Dask scheduler at ``cluster`` when given)
+    and return their results sorted by job."""
     tasks = [(bundle, settings) for bundle in bundles(planned, settings)]
     results: list[JobResult] = []
 
@@ -367,7 +394,11 @@ def run_jobs(
             if on_result is not None:
                 on_result(result)
 
-    if processes <= 1:
+    if cluster:
+        from ebn_core.experiments.cluster import run_on_cluster
+
+        run_on_cluster(tasks, cluster, collect)
+    elif processes <= 1:
         for task in tasks:
             collect(_run_bundle_task(task))
     else:
@@ -582,8 +613,12 @@ def run_experiments(
     processes: int | None = None,
     progress: bool = True,
     command: str = "",
+    cluster: str | None = None,
 ) -> dict[str, dict[str, Any]]:
     """Run experiments by name (``all`` = every one) and write their results to ``out``.
+
+    ``cluster``: the address of a Dask scheduler to run the tasks on instead of the local pool
+    (:mod:`ebn_core.experiments.cluster`); the results are the same.
 
     Raises:
         InterruptedRunError: SIGINT or SIGTERM stopped the run; the jobs finished before it
@@ -604,7 +639,7 @@ def run_experiments(
     stopped_by = ""
     try:
         with _signals_stop_the_run():
-            results = run_jobs(planned, settings, processes=processes, on_result=on_result)
+            results = run_jobs(planned, settings, processes=processes, on_result=on_result, cluster=cluster)
     except KeyboardInterrupt:
         stopped_by = "SIGINT"
     except Terminated:
@@ -619,6 +654,7 @@ def run_experiments(
         "experiments": selected,
         "command": command,
         "processes": processes,
+        **({"cluster": cluster} if cluster else {}),
         "elapsed_s": elapsed,
         "jobs": len(planned),
         "episodes": sum(len(result.rows) for result in results),

@@ -17,11 +17,13 @@ import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import replace
+from functools import partial
 from typing import TYPE_CHECKING, Any, Final
 
 import numpy as np
 import numpy.typing as npt
 
+from ebn_core.experiments.behaviours import TEST_TEACHER_BASE, Behaviour, same_policy
 from ebn_core.experiments.plan import Job, Settings, variant
 from ebn_core.worlds.demonstration import Demonstration, Situation
 from ebn_core.worlds.percepts import wrap_degrees
@@ -41,8 +43,6 @@ STRIKER_EXPERIMENTS: Final = ("exp5", "exp6", "exp7")
 SKILL_OF: Final = {"exp5": "striker", "exp6": "striker", "exp7": "striker"}
 AVOID_SKILL: Final = "striker_avoid"
 EXPERT_FILE: Final = "striker_expert"
-TEST_TEACHER_BASE: Final = 10_000
-NOISE_SEED_STRIDE: Final = 100_000
 COMBINED_IMPORTANCE: Final = {"avoid_obstacle": 1.0, "score": 0.6}  # as the paper's experiment 3
 
 _SKILLS: dict[str, Any] = {}
@@ -185,28 +185,6 @@ def _expert_path() -> str:
     return str(resources.files("ebn_core") / "data" / "discretization" / f"{EXPERT_FILE}.yaml")
 
 
-class Behaviour:
-    """A striker behaviour: a policy per test situation, its resources, facts, and the teacher's
-    settings (the teacher reads the pose and, in exp. 7, the noisy percepts)."""
-
-    def __init__(
-        self, make: Callable[[Situation], Any], resources: int = 1, info: dict[str, float] | None = None
-    ):
-        self.make_policy = make
-        self.resources = resources
-        self.info = info or {}
-
-
-def _reuse(policy: Any) -> Callable[[Situation], Any]:
-    def make(situation: Situation) -> Any:
-        reset = getattr(policy, "reset", None)
-        if reset is not None:
-            reset(situation)
-        return policy
-
-    return make
-
-
 def build_behaviour(job: Job, settings: Settings, world_names: Sequence[str]) -> Behaviour:
     """The behaviour of a striker job (learned from its training set where it learns)."""
     from ebn_core.ebn.policy import NetworkPolicy
@@ -236,7 +214,9 @@ def build_behaviour(job: Job, settings: Settings, world_names: Sequence[str]) ->
         ]
         start = time.perf_counter()
         policy = fit_knn(training) if spec.kind == "knn" else fit_mlp(training, seed=job.training_seed)
-        return Behaviour(_reuse(ByName(policy, columns)), info={"learn_time_s": time.perf_counter() - start})
+        return Behaviour(
+            same_policy(ByName(policy, columns)), info={"learn_time_s": time.perf_counter() - start}
+        )
     if spec.kind == "combined":
         return _combined(job, world_names)
     method = "trivial" if spec.kind == "trivial" else "tree"
@@ -248,9 +228,9 @@ def build_behaviour(job: Job, settings: Settings, world_names: Sequence[str]) ->
         from ebn_core.learning.tree import TreePolicy
 
         info = {"learn_time_s": elapsed, "modules": float(len(result.network.modules))}
-        return Behaviour(_reuse(ByName(TreePolicy(result.tree), columns)), 1, info)
+        return Behaviour(same_policy(ByName(TreePolicy(result.tree), columns)), 1, info)
     info = {**network_info(result.network), "learn_time_s": elapsed}
-    return Behaviour(_reuse(ByName(NetworkPolicy(result.network), columns)), spec.resources, info)
+    return Behaviour(same_policy(ByName(NetworkPolicy(result.network), columns)), spec.resources, info)
 
 
 def _combined(job: Job, world_names: Sequence[str]) -> Behaviour:
@@ -272,7 +252,7 @@ def _combined(job: Job, world_names: Sequence[str]) -> Behaviour:
     columns = Columns(world_names, target)
     ordered = replace(network, percept_names=target.percept_names)
     info = {**network_info(network), "learn_time_s": striker_time + avoid_time}
-    return Behaviour(_reuse(ByName(NetworkPolicy(ordered), columns)), spec.resources, info)
+    return Behaviour(same_policy(ByName(NetworkPolicy(ordered), columns)), spec.resources, info)
 
 
 def test_situations(experiment: str, size: int, settings: Settings, obstacles: int) -> list[Situation]:
@@ -285,49 +265,15 @@ def test_situations(experiment: str, size: int, settings: Settings, obstacles: i
 
 def run_striker_job(job: Job, settings: Settings) -> JobResult:
     """Learn a striker job's behaviour and run it on every test situation of every condition."""
-    from ebn_core.experiments.failures import classify_failure
     from ebn_core.experiments.plan import conditions
-    from ebn_core.experiments.runner import JobResult, Row, TimedPolicy
+    from ebn_core.experiments.runner import TestSet, evaluate
     from ebn_core.worlds.striker.episode import run_striker_episode
     from ebn_core.worlds.striker.percepts import percept_names
 
-    rows: list[Row] = []
-    examples: dict[str, Demonstration] = {}
-    timed_calls = timed_ns = 0
-    behaviour: Behaviour | None = None
+    trials = []
     for label, noise_ratio, obstacles in conditions(job.experiment, settings):
-        world_names = percept_names(obstacles > 0)
-        behaviour = build_behaviour(job, settings, world_names)
-        for situation in test_situations(job.experiment, job.training_size, settings, obstacles):
-            policy = TimedPolicy(behaviour.make_policy(situation))
-            episode = run_striker_episode(
-                situation,
-                policy,
-                seed=job.training_seed * NOISE_SEED_STRIDE + situation.index,
-                noise_ratio=noise_ratio,
-                resources=behaviour.resources,
-                teacher_sees_noise=True,
-            )
-            timed_calls += policy.calls
-            timed_ns += policy.nanoseconds
-            failure = classify_failure(episode)
-            if failure and failure not in examples:
-                examples[failure] = episode
-            rows.append(
-                Row(
-                    job.experiment,
-                    job.variant,
-                    job.training_size,
-                    job.training_seed,
-                    label,
-                    situation.name,
-                    episode.succeeded,
-                    episode.steps,
-                    episode.outcome,
-                    failure,
-                )
-            )
-    info = dict(behaviour.info) if behaviour is not None else {}
-    info["decisions"] = float(timed_calls)
-    info["decision_time_us"] = timed_ns / 1000.0 / timed_calls if timed_calls else float("nan")
-    return JobResult(job, rows, info, examples)
+        # a behaviour reads the percepts of its condition's world (with or without obstacles)
+        behaviour = build_behaviour(job, settings, percept_names(obstacles > 0))
+        situations = test_situations(job.experiment, job.training_size, settings, obstacles)
+        trials.append(TestSet(label, noise_ratio, situations, behaviour))
+    return evaluate(job, trials, partial(run_striker_episode, teacher_sees_noise=True))

@@ -14,6 +14,7 @@ from ebn_core.report.sections import (
     section_exp4,
     section_failures,
 )
+from ebn_core.report.striker import STRIKER_SECTIONS, section_striker
 from ebn_core.report.tables import number
 from ebn_core.worlds.protocol import EXP3_SITUATIONS
 
@@ -40,6 +41,13 @@ def write_report(results_folder: Path, output: Path, figures: Path) -> Path:
         tests = settings.get("tests", "?")
         if name == "exp3" and not settings.get("quick"):
             sets = f"{EXP3_SITUATIONS} test situations per obstacle count (the protocol's)"
+        elif name in STRIKER_SECTIONS:
+            sets = (
+                f"{tests} test situations per point (quick mode)"
+                if settings.get("quick")
+                else "the protocol's test situations (100 per learning-curve point, 300 at 240 "
+                "demonstrations and in exp. 6)"
+            )
         else:
             size = "the extended set" if settings.get("tests", 100) >= 500 else "the paper's size"
             sets = f"{tests} test situations per set ({size}{quick})"
@@ -71,6 +79,9 @@ def write_report(results_folder: Path, output: Path, figures: Path) -> Path:
         lines += section_exp3(found["exp3"], figures, relative)
     if "exp4" in found:
         lines += section_exp4(found["exp4"], figures, relative)
+    for name in STRIKER_SECTIONS:
+        if name in found:
+            lines += section_striker(name, found[name], figures, relative)
     lines += section_failures(found, figures, relative)
     output.write_text("\n".join(lines).rstrip() + "\n")
     return output

@@ -79,6 +79,9 @@ def section_headline(found: dict[str, ExperimentResults]) -> list[str]:
             f"> {paper_percent(PAPER_EXP4_EBN_AT_15_PERCENT)}",
             "–",
         )
+    from ebn_core.report.striker import striker_goal_rows
+
+    rows += striker_goal_rows(found)
     lines += markdown_table(
         ["result", "ours: success [95 % Wilson] (seed range)", "goal", "met", "paper", "teacher"], rows
     )
@@ -133,6 +136,9 @@ def _claims(found: dict[str, ExperimentResults]) -> list[str]:
         rows.append(
             ["exp4: EBN ≥ decision tree at every noise level", *claim_over(exp4, "ebn", "tree", keys)]
         )
+    from ebn_core.report.striker import striker_claim_rows
+
+    rows += striker_claim_rows(found)
     if not rows:
         return []
     return [
