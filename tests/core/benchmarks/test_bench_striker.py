@@ -18,3 +18,10 @@ def test_the_striker_benchmark_measures_speed_and_the_ratio_to_bare_mujoco() -> 
     assert world > 0.0 and results["striker_world_over_bare_ratio"] == pytest.approx(world / bare)
     lines = striker.report(results)
     assert any("800x" in line for line in lines) and any("ratio" in line for line in lines)
+    for obstacles in (0, 5):
+        key = f"striker_{obstacles}_obstacles"
+        assert results[f"{key}_bare_x_real_time"] > 0.0
+        assert results[f"{key}_episode_over_bare_ratio"] == pytest.approx(
+            results[f"{key}_episode_step_us"] / results[f"{key}_bare_step_us"]
+        )
+    assert any("same episodes" in line for line in lines)

@@ -179,3 +179,39 @@ def test_nan_and_absurd_commands_are_clamped_to_the_actions_and_warned_once() ->
     layout_ctrl = world.data.ctrl
     assert list(layout_ctrl) == [0.0, 0.0, 0.0]  # backward speed is not an action: 0
     assert all(math.isfinite(v) for v in world.exact_percept_values())
+
+
+def test_the_worlds_own_percepts_are_striker_percepts_bit_for_bit() -> None:
+    # The world computes its noise-free percepts inline (speed); they must be the one function's.
+    from ebn_core.worlds.striker.percepts import striker_percepts
+
+    situation = striker_situation("test", 1, obstacles=5)
+    world = StrikerWorld(situation)
+    for k in range(60):
+        x, y, yaw = world._robot
+        cos, sin = math.cos(yaw), math.sin(yaw)
+
+        def local(px: float, py: float) -> tuple[float, float]:
+            dx, dy = px - x, py - y  # noqa: B023 (used at once)
+            return (cos * dx + sin * dy, cos * dy - sin * dx)  # noqa: B023
+
+        expected = striker_percepts(
+            local(*world._ball), local(4.75, 0.0), [local(*o) for o in world.obstacles], with_obstacles=True
+        )
+        assert world.exact_percept_values() == expected
+        if world.step(Command(turn=1) if k % 4 == 0 else WALK) is not None:
+            break
+
+
+def test_a_world_after_an_invalid_one_runs_as_in_a_fresh_process() -> None:
+    # Worlds reuse MjData of collected worlds (mj_resetData): after a blow-up the next episode
+    # is the same as the first one of the process, and so is one after a finished episode.
+    situation = striker_situation("test", 4, obstacles=3)
+    first = run_striker_episode(situation, StrikerTeacher(seed=3, skill=situation.skill))
+    broken = StrikerWorld(_situation(Pose(0.0, 0.0, 0.0), (1000.0, 1000.0)))
+    broken.step(WALK)
+    broken.data.qvel[0] = float("nan")
+    assert broken.step(WALK) == INVALID
+    del broken
+    again = run_striker_episode(situation, StrikerTeacher(seed=3, skill=situation.skill))
+    assert again.same_as(first) and np.array_equal(again.balls, first.balls)

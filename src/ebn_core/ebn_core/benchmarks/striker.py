@@ -1,7 +1,9 @@
 """The striker world's speed (``ebn bench sim --world striker``): PROTOCOL_STRIKER.md's targets.
 
 - whole teacher episodes on the first N test situations without obstacles and with 5: simulated
-  seconds per wall second (targets >= 800x and >= 400x);
+  seconds per wall second (targets >= 800x and >= 400x), each episode followed by a bare
+  ``mujoco.mj_step(model, data, 20)`` loop replaying its commands from its start (the ratio says
+  what the world, the teacher and the record add to MuJoCo, whatever the machine's load);
 - one control step (0.1 s: 20 physics steps, the outcome and the percepts) of :class:`StrikerWorld`
   beside a bare ``mujoco.mj_step(model, data, 20)`` loop of the same model, measured in the same
   run on the same states (the ratio is the world's own cost over MuJoCo's).
@@ -15,19 +17,48 @@ from typing import Final
 X_REAL_TIME_TARGETS: Final = {0: 800.0, 5: 400.0}
 
 
-def _teacher_episodes(count: int, obstacles: int) -> tuple[float, float, int]:
+def _teacher_episodes(count: int, obstacles: int) -> tuple[float, float, int, float]:
+    """Whole teacher episodes, each followed by a bare ``mj_step`` loop replaying its commands.
+
+    Returns the episodes' wall time, their simulated seconds, their steps, and the bare loops'
+    wall time: the same model from the same states with the same controls, alternating with the
+    episodes so that a busy machine slows both alike.
+    """
+    import mujoco
+
     from ebn_core.worlds.striker.episode import run_striker_episode
+    from ebn_core.worlds.striker.model import load_model
+    from ebn_core.worlds.striker.protocol import TURN_RATE_RAD_S, WALK_SPEED_M_S
     from ebn_core.worlds.striker.scenarios import TEST, striker_situations
     from ebn_core.worlds.striker.teacher import StrikerTeacher
+    from ebn_core.worlds.striker.world import StrikerWorld
     from ebn_core.worlds.teacher import teacher_seed
 
     situations = striker_situations(TEST, count=count, obstacles=obstacles)
+    model, layout = load_model()
+    bare = mujoco.MjData(model)
     steps = 0
-    start = time.perf_counter()
+    wall = bare_wall = 0.0
     for situation in situations:
         teacher = StrikerTeacher(seed=teacher_seed(1, situation.index), skill=situation.skill)
-        steps += run_striker_episode(situation, teacher).steps
-    return time.perf_counter() - start, steps * 0.1, steps
+        start = time.perf_counter()
+        episode = run_striker_episode(situation, teacher)
+        wall += time.perf_counter() - start
+        steps += episode.steps
+        placed = StrikerWorld(situation).data  # the episode's start state
+        mujoco.mj_resetData(model, bare)
+        bare.qpos[:] = placed.qpos
+        bare.mocap_pos[:] = placed.mocap_pos
+        mujoco.mj_forward(model, bare)
+        controls = [(WALK_SPEED_M_S if c.walk else 0.0, TURN_RATE_RAD_S * c.turn) for c in episode.commands]
+        ctrl, forward, yaw = bare.ctrl, layout.forward, layout.yaw
+        start = time.perf_counter()
+        for speed, rate in controls:
+            ctrl[forward] = speed
+            ctrl[yaw] = rate
+            mujoco.mj_step(model, bare, 20)
+        bare_wall += time.perf_counter() - start
+    return wall, steps * 0.1, steps, bare_wall
 
 
 def _control_steps(steps: int) -> tuple[float, float]:
@@ -39,12 +70,7 @@ def _control_steps(steps: int) -> tuple[float, float]:
     from ebn_core.worlds.striker.world import StrikerWorld
 
     situations = striker_situations(TEST, count=20, obstacles=5)
-    pattern = (
-        [Command(walk=True)] * 5
-        + [Command(turn=1)] * 2
-        + [Command(walk=True)] * 5
-        + [Command(turn=-1)]
-    )
+    pattern = [Command(walk=True)] * 5 + [Command(turn=1)] * 2 + [Command(walk=True)] * 5 + [Command(turn=-1)]
     world_time = bare_time = 0.0
     done = 0
     k = 0
@@ -81,14 +107,18 @@ def measure(episodes: int = 30, control_steps: int = 3000, repeat: int = 1) -> d
     for obstacles in (0, 5):
         best = None
         for _ in range(max(1, repeat)):
-            wall, simulated, steps = _teacher_episodes(episodes, obstacles)
-            if best is None or wall < best[0]:
-                best = (wall, simulated, steps)
+            run = _teacher_episodes(episodes, obstacles)
+            if best is None or run[0] < best[0]:
+                best = run
         assert best is not None
-        wall, simulated, steps = best
-        results[f"striker_{obstacles}_obstacles_x_real_time"] = simulated / wall
-        results[f"striker_{obstacles}_obstacles_episode_step_us"] = wall / steps * 1e6
-        results[f"striker_{obstacles}_obstacles_episodes"] = float(episodes)
+        wall, simulated, steps, bare_wall = best
+        key = f"striker_{obstacles}_obstacles"
+        results[f"{key}_x_real_time"] = simulated / wall
+        results[f"{key}_episode_step_us"] = wall / steps * 1e6
+        results[f"{key}_episodes"] = float(episodes)
+        results[f"{key}_bare_x_real_time"] = simulated / bare_wall
+        results[f"{key}_bare_step_us"] = bare_wall / steps * 1e6
+        results[f"{key}_episode_over_bare_ratio"] = wall / bare_wall
     pairs = [_control_steps(control_steps) for _ in range(max(1, repeat))]
     world_step, bare_step = min(pairs)
     results["striker_world_control_step_us"] = world_step * 1e6
@@ -105,9 +135,15 @@ def report(results: dict[str, float]) -> list[str]:
         verdict = "ok" if speed >= target else "MISSED"
         episodes = int(results[f"striker_{obstacles}_obstacles_episodes"])
         label = f"striker teacher, {obstacles} obstacles ({episodes} episodes)"
-        step = results[f"striker_{obstacles}_obstacles_episode_step_us"]
+        key = f"striker_{obstacles}_obstacles"
+        step = results[f"{key}_episode_step_us"]
         lines.append(
             f"{label:<46} {speed:>10.0f} x real time  >= {target:g}x  {verdict}  ({step:.0f} us per step)"
+        )
+        lines.append(
+            f"{'  bare mj_step x20, same episodes and run':<46} {results[f'{key}_bare_x_real_time']:>10.0f} "
+            f"x real time  ({results[f'{key}_bare_step_us']:.0f} us per step; "
+            f"episode / bare {results[f'{key}_episode_over_bare_ratio']:.2f})"
         )
     world, bare = (
         results["striker_world_control_step_us"],

@@ -18,7 +18,10 @@
   <!-- 5 ms physics step (the protocol allows at most 5 ms); implicitfast integrates the
        actuators' velocity feedback implicitly, so the stiff velocity servos stay stable. -->
   <option timestep="0.005" integrator="implicitfast" cone="pyramidal">
-    <flag energy="disable"/>
+    <!-- midphase (a bounding-volume tree per body) pays off for bodies of many geoms; here every
+         body has one, and without it the same trajectories come out bit for bit, 8 % sooner
+         (measured on 6 teacher episodes replayed both ways). -->
+    <flag energy="disable" midphase="disable"/>
   </option>
 
   <default>

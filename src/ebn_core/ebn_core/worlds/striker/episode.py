@@ -4,7 +4,9 @@ A policy maps the percepts (float64, the world's percept-name order) to a
 :class:`~ebn_core.worlds.actions.Command`, with an optional ``reset(situation)``. A policy whose
 ``uses_exact_percepts`` is true (the scripted teacher) gets the exact percepts unless
 ``teacher_sees_noise``; one whose ``uses_pose`` is true also gets the robot's pose (odometry) as
-a ``pose`` keyword. The record is the project's :class:`~ebn_core.worlds.demonstration.Demonstration`
+a ``pose`` keyword, an (x mm, y mm, heading deg) tuple; one whose ``takes_tuples`` is true gets
+the percepts as a tuple of floats instead of an array (the scripted teacher: no array per step).
+The record is the project's :class:`~ebn_core.worlds.demonstration.Demonstration`
 with the world's percept names and the ball's ground truth.
 """
 
@@ -63,23 +65,28 @@ def run_striker_episode(
         reset(situation)
     give_exact = bool(getattr(policy, "uses_exact_percepts", False)) and not teacher_sees_noise
     give_pose = bool(getattr(policy, "uses_pose", False))
+    give_tuple = bool(getattr(policy, "takes_tuples", False))
     percept_rows: list[tuple[float, ...]] = []
     pose_rows: list[tuple[float, float, float]] = []
     ball_rows: list[tuple[float, float]] = []
     commands: list[Command] = []
+    step = world.step
+    # One step of the loop is a few attribute reads and appends beside MuJoCo's 20 physics steps:
+    # the record's rows stay tuples until the end (one np.array each), the pose a plain tuple.
     while True:
         perceived = world.percept_values()
         exact = world.exact_percept_values()
         percept_rows.append(exact if record_exact else perceived)
-        pose = world.pose
-        pose_rows.append((pose.x, pose.y, pose.heading))
+        pose = world.pose_values
+        pose_rows.append(pose)
         ball_rows.append(world.ball)
         if world.done:
             break
-        values = np.array(exact if give_exact else perceived, dtype=np.float64)
+        shown = exact if give_exact else perceived
+        values = shown if give_tuple else np.array(shown, dtype=np.float64)
         command = policy(values, pose=pose) if give_pose else policy(values)
         commands.append(command)
-        world.step(command)
+        step(command)
     assert world.outcome is not None
     metadata = {"invalid": world.invalid_reason} if world.invalid_reason else {}
     if world.clamped_commands:

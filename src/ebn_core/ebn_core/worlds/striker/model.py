@@ -10,6 +10,7 @@ the element, not somewhere inside an episode.
 from __future__ import annotations
 
 import functools
+import weakref
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -125,12 +126,32 @@ def load_model(path: Path | str | None = None) -> tuple[mujoco.MjModel, ModelLay
         StrikerModelError: The file does not exist, does not parse, or lacks a named element.
     """
     source = Path(path) if path is not None else default_model_path()
-    model = _compiled(str(source))
-    return model, layout_of(model, str(source))
+    return _compiled(str(source))
+
+
+_free_data: dict[int, list[mujoco.MjData]] = {}
+
+
+def borrow_data(model: mujoco.MjModel, owner: object) -> mujoco.MjData:
+    """An ``MjData`` of ``model`` in its reset state, lent to ``owner`` until it is collected.
+
+    Allocating an ``MjData`` costs milliseconds (its arena and the bindings' views), as much as
+    a few dozen control steps; a world borrows one kept from an earlier world of this process
+    instead and resets it (``mj_resetData``: every field as a fresh ``MjData``'s, so trajectories
+    are the same as with a new one; tests/core/worlds/test_striker_world.py checks).
+    """
+    free = _free_data.setdefault(id(model), [])
+    try:
+        data = free.pop()
+        mujoco.mj_resetData(model, data)
+    except IndexError:
+        data = mujoco.MjData(model)
+    weakref.finalize(owner, free.append, data)
+    return data
 
 
 @functools.lru_cache(maxsize=8)
-def _compiled(path: str) -> mujoco.MjModel:
+def _compiled(path: str) -> tuple[mujoco.MjModel, ModelLayout]:
     # Compiling the XML takes a few milliseconds; copying a compiled model a few microseconds.
     mujoco.set_mju_user_warning(_on_mujoco_warning)
     if not Path(path).is_file():
@@ -140,5 +161,4 @@ def _compiled(path: str) -> mujoco.MjModel:
     except ValueError as error:  # mujoco reports XML and compile errors as ValueError
         message = " ".join(str(error).split())
         raise StrikerModelError(f"{path}: does not load: {message}") from None
-    layout_of(model, path)
-    return model
+    return model, layout_of(model, path)

@@ -57,6 +57,8 @@ PUSH: Final = "push"
 LOST_BALL_M: Final = 0.6  # (ours) push -> approach when the ball is this far from the robot's centre
 _DEAD_AHEAD_DEG: Final = 3.0
 _MM: Final = 1000.0
+PoseValues = tuple[float, float, float]  # x mm, y mm, heading deg (odometry)
+PoseLike = Pose | PoseValues
 
 
 class StrikerTeacherError(ValueError):
@@ -133,7 +135,8 @@ class StrikerTeacher:
     """
 
     uses_exact_percepts: Final = True
-    uses_pose: Final = True
+    uses_pose: Final = True  # a Pose or an (x mm, y mm, heading deg) tuple
+    takes_tuples: Final = True  # percepts as any sequence of floats
 
     def __init__(self, *, seed: int, skill: str = STRIKER, resources: int = 1, errors: bool = True) -> None:
         if skill not in STRIKER_SKILLS:
@@ -165,8 +168,10 @@ class StrikerTeacher:
         self._line = None
         self.last_choice = None
 
-    def intention(self, percepts: PerceptVector, pose: Pose | None = None) -> Command:
+    def intention(self, percepts: PerceptVector, pose: PoseLike | None = None) -> Command:
         """The command the teacher means to send (its rules, no errors)."""
+        if isinstance(pose, Pose):
+            pose = (pose.x, pose.y, pose.heading)
         ball = _point(float(percepts[0]), float(percepts[1]))
         goal = _point(float(percepts[2]), float(percepts[3]))
         if self.skill == STRIKER_AVOID:
@@ -178,7 +183,9 @@ class StrikerTeacher:
                 return avoid
         return striker
 
-    def _striker(self, ball: tuple[float, float], goal: tuple[float, float], pose: Pose | None) -> Command:
+    def _striker(
+        self, ball: tuple[float, float], goal: tuple[float, float], pose: PoseValues | None
+    ) -> Command:
         point = approach_point(ball, goal)
         ball_distance = math.hypot(*ball)
         if self.phase == PUSH and (ball_distance > LOST_BALL_M or self._drifted(ball, pose)):
@@ -199,13 +206,13 @@ class StrikerTeacher:
         return steer(bearing_degrees(*target), self.tolerance, self.resources)
 
     def _push_line(
-        self, ball: tuple[float, float], pose: Pose | None
+        self, ball: tuple[float, float], pose: PoseValues | None
     ) -> tuple[tuple[float, float], tuple[float, float]] | None:
         if pose is None:
             return None
         return (_to_field(ball, pose), GOAL_CENTRE_M)
 
-    def _drifted(self, ball: tuple[float, float], pose: Pose | None) -> bool:
+    def _drifted(self, ball: tuple[float, float], pose: PoseValues | None) -> bool:
         if self._line is None or pose is None:
             return False
         (ax, ay), (gx, gy) = self._line
@@ -214,8 +221,9 @@ class StrikerTeacher:
         norm = math.hypot(dx, dy) or 1.0
         return abs((bx - ax) * dy - (by - ay) * dx) / norm > DRIFT_LIMIT_M
 
-    def __call__(self, percepts: PerceptVector, pose: Pose | None = None) -> Command:
-        """The command of one step (percepts in the episode's percept-name order)."""
+    def __call__(self, percepts: PerceptVector, pose: PoseLike | None = None) -> Command:
+        """The command of one step (percepts in the episode's percept-name order; the pose is the
+        odometry's, a Pose or an (x mm, y mm, heading deg) tuple)."""
         intended = self.intention(percepts, pose)
         if not self.errors:
             command, self.last_choice = intended, INTENTION
@@ -225,7 +233,8 @@ class StrikerTeacher:
         return command
 
 
-def _to_field(point: tuple[float, float], pose: Pose) -> tuple[float, float]:
-    heading = math.radians(pose.heading)
+def _to_field(point: tuple[float, float], pose: PoseValues) -> tuple[float, float]:
+    x, y, heading_deg = pose
+    heading = math.radians(heading_deg)
     cos, sin = math.cos(heading), math.sin(heading)
-    return (pose.x / _MM + cos * point[0] - sin * point[1], pose.y / _MM + sin * point[0] + cos * point[1])
+    return (x / _MM + cos * point[0] - sin * point[1], y / _MM + sin * point[0] + cos * point[1])

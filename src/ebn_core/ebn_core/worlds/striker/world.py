@@ -27,7 +27,7 @@ import numpy as np
 from ebn_core.worlds.actions import Command
 from ebn_core.worlds.demonstration import COLLISION, INVALID, OUT, OWN_GOAL, SUCCESS, TIMEOUT, Pose, Situation
 from ebn_core.worlds.percepts import wrap_degrees
-from ebn_core.worlds.striker.model import ModelLayout, last_mujoco_warning, load_model
+from ebn_core.worlds.striker.model import ModelLayout, borrow_data, last_mujoco_warning, load_model
 from ebn_core.worlds.striker.percepts import noise_draw_count, percept_names, striker_percepts
 from ebn_core.worlds.striker.protocol import (
     AVOID_DONE_BEARING_DEG,
@@ -40,6 +40,8 @@ from ebn_core.worlds.striker.protocol import (
     GOAL_LINE_X_M,
     GOAL_SCORE_HALF_WIDTH_M,
     MAX_OBSTACLES,
+    NO_OBSTACLE_BEARING_DEG,
+    NO_OBSTACLE_DISTANCE_MM,
     OBSTACLE_CLEARANCE_M,
     OBSTACLE_RADIUS_M,
     ROBOT_RADIUS_M,
@@ -51,6 +53,12 @@ from ebn_core.worlds.striker.protocol import (
 
 _MM: Final = 1000.0
 _PARKED_X_M: Final = 100.0  # unused obstacle geoms wait here, far off the field
+_GOAL_X, _GOAL_Y = GOAL_CENTRE_M
+_CLEARANCE_MM: Final = OBSTACLE_CLEARANCE_M * _MM
+# MuJoCo's contact list after mj_step is that of the last physics step's start, up to 5 ms before
+# the state read here, when the robot was at most 1.5 mm (0.3 m/s x 5 ms) nearer or farther: an
+# exact gap above 10 mm means no robot-obstacle contact, so the list is scanned only below it.
+_CONTACT_SCAN_GAP_MM: Final = 10.0
 
 
 class StrikerWorldError(ValueError):
@@ -131,8 +139,14 @@ class StrikerWorld:
         self.percept_names: Final = percept_names(self.with_obstacles)
         self._rng = np.random.default_rng(noise_seed) if ratio > 0.0 else None
         self.model, self._layout = load_model(model_path)
-        self.data = mujoco.MjData(self.model)
-        self._substeps = max(1, round(CONTROL_PERIOD_S / float(self.model.opt.timestep)))
+        self.data = borrow_data(self.model, self)
+        self._timestep = float(self.model.opt.timestep)
+        self._substeps = max(1, round(CONTROL_PERIOD_S / self._timestep))
+        # The hot path reads and writes these arrays; MjData keeps their buffers for its lifetime.
+        self._qpos = self.data.qpos
+        self._ctrl = self.data.ctrl
+        self._ball_slice = slice(self._layout.ball_qpos, self._layout.ball_qpos + 2)
+        self._robot_slice = slice(self._layout.robot_qpos, self._layout.robot_qpos + 3)
         self._place(situation)
         self._steps = 0
         self._outcome: str | None = None
@@ -190,13 +204,17 @@ class StrikerWorld:
     @property
     def pose(self) -> Pose:
         """The robot's ground-truth pose (mm, degrees in (-180, 180])."""
-        x, y, yaw = self._robot
-        return Pose(x * _MM, y * _MM, wrap_degrees(math.degrees(yaw)))
+        return Pose(*self._pose)
+
+    @property
+    def pose_values(self) -> tuple[float, float, float]:
+        """:attr:`pose` as a plain (x mm, y mm, heading deg) tuple (cheaper: no Pose built)."""
+        return self._pose
 
     @property
     def ball(self) -> tuple[float, float]:
         """The ball's ground-truth centre (mm, odom frame)."""
-        return (self._ball[0] * _MM, self._ball[1] * _MM)
+        return self._ball_mm
 
     @property
     def ball_velocity(self) -> tuple[float, float]:
@@ -242,45 +260,50 @@ class StrikerWorld:
             raise StrikerWorldError(
                 f"situation {self.situation.name}: the episode has ended ({self._outcome})"
             )
-        clamped_forward = 0.0 if math.isnan(forward) else min(max(forward, 0.0), WALK_SPEED_M_S)
-        clamped_yaw = 0.0 if math.isnan(yaw_rate) else min(max(yaw_rate, -TURN_RATE_RAD_S), TURN_RATE_RAD_S)
-        if clamped_forward != forward or clamped_yaw != yaw_rate:
-            if self.clamped_commands == 0:
-                warnings.warn(
-                    f"situation {self.situation.name} step {self._steps}: command ({forward}, {yaw_rate}) "
-                    f"outside the actions' limits, clamped to ({clamped_forward}, {clamped_yaw})",
-                    RuntimeWarning,
-                    stacklevel=2,
-                )
-            self.clamped_commands += 1
-        ctrl = self.data.ctrl
+        if not (0.0 <= forward <= WALK_SPEED_M_S and -TURN_RATE_RAD_S <= yaw_rate <= TURN_RATE_RAD_S):
+            forward, yaw_rate = self._clamped(forward, yaw_rate)  # NaN fails every comparison
+        ctrl = self._ctrl
         layout = self._layout
-        ctrl[layout.forward] = clamped_forward
+        ctrl[layout.forward] = forward
         ctrl[layout.lateral] = 0.0
-        ctrl[layout.yaw] = clamped_yaw
+        ctrl[layout.yaw] = yaw_rate
         mujoco.mj_step(self.model, self.data, self._substeps)
         self._steps += 1
         self._update()
         return self._outcome
 
+    def _clamped(self, forward: float, yaw_rate: float) -> tuple[float, float]:
+        clamped_forward = 0.0 if math.isnan(forward) else min(max(forward, 0.0), WALK_SPEED_M_S)
+        clamped_yaw = 0.0 if math.isnan(yaw_rate) else min(max(yaw_rate, -TURN_RATE_RAD_S), TURN_RATE_RAD_S)
+        if self.clamped_commands == 0:
+            warnings.warn(
+                f"situation {self.situation.name} step {self._steps}: command ({forward}, {yaw_rate}) "
+                f"outside the actions' limits, clamped to ({clamped_forward}, {clamped_yaw})",
+                RuntimeWarning,
+                stacklevel=3,
+            )
+        self.clamped_commands += 1
+        return clamped_forward, clamped_yaw
+
     def _touching_obstacle(self) -> bool:
-        if not self._obstacle_geoms or self.data.ncon == 0:
+        # Only called when an obstacle is within _CONTACT_SCAN_GAP_MM of the robot (exact gap).
+        ncon = self.data.ncon
+        if ncon == 0:
             return False
-        robot = self._layout.robot_geom
-        for pair in self.data.contact.geom[: self.data.ncon]:
-            a, b = int(pair[0]), int(pair[1])
-            if (a == robot and b in self._obstacle_geoms) or (b == robot and a in self._obstacle_geoms):
+        robot, obstacles = self._layout.robot_geom, self._obstacle_geoms
+        for a, b in self.data.contact.geom[:ncon].tolist():
+            if (a == robot and b in obstacles) or (b == robot and a in obstacles):
                 return True
         return False
 
     def _update(self) -> None:
-        layout = self._layout
-        qpos = self.data.qpos
-        b, r = layout.ball_qpos, layout.robot_qpos
-        bx, by = float(qpos[b]), float(qpos[b + 1])
-        x, y, yaw = float(qpos[r]), float(qpos[r + 1]), float(qpos[r + 2])
-        time = float(self.data.time)
-        expected = self._time + self._substeps * float(self.model.opt.timestep) if self._steps else self._time
+        # Once per command; everything here is plain float arithmetic on one read of the state.
+        # The operations (and their order) are exactly those of striker_percepts, so the noise-free
+        # percepts are bit-identical to it (tests/core/worlds/test_striker_world.py checks).
+        bx, by = self._qpos[self._ball_slice].tolist()
+        x, y, yaw = self._qpos[self._robot_slice].tolist()
+        time = self.data.time
+        expected = self._time + self._substeps * self._timestep if self._steps else self._time
         if not math.isfinite(bx + by + x + y + yaw) or abs(time - expected) > 1e-6:
             # MuJoCo resets a diverged state (bad qpos, qvel or qacc) to the model's rest pose,
             # time 0, and warns; either way the trajectory is gone. Keep the last good state.
@@ -292,44 +315,65 @@ class StrikerWorld:
             return
         self._time = time
         self._ball, self._robot = (bx, by), (x, y, yaw)
+        self._ball_mm = (bx * _MM, by * _MM)
+        self._pose = (x * _MM, y * _MM, wrap_degrees(math.degrees(yaw)))
         cos, sin = math.cos(yaw), math.sin(yaw)
-
-        def local(px: float, py: float) -> tuple[float, float]:
-            dx, dy = px - x, py - y
-            return (cos * dx + sin * dy, cos * dy - sin * dx)
-
-        ball = local(bx, by)
-        goal = local(*GOAL_CENTRE_M)
-        obstacles = [local(ox, oy) for ox, oy in self._obstacles]
-        self._exact = striker_percepts(ball, goal, obstacles, with_obstacles=self.with_obstacles)
+        dx, dy = bx - x, by - y
+        lbx, lby = cos * dx + sin * dy, cos * dy - sin * dx
+        dx, dy = _GOAL_X - x, _GOAL_Y - y
+        lgx, lgy = cos * dx + sin * dy, cos * dy - sin * dx
+        ball_bearing = math.degrees(math.atan2(lby, lbx))
+        goal_bearing = math.degrees(math.atan2(lgy, lgx))
+        exact: tuple[float, ...] = (
+            math.hypot(lbx, lby) * _MM,
+            180.0 if ball_bearing == -180.0 else ball_bearing,
+            math.hypot(lgx, lgy) * _MM,
+            180.0 if goal_bearing == -180.0 else goal_bearing,
+        )
+        nearest = math.inf
+        if self._obstacles:
+            near_x = near_y = 0.0
+            for ox, oy in self._obstacles:
+                dx, dy = ox - x, oy - y
+                lox, loy = cos * dx + sin * dy, cos * dy - sin * dx
+                distance = math.hypot(lox, loy) * _MM - _CLEARANCE_MM
+                if distance < nearest:  # strict: ties go to the first obstacle, as striker_percepts
+                    nearest, near_x, near_y = distance, lox, loy
+            if self.with_obstacles:
+                bearing = math.degrees(math.atan2(near_y, near_x))
+                exact += (nearest, 180.0 if bearing == -180.0 else bearing)
+        elif self.with_obstacles:
+            exact += (NO_OBSTACLE_DISTANCE_MM, NO_OBSTACLE_BEARING_DEG)
+        self._exact = exact
         if self._rng is None:
-            self._perceived = self._exact
+            self._perceived = exact
         else:
+            obstacles = [
+                (cos * (ox - x) + sin * (oy - y), cos * (oy - y) - sin * (ox - x))
+                for ox, oy in self._obstacles
+            ]
             normals = self._rng.standard_normal(noise_draw_count(len(obstacles))).tolist()
             self._perceived = striker_percepts(
-                ball,
-                goal,
+                (lbx, lby),
+                (lgx, lgy),
                 obstacles,
                 with_obstacles=self.with_obstacles,
                 ratio=self.noise_ratio,
                 normals=normals,
             )
-        self._outcome = self._judge(bx, by)
-
-    def _judge(self, bx: float, by: float) -> str | None:
-        if self._touching_obstacle():
-            return COLLISION
-        if self.situation.skill == STRIKER_AVOID and self._avoided():
-            return SUCCESS
-        if bx > GOAL_LINE_X_M:
-            return SUCCESS if abs(by) < GOAL_SCORE_HALF_WIDTH_M else OUT
-        if bx < -GOAL_LINE_X_M:
-            return OWN_GOAL if abs(by) < GOAL_SCORE_HALF_WIDTH_M else OUT
-        if abs(by) > FIELD_HALF_WIDTH_M:
-            return OUT
-        if self._steps >= self.situation.step_limit:
-            return TIMEOUT
-        return None
+        # Outcomes (from the ball's centre; a robot-obstacle contact only where one is possible)
+        if nearest < _CONTACT_SCAN_GAP_MM and self._touching_obstacle():
+            self._outcome = COLLISION
+        elif self.situation.skill == STRIKER_AVOID and self._avoided():
+            self._outcome = SUCCESS
+        elif bx > GOAL_LINE_X_M:
+            self._outcome = SUCCESS if abs(by) < GOAL_SCORE_HALF_WIDTH_M else OUT
+        elif bx < -GOAL_LINE_X_M:
+            self._outcome = OWN_GOAL if abs(by) < GOAL_SCORE_HALF_WIDTH_M else OUT
+        elif abs(by) > FIELD_HALF_WIDTH_M:
+            self._outcome = OUT
+        elif self._steps >= self.situation.step_limit:
+            self._outcome = TIMEOUT
 
     def _avoided(self) -> bool:
         # The avoidance skill's demonstration ends once the nearest obstacle is more than 60 deg
