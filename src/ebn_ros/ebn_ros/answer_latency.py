@@ -103,10 +103,7 @@ class PerceptSource:
         self.received: dict[int, int] = {}
         # rclpy passes MessageInfo to two-argument callbacks; its stubs know only the one-argument form.
         self.node.create_subscription(
-            TwistStamped,
-            CMD_VEL_TOPIC,
-            self._on_command,
-            reliable(PROBE_DEPTH),  # type: ignore[arg-type]
+            TwistStamped, CMD_VEL_TOPIC, self._on_command, reliable(PROBE_DEPTH)  # type: ignore[arg-type]
         )
         self._executor = SingleThreadedExecutor(context=self._context)
         self._executor.add_node(self.node)

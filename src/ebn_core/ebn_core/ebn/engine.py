@@ -29,7 +29,6 @@ from ebn_core.ebn.network import GLOBAL_RESOURCE, Literal, Network, Parameters
 try:
     from numba import njit
 except ImportError:  # pragma: no cover - numba is pinned; this keeps the engine usable without it
-
     def njit(*_args: Any, **_kwargs: Any) -> Callable[[Callable[..., Any]], Callable[..., Any]]:  # type: ignore[no-redef]
         def identity(function: Callable[..., Any]) -> Callable[..., Any]:
             return function
@@ -207,20 +206,8 @@ def _sigma(value, sigmoid, sigmoid_lambda, sigmoid_mu):  # type: ignore[no-untyp
 
 @njit(cache=True)
 def _strongest_one_goal(  # type: ignore[no-untyped-def]
-    g,
-    base_positive,
-    base_negative,
-    link_start,
-    link_source,
-    link_weight,
-    link_factor_index,
-    factor_table,
-    source,
-    goal_activation,
-    in_place,
-    sigmoid,
-    sigmoid_lambda,
-    sigmoid_mu,
+    g, base_positive, base_negative, link_start, link_source, link_weight, link_factor_index, factor_table,
+    source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
 ):
     """A_k[g] for every module k: the strongest of its goal and module contributions for goal g.
 
@@ -265,20 +252,8 @@ def _strongest_one_goal(  # type: ignore[no-untyped-def]
 
 @njit(cache=True)
 def _strongest_two_goals(  # type: ignore[no-untyped-def]
-    g,
-    base_positive,
-    base_negative,
-    link_start,
-    link_source,
-    link_weight,
-    link_factor_index,
-    factor_table,
-    source,
-    goal_activation,
-    in_place,
-    sigmoid,
-    sigmoid_lambda,
-    sigmoid_mu,
+    g, base_positive, base_negative, link_start, link_source, link_weight, link_factor_index, factor_table,
+    source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
 ):
     """:func:`_strongest_one_goal` for goals g and g + 1 in one pass over the links."""
     modules = len(link_start) - 1
@@ -331,30 +306,14 @@ def _strongest_two_goals(  # type: ignore[no-untyped-def]
 
 @njit(cache=True)
 def _tick_kernel(  # type: ignore[no-untyped-def]
-    truth,
-    steps_allowed,
-    precondition,
-    relevance,
-    importance,
-    goal_module,
-    goal_goal,
-    goal_weight,
-    link_start,
-    link_source,
-    link_factor_index,
-    link_weight,
-    need_start,
-    need_resource,
-    need_units,
-    capacities,
-    goal_activation,
-    activation,
-    thresholds,
-    settings,
-    switches,
-    e,
-    h,
-    ran,
+    truth, steps_allowed,
+    precondition, relevance, importance,
+    goal_module, goal_goal, goal_weight,
+    link_start, link_source, link_factor_index, link_weight,
+    need_start, need_resource, need_units, capacities,
+    goal_activation, activation, thresholds,
+    settings, switches,
+    e, h, ran,
 ):
     """Up to ``steps_allowed`` (spreading step + resource pass) for one truth vector.
 
@@ -409,37 +368,14 @@ def _tick_kernel(  # type: ignore[no-untyped-def]
         # reading the links from memory)
         for g in range(0, goals - 1, 2):
             _strongest_two_goals(
-                g,
-                base_positive,
-                base_negative,
-                link_start,
-                link_source,
-                link_weight,
-                link_factor_index,
-                factor_table,
-                source,
-                goal_activation,
-                in_place,
-                sigmoid,
-                sigmoid_lambda,
-                sigmoid_mu,
+                g, base_positive, base_negative, link_start, link_source, link_weight, link_factor_index,
+                factor_table, source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
             )
         if goals % 2 == 1:
             _strongest_one_goal(
-                goals - 1,
-                base_positive,
-                base_negative,
-                link_start,
-                link_source,
-                link_weight,
-                link_factor_index,
-                factor_table,
-                source,
-                goal_activation,
-                in_place,
-                sigmoid,
-                sigmoid_lambda,
-                sigmoid_mu,
+                goals - 1, base_positive, base_negative, link_start, link_source, link_weight,
+                link_factor_index, factor_table, source, goal_activation, in_place, sigmoid,
+                sigmoid_lambda, sigmoid_mu,
             )
         for k in range(modules):
             total = 0.0
@@ -499,16 +435,9 @@ def select(
     ran = np.empty(len(needs), dtype=np.int64)
     free = np.empty(len(names), dtype=np.float64)
     count = _select(
-        h,
-        np.asarray(need_start, dtype=np.int64),
-        np.asarray(need_resource, dtype=np.int64),
-        np.asarray(need_units, dtype=np.float64),
-        np.asarray(capacity, dtype=np.float64),
-        current,
-        _settings(parameters),
-        _switches(parameters),
-        ran,
-        free,
+        h, np.asarray(need_start, dtype=np.int64), np.asarray(need_resource, dtype=np.int64),
+        np.asarray(need_units, dtype=np.float64), np.asarray(capacity, dtype=np.float64), current,
+        _settings(parameters), _switches(parameters), ran, free,
     )
     return Selection(
         ran=tuple(ran[:count].tolist()),
@@ -521,14 +450,8 @@ def _settings(parameters: Parameters) -> FloatArray:
     """The kernel's real-valued parameters, in the order it reads them."""
     return np.array(
         [
-            parameters.beta,
-            parameters.p,
-            parameters.sigmoid_lambda,
-            parameters.sigmoid_mu,
-            parameters.theta,
-            parameters.theta_decay,
-            parameters.threshold_floor,
-            parameters.epsilon,
+            parameters.beta, parameters.p, parameters.sigmoid_lambda, parameters.sigmoid_mu,
+            parameters.theta, parameters.theta_decay, parameters.threshold_floor, parameters.epsilon,
         ],
         dtype=np.float64,
     )
@@ -538,10 +461,8 @@ def _switches(parameters: Parameters) -> npt.NDArray[np.bool_]:
     """The kernel's switches: product t-norm, sigmoid, subtractive decay, sequential, in place."""
     return np.array(
         [
-            parameters.t_norm == "product",
-            bool(parameters.sigmoid),
-            parameters.decay == "subtractive",
-            parameters.selection == "sequential",
+            parameters.t_norm == "product", bool(parameters.sigmoid),
+            parameters.decay == "subtractive", parameters.selection == "sequential",
             not parameters.synchronous,
         ],
         dtype=np.bool_,
@@ -611,20 +532,18 @@ class Engine:
         self._link_start = np.zeros(len(modules) + 1, dtype=np.int64)
         np.cumsum(np.bincount(target, minlength=len(modules)), out=self._link_start[1:])
         self._link_source = np.concatenate([successor.source, conflictor.source])[order].astype(np.int32)
-        q_literal = np.concatenate(
-            [
-                successor.proposition + np.where(successor.negated, propositions, 0),
-                conflictor.proposition + np.where(conflictor.negated, propositions, 0),
-            ]
-        )
+        q_literal = np.concatenate([
+            successor.proposition + np.where(successor.negated, propositions, 0),
+            conflictor.proposition + np.where(conflictor.negated, propositions, 0),
+        ])
         # index into the kernel's factor table: 1 - tau(q) for successors, tau(q) for conflictors
         conflictor_offset = np.concatenate(
             [np.zeros(len(successor), dtype=np.int64), np.full(len(conflictor), 2 * propositions)]
         )
         self._link_factor_index = (q_literal + conflictor_offset)[order].astype(np.int32)
-        self._link_weight = np.concatenate([gamma * successor.probability, -delta * conflictor.probability])[
-            order
-        ]
+        self._link_weight = np.concatenate(
+            [gamma * successor.probability, -delta * conflictor.probability]
+        )[order]
 
         declared = {resource.name for resource in network.resources}
         names: list[str] = [resource.name for resource in network.resources]
@@ -657,7 +576,9 @@ class Engine:
     @property
     def nbytes(self) -> int:
         """Bytes held by the compiled arrays and the state (the engine's memory for a network)."""
-        return sum(value.nbytes for value in vars(self).values() if isinstance(value, np.ndarray))
+        return sum(
+            value.nbytes for value in vars(self).values() if isinstance(value, np.ndarray)
+        )
 
     def reset(self) -> None:
         """Forget all activation and set every threshold back to theta."""
@@ -705,30 +626,14 @@ class Engine:
         h = np.zeros(modules, dtype=np.float64)
         ran = np.empty(modules, dtype=np.int64)
         steps, count = _tick_kernel(
-            values,
-            steps_allowed,
-            self._precondition,
-            self._relevance,
-            self._importance,
-            self._goal_module,
-            self._goal_goal,
-            self._goal_weight,
-            self._link_start,
-            self._link_source,
-            self._link_factor_index,
-            self._link_weight,
-            self._need_start,
-            self._need_resource,
-            self._need_units,
-            self._capacities,
-            self._goal_activation,
-            self._activation,
-            self._thresholds,
-            self._settings,
-            self._switches,
-            e,
-            h,
-            ran,
+            values, steps_allowed,
+            self._precondition, self._relevance, self._importance,
+            self._goal_module, self._goal_goal, self._goal_weight,
+            self._link_start, self._link_source, self._link_factor_index, self._link_weight,
+            self._need_start, self._need_resource, self._need_units, self._capacities,
+            self._goal_activation, self._activation, self._thresholds,
+            self._settings, self._switches,
+            e, h, ran,
         )
         if steps < 0:
             raise EngineError("truth values must be finite (NaN or inf given)")

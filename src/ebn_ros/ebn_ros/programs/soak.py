@@ -149,7 +149,9 @@ class _Run:
         self.sim_samples.append(rss_mib(self.sim.pid))
 
 
-def _start_loop(processes: NodeProcesses, network: Path, *, rate: float, seconds: float, nice: int) -> _Run:
+def _start_loop(
+    processes: NodeProcesses, network: Path, *, rate: float, seconds: float, nice: int
+) -> _Run:
     """Start executor and real-time sim (given ``nice`` with this process)."""
     executor = processes.start(
         "ebn_exec_node", "executor", "executor-soak", executor_params(network, status=True, rate=rate)
@@ -213,7 +215,9 @@ def run_soak(
     with LatencyProbe(int(processes.env["ROS_DOMAIN_ID"]), name="ebn_soak") as probe:
         try:
             run = _start_loop(processes, network, rate=rate, seconds=seconds, nice=nice)
-            processes.wait_for(probe.loop_is_up, timeout=START_TIMEOUT_S, what="start-up of sim and executor")
+            processes.wait_for(
+                probe.loop_is_up, timeout=START_TIMEOUT_S, what="start-up of sim and executor"
+            )
             time.sleep(WARM_UP_S)  # discovery, the first episodes, the engine's first ticks
             load_before = os.getloadavg()[0]
             meter = _start_stall_meter(1.0 / rate, seconds)
@@ -278,12 +282,9 @@ def print_result(result: SoakResult) -> None:
             f"{result.executor_rss_growth_mib:+.2f}",
             f"<= {TARGET_RSS_GROWTH_MIB:g} {mark(result.executor_rss_growth_mib <= TARGET_RSS_GROWTH_MIB)}",
         ),
-        (
-            "  executor RSS start / end / max (MiB)",
-            f"{result.executor_rss_start_mib:.1f} / {result.executor_rss_end_mib:.1f} / "
-            f"{result.executor_rss_max_mib:.1f}",
-            "",
-        ),
+        ("  executor RSS start / end / max (MiB)",
+         f"{result.executor_rss_start_mib:.1f} / {result.executor_rss_end_mib:.1f} / "
+         f"{result.executor_rss_max_mib:.1f}", ""),
         ("sim RSS growth (MiB)", f"{result.sim_rss_growth_mib:+.2f}", ""),
         ("executor CPU (% of one core)", f"{result.executor_cpu_percent:.1f}", ""),
         ("machine load (1 min) start / end", "{:.2f} / {:.2f}".format(*result.load_average), ""),
