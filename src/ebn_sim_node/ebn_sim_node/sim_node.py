@@ -11,12 +11,19 @@ Two ways to step (parameter ``stepping``):
   that answered the current step if it has arrived, else the latest command younger than
   ``command_timeout``, else nothing.
 
-Situations come from :mod:`ebn_core.worlds.scenarios` (``experiment``, ``split``, ``scenario_seed``,
-``episode_index`` .. + ``episodes``). /sim/episode announces each situation's start and end (with
-the outcome); the std_srvs/Trigger service ``/sim/next`` starts the next situation, or they follow
-each other with ``autostart``/``autoadvance``. ``results_file`` collects one JSON line per finished
-episode (situation, outcome, perceived percepts, commands, poses) for ``ebn demo`` and tests; when
-the last situation is done the sim logs the success rate with its Wilson interval
+Two worlds (parameter ``world``): the paper's 2D one (:class:`ebn_core.worlds.field.World`, the
+default) and the striker's MuJoCo field (:class:`ebn_core.worlds.striker.world.StrikerWorld`,
+experiments exp5-exp7), with the same topics and contract; the striker world adds /goal (the
+perceived goal centre, base_link) and /sim/ball_truth (the rolling ball's ground truth, odom), and
+its markers draw the field and both goals.
+
+Situations come from :mod:`ebn_core.worlds.scenarios` or :mod:`ebn_core.worlds.striker.scenarios`
+(``experiment``, ``split``, ``scenario_seed``, ``episode_index`` .. + ``episodes``). /sim/episode
+announces each situation's start and end (with the outcome); the std_srvs/Trigger service
+``/sim/next`` starts the next situation, or they follow each other with
+``autostart``/``autoadvance``. ``results_file`` collects one JSON line per finished episode
+(situation, outcome, perceived percepts, commands, poses) for ``ebn demo`` and tests; when the last
+situation is done the sim logs the success rate with its Wilson interval
 (:mod:`ebn_core.analysis.evaluation`; ``ebn evaluate`` writes it beside a network).
 
 For a person teaching (``hold_first_step``, real time): a situation waits at its first step until
@@ -32,6 +39,7 @@ import json
 import sys
 import time
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import IO, Any
 
@@ -46,11 +54,14 @@ from visualization_msgs.msg import MarkerArray
 
 from ebn_core.io.wire import (
     BALL_TOPIC,
+    BALL_TRUTH_TOPIC,
     CLOCK_TOPIC,
     CMD_VEL_TOPIC,
     EPISODE_TOPIC,
+    GOAL_TOPIC,
     MARKERS_TOPIC,
     OBSTACLES_TOPIC,
+    ODOM_FRAME,
     ODOM_TOPIC,
     episode_end_values,
     episode_start_ns,
@@ -59,7 +70,7 @@ from ebn_core.io.wire import (
 )
 from ebn_core.worlds.actions import IDLE, Command
 from ebn_core.worlds.demonstration import TIMEOUT, Situation
-from ebn_core.worlds.field import World, WorldError
+from ebn_core.worlds.field import World
 from ebn_core.worlds.scenarios import ScenarioError, situations
 from ebn_ros.conversions import command_from_cmd_vel, header_stamp_ns
 from ebn_ros.qos import episode_qos, reliable
@@ -77,21 +88,42 @@ from ebn_sim_node.conversions import (
     markers_message,
     obstacles_message,
     odometry_message,
+    striker_markers_message,
 )
 
 LOCKSTEP = "lockstep"
 REALTIME = "realtime"
 
+PAPER = "paper"
+STRIKER_WORLD = "striker"
+PAPER_EXPERIMENTS = ("exp1", "exp2", "exp3", "exp4")
+STRIKER_EXPERIMENTS = ("exp5", "exp6", "exp7")
+
 PARAMETERS = (
-    ParameterSpec("experiment", "exp1", "situation set", choices=("exp1", "exp2", "exp3", "exp4")),
+    ParameterSpec(
+        "world",
+        PAPER,
+        "the paper's 2D world, or the striker's MuJoCo field (PROTOCOL_STRIKER.md)",
+        choices=(PAPER, STRIKER_WORLD),
+    ),
+    ParameterSpec(
+        "experiment",
+        "exp1",
+        "situation set: exp1-exp4 (paper world), exp5-exp7 (striker world; it reads exp1 as exp5)",
+        choices=(*PAPER_EXPERIMENTS, *STRIKER_EXPERIMENTS),
+    ),
     ParameterSpec("split", "test", "which situations of the set", choices=("train", "test")),
     ParameterSpec(
         "scenario_seed", -1, "generator seed of the set (-1: the protocol's fixed seed)", minimum=-1
     ),
-    ParameterSpec("obstacles", 0, "exp3 only: 6, 8 or 10 obstacles (0: the default)", minimum=0),
+    ParameterSpec(
+        "obstacles", 0, "exp3: 6, 8 or 10 obstacles; exp6: 3 or 5 (0: the default, 10 and 5)", minimum=0
+    ),
     ParameterSpec("episode_index", 0, "index of the first situation to run", minimum=0),
     ParameterSpec("episodes", 0, "how many situations to run (0: to the end of the set)", minimum=0),
-    ParameterSpec("noise", 0.0, "perception noise ratio r (exp4 writes it into the situations)", minimum=0.0),
+    ParameterSpec(
+        "noise", 0.0, "perception noise ratio r (exp4 and exp7 write it into the situations)", minimum=0.0
+    ),
     ParameterSpec("noise_seed", 0, "seed of the perception noise (each episode starts from it)"),
     ParameterSpec(
         "resources", 1, "1: one action a step; 2: a turn and walk in one step", minimum=1, maximum=2
@@ -147,7 +179,7 @@ class SimNode(Node):
         self._configure(values)
         self.finished = False
         self.exit_status = 0
-        self.world: World | None = None
+        self.world: Any = None  # ebn_core's World or StrikerWorld (the same interface here)
         self.episode = -1  # ROS episode number of the running (or last) situation
         self._next_index = 0  # position in self.situations
         self._awaited: int | None = None  # lockstep: the stamp whose command we wait for
@@ -166,6 +198,9 @@ class SimNode(Node):
         self.ball_publisher = self.create_publisher(PointStamped, BALL_TOPIC, qos)
         self.obstacles_publisher = self.create_publisher(PoseArray, OBSTACLES_TOPIC, qos)
         self.markers_publisher = self.create_publisher(MarkerArray, MARKERS_TOPIC, qos)
+        if self.world_name == STRIKER_WORLD:
+            self.goal_publisher = self.create_publisher(PointStamped, GOAL_TOPIC, qos)
+            self.ball_truth_publisher = self.create_publisher(PointStamped, BALL_TRUTH_TOPIC, qos)
         # Latched, so a node that starts late still learns the running situation.
         self.episode_publisher = self.create_publisher(DiagnosticStatus, EPISODE_TOPIC, episode_qos(2))
         self.create_subscription(TwistStamped, CMD_VEL_TOPIC, self._on_cmd_vel, reliable(100))
@@ -178,8 +213,8 @@ class SimNode(Node):
         else:
             self.create_timer(1.0 / self.rate, self._on_realtime_tick)
         self.get_logger().info(
-            f"{len(self.situations)} situations of {self.experiment} {self.split}, {self.stepping}"
-            + (f" at {self.rate:g} Hz" if self.stepping == REALTIME else "")
+            f"{len(self.situations)} situations of {self.experiment} {self.split} ({self.world_name} world), "
+            f"{self.stepping}" + (f" at {self.rate:g} Hz" if self.stepping == REALTIME else "")
         )
 
     def _configure(self, values: dict[str, Any]) -> None:
@@ -195,19 +230,29 @@ class SimNode(Node):
         first, count = int(values["episode_index"]), int(values["episodes"])
         seed = int(values["scenario_seed"])
         obstacles = int(values["obstacles"])
-        try:
-            end = None if count == 0 else first + count
-            self.situations: list[Situation] = situations(
-                self.experiment,
-                self.split,
-                count=end,
-                seed=None if seed < 0 else seed,
-                obstacles=obstacles or None,
-                noise_ratio=self.noise if self.experiment == "exp4" else 0.0,
-                start=first,
+        self.world_name = str(values["world"])
+        end = None if count == 0 else first + count
+        if self.world_name == STRIKER_WORLD:
+            self.situations: list[Situation] = self._striker_situations(first, end, seed, obstacles)
+        elif self.experiment in STRIKER_EXPERIMENTS:
+            raise ParameterError(
+                f"parameter experiment: {self.experiment} is the striker world's; set world:=striker"
             )
-        except ScenarioError as error:
-            raise ParameterError(f"parameters experiment/split/scenario_seed/obstacles: {error}") from None
+        else:
+            try:
+                self.situations = situations(
+                    self.experiment,
+                    self.split,
+                    count=end,
+                    seed=None if seed < 0 else seed,
+                    obstacles=obstacles or None,
+                    noise_ratio=self.noise if self.experiment == "exp4" else 0.0,
+                    start=first,
+                )
+            except ScenarioError as error:
+                raise ParameterError(
+                    f"parameters experiment/split/scenario_seed/obstacles: {error}"
+                ) from None
         if not self.situations:
             raise ParameterError(f"parameters episode_index/episodes: no situation from index {first}")
         self.autostart = bool(values["autostart"])
@@ -219,6 +264,35 @@ class SimNode(Node):
         self.results_path = Path(values["results_file"]) if values["results_file"] else None
         self.hold_first_step = bool(values["hold_first_step"])
         apply_realtime_priority(self, int(values["realtime_priority"]))
+
+    def _striker_situations(self, first: int, end: int | None, seed: int, obstacles: int) -> list[Situation]:
+        """The striker world's set: exp5 (no obstacles), exp6 (3 or 5), exp7 (exp5's, noisy)."""
+        from ebn_core.worlds.striker.scenarios import StrikerScenarioError, striker_situations
+
+        if self.experiment == "exp1":  # the parameter's default: the striker's first experiment
+            self.experiment = "exp5"
+        if self.experiment in PAPER_EXPERIMENTS:
+            raise ParameterError(
+                f"parameter experiment: {self.experiment} is the paper world's; "
+                f"the striker world runs {', '.join(STRIKER_EXPERIMENTS)}"
+            )
+        count = 5 if self.experiment == "exp6" and obstacles == 0 else obstacles
+        if self.experiment != "exp6" and obstacles:
+            raise ParameterError(f"parameter obstacles: {self.experiment} has none (exp6 has 3 or 5)")
+        try:
+            found = striker_situations(
+                self.split,
+                count=end,
+                obstacles=count,
+                seed=None if seed < 0 else seed,
+                start=first,
+                experiment=self.experiment,
+            )
+        except StrikerScenarioError as error:
+            raise ParameterError(f"parameters experiment/split/obstacles: {error}") from None
+        if self.experiment == "exp7":
+            found = [replace(situation, noise_ratio=self.noise) for situation in found]
+        return found
 
     # -- situations -------------------------------------------------------------------------
 
@@ -242,15 +316,17 @@ class SimNode(Node):
         self._next_index += 1
         self.episode += 1
         try:
-            self.world = World(
+            self.world = self._world_class()(
                 situation,
                 noise_ratio=self.noise if self.noise > 0.0 else None,
                 noise_seed=self.noise_seed,
                 resources=self.resources,
             )
-        except WorldError as error:
+        except ValueError as error:  # WorldError, StrikerWorldError: a situation the world refuses
             raise ParameterError(f"situation {situation.name}: {error}") from None
         self._trajectory = {"percepts": [], "poses": [], "commands": []}
+        if self.world_name == STRIKER_WORLD:
+            self._trajectory["balls"] = []  # the ball's ground truth (mm), it rolls
         self._episode_started = time.monotonic()
         self.episode_publisher.publish(
             episode_message(
@@ -263,6 +339,13 @@ class SimNode(Node):
         self._publish_step()
         return f"started {situation.name}"
 
+    def _world_class(self) -> Any:
+        if self.world_name == STRIKER_WORLD:
+            from ebn_core.worlds.striker.world import StrikerWorld
+
+            return StrikerWorld
+        return World
+
     def _stamp(self) -> int:
         assert self.world is not None
         return step_stamp_ns(self.world.steps, episode_start_ns(self.episode))
@@ -271,16 +354,27 @@ class SimNode(Node):
         world = self.world
         assert world is not None
         stamp = self._stamp()
-        ball, obstacles = world.observe()
         odometry = world.odometry()
+        world_ball, world_obstacles = world.world_positions()
+        if self.world_name == STRIKER_WORLD:
+            ball, goal, obstacles = world.perceived_points()
+        else:
+            ball, obstacles = world.observe()
         self.clock_publisher.publish(clock_message(stamp))
+        if self.world_name == STRIKER_WORLD:
+            # the ball rolls: its ground truth comes before /odom, which the scripted teacher reads
+            self.ball_truth_publisher.publish(ball_message(world_ball, stamp, frame=ODOM_FRAME))
+            self.goal_publisher.publish(ball_message(goal, stamp))
         self.odom_publisher.publish(odometry_message(odometry, stamp))
         self.obstacles_publisher.publish(obstacles_message(obstacles, stamp))
         # /ball last: receivers treat a step as complete once they hold both percept messages.
         self.ball_publisher.publish(ball_message(ball, stamp))
         if self.publish_markers:
-            world_ball, world_obstacles = world.world_positions()
-            self.markers_publisher.publish(markers_message(odometry, world_ball, world_obstacles, stamp))
+            if self.world_name == STRIKER_WORLD:
+                markers = striker_markers_message(odometry, world_ball, world_obstacles, stamp)
+            else:
+                markers = markers_message(odometry, world_ball, world_obstacles, stamp)
+            self.markers_publisher.publish(markers)
         if not world.done:
             self._awaited = stamp
             self._sent_at = time.monotonic()
@@ -288,6 +382,8 @@ class SimNode(Node):
             pose = world.pose
             self._trajectory["percepts"].append(list(world.percept_values()))
             self._trajectory["poses"].append([pose.x, pose.y, pose.heading])
+            if self.world_name == STRIKER_WORLD:
+                self._trajectory["balls"].append(list(world.ball))
 
     def _apply(self, command: Command) -> None:
         world = self.world
@@ -332,6 +428,7 @@ class SimNode(Node):
                 "steps": world.steps,
                 "resources": self.resources,
                 "noise_seed": self.noise_seed,
+                "world": self.world_name,
                 "seconds": time.monotonic() - self._episode_started,  # wall time, for benchmarks
                 **self._trajectory,
             }

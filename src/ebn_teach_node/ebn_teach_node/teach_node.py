@@ -9,7 +9,8 @@ exactly one command carrying that stamp (zero while the deadman is released): in
 answers, a gamepad driver with the time of day), in ``realtime`` at once from the latest /joy.
 
 Recording (``record``): raw CDR subscriptions of /sim/episode, /odom, /ball, /obstacles and
-/cmd_vel feed :class:`~ebn_teach_node.recorder.DemonstrationRecorder`, which writes one zstd MCAP
+/cmd_vel (and the striker world's /goal and /sim/ball_truth, where a sim publishes them) feed
+:class:`~ebn_teach_node.recorder.DemonstrationRecorder`, which writes one zstd MCAP
 rosbag2 bag per demonstration under ``bag_dir/<skill>/`` (fresh names, never overwriting).
 
 Teaching session (``session``, for a person; :mod:`ebn_core.teaching.session` is its state
@@ -37,6 +38,7 @@ led to and the steps the person drove (custom_data ``metadata.kind: correction``
 
 from __future__ import annotations
 
+import functools
 import sys
 import time
 from collections.abc import Sequence
@@ -61,6 +63,7 @@ from ebn_core.io.wire import (
     JOY_TOPIC,
     OBSTACLES_TOPIC,
     ODOM_TOPIC,
+    OPTIONAL_RECORDED_TOPICS,
     STEP_PERIOD_NS,
     TopicsError,
     command_from_twist,
@@ -253,6 +256,10 @@ class TeachNode(Node):
             )
             self.create_subscription(PointStamped, BALL_TOPIC, self._on_ball_raw, qos, raw=True)
             self.create_subscription(PoseArray, OBSTACLES_TOPIC, self._on_obstacles_raw, qos, raw=True)
+            for topic in OPTIONAL_RECORDED_TOPICS:  # the striker world's /goal and ball ground truth
+                self.create_subscription(
+                    PointStamped, topic, functools.partial(self._record_raw, topic), qos, raw=True
+                )
             self.create_timer(0.1, self.recorder.poll)
         else:
             self.create_subscription(PointStamped, BALL_TOPIC, self._on_ball, qos)
@@ -268,6 +275,9 @@ class TeachNode(Node):
     def _record(self, topic: str, raw: bytes) -> None:
         assert self.recorder is not None
         self.recorder.message(topic, raw)
+
+    def _record_raw(self, topic: str, raw: object) -> None:
+        self._record(topic, cast(bytes, raw))
 
     def _on_episode_raw(self, raw: bytes) -> None:
         assert self.recorder is not None

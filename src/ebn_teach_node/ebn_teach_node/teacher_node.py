@@ -1,5 +1,10 @@
 """The scripted teacher as a ROS node: it watches the robot and moves a virtual gamepad.
 
+Both worlds' teachers: a situation of the striker world (skill striker, striker_avoid or
+striker_both) is taught by :class:`ebn_core.worlds.striker.teacher.StrikerTeacher`, from /odom
+and the rolling ball's ground truth (/sim/ball_truth, the same stamp) by
+:func:`ebn_core.worlds.striker.percepts.percepts_from_ground_truth`.
+
 From /sim/episode (the situation: where ball and obstacles are) and /odom (the exact pose) it
 computes the exact percepts exactly as the world does, asks :class:`ebn_core.worlds.teacher.Teacher` for
 the step's command and publishes /joy as a gamepad would (enable button held, stick pushed), with
@@ -15,15 +20,18 @@ import sys
 from collections.abc import Sequence
 
 from diagnostic_msgs.msg import DiagnosticStatus
+from geometry_msgs.msg import PointStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import Joy
 
 from ebn_core.io.wire import (
+    BALL_TRUTH_TOPIC,
     EPISODE_START,
     EPISODE_TOPIC,
     JOY_TOPIC,
     ODOM_TOPIC,
+    STEP_PERIOD_NS,
     TopicsError,
     episode_of_stamp,
     episode_start_ns,
@@ -31,6 +39,9 @@ from ebn_core.io.wire import (
 )
 from ebn_core.worlds.demonstration import Situation
 from ebn_core.worlds.percepts import percepts_from_positions
+from ebn_core.worlds.striker.percepts import percepts_from_ground_truth
+from ebn_core.worlds.striker.protocol import STRIKER, STRIKER_SKILLS
+from ebn_core.worlds.striker.teacher import StrikerTeacher
 from ebn_core.worlds.teacher import Teacher, teacher_seed
 from ebn_ros.conversions import episode_number, key_values, stamp_ns
 from ebn_ros.qos import TEACH_DEPTH, episode_qos, reliable
@@ -82,7 +93,9 @@ class TeacherNode(Node):
         if self.start_button == self.layout.enable_button:
             raise ParameterError("parameter start_button: must differ from enable_button")
         self._situations: dict[int, Situation] = {}
-        self._teacher: Teacher | None = None
+        self._teacher: Teacher | StrikerTeacher | None = None
+        self._ball_truths: dict[int, tuple[float, float]] = {}  # striker: stamp -> ball (odom, m)
+        self._odom_waiting: dict[int, Odometry] = {}  # striker: /odom before its ball truth
         self._teacher_episode: int | None = None
         self._waiting: list[Odometry] = []
         self._last: tuple[int, Joy] | None = None
@@ -92,6 +105,7 @@ class TeacherNode(Node):
         self.joy_publisher = self.create_publisher(Joy, JOY_TOPIC, qos)
         self.create_subscription(DiagnosticStatus, EPISODE_TOPIC, self._on_episode, latched)
         self.create_subscription(Odometry, ODOM_TOPIC, self._on_odom, qos)
+        self.create_subscription(PointStamped, BALL_TRUTH_TOPIC, self._on_ball_truth, qos)
         self.get_logger().info(f"scripted teacher, seed {self.seed}, {self.resources} resource(s)")
 
     def _on_episode(self, message: DiagnosticStatus) -> None:
@@ -122,16 +136,33 @@ class TeacherNode(Node):
             self._waiting.append(message)  # its situation's start has not arrived yet
             del self._waiting[:-20]
             return
-        if self._teacher_episode != episode or self._teacher is None:
-            self._teacher = Teacher(
-                seed=teacher_seed(self.seed, situation.index), skill=situation.skill, resources=self.resources
-            )
-            self._teacher.reset(situation)
-            self._teacher_episode = episode
+        striker = situation.skill in STRIKER_SKILLS
         pose = message.pose.pose
         odometry = (pose.position.x, pose.position.y, pose.orientation.z, pose.orientation.w)
-        ball, obstacles = exact_positions(situation, odometry)
-        command = self._teacher(percepts_from_positions(ball, obstacles))
+        if striker and stamp not in self._ball_truths:
+            self._odom_waiting[stamp] = message  # the ball rolls: wait for its ground truth
+            return
+        if self._teacher_episode != episode or self._teacher is None:
+            seed = teacher_seed(self.seed, situation.index)
+            if striker:
+                self._teacher = StrikerTeacher(seed=seed, skill=situation.skill, resources=self.resources)
+            else:
+                self._teacher = Teacher(seed=seed, skill=situation.skill, resources=self.resources)
+            self._teacher.reset(situation)
+            self._teacher_episode = episode
+        if striker:
+            with_obstacles = bool(situation.obstacles) or situation.skill != STRIKER
+            percepts, robot = percepts_from_ground_truth(
+                odometry,
+                self._ball_truths.pop(stamp),
+                [(x / 1000.0, y / 1000.0) for x, y in situation.obstacles],
+                with_obstacles=with_obstacles,
+            )
+            assert isinstance(self._teacher, StrikerTeacher)
+            command = self._teacher(percepts, pose=robot)
+        else:
+            ball, obstacles = exact_positions(situation, odometry)
+            command = self._teacher(percepts_from_positions(ball, obstacles))
         axes, buttons = command_to_joy(command, self.layout)
         if self.start_button >= 0:
             buttons += [0] * (self.start_button + 1 - len(buttons))
@@ -140,6 +171,17 @@ class TeacherNode(Node):
         joy.header.frame_id = "teacher"  # the teach node tells /joy publishers apart by it
         self.joy_publisher.publish(joy)
         self._last = (stamp, joy)
+
+    def _on_ball_truth(self, message: PointStamped) -> None:
+        stamp = stamp_ns(message.header.stamp)
+        self._ball_truths[stamp] = (float(message.point.x), float(message.point.y))
+        for old in [s for s in self._ball_truths if s < stamp - 10 * STEP_PERIOD_NS]:
+            del self._ball_truths[old]  # steps long answered (or of an episode that is over)
+        waiting = self._odom_waiting.pop(stamp, None)
+        for old in [s for s in self._odom_waiting if s < stamp]:
+            del self._odom_waiting[old]
+        if waiting is not None:
+            self._on_odom(waiting)
 
     def close(self) -> None:
         """Nothing to close: the teacher writes no files."""

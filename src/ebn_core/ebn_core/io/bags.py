@@ -29,7 +29,7 @@ import hashlib
 import math
 import shutil
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cache
 from pathlib import Path
 from types import TracebackType
@@ -41,6 +41,7 @@ from ebn_core.io import cdr
 from ebn_core.io.mcap_records import McapContents, McapError, read_mcap
 from ebn_core.io.wire import (
     BALL_TOPIC,
+    BALL_TRUTH_TOPIC,
     BASE_FRAME,
     CMD_VEL_TOPIC,
     DIAGNOSTIC_OK,
@@ -52,6 +53,7 @@ from ebn_core.io.wire import (
     OBSTACLES_TOPIC,
     ODOM_FRAME,
     ODOM_TOPIC,
+    OPTIONAL_RECORDED_TOPICS,
     RECORDED_TOPICS,
     TopicsError,
     command_from_twist,
@@ -233,7 +235,12 @@ class DemonstrationBagWriter:
         """Write a message already serialized as CDR (as an rclpy ``raw=True`` subscription gives it)."""
         connection = self._connections.get(topic)
         if connection is None:
-            raise BagError(f"{self.path}: topic {topic} is not part of a demonstration bag")
+            msgtype = OPTIONAL_RECORDED_TOPICS.get(topic)
+            if msgtype is None:
+                raise BagError(f"{self.path}: topic {topic} is not part of a demonstration bag")
+            connection = self._connections[topic] = self._writer.add_connection(
+                topic, msgtype, msgdef=_definition(msgtype)[0], rihs01=_definition(msgtype)[1]
+            )
         data = bytes(cdr_bytes)
         self._writer.write(connection, int(stamp_ns), data)
         self._digests.append(_message_digest(topic, int(stamp_ns), data))
@@ -617,12 +624,16 @@ def demonstration_from_messages(bag: BagMessages) -> Demonstration:
     obstacle_sets: dict[int, tuple[Point, ...]] = {}
     odometry: dict[int, tuple[float, float, float, float]] = {}
     twists: dict[int, tuple[float, float]] = {}
+    truths: dict[int, Point] = {}
     topic = ""
     try:
         for topic, _log_time, data in bag.messages:
             if topic == BALL_TOPIC:
                 stamp, x, y = cdr.point_stamped(data)
                 balls[stamp] = (x, y)
+            elif topic == BALL_TRUTH_TOPIC:  # the striker world's rolling ball (odom, metres)
+                stamp, x, y = cdr.point_stamped(data)
+                truths[stamp] = (x * 1000.0, y * 1000.0)
             elif topic == ODOM_TOPIC:
                 stamp, pose = cdr.odometry(data)
                 odometry[stamp] = pose
@@ -642,9 +653,16 @@ def demonstration_from_messages(bag: BagMessages) -> Demonstration:
                     episode_end = values
     except cdr.CdrError as error:
         raise BagError(f"{path}: unreadable bag (a {topic} message: {error})") from None
-    return _assemble(
+    demonstration = _assemble(
         path, bag.custom_data, episode_start, episode_end, balls, obstacle_sets, odometry, twists
     )
+    if truths:
+        stamps = sorted(set(balls) | set(obstacle_sets) | set(odometry))
+        missing = [stamp for stamp in stamps if stamp not in truths]
+        if missing:
+            raise BagError(f"{path}: step at stamp {missing[0]} ns has no {BALL_TRUTH_TOPIC} message")
+        demonstration = replace(demonstration, balls=np.array([truths[s] for s in stamps], dtype=np.float64))
+    return demonstration
 
 
 def _assemble(

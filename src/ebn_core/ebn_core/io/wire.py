@@ -15,6 +15,9 @@ converted here and nowhere else.
   the stamp of the percepts the command answers.
 - ``/sim/episode`` (DiagnosticStatus): key-values describing the situation at its start and the
   outcome at its end (:func:`episode_start_values`, :func:`episode_end_values`).
+- the striker world (MuJoCo) adds ``/goal`` (PointStamped, ``base_link``: the perceived centre of
+  the attacked goal, 0.25 m behind its mouth) and ``/sim/ball_truth`` (PointStamped, ``odom``: the
+  ball's ground-truth centre; the ball rolls), recorded in a demonstration's bag when present.
 
 All messages of one step carry the step's stamp (sim time, :func:`step_stamp_ns`).
 """
@@ -28,6 +31,7 @@ from typing import Final
 from ebn_core.worlds.actions import Command
 from ebn_core.worlds.demonstration import OUTCOMES, SKILLS, Pose, Situation
 from ebn_core.worlds.protocol import STEP_PERIOD_S, TURN_STEP_DEG, WALK_STEP_MM
+from ebn_core.worlds.striker.protocol import STRIKER_SKILLS
 
 BALL_TOPIC: Final = "/ball"
 OBSTACLES_TOPIC: Final = "/obstacles"
@@ -38,6 +42,8 @@ MARKERS_TOPIC: Final = "/sim/markers"
 JOY_TOPIC: Final = "/joy"
 STATUS_TOPIC: Final = "/ebn/status"
 CLOCK_TOPIC: Final = "/clock"
+GOAL_TOPIC: Final = "/goal"  # the striker world's goal centre (base_link)
+BALL_TRUTH_TOPIC: Final = "/sim/ball_truth"  # the striker world's ball ground truth (odom)
 
 POINT_STAMPED_TYPE: Final = "geometry_msgs/msg/PointStamped"
 POSE_ARRAY_TYPE: Final = "geometry_msgs/msg/PoseArray"
@@ -60,6 +66,12 @@ RECORDED_TOPICS: Final = {
     BALL_TOPIC: POINT_STAMPED_TYPE,
     OBSTACLES_TOPIC: POSE_ARRAY_TYPE,
     CMD_VEL_TOPIC: TWIST_STAMPED_TYPE,
+}
+# Recorded beside them where a world publishes them (the striker's): a bag gets their connections
+# with their first message, so a paper world's bag is unchanged.
+OPTIONAL_RECORDED_TOPICS: Final = {
+    GOAL_TOPIC: POINT_STAMPED_TYPE,
+    BALL_TRUTH_TOPIC: POINT_STAMPED_TYPE,
 }
 
 # Sim time: one step lasts STEP_PERIOD_S; an offline episode starts at 1 s (a zero stamp often
@@ -218,8 +230,10 @@ def situation_from_values(values: Mapping[str, str] | Iterable[tuple[str, str]])
             except ValueError:
                 raise TopicsError(f"episode key 'obstacles_mm' has a malformed entry {item!r}") from None
     skill = _get(kv, "skill")
-    if skill not in SKILLS:
-        raise TopicsError(f"episode key 'skill' is {skill!r}, expected one of {', '.join(SKILLS)}")
+    if skill not in SKILLS and skill not in STRIKER_SKILLS:
+        raise TopicsError(
+            f"episode key 'skill' is {skill!r}, expected one of {', '.join((*SKILLS, *STRIKER_SKILLS))}"
+        )
     return Situation(
         experiment=_get(kv, "experiment"),
         split=_get(kv, "split"),

@@ -22,6 +22,7 @@ from typing import Final
 
 from ebn_core.worlds.percepts import Point, bearing_degrees, wrap_degrees
 from ebn_core.worlds.striker.protocol import (
+    GOAL_CENTRE_M,
     NO_OBSTACLE_BEARING_DEG,
     NO_OBSTACLE_DISTANCE_MM,
     NOISE_BEARING_SCALE_DEG,
@@ -104,9 +105,44 @@ def striker_percepts(
     return (ball_d, ball_b, goal_d, goal_b, gap, gap_bearing)
 
 
+def percepts_from_ground_truth(
+    odometry: tuple[float, float, float, float],
+    ball: Point,
+    obstacles: Sequence[Point],
+    *,
+    with_obstacles: bool,
+) -> tuple[tuple[float, ...], tuple[float, float, float]]:
+    """The exact percepts and the pose (mm, mm, deg) from ground truth as the sim node sends it.
+
+    Args:
+        odometry: /odom's (x m, y m, yaw quaternion z, w).
+        ball: /sim/ball_truth's centre (odom frame, metres).
+        obstacles: The obstacles' centres (odom frame, metres; they stand still).
+        with_obstacles: Whether the percepts include the obstacle's.
+
+    The arithmetic is the world's (:class:`~ebn_core.worlds.striker.world.StrikerWorld`), from the
+    yaw the quaternion gives back (``2 atan2(z, w)``: the world's own yaw, or one a few 1e-16 rad
+    from it), so the scripted teacher over ROS decides as it does in one process.
+    """
+    x, y, z, w = odometry
+    yaw = 2.0 * math.atan2(z, w)
+    cos, sin = math.cos(yaw), math.sin(yaw)
+
+    def local(px: float, py: float) -> Point:
+        dx, dy = px - x, py - y
+        return (cos * dx + sin * dy, cos * dy - sin * dx)
+
+    goal = local(*GOAL_CENTRE_M)
+    values = striker_percepts(
+        local(*ball), goal, [local(ox, oy) for ox, oy in obstacles], with_obstacles=with_obstacles
+    )
+    return values, (x * _MM, y * _MM, wrap_degrees(math.degrees(yaw)))
+
+
 __all__ = [
     "OBSTACLE_PERCEPTS",
     "noise_draw_count",
     "percept_names",
+    "percepts_from_ground_truth",
     "striker_percepts",
 ]

@@ -61,6 +61,10 @@ _CLEARANCE_MM: Final = OBSTACLE_CLEARANCE_M * _MM
 _CONTACT_SCAN_GAP_MM: Final = 10.0
 
 
+def _point(distance_mm: float, bearing_rad: float) -> tuple[float, float]:
+    return (distance_mm / _MM * math.cos(bearing_rad), distance_mm / _MM * math.sin(bearing_rad))
+
+
 class StrikerWorldError(ValueError):
     """A situation or command the striker world cannot run (the message says which and why)."""
 
@@ -318,6 +322,7 @@ class StrikerWorld:
         self._ball_mm = (bx * _MM, by * _MM)
         self._pose = (x * _MM, y * _MM, wrap_degrees(math.degrees(yaw)))
         cos, sin = math.cos(yaw), math.sin(yaw)
+        self._rotation = (cos, sin)
         dx, dy = bx - x, by - y
         lbx, lby = cos * dx + sin * dy, cos * dy - sin * dx
         dx, dy = _GOAL_X - x, _GOAL_Y - y
@@ -353,6 +358,7 @@ class StrikerWorld:
                 for ox, oy in self._obstacles
             ]
             normals = self._rng.standard_normal(noise_draw_count(len(obstacles))).tolist()
+            self._normals = normals
             self._perceived = striker_percepts(
                 (lbx, lby),
                 (lgx, lgy),
@@ -380,6 +386,54 @@ class StrikerWorld:
         # off the heading or its gap exceeds 1.0 m (exact percepts).
         gap, bearing = self._exact[4], self._exact[5]
         return abs(bearing) > AVOID_DONE_BEARING_DEG or gap > AVOID_DONE_GAP_M * _MM
+
+    # ----- what the simulator node publishes (metres; base_link unless said otherwise)
+    def _local(self, px: float, py: float) -> tuple[float, float]:
+        x, y, _ = self._robot
+        cos, sin = self._rotation
+        dx, dy = px - x, py - y
+        return (cos * dx + sin * dy, cos * dy - sin * dx)
+
+    def perceived_points(
+        self,
+    ) -> tuple[tuple[float, float], tuple[float, float], tuple[tuple[float, float], ...]]:
+        """What the robot perceives as points in base_link: (ball, goal centre, obstacles).
+
+        Without noise these are the exact positions the percepts come from (so a reader that takes
+        distance and bearing of them gets the percepts bit for bit); with noise each is the point
+        at its perceived distance and bearing (an obstacle's distance is its gap plus 0.30 m).
+        """
+        ball, goal = self._local(*self._ball), self._local(*GOAL_CENTRE_M)
+        obstacles = tuple(self._local(ox, oy) for ox, oy in self._obstacles)
+        if self._rng is None:
+            return ball, goal, obstacles
+        values = self._perceived
+        normals = self._normals
+        noisy = []
+        for k, (ox, oy) in enumerate(obstacles):
+            gap = max(
+                0.0,
+                (math.hypot(ox, oy) * _MM - _CLEARANCE_MM) * (1.0 + self.noise_ratio * normals[4 + 2 * k]),
+            )
+            bearing = math.radians(
+                math.degrees(math.atan2(oy, ox)) + self.noise_ratio * 90.0 * normals[5 + 2 * k]
+            )
+            noisy.append(_point(gap + _CLEARANCE_MM, bearing))
+        return (
+            _point(values[0], math.radians(values[1])),
+            _point(values[2], math.radians(values[3])),
+            tuple(noisy),
+        )
+
+    def odometry(self) -> tuple[float, float, float, float]:
+        """The ground-truth pose in /odom's terms: (x m, y m, yaw quaternion z, w with w >= 0)."""
+        x, y, yaw = self._robot
+        z, w = math.sin(yaw / 2.0), math.cos(yaw / 2.0)
+        return (x, y, -z, -w) if w < 0.0 else (x, y, z, w)
+
+    def world_positions(self) -> tuple[tuple[float, float], tuple[tuple[float, float], ...]]:
+        """The ball's and the obstacles' centres in the odom frame (metres; ground truth)."""
+        return self._ball, self._obstacles
 
     def obstacle_gaps(self) -> list[float]:
         """Each obstacle's exact gap to the robot (metres; for tests and the avoidance skill)."""

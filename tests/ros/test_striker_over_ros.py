@@ -1,0 +1,83 @@
+"""The striker world over ROS: sim (world:=striker) + the striker's scripted teacher + teach node."""
+
+from __future__ import annotations
+
+import json
+import signal
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ebn_core.skills.bag_source import skill_demonstration_reader
+from ebn_core.skills.skill_file import load_skill
+from ebn_core.worlds.striker.episode import record_striker_demonstrations
+from ebn_testing.ros import Nodes, require_workspace, wait_until
+
+pytestmark = [pytest.mark.timeout(150)]
+
+
+@pytest.mark.ros
+def test_striker_demonstrations_over_ros_are_the_in_process_ones_and_learnable_with_the_skill_file(
+    nodes: Nodes,
+    tmp_path: Path,
+) -> None:
+    require_workspace()
+    seed, count = 2, 2
+    bags, results = tmp_path / "bags", tmp_path / "results.jsonl"
+    teach = nodes.start(
+        "ebn_teach_node", "teach", params={"bag_dir": str(bags), "teacher_seed": seed}, label="teach"
+    )
+    nodes.start("ebn_teach_node", "teacher", params={"seed": seed}, label="teacher")
+    simulator = nodes.start(
+        "ebn_sim_node",
+        "sim",
+        params={
+            "world": "striker",
+            "experiment": "exp5",
+            "split": "train",
+            "episodes": count,
+            "exit_when_done": True,
+            "results_file": str(results),
+        },
+        label="sim",
+    )
+    assert simulator.wait(timeout=120) == 0, simulator.output()
+    folder = bags / "striker"
+    assert wait_until(lambda: len(list(folder.glob("*/metadata.yaml"))) == count, 10), teach.output()
+    teach.send(signal.SIGINT)
+    assert teach.wait(timeout=5) == 0
+
+    expected = record_striker_demonstrations(count, seed)
+    # the sim's own record: the same commands, outcome and ball track as in one process
+    lines = [json.loads(line) for line in results.read_text().splitlines()]
+    for line, reference in zip(lines, expected, strict=True):
+        assert line["world"] == "striker" and line["outcome"] == reference.outcome
+        assert line["commands"] == [c.label for c in reference.commands]
+        assert np.array_equal(np.array(line["balls"]), reference.balls)
+        assert np.array_equal(np.array(line["percepts"]), reference.percepts)
+    # the bags, read through the shipped striker skill file (its /ball and /goal, the derived angle)
+    read = skill_demonstration_reader(load_skill("striker"))
+    for bag, reference in zip(sorted(folder.iterdir()), expected, strict=True):
+        recorded = read(bag)
+        assert recorded.commands == reference.commands and recorded.outcome == reference.outcome
+        assert recorded.percept_names[:4] == reference.percept_names
+        assert np.array_equal(recorded.percepts[:, :4], reference.percepts)  # bit for bit
+        assert recorded.balls is not None and np.array_equal(recorded.balls, reference.balls)
+        assert np.allclose(recorded.poses, reference.poses, rtol=0.0, atol=1e-9)  # /odom's quaternion
+
+
+@pytest.mark.ros
+def test_a_set_of_the_other_world_is_one_line_and_status_2(nodes: Nodes) -> None:
+    require_workspace()
+    cases = [
+        ({"experiment": "exp5"}, "exp5 is the striker world's; set world:=striker"),
+        ({"world": "striker", "experiment": "exp3"}, "exp3 is the paper world's"),
+        ({"world": "striker", "experiment": "exp5", "obstacles": 3}, "exp5 has none"),
+        ({"world": "striker", "experiment": "exp6", "obstacles": 4}, "obstacle count 4"),
+    ]
+    started = [nodes.start("ebn_sim_node", "sim", params=params) for params, _ in cases]
+    for node, (params, words) in zip(started, cases, strict=True):
+        assert node.wait(timeout=60) == 2, (params, node.output())
+        (line,) = node.stderr().strip().splitlines()
+        assert line.startswith("sim: parameter") and words in line, line
