@@ -587,6 +587,10 @@ class Engine:
         self._activation = np.zeros(modules, dtype=np.float64)
         self._thresholds = np.full(len(self._resource_names), float(self.parameters.theta), dtype=np.float64)
 
+    def state_bytes(self) -> bytes:
+        """Everything a tick reads besides the truth values: A_k[g], a_k and the thresholds."""
+        return self._goal_activation.tobytes() + self._activation.tobytes() + self._thresholds.tobytes()
+
     @property
     def module_names(self) -> tuple[str, ...]:
         """Module names in network order (the indices of :attr:`Tick.ran`)."""

@@ -65,6 +65,11 @@ class NetworkPolicy:
         self.last_tick = tick
         return command_of(self.network, tick)
 
+    def settled_state(self) -> bytes:
+        """The engine's state (activations and thresholds) as bytes: with the same truth values,
+        the same state gives the same tick and leaves the same state."""
+        return self.engine.state_bytes()
+
     def actions(self) -> tuple[str, ...]:
         """The action names of the last tick (a skill's actions; () before the first)."""
         return () if self.last_tick is None else actions_of(self.network, self.last_tick)

@@ -155,6 +155,11 @@ class TimedPolicy:
         if reset is not None:
             reset(situation)
 
+    def settled_state(self) -> bytes | None:
+        """The wrapped policy's state (see ``run_striker_episode``'s ``stop_when_settled``)."""
+        state = getattr(self.policy, "settled_state", None)
+        return state() if state is not None else None
+
     def __call__(self, percepts: np.ndarray, **context: Any) -> Any:
         start = time.perf_counter_ns()
         command = self.policy(percepts, **context)

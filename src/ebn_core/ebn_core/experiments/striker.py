@@ -104,11 +104,23 @@ class Columns:
 
 
 class ByName:
-    """A learned policy fed the columns it was learned on."""
+    """A learned policy fed the columns it was learned on.
 
-    def __init__(self, policy: Any, columns: Columns) -> None:
+    ``stateless``: the policy is a pure function of its percepts (a tree, kNN, an MLP), so its
+    settled state is empty; otherwise it is the policy's own ``settled_state()`` (or none).
+    """
+
+    def __init__(self, policy: Any, columns: Columns, *, stateless: bool = False) -> None:
         self.policy = policy
         self.columns = columns
+        self.stateless = stateless
+
+    def settled_state(self) -> bytes | None:
+        """What decides the policy's next command besides its percepts (b"" for none; None: unknown)."""
+        if self.stateless:
+            return b""
+        state = getattr(self.policy, "settled_state", None)
+        return state() if state is not None else None
 
     def reset(self, situation: Situation | None = None) -> None:
         reset = getattr(self.policy, "reset", None)
@@ -214,9 +226,8 @@ def build_behaviour(job: Job, settings: Settings, world_names: Sequence[str]) ->
         ]
         start = time.perf_counter()
         policy = fit_knn(training) if spec.kind == "knn" else fit_mlp(training, seed=job.training_seed)
-        return Behaviour(
-            same_policy(ByName(policy, columns)), info={"learn_time_s": time.perf_counter() - start}
-        )
+        elapsed = time.perf_counter() - start
+        return Behaviour(same_policy(ByName(policy, columns, stateless=True)), info={"learn_time_s": elapsed})
     if spec.kind == "combined":
         return _combined(job, world_names)
     method = "trivial" if spec.kind == "trivial" else "tree"
@@ -228,7 +239,7 @@ def build_behaviour(job: Job, settings: Settings, world_names: Sequence[str]) ->
         from ebn_core.learning.tree import TreePolicy
 
         info = {"learn_time_s": elapsed, "modules": float(len(result.network.modules))}
-        return Behaviour(same_policy(ByName(TreePolicy(result.tree), columns)), 1, info)
+        return Behaviour(same_policy(ByName(TreePolicy(result.tree), columns, stateless=True)), 1, info)
     info = {**network_info(result.network), "learn_time_s": elapsed}
     return Behaviour(same_policy(ByName(NetworkPolicy(result.network), columns)), spec.resources, info)
 
@@ -276,4 +287,6 @@ def run_striker_job(job: Job, settings: Settings) -> JobResult:
         behaviour = build_behaviour(job, settings, percept_names(obstacles > 0))
         situations = test_situations(job.experiment, job.training_size, settings, obstacles)
         trials.append(TestSet(label, noise_ratio, situations, behaviour))
-    return evaluate(job, trials, partial(run_striker_episode, teacher_sees_noise=True))
+    # a settled episode (nothing moves, the policy's state is fixed) is completed without running it
+    episode = partial(run_striker_episode, teacher_sees_noise=True, stop_when_settled=True)
+    return evaluate(job, trials, episode)

@@ -36,6 +36,7 @@ def run_striker_episode(
     record_exact: bool = False,
     teacher_sees_noise: bool = False,
     with_obstacle_percepts: bool | None = None,
+    stop_when_settled: bool = False,
 ) -> Demonstration:
     """Run ``policy`` on a striker ``situation`` until its outcome.
 
@@ -49,6 +50,12 @@ def run_striker_episode(
         teacher_sees_noise: Give even an exact-percept policy the perceived percepts (exp. 7's
             teacher "following its rules on noisy percepts").
         with_obstacle_percepts: Passed to the world (default: when the situation has obstacles).
+        stop_when_settled: End the episode as soon as its remainder is known to repeat the last
+            step: the world :meth:`~StrikerWorld.at_rest` at the same positions as one step
+            before, the same percepts and command, and the policy's ``settled_state()`` (a
+            policy without one never settles) unchanged by its last call. The record is then
+            completed with copies of that step up to the step limit (a timeout), exactly as the
+            full run would have written it; only the policy is called fewer times.
 
     Returns:
         The episode; an ``invalid`` one carries ``metadata["invalid"]`` naming the step.
@@ -71,6 +78,9 @@ def run_striker_episode(
     ball_rows: list[tuple[float, float]] = []
     commands: list[Command] = []
     step = world.step
+    settled_state = getattr(policy, "settled_state", None) if stop_when_settled else None
+    last_rest: tuple[float, ...] | None = None
+    last_key: bytes | None = None
     # One step of the loop is a few attribute reads and appends beside MuJoCo's 20 physics steps:
     # the record's rows stay tuples until the end (one np.array each), the pose a plain tuple.
     while True:
@@ -87,6 +97,20 @@ def run_striker_episode(
         command = policy(values, pose=pose) if give_pose else policy(values)
         commands.append(command)
         step(command)
+        if settled_state is not None and not world.done:
+            rest, key = world.at_rest(), settled_state()
+            if (
+                rest is not None
+                and key is not None
+                and rest == last_rest
+                and key == last_key
+                and len(commands) > 1
+                and command == commands[-2]
+                and world.percept_values() == percept_rows[-1]
+            ):
+                _repeat_to_the_limit(world, percept_rows, pose_rows, ball_rows, commands, record_exact)
+                break
+            last_rest, last_key = rest, key
     assert world.outcome is not None
     metadata = {"invalid": world.invalid_reason} if world.invalid_reason else {}
     if world.clamped_commands:
@@ -104,6 +128,25 @@ def run_striker_episode(
         percept_names=world.percept_names,
         balls=np.array(ball_rows, dtype=np.float64),
     )
+
+
+def _repeat_to_the_limit(
+    world: StrikerWorld,
+    percept_rows: list[tuple[float, ...]],
+    pose_rows: list[tuple[float, float, float]],
+    ball_rows: list[tuple[float, float]],
+    commands: list[Command],
+    record_exact: bool,
+) -> None:
+    """Complete a settled episode's record as the full run would: the current step's rows up to
+    the step limit, the last command repeated, the outcome a timeout."""
+    remaining = world.situation.step_limit - world.steps
+    percepts = world.exact_percept_values() if record_exact else world.percept_values()
+    percept_rows.extend([percepts] * (remaining + 1))
+    pose_rows.extend([world.pose_values] * (remaining + 1))
+    ball_rows.extend([world.ball] * (remaining + 1))
+    commands.extend([commands[-1]] * remaining)
+    world.end_as_timeout()
 
 
 def _policy_seed(policy: Any, default: int) -> int:

@@ -276,6 +276,38 @@ class StrikerWorld:
         self._update()
         return self._outcome
 
+    def at_rest(self) -> tuple[float, ...] | None:
+        """The robot's and the ball's planar positions (raw, metres and radians) while nothing can
+        move them any more without a command; None otherwise.
+
+        "Nothing can": the percepts are noise-free, the last command was zero, the ball's
+        horizontal and angular velocities are exactly 0 and it touches nothing but the floor, and
+        the robot touches nothing. Then no force moves the ball sideways, and the robot's
+        remaining velocity only decays (its servos, commanded 0, are pure damping): a position
+        that did not change over one step cannot change later. The episode runner uses it to end
+        a settled episode early with the record it would have had (``stop_when_settled``).
+        """
+        if self._rng is not None or self._outcome is not None or self._ctrl.any():
+            return None
+        v = self._layout.ball_qvel
+        qvel = self.data.qvel
+        if qvel[v] != 0.0 or qvel[v + 1] != 0.0 or qvel[v + 3 : v + 6].any():
+            return None
+        ncon = self.data.ncon
+        if ncon > 1:
+            return None
+        if ncon == 1:
+            a, b = self.data.contact.geom[0].tolist()
+            ball = self._layout.ball_geom
+            other = b if a == ball else a if b == ball else -1
+            if other < 0 or self.model.geom_type[other] != mujoco.mjtGeom.mjGEOM_PLANE:
+                return None
+        return (*self._robot, *self._ball)
+
+    def end_as_timeout(self) -> None:
+        """End an episode that :meth:`at_rest` showed can only time out, as the step limit would."""
+        self._outcome = TIMEOUT
+
     def _clamped(self, forward: float, yaw_rate: float) -> tuple[float, float]:
         clamped_forward = 0.0 if math.isnan(forward) else min(max(forward, 0.0), WALK_SPEED_M_S)
         clamped_yaw = 0.0 if math.isnan(yaw_rate) else min(max(yaw_rate, -TURN_RATE_RAD_S), TURN_RATE_RAD_S)
