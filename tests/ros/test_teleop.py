@@ -160,3 +160,71 @@ def test_teleop_window_runs_headless_shows_the_robot_and_publishes_joy(
     assert wait_until(lambda: len(joys) > 0, 5)
     last = joys[-1][1]
     assert list(last.buttons) == [0] and list(last.axes) == [0.0, 0.0]  # type: ignore[attr-defined]
+
+
+def test_window_draws_the_striker_field_its_goals_and_the_balls_track(tmp_path: object) -> None:
+    track = [(0.0, 0.0), (1000.0, 200.0), (2000.0, 400.0)]
+    state = FieldState(
+        robot=(-1500.0, 0.0, 0.0), ball=track[-1], striker=True, ball_track=track, obstacles=[(0.0, 2000.0)]
+    )
+    view, image = _drawn(state, tmp_path)
+    # the whole field is in view, whatever robot and ball do: both goals' posts at x = +-4.5 m
+    for post in ((4500.0, 750.0), (4500.0, -750.0), (-4500.0, 750.0)):
+        assert tuple(image.get_at(view.to_pixels(post)))[:3] == field_view.GOAL, post
+    assert tuple(image.get_at(view.to_pixels((4750.0, -750.0))))[:3] == field_view.GOAL  # side wall
+    assert tuple(image.get_at(view.to_pixels((500.0, 100.0))))[:3] == field_view.BALL_TRACK
+    assert tuple(image.get_at(view.to_pixels(track[-1])))[:3] == field_view.BALL
+    assert tuple(image.get_at(view.to_pixels((-1500.0 - 100.0, 0.0))))[:3] == field_view.ROBOT
+    assert tuple(image.get_at(view.to_pixels((0.0, 2000.0))))[:3] == field_view.OBSTACLE
+    # no go-to-ball goal radius in this world
+    ball = view.to_pixels(track[-1])
+    ring = [tuple(image.get_at((x, ball[1])))[:3] for x in range(ball[0] - view.radius(340), ball[0])]
+    assert field_view.GOAL_RADIUS not in ring
+
+
+def test_teleop_window_shows_the_striker_field_once_the_balls_ground_truth_comes(
+    nodes: Nodes,
+    probe: RosProbe,
+    tmp_path: object,
+) -> None:
+    require_workspace()
+    from geometry_msgs.msg import PointStamped
+    from nav_msgs.msg import Odometry
+
+    screenshot = os.path.join(str(tmp_path), "teleop.png")
+    odom = probe.publisher(Odometry, "/odom")
+    ball = probe.publisher(PointStamped, "/ball")
+    truth = probe.publisher(PointStamped, "/sim/ball_truth")
+    teleop = nodes.start(
+        "ebn_teach_node",
+        "teleop",
+        params={
+            "width": 400,
+            "height": 300,
+            "screenshot": screenshot,
+            "screenshot_after": 30,
+            "exit_after_screenshot": True,
+        },
+        env={"SDL_VIDEODRIVER": "dummy"},
+    )
+    message = Odometry()
+    message.pose.pose.orientation.w = 1.0
+    seen, rolled = PointStamped(), PointStamped()
+    deadline = time.monotonic() + 60
+    step = 0
+    while teleop.poll() is None and time.monotonic() < deadline:
+        step += 1
+        x = min(step, 40) * 0.05  # the ball rolls from (0, 0) to (2, 0)
+        seen.point.x = rolled.point.x = x
+        rolled.header.stamp.sec = 1 + step // 10
+        rolled.header.stamp.nanosec = (step % 10) * 100_000_000
+        odom.publish(message)  # type: ignore[attr-defined]
+        truth.publish(rolled)  # type: ignore[attr-defined]
+        ball.publish(seen)  # type: ignore[attr-defined]
+        time.sleep(0.05)
+    assert teleop.wait(timeout=5) == 0, teleop.output()
+    image = pygame.image.load(screenshot)
+    view = FieldView((400, 300))
+    view.fit(FieldState(striker=True))
+    assert tuple(image.get_at(view.to_pixels((4500.0, 750.0))))[:3] == field_view.GOAL
+    assert tuple(image.get_at(view.to_pixels((-4500.0, -750.0))))[:3] == field_view.GOAL

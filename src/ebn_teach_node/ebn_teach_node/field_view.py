@@ -1,5 +1,7 @@
 """The teleop window's picture of the field (pygame, no rclpy): robot, heading, ball, goal radius,
 obstacles and the current action, drawn top-down in world coordinates (x right, y up, mm), and the
+striker world's field instead when the state says so (the 9 m x 6 m field, both goals with posts
+and walls, the goal centre the percepts aim at, the ball's track since the episode began); and the
 teaching session's state (a coloured square in the top right corner: yellow waiting, red
 recording, green finished; its two lines of text: demonstration k of n, the counts, the last one's
 outcome) and the keys.
@@ -23,8 +25,22 @@ from ebn_core.worlds.protocol import (
     OBSTACLE_RADIUS_MM,
     ROBOT_RADIUS_MM,
 )
+from ebn_core.worlds.striker.protocol import (
+    BALL_RADIUS_M,
+    FIELD_HALF_LENGTH_M,
+    FIELD_HALF_WIDTH_M,
+    GOAL_CENTRE_M,
+    GOAL_DEPTH_M,
+    GOAL_POST_RADIUS_M,
+    GOAL_POST_Y_M,
+)
+from ebn_core.worlds.striker.protocol import OBSTACLE_RADIUS_M as STRIKER_OBSTACLE_RADIUS_M
+from ebn_core.worlds.striker.protocol import ROBOT_RADIUS_M as STRIKER_ROBOT_RADIUS_M
 
 BACKGROUND: Final = (24, 92, 40)
+FIELD_LINE: Final = (235, 235, 235)
+GOAL: Final = (255, 255, 255)
+BALL_TRACK: Final = (255, 190, 110)
 GRID: Final = (36, 110, 54)
 ROBOT: Final = (40, 110, 230)
 HEADING: Final = (250, 250, 250)
@@ -40,6 +56,10 @@ KEY_LINES: Final = (
 )
 _MINIMUM_SPAN_MM: Final = 5000.0
 _MARGIN_MM: Final = 600.0
+_STRIKER_MARGIN_MM: Final = 200.0
+STRIKER_BALL_RADIUS_MM: Final = BALL_RADIUS_M * 1000.0
+STRIKER_ROBOT_RADIUS_MM: Final = STRIKER_ROBOT_RADIUS_M * 1000.0
+STRIKER_OBSTACLE_RADIUS_MM: Final = STRIKER_OBSTACLE_RADIUS_M * 1000.0
 
 
 @dataclass
@@ -53,6 +73,8 @@ class FieldState:
     info: str = ""
     phase: str = ""  # the teaching session's phase ("" when no session runs)
     session: list[str] = field(default_factory=list)  # its lines of text
+    striker: bool = False  # the striker world's field (MuJoCo): goals, and the ball rolls
+    ball_track: list[tuple[float, float]] = field(default_factory=list)  # striker: ground truth, mm
 
 
 def base_link_to_world(
@@ -74,7 +96,12 @@ class FieldView:
         self.span_mm = _MINIMUM_SPAN_MM
 
     def fit(self, state: FieldState) -> None:
-        """Centre and scale the view so robot, ball and obstacles are all visible."""
+        """Centre and scale the view so robot, ball and obstacles are all visible (the striker's
+        whole field with its goals)."""
+        if state.striker:
+            self.center = (0.0, 0.0)
+            self.span_mm = 2.0 * (FIELD_HALF_LENGTH_M + GOAL_DEPTH_M) * 1000.0 + 2 * _STRIKER_MARGIN_MM
+            return
         points = list(state.obstacles)
         if state.robot is not None:
             points.append(state.robot[:2])
@@ -108,18 +135,27 @@ class FieldView:
         """Draw ``state`` on ``surface``: grid, goal radius, ball, obstacles, robot, heading, action."""
         surface.fill(BACKGROUND)
         self._draw_grid(surface)
+        if state.striker:
+            self._draw_striker_field(surface)
+            if len(state.ball_track) > 1:
+                track = [self.to_pixels(point) for point in state.ball_track]
+                pygame.draw.lines(surface, BALL_TRACK, False, track, width=2)
         if state.ball is not None:
             center = self.to_pixels(state.ball)
-            pygame.draw.circle(surface, GOAL_RADIUS, center, self.radius(GO_TO_BALL_DISTANCE_MM), width=2)
-            pygame.draw.circle(surface, BALL, center, self.radius(BALL_RADIUS_MM))
+            if not state.striker:
+                pygame.draw.circle(surface, GOAL_RADIUS, center, self.radius(GO_TO_BALL_DISTANCE_MM), width=2)
+            ball_mm = STRIKER_BALL_RADIUS_MM if state.striker else BALL_RADIUS_MM
+            pygame.draw.circle(surface, BALL, center, max(3, self.radius(ball_mm)))
+        obstacle_mm = STRIKER_OBSTACLE_RADIUS_MM if state.striker else OBSTACLE_RADIUS_MM
         for obstacle in state.obstacles:
-            pygame.draw.circle(surface, OBSTACLE, self.to_pixels(obstacle), self.radius(OBSTACLE_RADIUS_MM))
+            pygame.draw.circle(surface, OBSTACLE, self.to_pixels(obstacle), self.radius(obstacle_mm))
         if state.robot is not None:
             x, y, heading = state.robot
             center = self.to_pixels((x, y))
-            pygame.draw.circle(surface, ROBOT, center, self.radius(ROBOT_RADIUS_MM))
+            robot_mm = STRIKER_ROBOT_RADIUS_MM if state.striker else ROBOT_RADIUS_MM
+            pygame.draw.circle(surface, ROBOT, center, self.radius(robot_mm))
             angle = math.radians(heading)
-            reach = 1.6 * ROBOT_RADIUS_MM
+            reach = 1.6 * robot_mm
             tip = self.to_pixels((x + reach * math.cos(angle), y + reach * math.sin(angle)))
             pygame.draw.line(surface, HEADING, center, tip, width=3)
         self._draw_text(surface, f"action: {state.action}", (8, 8))
@@ -132,6 +168,25 @@ class FieldView:
             pygame.draw.rect(surface, PHASE_COLOURS[state.phase], corner)
         for row, line in enumerate(reversed(KEY_LINES)):
             self._draw_text(surface, line, (8, self.size[1] - 24 - 20 * row))
+
+    def _draw_striker_field(self, surface: pygame.Surface) -> None:
+        # The field's outline and centre line, both goals (the attacked one on the right, +x) as
+        # their walls and posts, and the goal centre behind the mouth that the percepts aim at.
+        length, width = FIELD_HALF_LENGTH_M * 1000.0, FIELD_HALF_WIDTH_M * 1000.0
+        corners = [(-length, -width), (length, -width), (length, width), (-length, width)]
+        pygame.draw.lines(surface, FIELD_LINE, True, [self.to_pixels(c) for c in corners], width=2)
+        pygame.draw.line(surface, FIELD_LINE, self.to_pixels((0.0, -width)), self.to_pixels((0.0, width)))
+        post, depth = GOAL_POST_Y_M * 1000.0, GOAL_DEPTH_M * 1000.0
+        for sign in (1.0, -1.0):
+            line, back = sign * length, sign * (length + depth)
+            walls = [(line, post), (back, post), (back, -post), (line, -post)]
+            pygame.draw.lines(surface, GOAL, False, [self.to_pixels(w) for w in walls], width=3)
+            for y in (post, -post):
+                pygame.draw.circle(
+                    surface, GOAL, self.to_pixels((line, y)), max(2, self.radius(GOAL_POST_RADIUS_M * 1000.0))
+                )
+        aim = self.to_pixels((GOAL_CENTRE_M[0] * 1000.0, GOAL_CENTRE_M[1] * 1000.0))
+        pygame.draw.circle(surface, GOAL_RADIUS, aim, 4, width=2)
 
     def _draw_grid(self, surface: pygame.Surface) -> None:
         # One line per metre, so a person can judge distances.

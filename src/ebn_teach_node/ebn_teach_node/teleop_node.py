@@ -1,5 +1,8 @@
 """The teleop window: the field from /odom, /ball and /obstacles, and /joy from a gamepad or keys.
 
+In the striker world (its sim publishes /sim/ball_truth) the window shows the striker's whole
+field with both goals and the ball's track since the situation began.
+
 A person without ROS's joy driver teaches through this window: it publishes sensor_msgs/Joy as a
 gamepad would (a connected gamepad's axes and buttons as joy_node reports them, axes negated to
 joy_node's sign convention; else the keyboard's u i o / j k l / m , . keys as a virtual stick with
@@ -25,14 +28,16 @@ from sensor_msgs.msg import Joy
 
 from ebn_core.io.wire import (
     BALL_TOPIC,
+    BALL_TRUTH_TOPIC,
     CMD_VEL_TOPIC,
     JOY_TOPIC,
     OBSTACLES_TOPIC,
     ODOM_TOPIC,
+    episode_of_stamp,
 )
 from ebn_core.teaching.session import SessionButtons, SessionStatus
 from ebn_core.worlds.actions import IDLE
-from ebn_ros.conversions import ball_position, command_from_cmd_vel, obstacle_positions
+from ebn_ros.conversions import ball_position, command_from_cmd_vel, header_stamp_ns, obstacle_positions
 from ebn_ros.qos import reliable
 from ebn_ros.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
 from ebn_teach_node.conversions import joy_message, pose_from_odometry_message
@@ -137,6 +142,9 @@ class TeleopNode(Node):
         self.create_subscription(PointStamped, BALL_TOPIC, self._on_ball, qos)
         self.create_subscription(PoseArray, OBSTACLES_TOPIC, self._on_obstacles, qos)
         self.create_subscription(TwistStamped, CMD_VEL_TOPIC, self._on_cmd_vel, qos)
+        # Only the striker world's sim publishes the ball's ground truth: its field, and the track.
+        self.create_subscription(PointStamped, BALL_TRUTH_TOPIC, self._on_ball_truth, qos)
+        self._track_episode: int | None = None
         self.create_subscription(DiagnosticStatus, SESSION_TOPIC, self._on_session, reliable(1, latched=True))
         self.create_timer(1.0 / rate, self._on_frame)
 
@@ -149,6 +157,16 @@ class TeleopNode(Node):
     def _on_ball(self, message: PointStamped) -> None:
         self._ball_m = ball_position(message)
         self._place_perceived()
+
+    def _on_ball_truth(self, message: PointStamped) -> None:
+        episode = episode_of_stamp(header_stamp_ns(message))
+        if episode != self._track_episode:  # a new situation: a new track
+            self._track_episode = episode
+            self.state.ball_track = []
+        self.state.striker = True
+        point = (message.point.x * 1000.0, message.point.y * 1000.0)
+        if not self.state.ball_track or self.state.ball_track[-1] != point:
+            self.state.ball_track.append(point)
 
     def _on_obstacles(self, message: PoseArray) -> None:
         self._obstacles_m = list(obstacle_positions(message))
