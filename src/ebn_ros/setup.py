@@ -31,5 +31,9 @@ setup(
         "ebn.benchmarks": [
             "ros = ebn_ros.programs.bench",
         ],
+        # `ebn skill check FILE --live`: the core's command calls this to listen to live topics
+        "ebn.skill_checks": [
+            "live = ebn_ros.programs.skill_live:check_live",
+        ],
     },
 )

@@ -34,13 +34,10 @@ from typing import Any
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from geometry_msgs.msg import PointStamped, PoseArray, PoseStamped, Twist, TwistStamped
-from nav_msgs.msg import Odometry
+from geometry_msgs.msg import PointStamped, PoseArray, Twist, TwistStamped
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from sensor_msgs.msg import JointState, LaserScan, Range
-from std_msgs.msg import Bool, Float32, Float64, Int32, Int64
 
 from ebn_core.ebn.network import Network
 from ebn_core.ebn.network_file import NetworkFileError, load_network
@@ -78,6 +75,7 @@ from ebn_ros.runtime import (
     declare_parameters,
     run_node,
 )
+from ebn_ros.skill_types import SKILL_MESSAGE_TYPES, topic_type_problems
 
 PARAMETERS = (
     ParameterSpec(
@@ -125,35 +123,18 @@ PARAMETERS = (
 NETWORK_HINT = "--ros-args -p network_files:=[net.yaml]"
 CLOSE_ACK_S = 0.3
 
-# The message classes a skill's percepts may be read from (the skill file's fixed set of types).
-SKILL_MESSAGE_TYPES: dict[str, Any] = {
-    "geometry_msgs/msg/PointStamped": PointStamped,
-    "geometry_msgs/msg/PoseStamped": PoseStamped,
-    "geometry_msgs/msg/PoseArray": PoseArray,
-    "sensor_msgs/msg/LaserScan": LaserScan,
-    "sensor_msgs/msg/Range": Range,
-    "sensor_msgs/msg/JointState": JointState,
-    "nav_msgs/msg/Odometry": Odometry,
-    "std_msgs/msg/Bool": Bool,
-    "std_msgs/msg/Float32": Float32,
-    "std_msgs/msg/Float64": Float64,
-    "std_msgs/msg/Int32": Int32,
-    "std_msgs/msg/Int64": Int64,
-}
-
-
-def _skill(network: Network) -> Skill | None:
+def _skill(network: Network, files: Sequence[str]) -> Skill | None:
     """The skill the network records (None: the paper's /ball + /obstacles), checked for this node."""
     if network.skill is None:
         return None
     try:
-        skill = skill_from_dict(network.skill, "parameter network_files: skill")
+        skill = skill_from_dict(network.skill, f"parameter network_files: {', '.join(files)}: skill")
     except SkillError as error:
         raise ParameterError(str(error)) from None
     for percept in skill.percepts:
         if percept.message_type not in SKILL_MESSAGE_TYPES:
             raise ParameterError(
-                f"parameter network_files: skill: percepts.{percept.name}: the executor cannot subscribe "
+                f"{skill.source}: percepts.{percept.name}: the executor cannot subscribe "
                 f"to {percept.message_type}"
             )
     return skill
@@ -285,7 +266,7 @@ class ExecutorNode(Node):
         # the very first percept set is answered within a control period. /sim/episode first: when
         # its message and a step's are ready together, the episode goes first.
         self.create_subscription(DiagnosticStatus, EPISODE_TOPIC, self._on_episode, episode_qos())
-        self.skill = _skill(network)
+        self.skill = _skill(network, values["network_files"] or [])
         if self.skill is None:
             self.create_subscription(PointStamped, BALL_TOPIC, self._on_ball, qos)
             self.create_subscription(PoseArray, OBSTACLES_TOPIC, self._on_obstacles, qos)
@@ -306,6 +287,21 @@ class ExecutorNode(Node):
             self.create_subscription(SKILL_MESSAGE_TYPES[message_type], topic, callback, qos)
         if skill.step.match != EXACT and skill.step.rate_hz is not None:
             self.create_timer(1.0 / skill.step.rate_hz, self._on_control_tick)
+        self._type_checks = 0
+        self.create_timer(0.5, self._check_topic_types)
+
+    def _check_topic_types(self) -> None:
+        """A skill topic published with another type than the declared one: one line naming the
+        skill's entry, and the node stops (its subscription would never receive a message)."""
+        assert self.skill is not None
+        self._type_checks += 1
+        if self._type_checks > 20 and self._type_checks % 4:
+            return  # after the first 10 s, every 2 s
+        problems = topic_type_problems(self, self.skill)
+        if problems and not self.finished:
+            print(f"executor: {problems[0]}", file=sys.stderr)
+            self.exit_status = 2
+            self.finished = True
 
     def _skill_callback(self, topic: str) -> Any:
         exact = self.skill is not None and self.skill.step.match == EXACT

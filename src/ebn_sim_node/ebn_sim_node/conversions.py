@@ -1,4 +1,4 @@
-"""The messages only the simulator builds: /clock, /ball, /obstacles, /odom, /sim/episode, markers.
+"""The messages only the simulator builds: /clock, /ball, /obstacles, /odom, /scan, /sim/episode, markers.
 
 Topic names, frames, stamps and the episode key-values are :mod:`ebn_core.io.wire`'s; what the nodes
 share (stamps, /cmd_vel) is :mod:`ebn_ros.conversions`'. How a ROS run lays its episodes on sim time
@@ -13,6 +13,7 @@ from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point, PointStamped, Pose, PoseArray
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import LaserScan
 from visualization_msgs.msg import Marker, MarkerArray
 
 from ebn_core.io.wire import (
@@ -27,6 +28,7 @@ from ebn_core.worlds.protocol import (
     OBSTACLE_RADIUS_MM,
     ROBOT_RADIUS_MM,
 )
+from ebn_core.worlds.scan import RANGE_MIN_M, ScanLayout
 from ebn_ros.conversions import time_message
 
 Point2 = tuple[float, float]
@@ -241,3 +243,17 @@ def striker_markers_message(
             _disk(index, "obstacles", stamp, obstacle, OBSTACLE_RADIUS_M * 1000.0, (0.2, 0.2, 0.8), 0.3)
         )
     return MarkerArray(markers=markers)
+
+
+def scan_message(ranges: Sequence[float], layout: ScanLayout, stamp: int) -> LaserScan:
+    """/scan: the laser scanner's ranges in base_link (:mod:`ebn_core.worlds.scan`)."""
+    message = LaserScan()
+    message.header.stamp = time_message(stamp)
+    message.header.frame_id = BASE_FRAME
+    message.angle_min = float(layout.angle_min)
+    message.angle_max = float(layout.angle_max)
+    message.angle_increment = float(layout.angle_increment)
+    message.range_min = float(RANGE_MIN_M)
+    message.range_max = float(layout.range_max)
+    message.ranges = [float(value) for value in ranges]
+    return message

@@ -26,6 +26,12 @@ announces each situation's start and end (with the outcome); the std_srvs/Trigge
 situation is done the sim logs the success rate with its Wilson interval
 (:mod:`ebn_core.analysis.evaluation`; ``ebn evaluate`` writes it beside a network).
 
+For skills of other robots (``docs/new_skill.md``): ``scan`` adds a laser scanner on /scan
+(:mod:`ebn_core.worlds.scan`, the obstacles seen from base_link), and ``motion:=twist`` moves the
+robot by the commanded Twist itself (linear.x, linear.y, angular.z held for the step period), so
+any action a skill file declares (strafing, backing up) does what it says; the default decodes
+/cmd_vel into the paper's walk and turns.
+
 For a person teaching (``hold_first_step``, real time): a situation waits at its first step until
 a command that moves the robot arrives, so its clock does not run and no idle step is recorded
 before the person starts. ``/sim/end`` ends the running situation now (outcome timeout, the person
@@ -49,6 +55,7 @@ from nav_msgs.msg import Odometry
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import LaserScan
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
@@ -71,6 +78,7 @@ from ebn_core.io.wire import (
 from ebn_core.worlds.actions import IDLE, Command
 from ebn_core.worlds.demonstration import TIMEOUT, Situation
 from ebn_core.worlds.field import World
+from ebn_core.worlds.scan import ScanLayout, scan_ranges
 from ebn_core.worlds.scenarios import ScenarioError, situations
 from ebn_ros.conversions import command_from_cmd_vel, header_stamp_ns
 from ebn_ros.qos import episode_qos, reliable
@@ -88,11 +96,17 @@ from ebn_sim_node.conversions import (
     markers_message,
     obstacles_message,
     odometry_message,
+    scan_message,
     striker_markers_message,
 )
 
+Twist3 = tuple[float, float, float]  # linear.x, linear.y, angular.z
+
 LOCKSTEP = "lockstep"
 REALTIME = "realtime"
+COMMANDS = "commands"
+TWIST = "twist"
+SCAN_TOPIC = "/scan"
 
 PAPER = "paper"
 STRIKER_WORLD = "striker"
@@ -156,6 +170,14 @@ PARAMETERS = (
     ParameterSpec("autoadvance", True, "start the next situation when one ends (else wait for /sim/next)"),
     ParameterSpec("exit_when_done", False, "stop the node after the last situation"),
     ParameterSpec("markers", True, "publish /sim/markers every step"),
+    ParameterSpec("scan", False, "publish /scan (sensor_msgs/LaserScan, base_link) every step"),
+    ParameterSpec(
+        "motion",
+        COMMANDS,
+        "commands: /cmd_vel decoded into walk and turns; twist: the Twist itself moves the robot "
+        "(linear.x, linear.y, angular.z over the step period: any skill's actions)",
+        choices=(COMMANDS, TWIST),
+    ),
     ParameterSpec("results_file", "", "append one JSON line per finished episode to this file"),
     ParameterSpec(
         "hold_first_step", False, "realtime: a situation waits at its first step for a command that moves"
@@ -184,7 +206,9 @@ class SimNode(Node):
         self._next_index = 0  # position in self.situations
         self._awaited: int | None = None  # lockstep: the stamp whose command we wait for
         self._sent_at = 0.0
-        self._latest: tuple[int, Command, float] | None = None  # realtime: (stamp, command, received)
+        self._latest: tuple[int, Command, float, Twist3] | None = (
+            None  # realtime: stamp, command, received, twist
+        )
         self._episode_started = 0.0
         self._trajectory: dict[str, list[Any]] = {}
         self._results: IO[str] | None = None
@@ -201,6 +225,8 @@ class SimNode(Node):
         if self.world_name == STRIKER_WORLD:
             self.goal_publisher = self.create_publisher(PointStamped, GOAL_TOPIC, qos)
             self.ball_truth_publisher = self.create_publisher(PointStamped, BALL_TRUTH_TOPIC, qos)
+        self.scan_publisher = self.create_publisher(LaserScan, SCAN_TOPIC, qos) if self.publish_scan else None
+        self.scan_layout = ScanLayout()
         # Latched, so a node that starts late still learns the running situation.
         self.episode_publisher = self.create_publisher(DiagnosticStatus, EPISODE_TOPIC, episode_qos(2))
         self.create_subscription(TwistStamped, CMD_VEL_TOPIC, self._on_cmd_vel, reliable(100))
@@ -261,6 +287,12 @@ class SimNode(Node):
         self.autoadvance = bool(values["autoadvance"])
         self.exit_when_done = bool(values["exit_when_done"])
         self.publish_markers = bool(values["markers"])
+        self.publish_scan = bool(values["scan"])
+        self.motion = str(values["motion"])
+        if self.world_name == STRIKER_WORLD and (self.motion == TWIST or self.publish_scan):
+            raise ParameterError(
+                "parameters motion:=twist and scan:=true: the paper's world only (world:=paper)"
+            )
         self.results_path = Path(values["results_file"]) if values["results_file"] else None
         self.hold_first_step = bool(values["hold_first_step"])
         apply_realtime_priority(self, int(values["realtime_priority"]))
@@ -298,10 +330,15 @@ class SimNode(Node):
 
     def _controller_listening(self) -> bool:
         """True ``start_delay`` seconds after a controller was first seen (its /cmd_vel and a /ball
-        subscriber): the delay lets the rest of the nodes' subscriptions (a recorder's /odom, a
+        or /scan subscriber): the delay lets the rest of the nodes' subscriptions (a recorder's /odom, a
         teacher's) match too, which matters in real time, where a step is never sent again."""
         if self._listening_since is None:
-            if self.count_publishers(CMD_VEL_TOPIC) > 0 and self.ball_publisher.get_subscription_count() > 0:
+            percepts = (
+                [self.ball_publisher, self.scan_publisher] if self.scan_publisher else [self.ball_publisher]
+            )
+            if self.count_publishers(CMD_VEL_TOPIC) > 0 and any(
+                p.get_subscription_count() > 0 for p in percepts
+            ):
                 self._listening_since = time.monotonic()
             return False
         return time.monotonic() - self._listening_since >= self.start_delay
@@ -367,6 +404,10 @@ class SimNode(Node):
             self.goal_publisher.publish(ball_message(goal, stamp))
         self.odom_publisher.publish(odometry_message(odometry, stamp))
         self.obstacles_publisher.publish(obstacles_message(obstacles, stamp))
+        if self.scan_publisher is not None:
+            self.scan_publisher.publish(
+                scan_message(scan_ranges(obstacles, self.scan_layout), self.scan_layout, stamp)
+            )
         # /ball last: receivers treat a step as complete once they hold both percept messages.
         self.ball_publisher.publish(ball_message(ball, stamp))
         if self.publish_markers:
@@ -385,12 +426,16 @@ class SimNode(Node):
             if self.world_name == STRIKER_WORLD:
                 self._trajectory["balls"].append(list(world.ball))
 
-    def _apply(self, command: Command) -> None:
+    def _apply(self, command: Command, twist: Twist3 = (0.0, 0.0, 0.0)) -> None:
         world = self.world
         assert world is not None
         self._awaited = None
         self._trajectory["commands"].append(command.label)
-        world.step(command)
+        if self.motion == TWIST:
+            self._trajectory.setdefault("twists", []).append(list(twist))
+            world.step_twist(*twist)
+        else:
+            world.step(command)
         self._publish_step()
         if world.done:
             self._end_episode()
@@ -485,11 +530,13 @@ class SimNode(Node):
     def _on_cmd_vel(self, message: TwistStamped) -> None:
         stamp = header_stamp_ns(message)
         command = command_from_cmd_vel(message, self.resources)
+        velocity = message.twist
+        twist = (float(velocity.linear.x), float(velocity.linear.y), float(velocity.angular.z))
         if self.stepping == LOCKSTEP:
             if self.world is not None and stamp == self._awaited:
-                self._apply(command)
+                self._apply(command, twist)
         else:
-            self._latest = (stamp, command, time.monotonic())
+            self._latest = (stamp, command, time.monotonic(), twist)
 
     def _on_lockstep_timer(self) -> None:
         if self.world is None:
@@ -508,16 +555,17 @@ class SimNode(Node):
             if self.autostart and self.episode < 0 and self._controller_listening():
                 self.start_next()
             return
-        command = IDLE
+        command, twist = IDLE, (0.0, 0.0, 0.0)
         if self._latest is not None:
-            stamp, latest, received = self._latest
+            stamp, latest, received, latest_twist = self._latest
             if stamp == self._awaited or time.monotonic() - received <= self.command_timeout:
-                command = latest
-        if self.hold_first_step and self.world.steps == 0 and command.is_idle:
+                command, twist = latest, latest_twist
+        idle = command.is_idle if self.motion == COMMANDS else not any(twist)
+        if self.hold_first_step and self.world.steps == 0 and idle:
             # the person has not started: no step, no clock; the first step again for late joiners
             self._publish_step()
             return
-        self._apply(command)
+        self._apply(command, twist)
 
     def close(self) -> None:
         """Close the results file; when the last situation is done, let the last messages arrive."""

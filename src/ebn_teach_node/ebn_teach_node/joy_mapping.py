@@ -13,6 +13,8 @@ backwards, so the bottom row keeps only its rotation: ``m`` turns right, ``.`` t
 stops, like ``k``. The teaching session's buttons have keys too (:data:`SESSION_KEYS`: Enter
 start, ``e`` end, Backspace discard, ``r`` re-record); the window presses the session button of a
 held key in the Joy it publishes, as a gamepad would.
+
+A skill file's gamepad (:class:`SkillJoy`) maps the stick to that skill's actions instead.
 """
 
 from __future__ import annotations
@@ -21,6 +23,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Final
 
+from ebn_core.skills.commands import actions_of_twist, twist_of, twist_of_joy
+from ebn_core.skills.model import AXIS_OF_FIELD, Gamepad, Skill
 from ebn_core.teaching.session import DISCARD, END, RERECORD, START, SessionButtons
 from ebn_core.worlds.actions import IDLE, Command
 
@@ -146,3 +150,54 @@ def keys_to_command(pressed: Sequence[str], *, resources: int = 1) -> Command | 
     if resources == 1 and forward and turn:
         forward = 0
     return Command(bool(forward), turn)
+
+
+class SkillJoy:
+    """A skill file's gamepad mapping (teleop_twist_joy's names) read as discrete actions.
+
+    The stick gives a Twist under the skill's ``gamepad`` (:func:`ebn_core.skills.commands.
+    twist_of_joy`: axes, scales, enable button, threshold); the Twist gives the skill's actions by
+    sign within the resources' capacities (:func:`~ebn_core.skills.commands.actions_of_twist`),
+    so a stick pushed left with ``axis_linear.y`` strafes left if the skill declares such an
+    action. The same interface as :class:`JoyLayout`, for the teach node.
+    """
+
+    def __init__(self, skill: Skill) -> None:
+        if skill.gamepad is None:
+            raise ValueError(f"{skill.source}: gamepad: missing; teaching needs the stick's mapping")
+        self.skill = skill
+        self.gamepad: Gamepad = skill.gamepad
+        self.enable_button = self.gamepad.enable_button
+        self.require_enable_button = self.gamepad.require_enable_button
+        self.resources = len(skill.resources)
+
+    def shortfall(self, axes: Sequence[float], buttons: Sequence[int]) -> str | None:
+        """Why a Joy message cannot drive the mapping (naming the skill file's entry), or None."""
+        for twist_field, axis in self.gamepad.axes.items():
+            if axis >= len(axes):
+                return (
+                    f"Joy has {len(axes)} axes, {self.skill.source}: gamepad.{AXIS_OF_FIELD[twist_field]} "
+                    f"is axis {axis}"
+                )
+        if self.require_enable_button and self.enable_button >= len(buttons):
+            return (
+                f"Joy has {len(buttons)} buttons, {self.skill.source}: gamepad.enable_button is "
+                f"{self.enable_button}"
+            )
+        return None
+
+    def enabled(self, buttons: Sequence[int]) -> bool:
+        """True while the deadman is held, or always when it is not required."""
+        return not self.require_enable_button or bool(buttons[self.enable_button])
+
+    def command(self, axes: Sequence[float], buttons: Sequence[int]) -> Command:
+        """The skill's actions the stick's position commands (idle while the deadman is released)."""
+        twist = twist_of_joy(self.gamepad, axes, buttons)
+        if twist is None:
+            return IDLE
+        actions = actions_of_twist(self.skill, twist)
+        return Command.from_actions(actions) if actions else IDLE
+
+    def twist(self, command: Command) -> dict[str, float]:
+        """The Twist fields the skill declares for a command's actions."""
+        return twist_of(self.skill, command.actions)

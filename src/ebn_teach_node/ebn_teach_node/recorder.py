@@ -26,7 +26,7 @@ from __future__ import annotations
 import contextlib
 import shutil
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Final
@@ -98,6 +98,12 @@ class DemonstrationRecorder:
         resources: Written into custom_data.
         log: Called with one line per finished bag or problem.
         subfolder: Under each skill's folder (``corrections`` for correction bags).
+        topics: The topics every step must have (default: the paper's /odom, /ball, /obstacles; a
+            skill file's sources). Other topics that come (/odom beside a skill's) are recorded
+            too, without being required.
+        types: Topic -> message type of every topic a bag holds (default: the paper's
+            demonstration topics; for a skill, its sources, /sim/episode, /odom and /cmd_vel).
+        skill: The skill name of every bag and its folder (default: the situation's skill).
     """
 
     def __init__(
@@ -109,6 +115,9 @@ class DemonstrationRecorder:
         resources: int = 1,
         log: Callable[[str], None] = print,
         subfolder: str = "",
+        topics: frozenset[str] | None = None,
+        skill: str | None = None,
+        types: Mapping[str, str] | None = None,
     ) -> None:
         self.directory = Path(directory)
         self.subfolder = subfolder  # "corrections": bags go to <skill>/corrections/
@@ -116,6 +125,9 @@ class DemonstrationRecorder:
         self.base_seed = base_seed
         self.resources = resources
         self.log = log
+        self.topics = _PERCEPT_TOPICS if topics is None else topics
+        self.skill = skill
+        self.types = None if types is None else dict(types)
         self.finished: list[Path] = []
         self.set_apart_bags: list[Path] = []
         self.bags: dict[int, Path] = {}  # episode -> its bag (open or finished)
@@ -156,14 +168,16 @@ class DemonstrationRecorder:
             self._close_open()
         seed = self.seed_of(situation)
         try:
-            folder = self.directory / situation.skill / self.subfolder
+            skill = self.skill or situation.skill
+            folder = self.directory / skill / self.subfolder
             folder.mkdir(parents=True, exist_ok=True)
             writer = DemonstrationBagWriter(
                 fresh_bag_path(folder, f"{situation.name}-t{seed}"),
-                skill=situation.skill,
+                skill=skill,
                 seed=seed,
                 resources=self.resources,
                 teacher=self.teacher,
+                topics=self.types,
             )
         except (OSError, BagError) as error:
             self._fail(f"cannot create a bag under {self.directory}: {error}")
@@ -188,7 +202,7 @@ class DemonstrationRecorder:
         self._maybe_finish()
 
     def message(self, topic: str, raw: bytes, stamp: int | None = None) -> None:
-        """A raw message of /odom, /ball, /obstacles or /cmd_vel."""
+        """A raw message of a recorded topic (/odom, /ball, /obstacles, a skill's, /cmd_vel)."""
         if self.failed is not None:
             return
         if stamp is None:
@@ -210,7 +224,7 @@ class DemonstrationRecorder:
         key = (topic, stamp)
         if key in current.written:
             return  # a step sent again
-        if topic in _PERCEPT_TOPICS and not current.percept_stamps and stamp != episode_start_ns(episode):
+        if topic in self.topics and not current.percept_stamps and stamp != episode_start_ns(episode):
             # joined after the episode began (the node was restarted, or discovery finished late):
             # its first steps are gone, so there is no demonstration to keep, only a broken bag
             self._abandon(current, f"joined episode {episode} after it began (step {stamp})")
@@ -218,7 +232,7 @@ class DemonstrationRecorder:
         current.written.add(key)
         if topic == CMD_VEL_TOPIC:
             current.command_stamps.add(stamp)
-        else:
+        elif topic in self.topics:
             current.percept_stamps.add(stamp)
         self._write(topic, raw, stamp)
         self._maybe_finish()
@@ -298,7 +312,7 @@ class DemonstrationRecorder:
         if current is None or current.end_raw is None or current.final_stamp is None:
             return
         final = {topic for topic, stamp in current.written if stamp == current.final_stamp}
-        if not final >= _PERCEPT_TOPICS or self._missing_commands(current):
+        if not final >= self.topics or self._missing_commands(current):
             return
         self._finish(current)
 
@@ -311,7 +325,7 @@ class DemonstrationRecorder:
         incomplete = sorted(
             stamp
             for stamp in current.percept_stamps
-            if any((topic, stamp) not in current.written for topic in _PERCEPT_TOPICS)
+            if any((topic, stamp) not in current.written for topic in self.topics)
         )
         if incomplete:
             # a percept message lost (a subscription that matched late, in real time): a bag with

@@ -8,6 +8,16 @@ exactly one command carrying that stamp (zero while the deadman is released): in
 /joy at least as new as the percepts has come (the scripted teacher stamps its /joy with the step it
 answers, a gamepad driver with the time of day), in ``realtime`` at once from the latest /joy.
 
+A skill file (``skill``, a path or a shipped skill's name) replaces the paper's world: the node
+subscribes to the topics the skill declares (raw, whatever their type among the skill file's),
+answers each step once every source of one stamp is in, reads the stick with the skill's gamepad
+mapping (:class:`~ebn_teach_node.joy_mapping.SkillJoy`) into the skill's actions and publishes
+their declared Twists; the recorder keeps the skill's topics, /cmd_vel, /sim/episode and /odom
+(when published) under ``bag_dir/<skill name>/``, which ``ebn learn --skill`` reads. A skill
+topic published with another type than the declared one stops the node with one line naming the
+skill file's entry; a Joy with too few axes for the mapping is ignored with one line naming the
+axis.
+
 Recording (``record``): raw CDR subscriptions of /sim/episode, /odom, /ball, /obstacles and
 /cmd_vel (and the striker world's /goal and /sim/ball_truth, where a sim publishes them) feed
 :class:`~ebn_teach_node.recorder.DemonstrationRecorder`, which writes one zstd MCAP
@@ -41,9 +51,9 @@ from __future__ import annotations
 import functools
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import cast
+from typing import Any, cast
 
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PointStamped, PoseArray, Twist, TwistStamped
@@ -57,14 +67,17 @@ from ebn_core.io.bags import SCRIPTED_TEACHER
 from ebn_core.io.wire import (
     BALL_TOPIC,
     CMD_VEL_TOPIC,
+    DIAGNOSTIC_STATUS_TYPE,
     EPISODE_END,
     EPISODE_START,
     EPISODE_TOPIC,
     JOY_TOPIC,
     OBSTACLES_TOPIC,
     ODOM_TOPIC,
+    ODOMETRY_TYPE,
     OPTIONAL_RECORDED_TOPICS,
     STEP_PERIOD_NS,
+    TWIST_STAMPED_TYPE,
     TopicsError,
     command_from_twist,
     episode_of_stamp,
@@ -72,6 +85,11 @@ from ebn_core.io.wire import (
     situation_from_values,
 )
 from ebn_core.learning.corrections import CORRECTED_STEPS_KEY, CORRECTION, KIND_KEY, format_steps
+from ebn_core.skills.commands import actions_of_twist
+from ebn_core.skills.extractors import is_stamped
+from ebn_core.skills.model import Skill, SkillError
+from ebn_core.skills.skill_file import load_skill
+from ebn_core.skills.steps import StampedSteps
 from ebn_core.teaching import session as teaching
 from ebn_core.teaching.arbitration import JOYSTICK, NAVIGATION, NAVIGATION_TOPIC, JoySources, TwistMux
 from ebn_core.teaching.session import Action, ButtonEdges, SessionButtons, TeachingSession
@@ -80,7 +98,8 @@ from ebn_ros.conversions import cmd_vel_message, episode_number, header_stamp_ns
 from ebn_ros.pairing import PerceptPairing
 from ebn_ros.qos import TEACH_DEPTH, episode_qos, reliable
 from ebn_ros.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
-from ebn_teach_node.joy_mapping import Deadman, JoyLayout
+from ebn_ros.skill_types import SKILL_MESSAGE_TYPES, topic_type_problems, unsubscribable
+from ebn_teach_node.joy_mapping import Deadman, JoyLayout, SkillJoy
 from ebn_teach_node.recorder import PERSON, DemonstrationRecorder
 
 SESSION_TOPIC = "/teach/session"
@@ -90,6 +109,12 @@ LOCKSTEP = "lockstep"
 REALTIME = "realtime"
 
 PARAMETERS = (
+    ParameterSpec(
+        "skill",
+        "",
+        "a skill file (or a shipped skill's name): record its topics and drive with its gamepad "
+        "mapping and actions ('': the paper's /ball and /obstacles, walk and turns)",
+    ),
     ParameterSpec("enable_button", 0, "joy button that must be held to move (the deadman)", minimum=0),
     ParameterSpec("require_enable_button", True, "false: the stick moves the robot without the deadman"),
     ParameterSpec("axis_linear.x", 1, "joy axis for walking (pushed forward past axis_threshold)", minimum=0),
@@ -143,18 +168,17 @@ class TeachNode(Node):
         values = declare_parameters(self, PARAMETERS)
         self.finished = False
         self.exit_status = 0
-        try:
-            self.layout = JoyLayout(
-                enable_button=int(values["enable_button"]),
-                require_enable_button=bool(values["require_enable_button"]),
-                axis_linear_x=int(values["axis_linear.x"]),
-                axis_angular_yaw=int(values["axis_angular.yaw"]),
-                axis_threshold=float(values["axis_threshold"]),
-                resources=int(values["resources"]),
-            )
-        except ValueError as error:
-            raise ParameterError(f"parameters: {error}") from None
+        self.skill = _load_skill(str(values["skill"]))
+        self.layout: JoyLayout | SkillJoy
+        if self.skill is not None:
+            try:
+                self.layout = SkillJoy(self.skill)
+            except ValueError as error:
+                raise ParameterError(f"parameter skill: {error}") from None
+        else:
+            self.layout = _paper_layout(values)
         self.stepping = str(values["stepping"])
+
         self.stamped = bool(values["publish_stamped_twist"])
         teacher = str(values["teacher"])
         record = bool(values["record"])
@@ -175,6 +199,9 @@ class TeachNode(Node):
                 base_seed=int(values["teacher_seed"]),
                 resources=self.layout.resources,
                 log=self.get_logger().info,
+                topics=None if self.skill is None else frozenset(self.skill.topics),
+                skill=None if self.skill is None else self.skill.name,
+                types=None if self.skill is None else _recorded_types(self.skill),
             )
 
         self.joy_timeout = float(values["joy_timeout"])
@@ -217,6 +244,9 @@ class TeachNode(Node):
         self._joy: Joy | None = None
         self._joy_stamp = -1
         self._pairing: PerceptPairing[None] = PerceptPairing()
+        self._skill_steps = StampedSteps(self.skill.topics) if self.skill is not None else None
+        # the topic whose repeated message means "the same step sent again" (the sim's last one)
+        self._repeat_topic = BALL_TOPIC if self.skill is None else list(self.skill.topics)[-1]
         self._pending: list[int] = []  # complete percept sets waiting for a new enough /joy
         self._answered: dict[int, TwistStamped | Twist] = {}
         self._last_answered = 0
@@ -239,7 +269,9 @@ class TeachNode(Node):
             }
             self.create_timer(1.0, self._publish_status)
             self._publish_status()
-        if self.recorder is not None:
+        if self.skill is not None:
+            self._subscribe_skill(self.skill, qos)
+        elif self.recorder is not None:
             # Raw subscriptions: the bytes go to the bag as they came; only header stamps are read.
             self.create_subscription(
                 DiagnosticStatus, EPISODE_TOPIC, self._on_episode_raw, episode_qos(), raw=True
@@ -266,9 +298,82 @@ class TeachNode(Node):
             self.create_subscription(PoseArray, OBSTACLES_TOPIC, self._on_obstacles, qos)
 
         where = f"recording to {values['bag_dir']}/<skill>/" if self.recorder is not None else "not recording"
+        if self.skill is not None:
+            where += f"; skill {self.skill.name} ({', '.join(self.skill.topics)})"
+            self._type_checks = 0
+            self.create_timer(0.5, self._check_topic_types)
         self.get_logger().info(
             f"teaching ({self.stepping}, {self.layout.resources} resource(s), teacher {teacher}): {where}"
         )
+
+    # -- a skill's topics -----------------------------------------------------------------------
+
+    def _subscribe_skill(self, skill: Skill, qos: Any) -> None:
+        """Raw subscriptions of the skill's topics (recorded as they came, stamps read from the
+        bytes), /sim/episode and /cmd_vel for the recorder, /odom too when it is published."""
+        if self.recorder is not None:
+            self.create_subscription(
+                DiagnosticStatus, EPISODE_TOPIC, self._on_episode_raw, episode_qos(), raw=True
+            )
+            self.create_subscription(
+                TwistStamped,
+                CMD_VEL_TOPIC,
+                lambda raw: self._record(CMD_VEL_TOPIC, cast(bytes, raw)),
+                qos,
+                raw=True,
+            )
+            if ODOM_TOPIC not in skill.topics:  # the ground truth, when there is one (not required)
+                self.create_subscription(
+                    Odometry,
+                    ODOM_TOPIC,
+                    lambda raw: self._record(ODOM_TOPIC, cast(bytes, raw)),
+                    qos,
+                    raw=True,
+                )
+            self.create_timer(0.1, self.recorder.poll)
+        for topic, message_type in skill.topics.items():
+            self.create_subscription(
+                SKILL_MESSAGE_TYPES[message_type], topic, self._skill_callback(topic), qos, raw=True
+            )
+
+    def _skill_callback(self, topic: str) -> Callable[[Any], None]:
+        def on_message(raw: Any) -> None:
+            if self.recorder is not None:
+                self._record(topic, cast(bytes, raw))
+            self._percept_part(topic, _stamp_of_raw(cast(bytes, raw)))
+
+        return on_message
+
+    def _check_topic_types(self) -> None:
+        """A skill topic published with another type: one line naming the file and entry, then stop
+        (a subscription of the declared type would never receive anything)."""
+        assert self.skill is not None
+        self._type_checks += 1
+        if self._type_checks > 20 and self._type_checks % 4:
+            return  # after the first 10 s, every 2 s
+        problems = topic_type_problems(self, self.skill)
+        if problems and not self.finished:
+            print(f"teach: {problems[0]}", file=sys.stderr)
+            self.exit_status = 2
+            self.finished = True
+
+    def _cmd_vel(self, command: Command, stamp: int) -> TwistStamped | Twist:
+        """The /cmd_vel of a command: the paper's speeds, or the skill's declared Twists."""
+        message = cmd_vel_message(command, stamp, stamped=self.stamped)
+        if isinstance(self.layout, SkillJoy):
+            twist = message.twist if isinstance(message, TwistStamped) else message
+            fields = self.layout.twist(command)
+            twist.linear.x, twist.linear.y = fields["linear.x"], fields["linear.y"]
+            twist.angular.z = fields["angular.z"]
+        return message
+
+    def _decode(self, message: TwistStamped) -> Command:
+        """The command a /cmd_vel (the executor's, on /nav_vel) means."""
+        twist = message.twist
+        if self.skill is None:
+            return command_from_twist(twist.linear.x, twist.angular.z, resources=self.layout.resources)
+        fields = {"linear.x": twist.linear.x, "linear.y": twist.linear.y, "angular.z": twist.angular.z}
+        return Command.from_actions(actions_of_twist(self.skill, fields))
 
     # -- recording ------------------------------------------------------------------------------
 
@@ -328,12 +433,16 @@ class TeachNode(Node):
         if stamp is None:
             return
         if stamp in self._answered:
-            if topic == BALL_TOPIC:
+            if topic == self._repeat_topic:
                 self.cmd_publisher.publish(self._answered[stamp])  # the same step sent again
             return
         if stamp in self._pending:
             return  # sent again while it still waits for its /joy
-        if self._pairing.add(topic, stamp, None) is not None:
+        if self._skill_steps is not None:
+            complete = self._skill_steps.add(topic, stamp, None) is not None
+        else:
+            complete = self._pairing.add(topic, stamp, None) is not None
+        if complete:
             # an unanswered step of an episode that is over (its end state) must not block this one
             self._pending = [s for s in self._pending if episode_of_stamp(s) == episode_of_stamp(stamp)]
             self._pending.append(stamp)
@@ -364,7 +473,7 @@ class TeachNode(Node):
         released = self.deadman.update(enabled, self.layout.command(message.axes, message.buttons))
         if self.stepping == REALTIME and not enabled and released is not None and self._may_drive():
             # teleop_twist_joy's one zero command on release; off the step grid, so it answers no step.
-            self.cmd_publisher.publish(cmd_vel_message(IDLE, self._last_answered + 1, stamped=self.stamped))
+            self.cmd_publisher.publish(self._cmd_vel(IDLE, self._last_answered + 1))
         self._answer_pending()
 
     def _may_drive(self) -> bool:
@@ -391,7 +500,7 @@ class TeachNode(Node):
             self._publish_answer(self._command(), stamp)
 
     def _publish_answer(self, command: Command, stamp: int) -> None:
-        message = cmd_vel_message(command, stamp, stamped=self.stamped)
+        message = self._cmd_vel(command, stamp)
         self.cmd_publisher.publish(message)
         self._answered[stamp] = message
         self._last_answered = stamp
@@ -403,9 +512,7 @@ class TeachNode(Node):
 
     def _on_nav(self, message: TwistStamped) -> None:
         stamp = header_stamp_ns(message)
-        self._nav[stamp] = command_from_twist(
-            message.twist.linear.x, message.twist.angular.z, resources=self.layout.resources
-        )
+        self._nav[stamp] = self._decode(message)
         for old in sorted(self._nav)[:-20]:
             del self._nav[old]
         self._answer_pending()
@@ -498,6 +605,50 @@ class TeachNode(Node):
             self.recorder.close()
             if self.recorder.failed is not None:
                 self.exit_status = 1
+
+
+def _paper_layout(values: dict[str, Any]) -> JoyLayout:
+    try:
+        return JoyLayout(
+            enable_button=int(values["enable_button"]),
+            require_enable_button=bool(values["require_enable_button"]),
+            axis_linear_x=int(values["axis_linear.x"]),
+            axis_angular_yaw=int(values["axis_angular.yaw"]),
+            axis_threshold=float(values["axis_threshold"]),
+            resources=int(values["resources"]),
+        )
+    except ValueError as error:
+        raise ParameterError(f"parameters: {error}") from None
+
+
+def _recorded_types(skill: Skill) -> dict[str, str]:
+    """What a skill's bag holds: the episode, the ground truth, the skill's sources, the commands."""
+    return {
+        EPISODE_TOPIC: DIAGNOSTIC_STATUS_TYPE,
+        ODOM_TOPIC: ODOMETRY_TYPE,
+        **skill.topics,
+        CMD_VEL_TOPIC: TWIST_STAMPED_TYPE,
+    }
+
+
+def _load_skill(name: str) -> Skill | None:
+    """The skill file of parameter ``skill`` checked for teaching (None: the paper's world)."""
+    if not name:
+        return None
+    try:
+        skill = load_skill(name)
+    except SkillError as error:
+        raise ParameterError(f"parameter skill: {error}") from None
+    problem = unsubscribable(skill, skill.source)
+    if problem is not None:
+        raise ParameterError(f"parameter skill: {problem}")
+    for percept in skill.percepts:
+        if not is_stamped(percept.message_type):
+            raise ParameterError(
+                f"parameter skill: {skill.source}: percepts.{percept.name}: {percept.message_type} has no "
+                "header stamp; the recorder sorts a step's messages by their stamps"
+            )
+    return skill
 
 
 def _stamp_of_raw(raw: bytes) -> int | None:

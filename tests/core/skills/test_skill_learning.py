@@ -123,12 +123,18 @@ def test_demonstrations_of_different_percepts_are_not_learned_together() -> None
         Learner("go_to_ball").fit([*paper, other[0]])
 
 
-def test_a_skill_with_actions_the_learner_cannot_take_is_refused() -> None:
+def test_a_skill_with_actions_beyond_the_papers_learns_with_its_own_resources() -> None:
     document = yaml.safe_load(resolve_skill_path("go_to_ball").read_text())
     document["actions"]["jump"] = {"twist": {"linear.x": 3.0}, "resources": ["translation"]}
     skill = skill_from_dict(document, "jump.yaml")
-    with pytest.raises(LearnError, match=r"jump\.yaml: actions jump: the learner takes walk"):
-        Learner(skill.goals, skill=skill)
+    # the bags' /cmd_vel read through the skill's actions: a walk is no jump (3 m/s), so none
+    demonstrations, _ = load_demonstrations([SAMPLE], read=skill_demonstration_reader(skill))
+    network = Learner(skill.goals, skill=skill).fit(demonstrations).network
+    assert [r.name for r in network.resources] == ["translation", "rotation"]
+    assert network.action_names == ("walk", "turn_left", "turn_right", "jump")
+    needs = {module.action: module.resources for module in network.modules}
+    assert needs["walk"] == {"translation": 1} and needs["turn_left"] == {"rotation": 1}
+    assert "jump" not in needs
 
 
 def test_a_network_file_checks_memberships_and_actions_against_its_declared_names() -> None:

@@ -4,17 +4,37 @@ Without a bag it reads and checks the file and prints the skill (percepts with t
 derived percepts, step rule, actions, resources, goals). With bags it also checks each bag: the
 source topics are there with the declared types, frames match, rates fit the control rate, no
 percept is missing; and it prints what each percept reads (missing, min, mean, max). The status is
-0 when everything fits, 1 when a bag does not, 2 when the file is bad. Checking live topics needs
-rclpy and lives in the ROS library package.
+0 when everything fits, 1 when a bag does not, 2 when the file is bad. ``--live [SECONDS]`` checks
+the topics a running robot (or the simulator) publishes the same way, plus their publishers'
+types; it needs rclpy, so it lives in the ROS library package, registered through the entry-point
+group ``ebn.skill_checks`` (``live``), and this module never imports it.
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import math
 import sys
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
 from ebn_core.skills.model import EXACT, Skill, SkillError
+
+if TYPE_CHECKING:
+    from ebn_core.skills.bag_source import CheckReport
+
+LIVE_CHECKS = "ebn.skill_checks"
+
+
+def _live_checker() -> Any:
+    """The live check a ROS package registers (``ebn.skill_checks``: ``live``), or None."""
+    import importlib.metadata
+
+    for entry in importlib.metadata.entry_points(group=LIVE_CHECKS):
+        if entry.name == "live":
+            return entry.load()
+    return None
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -24,6 +44,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     check.add_argument("skill", metavar="FILE", help="skill file, or a shipped skill's name (go_to_ball)")
     check.add_argument(
         "--bag", action="append", default=[], metavar="BAG", help="a bag to check (repeatable)"
+    )
+    check.add_argument(
+        "--live",
+        nargs="?",
+        type=float,
+        const=3.0,
+        default=None,
+        metavar="SECONDS",
+        help="listen to the live topics for SECONDS (3) and check them (needs ebn_ros)",
     )
 
 
@@ -75,14 +104,29 @@ def run(args: argparse.Namespace) -> int:
         return 2
     print(describe(skill))
     status = 0
-    for bag in args.bag:
+    reports: list[tuple[str, Callable[[], CheckReport]]] = [
+        (f"bag {bag}", functools.partial(check_bag, skill, bag)) for bag in args.bag
+    ]
+    if args.live is not None:
+        if not args.live > 0:
+            print("ebn skill check: --live: SECONDS must be > 0", file=sys.stderr)
+            return 2
+        check_live = _live_checker()
+        if check_live is None:
+            print(
+                f"ebn skill check: --live needs ebn_ros (no {LIVE_CHECKS} entry point 'live')",
+                file=sys.stderr,
+            )
+            return 2
+        reports.append((f"live topics ({args.live:g} s)", functools.partial(check_live, skill, args.live)))
+    for title, make in reports:
         try:
-            report = check_bag(skill, bag)
+            report = make()
         except SkillError as error:
             print(f"ebn skill check: {error}", file=sys.stderr)
             status = 1
             continue
-        print(f"\nbag {bag}: {report.steps} steps")
+        print(f"\n{title}: {report.steps} steps")
         for topic in report.topics:
             frames = ", ".join(sorted(topic.frames)) or "-"
             print(f"  {topic.topic}: {topic.messages} messages, {topic.rate_hz:.3g} Hz, frames {frames}")

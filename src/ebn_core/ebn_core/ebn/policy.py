@@ -18,6 +18,8 @@ from ebn_core.ebn.network import Network, Parameters
 from ebn_core.worlds.actions import IDLE, TURN_LEFT, TURN_RIGHT, WALK, Command
 from ebn_core.worlds.demonstration import Situation
 
+_PAPER_ACTIONS = frozenset((WALK, TURN_LEFT, TURN_RIGHT))
+
 
 class NetworkPolicy:
     """Runs a network on percept vectors, one control tick per call.
@@ -96,8 +98,12 @@ def command_of(network: Network, tick: Tick) -> Command:
     """The command of the modules that ran, in binding order (highest h first).
 
     A module whose action contradicts one already taken (a turn the other way) is left out: only
-    possible when turn left and turn right sit on different resources.
+    possible when turn left and turn right sit on different resources. A network whose actions are
+    not all the paper's (a skill's ``strafe_left``, ``back_up``) gives a command of named actions.
     """
+    if not set(network.action_names) <= _PAPER_ACTIONS:
+        names = actions_of(network, tick)
+        return Command(named=names) if names else IDLE
     walk = False
     turn = 0
     for k in tick.ran:

@@ -189,6 +189,8 @@ class DemonstrationBagWriter:
         path: The bag directory to create (must not exist).
         skill, seed, resources, teacher: Written into custom_data.
         metadata: Extra custom_data entries (stored as ``metadata.<key>``).
+        topics: Topic -> message type of the bag's connections (default: the demonstration's
+            topics of :data:`~ebn_core.io.wire.RECORDED_TOPICS`; a skill's recording names its own).
     """
 
     def __init__(
@@ -200,6 +202,7 @@ class DemonstrationBagWriter:
         resources: int = 1,
         teacher: str = SCRIPTED_TEACHER,
         metadata: Mapping[str, str] | None = None,
+        topics: Mapping[str, str] | None = None,
     ) -> None:
         from rosbags.rosbag2 import Writer
         from rosbags.rosbag2.enums import CompressionFormat, CompressionMode, StoragePlugin
@@ -226,7 +229,7 @@ class DemonstrationBagWriter:
             topic: self._writer.add_connection(
                 topic, msgtype, msgdef=_definition(msgtype)[0], rihs01=_definition(msgtype)[1]
             )
-            for topic, msgtype in RECORDED_TOPICS.items()
+            for topic, msgtype in (RECORDED_TOPICS if topics is None else topics).items()
         }
         self._closed = False
         self._digests: list[bytes] = []

@@ -114,6 +114,7 @@ class _Pairs:
     pair_steps: npt.NDArray[np.int64]  # index into steps of each pair (P,)
     pair_actions: npt.NDArray[np.str_]
     percept_names: tuple[str, ...] = PERCEPT_NAMES  # the columns of ``percepts``
+    step_actions: tuple[tuple[str, ...], ...] = ()  # the actions of each step (a skill's resources)
 
 
 def _pairs(demonstrations: Sequence[Demonstration]) -> _Pairs:
@@ -153,13 +154,15 @@ def _pairs(demonstrations: Sequence[Demonstration]) -> _Pairs:
     keep = ~idle[codes] if len(codes) else np.zeros(0, dtype=bool)
     codes, rows_of_steps, last_rows = codes[keep], rows_of_steps[keep], last_rows[keep]
     labels = np.array([command.label for command in table] or [""], dtype=str)
-    first_action = np.array([(command.actions or ("",))[0] for command in table] or [""], dtype=str)
-    second_action = np.array([(*command.actions, "", "")[1] for command in table] or [""], dtype=str)
+    # one pair per action of a step: the table of each distinct command's actions, padded
+    width = max([len(command.actions) for command in table] or [1]) or 1
+    padded = [(*command.actions, *("",) * (width - len(command.actions))) for command in table]
+    action_table = np.array(padded or [("",)], dtype=str).reshape(-1, width)
     counts = np.array([len(command.actions) for command in table] or [0], dtype=np.int64)[codes]
     pair_steps = np.repeat(np.arange(len(codes)), counts)
     pair_within = np.arange(len(pair_steps)) - np.repeat(np.cumsum(counts) - counts, counts)
     pair_codes = codes[pair_steps]
-    pair_actions = np.where(pair_within == 0, first_action[pair_codes], second_action[pair_codes])
+    pair_actions = action_table[pair_codes, pair_within]
     percepts = (
         np.concatenate([np.asarray(d.percepts, dtype=np.float64) for d in demonstrations])
         if demonstrations
@@ -176,6 +179,7 @@ def _pairs(demonstrations: Sequence[Demonstration]) -> _Pairs:
         pair_steps.astype(np.int64),
         pair_actions.astype(str),
         tuple(names),
+        tuple(table[code].actions for code in codes.tolist()),
     )
 
 
@@ -246,15 +250,14 @@ class Learner:
         self.folds = folds
         self.parameters = parameters or Parameters()  # the paper's values (section 4)
         self.skill = skill
-        if skill is not None:
-            # demonstrations hold commands of the paper's robot (walk and turns), so a skill's actions
-            # must be among them until commands of any skill are recorded
-            other = [name for name in skill.action_names if name not in (WALK, TURN_LEFT, TURN_RIGHT)]
-            if other:
-                raise LearnError(
-                    f"{skill.source}: actions {', '.join(other)}: the learner takes walk, turn_left and "
-                    "turn_right only"
-                )
+        # A skill whose actions are the paper's three is learned as the paper's robot (legs, or
+        # translation and rotation, as ``resources`` says: the paper's networks come out the same);
+        # any other action set takes the skill's resources and each action's needs from the file.
+        self._needs: dict[str, dict[str, int]] | None = None
+        self._resources: tuple[Resource, ...] | None = None
+        if skill is not None and not set(skill.action_names) <= {WALK, TURN_LEFT, TURN_RIGHT}:
+            self._resources = tuple(Resource(name, capacity) for name, capacity in skill.resources.items())
+            self._needs = {action.name: dict(action.resources) for action in skill.actions}
 
     def fit(self, demonstrations: Sequence[Demonstration]) -> LearnResult:
         """Learn the network (and, with ``method="tree"``, the tree behaviour) from demonstrations.
@@ -332,9 +335,24 @@ class Learner:
         step_states = states[pairs.step_rows]
         step_groups = pairs.groups[pairs.step_rows]
         problems: list[tuple[str, npt.NDArray[np.int64], npt.NDArray[np.int64], list[str]]] = []
-        if self.resources == 1:
+        if self._resources is not None and len(self._resources) > 1:
+            # a skill's resources: one tree per resource, over the action that used it in each step
+            assert self._needs is not None
+            for skill_resource in self._resources:
+                labels = [
+                    next((a for a in actions if skill_resource.name in self._needs.get(a, {})), NO_ACTION)
+                    for actions in pairs.step_actions
+                ]
+                problems.append((skill_resource.name, step_states, step_groups, labels))
+        elif self.resources == 1 or self._resources is not None:
+            resource_name = LEGS if self._resources is None else self._resources[0].name
             problems.append(
-                (LEGS, step_states[pairs.pair_steps], step_groups[pairs.pair_steps], list(pairs.pair_actions))
+                (
+                    resource_name,
+                    step_states[pairs.pair_steps],
+                    step_groups[pairs.pair_steps],
+                    list(pairs.pair_actions),
+                )
             )
         else:
             walk_labels = [WALK if walk else NO_ACTION for walk in pairs.step_walk]
@@ -435,11 +453,15 @@ class Learner:
         found = transitions(truth, pairs.step_rows, pairs.last_rows, self.effect_threshold)
         names = [proposition.name for proposition in propositions]
         pair_states = states[pairs.step_rows][pairs.pair_steps]
-        _, needs = resources_for(self.resources)
+        needs = resources_for(self.resources)[1] if self._needs is None else self._needs
         modules: list[CompetenceModule] = []
         support: dict[str, int] = {}
         counters: dict[str, int] = {}
         for spec, precondition in zip(specs, preconditions, strict=True):
+            if spec.action not in needs:
+                raise LearnError(
+                    f"the demonstrations hold action {spec.action!r}, which the skill does not declare"
+                )
             members = pairs.pair_actions == spec.action
             for column, (low, high) in enumerate(spec.ranges):
                 members &= (pair_states[:, column] >= low) & (pair_states[:, column] <= high)
@@ -469,7 +491,7 @@ class Learner:
                 else str(self.discretization)
             ),
             "goals": self.goals.source,
-            "resources": self.resources,
+            "resources": self.resources if self._resources is None else len(self._resources),
             "overlap": self.overlap,
             "effect_threshold": self.effect_threshold,
             "min_effect_probability": self.min_effect_probability,
@@ -487,7 +509,7 @@ class Learner:
         source: dict[str, Any],
     ) -> Network:
         """Stage 6b: the network: the goals file's goals, the resources, the parameters Pi."""
-        resources, _ = resources_for(self.resources)
+        resources = resources_for(self.resources)[0] if self._resources is None else self._resources
         network = Network(propositions, self.goals.goals, tuple(modules), resources, self.parameters, source)
         if self.skill is None:
             return network

@@ -18,13 +18,38 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from ebn_core.io.bags import BagError, BagMessages, demonstration_from_messages, read_bag, typestore
+from ebn_core.io import cdr
+from ebn_core.io.bags import (
+    METADATA_PREFIX,
+    BagError,
+    BagMessages,
+    demonstration_from_messages,
+    read_bag,
+    typestore,
+)
+from ebn_core.io.wire import (
+    BALL_TOPIC,
+    CMD_VEL_TOPIC,
+    EPISODE_END,
+    EPISODE_START,
+    EPISODE_TOPIC,
+    OBSTACLES_TOPIC,
+    ODOM_TOPIC,
+    TWIST_STAMPED_TYPE,
+    TopicsError,
+    outcome_from_values,
+    situation_from_values,
+)
+from ebn_core.skills.commands import actions_of_twist
 from ebn_core.skills.extractors import frame_of, stamp_of
 from ebn_core.skills.model import EXACT, Skill, SkillError
 from ebn_core.skills.steps import PerceptReader, exact_steps, latest_steps
+from ebn_core.worlds.actions import ACTIONS, Command
 from ebn_core.worlds.demonstration import Demonstration
+from ebn_core.worlds.geometry import pose_from_odometry
 
 JOY_TYPE = "sensor_msgs/msg/Joy"
+_PAPER_ACTIONS = frozenset(ACTIONS)
 
 
 def _read(path: Path) -> BagMessages:
@@ -122,8 +147,13 @@ def skill_demonstration_reader(skill: Skill) -> Callable[[Path], Demonstration]:
     missing in a step (no absent value), raises :class:`BagError` naming the file.
     """
 
+    own_actions = not set(skill.action_names) <= _PAPER_ACTIONS
+
     def read(path: Path) -> Demonstration:
         bag = read_bag(path)
+        if own_actions or not all(topic in bag.topics for topic in (BALL_TOPIC, OBSTACLES_TOPIC)):
+            # a skill of its own: steps, commands and poses from what the skill declares
+            return skill_demonstration(skill, bag)
         demonstration = demonstration_from_messages(bag)
         try:
             _, percepts = steps_of(skill, bag)
@@ -140,6 +170,150 @@ def skill_demonstration_reader(skill: Skill) -> Callable[[Path], Demonstration]:
         return replace(demonstration, percepts=percepts, percept_names=skill.percept_names)
 
     return read
+
+
+def skill_demonstration(skill: Skill, bag: BagMessages) -> Demonstration:
+    """The demonstration of a bag recorded for ``skill``: what the teach node records for any skill.
+
+    The bag holds the skill's topics, /cmd_vel (TwistStamped) and /sim/episode (its start and
+    end, the situation and the outcome), /odom optionally. Steps are formed as the skill says;
+    each step's command is its /cmd_vel decoded into the skill's actions
+    (:func:`ebn_core.skills.commands.actions_of_twist`): under exact matching the one stamped
+    with the step, under latest matching the last one received before the next tick (none
+    within a period: idle). Poses come from /odom at the steps (NaN without /odom).
+
+    Raises:
+        BagError: One line naming the bag: no episode end, a missing topic or percept, a step
+            count other than the episode's.
+    """
+    path = bag.path
+    try:
+        stamps, percepts = steps_of(skill, bag)
+    except SkillError as error:
+        raise BagError(str(error)) from None
+    if EPISODE_TOPIC not in bag.topics:
+        raise BagError(f"{path}: no topic {EPISODE_TOPIC} (the episode's start, end and outcome)")
+    start: dict[str, str] | None = None
+    end: dict[str, str] | None = None
+    odometry: list[tuple[int, tuple[float, float, float, float]]] = []
+    try:
+        for topic, _, data in bag.messages:
+            if topic == EPISODE_TOPIC:
+                text, values = cdr.diagnostic_status(data)
+                event = values.get("event", text)
+                if event == EPISODE_START and start is None:
+                    start = values
+                elif event == EPISODE_END:
+                    end = values
+            elif topic == ODOM_TOPIC:
+                odometry.append(cdr.odometry(data))
+    except cdr.CdrError as error:
+        raise BagError(f"{path}: unreadable bag ({error})") from None
+    if end is None:
+        raise BagError(f"{path}: incomplete demonstration (no end of episode on {EPISODE_TOPIC})")
+    try:
+        situation = situation_from_values(start or end)
+        outcome = outcome_from_values(end) or bag.custom_data.get("outcome")
+        seed = int(bag.custom_data.get("seed", "0"))
+        resources = int(bag.custom_data.get("resources", "1"))
+    except (TopicsError, ValueError) as error:
+        raise BagError(f"{path}: {error}") from None
+    if outcome is None:
+        raise BagError(f"{path}: incomplete demonstration (no outcome)")
+    if not stamps:
+        raise BagError(f"{path}: no step of the skill {skill.name}")
+    expected = end.get("steps")
+    if expected is not None and expected.isdigit() and int(expected) != len(stamps) - 1:
+        raise BagError(
+            f"{path}: the skill {skill.name} reads {len(stamps) - 1} steps, the episode had {expected}"
+        )
+    lacking = [name for k, name in enumerate(skill.percept_names) if np.isnan(percepts[:, k]).any()]
+    if lacking:
+        raise BagError(f"{path}: percept {lacking[0]} is missing in some steps (and has no absent value)")
+    twists: list[tuple[int, int, dict[str, float]]] = []  # (header stamp, log time, twist)
+    if CMD_VEL_TOPIC in bag.topics:
+        try:
+            for _, log_time, message in messages_of(bag, {CMD_VEL_TOPIC: TWIST_STAMPED_TYPE}):
+                twist = message.twist
+                fields = {
+                    "linear.x": twist.linear.x,
+                    "linear.y": twist.linear.y,
+                    "angular.z": twist.angular.z,
+                }
+                twists.append((int(stamp_of(message) or 0), log_time, fields))
+        except SkillError as error:
+            raise BagError(str(error)) from None
+    commands = [
+        Command.from_actions(actions_of_twist(skill, twist)) if twist is not None else Command()
+        for twist in _step_twists(skill, stamps, twists)
+    ]
+    poses = _poses(stamps, odometry, exact=skill.step.match == EXACT)
+    metadata = {
+        k[len(METADATA_PREFIX) :]: v for k, v in bag.custom_data.items() if k.startswith(METADATA_PREFIX)
+    }
+    try:
+        return Demonstration(
+            situation=situation,
+            skill=bag.custom_data.get("skill", skill.name),
+            seed=seed,
+            percepts=percepts,
+            commands=tuple(commands),
+            poses=poses,
+            outcome=outcome,
+            resources=resources,
+            metadata=metadata,
+            percept_names=skill.percept_names,
+        )
+    except ValueError as error:
+        raise BagError(f"{path}: {error}") from None
+
+
+def _step_twists(
+    skill: Skill, stamps: list[int], twists: list[tuple[int, int, dict[str, float]]]
+) -> list[dict[str, float] | None]:
+    """The commanded Twist of each step but the last (None: no command, the robot stood)."""
+    if skill.step.match == EXACT:
+        by_stamp: dict[int, dict[str, float]] = {}
+        for stamp, _, twist in twists:
+            by_stamp.setdefault(stamp, twist)  # lockstep answers a step once; the first counts
+        return [by_stamp.get(stamp) for stamp in stamps[:-1]]
+    assert skill.step.rate_hz is not None
+    period = round(1e9 / skill.step.rate_hz)
+    ordered = sorted(twists, key=lambda item: item[1])
+    found: list[dict[str, float] | None] = []
+    position = 0
+    latest: tuple[int, dict[str, float]] | None = None
+    for tick in stamps[:-1]:
+        while position < len(ordered) and ordered[position][1] < tick + period:
+            latest = (ordered[position][1], ordered[position][2])
+            position += 1
+        found.append(latest[1] if latest is not None and latest[0] > tick - period else None)
+    return found
+
+
+def _poses(
+    stamps: list[int], odometry: list[tuple[int, tuple[float, float, float, float]]], *, exact: bool
+) -> npt.NDArray[np.float64]:
+    """(x mm, y mm, heading deg) at each step from /odom (its stamp, or the latest), NaN without."""
+    poses = np.full((len(stamps), 3), np.nan)
+    if not odometry:
+        return poses
+    by_stamp = dict(odometry)
+    ordered = sorted(odometry)
+    position = 0
+    latest: tuple[float, float, float, float] | None = None
+    for row, stamp in enumerate(stamps):
+        if exact:
+            found = by_stamp.get(stamp)
+        else:
+            while position < len(ordered) and ordered[position][0] <= stamp:
+                latest = ordered[position][1]
+                position += 1
+            found = latest
+        if found is not None:
+            pose = pose_from_odometry(*found)
+            poses[row] = (pose.x, pose.y, pose.heading)
+    return poses
 
 
 @dataclass

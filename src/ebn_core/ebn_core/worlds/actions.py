@@ -1,4 +1,9 @@
-"""The robot's discrete actions and the command of one step (protocol: walk, turn left, turn right)."""
+"""The robot's discrete actions and the command of one step (protocol: walk, turn left, turn right).
+
+A skill file may declare other actions (``strafe_left``, ``back_up``: any name, any Twist): a
+command of such a skill holds its action names in :attr:`Command.named` and leaves ``walk`` and
+``turn`` unset, so the paper's commands, and everything recorded with them, stay as they were.
+"""
 
 from __future__ import annotations
 
@@ -22,25 +27,35 @@ class Command:
 
     walk: bool = False
     turn: int = 0
+    named: tuple[str, ...] = ()  # a skill's actions by name, when they are not all the paper's
 
     def __post_init__(self) -> None:
         if self.turn not in (-1, 0, 1):
             raise ValueError(f"Command.turn must be -1, 0 or 1, not {self.turn!r}")
+        if self.named and (self.walk or self.turn):
+            raise ValueError("a command holds either walk and a turn or a skill's named actions")
+        if len(set(self.named)) != len(self.named) or not all(self.named):
+            raise ValueError(f"Command.named must be distinct non-empty names, not {self.named!r}")
 
     @classmethod
     def from_actions(cls, actions: Iterable[str]) -> Command:
-        """The command that runs the given action names (at most one turn)."""
+        """The command that runs the given action names (at most one turn).
+
+        Names beyond walk, turn_left and turn_right (a skill's own actions) give a command of
+        :attr:`named` actions, in the order given.
+        """
+        actions = tuple(actions)
+        if any(action not in ACTIONS for action in actions):
+            return cls(named=actions)
         walk, turn = False, 0
         for action in actions:
             if action == WALK:
                 walk = True
-            elif action in (TURN_LEFT, TURN_RIGHT):
+            else:
                 new_turn = 1 if action == TURN_LEFT else -1
                 if turn not in (0, new_turn):
                     raise ValueError("a command cannot turn left and right at once")
                 turn = new_turn
-            else:
-                raise ValueError(f"unknown action {action!r}; expected one of {', '.join(ACTIONS)}")
         return cls(walk, turn)
 
     @classmethod
@@ -50,7 +65,9 @@ class Command:
 
     @property
     def actions(self) -> tuple[str, ...]:
-        """The action names of this command, walk first."""
+        """The action names of this command, walk first (a skill's named actions as given)."""
+        if self.named:
+            return self.named
         names: list[str] = []
         if self.walk:
             names.append(WALK)
@@ -68,7 +85,7 @@ class Command:
     @property
     def is_idle(self) -> bool:
         """True when the command does nothing (a zero command)."""
-        return not self.walk and self.turn == 0
+        return not self.walk and self.turn == 0 and not self.named
 
 
 IDLE: Final = Command()

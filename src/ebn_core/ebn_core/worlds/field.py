@@ -33,6 +33,7 @@ from ebn_core.worlds.protocol import (
     AVOID_OBSTACLE_DISTANCE_MM,
     GO_TO_BALL_BEARING_DEG,
     GO_TO_BALL_DISTANCE_MM,
+    STEP_PERIOD_S,
     TURN_STEP_DEG,
     WALK_STEP_MM,
 )
@@ -171,6 +172,35 @@ class World:
             z, w = self._qz, self._qw
             self._x += _WALK_M * (w * w - z * z)
             self._y += _WALK_M * (2.0 * w * z)
+        self._steps += 1
+        self._update()
+        return self._outcome
+
+    def step_twist(self, linear_x: float, linear_y: float, angular_z: float) -> str | None:
+        """Apply one step of a velocity held for the step period (m/s, rad/s in base_link; any Twist
+        a skill's actions declare: strafing, backing up) and return the outcome.
+
+        The robot turns by ``angular_z`` x period first, then moves ``(linear_x, linear_y)`` x period
+        along its new heading, as a command's turn comes before its walk. Non-finite values count
+        as zero.
+
+        Raises:
+            WorldError: The episode has ended.
+        """
+        if self._outcome is not None:
+            raise WorldError(f"situation {self.situation.name}: the episode has ended ({self._outcome})")
+        values = [v if math.isfinite(v) else 0.0 for v in (linear_x, linear_y, angular_z)]
+        forward, left, turn = (v * STEP_PERIOD_S for v in values)
+        if turn:
+            c, s = math.cos(turn / 2.0), math.sin(turn / 2.0)
+            z, w = self._qz, self._qw
+            z, w = z * c + w * s, w * c - z * s
+            self._qz, self._qw = (-z, -w) if w < 0.0 else (z, w)
+        if forward or left:
+            z, w = self._qz, self._qw
+            cos, sin = w * w - z * z, 2.0 * w * z
+            self._x += forward * cos - left * sin
+            self._y += forward * sin + left * cos
         self._steps += 1
         self._update()
         return self._outcome

@@ -1,0 +1,57 @@
+"""The rclpy message classes a skill's percepts may be read from (the skill file's fixed set of types).
+
+Shared by the nodes that subscribe to what a skill declares: the executor, the teach node and
+``ebn skill check --live``.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Final
+
+from geometry_msgs.msg import PointStamped, PoseArray, PoseStamped
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import JointState, LaserScan, Range
+from std_msgs.msg import Bool, Float32, Float64, Int32, Int64
+
+from ebn_core.skills.model import Skill
+
+SKILL_MESSAGE_TYPES: Final[dict[str, Any]] = {
+    "geometry_msgs/msg/PointStamped": PointStamped,
+    "geometry_msgs/msg/PoseStamped": PoseStamped,
+    "geometry_msgs/msg/PoseArray": PoseArray,
+    "sensor_msgs/msg/LaserScan": LaserScan,
+    "sensor_msgs/msg/Range": Range,
+    "sensor_msgs/msg/JointState": JointState,
+    "nav_msgs/msg/Odometry": Odometry,
+    "std_msgs/msg/Bool": Bool,
+    "std_msgs/msg/Float32": Float32,
+    "std_msgs/msg/Float64": Float64,
+    "std_msgs/msg/Int32": Int32,
+    "std_msgs/msg/Int64": Int64,
+}
+
+
+def topic_type_problems(node: Any, skill: Skill) -> list[str]:
+    """One line per skill source whose topic is published with another type than the declared one.
+
+    Reads the ROS graph as the node sees it now (publishers discovered so far); a topic nobody
+    publishes yet is no problem here (it may come later; ``ebn skill check --live`` reports it).
+    """
+    found = dict(node.get_topic_names_and_types())
+    problems = []
+    for percept in skill.percepts:
+        types = found.get(percept.topic)
+        if types and percept.message_type not in types:
+            problems.append(
+                f"{skill.source}: percepts.{percept.name}: topic {percept.topic} has type "
+                f"{', '.join(types)}, the skill declares {percept.message_type}"
+            )
+    return problems
+
+
+def unsubscribable(skill: Skill, where: str) -> str | None:
+    """Why a node cannot subscribe to the skill's sources (a type without an rclpy class), or None."""
+    for percept in skill.percepts:
+        if percept.message_type not in SKILL_MESSAGE_TYPES:
+            return f"{where}: percepts.{percept.name}: no subscription for {percept.message_type}"
+    return None
