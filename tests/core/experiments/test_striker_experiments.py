@@ -52,3 +52,20 @@ def test_a_learned_striker_tree_runs_from_its_own_training_set() -> None:
     assert len(result.rows) == 1 and result.info["modules"] > 0
     again = run_job(Job("exp5", "tree-mdlp", 30, 1), Settings(seeds=1, tests=1, quick=True))
     assert again.rows == result.rows  # seeded: the same rows
+
+
+@pytest.mark.slow
+def test_preparing_the_training_sets_and_fits_in_the_pool_changes_no_row() -> None:
+    from ebn_core.experiments import striker
+    from ebn_core.experiments.runner import run_jobs
+
+    settings = Settings(seeds=1, tests=1, quick=True)
+    planned = [Job("exp5", "tree-mdlp", 30, 1), Job("exp5", "ebn-mdlp-1", 30, 1), Job("exp5", "knn", 60, 1)]
+    assert striker.recording_tasks(planned) == [("striker", 1, 1, 0, 40), ("striker", 1, 1, 40, 60)]
+    assert striker.fit_tasks(planned) == [("striker", "tree", "mdlp", 1, 30, 1)]  # the tree's and the EBN's
+    serial = run_jobs(planned, settings, processes=1)
+    striker._DEMONSTRATIONS.clear()
+    striker._LEARNED.clear()
+    pooled = run_jobs(planned, settings, processes=2)  # records and learns in the pool first
+    assert [r.rows for r in pooled] == [r.rows for r in serial]
+    assert [r.info.get("modules") for r in pooled] == [r.info.get("modules") for r in serial]

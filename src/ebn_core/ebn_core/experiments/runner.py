@@ -326,6 +326,12 @@ class Progress:
         )
         self.stream.flush()
 
+    def note(self, text: str) -> None:
+        """Show what the run does before its first job finishes (redrawn in place)."""
+        elapsed = time.monotonic() - self.start
+        self.stream.write(f"\r[{self.label}] {text}, {elapsed:5.0f} s\033[K")
+        self.stream.flush()
+
     def close(self) -> None:
         """End the line."""
         self.stream.write("\n")
@@ -387,6 +393,7 @@ def run_jobs(
     processes: int = 1,
     on_result: Callable[[JobResult], None] | None = None,
     cluster: str | None = None,
+    on_phase: Callable[[str], None] | None = None,
 ) -> list[JobResult]:
     """Run jobs (in a pool when ``processes`` > 1, on the Dask scheduler at ``cluster`` when given)
     and return their results sorted by job."""
@@ -399,6 +406,8 @@ def run_jobs(
             if on_result is not None:
                 on_result(result)
 
+    if not cluster and processes > 1:
+        _prepare_striker(planned, processes, on_phase)
     if cluster:
         from ebn_core.experiments.cluster import run_on_cluster
 
@@ -412,6 +421,45 @@ def run_jobs(
             for finished in pool.imap_unordered(_run_bundle_task, tasks, chunksize=1):
                 collect(finished)
     return sorted(results, key=lambda result: result.job)
+
+
+def _prepared(function: Callable[[Any], Any], task: Any) -> Any:
+    try:
+        return function(task)
+    except Exception as error:  # name the task in the parent process
+        raise ExperimentError(f"preparing {task}: {type(error).__name__}: {error}") from error
+
+
+def _prepare_striker(planned: Sequence[Job], processes: int, on_phase: Callable[[str], None] | None) -> None:
+    """Record the striker's training sets, then learn its fits, each once and in parallel, into this
+    process's caches, before the job pool forks from it (and inherits them).
+
+    Without this every task records and learns what it needs in its own process, so a training set
+    or a fit that several tasks share would be made once per process that runs one. Either way the
+    demonstrations and networks are the same (seeded); only the time differs.
+    """
+    from functools import partial
+
+    from ebn_core.experiments import striker
+
+    recordings = striker.recording_tasks(planned)
+    if not recordings:
+        return
+    context = multiprocessing.get_context("fork")
+    if on_phase is not None:
+        on_phase(f"recording the striker's training sets ({len(recordings)} tasks)")
+    with context.Pool(min(processes, len(recordings)), initializer=_quiet_worker) as pool:
+        chunks = list(pool.imap_unordered(partial(_prepared, striker.record_task), recordings, chunksize=1))
+    striker.install_recordings(chunks)
+    # the largest training sets first: they take longest
+    fits = sorted(striker.fit_tasks(planned), key=lambda key: (-key[4], key))
+    if on_phase is not None:
+        on_phase(f"learning the striker's networks ({len(fits)} fits)")
+    if fits:
+        with context.Pool(min(processes, len(fits)), initializer=_quiet_worker) as pool:
+            striker.install_fits(
+                list(pool.imap_unordered(partial(_prepared, striker.fit_task), fits, chunksize=1))
+            )
 
 
 def wilson(successes: int, trials: int) -> tuple[float, float]:
@@ -644,7 +692,14 @@ def run_experiments(
     stopped_by = ""
     try:
         with _signals_stop_the_run():
-            results = run_jobs(planned, settings, processes=processes, on_result=on_result, cluster=cluster)
+            results = run_jobs(
+                planned,
+                settings,
+                processes=processes,
+                on_result=on_result,
+                cluster=cluster,
+                on_phase=bar.note if bar is not None else None,
+            )
     except KeyboardInterrupt:
         stopped_by = "SIGINT"
     except Terminated:

@@ -24,7 +24,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ebn_core.experiments.behaviours import TEST_TEACHER_BASE, Behaviour, same_policy
-from ebn_core.experiments.plan import Job, Settings, variant
+from ebn_core.experiments.plan import STRIKER_EXPERIMENTS, Job, Settings, variant
 from ebn_core.worlds.demonstration import Demonstration, Situation
 from ebn_core.worlds.percepts import wrap_degrees
 from ebn_core.worlds.striker.protocol import (
@@ -39,7 +39,6 @@ if TYPE_CHECKING:
     from ebn_core.experiments.runner import JobResult
     from ebn_core.skills.model import Skill
 
-STRIKER_EXPERIMENTS: Final = ("exp5", "exp6", "exp7")
 SKILL_OF: Final = {"exp5": "striker", "exp6": "striker", "exp7": "striker"}
 AVOID_SKILL: Final = "striker_avoid"
 EXPERT_FILE: Final = "striker_expert"
@@ -164,6 +163,7 @@ def demonstrations(skill_name: str, count: int, seed: int, resources: int) -> li
 
 
 def _learn(skill_name: str, method: str, discretization: str, resources: int, size: int, seed: int) -> Any:
+    """(learned result, seconds it took, None) of one fit (cached per process)."""
     key = (skill_name, method, discretization, resources, size, seed)
     if key in _LEARNED:
         return _LEARNED[key]
@@ -187,8 +187,96 @@ def _learn(skill_name: str, method: str, discretization: str, resources: int, si
     result = Learner(
         goals=target.goals, discretization=chosen, method=method, resources=resources, seed=seed, skill=target
     ).fit(training)
-    _LEARNED[key] = (result, time.perf_counter() - start, training)
+    _LEARNED[key] = (result, time.perf_counter() - start, None)
     return _LEARNED[key]
+
+
+# ----- preparation: the training sets and the fits, done once per run before the test episodes
+
+RECORDING_CHUNK: Final = 40  # demonstrations per recording task (each is independent and seeded)
+FitKey = tuple[str, str, str, int, int, int]  # skill, method, discretization, resources, size, seed
+
+
+def fits_of(job: Job) -> list[FitKey]:
+    """The networks (and trees) a striker job learns, as keys of :func:`_learn`."""
+    spec = variant(job.experiment, job.variant)
+    size, seed = job.training_size, job.training_seed
+    if spec.kind in ("teacher", "knn", "mlp"):
+        return []
+    if spec.kind == "combined":
+        from ebn_core.worlds.striker.protocol import AVOID_TRAIN_DEMONSTRATIONS
+
+        avoid_count = 60 if size < EXP5_HEADLINE_COUNT else AVOID_TRAIN_DEMONSTRATIONS
+        return [
+            ("striker", "tree", spec.discretization, spec.resources, size, seed),
+            (AVOID_SKILL, "tree", spec.discretization, spec.resources, avoid_count, seed),
+        ]
+    method = "trivial" if spec.kind == "trivial" else "tree"
+    return [("striker", method, spec.discretization, spec.resources, size, seed)]
+
+
+def recordings_of(job: Job) -> list[tuple[str, int, int, int]]:
+    """The training sets a striker job reads: (skill, teacher seed, resources, how many)."""
+    spec = variant(job.experiment, job.variant)
+    if spec.kind in ("knn", "mlp"):
+        return [("striker", job.training_seed, 1, job.training_size)]
+    return [(skill_name, seed, resources, size) for skill_name, _, _, resources, size, seed in fits_of(job)]
+
+
+def recording_tasks(planned: Sequence[Job]) -> list[tuple[str, int, int, int, int]]:
+    """Every training set the striker jobs read, in chunks: (skill, seed, resources, start, stop)."""
+    largest: dict[tuple[str, int, int], int] = {}
+    for job in planned:
+        if job.experiment in STRIKER_EXPERIMENTS:
+            for skill_name, seed, resources, count in recordings_of(job):
+                key = (skill_name, seed, resources)
+                largest[key] = max(largest.get(key, 0), count)
+    tasks = []
+    for (skill_name, seed, resources), count in sorted(largest.items()):
+        for start in range(0, count, RECORDING_CHUNK):
+            tasks.append((skill_name, seed, resources, start, min(start + RECORDING_CHUNK, count)))
+    return tasks
+
+
+def record_task(
+    task: tuple[str, int, int, int, int],
+) -> tuple[tuple[str, int, int, int, int], list[Demonstration]]:
+    """Record one chunk of a training set (in a worker): demonstrations start .. stop - 1."""
+    from ebn_core.worlds.striker.episode import record_striker_demonstrations
+
+    skill_name, seed, resources, start, stop = task
+    world_skill = STRIKER_AVOID if skill_name == AVOID_SKILL else STRIKER
+    return task, record_striker_demonstrations(stop, seed, resources, skill=world_skill, start=start)
+
+
+def install_recordings(
+    chunks: Sequence[tuple[tuple[str, int, int, int, int], list[Demonstration]]],
+) -> None:
+    """Put recorded chunks into this process's cache of training sets (they are prefixes)."""
+    by_set: dict[tuple[str, int, int], list[tuple[int, list[Demonstration]]]] = {}
+    for (skill_name, seed, resources, start, _), recorded in chunks:
+        by_set.setdefault((skill_name, seed, resources), []).append((start, recorded))
+    for key, parts in by_set.items():
+        ordered = [d for _, recorded in sorted(parts, key=lambda part: part[0]) for d in recorded]
+        if len(ordered) > len(_DEMONSTRATIONS.get(key, [])):
+            _DEMONSTRATIONS[key] = ordered
+
+
+def fit_tasks(planned: Sequence[Job]) -> list[FitKey]:
+    """Every fit the striker jobs need, each once."""
+    keys = (key for job in planned if job.experiment in STRIKER_EXPERIMENTS for key in fits_of(job))
+    return list(dict.fromkeys(keys))
+
+
+def fit_task(key: FitKey) -> tuple[FitKey, Any]:
+    """Learn one fit (in a worker whose cache holds the training sets)."""
+    return key, _learn(*key)
+
+
+def install_fits(fits: Sequence[tuple[FitKey, Any]]) -> None:
+    """Put learned fits into this process's cache."""
+    for key, value in fits:
+        _LEARNED.setdefault(key, value)
 
 
 def _expert_path() -> str:
