@@ -34,13 +34,13 @@ SKILL_MESSAGE_TYPES: Final[dict[str, Any]] = {
 def topic_type_problems(node: Any, skill: Skill) -> list[str]:
     """One line per skill source whose topic is published with another type than the declared one.
 
-    Reads the ROS graph as the node sees it now (publishers discovered so far); a topic nobody
-    publishes yet is no problem here (it may come later; ``ebn skill check --live`` reports it).
+    Asks the ROS graph for each topic's publishers as the node sees them now (a topic nobody
+    publishes yet is no problem here: it may come later; ``ebn skill check --live`` reports it).
+    Only publishers count: the node's own subscription has the declared type.
     """
-    found = dict(node.get_topic_names_and_types())
     problems = []
     for percept in skill.percepts:
-        types = found.get(percept.topic)
+        types = sorted({info.topic_type for info in node.get_publishers_info_by_topic(percept.topic)})
         if types and percept.message_type not in types:
             problems.append(
                 f"{skill.source}: percepts.{percept.name}: topic {percept.topic} has type "

@@ -9,7 +9,8 @@ exactly one command carrying that stamp (zero while the deadman is released): in
 answers, a gamepad driver with the time of day), in ``realtime`` at once from the latest /joy.
 
 A skill file (``skill``, a path or a shipped skill's name) replaces the paper's world: the node
-subscribes to the topics the skill declares (raw, whatever their type among the skill file's),
+subscribes to the topics the skill declares (raw, whatever their type among the skill file's; the
+first message of each is checked against the declared frame),
 answers each step once every source of one stamp is in, reads the stick with the skill's gamepad
 mapping (:class:`~ebn_teach_node.joy_mapping.SkillJoy`) into the skill's actions and publishes
 their declared Twists; the recorder keeps the skill's topics, /cmd_vel, /sim/episode and /odom
@@ -86,7 +87,7 @@ from ebn_core.io.wire import (
 )
 from ebn_core.learning.corrections import CORRECTED_STEPS_KEY, CORRECTION, KIND_KEY, format_steps
 from ebn_core.skills.commands import actions_of_twist
-from ebn_core.skills.extractors import is_stamped
+from ebn_core.skills.extractors import frame_of, is_stamped
 from ebn_core.skills.model import Skill, SkillError
 from ebn_core.skills.skill_file import load_skill
 from ebn_core.skills.steps import StampedSteps
@@ -337,7 +338,29 @@ class TeachNode(Node):
             )
 
     def _skill_callback(self, topic: str) -> Callable[[Any], None]:
+        skill = self.skill
+        assert skill is not None
+        frames = [(p.name, p.frame) for p in skill.percepts if p.topic == topic and p.frame]
+        message_class = SKILL_MESSAGE_TYPES[skill.topics[topic]]
+        checked = [not frames]
+
         def on_message(raw: Any) -> None:
+            if not checked[0]:
+                # the first message's frame against the declared one: a wrong frame would be
+                # recorded and learned as if it were right, so nothing is answered or kept
+                checked[0] = True
+                frame = frame_of(deserialize_message(cast(bytes, raw), message_class))
+                wrong = [(name, declared) for name, declared in frames if declared != frame]
+                if wrong:
+                    name, declared = wrong[0]
+                    print(
+                        f"teach: {topic}: frame {frame!r}, but {skill.source}: percepts.{name} "
+                        f"declares {declared!r}",
+                        file=sys.stderr,
+                    )
+                    self.exit_status, self.finished = 2, True
+            if self.finished:
+                return
             if self.recorder is not None:
                 self._record(topic, cast(bytes, raw))
             self._percept_part(topic, _stamp_of_raw(cast(bytes, raw)))

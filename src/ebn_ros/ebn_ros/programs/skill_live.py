@@ -61,15 +61,17 @@ def check_live(skill: Skill, seconds: float = DEFAULT_SECONDS) -> CheckReport:
         end = time.monotonic() + seconds
         while time.monotonic() < end:
             executor.spin_once(timeout_sec=0.05)
-        graph = dict(node.get_topic_names_and_types())
+        unpublished = {topic for topic in skill.topics if node.count_publishers(topic) == 0}
         wrong_type = topic_type_problems(node, skill)
         node.destroy_node()
     finally:
         rclpy.try_shutdown()
     problems = list(wrong_type)
     mistyped = {line.split(" topic ")[1].split(" ")[0] for line in wrong_type}
+    named: set[str] = set()
     for percept in skill.percepts:
-        if percept.topic not in graph:
+        if percept.topic in unpublished and percept.topic not in named:
+            named.add(percept.topic)  # one line per topic, naming its first percept
             problems.append(
                 f"{skill.source}: percepts.{percept.name}: nobody publishes {percept.topic} "
                 f"({percept.message_type})"
@@ -82,7 +84,7 @@ def check_live(skill: Skill, seconds: float = DEFAULT_SECONDS) -> CheckReport:
     report.problems = problems + [
         line.replace(f"{path}: ", f"live ({seconds:g} s): ")
         for line in report.problems
-        if not any(f"topic {t} " in line or f"no topic {t} " in line for t in mistyped)
+        if not any(f"topic {t} " in line for t in mistyped | unpublished)
     ]
     return report
 
