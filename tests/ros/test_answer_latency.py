@@ -1,5 +1,6 @@
 """The executor is ready before it subscribes: the very first percept set of a run is answered, none
-is dropped at start-up; ``ebn bench ros --json`` carries the bare baseline and the ratios.
+is dropped at start-up; so is the sim: the answer to its first step is the first command it
+applies; ``ebn bench ros --json`` carries the bare baseline and the ratios.
 
 No timing is asserted here (the machine is shared): which sets were answered, not how fast.
 """
@@ -7,6 +8,7 @@ No timing is asserted here (the machine is shared): which sets were answered, no
 from __future__ import annotations
 
 import json
+import math
 import os
 import signal
 import subprocess
@@ -16,8 +18,17 @@ import pytest
 
 from ebn_core.io.processes import NodeProcesses
 from ebn_ros.answer_latency import EXECUTORS, PerceptSource, start_answerer, summarise
+from ebn_ros.conversions import header_stamp_ns
 from ebn_testing.networks import copy_network
-from ebn_testing.ros import INSTALL, VENV_BIN, require_workspace, workspace_environment
+from ebn_testing.ros import (
+    INSTALL,
+    VENV_BIN,
+    Nodes,
+    RosProbe,
+    require_workspace,
+    wait_until,
+    workspace_environment,
+)
 
 pytestmark = pytest.mark.ros
 
@@ -75,3 +86,45 @@ def test_ebn_bench_ros_json_has_the_bare_baseline_and_the_ratios(tmp_path: Path,
     )
     assert result["targets"]["p99_ratio"] == 1.5 and result["targets"]["p99_ratio_at_hz"] == [50.0, 200.0]
     assert [r["answerer"] for r in result["rounds"]] == ["bare", "executor"]  # alternating, bare first
+
+
+def test_the_sim_applies_the_answer_to_its_very_first_step(nodes: Nodes, probe: RosProbe) -> None:
+    """Ready before subscribed, the sim: it builds its situations (and with them loads the world's
+    code) before it publishes, so its first situation starts in about 2 ms and its first tick takes
+    about 1 ms (measured in-process, markers on; a warm-up tick beforehand changed neither), and in
+    real time the answer to step 0 is the command its next tick applies."""
+    require_workspace()
+    from geometry_msgs.msg import PointStamped, TwistStamped
+    from nav_msgs.msg import Odometry
+
+    answers = probe.publisher(TwistStamped, "/cmd_vel")
+    first_stamp: list[int] = []
+
+    def answer(ball: PointStamped) -> None:  # walk, at once, whatever the step
+        command = TwistStamped()
+        command.header.stamp = ball.header.stamp
+        command.twist.linear.x = 0.5
+        if not first_stamp:
+            first_stamp.append(header_stamp_ns(ball))
+        answers.publish(command)  # type: ignore[attr-defined]
+
+    probe.node.create_subscription(PointStamped, "/ball", answer, probe.qos())  # type: ignore[arg-type]
+    odometry = probe.record(Odometry, "/odom")
+    nodes.start(
+        "ebn_sim_node",
+        "sim",
+        params={"stepping": "realtime", "rate": 10.0, "markers": False, "episodes": 1, "start_delay": 0.2},
+    )
+    assert wait_until(lambda: len(odometry) >= 3, 30), "the sim published no steps"
+    by_stamp = {header_stamp_ns(message): message for _, message in list(odometry)}  # type: ignore[arg-type]
+    stamps = sorted(by_stamp)
+    assert first_stamp and stamps[0] == first_stamp[0], "the first /ball seen is not the first step's"
+
+    def x(stamp: int) -> float:
+        return float(by_stamp[stamp].pose.pose.position.x)  # type: ignore[attr-defined]
+
+    def y(stamp: int) -> float:
+        return float(by_stamp[stamp].pose.pose.position.y)  # type: ignore[attr-defined]
+
+    moved = math.hypot(x(stamps[1]) - x(stamps[0]), y(stamps[1]) - y(stamps[0]))
+    assert moved > 0.01, "the first tick applied no command: the answer to step 0 came too late"

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Iterator
+from typing import Any
 
 import pytest
 
@@ -197,3 +198,40 @@ def test_executor_starts_afresh_on_an_announced_episode_time_going_back_or_a_gap
     resets.announced(None)  # a start without a stamp (a bag of ebn record): the next set
     assert resets.due(3 * step + 401_000_000)
     assert not resets.due(3 * step + 501_000_000)
+
+
+def _status_fields(message: object) -> list[tuple[str, ...]]:
+    array: Any = message
+    rows = [("stamp", str(array.header.stamp.sec), str(array.header.stamp.nanosec))]
+    for status in array.status:
+        rows.append((status.name, status.message, status.hardware_id, repr(status.level)))
+        rows.extend((item.key, item.value) for item in status.values)
+    return rows
+
+
+def test_the_reused_status_message_says_what_a_new_one_says_tick_after_tick() -> None:
+    from ebn_core.worlds.actions import Command
+    from ebn_exec_node.conversions import StatusMessage
+
+    names, actions = ["m0", "m1"], ["walk", "turn_left"]
+    reused = StatusMessage(names, actions)
+    ticks = [
+        (1_000_000_007, [0.5, 0.25], [1.0, 0.0], [0.5, 0.0], ("m0",), Command(True, 0), {"r": 0.6}, ""),
+        (2_000_000_000, [0.1, 0.9], [0.0, 1.0], [0.0, 0.9], ("m1",), Command(False, 1), {"r": 0.54}, ""),
+        (3_000_000_000, [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], (), Command(), {}, "invalid percepts: NaN"),
+    ]
+    for tick in ticks:
+        fresh = _status_fields(StatusMessage(names, actions).update(*tick))
+        assert _status_fields(reused.update(*tick)) == fresh
+    first = _status_fields(StatusMessage(names, actions).update(*ticks[0]))
+    assert first[0] == ("stamp", "1", "7")
+    assert ("threshold.r", "0.6") in first and ("command", "walk") in first
+    assert first[[row[0] for row in first].index("ebn/module/m0") + 1 :][:4] == [
+        ("a", "0.5"),
+        ("e", "1"),
+        ("h", "0.5"),
+        ("ran", "true"),
+    ]
+    last = _status_fields(reused.message)
+    assert not any(row[0].startswith("threshold.") for row in last)  # the old thresholds are gone
+    assert last[1][1] == "invalid percepts: NaN" and last[1][3] != first[1][3]  # WARN, not OK

@@ -14,4 +14,5 @@ executor:
     rate: 10.0              # control rate (Hz)
     timeout: 0.3            # seconds without percepts before the robot is stopped
     status: true
+    status_rate: 0.0        # most /ebn/status messages a second (0: after every tick)
     realtime_priority: 0    # 1-99: SCHED_FIFO for the control loop (needs CAP_SYS_NICE)

@@ -44,12 +44,15 @@ from ebn_core.ebn.network_file import NetworkFileError, load_network
 from ebn_core.ebn.policy import NetworkPolicy
 from ebn_core.io.wire import (
     BALL_TOPIC,
+    BASE_FRAME,
     CMD_VEL_TOPIC,
     EPISODE_START,
     EPISODE_TOPIC,
     OBSTACLES_TOPIC,
     STATUS_TOPIC,
     episode_first_stamp,
+    stamp_to_sec_nanosec,
+    twist_from_command,
 )
 from ebn_core.skills.commands import twist_of
 from ebn_core.skills.model import EXACT, Skill, SkillError
@@ -58,7 +61,7 @@ from ebn_core.skills.steps import PerceptReader, StampedSteps
 from ebn_core.worlds.actions import IDLE, Command
 from ebn_core.worlds.percepts import percepts_from_positions, validate_positions
 from ebn_core.worlds.protocol import PAPER_PARAMETERS
-from ebn_exec_node.conversions import status_message
+from ebn_exec_node.conversions import StatusMessage
 from ebn_ros.conversions import (
     ball_position,
     cmd_vel_message,
@@ -106,14 +109,17 @@ PARAMETERS = (
         maximum=2,
     ),
     ParameterSpec(
-        "rate", 10.0, "control rate in Hz: the watchdog's and /ebn/status's period", minimum=0.0,
+        "rate", 10.0, "control rate in Hz: the watchdog's period", minimum=0.0,
         exclusive_minimum=True,
     ),
     ParameterSpec(
         "timeout", 0.3, "seconds without percepts before the robot is stopped and, between two percept "
         "stamps, before the activations start afresh", minimum=0.0, exclusive_minimum=True,
     ),
-    ParameterSpec("status", True, "publish /ebn/status after every tick"),
+    ParameterSpec("status", True, "publish /ebn/status (after the tick's /cmd_vel is sent)"),
+    ParameterSpec(
+        "status_rate", 0.0, "most /ebn/status messages per second (0: one after every tick)", minimum=0.0
+    ),
     ParameterSpec(
         "realtime_priority", 0, "SCHED_FIFO priority for all threads (0: the normal scheduler)", minimum=0,
         maximum=99,
@@ -246,9 +252,17 @@ class ExecutorNode(Node):
         self.rate = float(values["rate"])
         self.timeout = float(values["timeout"])
         self.publish_status = bool(values["status"])
+        status_rate = float(values["status_rate"])
+        self.status_period = 1.0 / status_rate if status_rate > 0.0 else 0.0
+        self._status_due = 0.0  # time.monotonic() from which the next /ebn/status may go out
         apply_realtime_priority(self, int(values["realtime_priority"]))
         self.module_names = [module.name for module in network.modules]
         self.module_actions = [module.action for module in network.modules]
+        self._status_message = StatusMessage(self.module_names, self.module_actions)
+        # One /cmd_vel message, filled in per answer: publish() serialises it at once, and the
+        # one kept for a set sent again is then simply the last answer.
+        self._command_message = TwistStamped()
+        self._command_message.header.frame_id = BASE_FRAME
 
         self._pairing: PerceptPairing[PointStamped | PoseArray] = PerceptPairing()
         self._resets = EpisodeResets(round(self.timeout * 1e9))
@@ -360,7 +374,7 @@ class ExecutorNode(Node):
         first tick (about 0.4 s), the messages' conversions run once; then the garbage collector's
         full pass, and what exists so far is frozen out of its reach."""
         command = self.policy([1.0] * len(self.policy.truth_function.percept_names))
-        cmd_vel_message(command, 0)
+        self._command(command, 0, {"linear.x": 0.0, "linear.y": 0.0, "angular.z": 0.0})
         self._status(0, command, "")
         self.policy.reset()
         gc.collect()
@@ -410,17 +424,30 @@ class ExecutorNode(Node):
     def _answer(
         self, stamp: int, command: Command, note: str = "", twist: dict[str, float] | None = None
     ) -> None:
-        message = cmd_vel_message(command, stamp)
-        if twist is not None and isinstance(message, TwistStamped):
-            # the skill's actions as declared (any of linear.x, linear.y, angular.z)
-            message.twist.linear.x = twist["linear.x"]
-            message.twist.linear.y = twist["linear.y"]
-            message.twist.angular.z = twist["angular.z"]
+        message = self._command(command, stamp, twist)
         self.cmd_publisher.publish(message)
         self._last_answer = message
         self.ticks += 1
         if self.publish_status:
-            self.status_publisher.publish(self._status(stamp, command, note))
+            # after the command is on its way; at most one per status period
+            now = time.monotonic()
+            if now >= self._status_due:
+                self._status_due = now + self.status_period
+                self.status_publisher.publish(self._status(stamp, command, note))
+
+    def _command(self, command: Command, stamp: int, twist: dict[str, float] | None) -> TwistStamped:
+        """The /cmd_vel of ``command`` (or of a skill's declared ``twist``) stamped ``stamp``, in the
+        node's one command message (what :func:`ebn_ros.conversions.cmd_vel_message` builds)."""
+        message = self._command_message
+        message.header.stamp.sec, message.header.stamp.nanosec = stamp_to_sec_nanosec(stamp)
+        if twist is None:
+            message.twist.linear.x, message.twist.angular.z = twist_from_command(command)
+            message.twist.linear.y = 0.0
+        else:  # the skill's actions as declared (any of linear.x, linear.y, angular.z)
+            message.twist.linear.x = twist["linear.x"]
+            message.twist.linear.y = twist["linear.y"]
+            message.twist.angular.z = twist["angular.z"]
+        return message
 
     def _status(self, stamp: int, command: Command, note: str) -> DiagnosticArray:
         tick = self.policy.last_tick
@@ -435,17 +462,8 @@ class ExecutorNode(Node):
             execution_value = tick.execution_value.tolist()
             ran = tuple(self.module_names[k] for k in tick.ran)
             thresholds = dict(tick.thresholds)
-        return status_message(
-            stamp,
-            self.module_names,
-            self.module_actions,
-            activation,
-            executability,
-            execution_value,
-            ran,
-            command,
-            thresholds,
-            note,
+        return self._status_message.update(
+            stamp, activation, executability, execution_value, ran, command, thresholds, note
         )
 
     def _on_watchdog(self) -> None:

@@ -84,9 +84,15 @@ def summarise(
 
 
 class PerceptSource:
-    """Publishes percept sets at a fixed rate and times their answers; a context manager."""
+    """Publishes percept sets at a fixed rate and times their answers; a context manager.
 
-    def __init__(self, domain: int, *, seed: int = 0) -> None:
+    ``lanes`` are topic prefixes: lane ``""`` is /ball, /obstacles -> /cmd_vel, lane ``"/bare"`` is
+    /bare/ball, /bare/obstacles -> /bare/cmd_vel (an answerer started with those remappings).
+    :meth:`run` feeds one lane; :meth:`run_interleaved` feeds every lane at the rate, their sets
+    taking turns, so answerers that run side by side see the same moments of the machine's load.
+    """
+
+    def __init__(self, domain: int, *, seed: int = 0, lanes: Sequence[str] = ("",)) -> None:
         import rclpy
         from geometry_msgs.msg import PointStamped, PoseArray, TwistStamped
         from rclpy.context import Context
@@ -96,15 +102,22 @@ class PerceptSource:
         self._context = Context()
         rclpy.init(context=self._context, domain_id=domain)
         self.node = rclpy.create_node("ebn_percept_source", context=self._context)
-        self._ball = self.node.create_publisher(PointStamped, BALL_TOPIC, reliable())
-        self._obstacles = self.node.create_publisher(PoseArray, OBSTACLES_TOPIC, reliable())
         self._types = (PointStamped, PoseArray)
-        self.sent: dict[int, int] = {}
-        self.received: dict[int, int] = {}
-        # rclpy passes MessageInfo to two-argument callbacks; its stubs know only the one-argument form.
-        self.node.create_subscription(
-            TwistStamped, CMD_VEL_TOPIC, self._on_command, reliable(PROBE_DEPTH)  # type: ignore[arg-type]
-        )
+        self.lanes = tuple(lanes)
+        self._publishers: dict[str, tuple[Any, Any]] = {}
+        self._sent: dict[str, dict[int, int]] = {}
+        self._received: dict[str, dict[int, int]] = {}
+        for lane in self.lanes:
+            self._publishers[lane] = (
+                self.node.create_publisher(PointStamped, lane + BALL_TOPIC, reliable()),
+                self.node.create_publisher(PoseArray, lane + OBSTACLES_TOPIC, reliable()),
+            )
+            self._sent[lane], self._received[lane] = {}, {}
+            # rclpy passes MessageInfo to two-argument callbacks; its stubs know only the one-argument form.
+            on_command: Any = self._on_command(lane)
+            self.node.create_subscription(
+                TwistStamped, lane + CMD_VEL_TOPIC, on_command, reliable(PROBE_DEPTH)
+            )
         self._executor = SingleThreadedExecutor(context=self._context)
         self._executor.add_node(self.node)
         self._spinning = True
@@ -115,16 +128,23 @@ class PerceptSource:
         while self._spinning and self._context.ok():
             self._executor.spin_once(timeout_sec=0.01)
 
-    def _on_command(self, message: Any, info: dict[str, int]) -> None:
-        self.received.setdefault(header_stamp_ns(message), int(info["received_timestamp"]))
+    def _on_command(self, lane: str) -> Callable[[Any, dict[str, int]], None]:
+        received = self._received[lane]
 
-    def wait_for(self, answerer: NodeProcess) -> None:
-        """Until ``answerer`` subscribes to both percept topics and publishes /cmd_vel, then settle."""
+        def on_command(message: Any, info: dict[str, int]) -> None:
+            received.setdefault(header_stamp_ns(message), int(info["received_timestamp"]))
+
+        return on_command
+
+    def wait_for(self, answerer: NodeProcess, lane: str = "") -> None:
+        """Until ``answerer`` subscribes to both percept topics of ``lane`` and publishes its
+        /cmd_vel, then settle."""
+        ball, obstacles = self._publishers[lane]
         deadline = time.monotonic() + DISCOVERY_TIMEOUT_S
         while (
-            self._ball.get_subscription_count() < 1
-            or self._obstacles.get_subscription_count() < 1
-            or self.node.count_publishers(CMD_VEL_TOPIC) < 1
+            ball.get_subscription_count() < 1
+            or obstacles.get_subscription_count() < 1
+            or self.node.count_publishers(lane + CMD_VEL_TOPIC) < 1
         ):
             if answerer.poll() is not None:
                 raise ProcessError(f"{answerer.name} exited with status {answerer.poll()}: {answerer.tail()}")
@@ -133,40 +153,72 @@ class PerceptSource:
             time.sleep(0.005)
         time.sleep(SETTLE_S)
 
-    def run(self, rate: float, duration: float) -> tuple[dict[int, int], dict[int, int]]:
-        """Publish ``duration * rate`` sets on an absolute schedule; (sent, received) times by stamp."""
+    def _percept_set(self, stamp: int) -> tuple[Any, Any]:
         ball_type, obstacles_type = self._types
         from geometry_msgs.msg import Pose
 
-        self.sent.clear()
-        self.received.clear()
+        ball = ball_type()
+        ball.header.stamp = time_message(stamp)
+        ball.header.frame_id = BASE_FRAME
+        ball.point.x = self._rng.uniform(0.2, 3.0)
+        ball.point.y = self._rng.uniform(-2.0, 2.0)
+        obstacles = obstacles_type()
+        obstacles.header = ball.header
+        for _ in range(self._rng.randrange(0, 3)):
+            pose = Pose()
+            pose.position.x = self._rng.uniform(0.3, 3.0)
+            pose.position.y = self._rng.uniform(-2.0, 2.0)
+            pose.orientation.w = 1.0
+            obstacles.poses.append(pose)
+        return ball, obstacles
+
+    def run(self, rate: float, duration: float, lane: str = "") -> tuple[dict[int, int], dict[int, int]]:
+        """Publish ``duration * rate`` sets on ``lane`` on an absolute schedule; (sent, received)
+        times by stamp."""
+        (result,) = self.run_interleaved(rate, duration, lanes=(lane,)).values()
+        return result
+
+    def run_interleaved(
+        self,
+        rate: float,
+        duration: float,
+        *,
+        lanes: Sequence[str] | None = None,
+        tick: Callable[[float], None] | None = None,
+    ) -> dict[str, tuple[dict[int, int], dict[int, int]]]:
+        """Publish ``duration * rate`` sets on each of ``lanes`` (default: all), each lane at ``rate``
+        and its stamps one period apart, the lanes' sets taking turns at even offsets within each
+        period; which lane goes first rotates every second (a later slot of the period fares a
+        little worse on a busy machine). (sent, received) times by stamp per lane.
+        ``tick(elapsed)`` is called between sends about once a second (progress, memory samples)."""
+        chosen = tuple(self.lanes if lanes is None else lanes)
+        for lane in chosen:
+            self._sent[lane].clear()
+            self._received[lane].clear()
         period = 1.0 / rate
         step_ns = round(1e9 / rate)
         count = max(1, round(duration * rate))
         start = time.monotonic() + 0.001
+        next_tick = start + 1.0
         for index in range(count):
-            delay = start + index * period - time.monotonic()
-            if delay > 0:
-                time.sleep(delay)
             stamp = EPISODE_START_NS + index * step_ns
-            ball = ball_type()
-            ball.header.stamp = time_message(stamp)
-            ball.header.frame_id = BASE_FRAME
-            ball.point.x = self._rng.uniform(0.2, 3.0)
-            ball.point.y = self._rng.uniform(-2.0, 2.0)
-            obstacles = obstacles_type()
-            obstacles.header = ball.header
-            for _ in range(self._rng.randrange(0, 3)):
-                pose = Pose()
-                pose.position.x = self._rng.uniform(0.3, 3.0)
-                pose.position.y = self._rng.uniform(-2.0, 2.0)
-                pose.orientation.w = 1.0
-                obstacles.poses.append(pose)
-            self.sent[stamp] = time.time_ns()  # the clock of received_timestamp (system time)
-            self._ball.publish(ball)
-            self._obstacles.publish(obstacles)
+            turn = (index // max(1, round(rate))) % len(chosen)  # the lane that goes first, each second
+            for slot, lane in enumerate(chosen[turn:] + chosen[:turn]):
+                at = start + (index + slot / len(chosen)) * period
+                ball, obstacles = self._percept_set(stamp)
+                now = time.monotonic()
+                if tick is not None and now >= next_tick:
+                    tick(now - start)
+                    next_tick += 1.0
+                    now = time.monotonic()
+                if at > now:
+                    time.sleep(at - now)
+                ball_publisher, obstacles_publisher = self._publishers[lane]
+                self._sent[lane][stamp] = time.time_ns()  # the clock of received_timestamp (system time)
+                ball_publisher.publish(ball)
+                obstacles_publisher.publish(obstacles)
         time.sleep(max(DRAIN_S, 20 * period))
-        return dict(self.sent), dict(self.received)
+        return {lane: (dict(self._sent[lane]), dict(self._received[lane])) for lane in chosen}
 
     def close(self) -> None:
         """Stop spinning and shut the source's context down."""
@@ -186,18 +238,40 @@ ANSWERERS: Final = ("bare", "executor")
 EXECUTORS: Final = ("single", "events")  # EBN_EXECUTOR values of ebn_ros.runtime
 
 
+def lane_remaps(lane: str) -> list[str]:
+    """The ``--ros-args -r ... --`` that put a node's percept and /cmd_vel topics on ``lane``."""
+    if not lane:
+        return []
+    topics = (BALL_TOPIC, OBSTACLES_TOPIC, CMD_VEL_TOPIC)
+    return ["--ros-args", *(f for t in topics for f in ("-r", f"{t}:={lane}{t}")), "--"]
+
+
 def start_answerer(
-    processes: NodeProcesses, answerer: str, executor: str, network: Path, rate: float, name: str
+    processes: NodeProcesses,
+    answerer: str,
+    executor: str,
+    network: Path,
+    rate: float,
+    name: str,
+    *,
+    lane: str = "",
+    params: dict[str, Any] | None = None,
 ) -> NodeProcess:
-    """The bare baseline or the executor node, spinning the rclpy executor ``executor``."""
+    """The bare baseline or the executor node (``params`` added to its parameters), spinning the
+    rclpy executor ``executor``, its topics on ``lane``."""
     env = {"EBN_EXECUTOR": executor}
     if answerer == "executor":
         from ebn_ros.programs.nodes import executor_params
 
         return processes.start(
-            "ebn_exec_node", "executor", name, executor_params(network, rate=rate), env=env
+            "ebn_exec_node",
+            "executor",
+            name,
+            {**executor_params(network, rate=rate), **(params or {})},
+            args=lane_remaps(lane),
+            env=env,
         )
-    command = [sys.executable, "-m", "ebn_ros.programs.answer_baseline"]
+    command = [sys.executable, "-m", "ebn_ros.programs.answer_baseline", *lane_remaps(lane)]
     process = NodeProcess(command, env={**processes.env, **env}, log_dir=processes.log_dir, name=name)
     processes.running.append(process)
     return process

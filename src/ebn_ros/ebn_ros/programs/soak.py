@@ -1,21 +1,26 @@
-"""The soak run: sim + executor in real time for minutes, watched for missed periods, latency and leaks.
+"""The soak run: the executor in real time for minutes beside the bare answer node, watched for
+latency, dropped percept sets and leaks.
 
     scripts/soak [--minutes 10] [--rate 50] [--network NET.yaml] [--json]
 
-The sim steps experiment 1's test situations one after another in real time at ``--rate`` Hz and
-the executor runs the network at the same control rate, each in its own process. The latency
-probe (:mod:`ebn_ros.latency`, the one ``ebn bench ros`` uses too) counts, per step:
+Two answerers run side by side for the whole run, each in its own process: the executor node
+(the network, /ebn/status after every tick, as ``config/executor.yaml`` has it) on /ball +
+/obstacles -> /cmd_vel, and the bare baseline (:mod:`ebn_ros.programs.answer_baseline`: the same
+node runtime, QoS and pairing, answering with a zero command) on /bare/ball + /bare/obstacles ->
+/bare/cmd_vel. This process (:class:`ebn_ros.answer_latency.PerceptSource`) feeds each of them
+percept sets at ``--rate`` Hz, the two streams taking turns half a period apart: the shortest
+possible alternating rounds, so both answerers meet the same moments of the machine's load, and
+counted from the very first set each answerer gets. Per answerer: median, p99 and max latency
+(the /cmd_vel's receive time minus the set's send time), late answers (> one period), sets never
+answered, the first set's latency; the executor's resident memory (VmRSS) every few seconds, its
+growth = the last sample minus the first one after the warm-up.
 
-- latency: receive time of the /cmd_vel carrying the step's stamp minus that of the step's /ball;
-- missed control periods: steps answered later than one period or never; beside them the sim's
-  late ticks (a gap between two /ball messages longer than two periods: the machine's scheduling);
-- resident memory (VmRSS) of the executor and the sim, sampled every few seconds; the growth is the
-  last sample minus the first one taken after the warm-up;
-- the machine's own stalls: a bystander process that only sleeps 5 ms at a time counts how often it
-  woke more than one period late (other work, or a hypervisor taking the CPU). No loop can keep its
-  period through those, so they are reported beside the missed periods.
-
-Targets (issue 7): no missed period, latency p99 <= 5 ms, executor RSS growth <= 5 MiB.
+Targets (issues 7 and 11): the executor's p99 <= 1.5 x the bare node's p99 of the same run, no
+percept set unanswered, the first answer within one period, executor RSS growth <= 5 MiB; and, as
+a guard, its median <= 1.5 x the bare node's (on a busy machine both p99s are the machine's stalls:
+an executor 2 ms a set slower passed the p99 ratio at load 9 with 1.33x, the median ratio was 2.9x).
+The machine is shared: the bare node's figures, measured under the same load, are the yardstick, so
+no load excuses a miss.
 """
 
 from __future__ import annotations
@@ -23,179 +28,104 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import subprocess
 import sys
 import tempfile
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Final
+
+import numpy as np
 
 from ebn_core.io.processes import NodeProcess, NodeProcesses, ProcessError, default_install
-from ebn_ros.latency import LatencyProbe, LatencyResult
-from ebn_ros.programs.nodes import cpu_seconds, default_network, executor_params, rss_mib, sim_params
+from ebn_ros.answer_latency import PerceptSource, RoundResult, start_answerer, summarise
+from ebn_ros.programs.nodes import cpu_seconds, default_network, rss_mib
 
-TARGET_P99_MS = 5.0
-TARGET_RSS_GROWTH_MIB = 5.0
-WARM_UP_S = 5.0
-MEMORY_SAMPLE_S = 5.0
-START_TIMEOUT_S = 30.0
+TARGET_P99_RATIO: Final = 1.5
+# A guard beside the target: on a busy machine both p99s are the machine's stalls, and an executor
+# slower by a few milliseconds a set shows in the median long before it does in the p99.
+TARGET_MEDIAN_RATIO: Final = 1.5
+TARGET_RSS_GROWTH_MIB: Final = 5.0
+WARM_UP_S: Final = 5.0  # memory growth is counted from the first sample after this
+MEMORY_SAMPLE_S: Final = 5.0
+BARE_LANE: Final = "/bare"
+EXECUTOR_LANE: Final = ""
 
 
 @dataclass
 class SoakResult:
-    """What the soak run measured."""
+    """What the soak run measured: the executor and the bare node over the same seconds."""
 
     rate_hz: float
     seconds: float
-    steps: int
-    latency_median_ms: float
-    latency_p99_ms: float
-    latency_max_ms: float
-    late_answers: int  # answered later than one control period
-    unanswered: int
-    late_sim_ticks: int  # gaps between /ball messages longer than two periods
+    executor: RoundResult
+    bare: RoundResult
     executor_rss_start_mib: float
     executor_rss_end_mib: float
     executor_rss_max_mib: float
-    sim_rss_growth_mib: float
     executor_cpu_percent: float
-
+    bare_cpu_percent: float
     load_average: tuple[float, float]  # 1-minute load average at the start and at the end
-    machine_stalls: int  # a separate idle process's 5 ms sleeps that overslept by more than a period
-    machine_stall_max_ms: float
 
     @property
-    def missed_periods(self) -> int:
-        """Control periods the executor did not keep: answers later than a period, or none.
+    def p99_ratio(self) -> float:
+        """Executor p99 / bare p99."""
+        return self.executor.latency_p99_ms / self.bare.latency_p99_ms
 
-        The sim's own late ticks are reported beside it: they are the machine's scheduling of the
-        sim process, not the control loop.
-        """
-        return self.late_answers + self.unanswered
+    @property
+    def median_ratio(self) -> float:
+        """Executor median / bare median."""
+        return self.executor.latency_median_ms / self.bare.latency_median_ms
 
     @property
     def executor_rss_growth_mib(self) -> float:
         """Resident memory gained by the executor after the warm-up."""
         return self.executor_rss_end_mib - self.executor_rss_start_mib
 
+    def first_answer_in_time(self) -> bool:
+        """The executor's first set was answered within one period."""
+        first = self.executor.first_answer_ms
+        return first is not None and first <= 1000.0 / self.rate_hz
+
+    def checks(self) -> dict[str, bool]:
+        """Each target: met or not."""
+        return {
+            "p99_ratio": self.p99_ratio <= TARGET_P99_RATIO,
+            "median_ratio": self.median_ratio <= TARGET_MEDIAN_RATIO,
+            "unanswered": self.executor.unanswered == 0,
+            "first_answer": self.first_answer_in_time(),
+            "rss_growth": self.executor_rss_growth_mib <= TARGET_RSS_GROWTH_MIB,
+        }
+
     def held(self) -> bool:
-        """All three targets met."""
-        return (
-            self.missed_periods == 0
-            and self.latency_p99_ms <= TARGET_P99_MS
-            and self.executor_rss_growth_mib <= TARGET_RSS_GROWTH_MIB
-        )
+        """Every target met."""
+        return all(self.checks().values())
 
     def to_json(self) -> dict[str, Any]:
         """The result as plain data, derived numbers included."""
         data = asdict(self)
-        data["missed_periods"] = self.missed_periods
+        data["p99_ratio"] = round(self.p99_ratio, 3)
+        data["median_ratio"] = round(self.median_ratio, 3)
         data["executor_rss_growth_mib"] = self.executor_rss_growth_mib
+        data["checks"] = self.checks()
         data["held"] = self.held()
+        data["targets"] = {
+            "p99_ratio": TARGET_P99_RATIO,
+            "median_ratio": TARGET_MEDIAN_RATIO,
+            "rss_growth_mib": TARGET_RSS_GROWTH_MIB,
+        }
         return data
 
 
-def _renice(pid: int, nice: int) -> None:
-    """Give every thread of a process the nice value (Linux: nice is per thread, and the DDS
-    middleware receives and sends in threads of its own)."""
-    for task in Path(f"/proc/{pid}/task").iterdir():
-        os.setpriority(os.PRIO_PROCESS, int(task.name), nice)
-
-
-# A bystander process that only sleeps 5 ms at a time: how often does the machine itself (other work,
-# the hypervisor taking the CPU) fail to run a ready process within one control period?
-_STALL_METER = """
-import json, sys, time
-period, end = float(sys.argv[1]), time.monotonic() + float(sys.argv[2])
-stalls, worst = 0, 0.0
-while time.monotonic() < end:
-    begin = time.perf_counter()
-    time.sleep(0.005)
-    late = time.perf_counter() - begin - 0.005
-    worst = max(worst, late)
-    stalls += late > period
-print(json.dumps({"stalls": stalls, "max_ms": 1000.0 * worst}))
-"""
-
-
-def _start_stall_meter(period: float, seconds: float) -> subprocess.Popen[str]:
-    return subprocess.Popen(
-        [sys.executable, "-c", _STALL_METER, str(period), str(seconds)], stdout=subprocess.PIPE, text=True
+def _start(
+    processes: NodeProcesses, network: Path, rate: float, executor_params: dict[str, Any] | None
+) -> tuple[NodeProcess, NodeProcess]:
+    params = {"status": True, **(executor_params or {})}
+    executor = start_answerer(
+        processes, "executor", "events", network, rate, "executor-soak", lane=EXECUTOR_LANE, params=params
     )
-
-
-def _read_stall_meter(meter: subprocess.Popen[str]) -> tuple[int, float]:
-    try:
-        output, _ = meter.communicate(timeout=10)
-        data = json.loads(output)
-        return int(data["stalls"]), float(data["max_ms"])
-    except (subprocess.TimeoutExpired, ValueError, KeyError):
-        meter.kill()
-        return -1, float("nan")
-
-
-@dataclass
-class _Run:
-    """The soak's processes and what is sampled of them while it measures."""
-
-    executor: NodeProcess
-    sim: NodeProcess
-    executor_samples: list[float] = field(default_factory=list)
-    sim_samples: list[float] = field(default_factory=list)
-
-    def sample_memory(self) -> None:
-        self.executor_samples.append(rss_mib(self.executor.pid))
-        self.sim_samples.append(rss_mib(self.sim.pid))
-
-
-def _start_loop(
-    processes: NodeProcesses, network: Path, *, rate: float, seconds: float, nice: int
-) -> _Run:
-    """Start executor and real-time sim (given ``nice`` with this process)."""
-    executor = processes.start(
-        "ebn_exec_node", "executor", "executor-soak", executor_params(network, status=True, rate=rate)
-    )
-    # enough situations for the run: episodes take ~36 steps, hardly ever fewer than 5
-    episodes = int(rate * (seconds + 60.0) / 5.0) + 100
-    sim = processes.start(
-        "ebn_sim_node", "sim", "sim-soak", sim_params(episodes=episodes, realtime_rate=rate)
-    )
-    if nice:
-        for pid in (executor.pid, sim.pid, os.getpid()):
-            _renice(pid, nice)
-    return _Run(executor=executor, sim=sim)
-
-
-def _measure(
-    processes: NodeProcesses, probe: LatencyProbe, run: _Run, *, seconds: float, progress: bool
-) -> tuple[float, float]:
-    """Open the probe's window for ``seconds``, sampling memory and checking the processes every few
-    seconds; the wall time and the executor's CPU seconds of the window."""
-    cpu_before = cpu_seconds(run.executor.pid)
-    started = time.monotonic()
-    probe.start()
-    next_sample = started
-    while (elapsed := time.monotonic() - started) < seconds:
-        if time.monotonic() >= next_sample:
-            run.sample_memory()
-            next_sample += MEMORY_SAMPLE_S
-            processes.check_alive()
-            if progress:
-                print(
-                    f"\rsoak: {elapsed:5.0f} / {seconds:.0f} s, {probe.steps_seen()} steps, "
-                    f"executor {run.executor_samples[-1]:.1f} MiB",
-                    end="" if sys.stderr.isatty() else "\n",
-                    file=sys.stderr,
-                    flush=True,
-                )
-        time.sleep(0.2)
-    probe.stop()
-    wall = time.monotonic() - started
-    run.sample_memory()
-    if progress:
-        print(file=sys.stderr)
-    return wall, cpu_seconds(run.executor.pid) - cpu_before
+    bare = start_answerer(processes, "bare", "events", network, rate, "bare-soak", lane=BARE_LANE)
+    return executor, bare
 
 
 def run_soak(
@@ -205,110 +135,121 @@ def run_soak(
     rate: float,
     seconds: float,
     progress: bool = False,
-    nice: int = 0,
+    executor_params: dict[str, Any] | None = None,
 ) -> SoakResult:
-    """Run sim + executor in real time for ``seconds`` after a warm-up and measure (module doc).
+    """Run the executor and the bare node side by side for ``seconds`` (module doc) and measure.
 
-    ``nice`` (below 0 needs root) is given to the sim, the executor and this process: on a busy
-    machine a controller's processes get the CPU first, as a robot's would.
+    ``executor_params`` are added to the executor's parameters (``status`` is true unless given).
     """
-    with LatencyProbe(int(processes.env["ROS_DOMAIN_ID"]), name="ebn_soak") as probe:
+    samples: list[tuple[float, float]] = []  # (elapsed s, executor VmRSS MiB)
+    with PerceptSource(int(processes.env["ROS_DOMAIN_ID"]), lanes=(EXECUTOR_LANE, BARE_LANE)) as source:
+        executor, bare = _start(processes, network, rate, executor_params)
         try:
-            run = _start_loop(processes, network, rate=rate, seconds=seconds, nice=nice)
-            processes.wait_for(
-                probe.loop_is_up, timeout=START_TIMEOUT_S, what="start-up of sim and executor"
-            )
-            time.sleep(WARM_UP_S)  # discovery, the first episodes, the engine's first ticks
+            source.wait_for(executor, EXECUTOR_LANE)
+            source.wait_for(bare, BARE_LANE)
             load_before = os.getloadavg()[0]
-            meter = _start_stall_meter(1.0 / rate, seconds)
-            wall, cpu = _measure(processes, probe, run, seconds=seconds, progress=progress)
+            cpu_before = (cpu_seconds(executor.pid), cpu_seconds(bare.pid))
+            next_sample = 0.0
+
+            def tick(elapsed: float) -> None:
+                nonlocal next_sample
+                if elapsed < next_sample:
+                    return
+                next_sample += MEMORY_SAMPLE_S
+                processes.check_alive()
+                samples.append((elapsed, rss_mib(executor.pid)))
+                if progress:
+                    print(
+                        f"\rsoak: {elapsed:5.0f} / {seconds:.0f} s, executor {samples[-1][1]:.1f} MiB",
+                        end="" if sys.stderr.isatty() else "\n",
+                        file=sys.stderr,
+                        flush=True,
+                    )
+
+            began = time.monotonic()
+            lanes = source.run_interleaved(rate, seconds, tick=tick)
+            wall = time.monotonic() - began
+            processes.check_alive()
+            samples.append((wall, rss_mib(executor.pid)))
+            cpu = (cpu_seconds(executor.pid) - cpu_before[0], cpu_seconds(bare.pid) - cpu_before[1])
             load = (load_before, os.getloadavg()[0])
-            stalls = _read_stall_meter(meter)
         finally:
-            processes.stop(["executor-soak", "sim-soak"])
-        latency = probe.result(rate)
-    return _summarise(latency, wall, run, cpu, load, stalls)
-
-
-def _summarise(
-    latency: LatencyResult,
-    wall: float,
-    run: _Run,
-    cpu: float,
-    load: tuple[float, float],
-    stalls: tuple[int, float],
-) -> SoakResult:
+            processes.stop(["executor-soak", "bare-soak"])
+    if progress:
+        print(file=sys.stderr)
+    after = [mib for at, mib in samples if at >= WARM_UP_S] or [samples[-1][1]]
     return SoakResult(
-        rate_hz=latency.rate_hz,
+        rate_hz=rate,
         seconds=wall,
-        steps=latency.steps,
-        latency_median_ms=latency.latency_median_ms,
-        latency_p99_ms=latency.latency_p99_ms,
-        latency_max_ms=latency.latency_max_ms,
-        late_answers=latency.late_answers,
-        unanswered=latency.unanswered,
-        late_sim_ticks=latency.late_sim_ticks,
-        executor_rss_start_mib=run.executor_samples[0],
-        executor_rss_end_mib=run.executor_samples[-1],
-        executor_rss_max_mib=max(run.executor_samples),
-        sim_rss_growth_mib=run.sim_samples[-1] - run.sim_samples[0],
-        executor_cpu_percent=100.0 * cpu / wall,
+        executor=summarise(*lanes[EXECUTOR_LANE], rate, answerer="executor", executor="events"),
+        bare=summarise(*lanes[BARE_LANE], rate, answerer="bare", executor="events"),
+        executor_rss_start_mib=after[0],
+        executor_rss_end_mib=after[-1],
+        executor_rss_max_mib=float(np.max([mib for _, mib in samples])),
+        executor_cpu_percent=100.0 * cpu[0] / wall,
+        bare_cpu_percent=100.0 * cpu[1] / wall,
         load_average=load,
-        machine_stalls=stalls[0],
-        machine_stall_max_ms=stalls[1],
     )
 
 
 def print_result(result: SoakResult) -> None:
-    """The result table beside the targets."""
+    """The executor beside the bare node and the targets."""
 
     def mark(ok: bool) -> str:
         return "ok" if ok else "MISSED"
 
+    checks = result.checks()
+    print(f"{result.seconds:.0f} s at {result.rate_hz:g} Hz, the executor and the bare node side by side")
+    print(f"{'':<28} {'bare':>12} {'executor':>12}  target")
+    executor, bare = result.executor, result.bare
+
+    def first(cell: RoundResult) -> str:
+        return "never" if cell.first_answer_ms is None else f"{cell.first_answer_ms:.2f}"
+
     rows = [
-        ("steps measured", f"{result.steps}", f"{result.seconds:.0f} s at {result.rate_hz:g} Hz"),
-        ("missed control periods", f"{result.missed_periods}", f"0 {mark(result.missed_periods == 0)}"),
-        ("  answered late / never", f"{result.late_answers} / {result.unanswered}", ""),
-        ("  sim ticks late (> 2 periods)", f"{result.late_sim_ticks}", ""),
-        ("latency median (ms)", f"{result.latency_median_ms:.2f}", ""),
+        ("percept sets", f"{bare.sets}", f"{executor.sets}", ""),
+        (
+            "latency median (ms)",
+            f"{bare.latency_median_ms:.2f}",
+            f"{executor.latency_median_ms:.2f}",
+            f"ratio {result.median_ratio:.2f}x <= {TARGET_MEDIAN_RATIO:g}x {mark(checks['median_ratio'])}",
+        ),
         (
             "latency p99 (ms)",
-            f"{result.latency_p99_ms:.2f}",
-            f"<= {TARGET_P99_MS:g} {mark(result.latency_p99_ms <= TARGET_P99_MS)}",
+            f"{bare.latency_p99_ms:.2f}",
+            f"{executor.latency_p99_ms:.2f}",
+            f"ratio {result.p99_ratio:.2f}x <= {TARGET_P99_RATIO:g}x {mark(checks['p99_ratio'])}",
         ),
-        ("latency max (ms)", f"{result.latency_max_ms:.2f}", ""),
+        ("latency max (ms)", f"{bare.latency_max_ms:.2f}", f"{executor.latency_max_ms:.2f}", ""),
+        ("late (> one period)", f"{bare.late}", f"{executor.late}", ""),
+        ("never answered", f"{bare.unanswered}", f"{executor.unanswered}", f"0 {mark(checks['unanswered'])}"),
         (
-            "executor RSS growth (MiB)",
-            f"{result.executor_rss_growth_mib:+.2f}",
-            f"<= {TARGET_RSS_GROWTH_MIB:g} {mark(result.executor_rss_growth_mib <= TARGET_RSS_GROWTH_MIB)}",
+            "first answer (ms)",
+            first(bare),
+            first(executor),
+            f"<= {1000.0 / result.rate_hz:g} {mark(checks['first_answer'])}",
         ),
-        ("  executor RSS start / end / max (MiB)",
-         f"{result.executor_rss_start_mib:.1f} / {result.executor_rss_end_mib:.1f} / "
-         f"{result.executor_rss_max_mib:.1f}", ""),
-        ("sim RSS growth (MiB)", f"{result.sim_rss_growth_mib:+.2f}", ""),
-        ("executor CPU (% of one core)", f"{result.executor_cpu_percent:.1f}", ""),
-        ("machine load (1 min) start / end", "{:.2f} / {:.2f}".format(*result.load_average), ""),
-        (
-            "machine stalls > 1 period (idle bystander)",
-            f"{result.machine_stalls} (max {result.machine_stall_max_ms:.0f} ms)",
-            "",
-        ),
+        ("CPU (% of one core)", f"{result.bare_cpu_percent:.1f}", f"{result.executor_cpu_percent:.1f}", ""),
     ]
-    for name, value, target in rows:
-        print(f"{name:<40} {value:>22}  {target}")
+    for name, left, right, target in rows:
+        print(f"{name:<28} {left:>12} {right:>12}  {target}")
+    print(
+        f"executor RSS growth {result.executor_rss_growth_mib:+.2f} MiB "
+        f"(start / end / max {result.executor_rss_start_mib:.1f} / {result.executor_rss_end_mib:.1f} / "
+        f"{result.executor_rss_max_mib:.1f}), target <= {TARGET_RSS_GROWTH_MIB:g} "
+        f"{mark(checks['rss_growth'])}"
+    )
+    print("machine load (1 min) start / end: {:.2f} / {:.2f}".format(*result.load_average))
 
 
 def main(argv: list[str] | None = None) -> int:
     """``scripts/soak``: run and print; exit 0 when every target held, 1 if not, 2 on an error."""
     parser = argparse.ArgumentParser(prog="soak", description=__doc__.splitlines()[0])
     parser.add_argument("--minutes", type=float, default=10.0, help="measured minutes (default 10)")
-    parser.add_argument("--rate", type=float, default=50.0, help="steps and control rate in Hz (default 50)")
+    parser.add_argument("--rate", type=float, default=50.0, help="percept sets per second (default 50)")
     parser.add_argument("--network", type=Path, default=None, help="network file (default: learned from 60)")
     parser.add_argument("--install", type=Path, default=None, help="colcon install folder (ros2_ws/install)")
     parser.add_argument("--domain", type=int, default=None, help="ROS_DOMAIN_ID (default: from the pid)")
-    parser.add_argument(
-        "--nice", type=int, default=0, help="nice value of sim, executor and the probe (< 0 needs root)"
-    )
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
     args = parser.parse_args(argv)
     if args.minutes <= 0 or args.rate <= 0:
@@ -322,14 +263,9 @@ def main(argv: list[str] | None = None) -> int:
             install = args.install or default_install()
             with NodeProcesses(install, folder / "logs", domain=domain) as processes:
                 result = run_soak(
-                    processes,
-                    network,
-                    rate=args.rate,
-                    seconds=60.0 * args.minutes,
-                    progress=not args.json,
-                    nice=args.nice,
+                    processes, network, rate=args.rate, seconds=60.0 * args.minutes, progress=not args.json
                 )
-        except (ProcessError, PermissionError) as error:
+        except ProcessError as error:
             print(f"soak: {error}", file=sys.stderr)
             return 2
     if args.json:
