@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from ebn_core.cli import main
 from ebn_core.skills.bag_source import skill_demonstration_reader
 from ebn_core.skills.skill_file import load_skill
 from ebn_core.worlds.striker.episode import record_striker_demonstrations
@@ -65,6 +66,14 @@ def test_striker_demonstrations_over_ros_are_the_in_process_ones_and_learnable_w
         assert np.array_equal(recorded.percepts[:, :4], reference.percepts)  # bit for bit
         assert recorded.balls is not None and np.array_equal(recorded.balls, reference.balls)
         assert np.allclose(recorded.poses, reference.poses, rtol=0.0, atol=1e-9)  # /odom's quaternion
+    # ebn learn reads them through the striker skill file
+    network = tmp_path / "striker.yaml"
+    assert main(["learn", str(folder), "--skill", "striker", "-o", str(network), "--quiet"]) == 0
+    assert "goal_ball.angle" in network.read_text()
+    # ebn render draws a recorded striker bag on its field with the ball's track, and animates it
+    picture = tmp_path / "bag.png"
+    assert main(["render", str(sorted(folder.iterdir())[0]), "-o", str(picture), "--gif"]) == 0
+    assert picture.is_file() and picture.with_suffix(".gif").is_file()
 
 
 @pytest.mark.ros
@@ -81,3 +90,28 @@ def test_a_set_of_the_other_world_is_one_line_and_status_2(nodes: Nodes) -> None
         assert node.wait(timeout=60) == 2, (params, node.output())
         (line,) = node.stderr().strip().splitlines()
         assert line.startswith("sim: parameter") and words in line, line
+
+
+def test_the_striker_markers_draw_the_field_both_goals_robot_ball_and_obstacles() -> None:
+    from ebn_sim_node.conversions import striker_markers_message
+
+    message = striker_markers_message((1.0, 2.0, 0.0, 1.0), (3.0, -1.0), [(0.5, 0.5), (-1.0, 1.0)], 5)
+    by_namespace: dict[str, list[object]] = {}
+    for marker in message.markers:
+        by_namespace.setdefault(marker.ns, []).append(marker)
+    assert {ns: len(m) for ns, m in by_namespace.items()} == {
+        "field": 1,
+        "goal_posts": 4,  # two per goal, at x = +-4.5 m, y = +-0.75 m
+        "goal_walls": 6,  # back and two sides per goal
+        "goal_centre": 1,
+        "robot": 1,
+        "ball": 1,
+        "heading": 1,
+        "obstacles": 2,
+    }
+    posts = sorted((m.pose.position.x, m.pose.position.y) for m in by_namespace["goal_posts"])  # type: ignore[attr-defined]
+    assert posts == [(-4.5, -0.75), (-4.5, 0.75), (4.5, -0.75), (4.5, 0.75)]
+    ids = [(m.ns, m.id) for m in message.markers]
+    assert len(ids) == len(set(ids))  # RViz replaces markers by (namespace, id)
+    (ball,) = by_namespace["ball"]
+    assert (ball.pose.position.x, ball.pose.position.y, ball.scale.x) == (3.0, -1.0, 0.1)  # type: ignore[attr-defined]

@@ -17,12 +17,13 @@ from typing import Final
 X_REAL_TIME_TARGETS: Final = {0: 800.0, 5: 400.0}
 
 
-def _teacher_episodes(count: int, obstacles: int) -> tuple[float, float, int, float]:
+def _teacher_episodes(count: int, obstacles: int) -> tuple[float, float, int, float, float, float]:
     """Whole teacher episodes, each followed by a bare ``mj_step`` loop replaying its commands.
 
-    Returns the episodes' wall time, their simulated seconds, their steps, and the bare loops'
-    wall time: the same model from the same states with the same controls, alternating with the
-    episodes so that a busy machine slows both alike.
+    Returns the episodes' wall time, their simulated seconds, their steps, the bare loops' wall
+    time (the same model from the same states with the same controls, alternating with the
+    episodes so that a busy machine slows both alike), and the CPU time of both (a shared
+    machine's waits for a core do not count in it).
     """
     import mujoco
 
@@ -38,12 +39,13 @@ def _teacher_episodes(count: int, obstacles: int) -> tuple[float, float, int, fl
     model, layout = load_model()
     bare = mujoco.MjData(model)
     steps = 0
-    wall = bare_wall = 0.0
+    wall = bare_wall = cpu = bare_cpu = 0.0
     for situation in situations:
         teacher = StrikerTeacher(seed=teacher_seed(1, situation.index), skill=situation.skill)
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         episode = run_striker_episode(situation, teacher)
         wall += time.perf_counter() - start
+        cpu += time.process_time() - start_cpu
         steps += episode.steps
         placed = StrikerWorld(situation).data  # the episode's start state
         mujoco.mj_resetData(model, bare)
@@ -52,13 +54,14 @@ def _teacher_episodes(count: int, obstacles: int) -> tuple[float, float, int, fl
         mujoco.mj_forward(model, bare)
         controls = [(WALK_SPEED_M_S if c.walk else 0.0, TURN_RATE_RAD_S * c.turn) for c in episode.commands]
         ctrl, forward, yaw = bare.ctrl, layout.forward, layout.yaw
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         for speed, rate in controls:
             ctrl[forward] = speed
             ctrl[yaw] = rate
             mujoco.mj_step(model, bare, 20)
         bare_wall += time.perf_counter() - start
-    return wall, steps * 0.1, steps, bare_wall
+        bare_cpu += time.process_time() - start_cpu
+    return wall, steps * 0.1, steps, bare_wall, cpu, bare_cpu
 
 
 def _control_steps(steps: int) -> tuple[float, float]:
@@ -111,7 +114,7 @@ def measure(episodes: int = 30, control_steps: int = 3000, repeat: int = 1) -> d
             if best is None or run[0] < best[0]:
                 best = run
         assert best is not None
-        wall, simulated, steps, bare_wall = best
+        wall, simulated, steps, bare_wall, cpu, bare_cpu = best
         key = f"striker_{obstacles}_obstacles"
         results[f"{key}_x_real_time"] = simulated / wall
         results[f"{key}_episode_step_us"] = wall / steps * 1e6
@@ -119,6 +122,8 @@ def measure(episodes: int = 30, control_steps: int = 3000, repeat: int = 1) -> d
         results[f"{key}_bare_x_real_time"] = simulated / bare_wall
         results[f"{key}_bare_step_us"] = bare_wall / steps * 1e6
         results[f"{key}_episode_over_bare_ratio"] = wall / bare_wall
+        results[f"{key}_cpu_x_real_time"] = simulated / cpu
+        results[f"{key}_episode_over_bare_cpu_ratio"] = cpu / bare_cpu
     pairs = [_control_steps(control_steps) for _ in range(max(1, repeat))]
     world_step, bare_step = min(pairs)
     results["striker_world_control_step_us"] = world_step * 1e6
@@ -144,6 +149,10 @@ def report(results: dict[str, float]) -> list[str]:
             f"{'  bare mj_step x20, same episodes and run':<46} {results[f'{key}_bare_x_real_time']:>10.0f} "
             f"x real time  ({results[f'{key}_bare_step_us']:.0f} us per step; "
             f"episode / bare {results[f'{key}_episode_over_bare_ratio']:.2f})"
+        )
+        lines.append(
+            f"{'  the same in CPU time':<46} {results[f'{key}_cpu_x_real_time']:>10.0f} "
+            f"x real time  (episode / bare {results[f'{key}_episode_over_bare_cpu_ratio']:.2f})"
         )
     world, bare = (
         results["striker_world_control_step_us"],

@@ -149,8 +149,8 @@ class StrikerWorld:
         # The hot path reads and writes these arrays; MjData keeps their buffers for its lifetime.
         self._qpos = self.data.qpos
         self._ctrl = self.data.ctrl
-        self._ball_slice = slice(self._layout.ball_qpos, self._layout.ball_qpos + 2)
-        self._robot_slice = slice(self._layout.robot_qpos, self._layout.robot_qpos + 3)
+        self._ball_index, self._robot_index = self._layout.ball_qpos, self._layout.robot_qpos
+        self._avoid_skill = situation.skill == STRIKER_AVOID
         self._place(situation)
         self._steps = 0
         self._outcome: str | None = None
@@ -336,8 +336,10 @@ class StrikerWorld:
         # Once per command; everything here is plain float arithmetic on one read of the state.
         # The operations (and their order) are exactly those of striker_percepts, so the noise-free
         # percepts are bit-identical to it (tests/core/worlds/test_striker_world.py checks).
-        bx, by = self._qpos[self._ball_slice].tolist()
-        x, y, yaw = self._qpos[self._robot_slice].tolist()
+        q = self._qpos.tolist()  # a dozen floats: one list is cheaper than two slices
+        b, r = self._ball_index, self._robot_index
+        bx, by = q[b], q[b + 1]
+        x, y, yaw = q[r], q[r + 1], q[r + 2]
         time = self.data.time
         expected = self._time + self._substeps * self._timestep if self._steps else self._time
         if not math.isfinite(bx + by + x + y + yaw) or abs(time - expected) > 1e-6:
@@ -402,7 +404,7 @@ class StrikerWorld:
         # Outcomes (from the ball's centre; a robot-obstacle contact only where one is possible)
         if nearest < _CONTACT_SCAN_GAP_MM and self._touching_obstacle():
             self._outcome = COLLISION
-        elif self.situation.skill == STRIKER_AVOID and self._avoided():
+        elif self._avoid_skill and self._avoided():
             self._outcome = SUCCESS
         elif bx > GOAL_LINE_X_M:
             self._outcome = SUCCESS if abs(by) < GOAL_SCORE_HALF_WIDTH_M else OUT
