@@ -77,6 +77,40 @@ def test_striker_demonstrations_over_ros_are_the_in_process_ones_and_learnable_w
 
 
 @pytest.mark.ros
+def test_the_avoidance_skills_demonstrations_over_ros_are_the_in_process_ones(
+    nodes: Nodes,
+    tmp_path: Path,
+) -> None:
+    require_workspace()
+    seed, count = 5, 3
+    bags = tmp_path / "bags"
+    teach = nodes.start("ebn_teach_node", "teach", params={"bag_dir": str(bags), "teacher_seed": seed})
+    nodes.start("ebn_teach_node", "teacher", params={"seed": seed})
+    simulator = nodes.start(
+        "ebn_sim_node",
+        "sim",
+        params={
+            "world": "striker",
+            "experiment": "striker_avoid",
+            "split": "train",
+            "episodes": count,
+            "exit_when_done": True,
+        },
+    )
+    assert simulator.wait(timeout=60) == 0, simulator.output()
+    folder = bags / "striker_avoid"
+    assert wait_until(lambda: len(list(folder.glob("*/metadata.yaml"))) == count, 10), teach.output()
+    teach.send(signal.SIGINT)
+    assert teach.wait(timeout=5) == 0
+    read = skill_demonstration_reader(load_skill("striker_avoid"))
+    expected = record_striker_demonstrations(count, seed, skill="striker_avoid")
+    for bag, reference in zip(sorted(folder.iterdir()), expected, strict=True):
+        recorded = read(bag)
+        assert recorded.commands == reference.commands and recorded.outcome == reference.outcome
+        assert np.array_equal(recorded.percepts[:, :6], reference.percepts)  # with the obstacle's
+
+
+@pytest.mark.ros
 def test_a_set_of_the_other_world_is_one_line_and_status_2(nodes: Nodes) -> None:
     require_workspace()
     cases = [
@@ -84,6 +118,7 @@ def test_a_set_of_the_other_world_is_one_line_and_status_2(nodes: Nodes) -> None
         ({"world": "striker", "experiment": "exp3"}, "exp3 is the paper world's"),
         ({"world": "striker", "experiment": "exp5", "obstacles": 3}, "exp5 has none"),
         ({"world": "striker", "experiment": "exp6", "obstacles": 4}, "obstacle count 4"),
+        ({"world": "striker", "experiment": "striker_avoid", "obstacles": 3}, "one obstacle per situation"),
     ]
     started = [nodes.start("ebn_sim_node", "sim", params=params) for params, _ in cases]
     for node, (params, words) in zip(started, cases, strict=True):

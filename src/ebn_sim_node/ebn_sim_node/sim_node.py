@@ -13,9 +13,9 @@ Two ways to step (parameter ``stepping``):
 
 Two worlds (parameter ``world``): the paper's 2D one (:class:`ebn_core.worlds.field.World`, the
 default) and the striker's MuJoCo field (:class:`ebn_core.worlds.striker.world.StrikerWorld`,
-experiments exp5-exp7), with the same topics and contract; the striker world adds /goal (the
-perceived goal centre, base_link) and /sim/ball_truth (the rolling ball's ground truth, odom), and
-its markers draw the field and both goals.
+experiments exp5-exp7 and the avoidance skill's set ``striker_avoid``), with the same topics and
+contract; the striker world adds /goal (the perceived goal centre, base_link) and /sim/ball_truth
+(the rolling ball's ground truth, odom), and its markers draw the field and both goals.
 
 Situations come from :mod:`ebn_core.worlds.scenarios` or :mod:`ebn_core.worlds.striker.scenarios`
 (``experiment``, ``split``, ``scenario_seed``, ``episode_index`` .. + ``episodes``). /sim/episode
@@ -111,7 +111,7 @@ SCAN_TOPIC = "/scan"
 PAPER = "paper"
 STRIKER_WORLD = "striker"
 PAPER_EXPERIMENTS = ("exp1", "exp2", "exp3", "exp4")
-STRIKER_EXPERIMENTS = ("exp5", "exp6", "exp7")
+STRIKER_EXPERIMENTS = ("exp5", "exp6", "exp7", "striker_avoid")
 
 PARAMETERS = (
     ParameterSpec(
@@ -123,7 +123,8 @@ PARAMETERS = (
     ParameterSpec(
         "experiment",
         "exp1",
-        "situation set: exp1-exp4 (paper world), exp5-exp7 (striker world; it reads exp1 as exp5)",
+        "situation set: exp1-exp4 (paper world); exp5-exp7, striker_avoid (the avoidance skill's) in the "
+        "striker world, which reads exp1 as exp5",
         choices=(*PAPER_EXPERIMENTS, *STRIKER_EXPERIMENTS),
     ),
     ParameterSpec("split", "test", "which situations of the set", choices=("train", "test")),
@@ -298,8 +299,14 @@ class SimNode(Node):
         apply_realtime_priority(self, int(values["realtime_priority"]))
 
     def _striker_situations(self, first: int, end: int | None, seed: int, obstacles: int) -> list[Situation]:
-        """The striker world's set: exp5 (no obstacles), exp6 (3 or 5), exp7 (exp5's, noisy)."""
-        from ebn_core.worlds.striker.scenarios import StrikerScenarioError, striker_situations
+        """The striker world's set: exp5 (no obstacles), exp6 (3 or 5), exp7 (exp5's, noisy), and
+        the avoidance skill's (one obstacle ahead, experiment 6's second skill)."""
+        from ebn_core.worlds.striker.protocol import TEST_SITUATIONS, TRAIN_SITUATIONS
+        from ebn_core.worlds.striker.scenarios import (
+            StrikerScenarioError,
+            avoid_situation,
+            striker_situations,
+        )
 
         if self.experiment == "exp1":  # the parameter's default: the striker's first experiment
             self.experiment = "exp5"
@@ -308,6 +315,13 @@ class SimNode(Node):
                 f"parameter experiment: {self.experiment} is the paper world's; "
                 f"the striker world runs {', '.join(STRIKER_EXPERIMENTS)}"
             )
+        if self.experiment == "striker_avoid":
+            if obstacles:
+                raise ParameterError("parameter obstacles: striker_avoid has one obstacle per situation")
+            last = (TRAIN_SITUATIONS if self.split == "train" else TEST_SITUATIONS) if end is None else end
+            return [
+                avoid_situation(self.split, k, seed=None if seed < 0 else seed) for k in range(first, last)
+            ]
         count = 5 if self.experiment == "exp6" and obstacles == 0 else obstacles
         if self.experiment != "exp6" and obstacles:
             raise ParameterError(f"parameter obstacles: {self.experiment} has none (exp6 has 3 or 5)")
