@@ -141,6 +141,8 @@ def test_every_command_of_the_tutorial_runs_and_the_skill_succeeds(tmp_path: Pat
     network = (tmp_path / "keep_clear.net.yaml").read_text()
     for action in ("back_up", "strafe_left", "strafe_right"):
         assert f"action: {action}" in network
+    replay = json.loads((tmp_path / "replay.json").read_text())
+    assert replay["agreement"] > 0.8
     records = [json.loads(line) for line in (tmp_path / "keep_clear.test.jsonl").read_text().splitlines()]
     assert len(records) == 20
     # the robot was driven by the skill's Twists: backing up and strafing, nothing else

@@ -283,3 +283,34 @@ def test_skill_check_live_names_a_topic_of_another_type_and_a_silent_one(probe: 
         "(geometry_msgs/msg/PointStamped)",
     ], done.stderr
     assert "live topics (1 s): 0 steps" in done.stdout
+
+
+def test_the_teach_node_with_the_shipped_skill_records_what_the_paper_world_records(
+    nodes: Nodes, tmp_path: Path
+) -> None:
+    import signal
+
+    from ebn_core.io.bags import read_demonstration_bag
+    from ebn_core.worlds.episode import record_demonstrations
+
+    require_workspace()
+    seed, count = 5, 4
+    teach = nodes.start(
+        "ebn_teach_node", "teach", params={"bag_dir": str(tmp_path / "bags"), "teacher_seed": seed,
+                                           "skill": "go_to_ball"},
+    )  # fmt: skip
+    nodes.start("ebn_teach_node", "teacher", params={"seed": seed})
+    simulator = nodes.start(
+        "ebn_sim_node", "sim", params={"experiment": "exp1", "split": "train", "episodes": count,
+                                       "markers": False, "exit_when_done": True},
+    )  # fmt: skip
+    assert simulator.wait(timeout=60) == 0, simulator.output()
+    folder = tmp_path / "bags" / "go_to_ball"
+    assert wait_until(lambda: len(list(folder.glob("*/metadata.yaml"))) == count, 10), teach.output()
+    teach.send(signal.SIGINT)
+    assert teach.wait(timeout=10) == 0, teach.output()
+    expected = record_demonstrations("exp1", count, seed=seed)
+    bags = sorted(folder.iterdir())
+    assert [bag.name for bag in bags] == [f"{d.situation.name}-t{d.seed}" for d in expected]
+    for bag, reference in zip(bags, expected, strict=True):
+        assert read_demonstration_bag(bag).same_as(reference), bag.name

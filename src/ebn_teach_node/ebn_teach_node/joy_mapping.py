@@ -26,7 +26,7 @@ from typing import Final
 from ebn_core.skills.commands import actions_of_twist, twist_of, twist_of_joy
 from ebn_core.skills.model import AXIS_OF_FIELD, Gamepad, Skill
 from ebn_core.teaching.session import DISCARD, END, RERECORD, START, SessionButtons
-from ebn_core.worlds.actions import IDLE, Command
+from ebn_core.worlds.actions import ACTIONS, IDLE, Command
 
 # teleop_twist_keyboard's moveBindings as (forward, turn); backward motion dropped (see above).
 KEY_BINDINGS: Final[dict[str, tuple[int, int]]] = {
@@ -160,16 +160,21 @@ class SkillJoy:
     sign within the resources' capacities (:func:`~ebn_core.skills.commands.actions_of_twist`),
     so a stick pushed left with ``axis_linear.y`` strafes left if the skill declares such an
     action. The same interface as :class:`JoyLayout`, for the teach node.
+
+    A skill whose actions are the paper's walk and turns is taught as the paper's robot:
+    ``resources`` 1 keeps one action a step (the one pushed furthest relative to its speed, as
+    :class:`JoyLayout` does), 2 lets walk and a turn combine; any other skill uses its own resources.
     """
 
-    def __init__(self, skill: Skill) -> None:
+    def __init__(self, skill: Skill, resources: int = 1) -> None:
         if skill.gamepad is None:
             raise ValueError(f"{skill.source}: gamepad: missing; teaching needs the stick's mapping")
         self.skill = skill
         self.gamepad: Gamepad = skill.gamepad
         self.enable_button = self.gamepad.enable_button
         self.require_enable_button = self.gamepad.require_enable_button
-        self.resources = len(skill.resources)
+        self.paper = set(skill.action_names) <= set(ACTIONS)
+        self.resources = resources if self.paper else len(skill.resources)
 
     def shortfall(self, axes: Sequence[float], buttons: Sequence[int]) -> str | None:
         """Why a Joy message cannot drive the mapping (naming the skill file's entry), or None."""
@@ -196,7 +201,14 @@ class SkillJoy:
         if twist is None:
             return IDLE
         actions = actions_of_twist(self.skill, twist)
+        if self.paper and self.resources == 1 and len(actions) > 1:
+            actions = (max(actions, key=lambda name: self._pushed(name, twist)),)
         return Command.from_actions(actions) if actions else IDLE
+
+    def _pushed(self, name: str, twist: dict[str, float]) -> float:
+        """How far the stick commands an action, relative to the action's own speed."""
+        declared = self.skill.action(name).twist
+        return min(twist.get(f, 0.0) / value for f, value in declared.items() if value)
 
     def twist(self, command: Command) -> dict[str, float]:
         """The Twist fields the skill declares for a command's actions."""

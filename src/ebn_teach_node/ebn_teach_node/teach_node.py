@@ -173,7 +173,7 @@ class TeachNode(Node):
         self.layout: JoyLayout | SkillJoy
         if self.skill is not None:
             try:
-                self.layout = SkillJoy(self.skill)
+                self.layout = SkillJoy(self.skill, int(values["resources"]))
             except ValueError as error:
                 raise ParameterError(f"parameter skill: {error}") from None
         else:
