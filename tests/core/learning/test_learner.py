@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -162,3 +164,35 @@ def test_transitions_on_learned_vocabulary_are_consistent_with_module_effects() 
     for effect in module.effects:
         value = fall if effect.literal.negated else rise
         assert value[index[effect.literal.proposition]] == pytest.approx(effect.probability, abs=1e-4)
+
+
+def test_a_goals_file_chooses_pi_for_the_networks_learned_with_it(tmp_path: Path) -> None:
+    from ebn_core.ebn.goals import GoalsError, load_goals
+    from ebn_core.ebn.network import Parameters
+
+    text = (
+        "propositions:\n  ball_close: {percept: ball.distance, at_most: 300, soft: 100}\n"
+        "goals:\n  - {name: go_to_ball, condition: [ball_close], importance: 1.0}\n"
+    )
+    plain = tmp_path / "plain.yaml"
+    plain.write_text(text)
+    chosen = tmp_path / "chosen.yaml"
+    chosen.write_text(text + "parameters: {delta: 0.1, theta: 0.2}\n")
+    demonstrations = _hand_made()
+    assert load_goals(plain).parameters is None
+    assert Learner(plain, discretization=BEARING_ONLY).fit(demonstrations).network.parameters == Parameters()
+    learned = Learner(chosen, discretization=BEARING_ONLY).fit(demonstrations).network.parameters
+    assert (learned.delta, learned.theta, learned.gamma, learned.beta) == (0.1, 0.2, 0.9, 0.5)
+    # parameters given to the learner win over the file's
+    given = Parameters(theta=0.3)
+    assert (
+        Learner(chosen, discretization=BEARING_ONLY, parameters=given).fit(demonstrations).network.parameters
+        == given
+    )
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(text + "parameters: {thetta: 0.2}\n")
+    with pytest.raises(GoalsError, match=r"bad.yaml: parameters: unknown key 'thetta'"):
+        load_goals(bad)
+    bad.write_text(text + "parameters: {beta: 1.5}\n")
+    with pytest.raises(GoalsError, match=r"bad.yaml: parameters.beta"):
+        load_goals(bad)

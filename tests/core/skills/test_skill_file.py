@@ -198,3 +198,16 @@ def test_a_missing_file_and_bad_yaml_are_one_line(tmp_path: Path) -> None:
     bad.write_text("format: [ebn-skill\n")
     with pytest.raises(SkillError, match=r"bad.yaml: line \d+, column \d+: not valid YAML"):
         load_skill(bad)
+
+
+def test_a_beyond_operation_needs_its_distance_and_angle_units() -> None:
+    four = ["marker.distance", "marker.bearing", "marker.distance", "marker.bearing"]
+    document = base_document()
+    document["derived"]["p"] = {"operation": "beyond_bearing", "of": four, "units": "deg"}
+    assert "derived.p.by: beyond_bearing needs 'by'" in _error(document)
+    document["derived"]["p"] = {"operation": "beyond_distance", "of": four, "by": 350}
+    assert "derived.p.units: beyond_distance needs units deg or rad" in _error(document)
+    document["derived"]["p"] = {"operation": "beyond_distance", "of": four[:2], "by": 350, "units": "deg"}
+    assert "derived.p.of: beyond_distance takes 4 percepts, got 2" in _error(document)
+    document["derived"]["p"] = {"operation": "absolute", "of": ["marker.bearing"], "by": 350}
+    assert "derived.p.by: only the beyond_ operations take 'by'" in _error(document)

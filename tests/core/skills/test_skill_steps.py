@@ -114,3 +114,36 @@ def test_latest_matching_samples_at_the_rate_and_drops_stale_sources() -> None:
     # the scan at 10 ms is fresh at 100 ms, stale (older than 0.15 s) from 200 ms on
     assert scans == [10000.0, 1000.0, 10000.0, 10000.0, 10000.0]
     assert np.isnan(latest_steps(reader, [("/scan", 0, _scan([1.0, 1.0, 1.0]))])[0][1][0])
+
+
+def test_the_point_beyond_a_on_the_line_from_b() -> None:
+    from ebn_core.skills.steps import beyond_point, derived_operation
+
+    # a (a ball) 1000 mm ahead, b (a goal) at (1000, 2000): 350 beyond a, away from b, is (1000, -350)
+    values = [1000.0, 0.0, math.hypot(1000.0, 2000.0), math.degrees(math.atan2(2000.0, 1000.0))]
+    distance, bearing = beyond_point(values, 350.0, degrees=True)
+    assert math.isclose(distance, math.hypot(1000.0, 350.0)) and math.isclose(
+        bearing, math.degrees(math.atan2(-350, 1000))
+    )
+    assert math.isclose(derived_operation("beyond_distance", "deg", 350.0)(values), distance)
+    assert math.isclose(derived_operation("beyond_bearing", "deg", 350.0)(values), bearing)
+    # radians give the same point; a and b in one place: a itself
+    radians = [values[0], 0.0, values[2], math.radians(values[3])]
+    assert math.isclose(beyond_point(radians, 350.0, degrees=False)[1], math.radians(bearing))
+    assert beyond_point([500.0, 90.0, 500.0, 90.0], 350.0, degrees=True) == pytest.approx((500.0, 90.0))
+    # a skill file's derived percept computes it
+    skill = _skill(
+        {
+            "derived": {
+                "behind.bearing": {
+                    "operation": "beyond_bearing",
+                    "of": ["marker.distance", "marker.bearing", "wall.range", "marker.bearing"],
+                    "by": 100,
+                    "units": "deg",
+                }
+            }
+        }
+    )
+    vector = PerceptReader(skill).vector({"/marker": _marker(0.0, 1.0), "/scan": _scan([3.0, 2.0, 4.0])})
+    # marker 1000 mm at 90 deg, b 2000 mm at 90 deg: 100 beyond the marker, toward the robot
+    assert vector[3] == pytest.approx(90.0)

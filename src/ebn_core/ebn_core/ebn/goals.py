@@ -15,6 +15,12 @@ goals:
     relevance: []            # literals; "not p" negates
 ```
 
+An optional ``parameters`` mapping chooses Pi for the skill (any subset of
+``beta, gamma, delta, theta, theta_decay, ...``, as in a network file; the rest keep the paper's
+values): the paper leaves Pi to the specialist, "to find a trade-off between reactivity and
+robustness", so it belongs with the goals. The learner gives it to the networks it learns unless
+it is told other parameters.
+
 An optional ``percepts`` list names the percepts the skill's behaviour depends on (default: all
 four); the learner discretizes only those. It is the user's knowledge of the task, like the
 goals: in experiment 2 the ball always lies straight behind the obstacle, so the demonstrations
@@ -35,7 +41,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from ebn_core.ebn.network import Goal, Literal, Proposition, Trapezoid
+from ebn_core.ebn.network import Goal, Literal, Parameters, Proposition, Trapezoid
 from ebn_core.io.yaml_files import read_yaml
 from ebn_core.worlds.protocol import PERCEPT_NAMES
 
@@ -52,6 +58,7 @@ class GoalSet:
     goals: tuple[Goal, ...]
     source: str = ""
     percepts: tuple[str, ...] = PERCEPT_NAMES
+    parameters: Parameters | None = None  # Pi the file chooses for the skill (None: the paper's)
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -192,7 +199,19 @@ def parse_goals(
         if percept not in percept_names:
             raise GoalsError(f"{source}: percepts: {percept!r} is not one of {', '.join(percept_names)}")
     percepts = tuple(name for name in percept_names if name in raw_percepts)
-    return GoalSet(tuple(propositions), tuple(goals), source, percepts)
+    return GoalSet(tuple(propositions), tuple(goals), source, percepts, _parameters(document, source))
+
+
+def _parameters(document: dict[str, Any], source: str) -> Parameters | None:
+    """The optional ``parameters`` of a goals file: any subset of Pi, as in a network file."""
+    if document.get("parameters") is None:
+        return None
+    from ebn_core.ebn.network_file import NetworkFileError, parameters_from_dict
+
+    try:
+        return parameters_from_dict(document["parameters"], source)
+    except NetworkFileError as error:
+        raise GoalsError(str(error)) from None
 
 
 def load_goals(name_or_path: str | Path, *, percept_names: tuple[str, ...] = PERCEPT_NAMES) -> GoalSet:

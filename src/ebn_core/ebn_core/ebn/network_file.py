@@ -357,6 +357,15 @@ def _read_module(
     return CompetenceModule(name, precondition, action, tuple(effects), needs)
 
 
+def parameters_from_dict(data: object, origin: str = "<memory>") -> Parameters:
+    """The parameters Pi from a mapping of any subset of them (as a network file's ``parameters``).
+
+    The rest take their defaults (the paper's values). Raises :class:`NetworkFileError` naming
+    ``origin`` and the entry for an unknown name or a value out of range.
+    """
+    return _read_parameters(_Reader(origin), data)
+
+
 def network_from_dict(data: object, origin: str = "<memory>") -> Network:
     """Build a network from the loaded YAML data, validating every entry.
 

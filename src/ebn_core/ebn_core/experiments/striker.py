@@ -26,7 +26,6 @@ import numpy.typing as npt
 from ebn_core.experiments.behaviours import TEST_TEACHER_BASE, Behaviour, same_policy
 from ebn_core.experiments.plan import STRIKER_EXPERIMENTS, Job, Settings, variant
 from ebn_core.worlds.demonstration import Demonstration, Situation
-from ebn_core.worlds.percepts import wrap_degrees
 from ebn_core.worlds.striker.protocol import (
     CURVE_TEST_SITUATIONS,
     EXP5_HEADLINE_COUNT,
@@ -59,16 +58,11 @@ def skill(name: str) -> Skill:
     return found
 
 
-def _operation(name: str) -> Callable[[list[float]], float]:
-    # The skill files' fixed operations (ebn_core.skills.steps); angles here are degrees.
-    operations: dict[str, Callable[[list[float]], float]] = {
-        "difference": lambda v: v[0] - v[1],
-        "absolute": lambda v: abs(v[0]),
-        "minimum": min,
-        "maximum": max,
-        "angle_difference": lambda v: wrap_degrees(v[0] - v[1]),
-    }
-    return operations[name]
+def _operation(name: str, units: str, by: float) -> Callable[[list[float]], float]:
+    # The skill files' fixed operations, as the skill reader computes them.
+    from ebn_core.skills.steps import derived_operation
+
+    return derived_operation(name, units, by)
 
 
 class Columns:
@@ -87,7 +81,9 @@ class Columns:
             else:
                 raise ValueError(f"skill {target.name}: the world has no percept {name!r}")
         index = {name: k for k, name in enumerate(self.names)}
-        self._derived = [(_operation(d.operation), [index[i] for i in d.inputs]) for d in target.derived]
+        self._derived = [
+            (_operation(d.operation, d.units, d.by), [index[i] for i in d.inputs]) for d in target.derived
+        ]
 
     def row(self, values: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
         """One vector in the skill's order."""

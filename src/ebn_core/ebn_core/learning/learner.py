@@ -210,7 +210,8 @@ class Learner:
         seed: seeds the tree's cross-validation folds and tie-breaking.
         leaf_sizes: candidate minimal leaf sizes for the tree's cross-validation.
         folds: the number of cross-validation folds (grouped by demonstration).
-        parameters: Pi of the learned network (the paper's values by default).
+        parameters: Pi of the learned network (default: the goals file's ``parameters``, else the
+            paper's values).
         skill: the skill file the demonstrations were read with (None: the paper's world); the
             network records it, reads its percepts and takes its actions.
     """
@@ -248,7 +249,8 @@ class Learner:
         self.seed = seed
         self.leaf_sizes = tuple(leaf_sizes)
         self.folds = folds
-        self.parameters = parameters or Parameters()  # the paper's values (section 4)
+        # Pi: given here, else the goals file's, else the paper's values (section 4)
+        self.parameters = parameters or self.goals.parameters or Parameters()
         self.skill = skill
         # A skill whose actions are the paper's three is learned as the paper's robot (legs, or
         # translation and rotation, as ``resources`` says: the paper's networks come out the same);

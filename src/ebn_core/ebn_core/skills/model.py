@@ -39,7 +39,13 @@ DERIVED_OPERATIONS: Final = {
     "minimum": (2, 16),
     "maximum": (2, 16),
     "angle_difference": (2, 2),
+    # of [a.distance, a.bearing, b.distance, b.bearing]: the point ``by`` beyond a on the line from
+    # b through a (a ball's approach point behind it as seen from a goal), its distance / bearing
+    "beyond_distance": (4, 4),
+    "beyond_bearing": (4, 4),
 }
+# Operations whose inputs include angles (their ``units`` say deg or rad).
+ANGLE_OPERATIONS: Final = ("angle_difference", "beyond_distance", "beyond_bearing")
 
 
 class SkillError(ValueError):
@@ -74,6 +80,7 @@ class DerivedPercept:
     operation: str
     inputs: tuple[str, ...]
     units: str = ""
+    by: float = 0.0  # beyond_*: how far beyond the first point (in its distance's units)
 
 
 @dataclass(frozen=True)

@@ -44,6 +44,7 @@ from ebn_core.skills.extractors import (
     message_type_name,
 )
 from ebn_core.skills.model import (
+    ANGLE_OPERATIONS,
     AXIS_OF_FIELD,
     DERIVED_OPERATIONS,
     EXACT,
@@ -65,7 +66,7 @@ VERSION: Final = 1
 _NAME: Final = re.compile(r"^[A-Za-z_][A-Za-z0-9_.\-]*$")
 _TOPIC: Final = re.compile(r"^/?[A-Za-z_~][A-Za-z0-9_/]*$")
 _PERCEPT_KEYS: Final = {"topic", "type", "extractor", "units", "frame", "absent", "parameters", "description"}
-_DERIVED_KEYS: Final = {"operation", "of", "units", "description"}
+_DERIVED_KEYS: Final = {"operation", "of", "units", "by", "description"}
 _TOP_KEYS: Final = {
     "format",
     "version",
@@ -226,9 +227,16 @@ def _read_derived(reader: _Reader, name: str, value: object) -> DerivedPercept:
         count = str(fewest) if fewest == most else f"{fewest} to {most}"
         raise reader.fail(f"{where}.of", f"{operation} takes {count} percepts, got {len(inputs)}")
     units = str(entry.get("units", ""))
-    if operation == "angle_difference" and units not in ("deg", "rad"):
-        raise reader.fail(f"{where}.units", "angle_difference needs units deg or rad (to wrap the angle)")
-    return DerivedPercept(name, operation, tuple(inputs), units)
+    if operation in ANGLE_OPERATIONS and units not in ("deg", "rad"):
+        raise reader.fail(f"{where}.units", f"{operation} needs units deg or rad (of its angles)")
+    by = 0.0
+    if operation.startswith("beyond_"):
+        if "by" not in entry:
+            raise reader.fail(f"{where}.by", f"{operation} needs 'by' (how far beyond the first point)")
+        by = reader.number(entry["by"], f"{where}.by")
+    elif "by" in entry:
+        raise reader.fail(f"{where}.by", f"only the beyond_ operations take 'by', not {operation}")
+    return DerivedPercept(name, operation, tuple(inputs), units, by)
 
 
 def _check_derived(reader: _Reader, percepts: list[PerceptSource], derived: list[DerivedPercept]) -> None:

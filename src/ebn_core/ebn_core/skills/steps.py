@@ -35,7 +35,26 @@ def _wrap_radians(angle: float) -> float:
     return angle
 
 
-def _operation(name: str, units: str) -> Callable[[list[float]], float]:
+def beyond_point(values: list[float], by: float, degrees: bool) -> tuple[float, float]:
+    """(distance, bearing) of the point ``by`` beyond a on the line from b through a.
+
+    ``values`` = [a.distance, a.bearing, b.distance, b.bearing] in the robot's frame; bearings
+    in degrees or radians. When a and b coincide the line has no direction: a itself.
+    """
+    scale = math.pi / 180.0 if degrees else 1.0
+    ax, ay = values[0] * math.cos(values[1] * scale), values[0] * math.sin(values[1] * scale)
+    bx, by_ = values[2] * math.cos(values[3] * scale), values[2] * math.sin(values[3] * scale)
+    length = math.hypot(ax - bx, ay - by_)
+    if length > 0.0:
+        ax, ay = ax + by * (ax - bx) / length, ay + by * (ay - by_) / length
+    return math.hypot(ax, ay), math.atan2(ay, ax) / scale
+
+
+def _operation(name: str, units: str, by: float = 0.0) -> Callable[[list[float]], float]:
+    if name == "beyond_distance":
+        return lambda v: beyond_point(v, by, units == "deg")[0]
+    if name == "beyond_bearing":
+        return lambda v: beyond_point(v, by, units == "deg")[1]
     if name == "difference":
         return lambda v: v[0] - v[1]
     if name == "absolute":
@@ -75,7 +94,7 @@ class PerceptReader:
                     self._derived.append(
                         (
                             index[item.name],
-                            _operation(item.operation, item.units),
+                            _operation(item.operation, item.units, item.by),
                             [index[s] for s in item.inputs],
                         )
                     )
@@ -201,3 +220,8 @@ class StampedSteps:
         for old in [s for s in self._pending if s <= stamp]:
             del self._pending[old]
         return step
+
+
+def derived_operation(name: str, units: str, by: float = 0.0) -> Callable[[list[float]], float]:
+    """A derived percept's operation as a function of its input values (in ``of`` order)."""
+    return _operation(name, units, by)

@@ -1,5 +1,16 @@
-# The striker's goal (goals/striker.yaml) with the obstacle percepts perceived but not split:
+# The striker's goals (goals/striker.yaml) with the obstacle percepts perceived but not split:
 # the striker network of experiment 6 ignores obstacles; the avoidance network handles them.
+# Goals of the striker (PROTOCOL_STRIKER.md: the ball's centre crosses x = 4.5 inside the posts).
+# A network sees only its percepts, so the goal is what the robot perceives when it scores: the
+# ball at its front (it is pushing it) and the goal's centre (4.75, 0) close ahead. The robot's
+# centre is ~0.45 m from that centre when the ball crosses the line; the soft widths are about one
+# step's worth of walking (30 mm) and turning (6 deg), times a few.
+#
+# `score` alone is true only at the end of a demonstration: its activation reached no module that
+# is executable during the long approach, and the network sent no action at all (0 %, see
+# docs/striker.md). So the striker's sub-goals are goals too, as a person would state them: be on
+# the ball's line to the goal (behind it), face the ball, be at the ball; each is a proposition the
+# demonstrations make true many times, so the modules that make it true get goal links.
 propositions:
   ball_at_robot:
     percept: ball.distance
@@ -11,9 +22,42 @@ propositions:
     at_most: 700
     soft: 150
     description: the goal's centre is within 700 mm (the ball is at the goal line)
+  on_line:
+    percept: goal_ball.angle
+    between: [-10, 10]
+    soft: 10
+    description: the ball and the goal lie in one direction (the robot is behind the ball on its line)
+  ball_ahead:
+    percept: ball.bearing
+    between: [-10, 10]
+    soft: 10
+    description: the ball lies ahead (within 10 deg of the heading)
+  ball_close:
+    percept: ball.distance
+    at_most: 500
+    soft: 100
+    description: the ball is within 500 mm (the approach point P lies 350 mm behind it)
 goals:
   - name: score
     condition: [ball_at_robot, goal_near]
     importance: 1.0
     relevance: []
+  - name: lined_up
+    condition: [on_line]
+    importance: 0.8
+    relevance: []
+  - name: facing_ball
+    condition: [ball_ahead]
+    importance: 0.6
+    relevance: []
+  - name: at_ball
+    condition: [ball_close]
+    importance: 0.6
+    relevance: []
+# Pi (the paper leaves it to the specialist). The paper's delta = 0.8 let conflictor links (a
+# module's move leaves an interval that a strongly activated module needs) outweigh the weak
+# successor paths of the approach: every executable module had negative activation. delta = 0.1
+# keeps inhibition but lets the goals' paths win; theta = 0.2 lets a module run within a tick or
+# two instead of waiting ~4 ticks for the threshold to decay (measured in docs/striker.md).
+parameters: {delta: 0.1, theta: 0.2}
 percepts: [ball.distance, ball.bearing, goal.distance, goal.bearing, goal_ball.angle]
