@@ -65,6 +65,7 @@ def last_mujoco_warning(*, clear: bool = False) -> str | None:
     return text
 
 
+@functools.cache
 def default_model_path() -> Path:
     """The path of the shipped model file."""
     return Path(str(resources.files("ebn_core") / "data" / "striker" / MODEL_FILE))
