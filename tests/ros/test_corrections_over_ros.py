@@ -13,13 +13,13 @@ from pathlib import Path
 import pytest
 
 from ebn_core.io.bag_folders import load_demonstrations
-from ebn_core.io.wire import episode_of_stamp, episode_start_ns
+from ebn_core.io.wire import EPISODE_START, episode_first_stamp
 from ebn_core.learning.corrections import corrected_steps, is_correction
+from ebn_core.teaching.episodes import EpisodeTimeline
 from ebn_testing import DATA
 from ebn_testing.ros import Nodes, RosProbe, require_workspace, wait_until
 
 NETWORK = DATA / "networks" / "go_to_ball_one_resource.yaml"
-STEP = 100_000_000
 
 
 def _joy(*, deadman: bool) -> object:
@@ -38,11 +38,15 @@ def test_taken_over_stretches_become_correction_bags_and_nothing_else_is_kept(
     nodes: Nodes, probe: RosProbe, tmp_path: Path
 ) -> None:
     require_workspace()
+    from diagnostic_msgs.msg import DiagnosticStatus
     from geometry_msgs.msg import TwistStamped
     from nav_msgs.msg import Odometry
     from sensor_msgs.msg import Joy
 
+    from ebn_ros.conversions import episode_number, key_values, stamp_ns
+
     odometry = probe.record(Odometry, "/odom")
+    episodes = probe.record(DiagnosticStatus, "/sim/episode", latched=True)
     commands = probe.record(TwistStamped, "/cmd_vel")
     joy = probe.publisher(Joy, "/joy")
     bags = tmp_path / "bags"
@@ -76,19 +80,26 @@ def test_taken_over_stretches_become_correction_bags_and_nothing_else_is_kept(
         },
         label="sim",
     )
+    # where the sim's episodes lie on the stamps: what /sim/episode says, as the nodes read it
+    timeline = EpisodeTimeline()
+    seen: list[int] = []  # the episodes' numbers, in the order the sim announced them
+    read = 0
     held: dict[int, list[int]] = {0: [], 2: []}
     deadline = time.monotonic() + 120
     while sim.poll() is None and time.monotonic() < deadline:
-        if not odometry:
+        for _, message in episodes[read:]:
+            read += 1
+            values = key_values(message)  # type: ignore[arg-type]
+            first_stamp, number = episode_first_stamp(values), episode_number(message)  # type: ignore[arg-type]
+            if values.get("event") == EPISODE_START and first_stamp is not None and number is not None:
+                timeline.started(number, first_stamp, int(values["step_limit"]))
+                seen += [] if number in seen else [number]
+        located = timeline.locate(stamp_ns(odometry[-1][1].header.stamp)) if odometry else None  # type: ignore[attr-defined]
+        if located is None:
             time.sleep(0.05)
             continue
-        stamp = odometry[-1][1].header.stamp.sec * 10**9 + odometry[-1][1].header.stamp.nanosec  # type: ignore[attr-defined]
-        episode = episode_of_stamp(stamp)
-        step = (stamp - episode_start_ns(episode)) // STEP
-        first = min(
-            episode_of_stamp(m.header.stamp.sec * 10**9 + m.header.stamp.nanosec) for _, m in odometry[:1]
-        )  # type: ignore[attr-defined]
-        index = episode - first
+        number, step = located
+        index = seen.index(number)
         # the first situation: five steps held from its fourth step on, then let go
         holding = (index == 0 and step >= 3 and len(set(held[0]) | {int(step)}) <= 5) or (
             index == 2 and step >= 3
@@ -115,3 +126,127 @@ def test_taken_over_stretches_become_correction_bags_and_nothing_else_is_kept(
     # held until the situation ended: corrected up to its last step, and the bag is whole
     assert corrected_steps(third)[-1] == third.steps - 1
     assert commands, "the robot got no command"
+
+
+def _pad(*, deadman: bool = False, press: int | None = None) -> object:
+    from sensor_msgs.msg import Joy
+
+    message = Joy()
+    message.header.frame_id = "pad"
+    message.axes = [1.0 if deadman else 0.0, 0.0]  # the stick pushed left: turn left
+    buttons = [0] * 8
+    buttons[0] = int(deadman)
+    if press is not None:
+        buttons[press] = 1
+    message.buttons = buttons
+    return message
+
+
+@pytest.mark.ros
+@pytest.mark.timeout(240)
+def test_corrections_in_a_teaching_session_start_end_and_keep_from_the_gamepad(
+    nodes: Nodes, probe: RosProbe, tmp_path: Path
+) -> None:
+    """Session and corrections together: the person starts each run from the gamepad (the sim holds
+    the situation until then), leaves the first run alone (untouched: no bag), takes over in the
+    second and ends it with the end button (a correction kept, counted in /teach/session)."""
+    require_workspace()
+    from diagnostic_msgs.msg import DiagnosticStatus
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import Joy
+
+    start, end = 7, 6
+    odometry = probe.record(Odometry, "/odom")
+    statuses = probe.record(DiagnosticStatus, "/teach/session", latched=True)
+    joy = probe.publisher(Joy, "/joy")
+    bags = tmp_path / "bags"
+    teach = nodes.start(
+        "ebn_teach_node",
+        "teach",
+        params={
+            "bag_dir": str(bags),
+            "teacher": "person",
+            "corrections": True,
+            "session": True,
+            "demonstrations": 1,
+            "stepping": "realtime",
+        },
+        label="teach",
+    )
+    assert wait_until(lambda: joy.get_subscription_count() > 0, 30), teach.output()  # type: ignore[attr-defined]
+    nodes.start(
+        "ebn_exec_node",
+        "executor",
+        args=["--ros-args", "-r", "/cmd_vel:=/nav_vel"],
+        params={"network_files": [str(NETWORK)]},
+        label="executor",
+    )
+    sim = nodes.start(
+        "ebn_sim_node",
+        "sim",
+        params={
+            "experiment": "exp1",
+            "split": "train",
+            "stepping": "realtime",
+            "rate": 10.0,
+            "hold_first_step": True,
+            "autoadvance": False,
+            "markers": False,
+        },
+        label="sim",
+    )
+
+    def status() -> dict[str, str]:
+        return {kv.key: kv.value for kv in statuses[-1][1].values} if statuses else {}  # type: ignore[attr-defined]
+
+    def publish_for(seconds: float, message: object) -> None:
+        stop = time.monotonic() + seconds
+        while time.monotonic() < stop:
+            joy.publish(message)  # type: ignore[attr-defined]
+            time.sleep(0.05)
+
+    def press_until(button: int, done: object, timeout: float = 15.0) -> None:
+        deadline = time.monotonic() + timeout
+        while not done() and time.monotonic() < deadline:  # type: ignore[operator]
+            publish_for(0.2, _pad(press=button))
+            publish_for(0.1, _pad())
+        assert done(), (status(), teach.output())  # type: ignore[operator]
+
+    def publishing_until(done: object, timeout: float) -> bool:
+        deadline = time.monotonic() + timeout
+        while not done() and time.monotonic() < deadline:  # type: ignore[operator]
+            publish_for(0.1, _pad())
+        return bool(done())  # type: ignore[operator]
+
+    def stamps() -> set[int]:
+        return {stamp_of(m) for _, m in odometry}
+
+    def stamp_of(message: object) -> int:
+        header = message.header  # type: ignore[attr-defined]
+        return int(header.stamp.sec) * 10**9 + int(header.stamp.nanosec)
+
+    assert wait_until(lambda: len(odometry) > 0 and status().get("mode") == "corrections", 30), sim.output()
+    # waiting: the network's answers come, but nothing moves before the person presses start
+    publish_for(1.5, _pad())
+    assert len(stamps()) == 1, "the sim stepped before the person started"
+    assert status()["phase"] == "waiting"
+    press_until(start, lambda: status().get("phase") == "recording")
+    # a gamepad driver publishes all the time (joy_node's autorepeat): silence would interrupt the run
+    assert publishing_until(lambda: len(stamps()) > 5, 15), (status(), teach.output())
+    # the first run is left alone, ended early: untouched, no bag
+    press_until(end, lambda: status().get("untouched") == "1")
+    assert status()["phase"] == "waiting" and status()["kept"] == "0"
+    # the second run: started, taken over for a moment, released, ended: a correction kept
+    press_until(start, lambda: status().get("phase") == "recording")
+    publish_for(0.3, _pad())  # the network drives a little
+    publish_for(0.6, _pad(deadman=True))
+    publish_for(0.8, _pad())  # released mid-run: the network again after the mux's timeout
+    press_until(end, lambda: status().get("phase") == "finished")
+    assert (status()["kept"], status()["untouched"]) == ("1", "1"), status()
+    folder = bags / "go_to_ball" / "corrections"
+    assert wait_until(lambda: len(list(folder.glob("*/metadata.yaml"))) == 1, 10), teach.output()
+    records, skipped = load_demonstrations([bags / "go_to_ball"])
+    assert skipped == [] and len(records) == 1 and is_correction(records[0])
+    steps = corrected_steps(records[0])
+    assert steps and all(records[0].commands[k].turn == 1 for k in steps)
+    assert not records[0].commands[0].is_idle  # the first step is the network's first move

@@ -155,7 +155,7 @@ def test_recorder_sorts_raw_messages_into_one_complete_bag_per_episode(tmp_path:
     assert cdr_header_stamp(steps[1]["/ball"]) == step_stamp_ns(1, start)
     # step 0 arrives before the episode's start status: it waits
     recorder.message("/ball", steps[0]["/ball"])
-    recorder.episode_started(3, situation, status(episode_start_values(situation)))
+    recorder.episode_started(3, situation, status(episode_start_values(situation, first_stamp=start)), start)
     for k, step in enumerate(steps):
         for topic in ("/odom", "/obstacles", "/ball"):
             recorder.message(topic, step[topic])
@@ -198,14 +198,14 @@ def test_the_next_episode_starting_before_the_last_messages_arrive_loses_no_bag(
         return [raw_step(step_stamp_ns(k, start), 2.0 - 0.1 * k) for k in range(3)]
 
     one, two = steps_of(0), steps_of(1)
-    recorder.episode_started(0, first, status(episode_start_values(first)))
+    recorder.episode_started(0, first, status(episode_start_values(first)), episode_start_ns(0))
     for step in one[:2]:
         for topic in ("/odom", "/obstacles", "/ball"):
             recorder.message(topic, step[topic])
     recorder.message("/cmd_vel", one[0]["/cmd_vel"])
     recorder.episode_ended(0, status(episode_end_values(first, "success", 2)), 2, "success")
     # the next episode's start and first step overtake episode 0's last command and end state
-    recorder.episode_started(1, second, status(episode_start_values(second)))
+    recorder.episode_started(1, second, status(episode_start_values(second)), episode_start_ns(1))
     for topic in ("/odom", "/obstacles", "/ball"):
         recorder.message(topic, two[0][topic])
     recorder.message("/cmd_vel", one[1]["/cmd_vel"])
@@ -218,6 +218,56 @@ def test_the_next_episode_starting_before_the_last_messages_arrive_loses_no_bag(
     recorder.episode_ended(1, status(episode_end_values(second, "success", 1)), 1, "success")
     assert not recorder.recording
     assert [read_demonstration_bag(bag).steps for bag in recorder.finished] == [2, 1]
+
+
+def test_episodes_are_placed_by_what_sim_episode_says_not_by_a_layout_of_sim_time(tmp_path: Path) -> None:
+    """One rule for episode boundaries, the executor's: the start names the stamp of step 0, the
+    end the steps. A source that runs its episodes back to back (a real robot's clock, another
+    simulator) is recorded as well as the sim's 1000 s apart; a step that arrives before its
+    episode's start waits for it, a message between episodes is dropped."""
+    from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+    from rclpy.serialization import serialize_message
+
+    from ebn_core.io.wire import episode_end_values, episode_start_values, step_stamp_ns
+    from ebn_core.worlds.scenarios import situations
+    from ebn_teach_node.recorder import DemonstrationRecorder
+
+    first, second = situations("exp1", "train", count=2)
+    recorder = DemonstrationRecorder(tmp_path, base_seed=7, log=lambda _: None)
+
+    def status(values: list[tuple[str, str]]) -> bytes:
+        return serialize_message(DiagnosticStatus(values=[KeyValue(key=k, value=v) for k, v in values]))
+
+    one_start = 7_300_000_000  # any clock: 7.3 s
+    two_start = step_stamp_ns(3, one_start)  # the next episode begins one step after the end state
+    one = [_raw_step(step_stamp_ns(k, one_start), 2.0 - 0.1 * k) for k in range(3)]
+    two = [_raw_step(step_stamp_ns(k, two_start), 1.0 - 0.1 * k) for k in range(2)]
+    recorder.episode_started(5, first, status(episode_start_values(first, first_stamp=one_start)), one_start)
+    for k, step in enumerate(one):
+        for topic in ("/odom", "/obstacles", "/ball"):
+            recorder.message(topic, step[topic])
+        if k < 2:
+            recorder.message("/cmd_vel", step["/cmd_vel"])
+    recorder.episode_ended(5, status(episode_end_values(first, "success", 2)), 2, "success")
+    # the next episode's first step overtakes its start: it waits for it
+    for topic in ("/odom", "/obstacles", "/ball"):
+        recorder.message(topic, two[0][topic])
+    assert recorder.open_episode is None and len(recorder.finished) == 1
+    recorder.episode_started(
+        6, second, status(episode_start_values(second, first_stamp=two_start)), two_start
+    )
+    recorder.message("/ball", _raw_step(step_stamp_ns(-2, two_start), 0.0)["/ball"])  # between: dropped
+    recorder.message("/cmd_vel", two[0]["/cmd_vel"])
+    for topic in ("/odom", "/obstacles", "/ball"):
+        recorder.message(topic, two[1][topic])
+    recorder.episode_ended(6, status(episode_end_values(second, "success", 1)), 1, "success")
+    assert not recorder.recording
+    bags = [read_demonstration_bag(bag) for bag in recorder.finished]
+    assert [bag.steps for bag in bags] == [2, 1]
+    assert bags[1].percepts[:, 0].tolist() == pytest.approx([1000.0, 900.0])
+    # a start that names no first stamp places nothing: nothing of it is recorded
+    recorder.episode_started(7, first, status(episode_start_values(first)))
+    assert not recorder.recording
 
 
 def test_teacher_node_computes_the_worlds_exact_percepts_bit_for_bit() -> None:

@@ -25,7 +25,7 @@ def _record(
 
     situation = situations("exp1", "train", count=episode + 1)[episode]
     start = episode_start_ns(episode)
-    recorder.episode_started(episode, situation, _status(episode_start_values(situation)))  # type: ignore[attr-defined]
+    recorder.episode_started(episode, situation, _status(episode_start_values(situation)), start)  # type: ignore[attr-defined]
     for k in range(steps + 1 if end else steps):
         step = raw_step(step_stamp_ns(k, start), 2.0 - 0.1 * k)
         for topic in ("/odom", "/obstacles", "/ball"):
@@ -66,7 +66,7 @@ def test_a_situation_never_started_is_dropped_and_a_correction_is_marked(tmp_pat
 
     recorder = DemonstrationRecorder(tmp_path, teacher="person", log=lambda _: None)
     situation = situations("exp1", "train", count=1)[0]
-    recorder.episode_started(0, situation, _status(episode_start_values(situation)))
+    recorder.episode_started(0, situation, _status(episode_start_values(situation)), 1_000_000_000)
     assert recorder.recording
     recorder.drop(0)  # set up, never started: nothing was demonstrated
     assert not recorder.recording and not any((tmp_path / "go_to_ball").iterdir())

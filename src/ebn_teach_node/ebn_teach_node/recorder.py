@@ -1,12 +1,14 @@
 """The teach node's recorder: one bag per demonstration, from raw CDR bytes (no rclpy, no decoding).
 
-Every message of a step carries the step's stamp in its header, and the sim lays its episodes on
-sim time (:func:`episode_of_stamp`), so the recorder sorts raw messages into demonstrations by the
-stamp alone: it reads the 8 bytes of ``header.stamp`` at the start of the CDR payload and nothing
-else. A demonstration's bag is opened at its /sim/episode start and closed at its end, once every
-step before the last has its /cmd_vel (the last step, the end state, has none). Messages of an
-episode whose start has not arrived yet wait in memory; messages of an episode already closed and
-repeated sends of a step are dropped, so every bag holds each step exactly once.
+Every message of a step carries the step's stamp in its header, and /sim/episode says where each
+episode lies on those stamps (its start names the stamp of step 0, its end the steps:
+:class:`~ebn_core.teaching.episodes.EpisodeTimeline`, the executor's rule), so the recorder sorts
+raw messages into demonstrations by the stamp alone: it reads the 8 bytes of ``header.stamp`` at
+the start of the CDR payload and nothing else. A demonstration's bag is opened at its /sim/episode
+start and closed at its end, once every step before the last has its /cmd_vel (the last step, the
+end state, has none). Messages no announced episode holds yet wait in memory for the next start;
+messages of an episode already closed and repeated sends of a step are dropped, so every bag holds
+each step exactly once.
 
 A teaching session (:mod:`ebn_core.teaching.session`) decides what becomes of each demonstration:
 :meth:`DemonstrationRecorder.set_apart` moves a finished bag (or closes the open one and moves it)
@@ -44,17 +46,16 @@ from ebn_core.io.wire import (
     EPISODE_TOPIC,
     OBSTACLES_TOPIC,
     ODOM_TOPIC,
-    STEP_PERIOD_NS,
     cdr_header_stamp,
-    episode_of_stamp,
-    episode_start_ns,
 )
+from ebn_core.teaching.episodes import EpisodeSpan, EpisodeTimeline
 from ebn_core.worlds.demonstration import Situation
 from ebn_core.worlds.teacher import teacher_seed
 
 PERSON: Final = "person"
 _CLOSE_GRACE_S: Final = 1.0
 _PERCEPT_TOPICS: Final = frozenset((ODOM_TOPIC, BALL_TOPIC, OBSTACLES_TOPIC))
+_WAITING_LIMIT: Final = 5000  # messages held for a start that has not come (about 10 s at 100 Hz)
 
 
 class RecorderError(Exception):
@@ -64,6 +65,7 @@ class RecorderError(Exception):
 @dataclass
 class _Open:
     episode: int
+    span: EpisodeSpan
     writer: DemonstrationBagWriter
     percept_stamps: set[int] = field(default_factory=set)
     command_stamps: set[int] = field(default_factory=set)
@@ -104,6 +106,7 @@ class DemonstrationRecorder:
         types: Topic -> message type of every topic a bag holds (default: the paper's
             demonstration topics; for a skill, its sources, /sim/episode, /odom and /cmd_vel).
         skill: The skill name of every bag and its folder (default: the situation's skill).
+        timeline: Where the episodes lie on the stamps (the node's, shared; a new one if None).
     """
 
     def __init__(
@@ -118,6 +121,7 @@ class DemonstrationRecorder:
         topics: frozenset[str] | None = None,
         skill: str | None = None,
         types: Mapping[str, str] | None = None,
+        timeline: EpisodeTimeline | None = None,
     ) -> None:
         self.directory = Path(directory)
         self.subfolder = subfolder  # "corrections": bags go to <skill>/corrections/
@@ -134,10 +138,11 @@ class DemonstrationRecorder:
         self.failed: str | None = None
         self._open: _Open | None = None
         self._closed_episodes: set[int] = set()
-        self._waiting: dict[int, list[tuple[str, bytes, int]]] = {}
+        self.timeline = timeline if timeline is not None else EpisodeTimeline()
+        self._waiting: list[tuple[str, bytes, int]] = []  # no announced episode holds them yet
         # The start of the next episode, held while the open one has ended but its last messages
         # (other topics, which DDS does not order with /sim/episode) are still on their way.
-        self._next_start: tuple[int, Situation, bytes] | None = None
+        self._next_start: tuple[int, Situation, bytes, int] | None = None
         _open_a_bag_ahead()
 
     @property
@@ -154,15 +159,25 @@ class DemonstrationRecorder:
         """The seed recorded for a demonstration of ``situation``."""
         return teacher_seed(self.base_seed, situation.index) if self.teacher == SCRIPTED_TEACHER else 0
 
-    def episode_started(self, episode: int, situation: Situation, raw: bytes) -> None:
-        """A /sim/episode start of the ROS episode ``episode`` (its raw bytes are recorded)."""
+    def episode_started(
+        self, episode: int, situation: Situation, raw: bytes, first_stamp: int | None = None
+    ) -> None:
+        """A /sim/episode start of the ROS episode ``episode`` (its raw bytes are recorded).
+
+        ``first_stamp``: the stamp of its step 0, as the start names it (``first_stamp_ns``); a
+        start without it places no stamp, so nothing of that episode is recorded.
+        """
         if self.failed is not None or episode in self._closed_episodes:
             return
+        if first_stamp is None:
+            self.log(f"{EPISODE_TOPIC}: episode {episode}'s start names no first stamp: not recorded")
+            return
+        span = self.timeline.started(episode, first_stamp, situation.step_limit)
         if self._open is not None:
             if self._open.episode == episode:
                 return  # the latched start again
             if self._open.end_raw is not None:
-                self._next_start = (episode, situation, raw)  # opened once this one is finished
+                self._next_start = (episode, situation, raw, first_stamp)  # opened once this one is finished
                 return
             self.log(f"{self._open.writer.path}: a new episode began before this one ended; closing it")
             self._close_open()
@@ -182,22 +197,22 @@ class DemonstrationRecorder:
         except (OSError, BagError) as error:
             self._fail(f"cannot create a bag under {self.directory}: {error}")
             return
-        self._open = _Open(episode=episode, writer=writer)
+        self._open = _Open(episode=episode, span=span, writer=writer)
         self.bags[episode] = writer.path
-        self._write(EPISODE_TOPIC, raw, episode_start_ns(episode))
-        for topic, payload, stamp in self._waiting.pop(episode, []):
-            self.message(topic, payload, stamp)
-        for old in [e for e in self._waiting if e < episode]:
-            del self._waiting[old]
+        self._write(EPISODE_TOPIC, raw, span.first)
+        waiting, self._waiting = self._waiting, []
+        for topic, payload, stamp in waiting:
+            self.message(topic, payload, stamp)  # this episode's are written, later ones wait again
 
     def episode_ended(self, episode: int, raw: bytes, steps: int, outcome: str) -> None:
         """A /sim/episode end: close the bag once the commands of every step before the last are in."""
         current = self._open
         if current is None or current.episode != episode or current.end_raw is not None:
             return
+        self.timeline.ended(episode, steps)
         current.writer.set_outcome(outcome)
         current.end_raw = raw
-        current.final_stamp = episode_start_ns(episode) + steps * STEP_PERIOD_NS
+        current.final_stamp = current.span.final
         current.ending_since = time.monotonic()
         self._maybe_finish()
 
@@ -211,11 +226,17 @@ class DemonstrationRecorder:
             except ValueError as error:
                 self.log(f"{topic}: {error}; not recorded")
                 return
-        episode = episode_of_stamp(stamp)
+        episode = self.timeline.episode_of(stamp)
         current = self._open
         if current is None or current.episode != episode:
-            if episode not in self._closed_episodes and (current is None or episode > current.episode):
-                self._waiting.setdefault(episode, []).append((topic, raw, stamp))
+            stale = (
+                episode in self._closed_episodes
+                or (episode is not None and current is not None and episode < current.episode)
+                or (episode is None and self.timeline.before_any(stamp))
+            )
+            if not stale:  # its episode's start has not come (or its bag not opened yet): it waits
+                self._waiting.append((topic, raw, stamp))
+                del self._waiting[:-_WAITING_LIMIT]
             return
         if current.final_stamp is not None and stamp > current.final_stamp:
             return
@@ -224,7 +245,7 @@ class DemonstrationRecorder:
         key = (topic, stamp)
         if key in current.written:
             return  # a step sent again
-        if topic in self.topics and not current.percept_stamps and stamp != episode_start_ns(episode):
+        if topic in self.topics and not current.percept_stamps and stamp != current.span.first:
             # joined after the episode began (the node was restarted, or discovery finished late):
             # its first steps are gone, so there is no demonstration to keep, only a broken bag
             self._abandon(current, f"joined episode {episode} after it began (step {stamp})")
@@ -345,9 +366,9 @@ class DemonstrationRecorder:
     def _open_next(self) -> None:
         """Open the bag of an episode whose start came while the previous bag was finishing."""
         if self._next_start is not None and self._open is None:
-            episode, situation, raw = self._next_start
+            episode, situation, raw, first = self._next_start
             self._next_start = None
-            self.episode_started(episode, situation, raw)
+            self.episode_started(episode, situation, raw, first)
 
     def _close_open(self) -> None:
         current = self._open

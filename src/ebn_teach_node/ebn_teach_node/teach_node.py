@@ -44,7 +44,12 @@ navigation 10, both with 0.5 s timeouts on the steps' sim time, so after the rel
 command holds 0.5 s before the network drives again). Every episode in which the person took over
 is recorded as a correction bag under ``bag_dir/<skill>/corrections/`` with the states the network
 led to and the steps the person drove (custom_data ``metadata.kind: correction``,
-``metadata.corrected_steps``); episodes nobody corrected are not kept.
+``metadata.corrected_steps``); episodes nobody corrected are not kept. With ``session`` too, each
+run waits for the start button (the network drives only then), end / discard / re-record work on
+the run as on a demonstration, and the window counts kept corrections and untouched runs.
+
+Episode boundaries come from /sim/episode alone, as the executor takes them: its start names the
+stamp of step 0, its end the steps (:class:`ebn_core.teaching.episodes.EpisodeTimeline`).
 """
 
 from __future__ import annotations
@@ -77,12 +82,10 @@ from ebn_core.io.wire import (
     ODOM_TOPIC,
     ODOMETRY_TYPE,
     OPTIONAL_RECORDED_TOPICS,
-    STEP_PERIOD_NS,
     TWIST_STAMPED_TYPE,
     TopicsError,
     command_from_twist,
-    episode_of_stamp,
-    episode_start_ns,
+    episode_first_stamp,
     situation_from_values,
 )
 from ebn_core.learning.corrections import CORRECTED_STEPS_KEY, CORRECTION, KIND_KEY, format_steps
@@ -93,6 +96,7 @@ from ebn_core.skills.skill_file import load_skill
 from ebn_core.skills.steps import StampedSteps
 from ebn_core.teaching import session as teaching
 from ebn_core.teaching.arbitration import JOYSTICK, NAVIGATION, NAVIGATION_TOPIC, JoySources, TwistMux
+from ebn_core.teaching.episodes import STEP_PERIOD_NS, EpisodeTimeline
 from ebn_core.teaching.session import Action, ButtonEdges, SessionButtons, TeachingSession
 from ebn_core.worlds.actions import IDLE, Command
 from ebn_ros.conversions import cmd_vel_message, episode_number, header_stamp_ns, key_values, stamp_ns
@@ -187,6 +191,8 @@ class TeachNode(Node):
             raise ParameterError(
                 "parameter publish_stamped_twist: recording needs stamped commands (TwistStamped)"
             )
+        # where each episode lies on the stamps, from /sim/episode alone (the executor's rule)
+        self.timeline = EpisodeTimeline()
         self.recorder: DemonstrationRecorder | None = None
         if record:
             bag_dir = Path(str(values["bag_dir"]))
@@ -203,6 +209,7 @@ class TeachNode(Node):
                 topics=None if self.skill is None else frozenset(self.skill.topics),
                 skill=None if self.skill is None else self.skill.name,
                 types=None if self.skill is None else _recorded_types(self.skill),
+                timeline=self.timeline,
             )
 
         self.joy_timeout = float(values["joy_timeout"])
@@ -211,6 +218,7 @@ class TeachNode(Node):
         self.sources = JoySources(self.layout.enable_button, self.joy_timeout)
         self._joy_received: float | None = None
         self._warned_sources = False
+        self.corrections = bool(values["corrections"])
         self.session: TeachingSession | None = None
         if bool(values["session"]):
             if self.recorder is None:
@@ -222,7 +230,9 @@ class TeachNode(Node):
                     discard_button=int(values["discard_button"]),
                     rerecord_button=int(values["rerecord_button"]),
                 )
-                self.session = TeachingSession(target=int(values["demonstrations"]))
+                self.session = TeachingSession(
+                    target=int(values["demonstrations"]), corrections=self.corrections
+                )
             except ValueError as error:
                 raise ParameterError(
                     f"parameters start/end/discard/rerecord_button, demonstrations: {error}"
@@ -231,14 +241,13 @@ class TeachNode(Node):
                 raise ParameterError("parameters: enable_button must differ from the session's buttons")
             self.edges = ButtonEdges(buttons)
 
-        self.corrections = bool(values["corrections"])
-        if self.corrections and (self.recorder is None or self.session is not None):
-            raise ParameterError("parameter corrections: needs record:=true and no session")
+        if self.corrections and self.recorder is None:
+            raise ParameterError("parameter corrections: needs record:=true")
         if self.corrections and self.recorder is not None:
             self.recorder.subfolder = CORRECTIONS_FOLDER
         self.mux = TwistMux()
         self._nav: dict[int, Command] = {}  # the executor's answer per step stamp
-        self._corrected: dict[int, set[int]] = {}  # episode -> steps the person drove
+        self._corrected: set[int] = set()  # stamps of the steps the person drove
         self._was_holding = False
 
         self.deadman = Deadman()
@@ -270,6 +279,8 @@ class TeachNode(Node):
             }
             self.create_timer(1.0, self._publish_status)
             self._publish_status()
+        if self.recorder is None:  # recording reads /sim/episode raw; otherwise only for the timeline
+            self.create_subscription(DiagnosticStatus, EPISODE_TOPIC, self._on_episode, episode_qos())
         if self.skill is not None:
             self._subscribe_skill(self.skill, qos)
         elif self.recorder is not None:
@@ -407,6 +418,23 @@ class TeachNode(Node):
     def _record_raw(self, topic: str, raw: object) -> None:
         self._record(topic, cast(bytes, raw))
 
+    def _on_episode(self, message: DiagnosticStatus) -> None:
+        """/sim/episode when not recording: only where the episodes lie."""
+        values = key_values(message)
+        episode = episode_number(message)
+        if episode is None:
+            return
+        try:
+            situation = situation_from_values(values)
+        except TopicsError:
+            return
+        first = episode_first_stamp(values)
+        if values.get("event") == EPISODE_START and first is not None:
+            self.timeline.started(episode, first, situation.step_limit)
+        elif values.get("event") == EPISODE_END and values.get("steps", "").isdigit():
+            self.timeline.ended(episode, int(values["steps"]))
+        self._answer_pending()
+
     def _on_episode_raw(self, raw: bytes) -> None:
         assert self.recorder is not None
         message = deserialize_message(raw, DiagnosticStatus)
@@ -424,17 +452,21 @@ class TeachNode(Node):
             return
         event = values.get("event")
         if event == EPISODE_START:
-            self.recorder.episode_started(episode, situation, raw)
+            first = episode_first_stamp(values)
+            if first is not None:
+                self.timeline.started(episode, first, situation.step_limit)
+            self.recorder.episode_started(episode, situation, raw, first)
             if self.session is not None:
                 self._carry_out(self.session.situation_ready(episode, situation.name))
         elif event == EPISODE_END:
             steps, outcome = values.get("steps", ""), values.get("outcome", "")
             if steps.isdigit() and outcome:
-                if self.corrections:
-                    self._mark_correction(episode, int(steps))
+                self.timeline.ended(episode, int(steps))
+                taken_over = self._mark_correction(episode, int(steps)) if self.corrections else True
                 self.recorder.episode_ended(episode, raw, int(steps), outcome)
                 if self.session is not None:
-                    self._carry_out(self.session.episode_ended(episode, outcome))
+                    self._carry_out(self.session.episode_ended(episode, outcome, taken_over=taken_over))
+        self._answer_pending()
 
     def _on_ball_raw(self, raw: bytes) -> None:
         self._record(BALL_TOPIC, raw)
@@ -467,7 +499,8 @@ class TeachNode(Node):
             complete = self._pairing.add(topic, stamp, None) is not None
         if complete:
             # an unanswered step of an episode that is over (its end state) must not block this one
-            self._pending = [s for s in self._pending if episode_of_stamp(s) == episode_of_stamp(stamp)]
+            episode = self.timeline.episode_of(stamp)
+            self._pending = [s for s in self._pending if self.timeline.episode_of(s) == episode]
             self._pending.append(stamp)
             self._answer_pending()
 
@@ -506,9 +539,15 @@ class TeachNode(Node):
         while self._pending:
             stamp = self._pending[0]
             if self.corrections:
+                if self.session is not None and (
+                    not self.session.may_drive or self.timeline.episode_of(stamp) is None
+                ):
+                    return  # the person has not started this run: the sim holds the situation
                 command = self._arbitrate(stamp)
                 if command is None:
                     return  # the executor's answer to this step has not come yet
+                if self.session is not None and self.timeline.is_first_step(stamp) and command.is_idle:
+                    return  # nothing moves yet: an idle answer would hold the sim's first step for good
                 self._pending.pop(0)
                 self._publish_answer(command, stamp)
                 continue
@@ -516,7 +555,8 @@ class TeachNode(Node):
                 return
             if self.session is not None and (
                 not self.session.may_drive
-                or (stamp == episode_start_ns(episode_of_stamp(stamp)) and self._command().is_idle)
+                or self.timeline.episode_of(stamp) is None  # its start has not come yet
+                or (self.timeline.is_first_step(stamp) and self._command().is_idle)
             ):
                 return  # not started, or started but not moved yet: the sim holds the first step
             self._pending.pop(0)
@@ -545,9 +585,7 @@ class TeachNode(Node):
         holding = self._joy is not None and self.layout.enabled(self._joy.buttons)
         if holding:
             self.mux.offer(JOYSTICK, self._command(), stamp)
-            episode = episode_of_stamp(stamp)
-            step = (stamp - episode_start_ns(episode)) // STEP_PERIOD_NS
-            self._corrected.setdefault(episode, set()).add(int(step))
+            self._corrected.add(stamp)
         elif self._was_holding:
             self.mux.offer(JOYSTICK, IDLE, stamp)  # teleop_twist_joy's one zero command on release
         self._was_holding = holding
@@ -558,17 +596,22 @@ class TeachNode(Node):
         chosen = self.mux.select(stamp)
         return IDLE if chosen is None else chosen[1]
 
-    def _mark_correction(self, episode: int, length: int) -> None:
-        """At an episode's end: a correction bag if the person took over, else no bag."""
+    def _mark_correction(self, episode: int, length: int) -> bool:
+        """At an episode's end: a correction bag if the person took over (True), else no bag."""
         assert self.recorder is not None
+        span = self.timeline.span(episode)
+        mine = {stamp for stamp in self._corrected if span is not None and span.holds(stamp)}
+        self._corrected = {stamp for stamp in self._corrected - mine if span is None or stamp > span.last}
+        first = span.first if span is not None else 0
         # an answer to the end state (the sim sends it in real time) is no step of the episode
-        steps = {step for step in self._corrected.pop(episode, set()) if step < length}
+        steps = {step for step in ((stamp - first) // STEP_PERIOD_NS for stamp in mine) if step < length}
         if steps:
             self.recorder.mark(episode, KIND_KEY, CORRECTION)
             self.recorder.mark(episode, CORRECTED_STEPS_KEY, format_steps(steps))
             self.get_logger().info(f"correction: the person drove {len(steps)} steps of episode {episode}")
-        else:
-            self.recorder.drop(episode, "nobody took over: not a correction")
+            return True
+        self.recorder.drop(episode, "nobody took over: not a correction")
+        return False
 
     def _command(self) -> Command:
         if self._joy is None:

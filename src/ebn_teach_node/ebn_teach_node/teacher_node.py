@@ -27,16 +27,17 @@ from sensor_msgs.msg import Joy
 
 from ebn_core.io.wire import (
     BALL_TRUTH_TOPIC,
+    EPISODE_END,
     EPISODE_START,
     EPISODE_TOPIC,
     JOY_TOPIC,
     ODOM_TOPIC,
     STEP_PERIOD_NS,
     TopicsError,
-    episode_of_stamp,
-    episode_start_ns,
+    episode_first_stamp,
     situation_from_values,
 )
+from ebn_core.teaching.episodes import EpisodeTimeline
 from ebn_core.worlds.demonstration import Situation
 from ebn_core.worlds.percepts import percepts_from_positions
 from ebn_core.worlds.striker.percepts import percepts_from_ground_truth
@@ -93,6 +94,7 @@ class TeacherNode(Node):
         if self.start_button == self.layout.enable_button:
             raise ParameterError("parameter start_button: must differ from enable_button")
         self._situations: dict[int, Situation] = {}
+        self.timeline = EpisodeTimeline()  # which episode an /odom is of: /sim/episode says
         self._teacher: Teacher | StrikerTeacher | None = None
         self._ball_truths: dict[int, tuple[float, float]] = {}  # striker: stamp -> ball (odom, m)
         self._odom_waiting: dict[int, Odometry] = {}  # striker: /odom before its ball truth
@@ -111,13 +113,20 @@ class TeacherNode(Node):
     def _on_episode(self, message: DiagnosticStatus) -> None:
         values = key_values(message)
         episode = episode_number(message)
-        if values.get("event") != EPISODE_START or episode is None:
+        if episode is None:
+            return
+        if values.get("event") == EPISODE_END and values.get("steps", "").isdigit():
+            self.timeline.ended(episode, int(values["steps"]))
+            return
+        first = episode_first_stamp(values)
+        if values.get("event") != EPISODE_START or first is None:
             return
         try:
             situation = situation_from_values(values)
         except TopicsError as error:
             self.get_logger().warn(f"{EPISODE_TOPIC}: {error}", throttle_duration_sec=5.0)
             return
+        self.timeline.started(episode, first, situation.step_limit)
         self._situations[episode] = situation
         for old in [e for e in self._situations if e < episode - 1]:
             del self._situations[old]
@@ -130,9 +139,9 @@ class TeacherNode(Node):
         if self._last is not None and self._last[0] == stamp:
             self.joy_publisher.publish(self._last[1])  # the same step sent again
             return
-        episode = episode_of_stamp(stamp)
-        situation = self._situations.get(episode)
-        if situation is None:
+        episode = self.timeline.episode_of(stamp)
+        situation = self._situations.get(episode) if episode is not None else None
+        if episode is None or situation is None:
             self._waiting.append(message)  # its situation's start has not arrived yet
             del self._waiting[:-20]
             return
@@ -166,7 +175,7 @@ class TeacherNode(Node):
         axes, buttons = command_to_joy(command, self.layout)
         if self.start_button >= 0:
             buttons += [0] * (self.start_button + 1 - len(buttons))
-            buttons[self.start_button] = int(stamp == episode_start_ns(episode))  # released after
+            buttons[self.start_button] = int(self.timeline.is_first_step(stamp))  # released after
         joy = joy_message(axes, buttons, stamp)
         joy.header.frame_id = "teacher"  # the teach node tells /joy publishers apart by it
         self.joy_publisher.publish(joy)

@@ -130,3 +130,59 @@ def test_a_misspelled_discretization_lists_the_choices(
     assert error.count("\n") == 1 and error.startswith("ebn learn: expret:")
     assert "'mdlp'" in error and "'expert'" in error and "discretization file" in error
     assert not (tmp_path / "n.yaml").exists()
+
+
+def test_learn_and_replay_count_the_same_steps_idle_ones_included(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The issue's "learn counted 86 steps where replay counted 161 for the same two bags": a
+    person's bags hold idle steps (the deadman let go for a while); both commands count every
+    recorded step and say how many were idle."""
+    from ebn_core.io.bags import write_demonstration_bag
+    from ebn_core.worlds.actions import IDLE, Command
+    from ebn_core.worlds.episode import run_episode
+    from ebn_core.worlds.scenarios import situations
+    from ebn_core.worlds.teacher import Teacher
+
+    class Pausing:
+        """The scripted teacher who lets go of the stick for ``pause`` steps after step 5."""
+
+        def __init__(self, seed: int, pause: int) -> None:
+            self.teacher, self.pause, self.step, self.seed = (
+                Teacher(seed=seed, skill="go_to_ball"),
+                pause,
+                0,
+                seed,
+            )
+            self.uses_exact_percepts = True
+
+        def reset(self, situation: object) -> None:
+            self.teacher.reset(situation)  # type: ignore[arg-type]
+
+        def __call__(self, percepts: object) -> Command:
+            self.step += 1
+            command = self.teacher(percepts)  # type: ignore[arg-type]
+            return IDLE if 5 < self.step <= 5 + self.pause else command
+
+    folder = tmp_path / "bags"
+    recorded = []
+    for k, situation in enumerate(situations("exp1", "train", count=2)):
+        episode = run_episode(situation, Pausing(seed=40 + k, pause=20 + 10 * k))
+        recorded.append(episode)
+        write_demonstration_bag(episode, folder)
+    steps = sum(d.steps for d in recorded)
+    idle = sum(d.idle_steps for d in recorded)
+    assert idle >= 50
+    network = tmp_path / "net.yaml"
+    assert main(["learn", str(folder), "--goals", "go_to_ball", "-o", str(network), "--json"]) == 0
+    learned = json.loads(capsys.readouterr().out)
+    assert main(["replay", str(folder), "--network", str(network), "--json"]) == 0
+    replayed = json.loads(capsys.readouterr().out)
+    assert learned["steps"] == replayed["steps"] == steps
+    assert learned["idle_steps"] == replayed["idle_steps"] == idle
+    assert learned["pairs"] == steps - idle  # one resource: a pair per step that moved
+    assert load_network(network).source["steps"] == steps
+    assert main(["learn", str(folder), "--goals", "go_to_ball", "-o", str(network), "--force"]) == 0
+    assert f"{steps} steps ({idle} idle: no pair)" in capsys.readouterr().out
+    assert main(["replay", str(folder), "--network", str(network)]) == 0
+    assert f"overall: {steps} steps over 2 demonstrations" in capsys.readouterr().out

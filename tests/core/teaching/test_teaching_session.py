@@ -163,3 +163,39 @@ def test_session_buttons_must_be_distinct_indices() -> None:
         SessionButtons(start_button=-1)
     with pytest.raises(ValueError, match="unknown session button"):
         TeachingSession().press("jump")
+
+
+def test_corrections_keep_the_runs_taken_over_and_count_the_untouched_apart() -> None:
+    session = TeachingSession(target=2, corrections=True)
+    session.situation_ready(1, "a")
+    assert not session.may_drive  # the network does not drive before the person starts
+    assert kinds(session.press(START)) == [BEGIN]
+    assert session.may_drive
+    # nobody took over: no correction, no bag, counted apart
+    assert kinds(session.episode_ended(1, "success", taken_over=False)) == [DROP, NEXT_SITUATION]
+    status = session.status()
+    assert (status.kept, status.untouched, status.last) == (0, 1, "1 success, untouched")
+    assert status.corrections and "correction 1 of 2" in status.lines()[0]
+    assert "untouched 1" in status.lines()[1]
+    session.situation_ready(2, "b")
+    session.press(START)
+    assert kinds(session.episode_ended(2, "timeout", taken_over=True)) == [KEEP, NEXT_SITUATION]
+    # the last correction thrown away with the same button as a demonstration
+    assert kinds(session.press(DISCARD)) == [DISCARD_BAG]
+    assert (session.status().kept, session.status().discarded) == (0, 1)
+    # re-record during a run: its bag goes, the same situation again
+    session.situation_ready(3, "c")
+    session.press(START)
+    assert kinds(session.press(RERECORD)) == [END_EPISODE]
+    assert kinds(session.episode_ended(3, "timeout", taken_over=True)) == [DISCARD_BAG, REPEAT_SITUATION]
+    back = SessionStatus.from_values(session.status().values())
+    assert back == session.status()
+
+
+def test_a_silent_gamepad_interrupts_a_correction_run_as_a_demonstration() -> None:
+    session = TeachingSession(corrections=True)
+    session.situation_ready(1, "a")
+    session.press(START)
+    assert kinds(session.joy_lost()) == [INTERRUPT_BAG, END_EPISODE]
+    assert kinds(session.episode_ended(1, "timeout", taken_over=True)) == [NEXT_SITUATION]
+    assert session.status().interrupted == 1 and session.status().kept == 0

@@ -20,9 +20,11 @@ import numpy.typing as npt
 
 from ebn_core.ebn.network import Network, Parameters
 from ebn_core.ebn.policy import NetworkPolicy
+from ebn_core.worlds.actions import IDLE
 from ebn_core.worlds.demonstration import Demonstration
 
 DEFAULT_TOP_MODULES: Final = 6
+IDLE_LABEL: Final = IDLE.label
 
 
 @dataclass
@@ -54,6 +56,20 @@ class DemonstrationReplay:
         """The share of steps on which the network chose the teacher's command (1 for no steps)."""
         return self.agreements / self.steps if self.steps else 1.0
 
+    @property
+    def idle_steps(self) -> int:
+        """Steps on which the teacher's command was idle (the learner takes no pair from them)."""
+        return sum(1 for label in self.teacher if label == IDLE_LABEL)
+
+    @property
+    def moving_agreements(self) -> int:
+        """Agreements on the steps the teacher moved on."""
+        return sum(
+            1
+            for teacher, network in zip(self.teacher, self.network, strict=True)
+            if teacher == network and teacher != IDLE_LABEL
+        )
+
 
 @dataclass
 class ReplayReport:
@@ -74,6 +90,17 @@ class ReplayReport:
         steps = self.steps
         return sum(replay.agreements for replay in self.replays) / steps if steps else 1.0
 
+    @property
+    def idle_steps(self) -> int:
+        """Steps on which the teacher was idle, over all demonstrations."""
+        return sum(replay.idle_steps for replay in self.replays)
+
+    @property
+    def moving_agreement(self) -> float:
+        """Agreement over the steps the teacher moved on (the ones ``ebn learn`` takes pairs from)."""
+        moving = self.steps - self.idle_steps
+        return sum(replay.moving_agreements for replay in self.replays) / moving if moving else 1.0
+
     def to_json(self) -> dict[str, Any]:
         """The numbers as plain data (what ``ebn replay --json`` prints)."""
         return {
@@ -81,7 +108,9 @@ class ReplayReport:
                 {"name": r.name, "steps": r.steps, "agreement": round(r.agreement, 4)} for r in self.replays
             ],
             "steps": self.steps,
+            "idle_steps": self.idle_steps,
             "agreement": round(self.agreement, 4),
+            "moving_agreement": round(self.moving_agreement, 4),
             "confusion": {
                 "labels": self.labels,
                 "rows": "teacher",

@@ -1,4 +1,6 @@
-"""``ebn corrections``: corrections while the network runs against fresh demonstrations (exp. 3).
+"""``ebn corrections``: corrections while the network runs against fresh demonstrations.
+
+``--world exp3`` (experiment 3, the default) or ``--world striker`` (the MuJoCo striker).
 
 See :mod:`ebn_core.experiments.corrections` for what is measured. Prints one row per round (both
 arms' pooled success with its Wilson interval, the per-seed range, the recorded steps, McNemar's
@@ -18,20 +20,30 @@ from ebn_core.learning.corrections import DEFAULT_CORRECTION_WEIGHT
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of ``ebn corrections``."""
+    parser.add_argument(
+        "--world", choices=("exp3", "striker"), default="exp3", help="experiment 3 (default) or the striker"
+    )
+    parser.add_argument(
+        "--behaviour",
+        choices=("tree", "ebn"),
+        default="tree",
+        help="striker: what drives and is tested, the learned tree (default) or the EBN",
+    )
     parser.add_argument("--seeds", type=int, default=3, help="training seeds 1..N (default 3)")
     parser.add_argument("--rounds", type=int, default=5, help="rounds of teaching, k = 1..R (default 5)")
     parser.add_argument(
         "--per-round", type=int, default=10, help="training situations per round (default 10)"
     )
     parser.add_argument(
-        "--base-go", type=int, default=5, help="go-to-ball demonstrations of the base (default 5)"
+        "--base-go",
+        type=int,
+        default=5,
+        help="go-to-ball (striker: striker) demonstrations of the base (default 5)",
     )
     parser.add_argument(
         "--base-avoid", type=int, default=5, help="avoid-obstacle demonstrations of the base (default 5)"
     )
-    parser.add_argument(
-        "--tests", type=int, default=100, help="exp. 3 test situations per seed (default 100)"
-    )
+    parser.add_argument("--tests", type=int, default=100, help="test situations per seed (default 100)")
     parser.add_argument(
         "--obstacles", type=int, choices=(6, 8, 10), default=10, help="obstacles (default 10)"
     )
@@ -70,6 +82,8 @@ def run(args: argparse.Namespace) -> int:
         tests=args.tests,
         obstacles=args.obstacles,
         weight=args.weight,
+        world=args.world,
+        behaviour=args.behaviour,
     )
     progress = (lambda _: None) if args.json else (lambda line: print(line, file=sys.stderr, flush=True))
     summary = run_study(settings, Path(args.out), progress)

@@ -150,6 +150,7 @@ def report(
     return {
         **kept_apart,
         "steps": stats["steps"],
+        "idle_steps": stats["idle_steps"],
         "pairs": stats["pairs"],
         "actions": stats["actions"],
         "skipped": [{"path": path, "reason": reason} for path, reason in skipped],
@@ -173,8 +174,9 @@ def _print_text(data: dict[str, Any], outputs: list[str]) -> None:
             f" and {data['corrections']} corrections ({data['corrected_steps']} corrected steps, "
             f"each counted {data['correction_weight']} times)"
         )
+    idle = f" ({data['idle_steps']} idle: no pair)" if data["idle_steps"] else ""
     print(
-        f"learned from {data['demonstrations']} demonstrations{corrections}: {data['steps']} steps, "
+        f"learned from {data['demonstrations']} demonstrations{corrections}: {data['steps']} steps{idle}, "
         f"{data['pairs']} pairs ({', '.join(f'{a} {n}' for a, n in data['actions'].items())})"
     )
     if data["skipped"]:

@@ -85,9 +85,15 @@ def run(args: argparse.Namespace) -> int:
         print(f"network {args.network}: {len(network.modules)} modules")
         for entry in data["demonstrations"]:
             print(f"  {entry['name']}: {entry['steps']} steps, agreement {100 * entry['agreement']:.1f} %")
+        idle = (
+            f" ({data['idle_steps']} idle; on the other {data['steps'] - data['idle_steps']}, "
+            f"the ones ebn learn learns from: {100 * data['moving_agreement']:.1f} %)"
+            if data["idle_steps"]
+            else ""
+        )
         print(
             f"overall: {data['steps']} steps over {len(report.replays)} demonstrations, "
-            f"agreement with the teacher {100 * data['agreement']:.1f} %"
+            f"agreement with the teacher {100 * data['agreement']:.1f} %{idle}"
         )
         width = max([len(label) for label in report.labels] + [len("teacher \\ network")])
         print("confusion (rows: teacher, columns: network):")

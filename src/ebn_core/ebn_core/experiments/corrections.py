@@ -1,4 +1,4 @@
-"""Corrections while the network runs against the same number of fresh demonstrations (exp. 3).
+"""Corrections while the network runs against the same number of fresh demonstrations.
 
 The question of human-gated DAgger (HG-DAgger, Kelly et al. 2019): does a teacher who takes over
 only when the robot goes wrong teach as much as one who demonstrates whole episodes, with fewer
@@ -30,6 +30,15 @@ recorded steps? Measured in one process, with the scripted corrector standing in
 Every random choice is seeded from the training seed: teachers ``teacher_seed(base + seed,
 index)`` with separate bases for the base demonstrations (the experiments' own), the fresh
 demonstrations and the corrector.
+
+The same study runs in the striker world (``world="striker"``, :class:`StrikerStudy`): the base is
+the striker's tree-based behaviour learned from ``base_go`` of its teacher's demonstrations (no
+obstacles), each round adds ``per_round`` training situations from index 500 on (apart from the
+base's), the corrector is :class:`~ebn_core.teaching.corrector.StrikerCorrector` (no progress
+toward scoring), every step is the striker skill's, and the tests are the first ``tests``
+situations of the striker's test set (exp. 5). What drives and is measured is ``behaviour``: the
+learned decision tree (default; the striker's EBN sends no action yet, docs/striker.md) or the
+EBN learned from the same data.
 """
 
 from __future__ import annotations
@@ -37,7 +46,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Final
@@ -48,10 +57,16 @@ from ebn_core.analysis.statistics import mcnemar_mid_p, paired_discordance, wils
 from ebn_core.ebn.network import Network
 from ebn_core.learning.corrections import DEFAULT_CORRECTION_WEIGHT, correction_record, fold_corrections
 from ebn_core.teaching.arbitration import JOYSTICK, NAVIGATION, TwistMux
-from ebn_core.teaching.corrector import CorrectionRule, ScriptedCorrector
+from ebn_core.teaching.corrector import (
+    CorrectionRule,
+    ScriptedCorrector,
+    StrikerCorrectionRule,
+    StrikerCorrector,
+)
 from ebn_core.worlds.actions import IDLE, Command
 from ebn_core.worlds.demonstration import AVOID_OBSTACLE, BOTH, GO_TO_BALL, Demonstration, Situation
 from ebn_core.worlds.field import World
+from ebn_core.worlds.percepts import PERCEPT_NAMES
 from ebn_core.worlds.protocol import EXP3_IMPORTANCE, STEP_PERIOD_S, TEACHER_AVOID_DISTANCE_MM
 from ebn_core.worlds.teacher import Teacher, avoid_obstacle_intention, teacher_seed
 
@@ -61,6 +76,13 @@ CORRECTIONS: Final = "corrections"
 FRESH: Final = "fresh"
 ARMS: Final = (CORRECTIONS, FRESH)
 SUMMARY_FILE: Final = "summary.json"
+EXP3: Final = "exp3"
+STRIKER_WORLD: Final = "striker"
+WORLDS: Final = (EXP3, STRIKER_WORLD)
+TREE: Final = "tree"
+EBN: Final = "ebn"
+STRIKER_ROUND_START: Final = 500  # the rounds' training situations, apart from the base's
+STRIKER_SKILL: Final = "striker"
 _STEP_NS: Final = round(STEP_PERIOD_S * 1e9)
 
 
@@ -71,12 +93,21 @@ class StudySettings:
     seeds: tuple[int, ...] = (1, 2, 3)
     rounds: int = 5
     per_round: int = 10
-    base_go: int = 5
+    base_go: int = 5  # exp3: go-to-ball demonstrations of the base; striker: striker demonstrations
     base_avoid: int = 5
     tests: int = 100
     obstacles: int = 10
     weight: int = DEFAULT_CORRECTION_WEIGHT
     rule: CorrectionRule = field(default_factory=CorrectionRule)
+    world: str = EXP3
+    behaviour: str = TREE  # striker: what drives and is tested (the learned tree or the EBN)
+    striker_rule: StrikerCorrectionRule = field(default_factory=StrikerCorrectionRule)
+
+    def __post_init__(self) -> None:
+        if self.world not in WORLDS:
+            raise ValueError(f"world must be one of {', '.join(WORLDS)}, not {self.world!r}")
+        if self.behaviour not in (TREE, EBN):
+            raise ValueError(f"behaviour must be {TREE} or {EBN}, not {self.behaviour!r}")
 
 
 @dataclass
@@ -86,6 +117,7 @@ class CorrectedEpisode:
     episode: Demonstration
     corrected: dict[str, list[int]]  # skill -> steps the corrector drove under that skill's rule
     takeovers: int
+    reasons: list[str] = field(default_factory=list)  # why it took over, each time
 
 
 def skills_of_step(percepts: np.ndarray, command: Command) -> tuple[str, ...]:
@@ -104,17 +136,29 @@ def skills_of_step(percepts: np.ndarray, command: Command) -> tuple[str, ...]:
 
 
 def run_corrected_episode(
-    situation: Situation, network: Callable[[np.ndarray], Command], corrector: ScriptedCorrector
+    situation: Situation,
+    network: Callable[[np.ndarray], Command],
+    corrector: ScriptedCorrector,
+    *,
+    world: Any = None,
+    skills_of: Callable[[np.ndarray, Command], tuple[str, ...]] = skills_of_step,
 ) -> CorrectedEpisode:
-    """The network drives ``situation``; the corrector takes over by its rule (twist_mux arbitration)."""
-    world = World(situation)
+    """The network drives ``situation``; the corrector takes over by its rule (twist_mux arbitration).
+
+    ``world``: the world to run in (default: the paper's field for ``situation``; the striker's
+    :class:`~ebn_core.worlds.striker.world.StrikerWorld` works alike); ``skills_of``: which skill's
+    data a corrected step is.
+    """
+    world = World(situation) if world is None else world
     reset = getattr(network, "reset", None)
     if callable(reset):
         reset(situation)
     corrector.reset(situation)
     mux = TwistMux()
-    rows, poses, commands = [], [], []
-    corrected: dict[str, list[int]] = {GO_TO_BALL: [], AVOID_OBSTACLE: []}
+    rows, poses, balls, commands = [], [], [], []
+    moving_ball = hasattr(world, "ball")  # the striker's ball rolls: its track is recorded
+    corrected: dict[str, list[int]] = {}
+    reasons: list[str] = []
     takeovers, was_holding, step = 0, False, 0
     while True:
         perceived = np.array(world.percept_values(), dtype=np.float64)
@@ -122,27 +166,32 @@ def run_corrected_episode(
         rows.append(perceived)
         pose = world.pose
         poses.append((pose.x, pose.y, pose.heading))
+        if moving_ball:
+            balls.append(tuple(world.ball))
         if world.done:
             break
         now = step * _STEP_NS
         proposed = network(perceived)
         mux.offer(NAVIGATION, proposed, now)
-        person = corrector.step(exact, proposed)
+        person = corrector.step(exact, proposed, pose)
         if person is not None:
             mux.offer(JOYSTICK, person, now)
-            takeovers += not was_holding
+            if not was_holding:
+                takeovers += 1
+                reasons.append(corrector.reason or "")
         elif was_holding:
             mux.offer(JOYSTICK, IDLE, now)  # teleop_twist_joy's one zero command on release
         was_holding = person is not None
         chosen = mux.select(now)
         command = IDLE if chosen is None else chosen[1]
         if chosen is not None and chosen[0] == JOYSTICK and person is not None:
-            for skill in skills_of_step(exact, command):
-                corrected[skill].append(step)
+            for skill in skills_of(exact, command):
+                corrected.setdefault(skill, []).append(step)
         commands.append(command)
         world.step(command)
         step += 1
     assert world.outcome is not None
+    names = getattr(world, "percept_names", None)
     episode = Demonstration(
         situation=situation,
         skill=situation.skill,
@@ -151,8 +200,10 @@ def run_corrected_episode(
         commands=tuple(commands),
         poses=np.array(poses, dtype=np.float64),
         outcome=world.outcome,
+        percept_names=tuple(names) if names is not None else PERCEPT_NAMES,
+        balls=np.array(balls, dtype=np.float64) if moving_ball else None,
     )
-    return CorrectedEpisode(episode, corrected, takeovers)
+    return CorrectedEpisode(episode, corrected, takeovers, reasons)
 
 
 def split_by_rule(episode: Demonstration, steps: dict[str, list[int]]) -> dict[str, Demonstration]:
@@ -204,6 +255,177 @@ def evaluate(network: Network, tests: Sequence[Situation]) -> list[bool]:
 
 
 @dataclass
+class Learned:
+    """What one arm has learned after a round: its driving behaviour and facts about it."""
+
+    policy: Any  # percepts (the world's) -> Command, with reset(situation)
+    info: dict[str, float]
+
+
+class Exp3Study:
+    """Experiment 3 (both goals among obstacles): two skills, the tuned combined network."""
+
+    name: Final = EXP3
+    skills: Final = (GO_TO_BALL, AVOID_OBSTACLE)
+
+    def __init__(self, settings: StudySettings) -> None:
+        self.settings = settings
+
+    def base(self, seed: int) -> dict[str, list[Demonstration]]:
+        """The base demonstrations (exp. 1's and exp. 2's training sets, the experiments' seeds)."""
+        from ebn_core.experiments.behaviours import demonstrations
+        from ebn_core.experiments.plan import Settings
+
+        plan = Settings()
+        return {
+            GO_TO_BALL: list(demonstrations("exp1", self.settings.base_go, seed, 1, plan)),
+            AVOID_OBSTACLE: list(demonstrations("exp2", self.settings.base_avoid, seed, 1, plan)),
+        }
+
+    def training(self, start: int, count: int) -> list[Situation]:
+        """Training situations ``start .. start + count - 1`` of experiment 3's training set."""
+        from ebn_core.worlds.scenarios import TRAIN, situations
+
+        return situations("exp3", TRAIN, count=start + count, obstacles=self.settings.obstacles, start=start)
+
+    def tests(self) -> list[Situation]:
+        """The test situations."""
+        from ebn_core.worlds.scenarios import TEST, situations
+
+        return situations("exp3", TEST, count=self.settings.tests, obstacles=self.settings.obstacles)
+
+    def learn(self, records: dict[str, list[Demonstration]], weight: int, seed: int) -> Learned:
+        """The tuned combined network from both skills' records."""
+        from ebn_core.ebn.policy import NetworkPolicy
+
+        network = combined_network(records[GO_TO_BALL], records[AVOID_OBSTACLE], weight=weight, seed=seed)
+        modules: dict[str, float] = {}
+        for module in network.modules:
+            key = f"modules_{module.action}"
+            modules[key] = modules.get(key, 0.0) + 1.0
+        return Learned(NetworkPolicy(network), {"modules": float(len(network.modules)), **modules})
+
+    def test_episode(self, learned: Learned, situation: Situation, seed: int) -> Demonstration:
+        """One test episode of the learned behaviour."""
+        from ebn_core.worlds.episode import run_episode
+
+        del seed  # the field's test episodes are noise-free
+        return run_episode(situation, learned.policy)
+
+    def corrector(self, seed: int, situation: Situation) -> ScriptedCorrector:
+        """The scripted corrector of a training situation."""
+        teacher = Teacher(seed=teacher_seed(CORRECTOR_BASE + seed, situation.index), skill=BOTH)
+        return ScriptedCorrector(teacher, self.settings.rule)
+
+    def watch(self, situation: Situation, policy: Any, corrector: ScriptedCorrector) -> CorrectedEpisode:
+        """The network drives, the corrector watches."""
+        return run_corrected_episode(situation, policy, corrector)
+
+    def fresh(self, situation: Situation, seed: int) -> Demonstration:
+        """The teacher's fresh demonstration of a training situation."""
+        from ebn_core.worlds.episode import run_episode
+
+        teacher = Teacher(seed=teacher_seed(FRESH_TEACHER_BASE + seed, situation.index), skill=BOTH)
+        return run_episode(situation, teacher)
+
+    def skills_of(self, percepts: np.ndarray, command: Command) -> tuple[str, ...]:
+        """Which skill's data a teacher's step is."""
+        return skills_of_step(percepts, command)
+
+
+class StrikerStudy:
+    """The striker world (experiment 5's task, no obstacles): one skill, its tree or its EBN."""
+
+    name: Final = STRIKER_WORLD
+    skills: Final = (STRIKER_SKILL,)
+
+    def __init__(self, settings: StudySettings) -> None:
+        self.settings = settings
+
+    def base(self, seed: int) -> dict[str, list[Demonstration]]:
+        """The first ``base_go`` striker demonstrations of the teacher seeded ``seed``."""
+        from ebn_core.experiments.striker import demonstrations
+
+        return {STRIKER_SKILL: list(demonstrations(STRIKER_SKILL, self.settings.base_go, seed, 1))}
+
+    def training(self, start: int, count: int) -> list[Situation]:
+        """The rounds' training situations, from index 500 on."""
+        from ebn_core.worlds.striker.scenarios import TRAIN, striker_situations
+
+        first = STRIKER_ROUND_START + start
+        return striker_situations(TRAIN, count=first + count, start=first)
+
+    def tests(self) -> list[Situation]:
+        """The first ``tests`` situations of the striker's test set (exp. 5, no obstacles)."""
+        from ebn_core.worlds.striker.scenarios import TEST, striker_situations
+
+        return striker_situations(TEST, count=self.settings.tests, experiment="exp5")
+
+    def learn(self, records: dict[str, list[Demonstration]], weight: int, seed: int) -> Learned:
+        """The striker skill learned (MDLP, as experiment 5's tree and EBN) from the records."""
+        from ebn_core.ebn.policy import NetworkPolicy
+        from ebn_core.experiments.striker import ByName, Columns, skill
+        from ebn_core.learning.learner import Learner
+        from ebn_core.learning.tree import TreePolicy
+        from ebn_core.worlds.striker.percepts import percept_names
+
+        target = skill(STRIKER_SKILL)
+        columns = Columns(percept_names(False), target)
+        folded = fold_corrections(records[STRIKER_SKILL], weight=weight)
+        training = [columns.demonstration(d) for d in folded.training]
+        result = Learner(goals=target.goals, discretization="mdlp", seed=seed, skill=target).fit(training)
+        if self.settings.behaviour == TREE:
+            assert result.tree is not None  # the tree method always has one
+            policy: Any = TreePolicy(result.tree)
+        else:
+            policy = NetworkPolicy(result.network)
+        return Learned(ByName(policy, columns), {"modules": float(len(result.network.modules))})
+
+    def test_episode(self, learned: Learned, situation: Situation, seed: int) -> Demonstration:
+        """One test episode (percept noise seeded as experiment 5's)."""
+        from ebn_core.experiments.striker import NOISE_SEED_STRIDE
+        from ebn_core.worlds.striker.episode import run_striker_episode
+
+        return run_striker_episode(situation, learned.policy, seed=seed * NOISE_SEED_STRIDE + situation.index)
+
+    def corrector(self, seed: int, situation: Situation) -> ScriptedCorrector:
+        """The striker's corrector of a training situation."""
+        from ebn_core.worlds.striker.teacher import StrikerTeacher
+
+        teacher = StrikerTeacher(
+            seed=teacher_seed(CORRECTOR_BASE + seed, situation.index), skill=situation.skill
+        )
+        return StrikerCorrector(teacher, self.settings.striker_rule)
+
+    def watch(self, situation: Situation, policy: Any, corrector: ScriptedCorrector) -> CorrectedEpisode:
+        """The learned behaviour drives in the MuJoCo world, the corrector watches."""
+        from ebn_core.worlds.striker.world import StrikerWorld
+
+        world = StrikerWorld(situation, noise_seed=0)
+        return run_corrected_episode(situation, policy, corrector, world=world, skills_of=self.skills_of)
+
+    def fresh(self, situation: Situation, seed: int) -> Demonstration:
+        """The striker teacher's fresh demonstration of a training situation."""
+        from ebn_core.worlds.striker.episode import run_striker_episode
+        from ebn_core.worlds.striker.teacher import StrikerTeacher
+
+        teacher = StrikerTeacher(
+            seed=teacher_seed(FRESH_TEACHER_BASE + seed, situation.index), skill=situation.skill
+        )
+        return run_striker_episode(situation, teacher)
+
+    def skills_of(self, percepts: np.ndarray, command: Command) -> tuple[str, ...]:
+        """Every step is the striker's."""
+        del percepts, command
+        return (STRIKER_SKILL,)
+
+
+def study_world(settings: StudySettings) -> Exp3Study | StrikerStudy:
+    """The study's world."""
+    return StrikerStudy(settings) if settings.world == STRIKER_WORLD else Exp3Study(settings)
+
+
+@dataclass
 class ArmRound:
     """One arm after one round, for one training seed."""
 
@@ -214,6 +436,8 @@ class ArmRound:
     episodes: int  # cumulative training situations taught
     takeovers: int
     outcomes: list[bool]
+    info: dict[str, float] = field(default_factory=dict)  # the learned behaviour, its data
+    failures: dict[str, int] = field(default_factory=dict)  # test outcomes other than success
 
     @property
     def successes(self) -> int:
@@ -221,80 +445,108 @@ class ArmRound:
         return sum(self.outcomes)
 
 
+@dataclass
+class RoundState:
+    """Both arms after a round of teaching (round 0: the base), for one training seed."""
+
+    round: int
+    records: dict[str, dict[str, list[Demonstration]]]  # arm -> skill -> training records
+    learned: dict[str, Learned]
+    recorded: dict[str, int]
+    takeovers: int
+    watched: list[CorrectedEpisode]  # this round's corrected episodes
+
+
+def _data_info(records: dict[str, list[Demonstration]], weight: int) -> dict[str, float]:
+    """How much each skill's training data holds, and how much of it came from corrections."""
+    info: dict[str, float] = {}
+    for skill, skill_records in records.items():
+        folded = fold_corrections(skill_records, weight=weight)
+        info[f"{skill}_steps"] = float(sum(d.steps for d in folded.training))
+        info[f"{skill}_corrected_steps"] = float(folded.corrected_steps * weight)
+        for record in folded.training:
+            for command in record.commands:
+                key = f"{skill}_{command.label}"
+                info[key] = info.get(key, 0.0) + 1.0
+    return info
+
+
+def teach_rounds(seed: int, settings: StudySettings) -> Iterator[RoundState]:
+    """The base and every round of both arms' teaching, for one training seed (no tests run)."""
+    world = study_world(settings)
+    base = world.base(seed)
+    records = {arm: {skill: list(base[skill]) for skill in world.skills} for arm in ARMS}
+    weights = {CORRECTIONS: settings.weight, FRESH: 1}
+    learned_base = world.learn(base, 1, seed)
+    learned = dict.fromkeys(ARMS, learned_base)
+    recorded = dict.fromkeys(ARMS, 0)
+    takeovers = 0
+    yield RoundState(0, records, learned, dict(recorded), 0, [])
+    for round_ in range(1, settings.rounds + 1):
+        batch = world.training((round_ - 1) * settings.per_round, settings.per_round)
+        policy = learned[CORRECTIONS].policy
+        watched_round: list[CorrectedEpisode] = []
+        for situation in batch:
+            watched = world.watch(situation, policy, world.corrector(seed, situation))
+            watched_round.append(watched)
+            takeovers += watched.takeovers
+            recorded[CORRECTIONS] += len({step for steps in watched.corrected.values() for step in steps})
+            for skill, record in split_by_rule(watched.episode, watched.corrected).items():
+                records[CORRECTIONS][skill].append(record)
+            fresh = world.fresh(situation, seed)
+            recorded[FRESH] += fresh.steps
+            rules: dict[str, list[int]] = {}
+            for step, command in enumerate(fresh.commands):
+                for skill in world.skills_of(fresh.percepts[step], command):
+                    rules.setdefault(skill, []).append(step)
+            for skill, record in split_by_rule(fresh, rules).items():
+                records[FRESH][skill].append(record)
+        learned = {arm: world.learn(records[arm], weights[arm], seed) for arm in ARMS}
+        yield RoundState(round_, records, learned, dict(recorded), takeovers, watched_round)
+
+
 def run_seed(
     seed: int, settings: StudySettings, progress: Callable[[str], None] = lambda _: None
 ) -> list[ArmRound]:
     """Both arms, every round, for one training seed."""
-    from ebn_core.experiments.behaviours import demonstrations
-    from ebn_core.experiments.plan import Settings
-    from ebn_core.worlds.scenarios import TEST, TRAIN, situations
-
-    tests = situations("exp3", TEST, count=settings.tests, obstacles=settings.obstacles)
-    plan = Settings()
-    base_go = demonstrations("exp1", settings.base_go, seed, 1, plan)
-    base_avoid = demonstrations("exp2", settings.base_avoid, seed, 1, plan)
-    records = {arm: {GO_TO_BALL: list(base_go), AVOID_OBSTACLE: list(base_avoid)} for arm in ARMS}
+    world = study_world(settings)
+    tests = world.tests()
     weights = {CORRECTIONS: settings.weight, FRESH: 1}
-    networks = {arm: combined_network(base_go, base_avoid, weight=1, seed=seed) for arm in ARMS}
-    base_outcomes = evaluate(networks[CORRECTIONS], tests)
-    results = [ArmRound(arm, 0, seed, 0, 0, 0, base_outcomes) for arm in ARMS]
-    recorded = dict.fromkeys(ARMS, 0)
-    takeovers = 0
-    for round_ in range(1, settings.rounds + 1):
-        start = (round_ - 1) * settings.per_round
-        batch = situations(
-            "exp3", TRAIN, count=start + settings.per_round, obstacles=settings.obstacles, start=start
-        )
-        from ebn_core.ebn.policy import NetworkPolicy
-
-        policy = NetworkPolicy(networks[CORRECTIONS])
-        for situation in batch:
-            corrector = ScriptedCorrector(
-                Teacher(seed=teacher_seed(CORRECTOR_BASE + seed, situation.index), skill=BOTH), settings.rule
-            )
-            watched = run_corrected_episode(situation, policy, corrector)
-            takeovers += watched.takeovers
-            recorded[CORRECTIONS] += sum(len(steps) for steps in watched.corrected.values())
-            for skill, record in split_by_rule(watched.episode, watched.corrected).items():
-                records[CORRECTIONS][skill].append(record)
-            fresh = _fresh_demonstration(situation, seed)
-            recorded[FRESH] += fresh.steps
-            rules = {GO_TO_BALL: [], AVOID_OBSTACLE: []}  # type: dict[str, list[int]]
-            for step, command in enumerate(fresh.commands):
-                for skill in skills_of_step(fresh.percepts[step], command):
-                    rules[skill].append(step)
-            for skill, record in split_by_rule(fresh, rules).items():
-                records[FRESH][skill].append(record)
+    results: list[ArmRound] = []
+    base_episodes: list[Demonstration] | None = None
+    for state in teach_rounds(seed, settings):
         for arm in ARMS:
-            networks[arm] = combined_network(
-                records[arm][GO_TO_BALL], records[arm][AVOID_OBSTACLE], weight=weights[arm], seed=seed
-            )
-            outcomes = evaluate(networks[arm], tests)
+            if state.round == 0 and base_episodes is not None:
+                episodes = base_episodes  # the same base network in both arms
+            else:
+                episodes = [world.test_episode(state.learned[arm], situation, seed) for situation in tests]
+                base_episodes = episodes if state.round == 0 else base_episodes
+            failures: dict[str, int] = {}
+            for episode in episodes:
+                if not episode.succeeded:
+                    failures[episode.outcome] = failures.get(episode.outcome, 0) + 1
             results.append(
                 ArmRound(
                     arm,
-                    round_,
+                    state.round,
                     seed,
-                    recorded[arm],
-                    round_ * settings.per_round,
-                    takeovers if arm == CORRECTIONS else 0,
-                    outcomes,
+                    state.recorded[arm],
+                    state.round * settings.per_round,
+                    state.takeovers if arm == CORRECTIONS else 0,
+                    [episode.succeeded for episode in episodes],
+                    {**state.learned[arm].info, **_data_info(state.records[arm], weights[arm])},
+                    failures,
                 )
             )
-        progress(
-            f"seed {seed} round {round_}: "
-            + ", ".join(
-                f"{r.arm} {r.successes}/{len(r.outcomes)} ({r.recorded_steps} steps)" for r in results[-2:]
+        if state.round:
+            progress(
+                f"{settings.world} seed {seed} round {state.round}: "
+                + ", ".join(
+                    f"{r.arm} {r.successes}/{len(r.outcomes)} ({r.recorded_steps} steps)"
+                    for r in results[-2:]
+                )
             )
-        )
     return results
-
-
-def _fresh_demonstration(situation: Situation, seed: int) -> Demonstration:
-    from ebn_core.worlds.episode import run_episode
-
-    teacher = Teacher(seed=teacher_seed(FRESH_TEACHER_BASE + seed, situation.index), skill=BOTH)
-    return run_episode(situation, teacher)
 
 
 def summarize(rows: Sequence[ArmRound], settings: StudySettings) -> dict[str, Any]:

@@ -137,6 +137,7 @@ def stretches(record: Demonstration, steps: Sequence[int]) -> list[Demonstration
                 record,
                 percepts=record.percepts[low : high + 1],
                 poses=record.poses[low : high + 1],
+                balls=None if record.balls is None else record.balls[low : high + 1],
                 commands=record.commands[low:high],
                 metadata={**record.metadata, CORRECTED_STEPS_KEY: f"{low}..{high}"},
             )

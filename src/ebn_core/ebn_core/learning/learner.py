@@ -106,7 +106,7 @@ class _Pairs:
 
     percepts: npt.NDArray[np.float64]  # every percept row of every demonstration (R, 4)
     groups: npt.NDArray[np.int64]  # demonstration index of each row
-    step_rows: npt.NDArray[np.int64]  # rows that have a command (S,)
+    step_rows: npt.NDArray[np.int64]  # rows that have a command other than idle (S,)
     step_labels: npt.NDArray[np.str_]  # command label of each step
     step_walk: npt.NDArray[np.bool_]
     step_turn: npt.NDArray[np.int64]
@@ -115,6 +115,11 @@ class _Pairs:
     pair_actions: npt.NDArray[np.str_]
     percept_names: tuple[str, ...] = PERCEPT_NAMES  # the columns of ``percepts``
     step_actions: tuple[tuple[str, ...], ...] = ()  # the actions of each step (a skill's resources)
+
+    @property
+    def steps(self) -> int:
+        """Every step (command) of the demonstrations, idle ones included (Demonstration.steps)."""
+        return len(self.percepts) - (int(self.groups[-1]) + 1 if len(self.groups) else 0)
 
 
 def _pairs(demonstrations: Sequence[Demonstration]) -> _Pairs:
@@ -499,7 +504,8 @@ class Learner:
             "min_effect_probability": self.min_effect_probability,
             "seed": self.seed,
             "demonstrations": len(demonstrations),
-            "steps": len(pairs.step_rows),
+            "steps": pairs.steps,
+            "idle_steps": pairs.steps - len(pairs.step_rows),
             "pairs": len(pairs.pair_actions),
             "skills": sorted({demonstration.skill for demonstration in demonstrations}),
         }
@@ -570,7 +576,8 @@ def _stats(
         by_action[module.action] = by_action.get(module.action, 0) + 1
     return {
         "demonstrations": demonstrations,
-        "steps": len(pairs.step_rows),
+        "steps": pairs.steps,  # every recorded command, as Demonstration.steps and ebn replay count
+        "idle_steps": pairs.steps - len(pairs.step_rows),  # of which idle: no pair learned
         "pairs": len(pairs.pair_actions),
         "actions": {
             str(a): int(n) for a, n in zip(*np.unique(pairs.pair_actions, return_counts=True), strict=True)

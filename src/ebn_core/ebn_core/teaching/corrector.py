@@ -16,18 +16,27 @@ the scripted teacher itself dithers among experiment 3's obstacles (19.9 % succe
 corrector that waited for it to settle would record whole episodes of its dithering. Each step it
 reports whether it holds the deadman and its command; the arbitration
 (:class:`~ebn_core.teaching.arbitration.TwistMux`) decides.
+
+:class:`StrikerCorrector` is the same person in the striker world (PROTOCOL_STRIKER.md), with the
+striker's teacher and a rule of its own (:class:`StrikerCorrectionRule`): it takes over when the
+robot makes **no progress** toward scoring, that is when over the last ``stall_steps`` steps the
+ball came less than ``stall_progress_mm`` nearer the goal and the robot less than that nearer
+the teacher's approach point P behind the ball; it hands back once its teacher is pushing the ball
+with the ball ahead (within its heading tolerance), after ``hold_steps`` at least and
+``max_hold_steps`` at most.
 """
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from dataclasses import dataclass
-from typing import Final
+from typing import Any, Final
 
 from ebn_core.worlds.actions import Command
-from ebn_core.worlds.demonstration import Situation
+from ebn_core.worlds.demonstration import Pose, Situation
 from ebn_core.worlds.percepts import PerceptVector
-from ebn_core.worlds.teacher import Teacher, avoid_obstacle_intention
+from ebn_core.worlds.teacher import avoid_obstacle_intention
 
 DANGER: Final = "about to collide"
 STALL: Final = "no progress"
@@ -65,7 +74,7 @@ class ScriptedCorrector:
 
     uses_exact_percepts: Final = True  # a person watching sees the world as it is
 
-    def __init__(self, teacher: Teacher, rule: CorrectionRule = CorrectionRule()) -> None:
+    def __init__(self, teacher: Any, rule: Any = CorrectionRule()) -> None:
         self.teacher = teacher
         self.rule = rule
         self.holding = False
@@ -96,10 +105,19 @@ class ScriptedCorrector:
                 return STALL
         return None
 
-    def step(self, percepts: PerceptVector, network_command: Command) -> Command | None:
-        """The corrector's command while it holds the deadman this step, else None."""
+    def progress_measure(self, percepts: PerceptVector) -> float:
+        """What must shrink for the episode to go well (here the distance to the ball, mm)."""
+        return float(percepts[0])
+
+    def step(
+        self, percepts: PerceptVector, network_command: Command, pose: Pose | None = None
+    ) -> Command | None:
+        """The corrector's command while it holds the deadman this step, else None.
+
+        ``pose``: the robot's pose, for a teacher that reads it (the striker's push line).
+        """
         trouble = self.trouble(percepts, network_command)
-        self._distances.append(float(percepts[0]))
+        self._distances.append(self.progress_measure(percepts))
         if not self.holding and trouble is not None:
             self.holding, self.reason, self._held_for = True, trouble, 0
         elif self.holding and (
@@ -111,8 +129,93 @@ class ScriptedCorrector:
         if not self.holding:
             return None
         self._held_for += 1
-        return self.teacher(percepts)
+        if getattr(self.teacher, "uses_pose", False):
+            command: Command = self.teacher(percepts, pose=pose)
+            return command
+        command = self.teacher(percepts)
+        return command
 
     def _settled(self, percepts: PerceptVector) -> bool:
         tolerance = self.teacher.tolerance if self.teacher.tolerance is not None else 20.0
         return avoid_obstacle_intention(percepts) is None and abs(float(percepts[1])) <= tolerance
+
+
+@dataclass(frozen=True)
+class StrikerCorrectionRule:
+    """When the striker's corrector takes over and how long it holds on (0.1 s steps)."""
+
+    stall_steps: int = 40
+    stall_progress_mm: float = 300.0
+    hold_steps: int = 10
+    max_hold_steps: int = 80
+
+    def __post_init__(self) -> None:
+        if self.stall_steps < 1 or self.hold_steps < 1:
+            raise ValueError("stall_steps and hold_steps must be >= 1")
+        if self.max_hold_steps < self.hold_steps:
+            raise ValueError("max_hold_steps must be >= hold_steps")
+
+
+class StrikerCorrector(ScriptedCorrector):
+    """The striker's teacher as a person taking over when the robot makes no progress.
+
+    Args:
+        teacher: A :class:`~ebn_core.worlds.striker.teacher.StrikerTeacher` (it reads the pose).
+        rule: When to take over.
+    """
+
+    def __init__(self, teacher: Any, rule: StrikerCorrectionRule = StrikerCorrectionRule()) -> None:
+        super().__init__(teacher, rule)
+        self._ball_goal: deque[float] = deque(maxlen=rule.stall_steps)
+
+    def reset(self, situation: Situation | None = None) -> None:
+        """Start an episode: nothing held, no history."""
+        super().reset(situation)
+        self._ball_goal.clear()
+
+    def progress_measure(self, percepts: PerceptVector) -> float:
+        """The robot's distance to the approach point P behind the ball (mm)."""
+        from ebn_core.worlds.striker.teacher import approach_point
+
+        ball, goal = _striker_points(percepts)
+        point = approach_point(ball, goal)
+        return math.hypot(*point) * 1000.0
+
+    def trouble(self, percepts: PerceptVector, network_command: Command) -> str | None:
+        """``no progress``: neither the ball nearer the goal nor the robot nearer P over the window."""
+        ball, goal = _striker_points(percepts)
+        ball_goal = math.hypot(goal[0] - ball[0], goal[1] - ball[1]) * 1000.0
+        full = len(self._ball_goal) == self.rule.stall_steps
+        stalled = (
+            full
+            and len(self._distances) == self.rule.stall_steps
+            and self._ball_goal[0] - ball_goal < self.rule.stall_progress_mm
+            and self._distances[0] - self.progress_measure(percepts) < self.rule.stall_progress_mm
+        )
+        self._ball_goal.append(ball_goal)
+        return STALL if stalled else None
+
+    def step(
+        self, percepts: PerceptVector, network_command: Command, pose: Pose | None = None
+    ) -> Command | None:
+        """As :meth:`ScriptedCorrector.step`; after handing back the window starts afresh."""
+        was_holding = self.holding
+        command = super().step(percepts, network_command, pose)
+        if was_holding and not self.holding:
+            self._ball_goal.clear()
+        return command
+
+    def _settled(self, percepts: PerceptVector) -> bool:
+        from ebn_core.worlds.striker.teacher import PUSH
+
+        return self.teacher.phase == PUSH and abs(float(percepts[1])) <= self.teacher.tolerance
+
+
+def _striker_points(percepts: PerceptVector) -> tuple[tuple[float, float], tuple[float, float]]:
+    """Ball and goal centre in the robot frame (metres) from the striker's percepts."""
+
+    def point(distance_mm: float, bearing_deg: float) -> tuple[float, float]:
+        angle = math.radians(bearing_deg)
+        return (distance_mm / 1000.0 * math.cos(angle), distance_mm / 1000.0 * math.sin(angle))
+
+    return point(float(percepts[0]), float(percepts[1])), point(float(percepts[2]), float(percepts[3]))

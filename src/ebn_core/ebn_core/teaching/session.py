@@ -19,6 +19,11 @@ the teach node feeds it button presses and the sim's episode events and carries 
 Demonstrations that are discarded or interrupted never reach the learner: the node moves their
 bags into subfolders that ``ebn learn`` does not read (:data:`DISCARDED_FOLDER`,
 :data:`INTERRUPTED_FOLDER`).
+
+With ``corrections`` (the network drives, the person takes over with the deadman) a take is one
+run of the network on a situation, started and ended with the same buttons: it is kept when the
+person took over (a correction), ``untouched`` when nobody did (no bag: nothing to learn), and
+discard, re-record and a silent gamepad work as for demonstrations.
 """
 
 from __future__ import annotations
@@ -41,6 +46,7 @@ BUTTONS: Final = (START, END, DISCARD, RERECORD)
 KEPT: Final = "kept"
 DISCARDED: Final = "discarded"
 INTERRUPTED: Final = "interrupted"
+UNTOUCHED: Final = "untouched"  # corrections: the network ran and nobody took over
 
 # Where the node puts bags that must not reach the learner (under bags/<skill>/).
 DISCARDED_FOLDER: Final = "discarded"
@@ -137,10 +143,14 @@ class SessionStatus:
     interrupted: int
     situation: str = ""
     last: str = ""  # e.g. "3 success, kept"
+    corrections: bool = False  # the network drives; a kept take is a correction
+    untouched: int = 0  # corrections: runs nobody took over
 
     def values(self) -> dict[str, str]:
         """As key/value strings (diagnostic_msgs/KeyValue)."""
         return {
+            "mode": "corrections" if self.corrections else "demonstrations",
+            "untouched": str(self.untouched),
             "phase": self.phase,
             "number": str(self.number),
             "target": str(self.target),
@@ -164,6 +174,7 @@ class SessionStatus:
         if phase not in PHASES:
             raise ValueError(f"session status: phase must be one of {', '.join(PHASES)}, not {phase!r}")
         number, target, kept, discarded, interrupted = counts
+        untouched = values.get("untouched", "0")
         return cls(
             phase,
             number,
@@ -173,18 +184,24 @@ class SessionStatus:
             interrupted,
             situation=values.get("situation", ""),
             last=values.get("last", ""),
+            corrections=values.get("mode") == "corrections",
+            untouched=int(untouched) if untouched.isdigit() else 0,
         )
 
     def lines(self) -> list[str]:
         """Two lines for a person: what is happening and what to press; the counts and the last."""
         of = f" of {self.target}" if self.target else ""
+        what = "correction" if self.corrections else "demonstration"
         if self.phase == WAITING:
-            head = f"WAITING - demonstration {self.number}{of}: press start when ready"
+            run = " (the network drives, hold the deadman to take over)" if self.corrections else ""
+            head = f"WAITING - {what} {self.number}{of}{run}: press start when ready"
         elif self.phase == RECORDING:
-            head = f"RECORDING demonstration {self.number}{of} - end / discard / re-record"
+            head = f"RECORDING {what} {self.number}{of} - end / discard / re-record"
         else:
-            head = f"FINISHED - {self.kept} demonstrations kept: stop with Ctrl-C (discard reopens)"
+            head = f"FINISHED - {self.kept} {what}s kept: stop with Ctrl-C (discard reopens)"
         counts = f"kept {self.kept}  discarded {self.discarded}  interrupted {self.interrupted}"
+        if self.corrections:
+            counts += f"  untouched {self.untouched}"
         return [head, counts + (f"   last: {self.last}" if self.last else "")]
 
 
@@ -193,10 +210,12 @@ class TeachingSession:
     """The session's state machine.
 
     Args:
-        target: How many demonstrations to keep (0: as many as the person records).
+        target: How many demonstrations (corrections) to keep (0: as many as the person records).
+        corrections: The network drives each take and the person corrects it (see the module).
     """
 
     target: int = 0
+    corrections: bool = False
     phase: str = WAITING
     takes: list[Take] = field(default_factory=list)
     current: Take | None = None
@@ -242,6 +261,8 @@ class TeachingSession:
             self._count(INTERRUPTED),
             situation,
             last,
+            corrections=self.corrections,
+            untouched=self._count(UNTOUCHED),
         )
 
     # -- events ---------------------------------------------------------------------------------
@@ -291,8 +312,12 @@ class TeachingSession:
         self.phase = WAITING
         return actions
 
-    def episode_ended(self, episode: int, outcome: str) -> list[Action]:
-        """The sim's episode ended (goal, collision, step limit, or ended on request)."""
+    def episode_ended(self, episode: int, outcome: str, *, taken_over: bool = True) -> list[Action]:
+        """The sim's episode ended (goal, collision, step limit, or ended on request).
+
+        ``taken_over`` (corrections): whether the person drove any step of it; a take nobody
+        corrected is ``untouched`` and its bag dropped.
+        """
         if self.held is not None and self.held[0] == episode:
             self.held = None
             return [Action(DROP, episode, "ended before it was started"), *self._after()]
@@ -305,6 +330,10 @@ class TeachingSession:
         take.outcome = outcome
         take.fate = self._fate or KEPT
         self.current, self._fate = None, None
+        if self.corrections and not taken_over:
+            if take.fate == KEPT:
+                take.fate = UNTOUCHED
+            return [Action(DROP, episode, "nobody took over: not a correction"), *self._after()]
         kind = KEEP if take.fate == KEPT else DISCARD_BAG
         return [Action(kind, episode, outcome), *self._after()]
 

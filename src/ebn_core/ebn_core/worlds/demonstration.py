@@ -113,8 +113,14 @@ class Demonstration:
 
     @property
     def steps(self) -> int:
-        """The number of commands (steps) of the episode."""
+        """The number of commands (steps) of the episode: the one definition of a step, used by
+        ``ebn learn``, ``ebn replay`` and the recorder alike (an idle command is a step too)."""
         return len(self.commands)
+
+    @property
+    def idle_steps(self) -> int:
+        """Steps whose command does nothing (the learner takes no pair from them)."""
+        return sum(1 for command in self.commands if command.is_idle)
 
     @property
     def succeeded(self) -> bool:
