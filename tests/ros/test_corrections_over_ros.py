@@ -148,15 +148,18 @@ def test_corrections_in_a_teaching_session_start_end_and_keep_from_the_gamepad(
     nodes: Nodes, probe: RosProbe, tmp_path: Path
 ) -> None:
     """Session and corrections together: the person starts each run from the gamepad (the sim holds
-    the situation until then), leaves the first run alone (untouched: no bag), takes over in the
-    second and ends it with the end button (a correction kept, counted in /teach/session)."""
+    the situation until then), leaves the first run alone (untouched: no bag), unplugs the gamepad
+    while correcting the second (interrupted, kept apart), takes over in the third and ends it with
+    the end button (a correction kept, counted in /teach/session)."""
     require_workspace()
     from diagnostic_msgs.msg import DiagnosticStatus
+    from geometry_msgs.msg import TwistStamped
     from nav_msgs.msg import Odometry
     from sensor_msgs.msg import Joy
 
     start, end = 7, 6
     odometry = probe.record(Odometry, "/odom")
+    commands = probe.record(TwistStamped, "/cmd_vel")
     statuses = probe.record(DiagnosticStatus, "/teach/session", latched=True)
     joy = probe.publisher(Joy, "/joy")
     bags = tmp_path / "bags"
@@ -236,13 +239,26 @@ def test_corrections_in_a_teaching_session_start_end_and_keep_from_the_gamepad(
     # the first run is left alone, ended early: untouched, no bag
     press_until(end, lambda: status().get("untouched") == "1")
     assert status()["phase"] == "waiting" and status()["kept"] == "0"
-    # the second run: started, taken over for a moment, released, ended: a correction kept
+    # the second run: taken over, then the gamepad falls silent mid-correction (unplugged): the
+    # run is cut, its bag closed and marked, kept apart in corrections/interrupted/, the robot stops
+    press_until(start, lambda: status().get("phase") == "recording")
+    publish_for(0.6, _pad(deadman=True))
+    silent = time.monotonic()
+    assert wait_until(lambda: status().get("interrupted") == "1", 5), (status(), teach.output())
+    interrupted = bags / "go_to_ball" / "corrections" / "interrupted"
+    assert wait_until(lambda: len(list(interrupted.glob("*/metadata.yaml"))) == 1, 5), teach.output()
+    (cut,) = interrupted.glob("*/metadata.yaml")
+    assert "set_apart" in cut.read_text() and "no /joy" in cut.read_text()
+    time.sleep(1.0)
+    late = [m for t, m in commands if t > silent + 0.5 + 0.3 and (m.twist.linear.x or m.twist.angular.z)]  # type: ignore[attr-defined]
+    assert not late, "the robot was driven on after the gamepad fell silent (joy timeout 0.5 s)"
+    # the third run: started, taken over for a moment, released, ended: a correction kept
     press_until(start, lambda: status().get("phase") == "recording")
     publish_for(0.3, _pad())  # the network drives a little
     publish_for(0.6, _pad(deadman=True))
     publish_for(0.8, _pad())  # released mid-run: the network again after the mux's timeout
     press_until(end, lambda: status().get("phase") == "finished")
-    assert (status()["kept"], status()["untouched"]) == ("1", "1"), status()
+    assert (status()["kept"], status()["untouched"], status()["interrupted"]) == ("1", "1", "1"), status()
     folder = bags / "go_to_ball" / "corrections"
     assert wait_until(lambda: len(list(folder.glob("*/metadata.yaml"))) == 1, 10), teach.output()
     records, skipped = load_demonstrations([bags / "go_to_ball"])

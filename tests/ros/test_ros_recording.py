@@ -240,8 +240,8 @@ def test_episodes_are_placed_by_what_sim_episode_says_not_by_a_layout_of_sim_tim
 
     one_start = 7_300_000_000  # any clock: 7.3 s
     two_start = step_stamp_ns(3, one_start)  # the next episode begins one step after the end state
-    one = [_raw_step(step_stamp_ns(k, one_start), 2.0 - 0.1 * k) for k in range(3)]
-    two = [_raw_step(step_stamp_ns(k, two_start), 1.0 - 0.1 * k) for k in range(2)]
+    one = [raw_step(step_stamp_ns(k, one_start), 2.0 - 0.1 * k) for k in range(3)]
+    two = [raw_step(step_stamp_ns(k, two_start), 1.0 - 0.1 * k) for k in range(2)]
     recorder.episode_started(5, first, status(episode_start_values(first, first_stamp=one_start)), one_start)
     for k, step in enumerate(one):
         for topic in ("/odom", "/obstacles", "/ball"):
@@ -256,7 +256,7 @@ def test_episodes_are_placed_by_what_sim_episode_says_not_by_a_layout_of_sim_tim
     recorder.episode_started(
         6, second, status(episode_start_values(second, first_stamp=two_start)), two_start
     )
-    recorder.message("/ball", _raw_step(step_stamp_ns(-2, two_start), 0.0)["/ball"])  # between: dropped
+    recorder.message("/ball", raw_step(step_stamp_ns(-2, two_start), 0.0)["/ball"])  # between: dropped
     recorder.message("/cmd_vel", two[0]["/cmd_vel"])
     for topic in ("/odom", "/obstacles", "/ball"):
         recorder.message(topic, two[1][topic])

@@ -6,11 +6,13 @@ the test's probe presses the other buttons and plays the gamepads of the fault c
 
 from __future__ import annotations
 
+import json
 import time
 from pathlib import Path
 
 import pytest
 
+from ebn_core.cli import main
 from ebn_core.io.bag_folders import load_demonstrations
 from ebn_core.io.bags import read_demonstration_bag
 from ebn_testing.ros import Nodes, RosProbe, require_workspace, wait_until
@@ -41,7 +43,7 @@ def _joy(frame: str, *, deadman: bool = False, walk: bool = False, press: int | 
 @pytest.mark.ros
 @pytest.mark.timeout(180)
 def test_a_session_keeps_what_the_person_keeps_and_sets_discarded_ones_apart(
-    nodes: Nodes, probe: RosProbe, tmp_path: Path
+    nodes: Nodes, probe: RosProbe, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     require_workspace()
     from diagnostic_msgs.msg import DiagnosticStatus
@@ -89,6 +91,15 @@ def test_a_session_keeps_what_the_person_keeps_and_sets_discarded_ones_apart(
     assert len(demonstrations) == 2 and skipped == []
     # no idle step before the first command: every recorded demonstration begins by moving
     assert all(not d.commands[0].is_idle for d in demonstrations)
+    # the two bags counted twice: learn and replay count the same steps, idle ones too
+    network = tmp_path / "net.yaml"
+    assert main(["learn", str(folder), "--goals", "go_to_ball", "-o", str(network), "--json"]) == 0
+    learned = json.loads(capsys.readouterr().out)
+    assert main(["replay", str(folder), "--network", str(network), "--json"]) == 0
+    replayed = json.loads(capsys.readouterr().out)
+    steps = sum(d.steps for d in demonstrations)
+    assert learned["steps"] == replayed["steps"] == steps
+    assert learned["idle_steps"] == replayed["idle_steps"] == sum(d.idle_steps for d in demonstrations)
 
 
 @pytest.mark.ros
@@ -158,5 +169,6 @@ def test_an_unplugged_gamepad_stops_the_robot_and_interrupts_the_demonstration(
     assert last_walk <= unplugged + 0.5 + 0.3, "the robot walked on after the joy timeout (0.5 s)"
     (interrupted,) = (bags / "go_to_ball" / "interrupted").iterdir()
     assert (interrupted / "metadata.yaml").exists()  # closed, a valid bag, never learned
+    assert "no /joy" in (interrupted / "metadata.yaml").read_text()  # marked: why it was cut
     demonstrations, _ = load_demonstrations([bags / "go_to_ball"])
     assert demonstrations == []

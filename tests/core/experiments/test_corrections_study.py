@@ -49,7 +49,7 @@ def test_corrected_steps_are_the_ones_the_corrector_drove() -> None:
     found = False
     for situation in situations("exp3", "train", count=6):
         watched = run_corrected_episode(situation, network, ScriptedCorrector(Teacher(seed=5, skill="both")))
-        steps = sorted(set(watched.corrected["go_to_ball"]) | set(watched.corrected["avoid_obstacle"]))
+        steps = sorted({step for skill_steps in watched.corrected.values() for step in skill_steps})
         if steps:
             found = True
             assert watched.takeovers >= 1
@@ -76,3 +76,29 @@ def test_a_small_study_writes_both_arms_per_round_with_paired_tests(tmp_path: Pa
     assert 0.0 <= first["mid_p"] <= 1.0
     assert json.loads((tmp_path / "summary.json").read_text())["goal"] == summary["goal"]
     assert "round | corrections" in format_summary(summary)
+
+
+def test_in_the_striker_world_the_corrector_takes_over_a_robot_that_stands_and_hands_back() -> None:
+    from ebn_core.experiments.corrections import STRIKER_WORLD, StudySettings, study_world
+    from ebn_core.teaching.corrector import StrikerCorrector
+    from ebn_core.worlds.actions import IDLE
+
+    world = study_world(StudySettings(world=STRIKER_WORLD))
+    (situation,) = world.training(0, 1)
+    corrector = world.corrector(1, situation)
+    assert isinstance(corrector, StrikerCorrector)
+    watched = world.watch(situation, lambda _: IDLE, corrector)
+    steps = watched.corrected.get("striker", [])
+    assert watched.takeovers >= 1 and set(watched.reasons) == {"no progress"}
+    rule = corrector.rule
+    assert steps and steps[0] == rule.stall_steps  # after a window without progress
+    # it drove at most max_hold_steps at a time, and the robot stood still whenever it did not
+    runs = [[steps[0]]]
+    for step in steps[1:]:
+        if step == runs[-1][-1] + 1:
+            runs[-1].append(step)
+        else:
+            runs.append([step])
+    assert all(len(run) <= rule.max_hold_steps for run in runs)
+    assert all(watched.episode.commands[k].is_idle for k in range(watched.episode.steps) if k not in set(steps))
+    assert watched.episode.percept_names == ("ball.distance", "ball.bearing", "goal.distance", "goal.bearing")

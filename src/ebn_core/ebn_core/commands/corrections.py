@@ -54,6 +54,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help=f"how many times a corrected step counts (default {DEFAULT_CORRECTION_WEIGHT})",
     )
     parser.add_argument(
+        "--settle-walks",
+        type=int,
+        default=None,
+        help="exp3: the corrector hands back only after this many walks in a row (default: the rule's)",
+    )
+    parser.add_argument(
         "--out", default="results/corrections", help="output folder (default results/corrections)"
     )
     parser.add_argument("--quick", action="store_true", help="1 seed, 2 rounds of 4, 20 tests (a smoke run)")
@@ -63,6 +69,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the study; exit 0 (whatever the verdict), 1 on bad options."""
     from ebn_core.experiments.corrections import StudySettings, format_summary, run_study
+    from ebn_core.teaching.corrector import CorrectionRule
 
     if args.quick:
         args.seeds, args.rounds, args.per_round, args.tests = 1, 2, 4, 20
@@ -84,6 +91,7 @@ def run(args: argparse.Namespace) -> int:
         weight=args.weight,
         world=args.world,
         behaviour=args.behaviour,
+        **({"rule": CorrectionRule(settle_walks=args.settle_walks)} if args.settle_walks is not None else {}),
     )
     progress = (lambda _: None) if args.json else (lambda line: print(line, file=sys.stderr, flush=True))
     summary = run_study(settings, Path(args.out), progress)

@@ -52,12 +52,15 @@ class CorrectionRule:
     stall_progress_mm: float = 200.0
     hold_steps: int = 6
     max_hold_steps: int = 20
+    settle_walks: int = 0  # hand back only after this many walks in a row (the way on, shown)
 
     def __post_init__(self) -> None:
         if self.stall_steps < 1 or self.hold_steps < 1:
             raise ValueError("stall_steps and hold_steps must be >= 1")
         if self.max_hold_steps < self.hold_steps:
             raise ValueError("max_hold_steps must be >= hold_steps")
+        if self.settle_walks < 0:
+            raise ValueError("settle_walks must be >= 0")
 
 
 class ScriptedCorrector:
@@ -80,6 +83,7 @@ class ScriptedCorrector:
         self.holding = False
         self.reason: str | None = None
         self._held_for = 0
+        self._walks = 0  # walks in a row while holding
         self._distances: deque[float] = deque(maxlen=rule.stall_steps)
 
     def reset(self, situation: Situation | None = None) -> None:
@@ -88,6 +92,7 @@ class ScriptedCorrector:
         self.holding = False
         self.reason = None
         self._held_for = 0
+        self._walks = 0
         self._distances.clear()
 
     def trouble(self, percepts: PerceptVector, network_command: Command) -> str | None:
@@ -119,10 +124,14 @@ class ScriptedCorrector:
         trouble = self.trouble(percepts, network_command)
         self._distances.append(self.progress_measure(percepts))
         if not self.holding and trouble is not None:
-            self.holding, self.reason, self._held_for = True, trouble, 0
+            self.holding, self.reason, self._held_for, self._walks = True, trouble, 0, 0
         elif self.holding and (
             self._held_for >= self.rule.max_hold_steps
-            or (self._held_for >= self.rule.hold_steps and self._settled(percepts))
+            or (
+                self._held_for >= self.rule.hold_steps
+                and self._walks >= getattr(self.rule, "settle_walks", 0)
+                and self._settled(percepts)
+            )
         ):
             self.holding = False
             self._distances.clear()  # judge the network afresh after handing back
@@ -131,8 +140,9 @@ class ScriptedCorrector:
         self._held_for += 1
         if getattr(self.teacher, "uses_pose", False):
             command: Command = self.teacher(percepts, pose=pose)
-            return command
-        command = self.teacher(percepts)
+        else:
+            command = self.teacher(percepts)
+        self._walks = self._walks + 1 if command.walk else 0
         return command
 
     def _settled(self, percepts: PerceptVector) -> bool:
