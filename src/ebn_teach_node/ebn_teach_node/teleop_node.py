@@ -30,15 +30,25 @@ from ebn_core.io.wire import (
     BALL_TOPIC,
     BALL_TRUTH_TOPIC,
     CMD_VEL_TOPIC,
+    EPISODE_START,
+    EPISODE_TOPIC,
     JOY_TOPIC,
     OBSTACLES_TOPIC,
     ODOM_TOPIC,
-    episode_of_stamp,
+    episode_first_stamp,
 )
+from ebn_core.teaching.episodes import EpisodeTimeline
 from ebn_core.teaching.session import SessionButtons, SessionStatus
 from ebn_core.worlds.actions import IDLE
-from ebn_ros.conversions import ball_position, command_from_cmd_vel, header_stamp_ns, obstacle_positions
-from ebn_ros.qos import reliable
+from ebn_ros.conversions import (
+    ball_position,
+    command_from_cmd_vel,
+    episode_number,
+    header_stamp_ns,
+    key_values,
+    obstacle_positions,
+)
+from ebn_ros.qos import episode_qos, reliable
 from ebn_ros.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
 from ebn_teach_node.conversions import joy_message, pose_from_odometry_message
 from ebn_teach_node.field_view import FieldState, FieldView, base_link_to_world
@@ -145,6 +155,8 @@ class TeleopNode(Node):
         # Only the striker world's sim publishes the ball's ground truth: its field, and the track.
         self.create_subscription(PointStamped, BALL_TRUTH_TOPIC, self._on_ball_truth, qos)
         self._track_episode: int | None = None
+        self.timeline = EpisodeTimeline()  # which situation a ball position is of: /sim/episode says
+        self.create_subscription(DiagnosticStatus, EPISODE_TOPIC, self._on_episode, episode_qos())
         self.create_subscription(DiagnosticStatus, SESSION_TOPIC, self._on_session, reliable(1, latched=True))
         self.create_timer(1.0 / rate, self._on_frame)
 
@@ -158,8 +170,17 @@ class TeleopNode(Node):
         self._ball_m = ball_position(message)
         self._place_perceived()
 
+    def _on_episode(self, message: DiagnosticStatus) -> None:
+        values = key_values(message)
+        episode, first = episode_number(message), episode_first_stamp(values)
+        if values.get("event") == EPISODE_START and episode is not None and first is not None:
+            limit = values.get("step_limit", "")
+            self.timeline.started(episode, first, int(limit) if limit.isdigit() else 0)
+
     def _on_ball_truth(self, message: PointStamped) -> None:
-        episode = episode_of_stamp(header_stamp_ns(message))
+        episode = self.timeline.episode_of(header_stamp_ns(message))
+        if episode is None:
+            return  # its situation's start has not come yet
         if episode != self._track_episode:  # a new situation: a new track
             self._track_episode = episode
             self.state.ball_track = []

@@ -100,5 +100,6 @@ def test_in_the_striker_world_the_corrector_takes_over_a_robot_that_stands_and_h
         else:
             runs.append([step])
     assert all(len(run) <= rule.max_hold_steps for run in runs)
-    assert all(watched.episode.commands[k].is_idle for k in range(watched.episode.steps) if k not in set(steps))
+    driven = set(steps)
+    assert all(watched.episode.commands[k].is_idle for k in range(watched.episode.steps) if k not in driven)
     assert watched.episode.percept_names == ("ball.distance", "ball.bearing", "goal.distance", "goal.bearing")

@@ -11,6 +11,7 @@ final success with at most half the recorded steps; writes ``summary.json`` and 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 from pathlib import Path
@@ -91,8 +92,9 @@ def run(args: argparse.Namespace) -> int:
         weight=args.weight,
         world=args.world,
         behaviour=args.behaviour,
-        **({"rule": CorrectionRule(settle_walks=args.settle_walks)} if args.settle_walks is not None else {}),
     )
+    if args.settle_walks is not None:
+        settings = dataclasses.replace(settings, rule=CorrectionRule(settle_walks=args.settle_walks))
     progress = (lambda _: None) if args.json else (lambda line: print(line, file=sys.stderr, flush=True))
     summary = run_study(settings, Path(args.out), progress)
     if args.json:

@@ -379,14 +379,19 @@ class StrikerStudy:
             policy: Any = TreePolicy(result.tree)
         else:
             policy = NetworkPolicy(result.network)
-        return Learned(ByName(policy, columns), {"modules": float(len(result.network.modules))})
+        stateless = self.settings.behaviour == TREE  # a tree's command is a function of its percepts
+        info = {"modules": float(len(result.network.modules))}
+        return Learned(ByName(policy, columns, stateless=stateless), info)
 
     def test_episode(self, learned: Learned, situation: Situation, seed: int) -> Demonstration:
         """One test episode (percept noise seeded as experiment 5's)."""
-        from ebn_core.experiments.striker import NOISE_SEED_STRIDE
+        from ebn_core.experiments.runner import NOISE_SEED_STRIDE
         from ebn_core.worlds.striker.episode import run_striker_episode
 
-        return run_striker_episode(situation, learned.policy, seed=seed * NOISE_SEED_STRIDE + situation.index)
+        # a settled episode (nothing moves, the policy's state fixed) is completed without running it
+        return run_striker_episode(
+            situation, learned.policy, seed=seed * NOISE_SEED_STRIDE + situation.index, stop_when_settled=True
+        )
 
     def corrector(self, seed: int, situation: Situation) -> ScriptedCorrector:
         """The striker's corrector of a training situation."""
