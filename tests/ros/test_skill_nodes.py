@@ -314,3 +314,44 @@ def test_the_teach_node_with_the_shipped_skill_records_what_the_paper_world_reco
     assert [bag.name for bag in bags] == [f"{d.situation.name}-t{d.seed}" for d in expected]
     for bag, reference in zip(bags, expected, strict=True):
         assert read_demonstration_bag(bag).same_as(reference), bag.name
+
+
+def test_the_teach_node_answers_a_latest_matching_skill_at_its_first_sources_pace(
+    nodes: Nodes, probe: RosProbe, tmp_path: Path
+) -> None:
+    from geometry_msgs.msg import PointStamped, TwistStamped
+    from sensor_msgs.msg import Joy, LaserScan
+
+    require_workspace()
+
+    def latest(document: dict[str, Any]) -> None:
+        document["step"] = {"match": "latest", "rate_hz": 10, "max_age_s": {"default": 0.5}}
+        document["percepts"]["marker.x"] = {
+            "topic": "/marker",
+            "type": "geometry_msgs/msg/PointStamped",
+            "extractor": "x",
+            "units": "m",
+            "absent": 0.0,
+        }
+
+    path = _skill_file(tmp_path, "latest", latest)
+    scan, joy = probe.publisher(LaserScan, "/scan"), probe.publisher(Joy, "/joy")
+    marker = probe.publisher(PointStamped, "/marker")
+    commands = probe.record(TwistStamped, "/cmd_vel")
+    teach = nodes.start("ebn_teach_node", "teach", params={"skill": str(path), "record": False})
+    assert wait_until(lambda: scan.get_subscription_count() > 0 and marker.get_subscription_count() > 0, 30)  # type: ignore[attr-defined]
+    held = Joy(axes=[0.0, -1.0, 0.0, 0.0, 0.0, 0.0], buttons=[1] + [0] * 10)
+    held.header.stamp.sec = 100
+    joy.publish(held)  # type: ignore[attr-defined]
+    time.sleep(0.2)
+    for second in (1, 2, 3):  # /marker never comes: each scan is a step all the same
+        step = _scan()
+        step.header.stamp.sec = second
+        scan.publish(step)  # type: ignore[attr-defined]
+        time.sleep(0.1)
+    assert wait_until(lambda: len(commands) >= 3, 10), teach.output()
+    assert [(m.header.stamp.sec, m.twist.linear.x) for _, m in commands[:3]] == [
+        (1, -1.0),
+        (2, -1.0),
+        (3, -1.0),
+    ]

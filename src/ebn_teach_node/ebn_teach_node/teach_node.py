@@ -11,7 +11,8 @@ answers, a gamepad driver with the time of day), in ``realtime`` at once from th
 A skill file (``skill``, a path or a shipped skill's name) replaces the paper's world: the node
 subscribes to the topics the skill declares (raw, whatever their type among the skill file's; the
 first message of each is checked against the declared frame),
-answers each step once every source of one stamp is in, reads the stick with the skill's gamepad
+answers each step once every source of one stamp is in (latest matching: each message of its first
+source), reads the stick with the skill's gamepad
 mapping (:class:`~ebn_teach_node.joy_mapping.SkillJoy`) into the skill's actions and publishes
 their declared Twists; the recorder keeps the skill's topics, /cmd_vel, /sim/episode and /odom
 (when published) under ``bag_dir/<skill name>/``, which ``ebn learn --skill`` reads. A skill
@@ -91,7 +92,7 @@ from ebn_core.io.wire import (
 from ebn_core.learning.corrections import CORRECTED_STEPS_KEY, CORRECTION, KIND_KEY, format_steps
 from ebn_core.skills.commands import actions_of_twist
 from ebn_core.skills.extractors import frame_of, is_stamped
-from ebn_core.skills.model import Skill, SkillError
+from ebn_core.skills.model import EXACT, Skill, SkillError
 from ebn_core.skills.skill_file import load_skill
 from ebn_core.skills.steps import StampedSteps
 from ebn_core.teaching import session as teaching
@@ -206,7 +207,7 @@ class TeachNode(Node):
                 base_seed=int(values["teacher_seed"]),
                 resources=self.layout.resources,
                 log=self.get_logger().info,
-                topics=None if self.skill is None else frozenset(self.skill.topics),
+                topics=None if self.skill is None else frozenset(_step_topics(self.skill)),
                 skill=None if self.skill is None else self.skill.name,
                 types=None if self.skill is None else _recorded_types(self.skill),
                 timeline=self.timeline,
@@ -254,9 +255,9 @@ class TeachNode(Node):
         self._joy: Joy | None = None
         self._joy_stamp = -1
         self._pairing: PerceptPairing[None] = PerceptPairing()
-        self._skill_steps = StampedSteps(self.skill.topics) if self.skill is not None else None
+        self._skill_steps = StampedSteps(_step_topics(self.skill)) if self.skill is not None else None
         # the topic whose repeated message means "the same step sent again" (the sim's last one)
-        self._repeat_topic = BALL_TOPIC if self.skill is None else list(self.skill.topics)[-1]
+        self._repeat_topic = BALL_TOPIC if self.skill is None else _step_topics(self.skill)[-1]
         self._pending: list[int] = []  # complete percept sets waiting for a new enough /joy
         self._answered: dict[int, TwistStamped | Twist] = {}
         self._last_answered = 0
@@ -685,6 +686,14 @@ def _paper_layout(values: dict[str, Any]) -> JoyLayout:
         )
     except ValueError as error:
         raise ParameterError(f"parameters: {error}") from None
+
+
+def _step_topics(skill: Skill) -> list[str]:
+    """The topics whose messages make a step: under exact matching all of the skill's sources (one
+    stamp), under latest matching its first source alone (the others are not synchronised with it:
+    each of its messages is a step, answered at once; the others are recorded as they come)."""
+    topics = list(skill.topics)
+    return topics if skill.step.match == EXACT else topics[:1]
 
 
 def _recorded_types(skill: Skill) -> dict[str, str]:

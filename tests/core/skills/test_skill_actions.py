@@ -184,3 +184,34 @@ def test_a_bag_without_the_episode_is_one_line(tmp_path: Path) -> None:
     write_bag(broken, messages)
     with pytest.raises(BagError, match=r"broken: no topic /sim/episode"):
         skill_demonstration_reader(load_skill(SKILL))(broken)
+
+
+def test_a_latest_matching_skills_bag_gives_each_tick_the_command_received_before_the_next(
+    tmp_path: Path,
+) -> None:
+    import yaml
+
+    document = yaml.safe_load(SKILL.read_text())
+    document["step"] = {"match": "latest", "rate_hz": 10, "max_age_s": {"default": 0.5}}
+    skill = skill_from_dict(document, "latest.yaml")
+    situation = situations("exp2", "train", count=1)[0]
+    world = World(situation)
+    _, obstacles = world.observe()
+    start = step_stamp_ns(0)
+    messages: list[tuple[str, str, int, Any]] = [
+        ("/sim/episode", "diagnostic_msgs/msg/DiagnosticStatus", start,
+         episode_message(list(episode_start_values(situation)))),
+    ]  # fmt: skip
+    plan = ["back_up", "strafe_left", "strafe_right", "back_up"]
+    for k, action in enumerate([*plan, None]):
+        stamp = start + k * 100_000_000
+        messages.append(("/scan", "sensor_msgs/msg/LaserScan", stamp, scan_message(stamp, obstacles)))
+        if action is not None:  # the command comes 30 ms after the scan it answers
+            twist = twist_message(stamp + 30_000_000, twist_of(skill, (action,)))
+            messages.append(("/cmd_vel", "geometry_msgs/msg/TwistStamped", stamp + 30_000_000, twist))
+    end = list(episode_end_values(situation, "timeout", len(plan)))
+    messages.append(("/sim/episode", "diagnostic_msgs/msg/DiagnosticStatus", stamp, episode_message(end)))
+    write_bag(tmp_path / "latest", messages)
+    demonstration = skill_demonstration_reader(skill)(tmp_path / "latest")
+    assert [command.label for command in demonstration.commands] == plan
+    assert np.isnan(demonstration.poses).all()  # no /odom recorded: no ground truth
