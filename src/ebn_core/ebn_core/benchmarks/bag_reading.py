@@ -6,7 +6,10 @@ the least any reader of these files can do in Python. In alternating rounds of t
 
 - **bare**: ``mcap.reader.make_reader(file).iter_messages()`` over every file;
 - **read**: :func:`ebn_core.io.bag_folders.load_demonstrations`, the read stage of ``ebn learn``;
-- **learn**: read plus :meth:`Learner.fit`, all the stages of ``ebn learn``'s ``time (s)`` line.
+- **learn**: read plus :meth:`Learner.fit`, all the stages of ``ebn learn``'s ``time (s)`` line;
+- **read with --skill**: the read stage of ``ebn learn --skill go_to_ball`` (the percepts taken
+  from the recorded messages by the shipped skill file's extractors), against the same bare read
+  and against the read stage above (target: as fast as it, ratio <= 1.1).
 
 Reported: minimum and median of each over the rounds and the ratios of the minima (the least
 disturbed round of each; the medians' ratios beside them), against the targets read <= 2x bare and
@@ -33,6 +36,7 @@ from typing import Any, Final
 
 TARGET_READ_RATIO: Final = 2.0
 TARGET_LEARN_RATIO: Final = 3.0
+TARGET_SKILL_READ_RATIO: Final = 1.1  # the read with --skill against the paper's read stage
 HEAVY_MODULES: Final = ("numpy", "sklearn", "numba", "rosbags", "mcap", "yaml")
 
 
@@ -80,8 +84,13 @@ def _rounds(folder: Path, rounds: int, method: str, discretization: str) -> dict
 
     paths = _bag_paths(folder)
     files = mcap_files(paths)
+    from ebn_core.skills.bag_source import skill_demonstration_reader
+    from ebn_core.skills.skill_file import load_skill
+
     learner = Learner("go_to_ball", method=method, discretization=discretization)
     learner.fit(load_demonstrations([str(path) for path in paths[:5]])[0])  # imports, caches
+    skill_reader = skill_demonstration_reader(load_skill("go_to_ball"))
+    load_demonstrations([str(path) for path in paths[:5]], read=skill_reader)
     bare_read(files[:5])
     gc.collect()
     before = _resident_kib()
@@ -89,6 +98,7 @@ def _rounds(folder: Path, rounds: int, method: str, discretization: str) -> dict
     bare: list[float] = []
     read: list[float] = []
     learn: list[float] = []
+    skill_read: list[float] = []
     messages = demonstrations = skipped = 0
     for index in range(max(1, rounds)):
         gc.collect()
@@ -105,6 +115,10 @@ def _rounds(folder: Path, rounds: int, method: str, discretization: str) -> dict
         learn.append(time.perf_counter() - started)
         demonstrations, skipped = len(loaded), len(skips)
         del loaded
+        gc.collect()
+        started = time.perf_counter()
+        load_demonstrations([str(folder)], read=skill_reader)
+        skill_read.append(time.perf_counter() - started)
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     return {
         "bags": len(paths),
@@ -119,10 +133,23 @@ def _rounds(folder: Path, rounds: int, method: str, discretization: str) -> dict
         "learn_ratio": round(min(learn) / min(bare), 3),
         "read_ratio_median": round(statistics.median(r / b for r, b in zip(read, bare, strict=True)), 3),
         "learn_ratio_median": round(statistics.median(r / b for r, b in zip(learn, bare, strict=True)), 3),
+        "skill_read_s": _summary(skill_read),
+        "skill_read_ratio": round(min(skill_read) / min(bare), 3),
+        "skill_read_ratio_median": round(
+            statistics.median(r / b for r, b in zip(skill_read, bare, strict=True)), 3
+        ),
+        "skill_vs_read": round(min(skill_read) / min(read), 3),
+        "skill_vs_read_median": round(
+            statistics.median(s / r for s, r in zip(skill_read, read, strict=True)), 3
+        ),
         "rss_before_reading_mib": round(before / 1024, 1),
         "read_holds_kib_per_bag": round(held / max(1, len(paths)), 2),
         "peak_rss_mib": round(peak / 1024, 1),  # ru_maxrss: KiB on Linux; includes the fit
-        "targets": {"read_ratio": TARGET_READ_RATIO, "learn_ratio": TARGET_LEARN_RATIO},
+        "targets": {
+            "read_ratio": TARGET_READ_RATIO,
+            "learn_ratio": TARGET_LEARN_RATIO,
+            "skill_vs_read": TARGET_SKILL_READ_RATIO,
+        },
     }
 
 

@@ -244,6 +244,13 @@ def _print_from_bags(row: dict[str, Any]) -> None:
             f"  {name:<26} {times['min']:8.3f} / {times['median']:.3f}  = {ratio:.2f}x bare "
             f"(median of rounds {median:.2f}x; {verdict} the target of {target:g}x)"
         )
+    skill, versus = row["skill_read_s"], row["skill_vs_read"]
+    verdict = "meets" if versus <= targets["skill_vs_read"] else "MISSES"
+    print(
+        f"  {'read stage with --skill':<26} {skill['min']:8.3f} / {skill['median']:.3f}  = "
+        f"{row['skill_read_ratio']:.2f}x bare, {versus:.2f}x the read stage (median of rounds "
+        f"{row['skill_vs_read_median']:.2f}x; {verdict} the target of {targets['skill_vs_read']:g}x)"
+    )
     print(
         f"  memory: the read holds {row['read_holds_kib_per_bag']:.1f} KiB per bag "
         f"({row['rss_before_reading_mib']:.0f} MiB before it); "

@@ -1,7 +1,9 @@
 """A bag's messages through a skill: percept steps, and the checks of ``ebn skill check --bag``.
 
-The bag is read with rosbags (the same typestore as :mod:`ebn_core.io.bags`); only the skill's
-source topics are deserialized. :func:`bag_steps` gives the percept vectors of every step as the
+The bag is read by the project's one bag reader (:func:`ebn_core.io.bags.read_bag`: MCAP records
+walked once, every bad-bag check of a demonstration) and only the skill's source topics are decoded,
+straight from their CDR bytes into message objects (:data:`ebn_core.io.cdr.MESSAGE_DECODERS`, checked
+against rosbags' deserializer). :func:`bag_steps` gives the percept vectors of every step as the
 skill forms them, so a bag recorded once can be read again with other percepts. :func:`check_bag`
 compares a bag with a skill (topics present, types, frames, rates, missing percepts) and summarises
 what each percept reads.
@@ -43,7 +45,7 @@ from ebn_core.io.wire import (
 from ebn_core.skills.commands import actions_of_twist
 from ebn_core.skills.extractors import frame_of, stamp_of
 from ebn_core.skills.model import EXACT, Skill, SkillError
-from ebn_core.skills.steps import PerceptReader, exact_steps, latest_steps
+from ebn_core.skills.steps import PerceptReader, exact_rows, exact_steps, latest_steps
 from ebn_core.worlds.actions import ACTIONS, Command
 from ebn_core.worlds.demonstration import Demonstration
 from ebn_core.worlds.geometry import pose_from_odometry
@@ -70,17 +72,22 @@ def messages_of(bag: BagMessages, topics: Mapping[str, str]) -> Iterator[tuple[s
     Raises:
         SkillError: A topic's type differs from the one given, or a message does not decode.
     """
-    store = typestore()
+    decoders = {}
     for topic, message_type in topics.items():
         if topic in bag.topics and bag.topics[topic] != message_type:
             raise SkillError(
                 f"{bag.path}: topic {topic} has type {bag.topics[topic]}, the skill reads {message_type}"
             )
+        decoder = cdr.MESSAGE_DECODERS.get(message_type)
+        if decoder is None:
+            raise SkillError(f"{bag.path}: topic {topic}: no reader for messages of type {message_type}")
+        decoders[topic] = decoder
     for topic, log_time, data in bag.messages:
-        if topic in topics:
+        decode = decoders.get(topic)
+        if decode is not None:
             try:
-                message = store.deserialize_cdr(data, topics[topic])
-            except Exception as error:  # rosbags' decoder: the bag's bytes, not the program
+                message = decode(data)
+            except cdr.CdrError as error:
                 raise SkillError(f"{bag.path}: a {topic} message does not decode ({error})") from None
             yield topic, log_time, message
 
@@ -128,13 +135,12 @@ def steps_of(skill: Skill, bag: BagMessages) -> tuple[list[int], npt.NDArray[np.
             raise SkillError(f"{bag.path}: no topic {topic} (the skill {skill.name} reads it)")
     reader = PerceptReader(skill)
     messages = messages_of(bag, skill.topics)
+    steps: list[tuple[int, Any]]
     if skill.step.match == EXACT:
-        steps = exact_steps(reader, ((topic, message) for topic, _, message in messages))
+        steps = exact_rows(reader, ((topic, message) for topic, _, message in messages))
     else:
         steps = latest_steps(reader, messages)
-    matrix = np.array([vector for _, vector in steps], dtype=np.float64).reshape(
-        len(steps), len(reader.names)
-    )
+    matrix = np.array([row for _, row in steps], dtype=np.float64).reshape(len(steps), len(reader.names))
     return [stamp for stamp, _ in steps], matrix
 
 

@@ -13,7 +13,7 @@ and drops those older than their maximum age (sensors that are not synchronised)
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -82,9 +82,10 @@ class PerceptReader:
             self._sources.setdefault(percept.topic, []).append(
                 (k, percept.extract, percept.frame, absent, percept.name)
             )
-        self._absent = np.array(
-            [_NAN if p.absent is None else p.absent for p in skill.percepts] + [_NAN] * len(skill.derived)
+        self._absent = [_NAN if p.absent is None else float(p.absent) for p in skill.percepts] + [_NAN] * len(
+            skill.derived
         )
+        self._topics = skill.topics
         self._derived: list[tuple[int, Callable[[list[float]], float], list[int]]] = []
         done = {p.name for p in skill.percepts}
         pending = list(skill.derived)
@@ -104,7 +105,7 @@ class PerceptReader:
     @property
     def topics(self) -> dict[str, str]:
         """Topic -> message type of the sources."""
-        return self.skill.topics
+        return self._topics
 
     def vector(self, messages: Mapping[str, Any]) -> npt.NDArray[np.float64]:
         """The percepts of one step from each source topic's message (absent: missing or None).
@@ -112,6 +113,10 @@ class PerceptReader:
         Raises:
             SkillError: A message's frame differs from the frame its percept declares.
         """
+        return np.array(self.row(messages), dtype=np.float64)
+
+    def row(self, messages: Mapping[str, Any]) -> list[float]:
+        """:meth:`vector` as a list (what a reader of many steps stacks into one matrix)."""
         values = self._absent.copy()
         for topic, readers in self._sources.items():
             message = messages.get(topic)
@@ -134,6 +139,10 @@ class PerceptReader:
             values[k] = _NAN if any(math.isnan(a) for a in arguments) else operation(arguments)
         return values
 
+    def missing_in(self, values: Sequence[float]) -> list[str]:
+        """The names of the percepts a row lacks (NaN: no message and no absent value)."""
+        return [self.names[k] for k, value in enumerate(values) if value != value]
+
     def missing(self, vector: npt.NDArray[np.float64]) -> list[str]:
         """The names of the percepts a vector lacks (NaN: no message and no absent value)."""
         if not np.isnan(vector).any():
@@ -145,15 +154,26 @@ def exact_steps(
     reader: PerceptReader, messages: Iterable[tuple[str, Any]]
 ) -> list[tuple[int, npt.NDArray[np.float64]]]:
     """(stamp ns, percepts) of each stamp any source carries, in stamp order (exact matching)."""
+    return [(stamp, np.array(row, dtype=np.float64)) for stamp, row in exact_rows(reader, messages)]
+
+
+def exact_rows(reader: PerceptReader, messages: Iterable[tuple[str, Any]]) -> list[tuple[int, list[float]]]:
+    """:func:`exact_steps` with each step's percepts as a list."""
     by_stamp: dict[int, dict[str, Any]] = {}
+    topics = reader.topics
     for topic, message in messages:
-        if topic not in reader.topics:
+        if topic not in topics:
             continue
         stamp = stamp_of(message)
         if stamp is None:
             raise SkillError(f"{topic}: a message without header.stamp cannot be matched exactly")
-        by_stamp.setdefault(stamp, {}).setdefault(topic, message)  # the first of a stamp counts
-    return [(stamp, reader.vector(by_stamp[stamp])) for stamp in sorted(by_stamp)]
+        step = by_stamp.get(stamp)
+        if step is None:
+            by_stamp[stamp] = {topic: message}
+        elif topic not in step:  # the first of a stamp counts
+            step[topic] = message
+    row = reader.row
+    return [(stamp, row(by_stamp[stamp])) for stamp in sorted(by_stamp)]
 
 
 def latest_steps(
