@@ -26,13 +26,13 @@ from __future__ import annotations
 
 import dataclasses
 import gc
+import math
 import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PointStamped, PoseArray, Twist, TwistStamped
 from rclpy.duration import Duration
@@ -60,7 +60,7 @@ from ebn_core.skills.skill_file import skill_from_dict
 from ebn_core.skills.steps import PerceptReader, StampedSteps
 from ebn_core.worlds.actions import IDLE, Command
 from ebn_core.worlds.percepts import percepts_from_positions, validate_positions
-from ebn_core.worlds.protocol import PAPER_PARAMETERS
+from ebn_core.worlds.protocol import PAPER_PARAMETERS, PERCEPT_NAMES
 from ebn_exec_node.conversions import StatusMessage
 from ebn_ros.conversions import (
     ball_position,
@@ -132,11 +132,22 @@ CLOSE_ACK_S = 0.3
 def _skill(network: Network, files: Sequence[str]) -> Skill | None:
     """The skill the network records (None: the paper's /ball + /obstacles), checked for this node."""
     if network.skill is None:
+        if network.percept_names != PERCEPT_NAMES:
+            raise ParameterError(
+                f"parameter network_files: {', '.join(files)}: the network reads "
+                f"{', '.join(network.percept_names)} but records no skill that says where they come from "
+                "(learn it with ebn learn --skill)"
+            )
         return None
     try:
         skill = skill_from_dict(network.skill, f"parameter network_files: {', '.join(files)}: skill")
     except SkillError as error:
         raise ParameterError(str(error)) from None
+    if skill.percept_names != network.percept_names:
+        raise ParameterError(
+            f"parameter network_files: {', '.join(files)}: skill: perceives "
+            f"{', '.join(skill.percept_names)}, the network reads {', '.join(network.percept_names)}"
+        )
     for percept in skill.percepts:
         if percept.message_type not in SKILL_MESSAGE_TYPES:
             raise ParameterError(
@@ -294,6 +305,7 @@ class ExecutorNode(Node):
     def _subscribe_skill(self, skill: Skill, qos: Any) -> None:
         """Subscribe to what the skill declares; its step rule says when a step is complete."""
         self.reader = PerceptReader(skill)
+        self._twists: dict[tuple[str, ...], tuple[float, float, float]] = {}
         self._steps = StampedSteps(skill.topics)
         self._latest: dict[str, tuple[float, Any]] = {}
         for topic, message_type in skill.topics.items():
@@ -350,14 +362,16 @@ class ExecutorNode(Node):
         self._last_stamp = stamp
         reason = ""
         try:
-            percepts = self.reader.vector(messages)
+            # a plain list, checked in Python: a handful of numbers costs less than numpy's calls
+            percepts = self.reader.row(messages)
         except SkillError as error:  # a frame other than the declared one
-            percepts, reason = self.reader.vector({}), str(error)
-        missing = self.reader.missing(percepts)
-        if not reason and missing:
-            reason = f"missing percepts {', '.join(missing)}"
-        if not reason and not np.isfinite(percepts).all():
-            reason = "a percept is not finite"
+            percepts, reason = [], str(error)
+        if not reason:
+            missing = self.reader.missing_in(percepts)
+            if missing:
+                reason = f"missing percepts {', '.join(missing)}"
+            elif not all(map(math.isfinite, percepts)):
+                reason = "a percept is not finite"
         if reason:
             self.get_logger().warn(
                 f"invalid percepts ({reason}): holding a zero command", throttle_duration_sec=2.0
@@ -366,15 +380,20 @@ class ExecutorNode(Node):
             return
         self._stopped = False
         command = self.policy(percepts)
-        assert self.skill is not None
-        self._answer(stamp, command, twist=twist_of(self.skill, self.policy.actions()))
+        actions = self.policy.actions()
+        twist = self._twists.get(actions)
+        if twist is None:  # the Twist of each set of actions, summed once
+            assert self.skill is not None
+            fields = twist_of(self.skill, actions)
+            twist = self._twists[actions] = (fields["linear.x"], fields["linear.y"], fields["angular.z"])
+        self._answer(stamp, command, twist=twist)
 
     def _warm_up(self) -> None:
         """Everything a first answer would pay, paid now: the engine's compiled kernels load on the
         first tick (about 0.4 s), the messages' conversions run once; then the garbage collector's
         full pass, and what exists so far is frozen out of its reach."""
         command = self.policy([1.0] * len(self.policy.truth_function.percept_names))
-        self._command(command, 0, {"linear.x": 0.0, "linear.y": 0.0, "angular.z": 0.0})
+        self._command(command, 0, (0.0, 0.0, 0.0))
         self._status(0, command, "")
         self.policy.reset()
         gc.collect()
@@ -422,7 +441,7 @@ class ExecutorNode(Node):
         self._answer(stamp, command)
 
     def _answer(
-        self, stamp: int, command: Command, note: str = "", twist: dict[str, float] | None = None
+        self, stamp: int, command: Command, note: str = "", twist: tuple[float, float, float] | None = None
     ) -> None:
         message = self._command(command, stamp, twist)
         self.cmd_publisher.publish(message)
@@ -435,7 +454,9 @@ class ExecutorNode(Node):
                 self._status_due = now + self.status_period
                 self.status_publisher.publish(self._status(stamp, command, note))
 
-    def _command(self, command: Command, stamp: int, twist: dict[str, float] | None) -> TwistStamped:
+    def _command(
+        self, command: Command, stamp: int, twist: tuple[float, float, float] | None
+    ) -> TwistStamped:
         """The /cmd_vel of ``command`` (or of a skill's declared ``twist``) stamped ``stamp``, in the
         node's one command message (what :func:`ebn_ros.conversions.cmd_vel_message` builds)."""
         message = self._command_message
@@ -443,10 +464,8 @@ class ExecutorNode(Node):
         if twist is None:
             message.twist.linear.x, message.twist.angular.z = twist_from_command(command)
             message.twist.linear.y = 0.0
-        else:  # the skill's actions as declared (any of linear.x, linear.y, angular.z)
-            message.twist.linear.x = twist["linear.x"]
-            message.twist.linear.y = twist["linear.y"]
-            message.twist.angular.z = twist["angular.z"]
+        else:  # the skill's actions as declared (linear.x, linear.y, angular.z)
+            message.twist.linear.x, message.twist.linear.y, message.twist.angular.z = twist
         return message
 
     def _status(self, stamp: int, command: Command, note: str) -> DiagnosticArray:
