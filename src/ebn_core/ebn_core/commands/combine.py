@@ -84,9 +84,17 @@ def _with_skills(combined: Network, first: Network, second: Network) -> Network:
     if first.skill is None or second.skill is None:
         return combined
     from ebn_core.skills.combine import combine_skill_documents
+    from ebn_core.skills.skill_file import skill_from_dict
 
     skill = combine_skill_documents(first.skill, second.skill, "combined skill")
-    return dataclasses.replace(combined, skill=skill)
+    # the network reads its percepts in the order the joined skill forms them (read ones, then
+    # derived ones), or a derived percept of the first skill would sit in another's column
+    order = skill_from_dict(skill, "combined skill").percept_names
+    if sorted(order) != sorted(combined.percept_names):
+        raise SkillError(
+            f"combined skill: perceives {', '.join(order)}, the networks {', '.join(combined.percept_names)}"
+        )
+    return dataclasses.replace(combined, skill=skill, percept_names=order)
 
 
 def run(args: argparse.Namespace) -> int:

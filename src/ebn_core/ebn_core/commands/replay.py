@@ -47,6 +47,7 @@ def run(args: argparse.Namespace) -> int:
     from ebn_core.skills.bag_source import skill_demonstration_reader
     from ebn_core.skills.model import SkillError
     from ebn_core.skills.skill_file import skill_from_dict
+    from ebn_core.worlds.protocol import PERCEPT_NAMES
 
     try:
         network = load_network(args.network)
@@ -54,12 +55,26 @@ def run(args: argparse.Namespace) -> int:
         print(f"ebn replay: {error}", file=sys.stderr)
         return 1
     read: Callable[[Path], Demonstration] = read_demonstration_bag
+    if network.skill is None and network.percept_names != PERCEPT_NAMES:
+        print(
+            f"ebn replay: {args.network}: the network reads {', '.join(network.percept_names)} but records "
+            "no skill that says how to read them from a bag (learn it with --skill)",
+            file=sys.stderr,
+        )
+        return 1
     if network.skill is not None:
         # the network reads its skill's percepts: take them from the recorded messages the same way
         try:
             skill = skill_from_dict(network.skill, f"{args.network}: skill")
         except SkillError as error:
             print(f"ebn replay: {error}", file=sys.stderr)
+            return 1
+        if skill.percept_names != network.percept_names:
+            print(
+                f"ebn replay: {args.network}: its skill perceives {', '.join(skill.percept_names)}, the "
+                f"network reads {', '.join(network.percept_names)}",
+                file=sys.stderr,
+            )
             return 1
         read = skill_demonstration_reader(skill)
     demonstrations, skipped = load_demonstrations(args.bags, read=read)

@@ -276,6 +276,8 @@ class Learner:
         """
         clock = _StageClock()
         pairs = _pairs(demonstrations)
+        self._check_percepts(pairs.percept_names)
+        self._check_actions(pairs)
         if len(pairs.pair_actions) == 0:
             raise LearnError("no demonstration pairs: every demonstration is empty or idle")
         clock.lap("pairs")
@@ -289,12 +291,55 @@ class Learner:
         modules, support = self._competence_modules(pairs, states, specs, preconditions, propositions)
         clock.lap("effects")
         source = self._source(discretization, demonstrations, pairs)
-        network = self._network(propositions, modules, source)
+        network = self._network(propositions, modules, source, pairs.percept_names)
         links = build_links(network)
         clock.lap("network")
         learned_tree = _learned_tree(trees, vocabulary, source)
         stats = _stats(len(demonstrations), pairs, vocabulary, network, support, links.counts, trees)
         return LearnResult(network, learned_tree, discretization, vocabulary, stats, clock.times)
+
+    def _check_percepts(self, names: tuple[str, ...]) -> None:
+        """The demonstrations' percepts must be the skill's, and cover what the goals read.
+
+        Without a skill the network takes the demonstrations' percept names (the paper's, or those
+        of a skill they were read with); nothing is ever labelled with names it does not have.
+        """
+        perceived = ", ".join(names)
+        if self.skill is not None and names != self.skill.percept_names:
+            raise LearnError(
+                f"{self.skill.source}: the skill perceives {', '.join(self.skill.percept_names)}, the "
+                f"demonstrations {perceived} (read them with this skill: ebn learn --skill)"
+            )
+        for proposition in self.goals.propositions:
+            if proposition.membership is not None and proposition.membership.percept not in names:
+                raise LearnError(
+                    f"{self.goals.source}: goal proposition {proposition.name} reads percept "
+                    f"{proposition.membership.percept}, which the demonstrations do not have ({perceived})"
+                )
+        if not any(percept in names for percept in self.goals.percepts):
+            raise LearnError(
+                f"{self.goals.source}: percepts {', '.join(self.goals.percepts)}: none of them is among "
+                f"the demonstrations' percepts ({perceived})"
+            )
+
+    def _check_actions(self, pairs: _Pairs) -> None:
+        """Every action the demonstrations take must be the skill's (without one: the paper's)."""
+        taken = sorted(set(pairs.pair_actions.tolist()))
+        if self.skill is None:
+            other = [action for action in taken if action not in (WALK, TURN_LEFT, TURN_RIGHT)]
+            if other:
+                raise LearnError(
+                    f"the demonstrations take actions {', '.join(other)}, which only a skill file declares "
+                    "(their Twists and resources): learn them with that skill (ebn learn --skill)"
+                )
+            return
+        for action in taken:
+            if action not in self.skill.action_names:
+                declared = ", ".join(self.skill.action_names)
+                raise LearnError(
+                    f"{self.skill.source}: the demonstrations take action {action}, which the skill "
+                    f"{self.skill.name} does not declare (its actions: {declared})"
+                )
 
     def _discretize(self, pairs: _Pairs) -> Discretization:
         """Stage 2: the intervals of each percept the goals file names as the skill's."""
@@ -515,10 +560,20 @@ class Learner:
         propositions: tuple[Proposition, ...],
         modules: Sequence[CompetenceModule],
         source: dict[str, Any],
+        percept_names: tuple[str, ...],
     ) -> Network:
-        """Stage 6b: the network: the goals file's goals, the resources, the parameters Pi."""
+        """Stage 6b: the network over the demonstrations' percepts: the goals file's goals, the
+        resources, the parameters Pi (and the skill, when there is one)."""
         resources = resources_for(self.resources)[0] if self._resources is None else self._resources
-        network = Network(propositions, self.goals.goals, tuple(modules), resources, self.parameters, source)
+        network = Network(
+            propositions,
+            self.goals.goals,
+            tuple(modules),
+            resources,
+            self.parameters,
+            source,
+            percept_names=percept_names,
+        )
         if self.skill is None:
             return network
         return replace(

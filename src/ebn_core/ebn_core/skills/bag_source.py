@@ -100,7 +100,9 @@ def bag_messages(path: str | Path, topics: Mapping[str, str]) -> Iterator[tuple[
 def write_bag(path: str | Path, messages: Iterable[tuple[str, str, int, Any]]) -> Path:
     """Write (topic, message type, log time ns, message) as a new rosbag2 bag (MCAP); its path.
 
-    For recordings of any skill's topics (``ros2 bag play`` and the readers here take them).
+    For recordings of any skill's topics (``ros2 bag play`` and the readers here take them). A
+    message is a rosbags message or any object with the type's field names (what
+    :func:`bag_messages` reads, so a bag read here can be written again).
     """
     from rosbags.rosbag2 import Writer
     from rosbags.rosbag2.enums import StoragePlugin
@@ -115,8 +117,50 @@ def write_bag(path: str | Path, messages: Iterable[tuple[str, str, int, Any]]) -
             key = (topic, message_type)
             if key not in connections:
                 connections[key] = writer.add_connection(topic, message_type, typestore=store)
+            message = _rosbags_message(store, message_type, message)
             writer.write(connections[key], time_ns, store.serialize_cdr(message, message_type))
     return path
+
+
+_NAME_NODE, _ARRAY_NODE, _SEQUENCE_NODE = 2, 3, 4  # rosbags' field node kinds (1: a base type)
+_NUMPY_TYPES = {
+    "bool": np.bool_,
+    "byte": np.uint8,
+    "char": np.uint8,
+    "octet": np.uint8,
+    "int8": np.int8,
+    "uint8": np.uint8,
+    "int16": np.int16,
+    "uint16": np.uint16,
+    "int32": np.int32,
+    "uint32": np.uint32,
+    "int64": np.int64,
+    "uint64": np.uint64,
+    "float32": np.float32,
+    "float64": np.float64,
+}
+
+
+def _rosbags_message(store: Any, message_type: str, message: Any) -> Any:
+    """``message`` as rosbags' message of its type (field by field; a rosbags message as it is)."""
+    kind = store.types[message_type]
+    if isinstance(message, kind):
+        return message
+    values: dict[str, Any] = {}
+    for name, (node, detail) in store.fielddefs[message_type][1]:
+        value = getattr(message, name)
+        if node == _NAME_NODE:
+            value = _rosbags_message(store, detail, value)
+        elif node in (_ARRAY_NODE, _SEQUENCE_NODE):
+            (element_node, element), _size = detail
+            if element_node == _NAME_NODE:
+                value = [_rosbags_message(store, element, item) for item in value]
+            elif element[0] in _NUMPY_TYPES:
+                value = np.asarray(value, dtype=_NUMPY_TYPES[element[0]])
+            else:
+                value = list(value)
+        values[name] = value
+    return kind(**values)
 
 
 def bag_steps(skill: Skill, path: str | Path) -> tuple[list[int], npt.NDArray[np.float64]]:
