@@ -19,6 +19,8 @@ sim:
     autoadvance: true
     exit_when_done: false
     markers: true
+    scan: false             # true: /scan, a LaserScan of the obstacles in base_link
+    motion: commands        # commands: walk and turns | twist: the Twist itself (strafing, backing up)
     results_file: ""
     hold_first_step: false  # realtime: a situation waits at its first step for a command that moves
     realtime_priority: 0    # 1-99: SCHED_FIFO (needs CAP_SYS_NICE)

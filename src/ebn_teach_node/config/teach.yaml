@@ -1,6 +1,7 @@
 # Parameters of `ros2 run ebn_teach_node teach` (teleop_twist_joy's names for the stick).
 teach:
   ros__parameters:
+    skill: ""                   # a skill file or shipped skill: its topics, gamepad and actions ("": the paper's)
     enable_button: 0            # the deadman: hold it to move
     require_enable_button: true
     axis_linear.x: 1            # left stick up/down: walk
