@@ -103,3 +103,14 @@ def test_in_the_striker_world_the_corrector_takes_over_a_robot_that_stands_and_h
     driven = set(steps)
     assert all(watched.episode.commands[k].is_idle for k in range(watched.episode.steps) if k not in driven)
     assert watched.episode.percept_names == ("ball.distance", "ball.bearing", "goal.distance", "goal.bearing")
+
+
+def test_the_diagnosis_crosses_the_arms_networks_and_describes_the_corrector() -> None:
+    from ebn_core.experiments.corrections_diagnosis import diagnose_seed
+
+    rows = diagnose_seed(1, StudySettings(seeds=(1,), rounds=1, per_round=2, tests=2))
+    base, first = rows
+    assert base["round"] == 0 and "go_c_avoid_f" not in base
+    assert 0.0 <= first["go_c_avoid_f"] <= 1.0 and 0.0 <= first["go_f_avoid_c"] <= 1.0
+    assert first["corrections"]["modules"] >= 1 and first["fresh"]["go_to_ball_records"] >= 5
+    assert first["corrector"]["stretches"] == sum(first["corrector"]["reasons"].values())

@@ -319,7 +319,7 @@ class Exp3Study:
 
     def watch(self, situation: Situation, policy: Any, corrector: ScriptedCorrector) -> CorrectedEpisode:
         """The network drives, the corrector watches."""
-        return run_corrected_episode(situation, policy, corrector)
+        return run_corrected_episode(situation, policy, corrector, skills_of=self.skills_of)
 
     def fresh(self, situation: Situation, seed: int) -> Demonstration:
         """The teacher's fresh demonstration of a training situation."""
