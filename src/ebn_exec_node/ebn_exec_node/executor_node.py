@@ -70,7 +70,7 @@ from ebn_ros.conversions import (
     obstacle_positions,
 )
 from ebn_ros.pairing import PerceptPairing
-from ebn_ros.qos import episode_qos, reliable
+from ebn_ros.qos import PERCEPT_DEPTH, episode_qos, reliable
 from ebn_ros.runtime import (
     ParameterError,
     ParameterSpec,
@@ -283,7 +283,7 @@ class ExecutorNode(Node):
         self._stopped = False
         self.ticks = 0
 
-        qos = reliable()
+        qos = reliable(PERCEPT_DEPTH)  # percepts in, commands out (a stall delays them, loses none)
         self.cmd_publisher = self.create_publisher(TwistStamped, CMD_VEL_TOPIC, qos)
         self.status_publisher = self.create_publisher(DiagnosticArray, STATUS_TOPIC, qos)
         self._warm_up()

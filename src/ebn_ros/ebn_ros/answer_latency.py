@@ -109,8 +109,8 @@ class PerceptSource:
         self._received: dict[str, dict[int, int]] = {}
         for lane in self.lanes:
             self._publishers[lane] = (
-                self.node.create_publisher(PointStamped, lane + BALL_TOPIC, reliable()),
-                self.node.create_publisher(PoseArray, lane + OBSTACLES_TOPIC, reliable()),
+                self.node.create_publisher(PointStamped, lane + BALL_TOPIC, reliable(PROBE_DEPTH)),
+                self.node.create_publisher(PoseArray, lane + OBSTACLES_TOPIC, reliable(PROBE_DEPTH)),
             )
             self._sent[lane], self._received[lane] = {}, {}
             # rclpy passes MessageInfo to two-argument callbacks; its stubs know only the one-argument form.

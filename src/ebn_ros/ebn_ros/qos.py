@@ -13,6 +13,9 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 STEP_DEPTH: Final = 10  # one step's messages per topic, with room for resent steps
 TEACH_DEPTH: Final = 50  # the teaching nodes keep more: a person's /joy comes at its own rate
+# A controller's percept subscriptions: a second at 50 Hz, so a stall of its process (seen here up
+# to 280 ms on a loaded machine) delays percept sets rather than losing them.
+PERCEPT_DEPTH: Final = 50
 PROBE_DEPTH: Final = 100  # processes that only listen (play, the latency probe) never block a writer
 
 

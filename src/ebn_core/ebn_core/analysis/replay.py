@@ -19,7 +19,6 @@ import numpy as np
 import numpy.typing as npt
 
 from ebn_core.ebn.network import Network, Parameters
-from ebn_core.ebn.policy import NetworkPolicy
 from ebn_core.worlds.actions import IDLE
 from ebn_core.worlds.demonstration import Demonstration
 
@@ -124,6 +123,8 @@ def replay_demonstration(
     network: Network, demonstration: Demonstration, *, name: str = "", parameters: Parameters | None = None
 ) -> DemonstrationReplay:
     """Run the network over one demonstration's percepts (state carried between steps)."""
+    from ebn_core.ebn.policy import NetworkPolicy  # the engine's numba kernels: loaded when replaying
+
     policy = NetworkPolicy(network, parameters)
     policy.reset(demonstration.situation)
     modules = len(network.modules)

@@ -26,17 +26,18 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Final
+from typing import TYPE_CHECKING, Any, Final
 
 import numpy as np
 import numpy.typing as npt
-from sklearn.model_selection import GroupKFold
-from sklearn.tree import DecisionTreeClassifier
 
 from ebn_core.learning.discretize import PerceptIntervals
 from ebn_core.worlds.actions import Command
 from ebn_core.worlds.demonstration import Situation
 from ebn_core.worlds.protocol import PERCEPT_NAMES
+
+if TYPE_CHECKING:  # scikit-learn is imported where a tree is fitted: loading and running one needs none
+    from sklearn.tree import DecisionTreeClassifier
 
 TREE_FORMAT: Final = "ebn-tree"
 TREE_VERSION: Final = 1
@@ -200,6 +201,8 @@ def _fit(
     alpha: float,
     seed: int,
 ) -> DecisionTreeClassifier:
+    from sklearn.tree import DecisionTreeClassifier
+
     total = float(weights.sum())
     model = DecisionTreeClassifier(
         criterion="entropy",
@@ -330,6 +333,8 @@ def _cross_validate(
     rows: _WeightedRows, n_folds: int, leaf_sizes: Sequence[int], seed: int
 ) -> list[tuple[int, float, float, float]]:
     """(leaf size, alpha, mean accuracy, its standard error) of every setting, over grouped folds."""
+    from sklearn.model_selection import GroupKFold
+
     splitter = GroupKFold(n_splits=n_folds, shuffle=True, random_state=seed)
     fold_indices = list(splitter.split(rows.grouped, groups=rows.grouped[:, 0]))
     size = len(rows.codes)

@@ -21,7 +21,7 @@ from ebn_core.io.wire import BALL_TOPIC, CMD_VEL_TOPIC, OBSTACLES_TOPIC
 from ebn_core.worlds.actions import IDLE
 from ebn_ros.conversions import cmd_vel_message, header_stamp_ns
 from ebn_ros.pairing import PerceptPairing
-from ebn_ros.qos import reliable
+from ebn_ros.qos import PERCEPT_DEPTH, reliable
 from ebn_ros.runtime import run_node
 
 
@@ -33,7 +33,7 @@ class AnswerBaseline(Node):
         self.finished = False
         self.exit_status = 0
         self._pairing: PerceptPairing[PointStamped | PoseArray] = PerceptPairing()
-        qos = reliable()
+        qos = reliable(PERCEPT_DEPTH)
         self.cmd_publisher = self.create_publisher(TwistStamped, CMD_VEL_TOPIC, qos)
         self.create_subscription(PointStamped, BALL_TOPIC, self._on_ball, qos)
         self.create_subscription(PoseArray, OBSTACLES_TOPIC, self._on_obstacles, qos)
