@@ -102,3 +102,23 @@ def test_opposite_turns_on_separate_resources_keep_the_stronger_one() -> None:
     command = policy(percepts(1000.0, 90.0))
     assert policy.last_tick is not None and len(policy.last_tick.ran) == 2
     assert command == Command(turn=1)  # both ran with equal h; the first bound (module order) wins
+
+
+@pytest.mark.parametrize("two_resources", [False, True])
+def test_the_compiled_call_gives_the_truth_functions_commands_and_ticks(two_resources: bool) -> None:
+    # a call without `extra` takes the compiled path; with `extra={}` the TruthFunction path
+    fast, slow = NetworkPolicy(go_to_ball(two_resources)), NetworkPolicy(go_to_ball(two_resources))
+    rng = np.random.default_rng(3)
+    values = np.array([2000.0, 40.0, 5000.0, 0.0])
+    for step in range(300):
+        values = values + rng.normal(0.0, [80.0, 12.0, 0.0, 0.0])
+        shown = np.array([math.nan, *values[1:]]) if step % 37 == 5 else values  # lost percepts too
+        assert fast(shown) == slow(shown, extra={})
+        a, b = fast.last_tick, slow.last_tick
+        assert (a is None) == (b is None)
+        if a is not None and b is not None:
+            assert (a.ran, a.steps, a.thresholds) == (b.ran, b.steps, b.thresholds)
+            for left, right in ((a.activation, b.activation), (a.execution_value, b.execution_value)):
+                assert np.array_equal(left, right)
+            assert fast.last_truth is not None and slow.last_truth is not None
+            assert np.array_equal(fast.last_truth, slow.last_truth)

@@ -133,3 +133,25 @@ def test_a_malformed_tree_file_names_the_problem(tmp_path: Path) -> None:
     )
     with pytest.raises(TreeError, match=r"trees\[0\].root"):
         load_tree(path)
+
+
+def test_pruning_one_grown_tree_gives_the_tree_fitted_at_each_alpha() -> None:
+    from ebn_core.learning.tree import _candidate_alphas, _fit, _pruned
+
+    rng = np.random.default_rng(4)
+    states = rng.integers(0, 6, size=(400, 4)).astype(np.int64)
+    noise = rng.random(400) < 0.1
+    labels = ((states[:, 0] + states[:, 1] > 5) + (states[:, 2] == 3) + noise).astype(np.int64)
+    weights = rng.integers(1, 5, size=400).astype(np.float64)
+    for leaf_size in (1, 8):
+        alphas = _candidate_alphas(states, labels, weights, leaf_size)
+        assert len(alphas) > 3
+        grown = _fit(states, labels, weights, leaf_size, 0.0, 7)
+        for alpha in alphas:
+            fitted, pruned = _fit(states, labels, weights, leaf_size, alpha, 7), _pruned(grown, alpha)
+            a, b = fitted.tree_, pruned.tree_
+            assert a.node_count == b.node_count
+            for name in ("children_left", "children_right", "feature", "threshold", "value"):
+                assert np.array_equal(getattr(a, name), getattr(b, name))
+            assert np.array_equal(fitted.predict(states), pruned.predict(states))
+        assert grown.tree_.node_count == _fit(states, labels, weights, leaf_size, 0.0, 7).tree_.node_count

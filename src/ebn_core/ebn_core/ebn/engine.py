@@ -206,7 +206,7 @@ def _sigma(value, sigmoid, sigmoid_lambda, sigmoid_mu):  # type: ignore[no-untyp
 
 @njit(cache=True)
 def _strongest_one_goal(  # type: ignore[no-untyped-def]
-    g, base_positive, base_negative, link_start, link_source, link_weight, link_factor_index, factor_table,
+    g, base_positive, base_negative, link_start, link_source, link_factor,
     source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
 ):
     """A_k[g] for every module k: the strongest of its goal and module contributions for goal g.
@@ -225,10 +225,10 @@ def _strongest_one_goal(  # type: ignore[no-untyped-def]
         i = link_start[k]
         end = link_start[k + 1]
         while i + 4 <= end:
-            c0 = link_weight[i] * factor_table[link_factor_index[i]] * source[link_source[i], g]
-            c1 = link_weight[i + 1] * factor_table[link_factor_index[i + 1]] * source[link_source[i + 1], g]
-            c2 = link_weight[i + 2] * factor_table[link_factor_index[i + 2]] * source[link_source[i + 2], g]
-            c3 = link_weight[i + 3] * factor_table[link_factor_index[i + 3]] * source[link_source[i + 3], g]
+            c0 = link_factor[i] * source[link_source[i], g]
+            c1 = link_factor[i + 1] * source[link_source[i + 1], g]
+            c2 = link_factor[i + 2] * source[link_source[i + 2], g]
+            c3 = link_factor[i + 3] * source[link_source[i + 3], g]
             p0 = max(p0, c0)
             p1 = max(p1, c1)
             p2 = max(p2, c2)
@@ -239,7 +239,7 @@ def _strongest_one_goal(  # type: ignore[no-untyped-def]
             n3 = min(n3, c3)
             i += 4
         while i < end:
-            c0 = link_weight[i] * factor_table[link_factor_index[i]] * source[link_source[i], g]
+            c0 = link_factor[i] * source[link_source[i], g]
             p0 = max(p0, c0)
             n0 = min(n0, c0)
             i += 1
@@ -252,7 +252,7 @@ def _strongest_one_goal(  # type: ignore[no-untyped-def]
 
 @njit(cache=True)
 def _strongest_two_goals(  # type: ignore[no-untyped-def]
-    g, base_positive, base_negative, link_start, link_source, link_weight, link_factor_index, factor_table,
+    g, base_positive, base_negative, link_start, link_source, link_factor,
     source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
 ):
     """:func:`_strongest_one_goal` for goals g and g + 1 in one pass over the links."""
@@ -267,9 +267,9 @@ def _strongest_two_goals(  # type: ignore[no-untyped-def]
         i = link_start[k]
         end = link_start[k + 1]
         while i + 2 <= end:
-            factor0 = link_weight[i] * factor_table[link_factor_index[i]]
+            factor0 = link_factor[i]
             l0 = link_source[i]
-            factor1 = link_weight[i + 1] * factor_table[link_factor_index[i + 1]]
+            factor1 = link_factor[i + 1]
             l1 = link_source[i + 1]
             cg0 = factor0 * source[l0, g]
             ch0 = factor0 * source[l0, h]
@@ -285,7 +285,7 @@ def _strongest_two_goals(  # type: ignore[no-untyped-def]
             nh1 = min(nh1, ch1)
             i += 2
         if i < end:
-            factor0 = link_weight[i] * factor_table[link_factor_index[i]]
+            factor0 = link_factor[i]
             l0 = link_source[i]
             cg0 = factor0 * source[l0, g]
             ch0 = factor0 * source[l0, h]
@@ -350,12 +350,28 @@ def _tick_kernel(  # type: ignore[no-untyped-def]
         base_negative[k, g] = min(base_negative[k, g], contribution)
     # A link's factor is (gamma ex)(1 - tau(q)) for a successor and (-delta ex) tau(q) for a
     # conflictor: its weight times an entry of this table of 1 - tau for every literal followed
-    # by tau for every literal. The passes compute it as they read each link: storing it would
-    # cost more memory traffic than the multiplication.
+    # by tau for every literal. It is fixed within a tick, so it is computed once per tick, and
+    # only the links whose factor is not 0 are kept for the spreading steps (about half of them
+    # in a learned network: a successor whose effect already holds, a conflictor whose condition
+    # does not). A link left out would have contributed 0 (times a finite source), which never
+    # changes the strongest positive (>= 0) or most negative (<= 0) contribution: the same numbers.
     factor_table = np.empty(4 * propositions)
     for index in range(2 * propositions):
         factor_table[index] = 1.0 - literal_truth[index]
         factor_table[2 * propositions + index] = literal_truth[index]
+    active_start = np.empty(modules + 1, dtype=np.int64)
+    active_source = np.empty(len(link_source), dtype=np.int32)
+    active_factor = np.empty(len(link_source))
+    kept = 0
+    for k in range(modules):
+        active_start[k] = kept
+        for i in range(link_start[k], link_start[k + 1]):
+            factor = link_weight[i] * factor_table[link_factor_index[i]]
+            if factor != 0.0:
+                active_source[kept] = link_source[i]
+                active_factor[kept] = factor
+                kept += 1
+    active_start[modules] = kept
 
     free = np.empty(len(capacities))
     source = np.empty((modules, goals))  # sigma(A_l[g]) of the previous step
@@ -368,14 +384,13 @@ def _tick_kernel(  # type: ignore[no-untyped-def]
         # reading the links from memory)
         for g in range(0, goals - 1, 2):
             _strongest_two_goals(
-                g, base_positive, base_negative, link_start, link_source, link_weight, link_factor_index,
-                factor_table, source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
+                g, base_positive, base_negative, active_start, active_source, active_factor,
+                source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
             )
         if goals % 2 == 1:
             _strongest_one_goal(
-                goals - 1, base_positive, base_negative, link_start, link_source, link_weight,
-                link_factor_index, factor_table, source, goal_activation, in_place, sigmoid,
-                sigmoid_lambda, sigmoid_mu,
+                goals - 1, base_positive, base_negative, active_start, active_source, active_factor,
+                source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
             )
         for k in range(modules):
             total = 0.0
@@ -570,6 +585,7 @@ class Engine:
         self._need_units = np.asarray(need_units, dtype=np.float64)
         self._settings = _settings(parameters)
         self._switches = _switches(parameters)
+        self._max_steps = int(parameters.max_steps)
         self._module_names = tuple(module.name for module in modules)
         self._proposition_names = tuple(proposition.name for proposition in network.propositions)
 
@@ -586,6 +602,7 @@ class Engine:
         self._goal_activation = np.zeros((modules, goals), dtype=np.float64)
         self._activation = np.zeros(modules, dtype=np.float64)
         self._thresholds = np.full(len(self._resource_names), float(self.parameters.theta), dtype=np.float64)
+        self._pending: tuple[FloatArray, FloatArray, npt.NDArray[np.int64], int] | None = None
 
     def state_bytes(self) -> bytes:
         """Everything a tick reads besides the truth values: A_k[g], a_k and the thresholds."""
@@ -641,6 +658,7 @@ class Engine:
         )
         if steps < 0:
             raise EngineError("truth values must be finite (NaN or inf given)")
+        self._pending = None  # last_tick() is tick_ran's
         return Tick(
             ran=tuple(ran[:count].tolist()),
             activation=self._activation.copy(),
@@ -653,6 +671,46 @@ class Engine:
     def tick(self, truth: npt.ArrayLike) -> Tick:
         """One control tick: up to N_max spreading steps + passes, until a module runs."""
         return self._advance(truth, int(self.parameters.max_steps))
+
+    def tick_ran(self, truth: npt.NDArray[np.float64]) -> npt.NDArray[np.int64]:
+        """:meth:`tick` for a control loop: the indices of the modules that ran (binding order).
+
+        ``truth`` must already be a contiguous float64 vector of the right shape (finite values are
+        still checked). The :class:`Tick` of the call is built only when :meth:`last_tick` asks
+        for it, so a loop that needs only who ran pays for no copies.
+        """
+        modules = len(self._module_names)
+        e = np.empty(modules, dtype=np.float64)
+        h = np.zeros(modules, dtype=np.float64)
+        ran = np.empty(modules, dtype=np.int64)
+        steps, count = _tick_kernel(
+            truth, self._max_steps,
+            self._precondition, self._relevance, self._importance,
+            self._goal_module, self._goal_goal, self._goal_weight,
+            self._link_start, self._link_source, self._link_factor_index, self._link_weight,
+            self._need_start, self._need_resource, self._need_units, self._capacities,
+            self._goal_activation, self._activation, self._thresholds,
+            self._settings, self._switches,
+            e, h, ran,
+        )
+        if steps < 0:
+            raise EngineError("truth values must be finite (NaN or inf given)")
+        self._pending = (e, h, ran[:count], int(steps))
+        return ran[:count]
+
+    def last_tick(self) -> Tick | None:
+        """The :class:`Tick` of the last :meth:`tick_ran` (None before one, or after a reset)."""
+        if self._pending is None:
+            return None
+        e, h, ran, steps = self._pending
+        return Tick(
+            ran=tuple(ran.tolist()),
+            activation=self._activation.copy(),
+            executability=e,
+            execution_value=h,
+            thresholds=self.thresholds,
+            steps=steps,
+        )
 
     def step(self, truth: npt.ArrayLike) -> Tick:
         """Exactly one spreading step and one resource pass."""

@@ -273,9 +273,11 @@ def _bundle_key(job: Job) -> tuple[object, ...]:
     """Jobs that share a training set run in one task, so they share its recording and learning.
 
     (The network and its decision tree come from one fit; the cloning baselines reuse the
-    recording.) Experiment 3's jobs are the longest and run alone, to spread them over the cores.
+    recording.) Experiment 3's jobs are the longest and run alone, to spread them over the cores;
+    so do the striker's (experiments 5-7), whose training sets and fits are prepared before the
+    jobs run (:func:`_prepare_striker`), so a job alone shares them all the same.
     """
-    if job.experiment == "exp3":
+    if job.experiment == "exp3" or job.experiment in STRIKER_EXPERIMENTS:
         return (job,)
     return (job.experiment, job.training_size, job.training_seed)
 
@@ -297,6 +299,10 @@ def _cost(job: Job, settings: Settings) -> float:
     # a striker episode: ~350 steps of 20 physics steps each, ~30 paper episodes' worth of time
     costs = {"exp1": 1.0, "exp2": 0.3, "exp3": 12.0, "exp4": 1.0, "exp5": 30.0, "exp6": 60.0, "exp7": 30.0}
     per_condition = costs[job.experiment]
+    if job.experiment in STRIKER_EXPERIMENTS:  # 100 or 300 test situations per condition
+        from ebn_core.experiments.striker import test_count as striker_tests
+
+        per_condition *= striker_tests(job.experiment, job.training_size, settings) / 100.0
     return per_condition * len(conditions(job.experiment, settings)) + job.training_size / 200.0
 
 

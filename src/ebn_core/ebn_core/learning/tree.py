@@ -21,6 +21,7 @@ paper compares the network with: percepts -> crisp intervals -> the leaf's actio
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 from collections.abc import Sequence
@@ -213,6 +214,22 @@ def _fit(
     return model.fit(states, labels, sample_weight=weights)
 
 
+def _pruned(grown: DecisionTreeClassifier, alpha: float) -> DecisionTreeClassifier:
+    """The tree ``_fit`` gives at ``alpha`` from the one it grew at 0 with the same data and seed.
+
+    A DecisionTreeClassifier grows its tree without looking at ``ccp_alpha`` and prunes it at
+    the end of ``fit`` (``_prune_tree``, which replaces ``tree_`` by a pruned copy), so growing
+    once and pruning a shallow copy per alpha gives the same trees as one fit per alpha at a
+    fraction of the cost (tests/core/learning checks the predictions and the node counts).
+    """
+    if alpha == 0.0:
+        return grown
+    model = copy.copy(grown)
+    model.ccp_alpha = alpha
+    model._prune_tree()  # sklearn's own pruning step of fit (pinned sklearn)
+    return model
+
+
 def _candidate_alphas(
     states: npt.NDArray[np.int64],
     labels: npt.NDArray[np.int64],
@@ -350,10 +367,11 @@ def _cross_validate(
                 rows.row_of_grouped[test], rows.grouped_weights[test], minlength=size
             ).astype(np.float64)
             present = train_weights > 0
+            # one grown tree per fold, pruned at each alpha: what fitting at each alpha does
+            states, codes = rows.states[present], rows.codes[present]
+            grown = _fit(states, codes, train_weights[present], leaf_size, 0.0, seed)
             for index, alpha in enumerate(alphas):
-                model = _fit(
-                    rows.states[present], rows.codes[present], train_weights[present], leaf_size, alpha, seed
-                )
+                model = _pruned(grown, alpha)
                 correct = model.predict(rows.states) == rows.codes
                 scores[index, fold] = float(test_weights[correct].sum() / test_weights.sum())
         for index, alpha in enumerate(alphas):
