@@ -80,7 +80,7 @@ from ebn_ros.runtime import (
 )
 from ebn_ros.skill_types import SKILL_MESSAGE_TYPES, topic_type_problems
 
-PARAMETERS = (
+PARAMETERS: tuple[ParameterSpec, ...] = (
     ParameterSpec(
         "network_files", Parameter.Type.STRING_ARRAY, "network file(s) to run; several are combined"
     ),
@@ -126,6 +126,14 @@ PARAMETERS = (
     ),
 )
 
+# Pi and p: each defaults to the network file's value (the paper's in a learned network)
+PI_NAMES = ("beta", "gamma", "delta", "theta", "theta_decay", "p")
+PARAMETERS = tuple(
+    dataclasses.replace(spec, description=f"{spec.description} (default: the network file's)")
+    if spec.name in PI_NAMES
+    else spec
+    for spec in PARAMETERS
+)
 NETWORK_HINT = "--ros-args -p network_files:=[net.yaml]"
 CLOSE_ACK_S = 0.3
 
@@ -255,10 +263,19 @@ class ExecutorNode(Node):
 
     def __init__(self) -> None:
         super().__init__("executor")
-        values = declare_parameters(self, PARAMETERS)
+        first = [spec for spec in PARAMETERS if spec.name not in PI_NAMES]
+        values = declare_parameters(self, first, later=PI_NAMES)
         self.finished = False
         self.exit_status = 0
         network = _load_networks(values["network_files"] or [], values["importance"] or [])
+        # Pi defaults to the network file's own (ebn combine --tuning exp3 writes beta 0.8): the
+        # parameters declared now, with those values, so ros2 param get shows what runs
+        own = [
+            dataclasses.replace(spec, default=float(getattr(network.parameters, spec.name)))
+            for spec in PARAMETERS
+            if spec.name in PI_NAMES
+        ]
+        values.update(declare_parameters(self, own, later=[spec.name for spec in first]))
         self.policy = _policy(network, values)
         self.rate = float(values["rate"])
         self.timeout = float(values["timeout"])

@@ -211,8 +211,14 @@ def _overrides(node: Node) -> dict[str, Parameter]:
     return overrides if isinstance(overrides, dict) else {}
 
 
-def declare_parameters(node: Node, specs: Sequence[ParameterSpec]) -> dict[str, Any]:
+def declare_parameters(
+    node: Node, specs: Sequence[ParameterSpec], *, later: Sequence[str] = ()
+) -> dict[str, Any]:
     """Declare every parameter of ``specs`` with its descriptor and return the values by name.
+
+    ``later`` names parameters the node declares in another call (whose defaults depend on what
+    this call's values load, as the executor's Pi on its network file): given, they are not
+    refused as unknown here.
 
     Raises:
         ParameterError: A given value that is not allowed, or a given parameter not in ``specs``.
@@ -238,12 +244,14 @@ def declare_parameters(node: Node, specs: Sequence[ParameterSpec]) -> dict[str, 
             values[spec.name] = node.get_parameter(spec.name).value
         except ParameterUninitializedException:
             values[spec.name] = None  # declared by type only (a list that may stay empty) and not given
-    _refuse_unknown(overrides, specs)
+    _refuse_unknown(overrides, specs, later)
     return values
 
 
-def _refuse_unknown(overrides: dict[str, Parameter], specs: Sequence[ParameterSpec]) -> None:
-    known = {spec.name for spec in specs} | _BUILT_IN_PARAMETERS
+def _refuse_unknown(
+    overrides: dict[str, Parameter], specs: Sequence[ParameterSpec], later: Sequence[str] = ()
+) -> None:
+    known = {spec.name for spec in specs} | _BUILT_IN_PARAMETERS | set(later)
     unknown = sorted(name for name in overrides if name not in known)
     if not unknown:
         return
