@@ -67,7 +67,9 @@ def main() -> None:
     count_of: dict[tuple[str, str, str], int] = defaultdict(int)
     for job in planned:
         for label, _, _ in conditions(job.experiment, settings):
-            count_of[(job.experiment, job.variant, label)] += test_count(job.experiment, job.training_size, settings)
+            count_of[(job.experiment, job.variant, label)] += test_count(
+                job.experiment, job.training_size, settings
+            )
     from functools import partial
 
     quick = Settings(seeds=1, tests=sample, quick=True)

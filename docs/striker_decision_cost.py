@@ -1,0 +1,85 @@
+"""CPU time of one network decision on the striker, and of a striker episode with early settling.
+
+    python docs/striker_decision_cost.py [variant ebn-mdlp-1|trivial] [demonstrations, default 30]
+
+Learns the variant from the first N demonstrations of training seed 1 (as experiment 5 does),
+then times (CPU, process_time) one decision of the experiments' policy on a fixed percept vector
+over a few thousand calls, split into its parts (the columns by name, the compiled call, the
+engine's tick alone), and runs the first 3 test situations with and without stop_when_settled,
+checking that the records are equal.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+
+from ebn_core.experiments import striker
+from ebn_core.experiments.plan import Job, Settings
+from ebn_core.experiments.runner import TimedPolicy
+from ebn_core.worlds.striker.episode import run_striker_episode
+from ebn_core.worlds.striker.percepts import percept_names
+
+
+def per_call(function, calls: int) -> float:  # type: ignore[no-untyped-def]
+    function()
+    start = time.process_time()
+    for _ in range(calls):
+        function()
+    return (time.process_time() - start) / calls * 1e6
+
+
+def main() -> None:
+    name = sys.argv[1] if len(sys.argv) > 1 else "ebn-mdlp-1"
+    size = int(sys.argv[2]) if len(sys.argv) > 2 else 30
+    settings = Settings(seeds=1, tests=3, quick=True)
+    start = time.process_time()
+    if name == "trivial":  # not in the plan (see docs/striker.md): built as the plan builds a network
+        from ebn_core.ebn.policy import NetworkPolicy
+        from ebn_core.experiments.behaviours import Behaviour, network_info, same_policy
+
+        result, seconds, _ = striker._learn("striker", "trivial", "mdlp", 1, size, 1)
+        columns = striker.Columns(percept_names(False), striker.skill("striker"))
+        policy_ = striker.ByName(NetworkPolicy(result.network), columns)
+        behaviour = Behaviour(
+            same_policy(policy_), 1, {**network_info(result.network), "learn_time_s": seconds}
+        )
+    else:
+        behaviour = striker.build_behaviour(Job("exp5", name, size, 1), settings, percept_names(False))
+    print(f"{name} from {size} demonstrations: {behaviour.info}, {time.process_time() - start:.1f} CPU s")
+    situations = striker.test_situations("exp5", size, settings, 0)
+    policy = behaviour.make_policy(situations[0])
+    inner = policy.policy
+    x = np.array([1000.0, 30.0, 5000.0, 10.0])
+    row = policy.columns.row(x)
+    truth = inner.truth_function(row)
+    calls = 2000 if len(inner.network.modules) < 500 else 20
+    print(f"decision (columns + compiled call): {per_call(lambda: policy(x), calls):.1f} us CPU")
+    print(
+        f"  engine tick alone:               {per_call(lambda: inner.engine.tick(truth), calls):.1f} us CPU"
+    )
+    for situation in situations:
+        runs = []
+        for settle in (False, True):
+            timed = TimedPolicy(behaviour.make_policy(situation))
+            start = time.process_time()
+            record = run_striker_episode(
+                situation, timed, resources=behaviour.resources, stop_when_settled=settle
+            )
+            runs.append((record, timed.calls, time.process_time() - start))
+        (full, calls_full, cpu_full), (fast, calls_fast, cpu_fast) = runs
+        same = (
+            full.commands == fast.commands
+            and np.array_equal(full.poses, fast.poses)
+            and full.outcome == fast.outcome
+        )
+        print(
+            f"{situation.name}: {full.outcome} after {full.steps} steps; full run {calls_full} decisions "
+            f"{cpu_full:.2f} CPU s, settled {calls_fast} decisions {cpu_fast:.2f} CPU s, same record: {same}"
+        )
+
+
+if __name__ == "__main__":
+    main()
