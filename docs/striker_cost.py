@@ -52,7 +52,10 @@ def main() -> None:
         kind = (skill_name, method, discretization, resources)
         if kind not in fit_cost:
             start = cpu()
-            striker._learn(skill_name, method, discretization, resources, fit_size, 1)
+            try:
+                striker._learn(skill_name, method, discretization, resources, fit_size, 1)
+            except Exception as error:  # counted at the cost it took; its jobs are skipped below
+                print(f"  fit {kind}: {type(error).__name__}: {error}")
             fit_cost[kind] = (cpu() - start) / fit_size
             print(f"  fit {kind} at {fit_size}: {fit_cost[kind] * fit_size:.1f} CPU s", flush=True)
     learning = sum(fit_cost[key[:4]] * key[4] for key in fits)
@@ -77,9 +80,13 @@ def main() -> None:
         spec = variant(experiment, name)
         size = fit_size if spec.learns else 0
         condition = next(c for c in conditions(experiment, settings) if c[0] == label)
-        behaviour = build_behaviour(
-            type(planned[0])(experiment, name, size, 1), settings, percept_names(condition[2] > 0)
-        )
+        try:
+            behaviour = build_behaviour(
+                type(planned[0])(experiment, name, size, 1), settings, percept_names(condition[2] > 0)
+            )
+        except Exception as error:
+            print(f"  {experiment} {name}: {type(error).__name__}: {error} (not counted)")
+            continue
         situations = test_situations(experiment, size, quick, condition[2])
         start = cpu()
         result = evaluate(

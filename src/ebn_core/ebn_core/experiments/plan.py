@@ -145,7 +145,7 @@ VARIANTS: Final[dict[str, tuple[Variant, ...]]] = {
     ),
     # The striker (PROTOCOL_STRIKER.md). The cloning baselines at the headline size only (240
     # demonstrations; every episode of a failing behaviour runs 600 steps). No trivial network:
-    # from 30 demonstrations it has 2981 modules and one episode takes 217 s (docs/striker.md).
+    # from 30 demonstrations it has 2981 modules, 3.3 million links, 192 ms per decision (docs/striker.md).
     "exp5": (
         _v("ebn-mdlp-1", "ebn", "EBN, F&I, 1 resource", discretization="mdlp"),
         _v("ebn-mdlp-2", "ebn", "EBN, F&I, 2 resources", discretization="mdlp", resources=2),
