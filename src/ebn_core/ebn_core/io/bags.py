@@ -72,6 +72,7 @@ from ebn_core.worlds.demonstration import Demonstration, Situation
 from ebn_core.worlds.field import World
 from ebn_core.worlds.geometry import pose_from_odometry
 from ebn_core.worlds.percepts import Point, percepts_from_positions
+from ebn_core.worlds.protocol import PERCEPT_NAMES
 
 SCRIPTED_TEACHER: Final = "scripted"
 # custom_data entry: SHA-256 over the sorted per-message digests (topic, stamp, CDR bytes). rosbags
@@ -608,13 +609,18 @@ def read_demonstration_bag(path: str | Path) -> Demonstration:
     return demonstration_from_messages(read_bag(path))
 
 
-def demonstration_from_messages(bag: BagMessages) -> Demonstration:
+def demonstration_from_messages(bag: BagMessages, *, stamps_only: Iterable[str] = ()) -> Demonstration:
     """The demonstration of a bag already read with :func:`read_bag` (so a caller that needs other
     topics of the same bag, a skill's sources, reads the file once).
+
+    ``stamps_only``: percept topics (/ball, /obstacles) a caller decodes itself (a skill reading
+    them replaces the percepts): only their header is read here, for the steps and their checks,
+    and the demonstration's percepts are left zero.
 
     Raises:
         BagError: As :func:`read_demonstration_bag`.
     """
+    skipped = frozenset(stamps_only) & {BALL_TOPIC, OBSTACLES_TOPIC}
     path = bag.path
     for topic, msgtype in RECORDED_TOPICS.items():
         if topic not in bag.topics:
@@ -631,7 +637,10 @@ def demonstration_from_messages(bag: BagMessages) -> Demonstration:
     topic = ""
     try:
         for topic, _log_time, data in bag.messages:
-            if topic == BALL_TOPIC:
+            if topic in skipped:
+                table = balls if topic == BALL_TOPIC else obstacle_sets
+                table[cdr.header_stamp(data)] = ()  # type: ignore[assignment]
+            elif topic == BALL_TOPIC:
                 stamp, x, y = cdr.point_stamped(data)
                 balls[stamp] = (x, y)
             elif topic == BALL_TRUTH_TOPIC:  # the striker world's rolling ball (odom, metres)
@@ -657,7 +666,7 @@ def demonstration_from_messages(bag: BagMessages) -> Demonstration:
     except cdr.CdrError as error:
         raise BagError(f"{path}: unreadable bag (a {topic} message: {error})") from None
     demonstration = _assemble(
-        path, bag.custom_data, episode_start, episode_end, balls, obstacle_sets, odometry, twists
+        path, bag.custom_data, episode_start, episode_end, balls, obstacle_sets, odometry, twists, not skipped
     )
     if truths:
         stamps = sorted(set(balls) | set(obstacle_sets) | set(odometry))
@@ -677,6 +686,7 @@ def _assemble(
     obstacle_sets: Mapping[int, tuple[Point, ...]],
     odometry: Mapping[int, tuple[float, float, float, float]],
     twists: Mapping[int, tuple[float, float]],
+    with_percepts: bool = True,
 ) -> Demonstration:
     if episode_end is None:
         raise BagError(f"{path}: incomplete demonstration (no end of episode on {EPISODE_TOPIC})")
@@ -707,8 +717,10 @@ def _assemble(
         if math.isnan(linear_x) or math.isnan(angular_z):
             linear_x, angular_z = 0.0, 0.0
         commands.append(command_from_twist(linear_x, angular_z, resources=resources))
-    percepts = np.array(
-        [percepts_from_positions(balls[s], obstacle_sets[s]) for s in stamps], dtype=np.float64
+    percepts = (
+        np.array([percepts_from_positions(balls[s], obstacle_sets[s]) for s in stamps], dtype=np.float64)
+        if with_percepts
+        else np.zeros((len(stamps), len(PERCEPT_NAMES)))
     )
     poses = []
     for stamp in stamps:

@@ -114,6 +114,11 @@ def _header(data: bytes, layouts: _Layouts) -> tuple[int, int]:
     return sec * 1_000_000_000 + nanosec, _START + 12 + length
 
 
+def header_stamp(data: bytes) -> int:
+    """The ``header.stamp`` (ns) of a message that starts with std_msgs/Header (its frame_id checked)."""
+    return _header(data, _layouts(data))[0]
+
+
 def _finished(data: bytes, position: int) -> None:
     # rosbags' rule: up to 3 bytes of padding may follow the last field, nothing more
     if position + 3 < len(data):
@@ -267,6 +272,26 @@ class Pose:
         self.orientation = orientation
 
 
+class PointStamped:
+    """geometry_msgs/PointStamped (slotted: the hot path of a skill's read)."""
+
+    __slots__ = ("header", "point")
+
+    def __init__(self, header: Header, point: Vector) -> None:
+        self.header = header
+        self.point = point
+
+
+class PoseArray:
+    """geometry_msgs/PoseArray (slotted)."""
+
+    __slots__ = ("header", "poses")
+
+    def __init__(self, header: Header, poses: list[Pose]) -> None:
+        self.header = header
+        self.poses = poses
+
+
 class _Cursor:
     """A position in one payload and the byte order's layouts."""
 
@@ -334,13 +359,22 @@ def _pose(values: tuple[float, ...], at: int = 0) -> Pose:
     )
 
 
-def point_stamped_message(data: bytes) -> Fields:
-    """geometry_msgs/PointStamped as a message object."""
-    cursor = _Cursor(data)
-    header = cursor.header()
-    x, y, z = cursor.doubles(3)
-    cursor.finish()
-    return Fields(header=header, point=Vector(x, y, z))
+def _header_message(data: bytes, layouts: _Layouts) -> tuple[Header, int]:
+    """(std_msgs/Header, position after it) of a message that starts with one."""
+    if len(data) < _START + 12:
+        raise CdrError("header past the end")
+    sec, nanosec, length = layouts.header.unpack_from(data, _START)
+    end = _START + 12 + length
+    return Header(Time(sec, nanosec), _text(data, _START + 12, end)), end
+
+
+def point_stamped_message(data: bytes) -> PointStamped:
+    """geometry_msgs/PointStamped as a message object (the hot path of a skill's read: direct)."""
+    layouts = _layouts(data)
+    header, position = _header_message(data, layouts)
+    (x, y, z), position = _doubles(data, position, layouts, 3)
+    _finished(data, position)
+    return PointStamped(header, Vector(x, y, z))
 
 
 def pose_stamped_message(data: bytes) -> Fields:
@@ -352,17 +386,17 @@ def pose_stamped_message(data: bytes) -> Fields:
     return Fields(header=header, pose=pose)
 
 
-def pose_array_message(data: bytes) -> Fields:
-    """geometry_msgs/PoseArray as a message object."""
-    cursor = _Cursor(data)
-    header = cursor.header()
-    count, cursor.position = _count(data, cursor.position, cursor.layouts, 8 * _POSE_DOUBLES)
+def pose_array_message(data: bytes) -> PoseArray:
+    """geometry_msgs/PoseArray as a message object (direct, as :func:`point_stamped_message`)."""
+    layouts = _layouts(data)
+    header, position = _header_message(data, layouts)
+    count, position = _count(data, position, layouts, 8 * _POSE_DOUBLES)
     poses: list[Pose] = []
     if count:
-        values = cursor.doubles(count * _POSE_DOUBLES)
+        values, position = _doubles(data, position, layouts, count * _POSE_DOUBLES)
         poses = [_pose(values, k) for k in range(0, len(values), _POSE_DOUBLES)]
-    cursor.finish()
-    return Fields(header=header, poses=poses)
+    _finished(data, position)
+    return PoseArray(header, poses)
 
 
 def laser_scan_message(data: bytes) -> Fields:

@@ -204,7 +204,8 @@ def skill_demonstration_reader(skill: Skill) -> Callable[[Path], Demonstration]:
         if own_actions or not all(topic in bag.topics for topic in (BALL_TOPIC, OBSTACLES_TOPIC)):
             # a skill of its own: steps, commands and poses from what the skill declares
             return skill_demonstration(skill, bag)
-        demonstration = demonstration_from_messages(bag)
+        # the skill decodes its own topics: the demonstration reads only their stamps
+        demonstration = demonstration_from_messages(bag, stamps_only=skill.topics)
         try:
             _, percepts = steps_of(skill, bag)
         except SkillError as error:
