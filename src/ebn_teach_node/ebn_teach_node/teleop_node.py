@@ -178,13 +178,13 @@ class TeleopNode(Node):
             self.timeline.started(episode, first, int(limit) if limit.isdigit() else 0)
 
     def _on_ball_truth(self, message: PointStamped) -> None:
+        self.state.striker = True  # only the striker world's sim publishes it: draw its field
         episode = self.timeline.episode_of(header_stamp_ns(message))
         if episode is None:
-            return  # its situation's start has not come yet
+            return  # its situation's start has not come yet: no track to add to
         if episode != self._track_episode:  # a new situation: a new track
             self._track_episode = episode
             self.state.ball_track = []
-        self.state.striker = True
         point = (message.point.x * 1000.0, message.point.y * 1000.0)
         if not self.state.ball_track or self.state.ball_track[-1] != point:
             self.state.ball_track.append(point)
