@@ -85,7 +85,7 @@ def test_ebn_bench_ros_json_has_the_bare_baseline_and_the_ratios(tmp_path: Path,
         row["executor"]["latency_p99_ms"] / row["bare"]["latency_p99_ms"], rel=0.01
     )
     assert result["targets"]["p99_ratio"] == 1.5 and result["targets"]["p99_ratio_at_hz"] == [50.0, 200.0]
-    assert [r["answerer"] for r in result["rounds"]] == ["bare", "executor"]  # alternating, bare first
+    assert [r["answerer"] for r in result["rounds"]] == ["bare", "executor"]  # side by side, bare first
 
 
 def test_the_sim_applies_the_answer_to_its_very_first_step(nodes: Nodes, probe: RosProbe) -> None:

@@ -1,19 +1,23 @@
-"""The answer latency of a controller against a bare rclpy node, in alternating rounds of one run.
+"""The answer latency of a controller against a bare rclpy node, side by side in one run.
 
 A :class:`PerceptSource` (an rclpy node in its own context, in this process) publishes percept sets
 (/ball + /obstacles, one stamp each) at a fixed rate, and times the /cmd_vel that carries each stamp:
 latency = the /cmd_vel's receive time (the middleware's ``received_timestamp``) minus the time just
 before the set's /ball was published, both on this machine's clock. A round starts the answering
-process, waits until it subscribes and publishes (discovery, then a short settle for the handshake
-in both directions), and counts from the very first percept set: whatever the answerer does on its
-first percepts (loading kernels, a first tick) is in the numbers. Reported per round: median, p99
-and max latency, late answers (later than one period), sets never answered, and the first set's
-latency.
+processes, waits until they subscribe and publish (discovery, then a short settle for the handshake
+in both directions), and counts from the very first percept set: whatever an answerer does on its
+first percepts (loading kernels, a first tick) is in the numbers. Reported per answerer and round:
+median, p99 and max latency, late answers (later than one period), sets never answered, and the
+first set's latency.
 
 The baseline is :mod:`ebn_ros.programs.answer_baseline`: a bare rclpy node with the executor's QoS,
-topics and pairing that answers each set with a zero command and does nothing else. Bare and
-executor rounds alternate, so both see the same load of the shared machine; the ratios executor /
-bare are what the targets are stated on.
+topics and pairing that answers each set with a zero command and does nothing else. It runs beside
+the executor, on topics of its own (/bare/ball, /bare/obstacles -> /bare/cmd_vel), and the source
+feeds both at the rate with their sets taking turns half a period apart (which one goes first
+changes every second): the shortest alternating rounds there are, so both see the same load of the
+shared machine (in rounds of 10 s, one answerer after the other, the bare node's own p99 ranged
+from 10.0 to 17.9 ms within one run at load 12). The ratios executor / bare are what the targets
+are stated on.
 """
 
 from __future__ import annotations
@@ -277,6 +281,10 @@ def start_answerer(
     return process
 
 
+BARE_LANE: Final = "/bare"  # the bare node's topics when it runs beside the executor
+LANES: Final = {"executor": "", "bare": BARE_LANE}
+
+
 def answer_rounds(
     processes: NodeProcesses,
     network: Path,
@@ -286,23 +294,43 @@ def answer_rounds(
     rounds: int = 1,
     executors: Sequence[str] = EXECUTORS,
     report: Callable[[RoundResult], None] | None = None,
+    executor_params: dict[str, Any] | None = None,
 ) -> list[RoundResult]:
-    """Every (rate, round, rclpy executor) with the bare node, then the executor node, alternating."""
+    """Every (rate, round, rclpy executor): the bare node and the executor node started afresh side
+    by side, the bare one on the /bare lane, and fed at ``rate`` each for ``duration`` seconds with
+    their percept sets taking turns half a period apart (:meth:`PerceptSource.run_interleaved`), so
+    both meet the same moments of the machine's load; one result per answerer, the bare one first
+    (``executor_params`` are added to the executor node's parameters)."""
     results: list[RoundResult] = []
-    with PerceptSource(int(processes.env["ROS_DOMAIN_ID"])) as source:
+    with PerceptSource(int(processes.env["ROS_DOMAIN_ID"]), lanes=tuple(LANES.values())) as source:
         for rate in rates:
             for index in range(rounds):
                 for executor in executors:
-                    for answerer in ANSWERERS:
-                        name = f"{answerer}-{executor}-{rate:g}hz-{index}"
-                        process = start_answerer(processes, answerer, executor, network, rate, name)
-                        try:
-                            source.wait_for(process)
-                            sent, received = source.run(rate, duration)
+                    names = {answerer: f"{answerer}-{executor}-{rate:g}hz-{index}" for answerer in ANSWERERS}
+                    started = {
+                        answerer: start_answerer(
+                            processes,
+                            answerer,
+                            executor,
+                            network,
+                            rate,
+                            names[answerer],
+                            lane=LANES[answerer],
+                            params=executor_params,
+                        )
+                        for answerer in ANSWERERS
+                    }
+                    try:
+                        for answerer, process in started.items():
+                            source.wait_for(process, LANES[answerer])
+                        lanes = source.run_interleaved(rate, duration)
+                        for process in started.values():
                             if process.poll() is not None:
-                                raise ProcessError(f"{name} exited while answering: {process.tail()}")
-                        finally:
-                            processes.stop([name])
+                                raise ProcessError(f"{process.name} exited while answering: {process.tail()}")
+                    finally:
+                        processes.stop(list(names.values()))
+                    for answerer in ANSWERERS:
+                        sent, received = lanes[LANES[answerer]]
                         result = summarise(sent, received, rate, answerer=answerer, executor=executor)
                         results.append(result)
                         if report is not None:

@@ -5,9 +5,11 @@
 2. Answer latency (:mod:`ebn_ros.answer_latency`): this process publishes percept sets at 50, 200
    and 1000 Hz and times the /cmd_vel answering each, counted from the very first set of a freshly
    started answerer: the bare baseline node (:mod:`ebn_ros.programs.answer_baseline`) and the
-   executor node in alternating rounds, each spinning rclpy's SingleThreadedExecutor and its
-   EventsExecutor. Reported for both: median, p99, max latency, late answers (> one period), sets
-   never answered, the first set's latency, and the ratios executor / bare.
+   executor node side by side, their sets taking turns half a period apart, each spinning rclpy's
+   SingleThreadedExecutor and its EventsExecutor (``--status``: the executor publishes /ebn/status
+   after every tick, as its config file has it). Reported for both: median, p99, max latency, late
+   answers (> one period), sets never answered, the first set's latency, and the ratios
+   executor / bare.
 
 Targets (issue 11): executor p99 <= 1.5 x the bare node's p99 at 50 and 200 Hz, no set unanswered,
 the first answer within one period; at 1 kHz the figures are reported. Lockstep >= 500 steps/s.
@@ -49,7 +51,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--network", type=Path, default=None, help="network file (default: learned from 60 demos)"
     )
     parser.add_argument(
-        "--status", action="store_true", help="the lockstep executor publishes /ebn/status every tick too"
+        "--status", action="store_true", help="the executor publishes /ebn/status after every tick too"
     )
     parser.add_argument(
         "--install", type=Path, default=None, help="the colcon install folder (ros2_ws/install)"
@@ -135,6 +137,7 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
                 rounds=args.rounds,
                 executors=executors,
                 report=report,
+                executor_params={"status": args.status},
             )
     return {
         "lockstep": lockstep,

@@ -38,7 +38,7 @@ from typing import Any, Final
 import numpy as np
 
 from ebn_core.io.processes import NodeProcess, NodeProcesses, ProcessError, default_install
-from ebn_ros.answer_latency import PerceptSource, RoundResult, start_answerer, summarise
+from ebn_ros.answer_latency import BARE_LANE, PerceptSource, RoundResult, start_answerer, summarise
 from ebn_ros.programs.nodes import cpu_seconds, default_network, rss_mib
 
 TARGET_P99_RATIO: Final = 1.5
@@ -48,7 +48,6 @@ TARGET_MEDIAN_RATIO: Final = 1.5
 TARGET_RSS_GROWTH_MIB: Final = 5.0
 WARM_UP_S: Final = 5.0  # memory growth is counted from the first sample after this
 MEMORY_SAMPLE_S: Final = 5.0
-BARE_LANE: Final = "/bare"
 EXECUTOR_LANE: Final = ""
 
 
