@@ -10,9 +10,9 @@ it is slow (a time budget per measurement), and skipped above a link count.
 
 Calls are timed in batches of about 2 ms (a call of 20 us is too short to time alone), and each
 time is given as the minimum and the median over the batches. The minimum is the least disturbed
-batch: on this shared machine two back-to-back runs agree on it within a few per cent, where the
-medians of single calls once differed by half (44.8 and 29.3 us at 200 modules). The targets are
-checked on the minimum.
+batch: on this shared machine two back-to-back runs agree on it within a few per cent given enough
+batches (1,000 within 8 s; see DEFAULT_BATCHES), where the medians of single calls once differed
+by half (44.8 and 29.3 us at 200 modules). The targets are checked on the minimum.
 """
 
 from __future__ import annotations
@@ -39,7 +39,12 @@ TARGET_TICK_US_AT_200: Final = 100.0
 TARGET_RATIO_AT_1000: Final = 30.0
 CLOCKS: Final[dict[str, Callable[[], float]]] = {"cpu": time.thread_time, "wall": time.perf_counter}
 BATCH_S: Final = 0.002  # calls are timed in batches of about 2 ms
-DEFAULT_BATCHES: Final = 200
+# 1,000 batches within 8 s: two back-to-back runs at a load of 15 on the 2 cores agreed within 2 %
+# (step) and 6 % (tick) on the minimum at 200 modules, where 200 batches within 2 s (stopped early
+# by the budget at 114) differed by 60 % on the tick (32.7 and 53.0 us).
+DEFAULT_BATCHES: Final = 1000
+DEFAULT_BUDGET_S: Final = 8.0
+REFERENCE_BUDGET_S: Final = 2.0  # the reference is 5-600x slower: its ratio needs less precision
 
 
 @dataclass
@@ -136,7 +141,7 @@ def measure(
     seed: int = 0,
     propositions: int = 30,
     repetitions: int = DEFAULT_BATCHES,
-    budget_s: float = 2.0,
+    budget_s: float = DEFAULT_BUDGET_S,
     reference_max_links: int = 25_000_000,
     clock: str = "cpu",
 ) -> EngineMeasurement:
@@ -191,9 +196,14 @@ def measure(
         for truth in truths[:2]:
             reference.tick(truth)  # the same warm-up as the engine's, shortened
         batches = max(1, repetitions // 4)
-        reference_step = _timed_us(reference.step, truths, batches=batches, budget_s=budget_s, clock=timer)
+        reference_budget = min(budget_s, REFERENCE_BUDGET_S)
+        reference_step = _timed_us(
+            reference.step, truths, batches=batches, budget_s=reference_budget, clock=timer
+        )
         reference.reset()
-        reference_tick = _timed_us(reference.tick, truths, batches=batches, budget_s=budget_s, clock=timer)
+        reference_tick = _timed_us(
+            reference.tick, truths, batches=batches, budget_s=reference_budget, clock=timer
+        )
         del reference
         gc.collect()
     return EngineMeasurement(
@@ -296,7 +306,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="batches of calls (about 2 ms each) per measurement, the reference a quarter (%(default)s)",
     )
     parser.add_argument(
-        "--budget", type=float, default=2.0, help="seconds at most per measurement before stopping early"
+        "--budget",
+        type=float,
+        default=DEFAULT_BUDGET_S,
+        help="seconds at most per engine measurement before stopping early (%(default)s; the reference's "
+        f"at most {REFERENCE_BUDGET_S:g})",
     )
     parser.add_argument(
         "--clock",
