@@ -78,7 +78,7 @@ STRIKER_SECTIONS: Final = {
         claims=(("combined", "striker-alone"),),
     ),
     "exp7": StrikerSection(
-        "Experiment 7: the striker on noisy percepts (240 demonstrations)",
+        "Experiment 7: the striker on noisy percepts",
         pairs=(("ebn", "tree"), ("ebn", "teacher"), ("tree", "teacher")),
         goals=(Goal("Exp. 7, striker, noise r = 0.15 (EBN)", "ebn", None, "noise 0.15", 0.80),),
         claims=(("ebn", "tree"),),
