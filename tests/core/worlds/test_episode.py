@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import numpy.typing as npt
 
@@ -91,14 +89,11 @@ def test_two_resource_recording_keeps_the_resources() -> None:
     assert any(c.walk and c.turn for d in demonstrations for c in d.commands)
 
 
-def test_teacher_reaches_the_ball_on_experiment_one_fast() -> None:
+def test_teacher_reaches_the_ball_on_experiment_one_in_about_forty_steps() -> None:
     tests = situations("exp1", "test")
-    start = time.perf_counter()
     episodes = [run_episode(s, Teacher(seed=teacher_seed(1, s.index), skill=s.skill)) for s in tests]
-    elapsed = time.perf_counter() - start
     assert sum(d.succeeded for d in episodes) >= 98
     assert 25.0 <= np.mean([d.steps for d in episodes]) <= 45.0
-    assert elapsed < 2.0  # target 0.5 s (ebn bench sim); loose here for loaded machines
 
 
 def test_teacher_avoids_the_obstacle_on_experiment_two() -> None:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pytest
@@ -218,18 +217,6 @@ def test_bad_configuration_is_refused() -> None:
         World(make_situation(), resources=3)
     with pytest.raises(WorldError, match="noise_ratio"):
         World(make_situation(), noise_ratio=-0.1)
-
-
-def test_world_step_is_fast_with_ten_obstacles() -> None:
-    obstacles = tuple((float(500 * k), 2500.0 + 400.0 * (k % 3)) for k in range(10))
-    world = World(make_situation(obstacles=obstacles, skill=BOTH, step_limit=100_000))
-    commands = [WALK, LEFT, WALK, RIGHT]
-    start = time.perf_counter()
-    for i in range(20_000):
-        world.step(commands[i % 4])
-    per_step_us = (time.perf_counter() - start) / 20_000 * 1e6
-    # the target is 10 us (ebn bench sim); a loose bound here so a loaded machine does not fail it
-    assert per_step_us < 40.0
 
 
 def test_percepts_are_bit_identical_in_another_process() -> None:
