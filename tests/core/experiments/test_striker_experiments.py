@@ -69,3 +69,17 @@ def test_preparing_the_training_sets_and_fits_in_the_pool_changes_no_row() -> No
     pooled = run_jobs(planned, settings, processes=2)  # records and learns in the pool first
     assert [r.rows for r in pooled] == [r.rows for r in serial]
     assert [r.info.get("modules") for r in pooled] == [r.info.get("modules") for r in serial]
+
+
+def test_the_striker_goal_propositions_are_named_apart_from_the_expert_intervals() -> None:
+    # a learner refuses goal propositions named like a learned interval ("clash"), which stopped
+    # every expert fit of experiment 5 once the sub-goal ball_ahead was added
+    from pathlib import Path
+
+    import yaml
+
+    expert = yaml.safe_load(Path(striker._expert_path()).read_text())
+    intervals = {name for entry in expert["percepts"].values() for name in entry.get("names", [])}
+    for name in ("striker", "striker_obstacles", "striker_avoid"):
+        goals = skill(name).goals
+        assert not {p.name for p in goals.propositions} & intervals, name

@@ -196,3 +196,42 @@ def test_a_goals_file_chooses_pi_for_the_networks_learned_with_it(tmp_path: Path
     bad.write_text(text + "parameters: {beta: 1.5}\n")
     with pytest.raises(GoalsError, match=r"bad.yaml: parameters.beta"):
         load_goals(bad)
+
+
+def test_a_leaf_action_share_adds_modules_for_the_minority_actions_of_a_leaf(tmp_path: Path) -> None:
+    demonstrations = [
+        _demonstration([30.0, 20.0, 13.0, 13.0], [1000.0, 1000.0, 1000.0, 900.0], [LEFT, LEFT, WALK]),
+        _demonstration([30.0, 20.0, 5.0, 5.0], [1000.0, 1000.0, 1000.0, 900.0], [LEFT, LEFT, WALK]),
+        _demonstration([30.0, 5.0, 5.0], [1000.0, 1000.0, 900.0], [LEFT, WALK]),
+    ]
+
+    def modules(**options: float) -> dict[tuple[str, tuple[Literal, ...]], tuple[Effect, ...]]:
+        network = Learner("go_to_ball", discretization=BEARING_ONLY, **options).fit(demonstrations).network
+        return {(m.action, m.precondition): m.effects for m in network.modules}
+
+    left_of_ten = (Literal("ball.bearing:10.."),)
+    paper = modules()
+    # the leaf "bearing above 10" holds 5 turns and 1 walk (at 13 degrees): the paper keeps its label
+    assert set(paper) == {("walk", (Literal("ball.bearing:..10"),)), ("turn_left", left_of_ten)}
+    assert modules(leaf_action_share=0.2) == paper
+    shared = modules(leaf_action_share=0.15)
+    assert set(shared) == set(paper) | {("walk", left_of_ten)}
+    assert shared[("turn_left", left_of_ten)] == paper[("turn_left", left_of_ten)]
+    assert shared[("walk", left_of_ten)] == ()  # its one pair (1000 -> 900 mm) changes nothing seen
+    # a goals file can ask for it; a share outside (0, 1] is refused
+    goals = tmp_path / "goals.yaml"
+    goals.write_text(
+        "propositions:\n  ball_in_front: {percept: ball.bearing, between: [-20, 20], soft: 5}\n"
+        "goals:\n  - {name: go_to_ball, condition: [ball_in_front], importance: 1.0}\n"
+        "learning: {leaf_action_share: 0.15}\n"
+    )
+    network = Learner(goals, discretization=BEARING_ONLY).fit(demonstrations).network
+    assert ("walk", left_of_ten) in {(m.action, m.precondition) for m in network.modules}
+    assert network.source["leaf_action_share"] == 0.15
+    with pytest.raises(LearnError, match="leaf_action_share"):
+        Learner("go_to_ball", leaf_action_share=1.5)
+    from ebn_core.ebn.goals import GoalsError, load_goals
+
+    goals.write_text(goals.read_text().replace("0.15", "0"))
+    with pytest.raises(GoalsError, match=r"learning.leaf_action_share: must lie in \(0, 1\]"):
+        load_goals(goals)

@@ -21,6 +21,10 @@ values): the paper leaves Pi to the specialist, "to find a trade-off between rea
 robustness", so it belongs with the goals. The learner gives it to the networks it learns unless
 it is told other parameters.
 
+An optional ``learning: {leaf_action_share: s}`` gives the learner's option of that name (see
+:class:`ebn_core.learning.learner.Learner`): also a module for every action the teacher took in at
+least a share s of a tree leaf's pairs.
+
 An optional ``percepts`` list names the percepts the skill's behaviour depends on (default: all
 four); the learner discretizes only those. It is the user's knowledge of the task, like the
 goals: in experiment 2 the ball always lies straight behind the obstacle, so the demonstrations
@@ -59,6 +63,7 @@ class GoalSet:
     source: str = ""
     percepts: tuple[str, ...] = PERCEPT_NAMES
     parameters: Parameters | None = None  # Pi the file chooses for the skill (None: the paper's)
+    leaf_action_share: float | None = None  # learning.leaf_action_share (None: the paper's rule)
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -199,7 +204,29 @@ def parse_goals(
         if percept not in percept_names:
             raise GoalsError(f"{source}: percepts: {percept!r} is not one of {', '.join(percept_names)}")
     percepts = tuple(name for name in percept_names if name in raw_percepts)
-    return GoalSet(tuple(propositions), tuple(goals), source, percepts, _parameters(document, source))
+    return GoalSet(
+        tuple(propositions),
+        tuple(goals),
+        source,
+        percepts,
+        _parameters(document, source),
+        _leaf_action_share(document, source),
+    )
+
+
+def _leaf_action_share(document: dict[str, Any], source: str) -> float | None:
+    """``learning: {leaf_action_share: s}``: the learner's option of that name (0 < s <= 1)."""
+    learning = document.get("learning")
+    if learning is None:
+        return None
+    if not isinstance(learning, dict) or set(learning) - {"leaf_action_share"}:
+        raise GoalsError(f"{source}: learning: may hold leaf_action_share only")
+    if "leaf_action_share" not in learning:
+        return None
+    share = _number(learning["leaf_action_share"], f"{source}: learning.leaf_action_share")
+    if not 0.0 < share <= 1.0:
+        raise GoalsError(f"{source}: learning.leaf_action_share: must lie in (0, 1], got {share}")
+    return share
 
 
 def _parameters(document: dict[str, Any], source: str) -> Parameters | None:

@@ -54,6 +54,7 @@ from ebn_core.learning.tree import (
     DEFAULT_LEAF_SIZES,
     NO_ACTION,
     FittedTree,
+    Leaf,
     LearnedTree,
     fit_tree,
 )
@@ -217,6 +218,11 @@ class Learner:
         folds: the number of cross-validation folds (grouped by demonstration).
         parameters: Pi of the learned network (default: the goals file's ``parameters``, else the
             paper's values).
+        leaf_action_share: None (the paper): one module per tree path, with the leaf's action.
+            A share s: also a module on the same path for every other action the teacher took in
+            at least s of the leaf's pairs, so that the network, not the tree's majority, chooses
+            among the demonstrated actions (each module's effects over its own pairs D_k).
+            Default: the goals file's ``learning.leaf_action_share``.
         skill: the skill file the demonstrations were read with (None: the paper's world); the
             network records it, reads its percepts and takes its actions.
     """
@@ -236,6 +242,7 @@ class Learner:
         folds: int = DEFAULT_FOLDS,
         parameters: Parameters | None = None,
         skill: Skill | None = None,
+        leaf_action_share: float | None = None,
     ) -> None:
         if method not in METHODS:
             raise LearnError(f"method must be one of {', '.join(METHODS)}, not {method!r}")
@@ -245,6 +252,11 @@ class Learner:
         if not 0.0 <= effect_threshold < 1.0:
             raise LearnError(f"effect threshold must lie in [0, 1), not {effect_threshold}")
         self.goals = goals if isinstance(goals, GoalSet) else load_goals(goals)
+        if leaf_action_share is None:
+            leaf_action_share = self.goals.leaf_action_share
+        if leaf_action_share is not None and not 0.0 < leaf_action_share <= 1.0:
+            raise LearnError(f"leaf_action_share must lie in (0, 1], not {leaf_action_share}")
+        self.leaf_action_share = leaf_action_share
         self.discretization = discretization
         self.method = method
         self.resources = resources
@@ -428,8 +440,8 @@ class Learner:
             )
             trees.append(fitted)
             for path in fitted.paths(sizes):
-                if path.leaf.label != NO_ACTION:
-                    specs.append(_ModuleSpec(path.leaf.label, path.ranges, path.leaf.weight))
+                for label in _leaf_actions(path.leaf, self.leaf_action_share):
+                    specs.append(_ModuleSpec(label, path.ranges, path.leaf.weight))
         return specs, trees
 
     @staticmethod
@@ -534,7 +546,7 @@ class Learner:
         self, discretization: Discretization, demonstrations: Sequence[Demonstration], pairs: _Pairs
     ) -> dict[str, Any]:
         """Stage 6a: how the network was learned, stored in its file."""
-        return {
+        source = {
             "learner": "ebn learn",
             "method": self.method,
             "discretization": (
@@ -554,6 +566,9 @@ class Learner:
             "pairs": len(pairs.pair_actions),
             "skills": sorted({demonstration.skill for demonstration in demonstrations}),
         }
+        if self.leaf_action_share is not None:  # only then: the paper's files stay as they were
+            source["leaf_action_share"] = self.leaf_action_share
+        return source
 
     def _network(
         self,
@@ -584,6 +599,19 @@ class Learner:
         )
 
 
+def _leaf_actions(leaf: Leaf, share: float | None) -> list[str]:
+    """The actions of a leaf's modules: its label, and with ``share`` every action the teacher took
+    in at least that share of the leaf's pairs (never "no action")."""
+    labels = [leaf.label]
+    if share is not None and leaf.weight > 0:
+        labels += [
+            label
+            for label, count in leaf.counts.items()
+            if label != leaf.label and count / leaf.weight >= share
+        ]
+    return [label for label in labels if label != NO_ACTION]
+
+
 class _StageClock:
     """The time of each stage of a fit, lap by lap."""
 
@@ -599,7 +627,7 @@ class _StageClock:
 
 
 # How effects were chosen says nothing about the tree.
-_NOT_TREE_SOURCE: Final = ("effect_threshold", "min_effect_probability")
+_NOT_TREE_SOURCE: Final = ("effect_threshold", "min_effect_probability", "leaf_action_share")
 
 
 def _learned_tree(

@@ -7,7 +7,7 @@ propositions:
     between: [-60, 60]
     soft: 6
     description: the nearest obstacle lies within 60 deg of the heading
-  obstacle_close:
+  obstacle_within_gap:
     percept: obstacle.distance
     at_most: 200
     soft: 30
@@ -16,5 +16,5 @@ goals:
   - name: avoid_obstacle
     condition: [not obstacle_ahead]
     importance: 1.0
-    relevance: [obstacle_close]
+    relevance: [obstacle_within_gap]
 percepts: [obstacle.distance, obstacle.bearing]

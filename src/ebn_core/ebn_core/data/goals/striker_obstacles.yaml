@@ -10,7 +10,7 @@
 # is executable during the long approach, and the network sent no action at all (0 %, see
 # docs/striker.md). So the striker's sub-goals are goals too, as a person would state them: be on
 # the ball's line to the goal (behind it), face the ball, be at the ball; each is a proposition the
-# demonstrations make true many times, so the modules that make it true get goal links.
+# demonstrations make true many times (named apart from the expert discretization's intervals), so the modules that make it true get goal links.
 propositions:
   ball_at_robot:
     percept: ball.distance
@@ -22,12 +22,12 @@ propositions:
     at_most: 700
     soft: 150
     description: the goal's centre is within 700 mm (the ball is at the goal line)
-  on_line:
+  on_ball_line:
     percept: goal_ball.angle
     between: [-10, 10]
     soft: 10
     description: the ball and the goal lie in one direction (the robot is behind the ball on its line)
-  ball_ahead:
+  ball_in_front:
     percept: ball.bearing
     between: [-10, 10]
     soft: 10
@@ -43,11 +43,11 @@ goals:
     importance: 1.0
     relevance: []
   - name: lined_up
-    condition: [on_line]
+    condition: [on_ball_line]
     importance: 0.8
     relevance: []
   - name: facing_ball
-    condition: [ball_ahead]
+    condition: [ball_in_front]
     importance: 0.6
     relevance: []
   - name: at_ball
@@ -60,4 +60,8 @@ goals:
 # keeps inhibition but lets the goals' paths win; theta = 0.2 lets a module run within a tick or
 # two instead of waiting ~4 ticks for the threshold to decay (measured in docs/striker.md).
 parameters: {delta: 0.1, theta: 0.2}
+# With the tree's paths alone the network can only do what the tree does (one module is
+# executable in a state); a module also for every action the teacher took in at least 10 % of a
+# leaf's pairs lets the goals choose among the demonstrated actions (measured in docs/striker.md).
+learning: {leaf_action_share: 0.1}
 percepts: [ball.distance, ball.bearing, goal.distance, goal.bearing, goal_ball.angle]
