@@ -59,7 +59,7 @@ goals:
 # two instead of waiting ~4 ticks for the threshold to decay (measured in docs/striker.md).
 parameters: {delta: 0.1, theta: 0.2}
 # With the tree's paths alone the network can only do what the tree does (one module is
-# executable in a state); a module also for every action the teacher took in at least 10 % of a
+# executable in a state); a module also for every action the teacher took in at least 15 % of a
 # leaf's pairs lets the goals choose among the demonstrated actions (measured in docs/striker.md).
-learning: {leaf_action_share: 0.1}
+learning: {leaf_action_share: 0.15}
 percepts: [ball.distance, ball.bearing, goal.distance, goal.bearing, goal_ball.angle]
