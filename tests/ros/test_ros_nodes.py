@@ -56,7 +56,7 @@ executor:
     teacher = nodes.start("ebn_teach_node", "teacher", params_file=config, params={"seed": 5})
     executor = nodes.start("ebn_exec_node", "executor", params_file=config)
     # -p wins over the file; the file wins over the defaults.
-    assert _wait_for_text(sim, "4 situations of exp2 test, lockstep"), sim.output()
+    assert _wait_for_text(sim, "4 situations of exp2 test (paper world), lockstep"), sim.output()
     assert _wait_for_text(teach, "teaching (realtime"), teach.output()
     assert _wait_for_text(teach, "not recording"), teach.output()
     assert _wait_for_text(teacher, "scripted teacher, seed 5"), teacher.output()
