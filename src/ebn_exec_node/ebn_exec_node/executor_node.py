@@ -78,7 +78,7 @@ from ebn_ros.runtime import (
     declare_parameters,
     run_node,
 )
-from ebn_ros.skill_types import SKILL_MESSAGE_TYPES, topic_type_problems
+from ebn_ros.skill_types import SKILL_MESSAGE_TYPES, watch_topic_types
 
 PARAMETERS: tuple[ParameterSpec, ...] = (
     ParameterSpec(
@@ -330,19 +330,11 @@ class ExecutorNode(Node):
             self.create_subscription(SKILL_MESSAGE_TYPES[message_type], topic, callback, qos)
         if skill.step.match != EXACT and skill.step.rate_hz is not None:
             self.create_timer(1.0 / skill.step.rate_hz, self._on_control_tick)
-        self._type_checks = 0
-        self.create_timer(0.5, self._check_topic_types)
+        watch_topic_types(self, skill, "executor", self._stop_on_bad_topic_type)
 
-    def _check_topic_types(self) -> None:
-        """A skill topic published with another type than the declared one: one line naming the
-        skill's entry, and the node stops (its subscription would never receive a message)."""
-        assert self.skill is not None
-        self._type_checks += 1
-        if self._type_checks > 20 and self._type_checks % 4:
-            return  # after the first 10 s, every 2 s
-        problems = topic_type_problems(self, self.skill)
-        if problems and not self.finished:
-            print(f"executor: {problems[0]}", file=sys.stderr)
+    def _stop_on_bad_topic_type(self) -> None:
+        """A skill topic of another type (``watch_topic_types`` said which): stop with status 2."""
+        if not self.finished:
             self.exit_status = 2
             self.finished = True
 

@@ -6,6 +6,7 @@ Shared by the nodes that subscribe to what a skill declares: the executor, the t
 
 from __future__ import annotations
 
+import sys
 from typing import Any, Final
 
 from geometry_msgs.msg import PointStamped, PoseArray, PoseStamped
@@ -47,6 +48,30 @@ def topic_type_problems(node: Any, skill: Skill) -> list[str]:
                 f"{', '.join(types)}, the skill declares {percept.message_type}"
             )
     return problems
+
+
+def watch_topic_types(node: Any, skill: Skill, label: str, stop: Any) -> None:
+    """Check the skill's topics' types on a timer (every 0.5 s for 10 s, then every 2 s).
+
+    On the first topic published with another type than the skill declares, one line on stderr
+    starting with ``label`` and ``stop()``: the node ends with status 2, as for any bad input
+    (a subscription of the declared type would never receive a message from that publisher).
+    """
+    checks = 0
+    timer: Any = None
+
+    def check() -> None:
+        nonlocal checks
+        checks += 1
+        if checks > 20 and checks % 4:
+            return
+        problems = topic_type_problems(node, skill)
+        if problems:
+            timer.cancel()  # said once
+            print(f"{label}: {problems[0]}", file=sys.stderr)
+            stop()
+
+    timer = node.create_timer(0.5, check)
 
 
 def unsubscribable(skill: Skill, where: str) -> str | None:

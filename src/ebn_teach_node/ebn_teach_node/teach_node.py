@@ -104,7 +104,7 @@ from ebn_ros.conversions import cmd_vel_message, episode_number, header_stamp_ns
 from ebn_ros.pairing import PerceptPairing
 from ebn_ros.qos import TEACH_DEPTH, episode_qos, reliable
 from ebn_ros.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
-from ebn_ros.skill_types import SKILL_MESSAGE_TYPES, topic_type_problems, unsubscribable
+from ebn_ros.skill_types import SKILL_MESSAGE_TYPES, unsubscribable, watch_topic_types
 from ebn_teach_node.joy_mapping import Deadman, JoyLayout, SkillJoy
 from ebn_teach_node.recorder import PERSON, DemonstrationRecorder
 
@@ -313,8 +313,7 @@ class TeachNode(Node):
         where = f"recording to {values['bag_dir']}/<skill>/" if self.recorder is not None else "not recording"
         if self.skill is not None:
             where += f"; skill {self.skill.name} ({', '.join(self.skill.topics)})"
-            self._type_checks = 0
-            self.create_timer(0.5, self._check_topic_types)
+            watch_topic_types(self, self.skill, "teach", self._stop_on_bad_topic_type)
         self.get_logger().info(
             f"teaching ({self.stepping}, {self.layout.resources} resource(s), teacher {teacher}): {where}"
         )
@@ -379,16 +378,9 @@ class TeachNode(Node):
 
         return on_message
 
-    def _check_topic_types(self) -> None:
-        """A skill topic published with another type: one line naming the file and entry, then stop
-        (a subscription of the declared type would never receive anything)."""
-        assert self.skill is not None
-        self._type_checks += 1
-        if self._type_checks > 20 and self._type_checks % 4:
-            return  # after the first 10 s, every 2 s
-        problems = topic_type_problems(self, self.skill)
-        if problems and not self.finished:
-            print(f"teach: {problems[0]}", file=sys.stderr)
+    def _stop_on_bad_topic_type(self) -> None:
+        """A skill topic of another type (``watch_topic_types`` said which): stop with status 2."""
+        if not self.finished:
             self.exit_status = 2
             self.finished = True
 
