@@ -55,6 +55,16 @@ def test_a_learned_striker_tree_runs_from_its_own_training_set() -> None:
 
 
 @pytest.mark.slow
+def test_a_learned_striker_network_acts_and_scores_on_its_first_test_situations() -> None:
+    # With the paper's single goal and Pi the striker's network sent no action at all (0 of 100):
+    # no executable module had positive activation. The shipped goals file's sub-goals, Pi and
+    # leaf_action_share (docs/striker.md) make it score; this guards that from 30 demonstrations.
+    result = run_job(Job("exp5", "ebn-mdlp-1", 30, 1), Settings(seeds=1, tests=4, quick=True))
+    assert result.info["decisions"] > 0
+    assert sum(row.success for row in result.rows) >= 3, [row.outcome for row in result.rows]
+
+
+@pytest.mark.slow
 def test_preparing_the_training_sets_and_fits_in_the_pool_changes_no_row() -> None:
     from ebn_core.experiments import striker
     from ebn_core.experiments.runner import run_jobs
