@@ -32,6 +32,17 @@ EXECUTABLES: dict[str, tuple[str, ...]] = {
     "ebn_teach_node": ("teach", "teacher", "teleop"),
     "ebn_exec_node": ("executor",),
 }
+# The sim as a teaching session uses it: real time at 10 Hz, each situation's first step held until
+# the person moves, no automatic advance to the next situation.
+PERSON_PACED_SIM: dict[str, object] = {
+    "experiment": "exp1",
+    "split": "train",
+    "stepping": "realtime",
+    "rate": 10.0,
+    "hold_first_step": True,
+    "autoadvance": False,
+    "markers": False,
+}
 # ROS packages without executables of their own (the libraries the nodes share)
 LIBRARIES: tuple[str, ...] = ("ebn_ros",)
 

@@ -17,7 +17,7 @@ from ebn_core.io.wire import EPISODE_START, episode_first_stamp
 from ebn_core.learning.corrections import corrected_steps, is_correction
 from ebn_core.teaching.episodes import EpisodeTimeline
 from ebn_testing import DATA
-from ebn_testing.ros import Nodes, RosProbe, require_workspace, wait_until
+from ebn_testing.ros import PERSON_PACED_SIM, Nodes, RosProbe, require_workspace, wait_until
 
 NETWORK = DATA / "networks" / "go_to_ball_one_resource.yaml"
 
@@ -30,6 +30,17 @@ def _joy(*, deadman: bool) -> object:
     message.axes = [1.0 if deadman else 0.0, 0.0]  # the stick pushed left: turn left
     message.buttons = [int(deadman)]
     return message
+
+
+def _start_the_executor_on_nav_vel(nodes: Nodes) -> None:
+    """The executor drives through the teach node's arbitration: its /cmd_vel remapped to /nav_vel."""
+    nodes.start(
+        "ebn_exec_node",
+        "executor",
+        args=["--ros-args", "-r", "/cmd_vel:=/nav_vel"],
+        params={"network_files": [str(NETWORK)]},
+        label="executor",
+    )
 
 
 @pytest.mark.ros
@@ -58,13 +69,7 @@ def test_taken_over_stretches_become_correction_bags_and_nothing_else_is_kept(
     )
     # the person's gamepad must reach the teach node before the first situation starts
     assert wait_until(lambda: joy.get_subscription_count() > 0, 30), teach.output()  # type: ignore[attr-defined]
-    nodes.start(
-        "ebn_exec_node",
-        "executor",
-        args=["--ros-args", "-r", "/cmd_vel:=/nav_vel"],
-        params={"network_files": [str(NETWORK)]},
-        label="executor",
-    )
+    _start_the_executor_on_nav_vel(nodes)
     sim = nodes.start(
         "ebn_sim_node",
         "sim",
@@ -177,25 +182,11 @@ def test_corrections_in_a_teaching_session_start_end_and_keep_from_the_gamepad(
         label="teach",
     )
     assert wait_until(lambda: joy.get_subscription_count() > 0, 30), teach.output()  # type: ignore[attr-defined]
-    nodes.start(
-        "ebn_exec_node",
-        "executor",
-        args=["--ros-args", "-r", "/cmd_vel:=/nav_vel"],
-        params={"network_files": [str(NETWORK)]},
-        label="executor",
-    )
+    _start_the_executor_on_nav_vel(nodes)
     sim = nodes.start(
         "ebn_sim_node",
         "sim",
-        params={
-            "experiment": "exp1",
-            "split": "train",
-            "stepping": "realtime",
-            "rate": 10.0,
-            "hold_first_step": True,
-            "autoadvance": False,
-            "markers": False,
-        },
+        params=PERSON_PACED_SIM,
         label="sim",
     )
 

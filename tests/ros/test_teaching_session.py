@@ -15,7 +15,7 @@ import pytest
 from ebn_core.cli import main
 from ebn_core.io.bag_folders import load_demonstrations
 from ebn_core.io.bags import read_demonstration_bag
-from ebn_testing.ros import Nodes, RosProbe, require_workspace, wait_until
+from ebn_testing.ros import PERSON_PACED_SIM, Nodes, RosProbe, require_workspace, wait_until
 
 START, DISCARD = 7, 1
 
@@ -127,15 +127,7 @@ def test_an_unplugged_gamepad_stops_the_robot_and_interrupts_the_demonstration(
     sim = nodes.start(
         "ebn_sim_node",
         "sim",
-        params={
-            "experiment": "exp1",
-            "split": "train",
-            "stepping": "realtime",
-            "rate": 10.0,
-            "hold_first_step": True,
-            "autoadvance": False,
-            "markers": False,
-        },
+        params=PERSON_PACED_SIM,
         label="sim",
     )
 

@@ -638,16 +638,17 @@ class Engine:
         """Activation per module and goal, A_k[g], shape (modules, goals) (a copy)."""
         return self._goal_activation.copy()
 
-    def _advance(self, truth: npt.ArrayLike, steps_allowed: int) -> Tick:
-        values = np.ascontiguousarray(truth, dtype=np.float64)
-        if values.shape != (self._propositions,):
-            raise EngineError(f"truth must have shape ({self._propositions},), got {values.shape}")
+    def _run_kernel(
+        self, truth: npt.NDArray[np.float64], steps_allowed: int
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.int64], int]:
+        """One tick in the compiled kernel: executability, execution values, the modules that ran
+        (binding order) and the spreading steps taken."""
         modules = len(self._module_names)
         e = np.empty(modules, dtype=np.float64)
         h = np.zeros(modules, dtype=np.float64)
         ran = np.empty(modules, dtype=np.int64)
         steps, count = _tick_kernel(
-            values, steps_allowed,
+            truth, steps_allowed,
             self._precondition, self._relevance, self._importance,
             self._goal_module, self._goal_goal, self._goal_weight,
             self._link_start, self._link_source, self._link_factor_index, self._link_weight,
@@ -658,14 +659,21 @@ class Engine:
         )
         if steps < 0:
             raise EngineError("truth values must be finite (NaN or inf given)")
+        return e, h, ran[:count], int(steps)
+
+    def _advance(self, truth: npt.ArrayLike, steps_allowed: int) -> Tick:
+        values = np.ascontiguousarray(truth, dtype=np.float64)
+        if values.shape != (self._propositions,):
+            raise EngineError(f"truth must have shape ({self._propositions},), got {values.shape}")
+        e, h, ran, steps = self._run_kernel(values, steps_allowed)
         self._pending = None  # last_tick() is tick_ran's
         return Tick(
-            ran=tuple(ran[:count].tolist()),
+            ran=tuple(ran.tolist()),
             activation=self._activation.copy(),
             executability=e,
             execution_value=h,
             thresholds=self.thresholds,
-            steps=int(steps),
+            steps=steps,
         )
 
     def tick(self, truth: npt.ArrayLike) -> Tick:
@@ -679,24 +687,9 @@ class Engine:
         still checked). The :class:`Tick` of the call is built only when :meth:`last_tick` asks
         for it, so a loop that needs only who ran pays for no copies.
         """
-        modules = len(self._module_names)
-        e = np.empty(modules, dtype=np.float64)
-        h = np.zeros(modules, dtype=np.float64)
-        ran = np.empty(modules, dtype=np.int64)
-        steps, count = _tick_kernel(
-            truth, self._max_steps,
-            self._precondition, self._relevance, self._importance,
-            self._goal_module, self._goal_goal, self._goal_weight,
-            self._link_start, self._link_source, self._link_factor_index, self._link_weight,
-            self._need_start, self._need_resource, self._need_units, self._capacities,
-            self._goal_activation, self._activation, self._thresholds,
-            self._settings, self._switches,
-            e, h, ran,
-        )
-        if steps < 0:
-            raise EngineError("truth values must be finite (NaN or inf given)")
-        self._pending = (e, h, ran[:count], int(steps))
-        return ran[:count]
+        e, h, ran, steps = self._run_kernel(truth, self._max_steps)
+        self._pending = (e, h, ran, steps)
+        return ran
 
     def last_tick(self) -> Tick | None:
         """The :class:`Tick` of the last :meth:`tick_ran` (None before one, or after a reset)."""
