@@ -42,7 +42,7 @@ def networks(draw: st.DrawFn, parameters: st.SearchStrategy[Parameters] = parame
         propositions=draw(st.integers(1, 8)),
         precondition_literals=draw(st.sampled_from([1.0, 2.0, 3.0])),
         effects=draw(st.sampled_from([1.0, 2.0, 3.0])),
-        goals=draw(st.integers(0, 3)),
+        goals=draw(st.integers(0, 6)),  # 4 and more: the four-goal pass of the engine
         resources=draw(st.integers(1, 4)),
         global_share=draw(st.sampled_from([0.0, 0.3, 1.0])),
         relevance_share=draw(st.sampled_from([0.0, 0.5])),
@@ -113,6 +113,24 @@ def test_runs_are_deterministic(network: Network, truth_seed: int) -> None:
     for truth in truths:
         left, right = first.tick(truth), second.tick(truth)
         assert_same_tick(left, right, tolerance=0.0)
+
+
+@pytest.mark.parametrize("goals", [1, 2, 3, 4, 5, 6])
+@pytest.mark.parametrize("synchronous", [True, False])
+def test_the_grouped_links_give_the_references_numbers_bit_for_bit(goals: int, synchronous: bool) -> None:
+    # The engine groups a module's links by literal, skips the groups of factor 0 and passes over
+    # the links for four, two or one goal at a time; the reference adds every link one by one. The
+    # strongest contribution must come out the same, to the last bit, in both modes.
+    network = random_network(
+        120, seed=goals, goals=goals, relevance_share=0.5, parameters=Parameters(synchronous=synchronous)
+    )
+    engine, reference = Engine(network), ReferenceEngine(network)
+    for truth in random_truth(network, 30, seed=3):
+        left, right = engine.tick(truth), reference.tick(truth)
+        assert left.ran == right.ran and left.steps == right.steps
+        assert left.activation.tobytes() == right.activation.tobytes()
+        assert left.execution_value.tobytes() == right.execution_value.tobytes()
+        assert left.thresholds == right.thresholds
 
 
 synchronous_parameters = parameters_strategy.filter(lambda parameters: parameters.synchronous)

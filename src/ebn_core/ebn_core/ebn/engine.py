@@ -205,44 +205,99 @@ def _sigma(value, sigmoid, sigmoid_lambda, sigmoid_mu):  # type: ignore[no-untyp
 
 
 @njit(cache=True)
-def _strongest_one_goal(  # type: ignore[no-untyped-def]
-    g, base_positive, base_negative, link_start, link_source, link_factor,
+def _strongest_four_goals(  # type: ignore[no-untyped-def]
+    g, base_positive, base_negative, module_group_start, active_group, active_factor,
+    group_link_start, link_source, link_weight,
     source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
 ):
-    """A_k[g] for every module k: the strongest of its goal and module contributions for goal g.
+    """A_k[g'] for every module k and the four goals g' = g .. g + 3.
 
-    The strongest contribution (largest |x|, its sign kept) is the larger of the largest positive
-    and the most negative one, the positive one on a tie; both start at 0, the value of a module
-    without links. Four independent max/min chains: one chain would be bound by its latency.
-    In place (not synchronous), a module's new value is what the modules after it read.
+    For each goal the strongest of the module's goal and module contributions (largest |x|, its
+    sign kept): the larger of the largest positive and the most negative contribution, the
+    positive one on a tie; both start at 0, the value of a module without links. A module's links
+    come in groups of one literal q, whose factor F (1 - tau(q) or tau(q)) is common: only the
+    groups with F != 0 are listed (``active_group``, per module from ``module_group_start``), and a
+    link contributes (weight F) sigma(A_l[g']), the reference's product. A link of factor 0 would
+    contribute 0, which never changes the strongest positive (>= 0) or most negative (<= 0) one;
+    max and min do not depend on the order of the links, so the numbers are the reference's.
+    One pass over the links serves four goals (large networks are bound by reading the links
+    from memory). In place (not synchronous), a module's new value is what the modules after it read.
     """
-    modules = len(link_start) - 1
+    modules = len(module_group_start) - 1
+    for k in range(modules):
+        p0 = base_positive[k, g]
+        n0 = base_negative[k, g]
+        p1 = base_positive[k, g + 1]
+        n1 = base_negative[k, g + 1]
+        p2 = base_positive[k, g + 2]
+        n2 = base_negative[k, g + 2]
+        p3 = base_positive[k, g + 3]
+        n3 = base_negative[k, g + 3]
+        for a in range(module_group_start[k], module_group_start[k + 1]):
+            group = active_group[a]
+            factor_of_group = active_factor[a]
+            for i in range(group_link_start[group], group_link_start[group + 1]):
+                factor = link_weight[i] * factor_of_group
+                l = link_source[i]
+                c0 = factor * source[l, g]
+                c1 = factor * source[l, g + 1]
+                c2 = factor * source[l, g + 2]
+                c3 = factor * source[l, g + 3]
+                p0 = max(p0, c0)
+                n0 = min(n0, c0)
+                p1 = max(p1, c1)
+                n1 = min(n1, c1)
+                p2 = max(p2, c2)
+                n2 = min(n2, c2)
+                p3 = max(p3, c3)
+                n3 = min(n3, c3)
+        goal_activation[k, g] = p0 if p0 >= -n0 else n0
+        goal_activation[k, g + 1] = p1 if p1 >= -n1 else n1
+        goal_activation[k, g + 2] = p2 if p2 >= -n2 else n2
+        goal_activation[k, g + 3] = p3 if p3 >= -n3 else n3
+        if in_place:
+            for j in range(4):
+                source[k, g + j] = _sigma(goal_activation[k, g + j], sigmoid, sigmoid_lambda, sigmoid_mu)
+
+
+@njit(cache=True)
+def _strongest_one_goal(  # type: ignore[no-untyped-def]
+    g, base_positive, base_negative, module_group_start, active_group, active_factor,
+    group_link_start, link_source, link_weight,
+    source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
+):
+    """:func:`_strongest_four_goals` for goal g alone, in four independent max/min chains (one chain
+    would be bound by its latency)."""
+    modules = len(module_group_start) - 1
     for k in range(modules):
         p0 = base_positive[k, g]
         n0 = base_negative[k, g]
         p1 = p2 = p3 = 0.0
         n1 = n2 = n3 = 0.0
-        i = link_start[k]
-        end = link_start[k + 1]
-        while i + 4 <= end:
-            c0 = link_factor[i] * source[link_source[i], g]
-            c1 = link_factor[i + 1] * source[link_source[i + 1], g]
-            c2 = link_factor[i + 2] * source[link_source[i + 2], g]
-            c3 = link_factor[i + 3] * source[link_source[i + 3], g]
-            p0 = max(p0, c0)
-            p1 = max(p1, c1)
-            p2 = max(p2, c2)
-            p3 = max(p3, c3)
-            n0 = min(n0, c0)
-            n1 = min(n1, c1)
-            n2 = min(n2, c2)
-            n3 = min(n3, c3)
-            i += 4
-        while i < end:
-            c0 = link_factor[i] * source[link_source[i], g]
-            p0 = max(p0, c0)
-            n0 = min(n0, c0)
-            i += 1
+        for a in range(module_group_start[k], module_group_start[k + 1]):
+            group = active_group[a]
+            factor_of_group = active_factor[a]
+            i = group_link_start[group]
+            end = group_link_start[group + 1]
+            while i + 4 <= end:
+                c0 = (link_weight[i] * factor_of_group) * source[link_source[i], g]
+                c1 = (link_weight[i + 1] * factor_of_group) * source[link_source[i + 1], g]
+                c2 = (link_weight[i + 2] * factor_of_group) * source[link_source[i + 2], g]
+                c3 = (link_weight[i + 3] * factor_of_group) * source[link_source[i + 3], g]
+                p0 = max(p0, c0)
+                p1 = max(p1, c1)
+                p2 = max(p2, c2)
+                p3 = max(p3, c3)
+                n0 = min(n0, c0)
+                n1 = min(n1, c1)
+                n2 = min(n2, c2)
+                n3 = min(n3, c3)
+                i += 4
+            while i < end:
+                c0 = (link_weight[i] * factor_of_group) * source[link_source[i], g]
+                p0 = max(p0, c0)
+                n0 = min(n0, c0)
+                i += 1
         positive = max(max(p0, p1), max(p2, p3))
         negative = min(min(n0, n1), min(n2, n3))
         goal_activation[k, g] = positive if positive >= -negative else negative
@@ -252,53 +307,32 @@ def _strongest_one_goal(  # type: ignore[no-untyped-def]
 
 @njit(cache=True)
 def _strongest_two_goals(  # type: ignore[no-untyped-def]
-    g, base_positive, base_negative, link_start, link_source, link_factor,
+    g, base_positive, base_negative, module_group_start, active_group, active_factor,
+    group_link_start, link_source, link_weight,
     source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
 ):
-    """:func:`_strongest_one_goal` for goals g and g + 1 in one pass over the links."""
-    modules = len(link_start) - 1
+    """:func:`_strongest_four_goals` for goals g and g + 1."""
+    modules = len(module_group_start) - 1
     h = g + 1
     for k in range(modules):
         pg0 = base_positive[k, g]
         ng0 = base_negative[k, g]
         ph0 = base_positive[k, h]
         nh0 = base_negative[k, h]
-        pg1 = ng1 = ph1 = nh1 = 0.0
-        i = link_start[k]
-        end = link_start[k + 1]
-        while i + 2 <= end:
-            factor0 = link_factor[i]
-            l0 = link_source[i]
-            factor1 = link_factor[i + 1]
-            l1 = link_source[i + 1]
-            cg0 = factor0 * source[l0, g]
-            ch0 = factor0 * source[l0, h]
-            cg1 = factor1 * source[l1, g]
-            ch1 = factor1 * source[l1, h]
-            pg0 = max(pg0, cg0)
-            ng0 = min(ng0, cg0)
-            ph0 = max(ph0, ch0)
-            nh0 = min(nh0, ch0)
-            pg1 = max(pg1, cg1)
-            ng1 = min(ng1, cg1)
-            ph1 = max(ph1, ch1)
-            nh1 = min(nh1, ch1)
-            i += 2
-        if i < end:
-            factor0 = link_factor[i]
-            l0 = link_source[i]
-            cg0 = factor0 * source[l0, g]
-            ch0 = factor0 * source[l0, h]
-            pg0 = max(pg0, cg0)
-            ng0 = min(ng0, cg0)
-            ph0 = max(ph0, ch0)
-            nh0 = min(nh0, ch0)
-        positive = max(pg0, pg1)
-        negative = min(ng0, ng1)
-        goal_activation[k, g] = positive if positive >= -negative else negative
-        positive = max(ph0, ph1)
-        negative = min(nh0, nh1)
-        goal_activation[k, h] = positive if positive >= -negative else negative
+        for a in range(module_group_start[k], module_group_start[k + 1]):
+            group = active_group[a]
+            factor_of_group = active_factor[a]
+            for i in range(group_link_start[group], group_link_start[group + 1]):
+                factor = link_weight[i] * factor_of_group
+                l = link_source[i]
+                cg0 = factor * source[l, g]
+                ch0 = factor * source[l, h]
+                pg0 = max(pg0, cg0)
+                ng0 = min(ng0, cg0)
+                ph0 = max(ph0, ch0)
+                nh0 = min(nh0, ch0)
+        goal_activation[k, g] = pg0 if pg0 >= -ng0 else ng0
+        goal_activation[k, h] = ph0 if ph0 >= -nh0 else nh0
         if in_place:
             source[k, g] = _sigma(goal_activation[k, g], sigmoid, sigmoid_lambda, sigmoid_mu)
             source[k, h] = _sigma(goal_activation[k, h], sigmoid, sigmoid_lambda, sigmoid_mu)
@@ -309,7 +343,7 @@ def _tick_kernel(  # type: ignore[no-untyped-def]
     truth, steps_allowed,
     precondition, relevance, importance,
     goal_module, goal_goal, goal_weight,
-    link_start, link_source, link_factor_index, link_weight,
+    module_group_start, group_link_start, group_factor_index, link_source, link_weight,
     need_start, need_resource, need_units, capacities,
     goal_activation, activation, thresholds,
     settings, switches,
@@ -339,7 +373,7 @@ def _tick_kernel(  # type: ignore[no-untyped-def]
     strength = _conjunctions(literal_truth, relevance, product)
     for g in range(goals):
         strength[g] = (strength[g] * importance[g]) ** (2.0 * p)
-    # goal and protected-goal contributions are fixed within a tick (see _strongest_one_goal)
+    # goal and protected-goal contributions are fixed within a tick (see _strongest_four_goals)
     base_positive = np.zeros((modules, goals))
     base_negative = np.zeros((modules, goals))
     for i in range(len(goal_module)):
@@ -350,25 +384,24 @@ def _tick_kernel(  # type: ignore[no-untyped-def]
         base_negative[k, g] = min(base_negative[k, g], contribution)
     # A link's factor is (gamma ex)(1 - tau(q)) for a successor and (-delta ex) tau(q) for a
     # conflictor: its weight times an entry of this table of 1 - tau for every literal followed
-    # by tau for every literal. It is fixed within a tick, so it is computed once per tick, and
-    # only the links whose factor is not 0 are kept for the spreading steps (about half of them
-    # in a learned network: a successor whose effect already holds, a conflictor whose condition
-    # does not). A link left out would have contributed 0 (times a finite source), which never
-    # changes the strongest positive (>= 0) or most negative (<= 0) contribution: the same numbers.
+    # by tau for every literal. The links of a module are grouped by that entry, and it is fixed
+    # within a tick: only the groups whose entry is not 0 are kept for the spreading steps (about
+    # half of the links in a learned network: a successor whose effect already holds, a
+    # conflictor whose condition does not), without reading their links.
     factor_table = np.empty(4 * propositions)
     for index in range(2 * propositions):
         factor_table[index] = 1.0 - literal_truth[index]
         factor_table[2 * propositions + index] = literal_truth[index]
     active_start = np.empty(modules + 1, dtype=np.int64)
-    active_source = np.empty(len(link_source), dtype=np.int32)
-    active_factor = np.empty(len(link_source))
+    active_group = np.empty(len(group_factor_index), dtype=np.int64)
+    active_factor = np.empty(len(group_factor_index))
     kept = 0
     for k in range(modules):
         active_start[k] = kept
-        for i in range(link_start[k], link_start[k + 1]):
-            factor = link_weight[i] * factor_table[link_factor_index[i]]
+        for group in range(module_group_start[k], module_group_start[k + 1]):
+            factor = factor_table[group_factor_index[group]]
             if factor != 0.0:
-                active_source[kept] = link_source[i]
+                active_group[kept] = group
                 active_factor[kept] = factor
                 kept += 1
     active_start[modules] = kept
@@ -380,16 +413,22 @@ def _tick_kernel(  # type: ignore[no-untyped-def]
         for l in range(modules):
             for g in range(goals):
                 source[l, g] = _sigma(goal_activation[l, g], sigmoid, sigmoid_lambda, sigmoid_mu)
-        # goals two at a time: one pass over the links serves both (large networks are bound by
-        # reading the links from memory)
-        for g in range(0, goals - 1, 2):
+        for g in range(0, goals - 3, 4):
+            _strongest_four_goals(
+                g, base_positive, base_negative, active_start, active_group,
+                active_factor, group_link_start, link_source, link_weight,
+                source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
+            )
+        if goals % 4 >= 2:
             _strongest_two_goals(
-                g, base_positive, base_negative, active_start, active_source, active_factor,
+                goals - goals % 4, base_positive, base_negative, active_start, active_group,
+                active_factor, group_link_start, link_source, link_weight,
                 source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
             )
         if goals % 2 == 1:
             _strongest_one_goal(
-                goals - 1, base_positive, base_negative, active_start, active_source, active_factor,
+                goals - 1, base_positive, base_negative, active_start, active_group,
+                active_factor, group_link_start, link_source, link_weight,
                 source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
             )
         for k in range(modules):
@@ -542,23 +581,30 @@ class Engine:
             [gamma * links.goal.probability, -delta * links.protected_goal.probability]
         )
         successor, conflictor = links.successor, links.conflictor
-        target = np.concatenate([successor.target, conflictor.target])
-        order = np.argsort(target, kind="stable")  # grouped by receiving module (CSR rows)
-        self._link_start = np.zeros(len(modules) + 1, dtype=np.int64)
-        np.cumsum(np.bincount(target, minlength=len(modules)), out=self._link_start[1:])
-        self._link_source = np.concatenate([successor.source, conflictor.source])[order].astype(np.int32)
+        target = np.concatenate([successor.target, conflictor.target]).astype(np.int64)
         q_literal = np.concatenate([
             successor.proposition + np.where(successor.negated, propositions, 0),
             conflictor.proposition + np.where(conflictor.negated, propositions, 0),
-        ])
+        ]).astype(np.int64)
         # index into the kernel's factor table: 1 - tau(q) for successors, tau(q) for conflictors
         conflictor_offset = np.concatenate(
             [np.zeros(len(successor), dtype=np.int64), np.full(len(conflictor), 2 * propositions)]
         )
-        self._link_factor_index = (q_literal + conflictor_offset)[order].astype(np.int32)
+        factor_index = q_literal + conflictor_offset
+        # grouped by receiving module (CSR rows), within a module by factor-table entry
+        order = np.lexsort((factor_index, target))
+        target, factor_index = target[order], factor_index[order]
+        self._link_source = np.concatenate([successor.source, conflictor.source])[order].astype(np.int32)
         self._link_weight = np.concatenate(
             [gamma * successor.probability, -delta * conflictor.probability]
         )[order]
+        first = np.ones(len(target), dtype=np.bool_)
+        first[1:] = (target[1:] != target[:-1]) | (factor_index[1:] != factor_index[:-1])
+        starts = np.flatnonzero(first)
+        self._group_link_start = np.append(starts, len(target)).astype(np.int64)
+        self._group_factor_index = factor_index[starts].astype(np.int32)
+        self._module_group_start = np.zeros(len(modules) + 1, dtype=np.int64)
+        np.cumsum(np.bincount(target[starts], minlength=len(modules)), out=self._module_group_start[1:])
 
         declared = {resource.name for resource in network.resources}
         names: list[str] = [resource.name for resource in network.resources]
@@ -651,7 +697,8 @@ class Engine:
             truth, steps_allowed,
             self._precondition, self._relevance, self._importance,
             self._goal_module, self._goal_goal, self._goal_weight,
-            self._link_start, self._link_source, self._link_factor_index, self._link_weight,
+            self._module_group_start, self._group_link_start, self._group_factor_index,
+            self._link_source, self._link_weight,
             self._need_start, self._need_resource, self._need_units, self._capacities,
             self._goal_activation, self._activation, self._thresholds,
             self._settings, self._switches,
