@@ -10,12 +10,14 @@ process group and is killed on teardown, whatever the test did.
 from __future__ import annotations
 
 import contextlib
+import math
 import signal
 import subprocess
 import sys
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -209,3 +211,136 @@ def raw_step(stamp: int, ball_x: float) -> dict[str, bytes]:
     messages["/ball"].point.x = ball_x  # type: ignore[attr-defined]
     messages["/cmd_vel"].twist.linear.x = 1.0  # type: ignore[attr-defined]
     return {topic: serialize_message(message) for topic, message in messages.items()}
+
+
+class FakeRobot:
+    """A robot without a simulator, as plain rclpy publishers on a probe's node: a LaserScan on
+    /scan and odometry on /odom, each on its own timer (``scan_hz``, ``odom_hz``), stamped with
+    the time of day like a driver's, and /cmd_vel moving it (the latest Twist, held while it is
+    fresher than 0.3 s). One obstacle (a point ``obstacle`` m away in the odom frame) is the
+    scan's only return (360 beams, the others out of range). No /sim/episode, no lockstep.
+
+    ``scanning`` false silences /scan; ``odom_nan`` puts NaN in the odometry's twist.
+    """
+
+    def __init__(
+        self,
+        probe: RosProbe,
+        *,
+        scan_hz: float = 20.0,
+        odom_hz: float = 50.0,
+        obstacle: tuple[float, float] = (0.4, 0.1),
+    ) -> None:
+        from geometry_msgs.msg import TwistStamped
+        from nav_msgs.msg import Odometry
+        from sensor_msgs.msg import LaserScan
+
+        self.node = probe.node
+        self.obstacle = obstacle
+        self.x = self.y = 0.0
+        self.scanning = True
+        self.odom_nan = False
+        self._twist = (0.0, 0.0)
+        self._twist_time = -math.inf
+        self._last_move = time.monotonic()
+        self._scan = self.node.create_publisher(LaserScan, "/scan", probe.qos())
+        self._odom = self.node.create_publisher(Odometry, "/odom", probe.qos())
+        self.node.create_subscription(TwistStamped, "/cmd_vel", self._on_cmd_vel, probe.qos())
+        self.node.create_timer(1.0 / scan_hz, self._publish_scan)
+        self.node.create_timer(1.0 / odom_hz, self._publish_odom)
+
+    def _on_cmd_vel(self, message: Any) -> None:
+        self._twist = (message.twist.linear.x, message.twist.linear.y)
+        self._twist_time = time.monotonic()
+
+    def _move(self) -> None:
+        now = time.monotonic()
+        if now - self._twist_time < 0.3:
+            self.x += self._twist[0] * (now - self._last_move) * 0.1  # slowly: 0.1 m/s per unit
+            self.y += self._twist[1] * (now - self._last_move) * 0.1
+        self._last_move = now
+
+    def _header(self, message: Any, frame: str) -> None:
+        message.header.stamp = self.node.get_clock().now().to_msg()
+        message.header.frame_id = frame
+
+    def _publish_scan(self) -> None:
+        from sensor_msgs.msg import LaserScan
+
+        self._move()
+        if not self.scanning:
+            return
+        message = LaserScan()
+        self._header(message, "base_link")
+        message.angle_min, message.angle_max = 0.0, math.radians(359.0)
+        message.angle_increment = math.radians(1.0)
+        message.scan_time, message.range_min, message.range_max = 0.05, 0.05, 5.0
+        ranges = [math.inf] * 360
+        dx, dy = self.obstacle[0] - self.x, self.obstacle[1] - self.y
+        ranges[round(math.degrees(math.atan2(dy, dx))) % 360] = min(4.9, math.hypot(dx, dy))
+        message.ranges = ranges
+        self._scan.publish(message)
+
+    def _publish_odom(self) -> None:
+        from nav_msgs.msg import Odometry
+
+        message = Odometry()
+        self._header(message, "odom")
+        message.child_frame_id = "base_link"
+        message.pose.pose.position.x, message.pose.pose.position.y = self.x, self.y
+        message.pose.pose.orientation.w = 1.0
+        speed = self._twist[0] * 0.1 if time.monotonic() - self._twist_time < 0.3 else 0.0
+        message.twist.twist.linear.x = math.nan if self.odom_nan else speed
+        self._odom.publish(message)
+
+
+class Gamepad:
+    """A gamepad driver as a test plays it: /joy at ``rate_hz`` from a timer on a probe's node
+    (``frame_id`` "joy", joy_node's), with the deadman, the stick and presses of session buttons.
+
+    ``hold(deadman=..., axes={index: value})`` sets what is held; ``press(button)`` holds a
+    button for three messages, as a thumb does.
+    """
+
+    def __init__(self, probe: RosProbe, *, axes: int = 6, buttons: int = 11, rate_hz: float = 20.0) -> None:
+        from sensor_msgs.msg import Joy
+
+        self.node = probe.node
+        self.axes = [0.0] * axes
+        self.buttons = [0] * buttons
+        self.deadman_button = 0
+        self._pressed: dict[int, int] = {}
+        self._publisher = self.node.create_publisher(Joy, "/joy", probe.qos())
+        self.node.create_timer(1.0 / rate_hz, self._publish)
+
+    def hold(self, *, deadman: bool, axes: dict[int, float] | None = None) -> None:
+        """Hold (or release) the deadman and set the stick's axes (the others centred)."""
+        self.axes = [0.0] * len(self.axes)
+        for index, value in (axes or {}).items():
+            self.axes[index] = value
+        self.buttons[self.deadman_button] = int(deadman)
+
+    def connected(self) -> bool:
+        """True once something subscribes to its /joy (a press before that would be lost)."""
+        return bool(self._publisher.get_subscription_count())
+
+    def press(self, button: int) -> None:
+        """Press ``button`` for three messages, then release it."""
+        self._pressed[button] = 3
+
+    def _publish(self) -> None:
+        from sensor_msgs.msg import Joy
+
+        message = Joy()
+        message.header.stamp = self.node.get_clock().now().to_msg()
+        message.header.frame_id = "joy"
+        buttons = list(self.buttons)
+        for button, left in list(self._pressed.items()):
+            buttons[button] = 1
+            if left <= 1:
+                del self._pressed[button]
+            else:
+                self._pressed[button] = left - 1
+        message.axes = list(self.axes)
+        message.buttons = buttons
+        self._publisher.publish(message)

@@ -408,3 +408,89 @@ class DemonstrationRecorder:
             self._closed_episodes.add(current.episode)
             with contextlib.suppress(Exception):  # nothing more can be saved of this one
                 current.writer.close()
+
+
+class RobotRecorder(DemonstrationRecorder):
+    """The recorder of a teaching session on a robot (no simulator, no /sim/episode).
+
+    The teach node says where each demonstration begins (its step 0's tick) and ends (its end
+    state's tick); the bag holds what /sim/episode would have said there
+    (:func:`ebn_core.teaching.robot.start_values`: the stamp of step 0 and the tick period;
+    :func:`~ebn_core.teaching.robot.end_values`: the steps and the person's outcome), every
+    message of the recorded topics at its receive time (as ``ros2 bag record`` logs it; from each
+    source's latest message before step 0 on, so step 0 reads as the node read it), and each
+    step's /cmd_vel at its tick. ``ebn learn --skill`` reads the percepts of step k from the
+    latest messages at tick ``first + k * period``. Setting apart, dropping and closing work as
+    for the simulator's recordings.
+    """
+
+    def begin(
+        self,
+        episode: int,
+        situation: Situation,
+        first_ns: int,
+        values: list[tuple[str, str]],
+        earlier: list[tuple[str, int, bytes]],
+    ) -> None:
+        """Open the bag of ``episode`` at its step 0 (``first_ns``) with the start ``values`` and
+        the messages received ``earlier`` that its first steps read (topic, receive time, raw)."""
+        if self.failed is not None:
+            return
+        if self._open is not None:
+            self.log(f"{self._open.writer.path}: a new demonstration began before this one ended; closing it")
+            self._close_open()
+        seed = self.seed_of(situation)
+        try:
+            folder = self.directory / (self.skill or situation.skill) / self.subfolder
+            folder.mkdir(parents=True, exist_ok=True)
+            writer = DemonstrationBagWriter(
+                fresh_bag_path(folder, f"{situation.name}-t{seed}"),
+                skill=self.skill or situation.skill,
+                seed=seed,
+                resources=self.resources,
+                teacher=self.teacher,
+                topics=self.types,
+            )
+        except (OSError, BagError) as error:
+            self._fail(f"cannot create a bag under {self.directory}: {error}")
+            return
+        self._open = _Open(episode=episode, span=EpisodeSpan(episode, first_ns, 0), writer=writer)
+        self.bags[episode] = writer.path
+        try:
+            writer.add_episode(first_ns, values)
+        except Exception as error:  # a full disk
+            self._fail(f"{writer.path}: write failed: {error}")
+            return
+        for topic, time_ns, raw in earlier:
+            self._write(topic, raw, time_ns)
+
+    def message(self, topic: str, raw: bytes, stamp: int | None = None) -> None:
+        """A message of a recorded topic received at ``stamp`` (ns, the node's clock)."""
+        if self._open is not None and stamp is not None:
+            self._write(topic, raw, stamp)
+
+    def command(self, raw: bytes, tick_ns: int) -> None:
+        """The /cmd_vel answering the step at ``tick_ns`` (stamped with it)."""
+        if self._open is not None:
+            self._write(CMD_VEL_TOPIC, raw, tick_ns)
+
+    def end(self, episode: int, final_ns: int, values: list[tuple[str, str]]) -> Path | None:
+        """Write the end state's episode end at ``final_ns`` and close the bag; its path."""
+        current = self._open
+        if current is None or current.episode != episode:
+            return None
+        try:
+            current.writer.add_episode(final_ns, values)
+        except Exception as error:
+            self._fail(f"{current.writer.path}: write failed: {error}")
+            return None
+        path = current.writer.path
+        self._close_open()
+        if self.failed is not None:
+            return None
+        self.finished.append(path)
+        self.log(f"recorded {path}")
+        return path
+
+    def poll(self) -> None:
+        """Nothing waits for a late message here: the node ends each bag at a tick."""

@@ -51,6 +51,18 @@ the run as on a demonstration, and the window counts kept corrections and untouc
 
 Episode boundaries come from /sim/episode alone, as the executor takes them: its start names the
 stamp of step 0, its end the steps (:class:`ebn_core.teaching.episodes.EpisodeTimeline`).
+
+On a robot without a simulator (``episodes:=session``, with ``skill`` and ``session``): the
+session's buttons make the episodes and the node steps on its own clock
+(:mod:`ebn_core.teaching.robot`): every ``1/rate`` s the latest message of each skill source
+gives the step's percepts; a source without a message for ``source_timeout`` (or the skill's
+maximum age), or a NaN percept, makes the tick no step (one warning naming it; a demonstration
+running then is cut: the robot stops, its bag goes to ``interrupted/``). After start, step 0 is
+the first tick the stick moves the robot; each step is answered on /cmd_vel with the stick's
+command (zero while the deadman is released); end makes the next tick the end state and keeps
+the demonstration as a success. The bag (:class:`~ebn_teach_node.recorder.RobotRecorder`) holds
+what /sim/episode would have said, the sources at their receive times and the commands at
+their ticks, which ``ebn learn --skill`` reads.
 """
 
 from __future__ import annotations
@@ -66,7 +78,7 @@ from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PointStamped, PoseArray, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
-from rclpy.serialization import deserialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import Joy
 from std_srvs.srv import Trigger
 
@@ -92,12 +104,23 @@ from ebn_core.io.wire import (
 from ebn_core.learning.corrections import CORRECTED_STEPS_KEY, CORRECTION, KIND_KEY, format_steps
 from ebn_core.skills.commands import actions_of_twist
 from ebn_core.skills.extractors import frame_of, is_stamped
-from ebn_core.skills.model import EXACT, Skill, SkillError
+from ebn_core.skills.model import EXACT, LATEST, Skill, SkillError
 from ebn_core.skills.skill_file import load_skill
-from ebn_core.skills.steps import StampedSteps
+from ebn_core.skills.steps import RawPercepts, StampedSteps
+from ebn_core.teaching import robot
 from ebn_core.teaching import session as teaching
 from ebn_core.teaching.arbitration import JOYSTICK, NAVIGATION, NAVIGATION_TOPIC, JoySources, TwistMux
 from ebn_core.teaching.episodes import STEP_PERIOD_NS, EpisodeTimeline
+from ebn_core.teaching.robot import (
+    PAPER_RATE_HZ,
+    PERSON_OUTCOME,
+    Missing,
+    RobotSteps,
+    RobotTakes,
+    end_values,
+    robot_situation,
+    start_values,
+)
 from ebn_core.teaching.session import Action, ButtonEdges, SessionButtons, TeachingSession
 from ebn_core.worlds.actions import IDLE, Command
 from ebn_ros.conversions import cmd_vel_message, episode_number, header_stamp_ns, key_values, stamp_ns
@@ -106,13 +129,17 @@ from ebn_ros.qos import TEACH_DEPTH, episode_qos, reliable
 from ebn_ros.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
 from ebn_ros.skill_types import SKILL_MESSAGE_TYPES, unsubscribable, watch_topic_types
 from ebn_teach_node.joy_mapping import Deadman, JoyLayout, SkillJoy
-from ebn_teach_node.recorder import PERSON, DemonstrationRecorder
+from ebn_teach_node.recorder import PERSON, DemonstrationRecorder, RobotRecorder
 
 SESSION_TOPIC = "/teach/session"
 CORRECTIONS_FOLDER = "corrections"  # what ebn learn reads beside a skill's demonstrations
+# the session's actions a simulator carries out, which the node does itself on a robot
+ROBOT_EPISODE_ACTIONS = (teaching.END_EPISODE, teaching.NEXT_SITUATION, teaching.REPEAT_SITUATION)
 
 LOCKSTEP = "lockstep"
 REALTIME = "realtime"
+SIM_EPISODES = "sim"
+SESSION_EPISODES = "session"
 
 PARAMETERS = (
     ParameterSpec(
@@ -163,6 +190,28 @@ PARAMETERS = (
     ParameterSpec(
         "corrections", False, "the executor drives (on /nav_vel); the deadman takes over; correction bags"
     ),
+    ParameterSpec(
+        "episodes",
+        SIM_EPISODES,
+        "where demonstrations begin and end: sim (/sim/episode) or session (the session's buttons, "
+        "on a robot without a simulator: needs skill and session)",
+        choices=(SIM_EPISODES, SESSION_EPISODES),
+    ),
+    ParameterSpec(
+        "rate",
+        0.0,
+        "episodes:=session: steps per second (0: the skill's step.rate_hz under match: latest, "
+        "else the paper's 10 Hz)",
+        minimum=0.0,
+    ),
+    ParameterSpec(
+        "source_timeout",
+        0.5,
+        "episodes:=session: seconds after which a source's latest message is missing (no step; "
+        "the skill's max age if smaller)",
+        minimum=0.0,
+        exclusive_minimum=True,
+    ),
 )
 
 
@@ -194,6 +243,9 @@ class TeachNode(Node):
             )
         # where each episode lies on the stamps, from /sim/episode alone (the executor's rule)
         self.timeline = EpisodeTimeline()
+        self.robot = str(values["episodes"]) == SESSION_EPISODES
+        if self.robot:
+            _check_robot_parameters(values, self.skill)
         self.recorder: DemonstrationRecorder | None = None
         if record:
             bag_dir = Path(str(values["bag_dir"]))
@@ -201,7 +253,7 @@ class TeachNode(Node):
                 bag_dir.mkdir(parents=True, exist_ok=True)
             except OSError as error:
                 raise ParameterError(f"parameter bag_dir: {bag_dir}: {error}") from None
-            self.recorder = DemonstrationRecorder(
+            self.recorder = (RobotRecorder if self.robot else DemonstrationRecorder)(
                 bag_dir,
                 teacher=teacher,
                 base_seed=int(values["teacher_seed"]),
@@ -269,20 +321,27 @@ class TeachNode(Node):
         self.create_timer(0.1, self._watch_joy)
         if self.corrections:
             self.create_subscription(TwistStamped, NAVIGATION_TOPIC, self._on_nav, qos)
+        self.sim_services: dict[str, Any] = {}
         if self.session is not None:
             self.status_publisher = self.create_publisher(
                 DiagnosticStatus, SESSION_TOPIC, reliable(1, latched=True)
             )
-            self.sim_services = {
-                teaching.END_EPISODE: self.create_client(Trigger, "/sim/end"),
-                teaching.NEXT_SITUATION: self.create_client(Trigger, "/sim/next"),
-                teaching.REPEAT_SITUATION: self.create_client(Trigger, "/sim/repeat"),
-            }
+            if not self.robot:
+                self.sim_services = {
+                    teaching.END_EPISODE: self.create_client(Trigger, "/sim/end"),
+                    teaching.NEXT_SITUATION: self.create_client(Trigger, "/sim/next"),
+                    teaching.REPEAT_SITUATION: self.create_client(Trigger, "/sim/repeat"),
+                }
             self.create_timer(1.0, self._publish_status)
             self._publish_status()
-        if self.recorder is None:  # recording reads /sim/episode raw; otherwise only for the timeline
+        if self.robot:
+            assert self.skill is not None
+            self._start_robot(self.skill, values, qos)
+        elif self.recorder is None:  # recording reads /sim/episode raw; otherwise only for the timeline
             self.create_subscription(DiagnosticStatus, EPISODE_TOPIC, self._on_episode, episode_qos())
-        if self.skill is not None:
+        if self.robot:
+            pass  # _start_robot subscribed to what a robot's session records
+        elif self.skill is not None:
             self._subscribe_skill(self.skill, qos)
         elif self.recorder is not None:
             # Raw subscriptions: the bytes go to the bag as they came; only header stamps are read.
@@ -311,11 +370,16 @@ class TeachNode(Node):
             self.create_subscription(PoseArray, OBSTACLES_TOPIC, self._on_obstacles, qos)
 
         where = f"recording to {values['bag_dir']}/<skill>/" if self.recorder is not None else "not recording"
+        if self.robot:
+            where += (
+                f"; episodes from the session's buttons, stepping at {1e9 / self.robot_steps.period_ns:g} Hz"
+            )
         if self.skill is not None:
             where += f"; skill {self.skill.name} ({', '.join(self.skill.topics)})"
             watch_topic_types(self, self.skill, "teach", self._stop_on_bad_topic_type)
+        stepping = "own clock" if self.robot else self.stepping
         self.get_logger().info(
-            f"teaching ({self.stepping}, {self.layout.resources} resource(s), teacher {teacher}): {where}"
+            f"teaching ({stepping}, {self.layout.resources} resource(s), teacher {teacher}): {where}"
         )
 
     # -- a skill's topics -----------------------------------------------------------------------
@@ -371,6 +435,9 @@ class TeachNode(Node):
                     )
                     self.exit_status, self.finished = 2, True
             if self.finished:
+                return
+            if self.robot:
+                self._robot_message(topic, cast(bytes, raw))
                 return
             if self.recorder is not None:
                 self._record(topic, cast(bytes, raw))
@@ -611,6 +678,129 @@ class TeachNode(Node):
             return IDLE
         return self.layout.command(self._joy.axes, self._joy.buttons)
 
+    # -- a robot without a simulator (episodes:=session) -----------------------------------------
+
+    def _start_robot(self, skill: Skill, values: dict[str, Any], qos: Any) -> None:
+        """Subscribe to the skill's sources (and /odom) raw, step on a timer, hold take 1."""
+        rate = float(values["rate"]) or (skill.step.rate_hz if skill.step.match == LATEST else PAPER_RATE_HZ)
+        assert rate is not None
+        timeout = float(values["source_timeout"])
+        sources = list(skill.topics)
+        recorded = [] if ODOM_TOPIC in skill.topics else [ODOM_TOPIC]
+        percepts = RawPercepts(skill)
+        self.robot_steps = RobotSteps(
+            sources,
+            round(1e9 / rate),
+            {topic: min(skill.step.max_age(topic), timeout) for topic in sources},
+            percepts,
+            skill.percept_names,
+            recorded=recorded,
+            percept_topics={p.name: p.topic for p in skill.percepts},
+        )
+        self.robot_takes = RobotTakes()
+        self._robot_episode = 1
+        self._robot_warned: dict[str, str] = {}  # topic -> the warning said, until it is back
+        self._robot_since = self.get_clock().now().nanoseconds
+        self._source_timeout_ns = round(timeout * 1e9)
+        for topic, message_type in skill.topics.items():
+            self.create_subscription(
+                SKILL_MESSAGE_TYPES[message_type], topic, self._skill_callback(topic), qos, raw=True
+            )
+        for topic in recorded:
+            self.create_subscription(
+                Odometry, topic, functools.partial(self._robot_raw, topic), qos, raw=True
+            )
+        self.create_timer(1.0 / rate, self._robot_tick)
+        assert self.session is not None
+        self._carry_out(self.session.situation_ready(1, robot_situation(skill.name, 1).name))
+
+    def _robot_raw(self, topic: str, raw: object) -> None:
+        self._robot_message(topic, cast(bytes, raw))
+
+    def _robot_message(self, topic: str, raw: bytes) -> None:
+        """A source (or /odom) message: kept by receive time, and recorded while a bag is open."""
+        now = self.get_clock().now().nanoseconds
+        self.robot_steps.history.add(topic, now, raw)
+        if self.recorder is not None:
+            self.recorder.message(topic, raw, now)
+
+    def _robot_tick(self) -> None:
+        if self.finished:
+            return
+        for tick in self.robot_steps.due(self.get_clock().now().nanoseconds):
+            self._robot_step(tick)
+
+    def _robot_step(self, tick: int) -> None:
+        """One tick: the percepts from the latest messages, then what the demonstration makes of it."""
+        assert (
+            self.skill is not None and self.session is not None and isinstance(self.recorder, RobotRecorder)
+        )
+        try:
+            percepts = self.robot_steps.at(tick)
+        except SkillError as error:  # a frame other than the declared one
+            print(f"teach: {error}", file=sys.stderr)
+            self.exit_status, self.finished = 2, True
+            return
+        self._robot_say(percepts, tick)
+        command = self._command() if self._may_drive() else IDLE
+        kind = self.robot_takes.tick(percepts, moves=not command.is_idle)
+        episode = self.robot_takes.episode
+        if kind in (robot.NOTHING, robot.HELD) or episode is None:
+            return
+        situation = robot_situation(self.skill.name, episode)
+        resources = self.layout.resources
+        if kind == robot.CUT:
+            assert isinstance(percepts, Missing)
+            self.cmd_publisher.publish(self._cmd_vel(IDLE, tick))  # the robot stops
+            self._carry_out(self.session.interrupted(f"{percepts.line()}: the robot stopped"))
+            return
+        if kind == robot.FINAL:
+            self.cmd_publisher.publish(self._cmd_vel(IDLE, tick))  # the end state: the robot stops
+            self.recorder.end(episode, tick, end_values(situation, self.robot_takes.steps, resources))
+            self.robot_takes.forget()
+            self._carry_out(self.session.episode_ended(episode, PERSON_OUTCOME))
+            return
+        if kind == robot.BEGIN_STEP:
+            first = start_values(situation, tick, self.robot_steps.period_ns, resources)
+            self.recorder.begin(episode, situation, tick, first, self.robot_steps.history.since_latest(tick))
+        message = self._cmd_vel(command, tick)
+        self.cmd_publisher.publish(message)
+        self.recorder.command(serialize_message(message), tick)
+        self.robot_takes.stepped(tick, kind)
+
+    def _robot_say(self, percepts: list[float] | Missing, tick: int) -> None:
+        """One warning per source that goes missing (a source never heard: after source_timeout)."""
+        if not isinstance(percepts, Missing):
+            for topic in list(self._robot_warned):
+                self.get_logger().info(f"{topic}: back")
+                del self._robot_warned[topic]
+            return
+        if percepts.topic in self._robot_warned:
+            return
+        if percepts.reason == robot.NO_MESSAGE_YET and tick - self._robot_since < self._source_timeout_ns:
+            return  # discovery takes a moment
+        self._robot_warned[percepts.topic] = percepts.line()
+        self.get_logger().warn(f"{percepts.line()}: no step (the robot is not driven)")
+
+    def _robot_episode_action(self, action: Action) -> None:
+        """The simulator's part of the session's actions, on a robot."""
+        assert self.session is not None and self.skill is not None
+        if action.kind == teaching.END_EPISODE:
+            if action.episode is not None and self.robot_takes.end(action.episode):
+                return  # its next tick is the end state
+            self.robot_takes.forget()
+            current = self.session.current
+            if current is not None and current.episode == action.episode:
+                # ended before the robot moved: there is no step to keep
+                self._carry_out(self.session.interrupted("ended before the robot moved: nothing recorded"))
+            elif action.episode is not None:
+                self._carry_out(self.session.episode_ended(action.episode, PERSON_OUTCOME))
+            return
+        # the next situation, or the same again: on a robot, wherever the person puts it
+        self._robot_episode += 1
+        name = robot_situation(self.skill.name, self._robot_episode).name
+        self._carry_out(self.session.situation_ready(self._robot_episode, name))
+
     # -- the teaching session -------------------------------------------------------------------
 
     def _watch_joy(self) -> None:
@@ -629,7 +819,11 @@ class TeachNode(Node):
         for action in actions:
             if action.kind == teaching.BEGIN:
                 self.get_logger().info(f"recording demonstration {self.session.status().number}")
+                if self.robot and action.episode is not None:
+                    self.robot_takes.begin(action.episode)
                 self._answer_pending()
+            elif self.robot and action.kind in ROBOT_EPISODE_ACTIONS:
+                self._robot_episode_action(action)
             elif action.kind in self.sim_services:
                 client = self.sim_services[action.kind]
                 if not client.service_is_ready():
@@ -638,6 +832,8 @@ class TeachNode(Node):
             elif action.kind == teaching.DISCARD_BAG and action.episode is not None:
                 self.recorder.set_apart(action.episode, teaching.DISCARDED_FOLDER, action.reason)
             elif action.kind == teaching.INTERRUPT_BAG and action.episode is not None:
+                if self.robot and self.robot_takes.episode == action.episode:
+                    self.robot_takes.forget()  # cut: no end state to step to
                 self.recorder.set_apart(action.episode, teaching.INTERRUPTED_FOLDER, action.reason)
             elif action.kind == teaching.DROP and action.episode is not None:
                 self.recorder.drop(action.episode)
@@ -678,6 +874,20 @@ def _paper_layout(values: dict[str, Any]) -> JoyLayout:
         )
     except ValueError as error:
         raise ParameterError(f"parameters: {error}") from None
+
+
+def _check_robot_parameters(values: dict[str, Any], skill: Skill | None) -> None:
+    """episodes:=session needs a skill, a session that records, and no corrections."""
+    if skill is None:
+        raise ParameterError("parameter episodes: session needs skill:=FILE (the sources to step on)")
+    if not bool(values["session"]):
+        raise ParameterError(
+            "parameter episodes: session needs session:=true (its buttons make the episodes)"
+        )
+    if not bool(values["record"]):
+        raise ParameterError("parameter episodes: session records demonstrations (record:=true)")
+    if bool(values["corrections"]):
+        raise ParameterError("parameter episodes: session has no corrections yet (they need the sim)")
 
 
 def _step_topics(skill: Skill) -> list[str]:

@@ -92,6 +92,12 @@ EPISODE_HARDWARE_ID: Final = "ebn_sim"
 EPISODE_START: Final = "start"
 EPISODE_END: Final = "end"
 FIRST_STAMP_KEY: Final = "first_stamp_ns"  # an episode start's step-0 stamp
+# An episode start's tick period, written only where no simulator stamps the steps (a teaching
+# session on a robot, ebn_core.teaching.robot): step k is the tick first + k * period, each
+# source's latest message received by then its percepts. The simulator never writes it.
+STEP_PERIOD_KEY: Final = "step_period_ns"
+# Situations of a teaching session on a robot: their skill is the skill file's name, not a world's.
+ROBOT_EXPERIMENT: Final = "robot"
 DIAGNOSTIC_OK: Final = 0
 
 
@@ -182,6 +188,12 @@ def episode_first_stamp(values: Mapping[str, str] | Iterable[tuple[str, str]]) -
     return int(text) if text.isdigit() else None
 
 
+def episode_step_period(values: Mapping[str, str] | Iterable[tuple[str, str]]) -> int | None:
+    """The tick period an episode start names (a robot's, :data:`STEP_PERIOD_KEY`), None if none."""
+    text = _as_mapping(values).get(STEP_PERIOD_KEY, "")
+    return int(text) if text.isdigit() and int(text) > 0 else None
+
+
 def episode_end_values(
     situation: Situation, outcome: str, steps: int, *, resources: int = 1
 ) -> list[tuple[str, str]]:
@@ -230,7 +242,7 @@ def situation_from_values(values: Mapping[str, str] | Iterable[tuple[str, str]])
             except ValueError:
                 raise TopicsError(f"episode key 'obstacles_mm' has a malformed entry {item!r}") from None
     skill = _get(kv, "skill")
-    if skill not in SKILLS and skill not in STRIKER_SKILLS:
+    if skill not in SKILLS and skill not in STRIKER_SKILLS and kv.get("experiment") != ROBOT_EXPERIMENT:
         raise TopicsError(
             f"episode key 'skill' is {skill!r}, expected one of {', '.join((*SKILLS, *STRIKER_SKILLS))}"
         )

@@ -39,6 +39,8 @@ from ebn_core.io.wire import (
     ODOM_TOPIC,
     TWIST_STAMPED_TYPE,
     TopicsError,
+    episode_first_stamp,
+    episode_step_period,
     outcome_from_values,
     situation_from_values,
 )
@@ -238,8 +240,9 @@ def skill_demonstration(skill: Skill, bag: BagMessages) -> Demonstration:
             count other than the episode's.
     """
     path = bag.path
+    grid = _robot_grid(bag)
     try:
-        stamps, percepts = steps_of(skill, bag)
+        stamps, percepts = steps_of(skill, bag) if grid is None else ticked_steps_of(skill, bag, *grid)
     except SkillError as error:
         raise BagError(str(error)) from None
     if EPISODE_TOPIC not in bag.topics:
@@ -248,7 +251,7 @@ def skill_demonstration(skill: Skill, bag: BagMessages) -> Demonstration:
     end: dict[str, str] | None = None
     odometry: list[tuple[int, tuple[float, float, float, float]]] = []
     try:
-        for topic, _, data in bag.messages:
+        for topic, log_time, data in bag.messages:
             if topic == EPISODE_TOPIC:
                 text, values = cdr.diagnostic_status(data)
                 event = values.get("event", text)
@@ -257,7 +260,8 @@ def skill_demonstration(skill: Skill, bag: BagMessages) -> Demonstration:
                 elif event == EPISODE_END:
                     end = values
             elif topic == ODOM_TOPIC:
-                odometry.append(cdr.odometry(data))
+                stamp, pose = cdr.odometry(data)
+                odometry.append((stamp if grid is None else log_time, pose))  # a robot's: when received
     except cdr.CdrError as error:
         raise BagError(f"{path}: unreadable bag ({error})") from None
     if end is None:
@@ -296,9 +300,9 @@ def skill_demonstration(skill: Skill, bag: BagMessages) -> Demonstration:
             raise BagError(str(error)) from None
     commands = [
         Command.from_actions(actions_of_twist(skill, twist)) if twist is not None else Command()
-        for twist in _step_twists(skill, stamps, twists)
+        for twist in _step_twists(skill, stamps, twists, exact=grid is not None)
     ]
-    poses = _poses(stamps, odometry, exact=skill.step.match == EXACT)
+    poses = _poses(stamps, odometry, exact=grid is None and skill.step.match == EXACT)
     metadata = {
         k[len(METADATA_PREFIX) :]: v for k, v in bag.custom_data.items() if k.startswith(METADATA_PREFIX)
     }
@@ -319,11 +323,58 @@ def skill_demonstration(skill: Skill, bag: BagMessages) -> Demonstration:
         raise BagError(f"{path}: {error}") from None
 
 
+def _robot_grid(bag: BagMessages) -> tuple[int, int, int] | None:
+    """(first tick, period, steps) of a bag recorded on a robot (its episode start names the tick
+    period, :data:`~ebn_core.io.wire.STEP_PERIOD_KEY`), None for any other bag (never raises:
+    what is wrong with the episode is said where it is read)."""
+    start: dict[str, str] | None = None
+    steps: str | None = None
+    for topic, _, data in bag.messages:
+        if topic != EPISODE_TOPIC:
+            continue
+        try:
+            _, values = cdr.diagnostic_status(data)
+        except cdr.CdrError:
+            return None
+        if values.get("event") == EPISODE_START and start is None:
+            start = values
+        elif values.get("event") == EPISODE_END:
+            steps = values.get("steps")
+    if start is None or steps is None or not steps.isdigit():
+        return None
+    first, period = episode_first_stamp(start), episode_step_period(start)
+    if first is None or period is None:
+        return None
+    return first, period, int(steps)
+
+
+def ticked_steps_of(
+    skill: Skill, bag: BagMessages, first: int, period: int, steps: int
+) -> tuple[list[int], npt.NDArray[np.float64]]:
+    """:func:`steps_of` of a robot's bag: step k at tick ``first + k * period`` (k = 0..steps),
+    its percepts from each source's latest message received by then (the skill's maximum ages
+    apply), as the teach node read them when it answered the step."""
+    for topic in skill.topics:
+        if topic not in bag.topics:
+            raise SkillError(f"{bag.path}: no topic {topic} (the skill {skill.name} reads it)")
+    reader = PerceptReader(skill)
+    found = latest_steps(
+        reader,
+        messages_of(bag, skill.topics),
+        start_ns=first,
+        end_ns=first + steps * period,
+        period_ns=period,
+    )
+    matrix = np.array([row for _, row in found], dtype=np.float64).reshape(len(found), len(reader.names))
+    return [tick for tick, _ in found], matrix
+
+
 def _step_twists(
-    skill: Skill, stamps: list[int], twists: list[tuple[int, int, dict[str, float]]]
+    skill: Skill, stamps: list[int], twists: list[tuple[int, int, dict[str, float]]], *, exact: bool = False
 ) -> list[dict[str, float] | None]:
-    """The commanded Twist of each step but the last (None: no command, the robot stood)."""
-    if skill.step.match == EXACT:
+    """The commanded Twist of each step but the last (None: no command, the robot stood); a
+    robot's bag (``exact``) stamps each answer with its tick."""
+    if exact or skill.step.match == EXACT:
         by_stamp: dict[int, dict[str, float]] = {}
         for stamp, _, twist in twists:
             by_stamp.setdefault(stamp, twist)  # lockstep answers a step once; the first counts

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from ebn_core.io.cdr import MESSAGE_DECODERS
 from ebn_core.skills.extractors import Extract, frame_of, stamp_of
 from ebn_core.skills.model import EXACT, Skill, SkillError
 from ebn_core.worlds.percepts import wrap_degrees
@@ -182,6 +183,7 @@ def latest_steps(
     *,
     start_ns: int | None = None,
     end_ns: int | None = None,
+    period_ns: int | None = None,
 ) -> list[tuple[int, npt.NDArray[np.float64]]]:
     """(tick ns, percepts) at the skill's control rate from each source's latest message.
 
@@ -190,9 +192,11 @@ def latest_steps(
         messages: (topic, time ns, message) in time order; the time is the receive (log) time.
         start_ns: The first tick (default: the first message's time).
         end_ns: The last tick at most (default: the last message's time).
+        period_ns: The tick period (default: the skill's rate; given, the skill may match exactly:
+            a robot's recording names its own ticks, whatever the skill's step rule).
     """
     rule = reader.skill.step
-    if rule.match == EXACT or rule.rate_hz is None:
+    if period_ns is None and (rule.match == EXACT or rule.rate_hz is None):
         raise SkillError(f"{reader.skill.source}: step: latest_steps needs match: latest and rate_hz")
     timeline = [(t, topic, m) for topic, t, m in messages if topic in reader.topics]
     if not timeline:
@@ -200,7 +204,10 @@ def latest_steps(
     timeline.sort(key=lambda item: item[0])
     first = timeline[0][0] if start_ns is None else start_ns
     last = timeline[-1][0] if end_ns is None else end_ns
-    period = round(1e9 / rule.rate_hz)
+    if period_ns is None:
+        assert rule.rate_hz is not None
+        period_ns = round(1e9 / rule.rate_hz)
+    period = period_ns
     ages = {topic: rule.max_age(topic) * 1e9 for topic in reader.topics}
     latest: dict[str, tuple[int, Any]] = {}
     steps = []
@@ -215,6 +222,19 @@ def latest_steps(
         steps.append((tick, reader.vector(fresh)))
         tick += period
     return steps
+
+
+class RawPercepts:
+    """A skill's percept row from raw CDR bytes per source topic (the learner's decoders), for
+    nodes that step on their own clock (the teach node on a robot)."""
+
+    def __init__(self, skill: Skill) -> None:
+        self.reader = PerceptReader(skill)
+        self._decoders = {topic: MESSAGE_DECODERS[kind] for topic, kind in skill.topics.items()}
+
+    def __call__(self, raw: Mapping[str, bytes]) -> list[float]:
+        """The row (absent values for topics not given); raises SkillError on a wrong frame."""
+        return self.reader.row({topic: self._decoders[topic](data) for topic, data in raw.items()})
 
 
 class StampedSteps:

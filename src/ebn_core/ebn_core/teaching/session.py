@@ -339,6 +339,11 @@ class TeachingSession:
 
     def joy_lost(self, reason: str = "the gamepad fell silent") -> list[Action]:
         """No /joy within the timeout: the open demonstration is closed now and set apart."""
+        return self.interrupted(reason)
+
+    def interrupted(self, reason: str) -> list[Action]:
+        """The open demonstration cannot go on (the gamepad fell silent, a sensor on a robot went
+        missing, it was ended before anything moved): closed now and set apart as interrupted."""
         take = self.current
         if take is None:
             return []
