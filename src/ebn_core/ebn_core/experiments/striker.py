@@ -35,6 +35,7 @@ from ebn_core.worlds.striker.protocol import (
 )
 
 if TYPE_CHECKING:
+    from ebn_core.ebn.network import Network
     from ebn_core.experiments.runner import JobResult
     from ebn_core.skills.model import Skill
 
@@ -328,9 +329,30 @@ def build_behaviour(job: Job, settings: Settings, world_names: Sequence[str]) ->
     return Behaviour(same_policy(ByName(NetworkPolicy(result.network), columns)), spec.resources, info)
 
 
-def _combined(job: Job, world_names: Sequence[str]) -> Behaviour:
+def combined_network(striker: Network, avoid: Network) -> Network:
+    """The striker's and its avoidance skill's networks joined (experiment 6, ``ebn combine``).
+
+    The striker first: a combined network runs with its first part's Pi, and the striker's goals
+    file sets delta 0.1, theta 0.2 (with the avoidance network's, the paper's, the striker's
+    modules stayed below threshold and the robot stood still: 0 of 10, docs/striker.md); the
+    avoidance network has three modules and needs no Pi of its own. ``ebn combine STRIKER AVOID
+    --importance avoid_obstacle=1.0,score=0.6`` writes the same network.
+    """
     from ebn_core.ebn.combine import combine_networks
+
+    network = combine_networks(striker, avoid, importance=COMBINED_IMPORTANCE)
+    # its percepts are the avoidance skill's (the striker's and the obstacle's), in that skill's order
+    return replace(network, percept_names=skill(AVOID_SKILL).percept_names)
+
+
+def combined_policy(network: Network, world_names: Sequence[str]) -> ByName:
+    """A combined network (:func:`combined_network`) fed from a world's percepts."""
     from ebn_core.ebn.policy import NetworkPolicy
+
+    return ByName(NetworkPolicy(network), Columns(world_names, skill(AVOID_SKILL)))
+
+
+def _combined(job: Job, world_names: Sequence[str]) -> Behaviour:
     from ebn_core.experiments.behaviours import network_info
     from ebn_core.worlds.striker.protocol import AVOID_TRAIN_DEMONSTRATIONS
 
@@ -342,12 +364,9 @@ def _combined(job: Job, world_names: Sequence[str]) -> Behaviour:
     avoid_result, avoid_time, _ = _learn(
         AVOID_SKILL, "tree", spec.discretization, spec.resources, avoid_count, job.training_seed
     )
-    network = combine_networks(avoid_result.network, striker_result.network, importance=COMBINED_IMPORTANCE)
-    target = skill(AVOID_SKILL)  # its percepts are the union (striker's and the obstacle's)
-    columns = Columns(world_names, target)
-    ordered = replace(network, percept_names=target.percept_names)
+    network = combined_network(striker_result.network, avoid_result.network)
     info = {**network_info(network), "learn_time_s": striker_time + avoid_time}
-    return Behaviour(same_policy(ByName(NetworkPolicy(ordered), columns)), spec.resources, info)
+    return Behaviour(same_policy(combined_policy(network, world_names)), spec.resources, info)
 
 
 def test_situations(experiment: str, size: int, settings: Settings, obstacles: int) -> list[Situation]:
