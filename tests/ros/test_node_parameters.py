@@ -14,10 +14,13 @@ from pathlib import Path
 import pytest
 
 from ebn_core.ebn.network_file import dumps_network, load_network
+from ebn_testing import REPO
 from ebn_testing.networks import copy_network
 from ebn_testing.ros import Nodes, RosProbe, require_workspace
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(120)]
+
+KEEP_CLEAR = str(REPO / "tests" / "data" / "skills" / "keep_clear.yaml")
 
 
 def _network_files(folder: Path) -> dict[str, Path]:
@@ -81,6 +84,9 @@ def _cases(files: dict[str, Path]) -> list[tuple[str, str, dict[str, object], tu
         ("ebn_sim_node", "sim", {"resources": 3}, ("resources",)),
         ("ebn_sim_node", "sim", {"noise": -0.5}, ("noise",)),
         ("ebn_teach_node", "teach", {"resources": 0}, ("resources",)),
+        ("ebn_teach_node", "teach", {"episodes": "session"}, ("episodes", "skill:=FILE")),
+        ("ebn_teach_node", "teach", {"episodes": "session", "skill": KEEP_CLEAR}, ("episodes", "session:")),
+        ("ebn_teach_node", "teach", {"episodes": "robot"}, ("episodes",)),
         ("ebn_teach_node", "teacher", {"resources": 3}, ("resources",)),
         ("ebn_teach_node", "teleop", {"rate": -30.0}, ("rate",)),
     ]

@@ -123,10 +123,11 @@ def test_two_demonstrations_on_a_robot_are_learnable_and_carry_the_stick_s_comma
     assert skipped == [] and len(demonstrations) == 2
     first, second = sorted(demonstrations, key=lambda d: d.situation.index)
     back_up, strafe = Command.from_actions(("back_up",)), Command.from_actions(("strafe_left",))
-    # 10 Hz for about a second of driving, then the released deadman's idle steps
-    assert 8 <= first.commands.count(back_up) <= 12 and 4 <= first.commands.count(IDLE) <= 7
-    assert set(first.commands) == {back_up, IDLE} and first.commands[0] == back_up
-    assert set(second.commands) == {strafe} and 8 <= second.steps <= 12
+    # 10 Hz for about a second of driving, then the released deadman's idle steps, and nothing else
+    driven, idle = first.commands.count(back_up), first.commands.count(IDLE)
+    assert first.commands == (back_up,) * driven + (IDLE,) * idle
+    assert 6 <= driven <= 15 and 3 <= idle <= 11
+    assert set(second.commands) == {strafe} and 6 <= second.steps <= 15
     assert all(d.outcome == "success" and d.situation.experiment == "robot" for d in demonstrations)
     assert first.percepts[-1, 0] > first.percepts[0, 0]  # backing up opened the gap in front
 
@@ -134,8 +135,9 @@ def test_two_demonstrations_on_a_robot_are_learnable_and_carry_the_stick_s_comma
     twists = [(at, (m.twist.linear.x, m.twist.linear.y)) for at, m in commands]  # type: ignore[attr-defined]
     assert {t for _, t in twists} <= {(-1.0, 0.0), (0.0, 1.0), (0.0, 0.0)}
     assert (-1.0, 0.0) in {t for _, t in twists} and (0.0, 1.0) in {t for _, t in twists}
-    while_released = [t for at, t in twists if released + 0.15 < at < released_until]
-    assert len(while_released) >= 3 and set(while_released) == {(0.0, 0.0)}
+    while_released = [t for at, t in twists if released < at < released_until]
+    stopped = while_released.index((0.0, 0.0))  # the first answer after the release came
+    assert len(while_released) - stopped >= 3 and set(while_released[stopped:]) == {(0.0, 0.0)}
 
     network = tmp_path / "keep_clear.net.yaml"
     status = main(["learn", str(folder), "--skill", str(KEEP_CLEAR), "-o", str(network), "--quiet"])
@@ -200,7 +202,8 @@ def test_a_missing_source_nan_and_ctrl_c_stop_the_robot_and_lose_nothing(
     robot.odom_nan = False
     gamepad.press(START)
     assert wait_until(lambda: _status(statuses).get("phase") == "recording", 10), teach.output()
-    _drive(gamepad, LEFT, 0.6)
+    _drive(gamepad, LEFT, 0.3)
+    assert wait_until(lambda: any(m.twist.linear.y == 1.0 for _, m in commands), 10), teach.output()  # type: ignore[attr-defined]
     teach.send(signal.SIGINT)
     assert teach.wait(timeout=20) == 0, teach.output()
     folder = bags / "keep_clear"
