@@ -18,7 +18,7 @@ import numpy as np
 
 from ebn_core.io.bag_folders import load_demonstrations
 from ebn_core.io.bags import _header, typestore
-from ebn_core.skills.bag_source import skill_demonstration_reader
+from ebn_core.skills.bag_source import check_bag, skill_demonstration_reader
 from ebn_core.skills.skill_file import load_skill
 from ebn_core.skills.steps import RawPercepts
 from ebn_core.teaching import robot
@@ -140,6 +140,8 @@ def test_the_learner_reads_each_step_as_the_node_read_it_at_its_tick(tmp_path: P
     assert demonstration.commands == tuple(Command.from_actions(expected.get(c, ())) for c in commands)
     assert demonstration.situation.experiment == "robot" and demonstration.skill == "keep_clear"
     assert not np.isnan(demonstration.poses).any()  # /odom at the ticks, as received
+    # ebn skill check --bag reads it at the same ticks
+    assert check_bag(skill, path).steps == demonstration.steps + 1
 
 
 def test_a_demonstration_cut_short_is_kept_apart_and_never_learned(tmp_path: Path) -> None:

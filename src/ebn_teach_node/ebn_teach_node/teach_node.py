@@ -117,6 +117,7 @@ from ebn_core.teaching.robot import (
     Missing,
     RobotSteps,
     RobotTakes,
+    SourceWarnings,
     end_values,
     robot_situation,
     start_values,
@@ -699,9 +700,7 @@ class TeachNode(Node):
         )
         self.robot_takes = RobotTakes()
         self._robot_episode = 1
-        self._robot_warned: dict[str, str] = {}  # topic -> the warning said, until it is back
-        self._robot_since = self.get_clock().now().nanoseconds
-        self._source_timeout_ns = round(timeout * 1e9)
+        self._robot_warnings = SourceWarnings(grace_ns=round(timeout * 1e9))
         for topic, message_type in skill.topics.items():
             self.create_subscription(
                 SKILL_MESSAGE_TYPES[message_type], topic, self._skill_callback(topic), qos, raw=True
@@ -769,18 +768,12 @@ class TeachNode(Node):
         self.robot_takes.stepped(tick, kind)
 
     def _robot_say(self, percepts: list[float] | Missing, tick: int) -> None:
-        """One warning per source that goes missing (a source never heard: after source_timeout)."""
-        if not isinstance(percepts, Missing):
-            for topic in list(self._robot_warned):
-                self.get_logger().info(f"{topic}: back")
-                del self._robot_warned[topic]
-            return
-        if percepts.topic in self._robot_warned:
-            return
-        if percepts.reason == robot.NO_MESSAGE_YET and tick - self._robot_since < self._source_timeout_ns:
-            return  # discovery takes a moment
-        self._robot_warned[percepts.topic] = percepts.line()
-        self.get_logger().warn(f"{percepts.line()}: no step (the robot is not driven)")
+        """One warning per outage of a source (naming it), one line when it is back."""
+        warnings, notes = self._robot_warnings.update(percepts, tick)
+        for line in warnings:
+            self.get_logger().warn(line)
+        for line in notes:
+            self.get_logger().info(line)
 
     def _robot_episode_action(self, action: Action) -> None:
         """The simulator's part of the session's actions, on a robot."""

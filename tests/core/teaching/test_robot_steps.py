@@ -123,3 +123,20 @@ def test_the_episode_values_are_what_a_simulator_would_have_said_plus_the_period
 def test_the_period_must_be_positive() -> None:
     with pytest.raises(ValueError, match="period"):
         RobotSteps(["/scan"], 0, {"/scan": math.inf}, _values, ["x"])
+
+
+def test_each_outage_of_a_source_is_said_once_and_its_return_once() -> None:
+    warnings = robot.SourceWarnings(grace_ns=500 * MS)
+    never = Missing("/scan", robot.NO_MESSAGE_YET)
+    assert warnings.update(never, 0) == ([], [])  # discovery: not yet
+    assert warnings.update(never, 400 * MS) == ([], [])
+    said, _ = warnings.update(never, 500 * MS)
+    assert said == ["/scan: no message yet: no step (the robot is not driven)"]
+    assert warnings.update(never, 600 * MS) == ([], [])  # once
+    assert warnings.update([1.0], 700 * MS) == ([], ["/scan: back"])
+    assert warnings.update([1.0], 800 * MS) == ([], [])
+    stale = Missing("/scan", "no message for 0.60 s (max age 0.5 s)")
+    assert len(warnings.update(stale, 900 * MS)[0]) == 1  # a new outage is said again
+    assert warnings.update(Missing("/odom", "NaN in percept speed"), 1000 * MS)[0] == [
+        "/odom: NaN in percept speed: no step (the robot is not driven)"
+    ]

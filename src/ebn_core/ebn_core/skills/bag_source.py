@@ -452,7 +452,8 @@ def _rate(times: list[int]) -> float:
 
 
 def check_bag(skill: Skill, path: str | Path) -> CheckReport:
-    """Compare a bag with a skill: topics, types, frames, rates, missing percepts, values read."""
+    """Compare a bag with a skill: topics, types, frames, rates, missing percepts, values read
+    (at the steps the skill forms, or a robot's recording at its own ticks)."""
     path = Path(path)
     present = bag_topics(path)
     problems: list[str] = []
@@ -515,7 +516,14 @@ def check_bag(skill: Skill, path: str | Path) -> CheckReport:
     steps = 0
     if not any("frame" in p for p in problems) and collected:
         reader = PerceptReader(skill)
-        if skill.step.match == EXACT:
+        grid = _robot_grid(_read(path)) if EPISODE_TOPIC in present else None
+        if grid is not None:  # a robot's recording: its own ticks, as the learner reads it
+            first, period, count = grid
+            ticks = latest_steps(
+                reader, collected, start_ns=first, end_ns=first + count * period, period_ns=period
+            )
+            rows = [v for _, v in ticks]
+        elif skill.step.match == EXACT:
             rows = [v for _, v in exact_steps(reader, ((t, m) for t, _, m in collected))]
         else:
             rows = [v for _, v in latest_steps(reader, collected)]

@@ -10,6 +10,7 @@ simulator's part itself, with the pieces of this module (pure: no rclpy, fed wit
   before ``t`` gives the percepts, as :func:`ebn_core.skills.steps.latest_steps` reads them from
   a bag; a source with no message yet, one older than its maximum age or a NaN percept make the
   tick *no step* (:class:`Missing`, naming the topic or percept).
+- :class:`SourceWarnings` says each outage of a source once, naming it.
 - :class:`RobotTakes` decides what each tick is for the demonstration the person runs with the
   session's buttons (:class:`~ebn_core.teaching.session.TeachingSession`): nothing while waiting;
   after start, step 0 is the first tick whose command moves the robot (idle time before the
@@ -177,6 +178,31 @@ class RobotSteps:
                     return Missing(f"percept {name}", "NaN (from its inputs)")
                 return Missing(source, f"NaN in percept {name}")
         return row
+
+
+class SourceWarnings:
+    """What to tell the person about missing sources: one warning per outage naming the topic,
+    one line when it is back; a source not heard yet only once ``grace_ns`` have passed since
+    the first tick (discovery takes a moment)."""
+
+    def __init__(self, grace_ns: int) -> None:
+        self.grace_ns = grace_ns
+        self._first_tick: int | None = None
+        self._said: set[str] = set()
+
+    def update(self, percepts: list[float] | Missing, tick_ns: int) -> tuple[list[str], list[str]]:
+        """(warnings, notes) for this tick's outcome."""
+        if self._first_tick is None:
+            self._first_tick = tick_ns
+        if not isinstance(percepts, Missing):
+            back, self._said = sorted(self._said), set()
+            return [], [f"{topic}: back" for topic in back]
+        if percepts.topic in self._said:
+            return [], []
+        if percepts.reason == NO_MESSAGE_YET and tick_ns - self._first_tick < self.grace_ns:
+            return [], []
+        self._said.add(percepts.topic)
+        return [f"{percepts.line()}: no step (the robot is not driven)"], []
 
 
 @dataclass
