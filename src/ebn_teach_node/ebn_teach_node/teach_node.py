@@ -726,7 +726,14 @@ class TeachNode(Node):
     def _robot_tick(self) -> None:
         if self.finished:
             return
-        for tick in self.robot_steps.due(self.get_clock().now().nanoseconds):
+        ticks = self.robot_steps.due(self.get_clock().now().nanoseconds)
+        jumped = self.robot_steps.jumped_ns
+        if jumped and self.session is not None:
+            self.get_logger().warn(f"the clock jumped by {jumped / 1e9:+.1f} s: stepping starts afresh")
+            if self.robot_takes.begun:
+                self.cmd_publisher.publish(self._cmd_vel(IDLE, ticks[0]))  # the robot stops
+                self._carry_out(self.session.interrupted(f"the clock jumped by {jumped / 1e9:+.1f} s"))
+        for tick in ticks:
             self._robot_step(tick)
 
     def _robot_step(self, tick: int) -> None:

@@ -40,6 +40,15 @@ def test_the_grid_starts_at_the_first_call_and_hands_out_every_tick_once_even_la
     assert steps.due(1350 * MS) == [1200 * MS, 1300 * MS]
 
 
+def test_a_clock_that_jumps_starts_the_grid_afresh_and_says_by_how_much() -> None:
+    steps = _steps()
+    assert steps.due(1000 * MS) == [1000 * MS] and steps.jumped_ns == 0
+    assert steps.due(400 * MS) == [400 * MS] and steps.jumped_ns == -700 * MS  # set back
+    assert steps.due(500 * MS) == [500 * MS] and steps.jumped_ns == 0
+    later = 500 * MS + robot.CLOCK_JUMP_NS + 200 * MS  # ahead by more than a slow node
+    assert steps.due(later) == [later] and steps.jumped_ns == later - 600 * MS
+
+
 def test_a_tick_reads_each_source_s_latest_message_received_by_then() -> None:
     steps = _steps()
     for k in range(10):  # /scan at 20 Hz, /odom at 50 Hz

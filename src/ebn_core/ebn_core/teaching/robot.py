@@ -53,6 +53,7 @@ FINAL: Final = "final"  # the end state: write the end, close the bag, no comman
 CUT: Final = "cut"  # a source went missing mid-demonstration: stop the robot, interrupt the take
 
 NO_MESSAGE_YET: Final = "no message yet"
+CLOCK_JUMP_NS: Final = 5_000_000_000  # a timer this late is a clock that jumped, not a slow node
 
 
 @dataclass(frozen=True)
@@ -145,10 +146,22 @@ class RobotSteps:
         keep = int(max(finite, default=1e9)) + 2 * period_ns
         self.history = SourceHistory([*self.sources, *(t for t in recorded if t not in self.sources)], keep)
         self.next_tick: int | None = None
+        self.jumped_ns = 0
 
     def due(self, now_ns: int) -> list[int]:
         """The ticks that have come by ``now_ns`` and were not handed out yet (the first call
-        starts the grid at ``now_ns``); a late timer gets every tick it missed, in order."""
+        starts the grid at ``now_ns``); a late timer gets every tick it missed, in order.
+
+        A clock that jumps (back, or ahead by more than :data:`CLOCK_JUMP_NS`: an NTP step on a
+        robot) starts the grid afresh at ``now_ns``; :attr:`jumped_ns` says by how much (0: no
+        jump), so a demonstration running across it is cut, not stretched.
+        """
+        self.jumped_ns = 0
+        if self.next_tick is not None and (
+            now_ns < self.next_tick - self.period_ns or now_ns > self.next_tick + CLOCK_JUMP_NS
+        ):
+            self.jumped_ns = now_ns - self.next_tick
+            self.next_tick = None
         if self.next_tick is None:
             self.next_tick = now_ns
         ticks = []
