@@ -82,6 +82,23 @@ def test_the_velocity_servos_reach_ninety_percent_within_the_rise_time(
     assert data.qvel[layout.robot_qvel + dof] == pytest.approx(target, rel=1e-3)
 
 
+def test_a_resting_ball_sleeps_the_robot_never_and_the_robots_touch_wakes_the_ball() -> None:
+    # The model enables MuJoCo's sleeping (a resting ball is not integrated); the ball must still
+    # move as soon as the robot pushes it, and the robot must always answer its commands.
+    model, layout = load_model()
+    geoms = (layout.ball_geom, layout.robot_geom)
+    ball_tree, robot_tree = (int(model.body_treeid[model.geom_bodyid[g]]) for g in geoms)
+    assert model.tree_sleep_policy[robot_tree] == mujoco.mjtSleepPolicy.mjSLEEP_AUTO_NEVER
+    world = StrikerWorld(_situation(Pose(-1000.0, 0.0, 0.0), (0.0, 0.0)))
+    world.step(Command())
+    world.step(Command())  # the ball settles into its floor contact, then sleeps
+    assert world.data.tree_asleep[ball_tree] >= 0 and world.data.tree_asleep[robot_tree] < 0
+    for _ in range(40):  # 0.3 m/s for 4 s: the robot's front reaches the ball after ~2.8 s
+        world.step(WALK)
+    assert world.data.tree_asleep[ball_tree] < 0
+    assert world.ball[0] > 250.0 and world.pose.x > -1000.0 + 1000.0
+
+
 def test_walk_moves_the_robot_along_its_heading_and_turn_turns_it() -> None:
     world = StrikerWorld(_situation(Pose(-3000.0, 0.0, 90.0), (2000.0, 2000.0)))
     for _ in range(10):

@@ -15,13 +15,22 @@
   world; unused ones wait far outside the field.
 -->
 <mujoco model="striker">
-  <!-- 5 ms physics step (the protocol allows at most 5 ms); implicitfast integrates the
-       actuators' velocity feedback implicitly, so the stiff velocity servos stay stable. -->
-  <option timestep="0.005" integrator="implicitfast" cone="pyramidal">
+  <!-- 5 ms physics step (the protocol allows at most 5 ms). Semi-implicit Euler: the velocity
+       servos' feedback is explicit, kv dt / m = 80 x 0.005 / 5 = 0.08 per step forward and
+       0.9 x 0.005 / 0.05625 = 0.08 yaw, far inside Euler's stable range (< 2), and it skips the
+       implicit integrators' extra factorization per step (implicitfast: 0.150 s to 90 %, Euler:
+       0.140 s; both within the protocol's 0.2 s). -->
+  <option timestep="0.005" integrator="Euler" cone="pyramidal">
     <!-- midphase (a bounding-volume tree per body) pays off for bodies of many geoms; here every
          body has one, and without it the same trajectories come out bit for bit, 8 % sooner
-         (measured on 6 teacher episodes replayed both ways). -->
-    <flag energy="disable" midphase="disable"/>
+         (measured on 6 teacher episodes replayed both ways).
+         sleep: a tree at rest (velocity below sleep_tolerance, 1 mm/s, for 10 steps) is not
+         integrated or collided until something touches it. Only the ball can sleep: the compiler
+         gives the robot's actuated tree the policy "never" (model.tree_sleep_policy). A resting
+         ball then costs nothing, and the awake robot's touch wakes it (both checked in
+         tests/core/worlds/test_striker_world.py); a rolling ball is frozen once slower than
+         1 mm/s, where it would have stopped within a fraction of a millimetre anyway. -->
+    <flag energy="disable" midphase="disable" sleep="enable"/>
   </option>
 
   <default>
