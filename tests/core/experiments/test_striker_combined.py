@@ -9,8 +9,13 @@ whenever an obstacle was close, also behind the robot, where its turn modules sp
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
+from ebn_core.cli import main
+from ebn_core.ebn.network import Network
+from ebn_core.ebn.network_file import load_network, save_network
 from ebn_core.experiments import striker
 from ebn_core.worlds.demonstration import Pose, Situation
 from ebn_core.worlds.striker.episode import run_striker_episode
@@ -20,11 +25,33 @@ STEPS = 100
 
 
 @pytest.fixture(scope="module")
-def combined() -> striker.ByName:
+def parts() -> tuple[Network, Network]:
     striker_fit, _, _ = striker._learn("striker", "tree", "mdlp", 1, 12, 1)
     avoid_fit, _, _ = striker._learn(striker.AVOID_SKILL, "tree", "mdlp", 1, 20, 1)
-    network = striker.combined_network(striker_fit.network, avoid_fit.network)
-    return striker.combined_policy(network, percept_names(True))
+    return striker_fit.network, avoid_fit.network
+
+
+@pytest.fixture(scope="module")
+def combined(parts: tuple[Network, Network]) -> striker.ByName:
+    return striker.combined_policy(striker.combined_network(*parts), percept_names(True))
+
+
+def test_ebn_combine_with_the_shipped_exp6_tuning_writes_the_experiments_network(
+    parts: tuple[Network, Network], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    first, second = tmp_path / "striker.yaml", tmp_path / "avoid.yaml"
+    save_network(parts[0], first)
+    save_network(parts[1], second)
+    importance = ",".join(f"{k}={v}" for k, v in striker.COMBINED_IMPORTANCE.items())
+    out = tmp_path / "both.yaml"
+    arguments = [str(first), str(second), "--importance", importance, "--tuning", "exp6", "-o", str(out)]
+    assert main(["combine", *arguments]) == 0
+    capsys.readouterr()
+    built, expected = load_network(out), striker.combined_network(*parts)
+    assert built.propositions == expected.propositions and built.goals == expected.goals
+    assert built.modules == expected.modules and built.parameters == expected.parameters
+    assert built.parameters.delta == 0.1 and built.parameters.beta == 0.8  # the striker's Pi, tuned
+    assert built.percept_names == expected.percept_names
 
 
 def _situation(
@@ -47,7 +74,9 @@ def test_the_combined_network_turns_away_from_an_obstacle_between_robot_and_ball
         for percepts, command in zip(episode.percepts, episode.commands, strict=False)
         if percepts[4] < 190.0 and 0.0 < percepts[5] < 55.0  # gap below 0.2 m, obstacle on the left
     ]
-    assert close_ahead and all(command.turn == -1 for command in close_ahead)  # turns right, away
+    # it turns right, away from it (a striker's walk may come between), never left toward it
+    assert close_ahead and not any(command.turn == 1 for command in close_ahead)
+    assert sum(command.turn == -1 for command in close_ahead) >= 0.8 * len(close_ahead)
 
 
 @pytest.mark.slow

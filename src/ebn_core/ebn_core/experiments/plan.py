@@ -158,9 +158,14 @@ VARIANTS: Final[dict[str, tuple[Variant, ...]]] = {
         _v("teacher", "teacher", "teacher, 1 resource"),
         _v("teacher-2", "teacher", "teacher, 2 resources", resources=2),
     ),
+    # Exp. 6 with one and with two resources: with one, turning away leaves the gap as it is and
+    # the robot turns to and fro at the edge of the avoidance cone (as the teacher does); with two
+    # it walks round (the calibration's teacher reached 80 % at 5 obstacles only so; docs/striker.md).
     "exp6": (
         _v("striker-alone", "ebn", "striker network alone", discretization="mdlp"),
         _v("combined", "combined", "striker + avoidance (ebn combine)", discretization="mdlp"),
+        _v("striker-alone-2", "ebn", "striker alone, 2 resources", discretization="mdlp", resources=2),
+        _v("combined-2", "combined", "striker + avoidance, 2 resources", discretization="mdlp", resources=2),
         _v("teacher", "teacher", "teacher (both rules, avoidance first)"),
         _v("teacher-2", "teacher", "teacher, 2 resources (walks round)", resources=2),
     ),

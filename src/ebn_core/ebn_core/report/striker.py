@@ -73,9 +73,19 @@ STRIKER_SECTIONS: Final = {
     ),
     "exp6": StrikerSection(
         "Experiment 6: the striker among standing robots",
-        pairs=(("combined", "striker-alone"), ("combined", "teacher"), ("striker-alone", "teacher")),
-        goals=(Goal("Exp. 6, striker + avoidance, 5 obstacles", "combined", None, "5 obstacles", 0.80),),
-        claims=(("combined", "striker-alone"),),
+        pairs=(
+            ("combined", "striker-alone"),
+            ("combined", "teacher"),
+            ("striker-alone", "teacher"),
+            ("combined-2", "striker-alone-2"),
+            ("combined-2", "teacher-2"),
+            ("combined-2", "combined"),
+        ),
+        goals=(
+            Goal("Exp. 6, striker + avoidance, 5 obstacles", "combined", None, "5 obstacles", 0.80),
+            Goal("Exp. 6, the same, 2 resources, 5 obstacles", "combined-2", None, "5 obstacles", 0.80),
+        ),
+        claims=(("combined", "striker-alone"), ("combined-2", "striker-alone-2")),
     ),
     "exp7": StrikerSection(
         "Experiment 7: the striker on noisy percepts",
