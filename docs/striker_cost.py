@@ -1,115 +1,301 @@
-"""What `ebn experiment all` costs at the protocol's sizes, from measured samples (CPU seconds).
+"""What `ebn experiment all` costs at the protocol's sizes, measured part by part (CPU seconds).
 
-    python docs/striker_cost.py [episodes per behaviour, default 6] [training size of the fits, default 120]
+    python docs/striker_cost.py [--samples 4] [--sizes 30,60,120,240,480] [--processes 2]
 
-Measures, in this process and in CPU time (so that other work on a shared machine does not count):
-one training demonstration of each set, one fit of each kind at one training size, and a few
-test episodes of every striker behaviour of the plan; then multiplies each by how often the
-plan (`experiments.plan.jobs`, 3 training seeds) needs it and divides by the two cores. The
-paper's experiments 1-4 are added as measured by `ebn experiment exp1 ... exp4` (README). Fits at
-other sizes are scaled linearly with the number of demonstrations (an assumption, printed).
+The counts come from the plan (``experiments.plan.jobs`` at ``--seeds 3``, the striker's test
+counts and conditions, its training sets and fits, as ``ebn experiment all`` runs them); the costs
+are measured in this process in CPU time (``time.process_time``: other work on a shared machine
+slows it down only through the caches, not by the time it takes):
+
+1. recording: the teacher's training set of seed 1 for every (skill, resources), per demonstration;
+2. fits: every fit kind of the plan (network + tree, kNN, MLP, the avoidance skill's) at seed 1 at
+   each size in ``--sizes``; a size left out is extrapolated linearly from the measured ones
+   (said in the output); every seed is charged the seed-1 time;
+3. test episodes: for every (experiment, variant, size, condition) of the plan, ``--samples`` test
+   situations spread evenly over its set, run as the runner runs them (seed 1, its noise,
+   ``stop_when_settled``), with the decisions timed apart from the rest (the world, the record):
+   CPU per episode times the plan's episode count; a learned variant at a size left out of
+   ``--sizes`` is charged its nearest measured size's cost per episode.
+
+The total is divided by the cores (``--processes``: a pool with no idle core) and the paper's
+experiments 1-4 are added as measured by ``ebn experiment exp1 ... exp4 --tests 100`` (README).
+It also checks the plan against PROTOCOL_STRIKER.md (sizes x seeds x test counts) and prints it.
 """
 
 from __future__ import annotations
 
-import sys
+import argparse
+import math
 import time
 from collections import Counter, defaultdict
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
 
 from ebn_core.experiments import striker
-from ebn_core.experiments.plan import STRIKER_EXPERIMENTS, Settings, conditions, jobs, variant
-from ebn_core.experiments.runner import TestSet, evaluate
+from ebn_core.experiments.plan import STRIKER_EXPERIMENTS, Job, Settings, conditions, jobs, variant
+from ebn_core.experiments.runner import NOISE_SEED_STRIDE
+from ebn_core.worlds.striker.episode import run_striker_episode
+from ebn_core.worlds.striker.percepts import percept_names
+from ebn_core.worlds.striker.protocol import (
+    CURVE_TEST_SITUATIONS,
+    EXP5_DEMONSTRATION_COUNTS,
+    EXP5_HEADLINE_COUNT,
+    NOISE_RATIOS,
+    OBSTACLE_COUNTS,
+    TEST_SITUATIONS,
+)
 
-PAPER_SECONDS = 127.0  # `ebn experiment exp1..exp4 --tests 100` here (README, Results)
-CORES = 2
+PAPER_SECONDS = 127.0  # `ebn experiment exp1 ... exp4 --tests 100`, wall on the 2 cores (README)
+SEEDS = 3
 
 
 def cpu() -> float:
+    """CPU seconds of this process."""
     return time.process_time()
 
 
-def main() -> None:
-    sample = int(sys.argv[1]) if len(sys.argv) > 1 else 6
-    fit_size = int(sys.argv[2]) if len(sys.argv) > 2 else 120
-    settings = Settings(seeds=3)
-    planned = [job for name in STRIKER_EXPERIMENTS for job in jobs(name, settings)]
-    # 1. recording: CPU per demonstration of each training set
-    recordings = striker.recording_tasks(planned)
-    demos: Counter[tuple[str, int]] = Counter()
-    for skill_name, _, resources, start, stop in recordings:
-        demos[(skill_name, resources)] += stop - start
-    record_cost = {}
-    for skill_name, resources in demos:
-        start = cpu()
-        striker.demonstrations(skill_name, fit_size, 1, resources)
-        record_cost[(skill_name, resources)] = (cpu() - start) / fit_size
-    recording = sum(record_cost[key] * count for key, count in demos.items())
-    print(f"recording: {sum(demos.values())} demonstrations, {recording:.0f} CPU s", flush=True)
-    # 2. fits: CPU of one fit per kind at fit_size, scaled by size
-    fit_cost = {}
-    fits = striker.fit_tasks(planned)
-    for skill_name, method, discretization, resources, _, _ in fits:
-        kind = (skill_name, method, discretization, resources)
-        if kind not in fit_cost:
-            start = cpu()
-            try:
-                striker._learn(skill_name, method, discretization, resources, fit_size, 1)
-            except Exception as error:  # counted at the cost it took; its jobs are skipped below
-                print(f"  fit {kind}: {type(error).__name__}: {error}")
-            fit_cost[kind] = (cpu() - start) / fit_size
-            print(f"  fit {kind} at {fit_size}: {fit_cost[kind] * fit_size:.1f} CPU s", flush=True)
-    learning = sum(fit_cost[key[:4]] * key[4] for key in fits)
-    print(f"learning: {len(fits)} fits, {learning:.0f} CPU s (linear in the demonstrations)", flush=True)
-    # 3. test episodes: CPU per episode of each behaviour (at the fit size), times the plan's count
-    from ebn_core.experiments.striker import build_behaviour, test_count, test_situations
-    from ebn_core.worlds.striker.episode import run_striker_episode
-    from ebn_core.worlds.striker.percepts import percept_names
+class CpuTimed:
+    """A policy wrapper that sums the CPU time of its decisions (forwards what the episode reads)."""
 
-    per_episode: dict[tuple[str, str, str], float] = {}
-    episodes = 0.0
-    count_of: dict[tuple[str, str, str], int] = defaultdict(int)
+    def __init__(self, policy: Any) -> None:
+        self.policy = policy
+        self.uses_exact_percepts = bool(getattr(policy, "uses_exact_percepts", False))
+        self.uses_pose = bool(getattr(policy, "uses_pose", False))
+        self.seconds = 0.0
+        self.calls = 0
+
+    def reset(self, situation: Any = None) -> None:
+        reset = getattr(self.policy, "reset", None)
+        if reset is not None:
+            reset(situation)
+
+    def settled_state(self) -> bytes | None:
+        state = getattr(self.policy, "settled_state", None)
+        return state() if state is not None else None
+
+    def __call__(self, percepts: Any, **context: Any) -> Any:
+        start = time.process_time_ns()
+        command = self.policy(percepts, **context)
+        self.seconds += (time.process_time_ns() - start) / 1e9
+        self.calls += 1
+        return command
+
+
+@dataclass
+class Sample:
+    """Measured test episodes of one (experiment, variant, size, condition)."""
+
+    seconds: float = 0.0  # CPU of the whole episodes
+    decision: float = 0.0  # CPU inside the policy
+    episodes: int = 0
+    steps: int = 0
+    decisions: int = 0
+    wins: int = 0
+
+
+def check_plan(settings: Settings) -> list[str]:
+    """The plan's striker sizes, seeds and test counts against PROTOCOL_STRIKER.md (problems found)."""
+    problems = []
+    for job in (job for name in STRIKER_EXPERIMENTS for job in jobs(name, settings)):
+        expected = CURVE_TEST_SITUATIONS
+        if job.experiment == "exp6" or (
+            job.experiment == "exp5" and job.training_size in (0, EXP5_HEADLINE_COUNT)
+        ):
+            expected = TEST_SITUATIONS
+        found = striker.test_count(job.experiment, job.training_size, settings)
+        if found != expected:
+            problems.append(f"{job}: {found} test situations, the protocol's {expected}")
+        spec = variant(job.experiment, job.variant)
+        if spec.learns and job.experiment in ("exp6", "exp7") and job.training_size != EXP5_HEADLINE_COUNT:
+            problems.append(f"{job}: exp. 6 and 7 run at {EXP5_HEADLINE_COUNT} demonstrations")
+        if spec.learns and job.experiment == "exp5" and job.training_size not in EXP5_DEMONSTRATION_COUNTS:
+            problems.append(f"{job}: not one of the curve's sizes {EXP5_DEMONSTRATION_COUNTS}")
+    for name, expected_levels in (("exp6", len(OBSTACLE_COUNTS)), ("exp7", len(NOISE_RATIOS))):
+        if len(conditions(name, settings)) != expected_levels:
+            problems.append(f"{name}: {len(conditions(name, settings))} conditions, not {expected_levels}")
+    return problems
+
+
+def linear(measured: dict[int, float], size: int) -> float:
+    """A fit's CPU at ``size`` from the measured sizes (exact when measured; else a least-squares line)."""
+    if size in measured:
+        return measured[size]
+    if len(measured) == 1:
+        ((known, seconds),) = measured.items()
+        return seconds * size / known
+    xs, ys = np.array(list(measured)), np.array(list(measured.values()))
+    slope, intercept = np.polyfit(xs, ys, 1)
+    return float(intercept + slope * size)
+
+
+def spread(situations: Sequence[Any], samples: int) -> list[Any]:
+    """``samples`` situations spread evenly over a test set (its first, then every n/samples-th)."""
+    count = min(samples, len(situations))
+    return [situations[int(i * len(situations) / count)] for i in range(count)]
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--samples", type=int, default=4, help="test episodes per (variant, size, condition)")
+    parser.add_argument(
+        "--sizes", default=",".join(map(str, EXP5_DEMONSTRATION_COUNTS)), help="fit sizes measured"
+    )
+    parser.add_argument("--processes", type=int, default=2, help="cores the run spreads over")
+    args = parser.parse_args(argv)
+    sizes = sorted({int(size) for size in args.sizes.split(",")})
+    settings = Settings(seeds=SEEDS)
+    planned = [job for name in STRIKER_EXPERIMENTS for job in jobs(name, settings)]
+
+    problems = check_plan(settings)
+    episodes_of: Counter[tuple[str, str, int, str]] = Counter()
     for job in planned:
         for label, _, _ in conditions(job.experiment, settings):
-            count_of[(job.experiment, job.variant, label)] += test_count(
+            episodes_of[(job.experiment, job.variant, job.training_size, label)] += striker.test_count(
                 job.experiment, job.training_size, settings
             )
-    from functools import partial
+    by_experiment = Counter({name: 0 for name in STRIKER_EXPERIMENTS})
+    for (experiment, *_), count in episodes_of.items():
+        by_experiment[experiment] += count
+    print(
+        f"plan: {len(planned)} striker jobs ({SEEDS} training seeds), "
+        f"{sum(episodes_of.values())} test episodes "
+        f"({', '.join(f'{k} {v}' for k, v in by_experiment.items())})"
+    )
+    print(
+        "  against PROTOCOL_STRIKER.md: " + ("as required" if not problems else "; ".join(problems)),
+        flush=True,
+    )
 
-    quick = Settings(seeds=1, tests=sample, quick=True)
-    for experiment, name, label in count_of:
-        spec = variant(experiment, name)
-        size = fit_size if spec.learns else 0
-        condition = next(c for c in conditions(experiment, settings) if c[0] == label)
-        try:
-            behaviour = build_behaviour(
-                type(planned[0])(experiment, name, size, 1), settings, percept_names(condition[2] > 0)
-            )
-        except Exception as error:
-            print(f"  {experiment} {name}: {type(error).__name__}: {error} (not counted)")
-            continue
-        situations = test_situations(experiment, size, quick, condition[2])
-        start = cpu()
-        result = evaluate(
-            type(planned[0])(experiment, name, size, 1),
-            [TestSet(label, condition[1], situations, behaviour)],
-            partial(run_striker_episode, teacher_sees_noise=True, stop_when_settled=True),
-        )
-        per_episode[(experiment, name, label)] = (cpu() - start) / len(situations)
-        cost = per_episode[(experiment, name, label)] * count_of[(experiment, name, label)]
-        episodes += cost
-        steps = sum(row.steps for row in result.rows) / len(result.rows)
-        wins = sum(row.success for row in result.rows)
+    # 1. recording
+    largest: dict[tuple[str, int], int] = {}
+    demonstrations: Counter[tuple[str, int]] = Counter()
+    for skill_name, seed, resources, first, stop in striker.recording_tasks(planned):
+        demonstrations[(skill_name, resources)] += stop - first
+        if seed == 1:
+            largest[(skill_name, resources)] = max(largest.get((skill_name, resources), 0), stop)
+    recording = 0.0
+    for key, count in sorted(demonstrations.items()):
+        wanted = min(largest[key], max(sizes)) if key[0] == "striker" else largest[key]
+        began = cpu()
+        striker.demonstrations(key[0], wanted, 1, key[1])
+        each = (cpu() - began) / wanted
+        recording += each * count
         print(
-            f"  {experiment} {name:14s} {label or '-':12s} {per_episode[(experiment, name, label)]:6.3f} s/episode "
-            f"({wins}/{len(result.rows)} won, {steps:.0f} steps) x {count_of[(experiment, name, label)]} = {cost:6.0f} s",
+            f"recording {key[0]}, {key[1]} resource(s): {each * 1e3:.0f} ms CPU each "
+            f"x {count} = {each * count:.0f} s",
             flush=True,
         )
-    total = recording + learning + episodes
-    print(f"episodes: {sum(count_of.values())}, {episodes:.0f} CPU s")
+
+    # 2. fits
+    fit_keys = striker.fit_tasks(planned)
+    kinds: dict[tuple[str, str, str, int], Counter[int]] = defaultdict(Counter)
+    for skill_name, method, discretization, resources, size, _ in fit_keys:
+        kinds[(skill_name, method, discretization, resources)][size] += 1
+    learning = 0.0
+    learning_by: dict[str, float] = defaultdict(float)
+    for kind, counts in kinds.items():
+        measured: dict[int, float] = {}
+        for size in sorted(counts):
+            if size in sizes or kind[0] != "striker" or not (set(counts) & set(sizes)):
+                striker.demonstrations(kind[0], size, 1, kind[3])  # recorded outside the fit's time
+                began = cpu()
+                striker._learn(*kind, size, 1)
+                measured[size] = cpu() - began
+        parts = []
+        for size, count in sorted(counts.items()):
+            seconds = linear(measured, size)
+            learning += seconds * count
+            learning_by[kind[1]] += seconds * count
+            parts.append(f"{size}: {seconds:.1f} s{'' if size in measured else ' (extrapolated)'} x {count}")
+        print(f"fit {'/'.join(map(str, kind))}: " + ", ".join(parts), flush=True)
     print(
-        f"striker total {total:.0f} CPU s -> {total / CORES:.0f} s on {CORES} cores; with exp1-4 "
-        f"({PAPER_SECONDS:.0f} s): {(total / CORES + PAPER_SECONDS) / 60:.1f} min"
+        f"learning: {len(fit_keys)} fits, {learning:.0f} CPU s "
+        f"({', '.join(f'{k} {v:.0f}' for k, v in learning_by.items())})",
+        flush=True,
     )
+
+    # 3. test episodes
+    samples: dict[tuple[str, str, int, str], Sample] = {}
+    for experiment, name, size, label in sorted(episodes_of):
+        spec = variant(experiment, name)
+        measured_size = (
+            size if not spec.learns or size in sizes else min(sizes, key=lambda s: (abs(s - size), s))
+        )
+        where = (experiment, name, measured_size, label)
+        if where in samples:
+            continue
+        _, noise_ratio, obstacles = next(c for c in conditions(experiment, settings) if c[0] == label)
+        job = Job(experiment, name, measured_size, 1)
+        behaviour = striker.build_behaviour(job, settings, percept_names(obstacles > 0))
+        situations = striker.test_situations(experiment, size, settings, obstacles)
+        sample = samples[where] = Sample()
+        for situation in spread(situations, args.samples):
+            policy = CpuTimed(behaviour.make_policy(situation))
+            began = cpu()
+            record = run_striker_episode(
+                situation,
+                policy,
+                seed=NOISE_SEED_STRIDE + situation.index,
+                noise_ratio=noise_ratio,
+                resources=behaviour.resources,
+                teacher_sees_noise=True,
+                stop_when_settled=True,
+            )
+            sample.seconds += cpu() - began
+            sample.decision += policy.seconds
+            sample.episodes += 1
+            sample.steps += record.steps
+            sample.decisions += policy.calls
+            sample.wins += record.succeeded
+    parts_of: dict[str, list[float]] = defaultdict(lambda: [0.0, 0.0, 0.0])  # episodes, decision s, world s
+    print(
+        f"{'experiment variant size condition':44s} {'won':>5s} {'steps':>5s} {'us/decision':>11s} "
+        f"{'us/step rest':>12s} {'s/episode':>9s} {'episodes':>8s} {'CPU s':>6s}"
+    )
+    episodes_total = 0.0
+    for (experiment, name, size, label), count in sorted(episodes_of.items()):
+        spec = variant(experiment, name)
+        measured_size = (
+            size if not spec.learns or size in sizes else min(sizes, key=lambda s: (abs(s - size), s))
+        )
+        sample = samples[(experiment, name, measured_size, label)]
+        per_episode = sample.seconds / sample.episodes
+        decision_share = sample.decision / sample.seconds if sample.seconds else 0.0
+        cost = per_episode * count
+        episodes_total += cost
+        part = spec.kind if not (experiment == "exp6" and spec.kind == "ebn") else "ebn (exp6)"
+        parts_of[part][0] += count
+        parts_of[part][1] += cost * decision_share
+        parts_of[part][2] += cost * (1 - decision_share)
+        rest = (sample.seconds - sample.decision) / max(sample.steps, 1) * 1e6
+        per_decision = sample.decision / max(sample.decisions, 1) * 1e6
+        size_text = f"{size}" if measured_size == size else f"{size}(~{measured_size})"
+        print(
+            f"{experiment} {name:14s} {size_text:9s} {label or '-':13s} "
+            f"{sample.wins:2d}/{sample.episodes:<2d} "
+            f"{sample.steps / sample.episodes:5.0f} {per_decision:11.0f} {rest:12.0f} {per_episode:9.3f} "
+            f"{count:8d} {cost:6.0f}",
+            flush=True,
+        )
+    print(
+        "episodes by behaviour: "
+        + "; ".join(
+            f"{kind} {int(n)} episodes, decisions {d:.0f} s + world {w:.0f} s"
+            for kind, (n, d, w) in sorted(parts_of.items())
+        )
+    )
+    total = recording + learning + episodes_total
+    wall = total / args.processes + PAPER_SECONDS
+    print(
+        f"striker: recording {recording:.0f} + learning {learning:.0f} + episodes {episodes_total:.0f} "
+        f"= {total:.0f} CPU s -> {total / args.processes:.0f} s on {args.processes} cores; with exp1-4 "
+        f"({PAPER_SECONDS:.0f} s): {wall / 60:.1f} min for `ebn experiment all`"
+    )
+    if not math.isfinite(wall):
+        raise SystemExit(1)
 
 
 if __name__ == "__main__":

@@ -72,7 +72,10 @@ def test_preparing_the_training_sets_and_fits_in_the_pool_changes_no_row() -> No
     settings = Settings(seeds=1, tests=1, quick=True)
     planned = [Job("exp5", "tree-mdlp", 30, 1), Job("exp5", "ebn-mdlp-1", 30, 1), Job("exp5", "knn", 60, 1)]
     assert striker.recording_tasks(planned) == [("striker", 1, 1, 0, 40), ("striker", 1, 1, 40, 60)]
-    assert striker.fit_tasks(planned) == [("striker", "tree", "mdlp", 1, 30, 1)]  # the tree's and the EBN's
+    assert striker.fit_tasks(planned) == [  # the tree's and the EBN's (one fit), the kNN's
+        ("striker", "tree", "mdlp", 1, 30, 1),
+        ("striker", "knn", "", 1, 60, 1),
+    ]
     serial = run_jobs(planned, settings, processes=1)
     striker._DEMONSTRATIONS.clear()
     striker._LEARNED.clear()

@@ -160,11 +160,22 @@ def demonstrations(skill_name: str, count: int, seed: int, resources: int) -> li
     return cached[:count]
 
 
+CLONING: Final = ("knn", "mlp")  # behaviour cloning on the striker's four raw percepts
+
+
 def _learn(skill_name: str, method: str, discretization: str, resources: int, size: int, seed: int) -> Any:
-    """(learned result, seconds it took, None) of one fit (cached per process)."""
+    """(learned result, seconds it took, None) of one fit (cached per process).
+
+    ``method`` ``tree`` or ``trivial`` learns a network (a :class:`~ebn_core.learning.learner.Learner`
+    result); ``knn`` or ``mlp`` a cloning policy (seeded by ``seed``), fitted once for every job
+    and condition that runs it (an MLP at 240 demonstrations takes ~25 CPU s; experiment 7 runs
+    it under five noise levels, experiment 5 at the same size and seed).
+    """
     key = (skill_name, method, discretization, resources, size, seed)
     if key in _LEARNED:
         return _LEARNED[key]
+    if method in CLONING:
+        return _fit_cloning(key)
     from ebn_core.learning.discretize import load_discretization
     from ebn_core.learning.learner import Learner
     from ebn_core.worlds.striker.percepts import percept_names
@@ -189,6 +200,19 @@ def _learn(skill_name: str, method: str, discretization: str, resources: int, si
     return _LEARNED[key]
 
 
+def _fit_cloning(key: tuple[str, str, str, int, int, int]) -> Any:
+    from ebn_core.learning.baselines import fit_knn, fit_mlp
+    from ebn_core.worlds.striker.protocol import STRIKER_PERCEPTS
+
+    skill_name, method, _, resources, size, seed = key
+    base = Columns(STRIKER_PERCEPTS, skill(skill_name))
+    training = [base.demonstration(d) for d in demonstrations(skill_name, size, seed, resources)]
+    start = time.perf_counter()
+    policy = fit_knn(training) if method == "knn" else fit_mlp(training, seed=seed)
+    _LEARNED[key] = (policy, time.perf_counter() - start, None)
+    return _LEARNED[key]
+
+
 # ----- preparation: the training sets and the fits, done once per run before the test episodes
 
 RECORDING_CHUNK: Final = 40  # demonstrations per recording task (each is independent and seeded)
@@ -196,11 +220,13 @@ FitKey = tuple[str, str, str, int, int, int]  # skill, method, discretization, r
 
 
 def fits_of(job: Job) -> list[FitKey]:
-    """The networks (and trees) a striker job learns, as keys of :func:`_learn`."""
+    """The networks (and trees) and cloning policies a striker job learns, as keys of :func:`_learn`."""
     spec = variant(job.experiment, job.variant)
     size, seed = job.training_size, job.training_seed
-    if spec.kind in ("teacher", "knn", "mlp"):
+    if spec.kind == "teacher":
         return []
+    if spec.kind in CLONING:
+        return [("striker", spec.kind, "", 1, size, seed)]
     if spec.kind == "combined":
         from ebn_core.worlds.striker.protocol import AVOID_TRAIN_DEMONSTRATIONS
 
@@ -215,9 +241,6 @@ def fits_of(job: Job) -> list[FitKey]:
 
 def recordings_of(job: Job) -> list[tuple[str, int, int, int]]:
     """The training sets a striker job reads: (skill, teacher seed, resources, how many)."""
-    spec = variant(job.experiment, job.variant)
-    if spec.kind in ("knn", "mlp"):
-        return [("striker", job.training_seed, 1, job.training_size)]
     return [(skill_name, seed, resources, size) for skill_name, _, _, resources, size, seed in fits_of(job)]
 
 
@@ -302,17 +325,9 @@ def build_behaviour(job: Job, settings: Settings, world_names: Sequence[str]) ->
 
         return Behaviour(make_teacher, spec.resources)
     striker = skill(SKILL_OF[job.experiment])
-    if spec.kind in ("knn", "mlp"):
-        from ebn_core.learning.baselines import fit_knn, fit_mlp
-
+    if spec.kind in CLONING:
+        policy, elapsed, _ = _learn("striker", spec.kind, "", 1, job.training_size, job.training_seed)
         columns = Columns(world_names, striker)
-        base = Columns(("ball.distance", "ball.bearing", "goal.distance", "goal.bearing"), striker)
-        training = [
-            base.demonstration(d) for d in demonstrations("striker", job.training_size, job.training_seed, 1)
-        ]
-        start = time.perf_counter()
-        policy = fit_knn(training) if spec.kind == "knn" else fit_mlp(training, seed=job.training_seed)
-        elapsed = time.perf_counter() - start
         return Behaviour(same_policy(ByName(policy, columns, stateless=True)), info={"learn_time_s": elapsed})
     if spec.kind == "combined":
         return _combined(job, world_names)
