@@ -155,3 +155,38 @@ def test_pruning_one_grown_tree_gives_the_tree_fitted_at_each_alpha() -> None:
                 assert np.array_equal(getattr(a, name), getattr(b, name))
             assert np.array_equal(fitted.predict(states), pruned.predict(states))
         assert grown.tree_.node_count == _fit(states, labels, weights, leaf_size, 0.0, 7).tree_.node_count
+
+
+@pytest.mark.parametrize("resources", [1, 2])
+def test_the_policys_remembered_commands_are_the_trees_predictions(resources: int) -> None:
+    # TreePolicy predicts each state once and looks it up afterwards (bisect on the cuts): on
+    # random percepts, on the cuts themselves and beside them it must give what the tree says.
+    states, labels, groups = _teacher_like(3000, 5)
+    if resources == 1:
+        trees: tuple[FittedTree, ...] = (fit_tree(states, labels, groups, resource="legs"),)
+    else:
+        walk = [label if label == "walk" else "none" for label in labels]
+        turn = [label if label != "walk" else "none" for label in labels]
+        trees = (
+            fit_tree(states, walk, groups, resource="translation"),
+            fit_tree(states, turn, groups, resource="rotation"),
+        )
+    intervals = (
+        PerceptIntervals("ball.distance", (300.0, 1000.0)),
+        PerceptIntervals("ball.bearing", (-60.0, -15.0, 15.0, 60.0)),
+    )
+    policy = TreePolicy(LearnedTree(intervals, trees))
+    rng = np.random.default_rng(0)
+    edges = [300.0, 1000.0, -60.0, -15.0, 15.0, 60.0]
+    values = [
+        *rng.uniform(-2000.0, 2000.0, 300),
+        *edges,
+        *np.nextafter(edges, np.inf),
+        *np.nextafter(edges, -np.inf),
+    ]
+    for distance in values[::7]:
+        for bearing in values:
+            percepts = np.array([distance, bearing, 5000.0, 0.0])
+            expected = Command.from_actions(label for label in policy.labels(percepts) if label != "none")
+            assert policy(percepts) == expected
+            assert policy(percepts) == expected  # the second time from what it remembered

@@ -21,6 +21,7 @@ paper compares the network with: percepts -> crisp intervals -> the leaf's actio
 
 from __future__ import annotations
 
+import bisect
 import copy
 import json
 import math
@@ -485,6 +486,10 @@ class TreePolicy:
         self.tree = tree if isinstance(tree, LearnedTree) else load_tree(tree)
         self._columns = [self.tree.percept_names.index(entry.percept) for entry in self.tree.intervals]
         self._cuts = [np.asarray(entry.cuts, dtype=np.float64) for entry in self.tree.intervals]
+        # A step's command depends only on its state (the interval indices), of which a tree has
+        # few: each is predicted once, then looked up (bisect on the same cuts as searchsorted).
+        self._cut_lists = [[float(cut) for cut in cuts] for cuts in self._cuts]
+        self._commands: dict[tuple[int, ...], Command] = {}
 
     def reset(self, situation: Situation | None = None) -> None:
         """Nothing to reset: the tree has no memory (the network has: activation, thresholds)."""
@@ -504,11 +509,19 @@ class TreePolicy:
 
     def __call__(self, percepts: npt.NDArray[np.float64]) -> Command:
         """The command for one step's percepts (idle when a percept is not finite)."""
-        values = np.asarray(percepts, dtype=np.float64)
-        if not np.all(np.isfinite(values)):
+        row = np.asarray(percepts, dtype=np.float64).tolist()
+        if not all(math.isfinite(value) for value in row):
             return Command()
-        actions = [label for label in self.labels(values) if label != NO_ACTION]
-        return Command.from_actions(actions)
+        state = tuple(
+            bisect.bisect_left(cuts, row[column])
+            for cuts, column in zip(self._cut_lists, self._columns, strict=True)
+        )
+        command = self._commands.get(state)
+        if command is None:
+            actions = [_predict_row(tree.root, state) for tree in self.tree.trees]
+            command = Command.from_actions(label for label in actions if label != NO_ACTION)
+            self._commands[state] = command
+        return command
 
 
 def save_tree(tree: LearnedTree, path: str | Path) -> None:
