@@ -99,6 +99,29 @@ def test_a_resting_ball_sleeps_the_robot_never_and_the_robots_touch_wakes_the_ba
     assert world.ball[0] > 250.0 and world.pose.x > -1000.0 + 1000.0
 
 
+def test_a_world_runs_the_model_without_its_unused_obstacles_and_the_same_physics() -> None:
+    # A world compiles the file without the obstacle bodies its situation does not use (speed);
+    # the full model, its spare obstacles parked off the field, gives the same states bit for bit.
+    situation = striker_situation("test", 2, obstacles=3)
+    world = StrikerWorld(situation)
+    assert world.model.nmocap == 3 and load_model()[0].nmocap == 5
+    full, layout = load_model()
+    data = mujoco.MjData(full)
+    data.qpos[:] = world.data.qpos
+    data.mocap_pos[:3] = world.data.mocap_pos
+    mujoco.mj_forward(full, data)
+    teacher = StrikerTeacher(seed=5, skill=situation.skill)
+    teacher.reset(situation)
+    while not world.done and world.steps < 150:
+        command = teacher(world.exact_percept_values(), pose=world.pose_values)
+        world.step(command)
+        data.ctrl[layout.forward] = WALK_SPEED_M_S if command.walk else 0.0
+        data.ctrl[layout.yaw] = TURN_RATE_RAD_S * command.turn
+        mujoco.mj_step(full, data, 20)
+        assert np.array_equal(world.data.qpos, data.qpos) and np.array_equal(world.data.qvel, data.qvel)
+    assert world.steps > 50
+
+
 def test_walk_moves_the_robot_along_its_heading_and_turn_turns_it() -> None:
     world = StrikerWorld(_situation(Pose(-3000.0, 0.0, 90.0), (2000.0, 2000.0)))
     for _ in range(10):

@@ -36,7 +36,7 @@ def _teacher_episodes(count: int, obstacles: int) -> tuple[float, float, int, fl
     from ebn_core.worlds.teacher import teacher_seed
 
     situations = striker_situations(TEST, count=count, obstacles=obstacles)
-    model, layout = load_model()
+    model, layout = load_model(obstacles=obstacles)  # the model the episodes' worlds run
     bare = mujoco.MjData(model)
     steps = 0
     wall = bare_wall = cpu = bare_cpu = 0.0

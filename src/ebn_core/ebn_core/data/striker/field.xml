@@ -12,7 +12,8 @@
     8  goals/obstacles  touch the ball and the robot (never each other: all are static)
 
   The obstacles (bodies obstacle0 .. obstacle4) are mocap bodies placed per situation by the
-  world; unused ones wait far outside the field.
+  world, which compiles this file without the ones a situation does not use (they would wait
+  far outside the field, at the positions below, and only cost time).
 -->
 <mujoco model="striker">
   <!-- 5 ms physics step (the protocol allows at most 5 ms). Semi-implicit Euler: the velocity

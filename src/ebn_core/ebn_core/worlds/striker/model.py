@@ -5,6 +5,12 @@ world needs some of its elements by name (the ball, the robot, its joints and ac
 obstacle geoms, the goals' geoms); :func:`load_model` checks they exist and that the physics
 step respects the protocol, so a broken or foreign file fails with one line naming the file and
 the element, not somewhere inside an episode.
+
+A world with k obstacles runs the file compiled without the obstacle bodies it does not use
+(``load_model(obstacles=k)``): a parked obstacle never touches anything, but MuJoCo still carries
+each body through kinematics and the broad phase (the five cost ~9 % of a step without
+obstacles). The trajectories are the same bit for bit as with the parked bodies
+(tests/core/worlds/test_striker_world.py checks).
 """
 
 from __future__ import annotations
@@ -79,19 +85,23 @@ def _id(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str, source: str) -> i
     return index
 
 
-def layout_of(model: mujoco.MjModel, source: str = "model") -> ModelLayout:
+def layout_of(model: mujoco.MjModel, source: str = "model", obstacles: int = MAX_OBSTACLES) -> ModelLayout:
     """Check the named elements the world needs and return where they are.
+
+    ``obstacles``: how many obstacle bodies (``obstacle0`` on) the model must have and the layout
+    lists.
 
     Raises:
         StrikerModelError: An element is missing, or the physics step exceeds the protocol's 5 ms.
     """
-    bodies = {name: _id(model, mujoco.mjtObj.mjOBJ_BODY, name, source) for name in BODIES}
-    mocaps = tuple(int(model.body_mocapid[bodies[f"obstacle{k}"]]) for k in range(MAX_OBSTACLES))
-    if min(mocaps) < 0:
+    kept = [f"obstacle{k}" for k in range(obstacles)]
+    bodies = {name: _id(model, mujoco.mjtObj.mjOBJ_BODY, name, source) for name in (*BODIES[:2], *kept)}
+    mocaps = tuple(int(model.body_mocapid[bodies[name]]) for name in kept)
+    if mocaps and min(mocaps) < 0:
         raise StrikerModelError(f"{source}: the obstacle bodies must be mocap bodies")
     joints = {name: _id(model, mujoco.mjtObj.mjOBJ_JOINT, name, source) for name in JOINTS}
     actuators = {name: _id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name, source) for name in ACTUATORS}
-    geoms = {name: _id(model, mujoco.mjtObj.mjOBJ_GEOM, name, source) for name in GEOMS}
+    geoms = {name: _id(model, mujoco.mjtObj.mjOBJ_GEOM, name, source) for name in (*GEOMS[:3], *kept)}
     if model.jnt_type[joints["ball"]] != mujoco.mjtJoint.mjJNT_FREE:
         raise StrikerModelError(f"{source}: joint 'ball' must be a free joint")
     robot = [int(model.jnt_qposadr[joints[name]]) for name in ("robot_x", "robot_y", "robot_yaw")]
@@ -112,22 +122,31 @@ def layout_of(model: mujoco.MjModel, source: str = "model") -> ModelLayout:
         yaw=actuators["yaw"],
         robot_geom=geoms["robot"],
         ball_geom=geoms["ball"],
-        obstacle_geoms=tuple(geoms[f"obstacle{k}"] for k in range(MAX_OBSTACLES)),
+        obstacle_geoms=tuple(geoms[name] for name in kept),
         obstacle_mocaps=mocaps,
     )
 
 
-def load_model(path: Path | str | None = None) -> tuple[mujoco.MjModel, ModelLayout]:
+def load_model(
+    path: Path | str | None = None, *, obstacles: int = MAX_OBSTACLES
+) -> tuple[mujoco.MjModel, ModelLayout]:
     """Load (and check) a striker model file; the shipped one by default.
 
-    The model is compiled once per file and process and shared: worlds never change it (the
-    obstacles are mocap bodies, placed in each world's own ``MjData``).
+    The model is compiled once per file, obstacle count and process and shared: worlds never
+    change it (the obstacles are mocap bodies, placed in each world's own ``MjData``).
+
+    Args:
+        path: The model file.
+        obstacles: Keep only the first this many obstacle bodies (0 .. 5); the file must have
+            all five whatever this says.
 
     Raises:
         StrikerModelError: The file does not exist, does not parse, or lacks a named element.
     """
+    if not 0 <= obstacles <= MAX_OBSTACLES:
+        raise StrikerModelError(f"obstacles must be 0 .. {MAX_OBSTACLES}, not {obstacles!r}")
     source = Path(path) if path is not None else default_model_path()
-    return _compiled(str(source))
+    return _compiled(str(source), obstacles)
 
 
 _free_data: dict[int, list[mujoco.MjData]] = {}
@@ -151,9 +170,16 @@ def borrow_data(model: mujoco.MjModel, owner: object) -> mujoco.MjData:
     return data
 
 
-@functools.lru_cache(maxsize=8)
-def _compiled(path: str) -> tuple[mujoco.MjModel, ModelLayout]:
+@functools.lru_cache(maxsize=48)
+def _compiled(path: str, obstacles: int) -> tuple[mujoco.MjModel, ModelLayout]:
     # Compiling the XML takes a few milliseconds; copying a compiled model a few microseconds.
+    if obstacles < MAX_OBSTACLES:
+        _compiled(path, MAX_OBSTACLES)  # the whole file loads and has every named element
+        spec = mujoco.MjSpec.from_file(path)
+        for k in range(obstacles, MAX_OBSTACLES):
+            spec.delete(spec.body(f"obstacle{k}"))
+        model = spec.compile()
+        return model, layout_of(model, path, obstacles)
     mujoco.set_mju_user_warning(_on_mujoco_warning)
     if not Path(path).is_file():
         raise StrikerModelError(f"{path}: no such model file")

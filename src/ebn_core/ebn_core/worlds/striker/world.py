@@ -52,7 +52,6 @@ from ebn_core.worlds.striker.protocol import (
 )
 
 _MM: Final = 1000.0
-_PARKED_X_M: Final = 100.0  # unused obstacle geoms wait here, far off the field
 _GOAL_X, _GOAL_Y = GOAL_CENTRE_M
 _CLEARANCE_MM: Final = OBSTACLE_CLEARANCE_M * _MM
 # MuJoCo's contact list after mj_step is that of the last physics step's start, up to 5 ms before
@@ -142,7 +141,8 @@ class StrikerWorld:
         )
         self.percept_names: Final = percept_names(self.with_obstacles)
         self._rng = np.random.default_rng(noise_seed) if ratio > 0.0 else None
-        self.model, self._layout = load_model(model_path)
+        # the model without the obstacle bodies this situation does not use (same physics, cheaper)
+        self.model, self._layout = load_model(model_path, obstacles=len(situation.obstacles))
         self.data = borrow_data(self.model, self)
         self._timestep = float(self.model.opt.timestep)
         self._substeps = max(1, round(CONTROL_PERIOD_S / self._timestep))
@@ -160,14 +160,10 @@ class StrikerWorld:
 
     def _place(self, situation: Situation) -> None:
         layout: ModelLayout = self._layout
-        for k, mocap in enumerate(layout.obstacle_mocaps):
-            if k < len(situation.obstacles):
-                x, y = situation.obstacles[k]
-                self.data.mocap_pos[mocap, :2] = (x / _MM, y / _MM)
-            else:
-                self.data.mocap_pos[mocap, :2] = (_PARKED_X_M + k, 0.0)
+        for mocap, (x, y) in zip(layout.obstacle_mocaps, situation.obstacles, strict=True):
+            self.data.mocap_pos[mocap, :2] = (x / _MM, y / _MM)
         self._obstacles = tuple((x / _MM, y / _MM) for x, y in situation.obstacles)
-        self._obstacle_geoms = frozenset(layout.obstacle_geoms[: len(situation.obstacles)])
+        self._obstacle_geoms = frozenset(layout.obstacle_geoms)
         qpos = self.data.qpos
         b = layout.ball_qpos
         qpos[b : b + 7] = (
