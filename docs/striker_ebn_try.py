@@ -1,70 +1,190 @@
-"""The striker's EBN beside its tree on paired test situations (docs/striker.md, "The EBN").
+"""The striker's EBN beside its tree and the teacher on paired situations (docs/striker.md, "The EBN").
 
-Usage: python docs/striker_ebn_try.py DEMONSTRATIONS TESTS VARIANT [VARIANT ...]
+Usage:
+    python docs/striker_ebn_try.py [options] VARIANT [VARIANT ...]
 
 A variant is ``goals[:name=value,...]``: a goals file (a path, or a shipped name such as
-``striker``) and overrides of Pi (``delta=0.1,theta=0.2``) or of the learner (``overlap=0.5``,
-``effect_threshold=0.5``, ``min_effect_probability=0.1``, ``leaf_action_share=0.1``). ``tree``
-runs the decision tree of the network variant before it. Every variant runs on the same first TESTS test situations
-(training seed 1, noise seeds 100000 + index, as ``ebn experiment exp5``); each line gives the
-success with its Wilson interval and the paired McNemar test against the first variant.
+``striker``) and overrides of Pi (``delta=0.1,theta=0.2,beta=0.8``), of the learner
+(``overlap=0.5``, ``effect_threshold=0.5``, ``min_effect_probability=0.1``,
+``leaf_action_share=0.1``), ``skill=PATH`` (another skill file than the shipped ``striker``) or
+``resources=2``. ``tree`` runs the decision tree of the network variant before it; ``teacher``
+runs the scripted teacher (seeded as ``ebn experiment`` seeds it on test situations: base
+10000 + the training seed, then the situation; it follows its rules on the noisy percepts).
+
+Options:
+    --demonstrations N   training demonstrations (default 240: experiment 5's headline size)
+    --seed S             the training seed (default 1): the teacher's demonstrations, the learner
+    --situations SETS    comma-separated ``split:first-last`` ranges (default ``test:0-99``);
+                         ``train:800-999`` are training situations no demonstration up to 800
+                         comes from: the validation set the settings were chosen on
+    --noise R            percept noise ratio (default 0); noise seeds as ``ebn experiment``
+                         (100000 * seed + the situation's index)
+    --jobs J             worker processes (default 2)
+    --cache DIR          keep the recorded demonstrations there (keyed by the model file's hash,
+                         the seed, resources and count), so that the next run reads them
+
+Each line gives the success with its Wilson interval and outcomes, then the paired exact McNemar
+test against the first variant (the same situations, the same noise).
 """
 
+from __future__ import annotations
+
+import argparse
 import collections
 import dataclasses
+import hashlib
+import multiprocessing
+import pickle
 import sys
+from pathlib import Path
+from typing import Any
 
 from ebn_core.analysis.statistics import mcnemar_exact, paired_discordance, wilson_interval
 from ebn_core.ebn.goals import load_goals
 from ebn_core.ebn.policy import NetworkPolicy
 from ebn_core.experiments import striker as exp
+from ebn_core.experiments.behaviours import TEST_TEACHER_BASE
+from ebn_core.experiments.runner import NOISE_SEED_STRIDE
 from ebn_core.learning.learner import Learner
 from ebn_core.learning.tree import TreePolicy
-from ebn_core.worlds.striker.episode import run_striker_episode
+from ebn_core.skills.skill_file import load_skill
+from ebn_core.worlds.striker.episode import record_striker_demonstrations, run_striker_episode
+from ebn_core.worlds.striker.model import default_model_path
 from ebn_core.worlds.striker.percepts import percept_names
 from ebn_core.worlds.striker.scenarios import striker_situations
+from ebn_core.worlds.striker.teacher import StrikerTeacher
+from ebn_core.worlds.teacher import teacher_seed
 
 LEARNER_OPTIONS = ("overlap", "effect_threshold", "min_effect_probability", "leaf_action_share")
-count, tests = int(sys.argv[1]), int(sys.argv[2])
-striker = exp.skill("striker")
-columns = exp.Columns(percept_names(False), striker)
-training = [columns.demonstration(d) for d in exp.demonstrations("striker", count, 1, 1)]
-situations = striker_situations("test", count=tests)
-first: list[bool] | None = None
-learned = None
-for text in sys.argv[3:]:
-    name, _, rest = text.partition(":")
-    overrides = {k: float(v) for k, v in (part.split("=") for part in rest.split(",") if part)}
-    if name == "tree":
-        assert learned is not None, "tree needs a network variant before it"
-        policy = TreePolicy(learned.tree)
-    else:
-        goals = load_goals(name, percept_names=striker.percept_names)
-        options = {k: v for k, v in overrides.items() if k in LEARNER_OPTIONS}
-        learned = Learner(goals=goals, discretization="mdlp", seed=1, skill=striker, **options).fit(training)
-        pi = {k: v for k, v in overrides.items() if k not in LEARNER_OPTIONS}
-        network = learned.network
-        network = dataclasses.replace(network, parameters=dataclasses.replace(network.parameters, **pi))
-        policy = NetworkPolicy(network)
-    outcomes, successes, idle, steps = collections.Counter(), [], 0, 0
-    for situation in situations:
-        episode = run_striker_episode(
-            situation, exp.ByName(policy, columns), seed=100_000 + situation.index
-        )
-        outcomes[episode.outcome] += 1
-        successes.append(episode.succeeded)
-        idle += sum(command.is_idle for command in episode.commands)
-        steps += len(episode.commands)
-    ok = sum(successes)
-    low, high = wilson_interval(ok, tests)
-    line = (
-        f"{text}: {ok}/{tests} = {100 * ok / tests:.1f} % [{100 * low:.1f}-{100 * high:.1f}] "
-        f"{dict(outcomes)}, idle {100 * idle / steps:.0f} % of steps"
+
+
+def demonstrations(count: int, seed: int, resources: int, cache: Path | None) -> list[Any]:
+    """The teacher's first ``count`` training demonstrations (read from / written to ``cache``)."""
+    if cache is None:
+        return record_striker_demonstrations(count, seed, resources)
+    model = hashlib.sha256(default_model_path().read_bytes()).hexdigest()[:12]
+    path = cache / f"striker_{model}_seed{seed}_r{resources}_{count}.pickle"
+    if path.exists():
+        with path.open("rb") as stream:
+            found: list[Any] = pickle.load(stream)
+        return found
+    recorded = record_striker_demonstrations(count, seed, resources)
+    cache.mkdir(parents=True, exist_ok=True)
+    with path.open("wb") as stream:
+        pickle.dump(recorded, stream)
+    return recorded
+
+
+def situations(sets: str) -> list[Any]:
+    """The situations of ``split:first-last,...``."""
+    found = []
+    for part in sets.split(","):
+        split, _, span = part.partition(":")
+        first, _, last = span.partition("-")
+        found += striker_situations(split, count=int(last) + 1, start=int(first))
+    return found
+
+
+class Teacher:
+    """The scripted teacher on test situations, seeded per situation as ``ebn experiment`` does."""
+
+    uses_exact_percepts = True
+    uses_pose = True
+    takes_tuples = True
+
+    def __init__(self, seed: int, resources: int) -> None:
+        self.base, self.resources = TEST_TEACHER_BASE + seed, resources
+        self.teacher: StrikerTeacher | None = None
+
+    def reset(self, situation: Any) -> None:
+        seed = teacher_seed(self.base, situation.index)
+        self.teacher = StrikerTeacher(seed=seed, skill=situation.skill, resources=self.resources)
+
+    def __call__(self, percepts: Any, pose: Any = None) -> Any:
+        assert self.teacher is not None
+        return self.teacher(percepts, pose)
+
+
+_RUN: dict[str, Any] = {}
+
+
+def _episode(situation: Any) -> tuple[bool, str, int]:
+    episode = run_striker_episode(
+        situation,
+        _RUN["policy"],
+        seed=_RUN["seed"] * NOISE_SEED_STRIDE + situation.index,
+        noise_ratio=_RUN["noise"],
+        resources=_RUN["resources"],
+        teacher_sees_noise=True,
+        stop_when_settled=True,
     )
-    if first is None:
-        first = successes
-    else:
-        only_this, only_first = paired_discordance(successes, first)
-        p = mcnemar_exact(only_this, only_first)
-        line += f"; vs first: +{only_this} -{only_first}, McNemar p = {p:.3g}"
-    print(line, flush=True)
+    return episode.succeeded, episode.outcome, len(episode.commands)
+
+
+def run(
+    policy: Any, chosen: list[Any], args: argparse.Namespace, resources: int
+) -> list[tuple[bool, str, int]]:
+    """Every situation's (success, outcome, steps), in order, on ``args.jobs`` forked workers."""
+    _RUN.update(policy=policy, seed=args.seed, noise=args.noise or None, resources=resources)
+    if args.jobs <= 1:
+        return [_episode(situation) for situation in chosen]
+    with multiprocessing.get_context("fork").Pool(args.jobs) as pool:
+        return pool.map(_episode, chosen, chunksize=1)
+
+
+def main(argv: list[str]) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("variants", nargs="+")
+    parser.add_argument("--demonstrations", type=int, default=240)
+    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--situations", default="test:0-99")
+    parser.add_argument("--noise", type=float, default=0.0)
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--cache", type=Path, default=None)
+    args = parser.parse_args(argv)
+    chosen = situations(args.situations)
+    first: list[bool] | None = None
+    learned: tuple[Any, Any] | None = None
+    for text in args.variants:
+        name, _, rest = text.partition(":")
+        overrides = dict(part.split("=", 1) for part in rest.split(",") if part)
+        resources = int(overrides.pop("resources", 1))
+        if name == "teacher":
+            policy: Any = Teacher(args.seed, resources)
+        elif name == "tree":
+            assert learned is not None, "tree needs a network variant before it"
+            policy = exp.ByName(TreePolicy(learned[0].tree), learned[1], stateless=True)
+        else:
+            skill = load_skill(overrides.pop("skill", "striker"))
+            columns = exp.Columns(percept_names(False), skill)
+            training = [
+                columns.demonstration(d)
+                for d in demonstrations(args.demonstrations, args.seed, resources, args.cache)
+            ]
+            goals = load_goals(name, percept_names=skill.percept_names)
+            options = {k: float(v) for k, v in overrides.items() if k in LEARNER_OPTIONS}
+            learner = Learner(goals, seed=args.seed, skill=skill, resources=resources, **options)
+            result = learner.fit(training)
+            learned = (result, columns)
+            pi = {k: float(v) for k, v in overrides.items() if k not in LEARNER_OPTIONS}
+            network = result.network
+            network = dataclasses.replace(network, parameters=dataclasses.replace(network.parameters, **pi))
+            policy = exp.ByName(NetworkPolicy(network), columns)
+            text += f" ({len(network.modules)} modules)"
+        rows = run(policy, chosen, args, resources)
+        successes = [ok for ok, _, _ in rows]
+        ok, n = sum(successes), len(rows)
+        low, high = wilson_interval(ok, n)
+        outcomes = collections.Counter(outcome for _, outcome, _ in rows)
+        line = f"{text}: {ok}/{n} = {100 * ok / n:.1f} % [{100 * low:.1f}-{100 * high:.1f}] {dict(outcomes)}"
+        if first is None:
+            first = successes
+        else:
+            only_this, only_first = paired_discordance(successes, first)
+            p = mcnemar_exact(only_this, only_first)
+            line += f"; vs first: +{only_this} -{only_first}, McNemar p = {p:.3g}"
+        print(line, flush=True)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

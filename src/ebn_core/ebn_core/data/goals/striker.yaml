@@ -7,8 +7,9 @@
 # `score` alone is true only at the end of a demonstration: its activation reached no module that
 # is executable during the long approach, and the network sent no action at all (0 %, see
 # docs/striker.md). So the striker's sub-goals are goals too, as a person would state them: be on
-# the ball's line to the goal (behind it), face the ball, be at the ball; each is a proposition the
-# demonstrations make true many times (named apart from the expert discretization's intervals), so the modules that make it true get goal links.
+# the ball's line to the goal (behind it), face the ball, be at the approach point P behind the
+# ball; each is a proposition the demonstrations make true many times (named apart from the expert
+# discretization's intervals), so the modules that make it true get goal links.
 propositions:
   ball_at_robot:
     percept: ball.distance
@@ -30,11 +31,11 @@ propositions:
     between: [-10, 10]
     soft: 10
     description: the ball lies ahead (within 10 deg of the heading)
-  ball_close:
-    percept: ball.distance
-    at_most: 500
-    soft: 100
-    description: the ball is within 500 mm (the approach point P lies 350 mm behind it)
+  near_p:
+    percept: p.distance
+    at_most: 150
+    soft: 50
+    description: the robot is at the approach point P (the teacher's "at P" is within 150 mm)
 goals:
   - name: score
     condition: [ball_at_robot, goal_near]
@@ -48,8 +49,8 @@ goals:
     condition: [ball_in_front]
     importance: 0.6
     relevance: []
-  - name: at_ball
-    condition: [ball_close]
+  - name: at_p
+    condition: [near_p]
     importance: 0.6
     relevance: []
 # Pi (the paper leaves it to the specialist). The paper's delta = 0.8 let conflictor links (a
@@ -61,5 +62,9 @@ parameters: {delta: 0.1, theta: 0.2}
 # With the tree's paths alone the network can only do what the tree does (one module is
 # executable in a state); a module also for every action the teacher took in at least 15 % of a
 # leaf's pairs lets the goals choose among the demonstrated actions (measured in docs/striker.md).
-learning: {leaf_action_share: 0.15}
-percepts: [ball.distance, ball.bearing, goal.distance, goal.bearing, goal_ball.angle]
+learning: {leaf_action_share: 0.2}
+# The percepts the skill is split on: the ball, its line to the goal and the approach point P
+# (the skill file's derived percepts). The goal's own distance and bearing are perceived (the
+# goal score reads goal.distance) but not split: with them as well the tree and the network did
+# worse on the validation situations (docs/striker.md).
+percepts: [ball.distance, ball.bearing, goal_ball.angle, p.distance, p.bearing]

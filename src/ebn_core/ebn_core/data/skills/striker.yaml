@@ -16,6 +16,13 @@ derived:
   # in (ball.bearing, goal.bearing) that axis-parallel cuts approximate badly (measured in
   # docs/striker.md).
   goal_ball.angle: {operation: angle_difference, of: [goal.bearing, ball.bearing], units: deg}
+  # The teacher's approach point P, 350 mm behind the ball on its line from the goal's centre:
+  # its distance and bearing. The teacher walks to P, turns to the ball there and pushes; from the
+  # raw percepts a tree can only approximate "toward P" by many axis-parallel cells, at whose
+  # boundaries the learned network turned left and right for the rest of an episode (measured in
+  # docs/striker.md).
+  p.distance: {operation: beyond_distance, of: [ball.distance, ball.bearing, goal.distance, goal.bearing], by: 350, units: deg}
+  p.bearing: {operation: beyond_bearing, of: [ball.distance, ball.bearing, goal.distance, goal.bearing], by: 350, units: deg}
 step: {match: exact}
 # walk = 0.3 m/s, turn = 60 deg/s (PROTOCOL_STRIKER.md); translation and rotation are the two resources.
 resources: {translation: 1, rotation: 1}

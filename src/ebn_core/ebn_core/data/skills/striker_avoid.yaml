@@ -18,6 +18,10 @@ derived:
   # in (ball.bearing, goal.bearing) that axis-parallel cuts approximate badly (measured in
   # docs/striker.md).
   goal_ball.angle: {operation: angle_difference, of: [goal.bearing, ball.bearing], units: deg}
+  # The striker's approach point P (skills/striker.yaml): the combined network of experiment 6
+  # reads this skill's percepts, so it carries the striker's derived ones too.
+  p.distance: {operation: beyond_distance, of: [ball.distance, ball.bearing, goal.distance, goal.bearing], by: 350, units: deg}
+  p.bearing: {operation: beyond_bearing, of: [ball.distance, ball.bearing, goal.distance, goal.bearing], by: 350, units: deg}
 step: {match: exact}
 # walk = 0.3 m/s, turn = 60 deg/s (PROTOCOL_STRIKER.md); translation and rotation are the two resources.
 resources: {translation: 1, rotation: 1}
