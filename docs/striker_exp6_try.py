@@ -1,0 +1,207 @@
+"""Experiment 6's variants on paired situations (docs/striker.md, "Experiment 6").
+
+Usage: python docs/striker_exp6_try.py [options] VARIANT [VARIANT ...]
+
+  --split train|test    the situations (default train: the exp6 training-split situations, which no
+                        demonstration starts from, are the validation set; test is the test set)
+  --count N             situations 0 .. N-1 per obstacle count (default 40)
+  --start K             first situation (default 0)
+  --obstacles 3,5       the counts (default both)
+  --resources 1|2       of every variant (default 1)
+  --demonstrations N    striker demonstrations (default 240; the avoidance skill: 400, as exp6)
+  --avoid               run instead the avoidance network alone (and the teacher) on the avoidance
+                        skill's own situations (striker_avoid: one obstacle ahead, 40 steps)
+  --cache DIR           keep the recorded demonstrations and the fits there (pickles, keyed by the
+                        goals files' and the model's text), for runs one after the other
+
+A variant is ``alone`` (the striker network), ``teacher`` (both rules, avoidance first) or
+``combined[:option,...]`` (``ebn combine`` of the striker's and the avoidance skill's networks as
+``ebn experiment exp6`` builds it: the striker first, --tuning exp6). Options undo or change one
+step at a time: ``order=avoid`` (as before: the avoidance network first, so the combination runs
+with its Pi, the paper's, and without the tuning), ``relevance=gap`` (the avoidance goal relevant
+with the gap alone, as before), ``beta=0.5`` (or any parameter of Pi),
+``striker_relevance=LITERAL;LITERAL`` (a relevance condition for each of the striker's goals),
+``importance=GOAL:VALUE;...`` (the goals' static importance).
+Every variant runs on the same situations (training seed 1, noise seeds 100000 + index, as ebn
+experiment does); each line gives the success with its Wilson interval, the failures, and the
+paired McNemar test against the first variant.
+"""
+
+import argparse
+import collections
+import dataclasses
+import hashlib
+import pickle
+from importlib import resources
+from pathlib import Path
+
+from ebn_core.analysis.statistics import mcnemar_exact, paired_discordance, wilson_interval
+from ebn_core.ebn.combine import combine_networks
+from ebn_core.ebn.network import Literal
+from ebn_core.ebn.policy import NetworkPolicy
+from ebn_core.experiments import striker as exp
+from ebn_core.worlds.striker.episode import run_striker_episode
+from ebn_core.worlds.striker.percepts import percept_names
+from ebn_core.worlds.striker.scenarios import avoid_situation, striker_situations
+from ebn_core.worlds.striker.teacher import StrikerTeacher
+from ebn_core.worlds.teacher import teacher_seed
+
+STRIKER_GOALS = ("score", "lined_up", "facing_ball", "at_ball")
+parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+parser.add_argument("variants", nargs="*")
+parser.add_argument("--split", default="train", choices=("train", "test"))
+parser.add_argument("--count", type=int, default=40)
+parser.add_argument("--start", type=int, default=0)
+parser.add_argument("--obstacles", default="3,5")
+parser.add_argument("--resources", type=int, default=1, choices=(1, 2))
+parser.add_argument("--demonstrations", type=int, default=240)
+parser.add_argument("--avoid", action="store_true")
+parser.add_argument("--cache", type=Path)
+args = parser.parse_args()
+data = resources.files("ebn_core") / "data"
+version = hashlib.sha256(
+    b"".join(
+        (data / f).read_bytes()
+        for f in ("goals/striker.yaml", "goals/striker_avoid.yaml", "striker/field.xml")
+    )
+).hexdigest()[:12]
+
+
+def fit(skill_name: str, count: int):
+    """The network learned as ebn experiment exp6 learns it (cached in --cache)."""
+    path = args.cache / f"fit-{skill_name}-{count}-{args.resources}-{version}.pkl" if args.cache else None
+    if path is not None and path.exists():
+        return pickle.loads(path.read_bytes())
+    key = (skill_name, 1, args.resources)
+    recorded = (
+        args.cache / f"demos-{skill_name}-{count}-{args.resources}-{version}.pkl" if args.cache else None
+    )
+    if recorded is not None and recorded.exists():
+        exp._DEMONSTRATIONS[key] = pickle.loads(recorded.read_bytes())
+    result = exp._learn(skill_name, "tree", "mdlp", args.resources, count, 1)[0]
+    if path is not None and recorded is not None:
+        args.cache.mkdir(parents=True, exist_ok=True)
+        recorded.write_bytes(pickle.dumps(exp._DEMONSTRATIONS[key][:count]))
+        path.write_bytes(pickle.dumps(result))
+    return result
+
+
+def relevance(network, names: tuple[str, ...], literals: list[str]):
+    goals = tuple(
+        dataclasses.replace(goal, relevance=tuple(Literal.parse(text) for text in literals))
+        if goal.name in names
+        else goal
+        for goal in network.goals
+    )
+    return dataclasses.replace(network, goals=goals)
+
+
+def behaviour(text: str):
+    name, _, rest = text.partition(":")
+    options = dict(part.split("=", 1) for part in rest.split(",") if part)
+    if name == "teacher":
+        return None
+    striker_network = fit("striker", args.demonstrations).network
+    if name == "alone":
+        return exp.ByName(
+            NetworkPolicy(striker_network), exp.Columns(percept_names(True), exp.skill("striker"))
+        )
+    assert name == "combined", f"unknown variant {text!r}"
+    avoid_network = fit(exp.AVOID_SKILL, 400).network
+    if options.pop("relevance", None) == "gap":
+        avoid_network = relevance(avoid_network, ("avoid_obstacle",), ["obstacle_within_gap"])
+    if options.pop("order", None) == "avoid":  # as before: the avoidance network's Pi, no tuning
+        joined = combine_networks(avoid_network, striker_network, importance=exp.COMBINED_IMPORTANCE)
+        network = dataclasses.replace(joined, percept_names=exp.skill(exp.AVOID_SKILL).percept_names)
+    else:
+        network = exp.combined_network(striker_network, avoid_network)
+    if "striker_relevance" in options:
+        network = relevance(network, STRIKER_GOALS, options.pop("striker_relevance").split(";"))
+    if "importance" in options:
+        values = dict(item.split(":") for item in options.pop("importance").split(";"))
+        goals = tuple(
+            dataclasses.replace(goal, importance=float(values.get(goal.name, goal.importance)))
+            for goal in network.goals
+        )
+        network = dataclasses.replace(network, goals=goals)
+    pi = {key: float(value) for key, value in options.items()}
+    network = dataclasses.replace(network, parameters=dataclasses.replace(network.parameters, **pi))
+    return exp.combined_policy(network, percept_names(True))
+
+
+def run(text: str, situations: list) -> list[str]:
+    policy = behaviour(text)
+    outcomes = []
+    for situation in situations:
+        if policy is None:
+            teacher_of = teacher_seed(exp.TEST_TEACHER_BASE + 1, situation.index)
+            acting = StrikerTeacher(seed=teacher_of, skill=situation.skill, resources=args.resources)
+        else:
+            acting = policy
+        episode = run_striker_episode(
+            situation,
+            acting,
+            seed=100_000 + situation.index,
+            resources=args.resources,
+            teacher_sees_noise=True,
+            stop_when_settled=True,
+        )
+        outcomes.append(episode.outcome)
+    return outcomes
+
+
+def avoid_check() -> None:
+    """The avoidance network on its own skill's situations: success = the obstacle more than 60 deg
+    off the heading or its gap above 1.0 m within 40 steps, without touching it."""
+    network = fit(exp.AVOID_SKILL, 400).network
+    policy = exp.ByName(NetworkPolicy(network), exp.Columns(percept_names(True), exp.skill(exp.AVOID_SKILL)))
+    first: list[bool] | None = None
+    for name in ("network", "teacher"):
+        outcomes = []
+        for index in range(args.start, args.start + args.count):
+            situation = avoid_situation(args.split, index)
+            acting = policy
+            if name == "teacher":
+                seed = teacher_seed(exp.TEST_TEACHER_BASE + 1, index)
+                acting = StrikerTeacher(seed=seed, skill=situation.skill, resources=args.resources)
+            episode = run_striker_episode(situation, acting, seed=100_000 + index, resources=args.resources)
+            outcomes.append(episode.outcome)
+        successes = [outcome == "success" for outcome in outcomes]
+        line = f"striker_avoid, {args.resources} resource(s), {name}: {sum(successes)}/{len(successes)}"
+        line += f" {dict(collections.Counter(outcomes))}"
+        if first is None:
+            first = successes
+        else:
+            only_this, only_first = paired_discordance(successes, first)
+            line += f"; vs the network: +{only_this} -{only_first}"
+        print(line, flush=True)
+    for module in network.modules:
+        precondition = ", ".join(str(literal.proposition) for literal in module.precondition)
+        print(f"  {module.name}: {precondition} -> {module.action}")
+
+
+if args.avoid:
+    avoid_check()
+    raise SystemExit(0)
+for count in (int(c) for c in args.obstacles.split(",")):
+    situations = striker_situations(
+        args.split, count=args.start + args.count, obstacles=count, start=args.start
+    )
+    first: list[bool] | None = None
+    for text in args.variants:
+        outcomes = run(text, situations)
+        successes = [outcome == "success" for outcome in outcomes]
+        ok, n = sum(successes), len(successes)
+        low, high = wilson_interval(ok, n)
+        failures = dict(collections.Counter(o for o in outcomes if o != "success"))
+        line = (
+            f"{count} obstacles, {args.resources} resource(s), {text}: {ok}/{n} = {100 * ok / n:.1f} % "
+            f"[{100 * low:.1f}-{100 * high:.1f}] {failures}"
+        )
+        if first is None:
+            first = successes
+        else:
+            only_this, only_first = paired_discordance(successes, first)
+            p = mcnemar_exact(only_this, only_first)
+            line += f"; vs first: +{only_this} -{only_first}, McNemar p = {p:.3g}"
+        print(line, flush=True)
