@@ -46,7 +46,7 @@ from ebn_core.worlds.striker.scenarios import avoid_situation, striker_situation
 from ebn_core.worlds.striker.teacher import StrikerTeacher
 from ebn_core.worlds.teacher import teacher_seed
 
-STRIKER_GOALS = ("score", "lined_up", "facing_ball", "at_ball")
+STRIKER_GOALS = ("score", "lined_up", "facing_ball", "at_p")
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 parser.add_argument("variants", nargs="*")
 parser.add_argument("--split", default="train", choices=("train", "test"))
@@ -62,7 +62,12 @@ data = resources.files("ebn_core") / "data"
 version = hashlib.sha256(
     b"".join(
         (data / f).read_bytes()
-        for f in ("goals/striker.yaml", "goals/striker_avoid.yaml", "striker/field.xml")
+        for f in (
+            "goals/striker.yaml",
+            "goals/striker_avoid.yaml",
+            "skills/striker.yaml",
+            "striker/field.xml",
+        )
     )
 ).hexdigest()[:12]
 
