@@ -7,9 +7,11 @@ changed, written to a temporary file), the teacher runs on the first EPISODES te
 (default 30) without obstacles and with 5, on that model; then each model replays its own
 episodes' commands in a bare ``mujoco.mj_step(model, data, 20)`` loop (what ``ebn bench sim``
 calls bare), all models interleaved episode by episode in a shuffled order, ROUNDS times
-(default 3). Printed per model: microseconds of CPU time per 0.1 s command (per episode the best
-round, summed), the ratio to the first model's, and the teacher's successes. On a shared machine
-read the ratios: every model ran under the same load.
+(default 3). A variant that keeps all five obstacle bodies (parked off the field when unused,
+as every world did before) replays the episodes of its model without them: the same
+trajectories bit for bit. Printed per model: microseconds of CPU time per 0.1 s command (per
+episode the best round, summed), the ratio to the first model's, and the teacher's successes.
+On a shared machine read the ratios: every model ran under the same load.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 import mujoco
 
@@ -32,13 +35,17 @@ from ebn_core.worlds.teacher import teacher_seed
 
 SHIPPED_OPTION = '<option timestep="0.005" integrator="Euler" cone="pyramidal">'
 SHIPPED_FLAGS = '<flag energy="disable" midphase="disable" sleep="enable"/>'
+# a variant with this change keeps all five obstacle bodies, parked, as the model did before
+ALL_BODIES = "<all obstacle bodies>"
 # name -> (text in field.xml, its replacement)
 VARIANTS: dict[str, list[tuple[str, str]]] = {
     "shipped": [],
-    "before (implicitfast, no sleep)": [
+    "before: implicitfast no sleep 5 bodies": [
         ('integrator="Euler"', 'integrator="implicitfast"'),
         (' sleep="enable"', ""),
+        (ALL_BODIES, ""),
     ],
+    "shipped with 5 obstacle bodies": [(ALL_BODIES, "")],
     "no sleep": [(' sleep="enable"', "")],
     "implicitfast": [('integrator="Euler"', 'integrator="implicitfast"')],
     "elliptic cone": [('cone="pyramidal"', 'cone="elliptic"')],
@@ -47,7 +54,7 @@ VARIANTS: dict[str, list[tuple[str, str]]] = {
     "no islands": [(' sleep="enable"', ' sleep="enable" island="disable"')],
 }
 
-Episode = tuple[object, object, list[tuple[float, float]], bool]
+Episode = tuple[Any, Any, list[tuple[float, float]], bool]
 
 
 def variant_file(changes: list[tuple[str, str]], folder: Path, name: str) -> Path:
@@ -56,7 +63,7 @@ def variant_file(changes: list[tuple[str, str]], folder: Path, name: str) -> Pat
     if SHIPPED_OPTION not in text or SHIPPED_FLAGS not in text:
         raise SystemExit("field.xml's <option> changed: update this script's variants")
     for old, new in changes:
-        text = text.replace(old, new)
+        text = text.replace(old, new) if old != ALL_BODIES else text
     path = folder / f"{abs(hash(name))}.xml"
     path.write_text(text)
     return path
@@ -84,7 +91,7 @@ def replay(model: mujoco.MjModel, data: mujoco.MjData, episode: Episode, forward
     qpos, mocap, controls, _ = episode
     mujoco.mj_resetData(model, data)
     data.qpos[:] = qpos
-    data.mocap_pos[:] = mocap
+    data.mocap_pos[: len(mocap)] = mocap  # any further (parked) bodies stay where reset put them
     mujoco.mj_forward(model, data)
     ctrl = data.ctrl
     start = time.process_time_ns()
@@ -104,7 +111,10 @@ def main() -> None:
         paths = {name: variant_file(VARIANTS[name], Path(folder), name) for name in names}
         for obstacles in (0, 5):
             # the model the worlds run: without the obstacle bodies they do not use
-            models = {name: load_model(path, obstacles=obstacles) for name, path in paths.items()}
+            models = {
+                name: load_model(path, obstacles=5 if (ALL_BODIES, "") in VARIANTS[name] else obstacles)
+                for name, path in paths.items()
+            }
             datas = {name: mujoco.MjData(model) for name, (model, _) in models.items()}
             recorded = {name: teacher_episodes(paths[name], count, obstacles) for name in names}
             best = {name: [float("inf")] * count for name in names}

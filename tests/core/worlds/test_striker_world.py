@@ -122,6 +122,15 @@ def test_a_world_runs_the_model_without_its_unused_obstacles_and_the_same_physic
     assert world.steps > 50
 
 
+def test_mujocos_profiling_timers_are_off_once_the_model_is_loaded() -> None:
+    # The bindings' clock (mjcb_time) cost ~18 % of MuJoCo's time; the model loader sets it to
+    # NULL, MuJoCo's "no timer": the stages are still counted, but no clock is read.
+    world = StrikerWorld(_situation(Pose(0.0, 0.0, 0.0), (1000.0, 1000.0)))
+    world.step(WALK)
+    step = world.data.timer[mujoco.mjtTimer.mjTIMER_STEP]
+    assert step.number >= 20 and step.duration == 0.0
+
+
 def test_walk_moves_the_robot_along_its_heading_and_turn_turns_it() -> None:
     world = StrikerWorld(_situation(Pose(-3000.0, 0.0, 90.0), (2000.0, 2000.0)))
     for _ in range(10):

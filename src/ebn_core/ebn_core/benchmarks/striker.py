@@ -7,6 +7,11 @@
 - one control step (0.1 s: 20 physics steps, the outcome and the percepts) of :class:`StrikerWorld`
   beside a bare ``mujoco.mj_step(model, data, 20)`` loop of the same model, measured in the same
   run on the same states (the ratio is the world's own cost over MuJoCo's).
+
+Both sides run in one process with MuJoCo's profiling timers off (the model loader switches them
+off: :func:`ebn_core.worlds.striker.model.switch_off_profiling_timers`), so the bare loop is
+MuJoCo as the world runs it; a bare loop in a process that never loads the world pays the
+bindings' timer clock too (~18 % more on this model here).
 """
 
 from __future__ import annotations

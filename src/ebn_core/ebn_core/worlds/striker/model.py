@@ -15,6 +15,7 @@ obstacles). The trajectories are the same bit for bit as with the parked bodies
 
 from __future__ import annotations
 
+import ctypes
 import functools
 import weakref
 from dataclasses import dataclass
@@ -69,6 +70,30 @@ def last_mujoco_warning(*, clear: bool = False) -> str | None:
     if clear:
         _last_warning.clear()
     return text
+
+
+@functools.cache
+def switch_off_profiling_timers() -> bool:
+    """Switch MuJoCo's profiling timers off in this process; True if they are off now.
+
+    MuJoCo times every stage of a step into ``MjData.timer`` while its global ``mjcb_time`` is
+    set, reading a clock twice per stage. The Python bindings set it to a clock of their own
+    when they load (``mujoco.get_mjcb_time()`` still says None, and ``set_mjcb_time(None)`` leaves
+    that clock in place): on the striker model those reads were ~18 % of MuJoCo's time on the
+    teacher's episodes here. Nothing in this project reads ``MjData.timer``, so the C global is set
+    to NULL, MuJoCo's own "no timer" (each stage then skips its reads; the physics is the same).
+    Where the library cannot be found this does nothing (speed only).
+    """
+    folder = Path(mujoco.__file__).parent
+    names = [*folder.glob("libmujoco.so*"), *folder.glob("libmujoco*.dylib"), *folder.glob("mujoco.dll")]
+    for name in names:
+        try:
+            slot = ctypes.c_void_p.in_dll(ctypes.CDLL(str(name)), "mjcb_time")
+        except (OSError, ValueError):
+            continue
+        slot.value = None
+        return True
+    return False
 
 
 @functools.cache
@@ -181,6 +206,7 @@ def _compiled(path: str, obstacles: int) -> tuple[mujoco.MjModel, ModelLayout]:
         model = spec.compile()
         return model, layout_of(model, path, obstacles)
     mujoco.set_mju_user_warning(_on_mujoco_warning)
+    switch_off_profiling_timers()
     if not Path(path).is_file():
         raise StrikerModelError(f"{path}: no such model file")
     try:
