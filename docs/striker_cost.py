@@ -194,6 +194,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     kinds: dict[tuple[str, str, str, int], Counter[int]] = defaultdict(Counter)
     for skill_name, method, discretization, resources, size, _ in fit_keys:
         kinds[(skill_name, method, discretization, resources)][size] += 1
+    failed: list[str] = []
     learning = 0.0
     learning_by: dict[str, float] = defaultdict(float)
     for kind, counts in kinds.items():
@@ -202,7 +203,13 @@ def main(argv: Sequence[str] | None = None) -> None:
             if size in sizes or kind[0] != "striker" or not (set(counts) & set(sizes)):
                 striker.demonstrations(kind[0], size, 1, kind[3])  # recorded outside the fit's time
                 began = cpu()
-                striker._learn(*kind, size, 1)
+                try:
+                    striker._learn(*kind, size, 1)
+                except Exception as error:  # a fit that fails fails the run: said, its time kept
+                    failed.append(
+                        f"fit {'/'.join(map(str, kind))} at {size}: {type(error).__name__}: {error}"
+                    )
+                    print(f"  FAILED: {failed[-1]}", flush=True)
                 measured[size] = cpu() - began
         parts = []
         for size, count in sorted(counts.items()):
@@ -229,7 +236,12 @@ def main(argv: Sequence[str] | None = None) -> None:
             continue
         _, noise_ratio, obstacles = next(c for c in conditions(experiment, settings) if c[0] == label)
         job = Job(experiment, name, measured_size, 1)
-        behaviour = striker.build_behaviour(job, settings, percept_names(obstacles > 0))
+        try:
+            behaviour = striker.build_behaviour(job, settings, percept_names(obstacles > 0))
+        except Exception as error:
+            failed.append(f"{experiment} {name} at {measured_size}: {type(error).__name__}: {error}")
+            print(f"  FAILED (not counted): {failed[-1]}", flush=True)
+            continue
         situations = striker.test_situations(experiment, size, settings, obstacles)
         sample = samples[where] = Sample()
         for situation in spread(situations, args.samples):
@@ -261,7 +273,10 @@ def main(argv: Sequence[str] | None = None) -> None:
         measured_size = (
             size if not spec.learns or size in sizes else min(sizes, key=lambda s: (abs(s - size), s))
         )
-        sample = samples[(experiment, name, measured_size, label)]
+        found = samples.get((experiment, name, measured_size, label))
+        if found is None:
+            continue
+        sample = found
         per_episode = sample.seconds / sample.episodes
         decision_share = sample.decision / sample.seconds if sample.seconds else 0.0
         cost = per_episode * count
@@ -294,7 +309,9 @@ def main(argv: Sequence[str] | None = None) -> None:
         f"= {total:.0f} CPU s -> {total / args.processes:.0f} s on {args.processes} cores; with exp1-4 "
         f"({PAPER_SECONDS:.0f} s): {wall / 60:.1f} min for `ebn experiment all`"
     )
-    if not math.isfinite(wall):
+    if failed:
+        print(f"{len(failed)} parts FAILED (ebn experiment all would stop):\n  " + "\n  ".join(failed))
+    if failed or not math.isfinite(wall):
         raise SystemExit(1)
 
 

@@ -40,6 +40,24 @@ def test_absolute_overlap_is_clipped_so_edges_never_cross() -> None:
     np.testing.assert_allclose(memberships.sum(axis=1), 1.0, atol=1e-12)
 
 
+def test_two_cuts_closer_than_two_minimal_half_widths_make_valid_propositions() -> None:
+    # MDLP put two cuts 0.84e-6 mm apart on the striker's ball distance (a ball resting at nearly
+    # the same distance in two demonstrations); the minimal half-width 1e-6 made b > c and the
+    # fit failed. The other cuts keep their widths; memberships still sum to one.
+    cuts = (1200.0, 3152.978448462882, 3152.978449302882, 4000.0)
+    intervals = PerceptIntervals("ball.distance", cuts)
+    widths = half_widths(intervals, 0.2, (0.0, 9000.0))
+    far = PerceptIntervals("ball.distance", (1200.0, 3152.978448462882, 4000.0))
+    assert widths[0] == half_widths(far, 0.2, (0.0, 9000.0))[0]
+    assert widths[1] == widths[2] == pytest.approx((cuts[2] - cuts[1]) / 4.0)
+    vocabulary = fuzzify(Discretization((intervals,)), 0.2, {"ball.distance": (0.0, 9000.0)})
+    (distance,) = vocabulary.percepts
+    values = np.array([*np.linspace(0.0, 9000.0, 901), *np.linspace(cuts[1] - 1e-5, cuts[2] + 1e-5, 201)])
+    memberships = distance.memberships(values)
+    np.testing.assert_allclose(memberships.sum(axis=1), 1.0, atol=1e-9)
+    assert memberships.min() >= 0.0
+
+
 def test_soft_edge_is_centred_on_the_cut() -> None:
     vocabulary = fuzzify(_discretization(ball_bearing=(0.0, 20.0)), 0.5, {"ball.bearing": (-20, 40)})
     left, middle, _right = vocabulary.percepts[0].propositions

@@ -155,7 +155,14 @@ def half_widths(
             width = overlap * min(gaps) / 2.0
         else:
             width = 0.0
-        widths.append(max(min(width, limit), _MIN_HALF_WIDTH))
+        inner = [cuts[k + 1] - cuts[k] for k in (index - 1, index) if 0 <= k < len(cuts) - 1]
+        if inner and min(inner) < 2.0 * _MIN_HALF_WIDTH:
+            # two cuts closer than two minimal half-widths (MDLP between two nearly equal values,
+            # e.g. a ball resting at the same distance in two demonstrations): a quarter of that
+            # interval, so that its edges cannot cross (the minimum would make b > c)
+            widths.append(min(inner) / 4.0)
+        else:
+            widths.append(max(min(width, limit), _MIN_HALF_WIDTH))
     return tuple(widths)
 
 
