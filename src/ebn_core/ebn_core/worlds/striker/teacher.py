@@ -19,8 +19,9 @@ pose (odometry) for that alone. Errors as PROTOCOL.md: tolerance t ~ U(9, 20) de
 
 Avoidance (the avoidance skill, and experiment 6's "both rules, avoidance first"): while the
 nearest obstacle's gap is below 0.2 m and it lies within +-60 deg ahead, turn away from it
-(toward the target's side when it is dead ahead); with two resources walk while turning once it
-is more than 30 deg off ahead. The avoidance skill alone walks otherwise.
+(toward the ball's side when it is dead ahead, within 3 deg, as PROTOCOL.md's teacher); with two
+resources walk while turning once it is more than 30 deg off ahead. The avoidance skill alone
+walks otherwise.
 """
 
 from __future__ import annotations
