@@ -18,6 +18,8 @@ seeds 100000 + index; every run gives the same numbers.
                                                         # what the collisions are
     python docs/striker_teacher.py --rows clean --variant arrive=0.08 align=goal
                                                         # a silent choice made otherwise
+    python docs/striker_teacher.py --ideal --dribble    # the straight-line bound of the steps;
+                                                        # walking into a ball off-centre
 
 ``--noisy`` gives the teacher the exact percepts except the named ones, noised by the protocol's
 formula (distance (1 + r N), bearing + r 90 deg N) from the teacher's own seeded draws: it tells
@@ -30,6 +32,9 @@ teacher's rules otherwise as ``StrikerTeacher``): ``arrive=M`` "at P" within M m
 0.15), ``align=goal|both`` at P turn until the goal's bearing (or the ball's and the goal's) is
 within t (ours: the ball's), ``push=walk|goal`` during the push only walk, or steer at the goal
 (ours: steer at the ball), ``push_tolerance=DEG`` steer at the ball with this tolerance.
+``--ideal`` prints the steps of a robot that turns once toward P, walks straight to it, turns to
+the ball and pushes it straight in (no servo lag: a lower bound). ``--dribble`` walks the robot
+100 steps into a ball lying 0.4 m ahead, on its heading or 1 or 2 cm beside it.
 """
 
 from __future__ import annotations
@@ -46,13 +51,22 @@ from typing import Any
 
 from ebn_core.analysis.statistics import wilson_interval
 from ebn_core.worlds.actions import Command
+from ebn_core.worlds.demonstration import Pose
 from ebn_core.worlds.percepts import bearing_degrees, wrap_degrees
 from ebn_core.worlds.striker.episode import run_striker_episode
 from ebn_core.worlds.striker.protocol import (
+    APPROACH_OFFSET_M,
     ARRIVAL_RADIUS_M,
+    BALL_RADIUS_M,
+    CONTROL_PERIOD_S,
+    GOAL_CENTRE_M,
+    GOAL_LINE_X_M,
     NOISE_BEARING_SCALE_DEG,
+    ROBOT_RADIUS_M,
     STRIKER,
     STRIKER_PERCEPTS,
+    TURN_RATE_DEG_S,
+    WALK_SPEED_M_S,
 )
 from ebn_core.worlds.striker.scenarios import striker_situations
 from ebn_core.worlds.striker.teacher import (
@@ -66,6 +80,7 @@ from ebn_core.worlds.striker.teacher import (
     avoidance,
     steer,
 )
+from ebn_core.worlds.striker.world import StrikerWorld
 from ebn_core.worlds.teacher import LEFT, RIGHT, WALK, teacher_seed
 
 # (resources, obstacles, noise ratio) of each row
@@ -93,6 +108,8 @@ class TracedTeacher(StrikerTeacher):
             self.counts["returns_to_p"] += 1
         if before != PUSH and self.phase == PUSH:
             self.counts["pushes"] += 1
+        if not self.counts["pushes"]:
+            self.counts["steps_before_the_first_push"] += 1
         if len(percepts) >= 6:
             avoiding = avoidance(percepts, float(percepts[1]), self.resources) is not None
             self.trail.append((avoiding, float(percepts[5]), self.counts["pushes"]))
@@ -238,6 +255,46 @@ def measure(resources: int, obstacles: int, noise: float, args: argparse.Namespa
     return row
 
 
+def ideal_steps() -> dict[str, float]:
+    """Mean steps over the test situations of the straight-line play (see ``--ideal``)."""
+    walk_step, turn_step = WALK_SPEED_M_S * CONTROL_PERIOD_S, TURN_RATE_DEG_S * CONTROL_PERIOD_S
+    approach, push = [], []
+    for situation in striker_situations("test"):
+        x, y, heading = situation.robot.x / 1000.0, situation.robot.y / 1000.0, situation.robot.heading
+        ball = (situation.ball[0] / 1000.0, situation.ball[1] / 1000.0)
+        point = approach_point(ball, GOAL_CENTRE_M)
+        way = math.degrees(math.atan2(point[1] - y, point[0] - x))
+        face = math.degrees(math.atan2(ball[1] - point[1], ball[0] - point[0]))
+        turns = abs(wrap_degrees(way - heading)) + abs(wrap_degrees(face - way))
+        approach.append(math.dist((x, y), point) / walk_step + turns / turn_step)
+        # the robot's centre from P to where the ball's centre crosses x = 4.5 on the line to the goal
+        line = math.dist(ball, GOAL_CENTRE_M) * (GOAL_LINE_X_M - ball[0]) / (GOAL_CENTRE_M[0] - ball[0])
+        push.append((line + APPROACH_OFFSET_M - ROBOT_RADIUS_M - BALL_RADIUS_M) / walk_step)
+    mean = {"approach_and_turns": sum(approach) / len(approach), "push": sum(push) / len(push)}
+    return {key: round(value, 1) for key, value in {**mean, "total": sum(mean.values())}.items()}
+
+
+def dribble() -> list[dict[str, float]]:
+    """The robot walks 100 steps into a ball 0.4 m ahead and ``offset`` beside its heading."""
+    base = striker_situations("test")[0]
+    rows = []
+    for offset_mm in (0.0, 10.0, 20.0):
+        situation = replace(base, robot=Pose(-2000.0, 0.0, 0.0), ball=(-1600.0, offset_mm), obstacles=())
+        world = StrikerWorld(situation)
+        for _ in range(100):
+            if world.step(WALK) is not None:
+                break
+        ball_x, ball_y = world.ball
+        rows.append(
+            {
+                "offset_mm": offset_mm,
+                "ball_travel_m": round((ball_x + 1600.0) / 1000.0, 3),
+                "ball_sideways_m": round((ball_y - offset_mm) / 1000.0, 3),
+            }
+        )
+    return rows
+
+
 def _variant(text: str) -> tuple[str, Any]:
     key, _, value = text.partition("=")
     choices = {"arrive": float, "push_tolerance": float, "align": str, "push": str}
@@ -262,8 +319,18 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--noisy", nargs="+", choices=STRIKER_PERCEPTS, help="only these percepts noisy")
     parser.add_argument("--collisions", action="store_true", help="classify the collisions")
     parser.add_argument("--variant", nargs="+", type=_variant, default=[], help="KEY=VALUE choices of ours")
+    parser.add_argument(
+        "--ideal", action="store_true", help="the straight-line bound of the steps, then stop"
+    )
+    parser.add_argument("--dribble", action="store_true", help="walk into a ball off-centre, then stop")
     args = parser.parse_args(argv)
     args.variant = dict(args.variant)
+    if args.ideal or args.dribble:
+        if args.ideal:
+            print(json.dumps({"ideal_mean_steps": ideal_steps()}))
+        for row in dribble() if args.dribble else []:
+            print(json.dumps(row))
+        return
     for name in args.rows:
         for resources, obstacles, noise in ROWS[name]:
             if args.resources and resources != args.resources:
