@@ -275,21 +275,26 @@ def ideal_steps() -> dict[str, float]:
 
 
 def dribble() -> list[dict[str, float]]:
-    """The robot walks 100 steps into a ball 0.4 m ahead and ``offset`` beside its heading."""
+    """The robot walks 100 steps into a ball 0.4 m ahead and 0, 1 or 2 cm beside its heading: where
+    the ball ends, and its fastest speed over one step."""
     base = striker_situations("test")[0]
     rows = []
     for offset_mm in (0.0, 10.0, 20.0):
         situation = replace(base, robot=Pose(-2000.0, 0.0, 0.0), ball=(-1600.0, offset_mm), obstacles=())
         world = StrikerWorld(situation)
+        peak, previous = 0.0, world.ball
         for _ in range(100):
             if world.step(WALK) is not None:
                 break
+            peak = max(peak, math.dist(world.ball, previous) / 1000.0 / CONTROL_PERIOD_S)
+            previous = world.ball
         ball_x, ball_y = world.ball
         rows.append(
             {
                 "offset_mm": offset_mm,
                 "ball_travel_m": round((ball_x + 1600.0) / 1000.0, 3),
                 "ball_sideways_m": round((ball_y - offset_mm) / 1000.0, 3),
+                "ball_peak_speed_m_s": round(peak, 3),
             }
         )
     return rows
