@@ -9,13 +9,16 @@ episodes' commands in a bare ``mujoco.mj_step(model, data, 20)`` loop (what ``eb
 calls bare), all models interleaved episode by episode in a shuffled order, ROUNDS times
 (default 3). A variant that keeps all five obstacle bodies (parked off the field when unused,
 as every world did before) replays the episodes of its model without them: the same
-trajectories bit for bit. Printed per model: microseconds of CPU time per 0.1 s command (per
-episode the best round, summed), the ratio to the first model's, and the teacher's successes.
+trajectories bit for bit; one with the timers on replays with the bindings' profiling clock
+in MuJoCo's ``mjcb_time``, as before the world switched it off. Printed per model:
+microseconds of CPU time per 0.1 s command (per episode the best round, summed), the ratio to
+the first model's, and the teacher's successes.
 On a shared machine read the ratios: every model ran under the same load.
 """
 
 from __future__ import annotations
 
+import ctypes
 import random
 import sys
 import tempfile
@@ -37,15 +40,19 @@ SHIPPED_OPTION = '<option timestep="0.005" integrator="Euler" cone="pyramidal">'
 SHIPPED_FLAGS = '<flag energy="disable" midphase="disable" sleep="enable"/>'
 # a variant with this change keeps all five obstacle bodies, parked, as the model did before
 ALL_BODIES = "<all obstacle bodies>"
+# a variant with this change replays with MuJoCo's profiling timers on (the bindings' clock)
+TIMERS_ON = "<timers on>"
 # name -> (text in field.xml, its replacement)
 VARIANTS: dict[str, list[tuple[str, str]]] = {
     "shipped": [],
-    "before: implicitfast no sleep 5 bodies": [
+    "before (main 9a88b31)": [
         ('integrator="Euler"', 'integrator="implicitfast"'),
         (' sleep="enable"', ""),
         (ALL_BODIES, ""),
+        (TIMERS_ON, ""),
     ],
-    "shipped with 5 obstacle bodies": [(ALL_BODIES, "")],
+    "timers on": [(TIMERS_ON, "")],
+    "5 obstacle bodies": [(ALL_BODIES, "")],
     "no sleep": [(' sleep="enable"', "")],
     "implicitfast": [('integrator="Euler"', 'integrator="implicitfast"')],
     "elliptic cone": [('cone="pyramidal"', 'cone="elliptic"')],
@@ -63,7 +70,7 @@ def variant_file(changes: list[tuple[str, str]], folder: Path, name: str) -> Pat
     if SHIPPED_OPTION not in text or SHIPPED_FLAGS not in text:
         raise SystemExit("field.xml's <option> changed: update this script's variants")
     for old, new in changes:
-        text = text.replace(old, new) if old != ALL_BODIES else text
+        text = text.replace(old, new) if old not in (ALL_BODIES, TIMERS_ON) else text
     path = folder / f"{abs(hash(name))}.xml"
     path.write_text(text)
     return path
@@ -86,8 +93,28 @@ def teacher_episodes(path: Path, count: int, obstacles: int) -> list[Episode]:
     return recorded
 
 
-def replay(model: mujoco.MjModel, data: mujoco.MjData, episode: Episode, forward: int, yaw: int) -> int:
-    """Nanoseconds of CPU time of a bare mj_step loop over one episode's commands."""
+def timer_slot() -> tuple[ctypes.c_void_p, int | None]:
+    """MuJoCo's global ``mjcb_time`` and the bindings' clock in it (read before any model loads)."""
+    library = next(Path(mujoco.__file__).parent.glob("libmujoco.so*"), None)
+    if library is None:
+        raise SystemExit("libmujoco.so not found: the timer variants need it (Linux)")
+    slot = ctypes.c_void_p.in_dll(ctypes.CDLL(str(library)), "mjcb_time")
+    if slot.value is None:
+        raise SystemExit("MuJoCo's mjcb_time is already NULL: read it before any striker model loads")
+    return slot, slot.value
+
+
+SLOT, BINDINGS_CLOCK = timer_slot()
+
+
+def replay(
+    model: mujoco.MjModel, data: mujoco.MjData, episode: Episode, forward: int, yaw: int, clock: int | None
+) -> int:
+    """Nanoseconds of CPU time of a bare mj_step loop over one episode's commands.
+
+    ``clock``: the profiling timer for the loop (None: off, as in the world).
+    """
+    SLOT.value = clock
     qpos, mocap, controls, _ = episode
     mujoco.mj_resetData(model, data)
     data.qpos[:] = qpos
@@ -99,7 +126,9 @@ def replay(model: mujoco.MjModel, data: mujoco.MjData, episode: Episode, forward
         ctrl[forward] = speed
         ctrl[yaw] = rate
         mujoco.mj_step(model, data, 20)
-    return time.process_time_ns() - start
+    spent = time.process_time_ns() - start
+    SLOT.value = None
+    return spent
 
 
 def main() -> None:
@@ -124,7 +153,9 @@ def main() -> None:
                     order.shuffle(shuffled)
                     for name in shuffled:
                         model, layout = models[name]
-                        spent = replay(model, datas[name], recorded[name][k], layout.forward, layout.yaw)
+                        clock = BINDINGS_CLOCK if (TIMERS_ON, "") in VARIANTS[name] else None
+                        episode = recorded[name][k]
+                        spent = replay(model, datas[name], episode, layout.forward, layout.yaw, clock)
                         best[name][k] = min(best[name][k], spent)
             reference = sum(best[names[0]]) / sum(len(e[2]) for e in recorded[names[0]])
             print(f"{obstacles} obstacles, {count} teacher episodes on each model, best of {rounds} rounds")
