@@ -18,6 +18,8 @@ seeds 100000 + index; every run gives the same numbers.
                                                         # what the collisions are
     python docs/striker_teacher.py --rows clean --variant arrive=0.08 align=goal
                                                         # a silent choice made otherwise
+    python docs/striker_teacher.py --rows obstacles --obstacle-spacing gap
+                                                        # obstacles 0.5 m apart surface to surface
     python docs/striker_teacher.py --ideal --dribble    # the straight-line bound of the steps;
                                                         # walking into a ball off-centre
 
@@ -32,6 +34,9 @@ teacher's rules otherwise as ``StrikerTeacher``): ``arrive=M`` "at P" within M m
 0.15), ``align=goal|both`` at P turn until the goal's bearing (or the ball's and the goal's) is
 within t (ours: the ball's), ``push=walk|goal`` during the push only walk, or steer at the goal
 (ours: steer at the ball), ``push_tolerance=DEG`` steer at the ball with this tolerance.
+``--obstacle-spacing gap`` draws the obstacle situations again from the same seeds, reading the
+protocol's "at least 0.5 m from the robot, the ball, the goal mouth and each other" as 0.5 m
+between surfaces instead of our 0.5 m between centres (a diagnosis, not the protocol's test set).
 ``--ideal`` prints the steps of a robot that turns once toward P, walks straight to it, turns to
 the ball and pushes it straight in (no servo lag: a lower bound). ``--dribble`` walks the robot
 100 steps into a ball lying 0.4 m ahead, on its heading or 1 or 2 cm beside it.
@@ -49,26 +54,38 @@ from collections.abc import Sequence
 from dataclasses import replace
 from typing import Any
 
+import numpy as np
+
 from ebn_core.analysis.statistics import wilson_interval
 from ebn_core.worlds.actions import Command
-from ebn_core.worlds.demonstration import Pose
+from ebn_core.worlds.demonstration import Pose, Situation
 from ebn_core.worlds.percepts import bearing_degrees, wrap_degrees
 from ebn_core.worlds.striker.episode import run_striker_episode
 from ebn_core.worlds.striker.protocol import (
     APPROACH_OFFSET_M,
     ARRIVAL_RADIUS_M,
+    BALL_MIN_ROBOT_DISTANCE_M,
     BALL_RADIUS_M,
+    BALL_X_M,
+    BALL_Y_M,
     CONTROL_PERIOD_S,
     GOAL_CENTRE_M,
     GOAL_LINE_X_M,
     NOISE_BEARING_SCALE_DEG,
+    OBSTACLE_RADIUS_M,
+    OBSTACLE_SPACING_M,
+    OBSTACLE_X_M,
+    OBSTACLE_Y_M,
+    ROBOT_HEADING_DEG,
     ROBOT_RADIUS_M,
+    ROBOT_X_M,
+    ROBOT_Y_M,
     STRIKER,
     STRIKER_PERCEPTS,
     TURN_RATE_DEG_S,
     WALK_SPEED_M_S,
 )
-from ebn_core.worlds.striker.scenarios import striker_situations
+from ebn_core.worlds.striker.scenarios import TEST_SEED, _mouth_distance, _u, striker_situations
 from ebn_core.worlds.striker.teacher import (
     ALIGN,
     APPROACH,
@@ -201,6 +218,8 @@ def measure(resources: int, obstacles: int, noise: float, args: argparse.Namespa
     simulated = 0
     situations = striker_situations("test", obstacles=obstacles)[: args.situations]
     for situation in situations:
+        if args.obstacle_spacing == "gap" and situation.obstacles:
+            situation = gap_spaced(situation)
         if args.step_limit:
             situation = replace(situation, step_limit=args.step_limit)
         skill = STRIKER if args.no_avoidance else situation.skill
@@ -253,6 +272,32 @@ def measure(resources: int, obstacles: int, noise: float, args: argparse.Namespa
     if args.variant:
         row["variant"] = args.variant
     return row
+
+
+def gap_spaced(situation: Situation) -> Situation:
+    """``situation`` drawn again with its obstacles 0.5 m from robot, ball, mouth and each other
+    surface to surface (``striker_situation``'s draws in its order, only the spacing tests differ)."""
+    count = len(situation.obstacles)
+    rng = np.random.default_rng([TEST_SEED, situation.index, count])
+    robot = (_u(rng, ROBOT_X_M), _u(rng, ROBOT_Y_M))
+    _u(rng, ROBOT_HEADING_DEG)
+    while True:
+        ball = (_u(rng, BALL_X_M), _u(rng, BALL_Y_M))
+        if math.dist(ball, robot) >= BALL_MIN_ROBOT_DISTANCE_M:
+            break
+    gap = OBSTACLE_SPACING_M
+    placed: list[tuple[float, float]] = []
+    while len(placed) < count:
+        candidate = (_u(rng, OBSTACLE_X_M), _u(rng, OBSTACLE_Y_M))
+        if (
+            math.dist(candidate, robot) >= gap + OBSTACLE_RADIUS_M + ROBOT_RADIUS_M
+            and math.dist(candidate, ball) >= gap + OBSTACLE_RADIUS_M + BALL_RADIUS_M
+            and _mouth_distance(*candidate) >= gap + OBSTACLE_RADIUS_M
+            and all(math.dist(candidate, other) >= gap + 2.0 * OBSTACLE_RADIUS_M for other in placed)
+        ):
+            placed.append(candidate)
+    assert (robot[0] * 1000.0, robot[1] * 1000.0) == (situation.robot.x, situation.robot.y)
+    return replace(situation, obstacles=tuple((x * 1000.0, y * 1000.0) for x, y in placed))
 
 
 def ideal_steps() -> dict[str, float]:
@@ -322,6 +367,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         "--no-avoidance", action="store_true", help="the striker's rule alone among obstacles"
     )
     parser.add_argument("--noisy", nargs="+", choices=STRIKER_PERCEPTS, help="only these percepts noisy")
+    parser.add_argument("--obstacle-spacing", choices=("centre", "gap"), default="centre", help="see above")
     parser.add_argument("--collisions", action="store_true", help="classify the collisions")
     parser.add_argument("--variant", nargs="+", type=_variant, default=[], help="KEY=VALUE choices of ours")
     parser.add_argument(
