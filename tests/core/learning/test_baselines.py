@@ -57,6 +57,8 @@ def test_fast_prediction_equals_sklearn(demonstrations: list[Demonstration]) -> 
     )
     knn = fit_knn(demonstrations)
     assert knn.predict_labels(rows) == list(knn.model.predict(knn.scaler.transform(rows)))
+    # one row at a time (the experiments' call) gives the batch's answer too
+    assert [knn(row).label for row in rows] == knn.predict_labels(rows)
     mlp = fit_mlp(demonstrations, seed=4)
     assert mlp.predict_labels(rows) == list(mlp.model.predict(mlp.scaler.transform(rows)))
 

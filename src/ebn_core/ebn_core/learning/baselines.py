@@ -111,6 +111,19 @@ class KNearestNeighboursPolicy(_ClonedPolicy):
         self._targets = targets
         # A k-d tree answers one query in microseconds; a brute-force scan of 14 000 rows does not.
         self._search = cKDTree(points)
+        self._target_list: list[int] = targets.tolist()
+
+    def __call__(self, percepts: npt.NDArray[np.float64]) -> Command:
+        """:meth:`predict_index` of one row without its matrices: the same query of the same point,
+        the votes counted in a list (the first class wins a tie, as ``argmax``)."""
+        vector = np.asarray(percepts, dtype=np.float64)
+        if not np.all(np.isfinite(vector)):
+            return IDLE
+        _, found = self._search.query(self._scaled(vector), k=self.neighbours)
+        votes = [0] * len(self.classes)
+        for index in np.atleast_1d(found).tolist():
+            votes[self._target_list[index]] += 1
+        return self._commands[votes.index(max(votes))]
 
     def predict_index(self, rows: npt.NDArray[np.float64]) -> npt.NDArray[np.int64]:
         """Majority class of the k nearest training rows; ties go to the first class, as in sklearn."""
