@@ -20,8 +20,9 @@ Options:
     --noise R            percept noise ratio (default 0); noise seeds as ``ebn experiment``
                          (100000 * seed + the situation's index)
     --jobs J             worker processes (default 2)
-    --cache DIR          keep the recorded demonstrations there (keyed by the model file's hash,
-                         the seed, resources and count), so that the next run reads them
+    --cache DIR          keep the recorded demonstrations and the fits there (keyed by the model
+                         file's hash, the seed, resources and count; a fit also by its goals and
+                         skill files' text and options), so that the next run reads them
 
 Each line gives the success with its Wilson interval and outcomes, then the paired exact McNemar
 test against the first variant (the same situations, the same noise).
@@ -36,6 +37,8 @@ import hashlib
 import multiprocessing
 import pickle
 import sys
+from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -58,21 +61,36 @@ from ebn_core.worlds.teacher import teacher_seed
 LEARNER_OPTIONS = ("overlap", "effect_threshold", "min_effect_probability", "leaf_action_share")
 
 
-def demonstrations(count: int, seed: int, resources: int, cache: Path | None) -> list[Any]:
-    """The teacher's first ``count`` training demonstrations (read from / written to ``cache``)."""
+def cached(cache: Path | None, key: str, make: Callable[[], Any]) -> Any:
+    """``make()``, kept in ``cache`` under a name hashed from ``key`` and the model file."""
     if cache is None:
-        return record_striker_demonstrations(count, seed, resources)
-    model = hashlib.sha256(default_model_path().read_bytes()).hexdigest()[:12]
-    path = cache / f"striker_{model}_seed{seed}_r{resources}_{count}.pickle"
+        return make()
+    model = default_model_path().read_bytes()
+    path = cache / f"striker_{hashlib.sha256(model + key.encode()).hexdigest()[:16]}.pickle"
     if path.exists():
         with path.open("rb") as stream:
-            found: list[Any] = pickle.load(stream)
-        return found
-    recorded = record_striker_demonstrations(count, seed, resources)
+            return pickle.load(stream)
+    found = make()
     cache.mkdir(parents=True, exist_ok=True)
     with path.open("wb") as stream:
-        pickle.dump(recorded, stream)
-    return recorded
+        pickle.dump(found, stream)
+    return found
+
+
+def demonstrations(count: int, seed: int, resources: int, cache: Path | None) -> list[Any]:
+    """The teacher's first ``count`` training demonstrations (read from / written to ``cache``)."""
+    key = f"demonstrations {count} {seed} {resources}"
+    found: list[Any] = cached(cache, key, lambda: record_striker_demonstrations(count, seed, resources))
+    return found
+
+
+def fit(
+    args: argparse.Namespace, goals: Any, skill: Any, columns: Any, resources: int, options: dict[str, float]
+) -> Any:
+    """The learner's fit on the training demonstrations (the skill's columns)."""
+    demonstrated = demonstrations(args.demonstrations, args.seed, resources, args.cache)
+    training = [columns.demonstration(d) for d in demonstrated]
+    return Learner(goals, seed=args.seed, skill=skill, resources=resources, **options).fit(training)
 
 
 def situations(sets: str) -> list[Any]:
@@ -157,14 +175,10 @@ def main(argv: list[str]) -> None:
         else:
             skill = load_skill(overrides.pop("skill", "striker"))
             columns = exp.Columns(percept_names(False), skill)
-            training = [
-                columns.demonstration(d)
-                for d in demonstrations(args.demonstrations, args.seed, resources, args.cache)
-            ]
             goals = load_goals(name, percept_names=skill.percept_names)
             options = {k: float(v) for k, v in overrides.items() if k in LEARNER_OPTIONS}
-            learner = Learner(goals, seed=args.seed, skill=skill, resources=resources, **options)
-            result = learner.fit(training)
+            key = f"fit {args.demonstrations} {args.seed} {resources} {goals!r} {skill.document!r} {options}"
+            result = cached(args.cache, key, partial(fit, args, goals, skill, columns, resources, options))
             learned = (result, columns)
             pi = {k: float(v) for k, v in overrides.items() if k not in LEARNER_OPTIONS}
             network = result.network
