@@ -224,7 +224,10 @@ def main(argv: Sequence[str] | None = None) -> None:
         flush=True,
     )
 
-    # 3. test episodes
+    # 3. test episodes (after loading the engine's compiled kernels, which a worker does once)
+    from ebn_core.ebn.engine import warm_up
+
+    warm_up()
     samples: dict[tuple[str, str, int, str], Sample] = {}
     for experiment, name, size, label in sorted(episodes_of):
         spec = variant(experiment, name)
