@@ -11,7 +11,7 @@ checking that the records are equal.
 
 from __future__ import annotations
 
-import sys
+import argparse
 import time
 
 import numpy as np
@@ -32,8 +32,11 @@ def per_call(function, calls: int) -> float:  # type: ignore[no-untyped-def]
 
 
 def main() -> None:
-    name = sys.argv[1] if len(sys.argv) > 1 else "ebn-mdlp-1"
-    size = int(sys.argv[2]) if len(sys.argv) > 2 else 30
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("variant", nargs="?", default="ebn-mdlp-1", help="an exp5 variant, or trivial")
+    parser.add_argument("demonstrations", nargs="?", type=int, default=30, help="training size (default 30)")
+    arguments = parser.parse_args()
+    name, size = arguments.variant, arguments.demonstrations
     settings = Settings(seeds=1, tests=3, quick=True)
     start = time.process_time()
     if name == "trivial":  # not in the plan (see docs/striker.md): built as the plan builds a network

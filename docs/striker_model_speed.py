@@ -18,9 +18,9 @@ On a shared machine read the ratios: every model ran under the same load.
 
 from __future__ import annotations
 
+import argparse
 import ctypes
 import random
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -132,9 +132,15 @@ def replay(
 
 
 def main() -> None:
-    count = int(sys.argv[1]) if len(sys.argv) > 1 else 30
-    rounds = int(sys.argv[2]) if len(sys.argv) > 2 else 3
-    names = sys.argv[3].split(",") if len(sys.argv) > 3 else list(VARIANTS)
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("episodes", nargs="?", type=int, default=30, help="teacher episodes (default 30)")
+    parser.add_argument("rounds", nargs="?", type=int, default=3, help="replays per episode (default 3)")
+    parser.add_argument(
+        "variants", nargs="?", default=",".join(VARIANTS), help="comma-separated, of: " + ", ".join(VARIANTS)
+    )
+    arguments = parser.parse_args()
+    count, rounds = arguments.episodes, arguments.rounds
+    names = arguments.variants.split(",")
     order = random.Random(0)
     with tempfile.TemporaryDirectory() as folder:
         paths = {name: variant_file(VARIANTS[name], Path(folder), name) for name in names}
