@@ -181,21 +181,8 @@ class DemonstrationRecorder:
                 return
             self.log(f"{self._open.writer.path}: a new episode began before this one ended; closing it")
             self._close_open()
-        seed = self.seed_of(situation)
-        try:
-            skill = self.skill or situation.skill
-            folder = self.directory / skill / self.subfolder
-            folder.mkdir(parents=True, exist_ok=True)
-            writer = DemonstrationBagWriter(
-                fresh_bag_path(folder, f"{situation.name}-t{seed}"),
-                skill=skill,
-                seed=seed,
-                resources=self.resources,
-                teacher=self.teacher,
-                topics=self.types,
-            )
-        except (OSError, BagError) as error:
-            self._fail(f"cannot create a bag under {self.directory}: {error}")
+        writer = self._new_writer(situation)
+        if writer is None:
             return
         self._open = _Open(episode=episode, span=span, writer=writer)
         self.bags[episode] = writer.path
@@ -381,6 +368,26 @@ class DemonstrationRecorder:
         except Exception as error:  # a full disk shows up here, when metadata.yaml is written
             self._fail(f"{current.writer.path}: cannot finish the bag: {error}")
 
+    def _new_writer(self, situation: Situation) -> DemonstrationBagWriter | None:
+        """A fresh bag for a demonstration of ``situation`` under ``<skill>/<subfolder>/``, or None
+        (the recorder then has failed, with one line naming the folder)."""
+        seed = self.seed_of(situation)
+        skill = self.skill or situation.skill
+        try:
+            folder = self.directory / skill / self.subfolder
+            folder.mkdir(parents=True, exist_ok=True)
+            return DemonstrationBagWriter(
+                fresh_bag_path(folder, f"{situation.name}-t{seed}"),
+                skill=skill,
+                seed=seed,
+                resources=self.resources,
+                teacher=self.teacher,
+                topics=self.types,
+            )
+        except (OSError, BagError) as error:
+            self._fail(f"cannot create a bag under {self.directory}: {error}")
+            return None
+
     def _write(self, topic: str, raw: bytes, stamp: int) -> None:
         current = self._open
         if current is None:
@@ -439,20 +446,8 @@ class RobotRecorder(DemonstrationRecorder):
         if self._open is not None:
             self.log(f"{self._open.writer.path}: a new demonstration began before this one ended; closing it")
             self._close_open()
-        seed = self.seed_of(situation)
-        try:
-            folder = self.directory / (self.skill or situation.skill) / self.subfolder
-            folder.mkdir(parents=True, exist_ok=True)
-            writer = DemonstrationBagWriter(
-                fresh_bag_path(folder, f"{situation.name}-t{seed}"),
-                skill=self.skill or situation.skill,
-                seed=seed,
-                resources=self.resources,
-                teacher=self.teacher,
-                topics=self.types,
-            )
-        except (OSError, BagError) as error:
-            self._fail(f"cannot create a bag under {self.directory}: {error}")
+        writer = self._new_writer(situation)
+        if writer is None:
             return
         self._open = _Open(episode=episode, span=EpisodeSpan(episode, first_ns, 0), writer=writer)
         self.bags[episode] = writer.path
