@@ -36,7 +36,7 @@ import numpy as np
 
 from ebn_core.experiments import striker
 from ebn_core.experiments.plan import STRIKER_EXPERIMENTS, Job, Settings, conditions, jobs, variant
-from ebn_core.experiments.runner import NOISE_SEED_STRIDE
+from ebn_core.experiments.runner import NOISE_SEED_STRIDE, TimedPolicy
 from ebn_core.worlds.striker.episode import run_striker_episode
 from ebn_core.worlds.striker.percepts import percept_names
 from ebn_core.worlds.striker.protocol import (
@@ -55,33 +55,6 @@ SEEDS = 3
 def cpu() -> float:
     """CPU seconds of this process."""
     return time.process_time()
-
-
-class CpuTimed:
-    """A policy wrapper that sums the CPU time of its decisions (forwards what the episode reads)."""
-
-    def __init__(self, policy: Any) -> None:
-        self.policy = policy
-        self.uses_exact_percepts = bool(getattr(policy, "uses_exact_percepts", False))
-        self.uses_pose = bool(getattr(policy, "uses_pose", False))
-        self.seconds = 0.0
-        self.calls = 0
-
-    def reset(self, situation: Any = None) -> None:
-        reset = getattr(self.policy, "reset", None)
-        if reset is not None:
-            reset(situation)
-
-    def settled_state(self) -> bytes | None:
-        state = getattr(self.policy, "settled_state", None)
-        return state() if state is not None else None
-
-    def __call__(self, percepts: Any, **context: Any) -> Any:
-        start = time.process_time_ns()
-        command = self.policy(percepts, **context)
-        self.seconds += (time.process_time_ns() - start) / 1e9
-        self.calls += 1
-        return command
 
 
 @dataclass
@@ -248,7 +221,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         situations = striker.test_situations(experiment, size, settings, obstacles)
         sample = samples[where] = Sample()
         for situation in spread(situations, args.samples):
-            policy = CpuTimed(behaviour.make_policy(situation))
+            policy = TimedPolicy(behaviour.make_policy(situation), clock=time.process_time_ns)
             began = cpu()
             record = run_striker_episode(
                 situation,
@@ -260,7 +233,7 @@ def main(argv: Sequence[str] | None = None) -> None:
                 stop_when_settled=True,
             )
             sample.seconds += cpu() - began
-            sample.decision += policy.seconds
+            sample.decision += policy.nanoseconds / 1e9
             sample.episodes += 1
             sample.steps += record.steps
             sample.decisions += policy.calls

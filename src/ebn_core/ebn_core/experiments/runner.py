@@ -141,10 +141,15 @@ class JobResult:
 
 
 class TimedPolicy:
-    """A policy wrapper that measures the decision time of every call."""
+    """A policy wrapper that measures the decision time of every call.
 
-    def __init__(self, policy: Any) -> None:
+    ``clock``: nanoseconds of wall time by default (the reports' decision times); a cost
+    estimate passes ``time.process_time_ns`` for CPU time, which the machine's load inflates less.
+    """
+
+    def __init__(self, policy: Any, clock: Callable[[], int] = time.perf_counter_ns) -> None:
         self.policy = policy
+        self.clock = clock
         self.uses_exact_percepts = bool(getattr(policy, "uses_exact_percepts", False))
         self.uses_pose = bool(getattr(policy, "uses_pose", False))  # the striker's teacher reads odometry
         self.nanoseconds = 0
@@ -161,9 +166,9 @@ class TimedPolicy:
         return state() if state is not None else None
 
     def __call__(self, percepts: np.ndarray, **context: Any) -> Any:
-        start = time.perf_counter_ns()
+        start = self.clock()
         command = self.policy(percepts, **context)
-        self.nanoseconds += time.perf_counter_ns() - start
+        self.nanoseconds += self.clock() - start
         self.calls += 1
         return command
 
