@@ -321,7 +321,7 @@ class ExecutorNode(Node):
 
     def _subscribe_skill(self, skill: Skill, qos: Any) -> None:
         """Subscribe to what the skill declares; its step rule says when a step is complete."""
-        self.reader = PerceptReader(skill)
+        self.reader = PerceptReader(skill, live=True)  # the skill's filters run over the steps answered
         self._twists: dict[tuple[str, ...], tuple[float, float, float]] = {}
         self._steps = StampedSteps(skill.topics)
         self._latest: dict[str, tuple[float, Any]] = {}
@@ -368,6 +368,7 @@ class ExecutorNode(Node):
             return
         if self._resets.due(stamp):
             self.policy.reset()
+            self.reader.reset()
         self._last_stamp = stamp
         reason = ""
         try:
@@ -390,6 +391,7 @@ class ExecutorNode(Node):
         self._stopped = False
         command = self.policy(percepts)
         actions = self.policy.actions()
+        self.reader.commanded(actions)  # the motion the filters' points move by before the next step
         twist = self._twists.get(actions)
         if twist is None:  # the Twist of each set of actions, summed once
             assert self.skill is not None

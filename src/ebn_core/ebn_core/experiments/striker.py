@@ -37,7 +37,9 @@ from ebn_core.worlds.striker.protocol import (
 if TYPE_CHECKING:
     from ebn_core.ebn.network import Network
     from ebn_core.experiments.runner import JobResult
+    from ebn_core.skills.filters import PerceptFilters
     from ebn_core.skills.model import Skill
+    from ebn_core.worlds.actions import Command
 
 SKILL_OF: Final = {"exp5": "striker", "exp6": "striker", "exp7": "striker"}
 AVOID_SKILL: Final = "striker_avoid"
@@ -86,18 +88,46 @@ class Columns:
         self._derived = [
             (_operation(d.operation, d.units, d.by), [index[i] for i in d.inputs]) for d in target.derived
         ]
+        # the skill's temporal filters (skills.filters): state over an episode, fed step by step
+        self.filters: PerceptFilters | None = None
+        if target.filters:
+            from ebn_core.skills.filters import PerceptFilters
+
+            self.filters = PerceptFilters(target, self.names)
+
+    def reset(self) -> None:
+        """The next row starts an episode (the filters forget)."""
+        if self.filters is not None:
+            self.filters.reset()
+
+    def command(self, command: Command) -> None:
+        """What the robot was sent after the last row (moves the filters' points)."""
+        if self.filters is not None:
+            self.filters.command(command)
+
+    def state(self) -> bytes:
+        """The filters' state (b"" without filters)."""
+        return b"" if self.filters is None else self.filters.state()
 
     def row(self, values: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-        """One vector in the skill's order."""
+        """One vector in the skill's order (the next step of an episode, with filters)."""
         out = [float(values[k]) if k >= 0 else fill for k, fill in self._picks]
+        if self.filters is not None:
+            self.filters.apply(out)
         for operation, inputs in self._derived:
             out.append(operation([out[i] for i in inputs]))
         return np.array(out, dtype=np.float64)
 
     def demonstration(self, demonstration: Demonstration) -> Demonstration:
-        """A demonstration with the skill's percept columns."""
-        rows = np.array([self.row(r) for r in demonstration.percepts], dtype=np.float64)
-        return replace(demonstration, percepts=rows, percept_names=self.names)
+        """A demonstration with the skill's percept columns (filtered along it with its commands)."""
+        self.reset()
+        rows = []
+        for t, values in enumerate(demonstration.percepts):
+            if t > 0:
+                self.command(demonstration.commands[t - 1])
+            rows.append(self.row(values))
+        self.reset()
+        return replace(demonstration, percepts=np.array(rows, dtype=np.float64), percept_names=self.names)
 
 
 class ByName:
@@ -113,19 +143,27 @@ class ByName:
         self.stateless = stateless
 
     def settled_state(self) -> bytes | None:
-        """What decides the policy's next command besides its percepts (b"" for none; None: unknown)."""
+        """What decides the policy's next command besides its percepts (b"" for none; None: unknown):
+        the policy's own state and the skill's filters'."""
         if self.stateless:
-            return b""
+            return self.columns.state()
         state = getattr(self.policy, "settled_state", None)
-        return state() if state is not None else None
+        if state is None:
+            return None
+        own: bytes | None = state()
+        return None if own is None else own + self.columns.state()
 
     def reset(self, situation: Situation | None = None) -> None:
+        self.columns.reset()
         reset = getattr(self.policy, "reset", None)
         if reset is not None:
             reset(situation)
 
     def __call__(self, percepts: npt.NDArray[np.float64]) -> Any:
-        return self.policy(self.columns.row(percepts))
+        command = self.policy(self.columns.row(percepts))
+        if self.columns.filters is not None:
+            self.columns.command(command)
+        return command
 
 
 def training_sizes(experiment: str, settings: Settings) -> tuple[int, ...]:

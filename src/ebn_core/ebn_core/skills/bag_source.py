@@ -46,6 +46,7 @@ from ebn_core.io.wire import (
 )
 from ebn_core.skills.commands import actions_of_twist
 from ebn_core.skills.extractors import frame_of, stamp_of
+from ebn_core.skills.filters import filter_demonstration
 from ebn_core.skills.model import EXACT, Skill, SkillError
 from ebn_core.skills.steps import PerceptReader, exact_rows, exact_steps, latest_steps
 from ebn_core.worlds.actions import ACTIONS, Command
@@ -220,7 +221,9 @@ def skill_demonstration_reader(skill: Skill) -> Callable[[Path], Demonstration]:
         lacking = [name for k, name in enumerate(skill.percept_names) if np.isnan(percepts[:, k]).any()]
         if lacking:
             raise BagError(f"{path}: percept {lacking[0]} is missing in some steps (and has no absent value)")
-        return replace(demonstration, percepts=percepts, percept_names=skill.percept_names)
+        return filter_demonstration(
+            skill, replace(demonstration, percepts=percepts, percept_names=skill.percept_names)
+        )
 
     return read
 
@@ -307,7 +310,7 @@ def skill_demonstration(skill: Skill, bag: BagMessages) -> Demonstration:
         k[len(METADATA_PREFIX) :]: v for k, v in bag.custom_data.items() if k.startswith(METADATA_PREFIX)
     }
     try:
-        return Demonstration(
+        demonstration = Demonstration(
             situation=situation,
             skill=bag.custom_data.get("skill", skill.name),
             seed=seed,
@@ -321,6 +324,8 @@ def skill_demonstration(skill: Skill, bag: BagMessages) -> Demonstration:
         )
     except ValueError as error:
         raise BagError(f"{path}: {error}") from None
+    # the skill's temporal filters along the record, from its commands (as the executor runs them)
+    return filter_demonstration(skill, demonstration)
 
 
 def _robot_grid(bag: BagMessages) -> tuple[int, int, int] | None:

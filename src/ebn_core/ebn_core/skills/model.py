@@ -14,6 +14,7 @@ from typing import Any, Final
 
 from ebn_core.ebn.goals import GoalSet
 from ebn_core.skills.extractors import Extract
+from ebn_core.skills.filters import PointFilter
 
 EXACT: Final = "exact"
 LATEST: Final = "latest"
@@ -125,7 +126,8 @@ class Gamepad:
 
 @dataclass(frozen=True)
 class Skill:
-    """One skill: percepts (read and derived), the step rule, actions, resources, gamepad, goals."""
+    """One skill: percepts (read, filtered and derived), the step rule, actions, resources, gamepad,
+    goals."""
 
     name: str
     percepts: tuple[PerceptSource, ...]
@@ -136,6 +138,7 @@ class Skill:
     goals: GoalSet
     gamepad: Gamepad | None = None
     source: str = ""
+    filters: tuple[PointFilter, ...] = ()  # temporal filters of read percepts (skills.filters)
     document: Mapping[str, Any] = field(default_factory=dict, compare=False, repr=False)
 
     @property

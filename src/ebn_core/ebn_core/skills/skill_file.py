@@ -9,6 +9,8 @@ percepts:                      # read from topics, in vector order
                   units: mm, frame: base_link}
   obstacle.distance: {topic: /obstacles, type: geometry_msgs/msg/PoseArray, extractor: nearest_gap,
                       units: mm, frame: base_link, absent: 5000, parameters: {clearance: 300}}
+filters:                       # temporal filters of a read point (skills.filters), before derived
+  ball: {of: [ball.distance, ball.bearing], gain: 0.4, motion: command, period_s: 0.1}
 derived:                       # fixed operations on other percepts (never code)
   bearing.gap: {operation: angle_difference, of: [ball.bearing, obstacle.bearing], units: deg}
 step: {match: exact}           # or {match: latest, rate_hz: 10, max_age_s: {default: 0.5, /scan: 0.2}}
@@ -43,6 +45,7 @@ from ebn_core.skills.extractors import (
     is_stamped,
     message_type_name,
 )
+from ebn_core.skills.filters import ANGLE_UNITS, COMMAND, FILTER_KEYS, LENGTH_UNITS, MOTIONS, PointFilter
 from ebn_core.skills.model import (
     ANGLE_OPERATIONS,
     AXIS_OF_FIELD,
@@ -74,6 +77,7 @@ _TOP_KEYS: Final = {
     "description",
     "percepts",
     "derived",
+    "filters",
     "step",
     "resources",
     "actions",
@@ -264,6 +268,66 @@ def _check_derived(reader: _Reader, percepts: list[PerceptSource], derived: list
         visit(item.name, [])
 
 
+def _read_filters(reader: _Reader, value: object, percepts: list[PerceptSource]) -> list[PointFilter]:
+    """``filters:``: each a distance and a bearing percept read from one topic (skills.filters)."""
+    entry = reader.mapping(value, "filters")
+    by_name = {p.name: p for p in percepts}
+    taken: dict[str, str] = {}
+    found = []
+    for key, raw in entry.items():
+        name = reader.name(key, f"filters.{key}")
+        where = f"filters.{name}"
+        item = reader.mapping(raw, where, FILTER_KEYS)
+        pair = item.get("of")
+        if not isinstance(pair, list) or len(pair) != 2 or not all(isinstance(p, str) for p in pair):
+            raise reader.fail(f"{where}.of", "must name [distance, bearing]: two read percepts of one object")
+        for percept in pair:
+            if percept not in by_name:
+                raise reader.fail(
+                    f"{where}.of", f"{percept!r} is not a read percept (derived ones are computed after)"
+                )
+            if percept in taken:
+                raise reader.fail(
+                    f"{where}.of", f"{percept!r} is already filtered by filters.{taken[percept]}"
+                )
+            taken[percept] = name
+        distance, bearing = by_name[pair[0]], by_name[pair[1]]
+        if distance.units not in LENGTH_UNITS:
+            raise reader.fail(
+                f"{where}.of",
+                f"{distance.name} must be a distance (units {', '.join(LENGTH_UNITS)}), "
+                f"not {distance.units!r}",
+            )
+        if bearing.units not in ANGLE_UNITS:
+            raise reader.fail(
+                f"{where}.of",
+                f"{bearing.name} must be a bearing (units {', '.join(ANGLE_UNITS)}), not {bearing.units!r}",
+            )
+        if distance.topic != bearing.topic:
+            raise reader.fail(f"{where}.of", f"{distance.name} and {bearing.name} come from different topics")
+        if "gain" not in item:
+            raise reader.fail(
+                f"{where}.gain", "needs the gain (0 < gain <= 1: the weight of each measurement)"
+            )
+        gain = reader.number(item["gain"], f"{where}.gain", positive=True)
+        if gain > 1.0:
+            raise reader.fail(
+                f"{where}.gain", f"must be at most 1 (1: no filter), got {_short(item['gain'])}"
+            )
+        motion = item.get("motion", COMMAND)
+        if motion not in MOTIONS:
+            raise reader.fail(f"{where}.motion", f"{_short(motion)} is not one of {', '.join(MOTIONS)}")
+        period = 0.0
+        if motion == COMMAND:
+            if "period_s" not in item:
+                raise reader.fail(
+                    f"{where}.period_s", "motion: command needs period_s (how long a step's command acts)"
+                )
+            period = reader.number(item["period_s"], f"{where}.period_s", positive=True)
+        found.append(PointFilter(name, distance.name, bearing.name, gain, motion, period))
+    return found
+
+
 def _read_resources(reader: _Reader, value: object) -> dict[str, int]:
     entry = reader.mapping(value, "resources")
     if not entry:
@@ -399,6 +463,7 @@ def skill_from_dict(document: object, origin: str = "<skill>", *, base: Path | N
             raise reader.fail(f"derived.{item.name}", "a read percept has the same name")
         derived.append(item)
     _check_derived(reader, percepts, derived)
+    filters = _read_filters(reader, top.get("filters", {}) or {}, percepts)
     for topic in step.max_age_s:
         if topic not in {p.topic for p in percepts}:
             raise reader.fail(f"step.max_age_s.{topic}", "no percept reads this topic")
@@ -424,6 +489,7 @@ def skill_from_dict(document: object, origin: str = "<skill>", *, base: Path | N
         goals=goals,
         gamepad=gamepad,
         source=origin,
+        filters=tuple(filters),
         document=document if isinstance(document, dict) else {},
     )
 

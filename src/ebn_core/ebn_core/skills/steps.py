@@ -21,6 +21,7 @@ import numpy.typing as npt
 
 from ebn_core.io.cdr import MESSAGE_DECODERS
 from ebn_core.skills.extractors import Extract, frame_of, stamp_of
+from ebn_core.skills.filters import PerceptFilters
 from ebn_core.skills.model import EXACT, Skill, SkillError
 from ebn_core.worlds.percepts import wrap_degrees
 
@@ -69,10 +70,18 @@ def _operation(name: str, units: str, by: float = 0.0) -> Callable[[list[float]]
 
 
 class PerceptReader:
-    """A skill compiled for reading: messages of one step -> the percept vector."""
+    """A skill compiled for reading: messages of one step -> the percept vector.
 
-    def __init__(self, skill: Skill):
+    ``live``: the reader runs the skill's temporal filters (:mod:`ebn_core.skills.filters`) on
+    the steps it is given, in order, between the read and the derived percepts; its caller says
+    where an episode starts (:meth:`reset`) and what the robot was sent (:meth:`commanded`). A
+    reader that is not live (a bag's steps, read before their commands are known) gives the
+    unfiltered values: :func:`ebn_core.skills.filters.filter_demonstration` filters the record.
+    """
+
+    def __init__(self, skill: Skill, *, live: bool = False):
         self.skill = skill
+        self.filters = PerceptFilters(skill) if live and skill.filters else None
         self.names = skill.percept_names
         index = {name: k for k, name in enumerate(self.names)}
         self._sources: dict[str, list[tuple[int, Extract, str | None, float, str]]] = {}
@@ -135,10 +144,26 @@ class PerceptReader:
                         )
                 value = extract(message)
                 values[k] = absent if value is None else value
+        if self.filters is not None:
+            self.filters.apply(values)
+        return self.derive(values)
+
+    def derive(self, values: list[float]) -> list[float]:
+        """Fill in the derived percepts of a row whose read percepts are set (in place; the row)."""
         for k, operation, inputs in self._derived:
             arguments = [float(values[i]) for i in inputs]
             values[k] = _NAN if any(math.isnan(a) for a in arguments) else operation(arguments)
         return values
+
+    def reset(self) -> None:
+        """A live reader: the next step starts an episode (the filters forget)."""
+        if self.filters is not None:
+            self.filters.reset()
+
+    def commanded(self, actions: Iterable[str]) -> None:
+        """A live reader: the actions the robot was sent after the last step (none: it stood)."""
+        if self.filters is not None:
+            self.filters.commanded(actions)
 
     def missing_in(self, values: Sequence[float]) -> list[str]:
         """The names of the percepts a row lacks (NaN: no message and no absent value)."""
