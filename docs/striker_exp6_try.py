@@ -11,8 +11,12 @@ Usage: python docs/striker_exp6_try.py [options] VARIANT [VARIANT ...]
   --demonstrations N    striker demonstrations (default 240; the avoidance skill: 400, as exp6)
   --avoid               run instead the avoidance network alone (and the teacher) on the avoidance
                         skill's own situations (striker_avoid: one obstacle ahead, 40 steps)
-  --cache DIR           keep the recorded demonstrations and the fits there (pickles, keyed by the
-                        goals files' and the model's text), for runs one after the other
+  --render DIR          draw failed episodes there (ebn render's picture; --render-count per failure
+                        class and variant, default 2); each line also counts the failures by class
+                        (ebn report's taxonomy: timeout stuck, collision, ...)
+  --cache DIR           keep the recorded demonstrations, the fits and each variant's outcomes there
+                        (pickles, keyed by the goals and skill files', the model's, the tuning
+                        files' text and the situations), for runs one after the other
 
 A variant is ``alone`` (the striker network), ``teacher`` (both rules, avoidance first) or
 ``combined[:option,...]`` (``ebn combine`` of the striker's and the avoidance skill's networks as
@@ -21,7 +25,11 @@ step at a time: ``order=avoid`` (as before: the avoidance network first, so the 
 with its Pi, the paper's, and without the tuning), ``relevance=gap`` (the avoidance goal relevant
 with the gap alone, as before), ``beta=0.5`` (or any parameter of Pi),
 ``striker_relevance=LITERAL;LITERAL`` (a relevance condition for each of the striker's goals),
-``importance=GOAL:VALUE;...`` (the goals' static importance).
+``importance=GOAL:VALUE;...`` (the goals' static importance), ``tuning=FILE`` (a further tuning
+file, as ``ebn combine --tuning``: goal propositions, relevance, Pi, ``resources: first``),
+``avoid_goals=FILE`` (the avoidance skill learned with another goals file: its split percepts, goal,
+relevance), ``avoid_resources=2`` (the avoidance skill learned from the teacher walking round; with
+``--resources 1`` its modules then take the striker's resource, legs: ``resources: first``).
 Every variant runs on the same situations (training seed 1, noise seeds 100000 + index, as ebn
 experiment does); each line gives the success with its Wilson interval, the failures, and the
 paired McNemar test against the first variant.
@@ -35,11 +43,15 @@ import pickle
 from importlib import resources
 from pathlib import Path
 
+from ebn_core.analysis.render import render_demonstration
 from ebn_core.analysis.statistics import mcnemar_exact, paired_discordance, wilson_interval
-from ebn_core.ebn.combine import combine_networks
+from ebn_core.ebn.combine import CombineError, combine_networks, tune_network
+from ebn_core.ebn.goals import load_goals
 from ebn_core.ebn.network import Literal
 from ebn_core.ebn.policy import NetworkPolicy
 from ebn_core.experiments import striker as exp
+from ebn_core.experiments.failures import classify_failure
+from ebn_core.io.yaml_files import read_yaml
 from ebn_core.worlds.striker.episode import run_striker_episode
 from ebn_core.worlds.striker.percepts import percept_names
 from ebn_core.worlds.striker.scenarios import avoid_situation, striker_situations
@@ -57,6 +69,8 @@ parser.add_argument("--resources", type=int, default=1, choices=(1, 2))
 parser.add_argument("--demonstrations", type=int, default=240)
 parser.add_argument("--avoid", action="store_true")
 parser.add_argument("--cache", type=Path)
+parser.add_argument("--render", type=Path, metavar="DIR")
+parser.add_argument("--render-count", type=int, default=2)
 args = parser.parse_args()
 data = resources.files("ebn_core") / "data"
 version = hashlib.sha256(
@@ -65,6 +79,7 @@ version = hashlib.sha256(
         for f in (
             "goals/striker.yaml",
             "goals/striker_avoid.yaml",
+            "skills/striker_avoid.yaml",
             "skills/striker.yaml",
             "striker/field.xml",
         )
@@ -72,18 +87,30 @@ version = hashlib.sha256(
 ).hexdigest()[:12]
 
 
-def fit(skill_name: str, count: int):
-    """The network learned as ebn experiment exp6 learns it (cached in --cache)."""
-    path = args.cache / f"fit-{skill_name}-{count}-{args.resources}-{version}.pkl" if args.cache else None
+def fit(skill_name: str, count: int, resources: int | None = None, goals: str | None = None):
+    """The network learned as ebn experiment exp6 learns it (cached in --cache); ``goals``: another
+    goals file for the skill (its split percepts, goals, relevance)."""
+    resources = args.resources if resources is None else resources
+    tag = version
+    if goals is not None:
+        tag += "-" + hashlib.sha256(Path(goals).read_bytes()).hexdigest()[:8]
+        target = exp.skill(skill_name)
+        exp._SKILLS[skill_name] = dataclasses.replace(
+            target, goals=load_goals(goals, percept_names=target.percept_names)
+        )
+        exp._LEARNED.clear()
+    path = args.cache / f"fit-{skill_name}-{count}-{resources}-{tag}.pkl" if args.cache else None
     if path is not None and path.exists():
-        return pickle.loads(path.read_bytes())
-    key = (skill_name, 1, args.resources)
-    recorded = (
-        args.cache / f"demos-{skill_name}-{count}-{args.resources}-{version}.pkl" if args.cache else None
-    )
+        found = pickle.loads(path.read_bytes())
+        exp._SKILLS.pop(skill_name, None)
+        return found
+    key = (skill_name, 1, resources)
+    recorded = args.cache / f"demos-{skill_name}-{count}-{resources}-{version}.pkl" if args.cache else None
     if recorded is not None and recorded.exists():
         exp._DEMONSTRATIONS[key] = pickle.loads(recorded.read_bytes())
-    result = exp._learn(skill_name, "tree", "mdlp", args.resources, count, 1)[0]
+    result = exp._learn(skill_name, "tree", "mdlp", resources, count, 1)[0]
+    exp._SKILLS.pop(skill_name, None)  # the shipped skill again
+    exp._LEARNED.clear()
     if path is not None and recorded is not None:
         args.cache.mkdir(parents=True, exist_ok=True)
         recorded.write_bytes(pickle.dumps(exp._DEMONSTRATIONS[key][:count]))
@@ -112,7 +139,8 @@ def behaviour(text: str):
             NetworkPolicy(striker_network), exp.Columns(percept_names(True), exp.skill("striker"))
         )
     assert name == "combined", f"unknown variant {text!r}"
-    avoid_network = fit(exp.AVOID_SKILL, 400).network
+    avoid_resources = int(options.pop("avoid_resources", args.resources))
+    avoid_network = fit(exp.AVOID_SKILL, 400, avoid_resources, options.pop("avoid_goals", None)).network
     if options.pop("relevance", None) == "gap":
         avoid_network = relevance(avoid_network, ("avoid_obstacle",), ["obstacle_within_gap"])
     if options.pop("order", None) == "avoid":  # as before: the avoidance network's Pi, no tuning
@@ -120,6 +148,8 @@ def behaviour(text: str):
         network = dataclasses.replace(joined, percept_names=exp.skill(exp.AVOID_SKILL).percept_names)
     else:
         network = exp.combined_network(striker_network, avoid_network)
+        if avoid_resources != args.resources:  # one robot: the striker's resources (legs)
+            network = tune_network(network, {"resources": "first"}, "avoid_resources")
     if "striker_relevance" in options:
         network = relevance(network, STRIKER_GOALS, options.pop("striker_relevance").split(";"))
     if "importance" in options:
@@ -129,14 +159,40 @@ def behaviour(text: str):
             for goal in network.goals
         )
         network = dataclasses.replace(network, goals=goals)
+    if "tuning" in options:  # a further tuning file (propositions, relevance, Pi), as ebn combine --tuning
+        path = options.pop("tuning")
+        network = tune_network(network, read_yaml(path, CombineError), path)
     pi = {key: float(value) for key, value in options.items()}
     network = dataclasses.replace(network, parameters=dataclasses.replace(network.parameters, **pi))
     return exp.combined_policy(network, percept_names(True))
 
 
 def run(text: str, situations: list) -> list[str]:
+    """Each situation's outcome; a failure's class (ebn report's taxonomy) after a colon (cached in
+    --cache by the variant, its files' text and the situations, unless --render)."""
+    files = b"".join(
+        Path(part.split("=", 1)[1]).read_bytes()
+        for part in text.partition(":")[2].split(",")
+        if part.startswith(("tuning=", "avoid_goals="))
+    )
+    first = situations[0]
+    where = f"{args.split}-{first.index}-{len(situations)}-{len(first.obstacles)}-{args.resources}"
+    files += (data / "combine" / f"{exp.COMBINED_TUNING}.yaml").read_bytes()
+    key = hashlib.sha256(text.encode() + files + where.encode() + version.encode()).hexdigest()[:16]
+    stored = args.cache / f"outcomes-{key}.pkl" if args.cache and args.render is None else None
+    if stored is not None and stored.exists():
+        found: list[str] = pickle.loads(stored.read_bytes())
+        return found
+    outcomes = _run(text, situations)
+    if stored is not None:
+        stored.write_bytes(pickle.dumps(outcomes))
+    return outcomes
+
+
+def _run(text: str, situations: list) -> list[str]:
     policy = behaviour(text)
     outcomes = []
+    drawn: collections.Counter[str] = collections.Counter()
     for situation in situations:
         if policy is None:
             teacher_of = teacher_seed(exp.TEST_TEACHER_BASE + 1, situation.index)
@@ -151,7 +207,17 @@ def run(text: str, situations: list) -> list[str]:
             teacher_sees_noise=True,
             stop_when_settled=True,
         )
-        outcomes.append(episode.outcome)
+        if episode.outcome == "success":
+            outcomes.append("success")
+            continue
+        kind = classify_failure(episode)
+        outcomes.append(f"{episode.outcome}:{kind}")
+        if args.render is not None and drawn[kind] < args.render_count:
+            drawn[kind] += 1
+            label = text.replace(":", "_").replace("/", "_")
+            name = f"{label}-{len(situation.obstacles)}obst-{situation.index}"
+            title = f"{text}, {situation.split} {situation.index}: {kind}"
+            render_demonstration(episode, args.render / f"{name}.png", title=title)
     return outcomes
 
 
@@ -197,6 +263,7 @@ for count in (int(c) for c in args.obstacles.split(",")):
         outcomes = run(text, situations)
         successes = [outcome == "success" for outcome in outcomes]
         ok, n = sum(successes), len(successes)
+        outcomes = [outcome.partition(":")[2] or outcome for outcome in outcomes]  # by class
         low, high = wilson_interval(ok, n)
         failures = dict(collections.Counter(o for o in outcomes if o != "success"))
         line = (

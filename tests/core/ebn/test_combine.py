@@ -98,3 +98,41 @@ def test_ebn_combine_command_writes_a_loadable_file(
     assert {goal.name for goal in load_network(output).goals} == {"go_to_ball", "avoid_obstacle"}
     assert main(arguments) == 1  # exists
     assert main([*arguments, "--force", "--importance", "nope=1"]) == 1
+
+
+def test_tuning_resources_first_gives_every_module_the_first_parts_needs_for_its_action() -> None:
+    from ebn_core.ebn.combine import tune_network
+    from ebn_core.ebn.network import CompetenceModule, Effect, Resource
+
+    near = Trapezoid("ball.distance", float("-inf"), float("-inf"), 300.0, 400.0)
+    legs = (Resource("legs", 1),)
+    one = Network(
+        (Proposition("near", near),),
+        (Goal("a", (Literal("near"),), 1.0),),
+        tuple(
+            CompetenceModule(action, (), action, (Effect(Literal("near"), 0.5),), {"legs": 1})
+            for action in ("walk", "turn_left")
+        ),
+        legs,
+    )
+    two = Network(
+        (Proposition("near", near),),
+        (Goal("b", (Literal("near", True),), 1.0),),
+        (
+            CompetenceModule("walk", (), "walk", (Effect(Literal("near", True), 0.5),), {"translation": 1}),
+            CompetenceModule("turn_left", (), "turn_left", (), {"rotation": 1}),
+        ),
+        (Resource("translation", 1), Resource("rotation", 1)),
+    )
+    union = combine_networks(one, two)
+    assert [r.name for r in union.resources] == ["legs", "translation", "rotation"]  # two robots
+    shared = tune_network(union, {"resources": "first"}, "t.yaml")
+    assert shared.resources == legs  # one robot: the second part's walk and turn compete for legs
+    assert [dict(m.resources) for m in shared.modules] == [{"legs": 1}] * 4
+    assert [m.name for m in shared.modules] == ["a.walk", "a.turn_left", "b.walk", "b.turn_left"]
+    with pytest.raises(CombineError, match=r"t\.yaml: resources: must be 'first'"):
+        tune_network(union, {"resources": "second"}, "t.yaml")
+    kicker = Network((), (Goal("c", (), 1.0),), (CompetenceModule("kick", (), "kick", ()),))
+    lonely = combine_networks(one, kicker)
+    with pytest.raises(CombineError, match=r"first: the first part has no module for action 'kick'"):
+        tune_network(lonely, {"resources": "first"}, "t.yaml")

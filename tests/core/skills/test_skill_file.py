@@ -210,4 +210,6 @@ def test_a_beyond_operation_needs_its_distance_and_angle_units() -> None:
     document["derived"]["p"] = {"operation": "beyond_distance", "of": four[:2], "by": 350, "units": "deg"}
     assert "derived.p.of: beyond_distance takes 4 percepts, got 2" in _error(document)
     document["derived"]["p"] = {"operation": "absolute", "of": ["marker.bearing"], "by": 350}
-    assert "derived.p.by: only the beyond_ operations take 'by'" in _error(document)
+    assert "derived.p.by: only beyond_distance, beyond_bearing, path_gap take 'by'" in _error(document)
+    document["derived"]["p"] = {"operation": "path_gap", "of": four[:2], "units": "deg"}
+    assert "derived.p.by: path_gap needs 'by' (the two radii's sum)" in _error(document)

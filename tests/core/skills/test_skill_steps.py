@@ -116,6 +116,24 @@ def test_latest_matching_samples_at_the_rate_and_drops_stale_sources() -> None:
     assert np.isnan(latest_steps(reader, [("/scan", 0, _scan([1.0, 1.0, 1.0]))])[0][1][0])
 
 
+def test_the_path_gap_is_how_far_a_straight_walk_goes_before_it_touches_a_disc() -> None:
+    from ebn_core.skills.model import PATH_CLEAR
+    from ebn_core.skills.steps import derived_operation, path_gap
+
+    # radii summing to 300 mm: a disc dead ahead with a 150 mm gap is touched after 150 mm
+    assert path_gap([150.0, 0.0], 300.0, degrees=True) == pytest.approx(150.0)
+    # 30 deg off: the centre 450 mm away is 225 mm beside the path, touched after
+    # 450 cos 30 - sqrt(300^2 - 225^2) = 191.3 mm
+    expected = 450.0 * math.cos(math.radians(30.0)) - math.sqrt(300.0**2 - 225.0**2)
+    assert path_gap([150.0, -30.0], 300.0, degrees=True) == pytest.approx(expected)
+    assert path_gap([150.0, math.radians(30.0)], 300.0, degrees=False) == pytest.approx(expected)
+    # 45 deg off it is 318 mm beside the path, behind the robot it is not on the way: clear
+    assert path_gap([150.0, 45.0], 300.0, degrees=True) == PATH_CLEAR
+    assert path_gap([10.0, 180.0], 300.0, degrees=True) == PATH_CLEAR
+    assert path_gap([-5.0, 0.0], 300.0, degrees=True) == 0.0  # touching already
+    assert derived_operation("path_gap", "deg", 300.0)([150.0, 0.0]) == pytest.approx(150.0)
+
+
 def test_the_point_beyond_a_on_the_line_from_b() -> None:
     from ebn_core.skills.steps import beyond_point, derived_operation
 

@@ -111,6 +111,9 @@ def combine_networks(
         {
             "combined": [dict(first.source), dict(second.source)],
             "importance": {goal.name: goal.importance for goal in goals},
+            # what the first part's actions need, for the tuning ``resources: first``
+            "first_resources": {resource.name: resource.capacity for resource in first.resources},
+            "first_needs": {module.action: dict(module.resources) for module in first.modules},
         },
         # the union of both skills' percepts and actions (the paper's two skills share all of them)
         (*first.percept_names, *(n for n in second.percept_names if n not in first.percept_names)),
@@ -144,6 +147,13 @@ def tune_network(network: Network, document: object, origin: str) -> Network:
         relevance:      # literals added to each goal's relevance condition
           go_to_ball: [obstacle_far]
         parameters: {beta: 0.8}   # any of Pi, as in a network file
+        resources: first          # one robot: every action needs what the first part's needs
+
+    ``resources: first``: the combined network has the first part's resources, and every module
+    (of either part) needs for its action what the first part's modules need for it. Two
+    networks learned with different resources (the striker with one, ``legs``; its avoidance
+    skill with two, walking while it turns) then share one robot's actuators: a module of the
+    second part competes with the first part's for them, as the selection of EBN_SPEC.md does.
 
     Raises:
         CombineError: One line naming ``origin`` and the entry.
@@ -151,8 +161,17 @@ def tune_network(network: Network, document: object, origin: str) -> Network:
     from ebn_core.ebn.goals import GoalsError, parse_propositions
     from ebn_core.ebn.network_file import NetworkFileError, network_from_dict, network_to_dict
 
-    if not isinstance(document, dict) or not set(document) <= {"propositions", "relevance", "parameters"}:
-        raise CombineError(f"{origin}: needs a mapping of 'propositions', 'relevance' and 'parameters'")
+    if not isinstance(document, dict) or not set(document) <= {
+        "propositions",
+        "relevance",
+        "parameters",
+        "resources",
+    }:
+        raise CombineError(
+            f"{origin}: needs a mapping of 'propositions', 'relevance', 'parameters' and 'resources'"
+        )
+    if "resources" in document:
+        network = _first_resources(network, document["resources"], origin)
     try:
         added = parse_propositions(document.get("propositions"), origin, percept_names=network.percept_names)
     except GoalsError as error:
@@ -190,3 +209,22 @@ def tune_network(network: Network, document: object, origin: str) -> Network:
             raise CombineError(str(error)) from None
     build_links(tuned)
     return tuned
+
+
+def _first_resources(network: Network, value: object, origin: str) -> Network:
+    """The tuning ``resources: first`` (see :func:`tune_network`)."""
+    if value != "first":
+        raise CombineError(f"{origin}: resources: must be 'first' (the first part's), not {value!r}")
+    capacities = network.source.get("first_resources")
+    needs = network.source.get("first_needs")
+    if not isinstance(capacities, dict) or not isinstance(needs, dict):
+        raise CombineError(f"{origin}: resources: first: the network is not one ebn combine joined")
+    modules = []
+    for module in network.modules:
+        if module.action not in needs:
+            raise CombineError(
+                f"{origin}: resources: first: the first part has no module for action {module.action!r}"
+            )
+        modules.append(replace(module, resources={k: int(v) for k, v in needs[module.action].items()}))
+    resources = tuple(Resource(name, int(capacity)) for name, capacity in capacities.items())
+    return replace(network, modules=tuple(modules), resources=resources)

@@ -44,9 +44,16 @@ DERIVED_OPERATIONS: Final = {
     # b through a (a ball's approach point behind it as seen from a goal), its distance / bearing
     "beyond_distance": (4, 4),
     "beyond_bearing": (4, 4),
+    # of [a.gap, a.bearing]: how far the robot walks straight ahead before it touches a disc whose
+    # gap (centre distance - ``by``) and bearing these are, ``by`` the sum of the two radii;
+    # PATH_CLEAR when the straight walk passes it (an obstacle on the way, or not)
+    "path_gap": (2, 2),
 }
 # Operations whose inputs include angles (their ``units`` say deg or rad).
-ANGLE_OPERATIONS: Final = ("angle_difference", "beyond_distance", "beyond_bearing")
+ANGLE_OPERATIONS: Final = ("angle_difference", "beyond_distance", "beyond_bearing", "path_gap")
+# Operations that take ``by``.
+BY_OPERATIONS: Final = ("beyond_distance", "beyond_bearing", "path_gap")
+PATH_CLEAR: Final = 1.0e6  # path_gap of a disc the straight walk passes (far beyond any field)
 
 
 class SkillError(ValueError):

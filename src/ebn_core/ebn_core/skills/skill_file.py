@@ -49,6 +49,7 @@ from ebn_core.skills.filters import ANGLE_UNITS, COMMAND, FILTER_KEYS, LENGTH_UN
 from ebn_core.skills.model import (
     ANGLE_OPERATIONS,
     AXIS_OF_FIELD,
+    BY_OPERATIONS,
     DERIVED_OPERATIONS,
     EXACT,
     LATEST,
@@ -234,12 +235,13 @@ def _read_derived(reader: _Reader, name: str, value: object) -> DerivedPercept:
     if operation in ANGLE_OPERATIONS and units not in ("deg", "rad"):
         raise reader.fail(f"{where}.units", f"{operation} needs units deg or rad (of its angles)")
     by = 0.0
-    if operation.startswith("beyond_"):
+    if operation in BY_OPERATIONS:
         if "by" not in entry:
-            raise reader.fail(f"{where}.by", f"{operation} needs 'by' (how far beyond the first point)")
+            what = "the two radii's sum" if operation == "path_gap" else "how far beyond the first point"
+            raise reader.fail(f"{where}.by", f"{operation} needs 'by' ({what})")
         by = reader.number(entry["by"], f"{where}.by")
     elif "by" in entry:
-        raise reader.fail(f"{where}.by", f"only the beyond_ operations take 'by', not {operation}")
+        raise reader.fail(f"{where}.by", f"only {', '.join(BY_OPERATIONS)} take 'by', not {operation}")
     return DerivedPercept(name, operation, tuple(inputs), units, by)
 
 

@@ -22,7 +22,7 @@ import numpy.typing as npt
 from ebn_core.io.cdr import MESSAGE_DECODERS
 from ebn_core.skills.extractors import Extract, frame_of, stamp_of
 from ebn_core.skills.filters import PerceptFilters
-from ebn_core.skills.model import EXACT, Skill, SkillError
+from ebn_core.skills.model import EXACT, PATH_CLEAR, Skill, SkillError
 from ebn_core.worlds.percepts import wrap_degrees
 
 _NAN = math.nan
@@ -52,7 +52,24 @@ def beyond_point(values: list[float], by: float, degrees: bool) -> tuple[float, 
     return math.hypot(ax, ay), math.atan2(ay, ax) / scale
 
 
+def path_gap(values: list[float], by: float, degrees: bool) -> float:
+    """How far a straight walk along the heading goes before it touches a disc.
+
+    ``values`` = [gap, bearing] of the disc (gap = centre distance - ``by``, ``by`` the sum of the
+    robot's and the disc's radii); :data:`~ebn_core.skills.model.PATH_CLEAR` when the walk passes
+    it (the disc behind, or beside the robot's path by ``by`` or more). Touching already: 0.
+    """
+    centre = values[0] + by
+    angle = values[1] * (math.pi / 180.0 if degrees else 1.0)
+    ahead, beside = centre * math.cos(angle), abs(centre * math.sin(angle))
+    if ahead <= 0.0 or beside >= by:
+        return PATH_CLEAR
+    return max(0.0, ahead - math.sqrt(by * by - beside * beside))
+
+
 def _operation(name: str, units: str, by: float = 0.0) -> Callable[[list[float]], float]:
+    if name == "path_gap":
+        return lambda v: path_gap(v, by, units == "deg")
     if name == "beyond_distance":
         return lambda v: beyond_point(v, by, units == "deg")[0]
     if name == "beyond_bearing":
