@@ -213,3 +213,17 @@ def test_a_beyond_operation_needs_its_distance_and_angle_units() -> None:
     assert "derived.p.by: only beyond_distance, beyond_bearing, path_gap take 'by'" in _error(document)
     document["derived"]["p"] = {"operation": "path_gap", "of": four[:2], "units": "deg"}
     assert "derived.p.by: path_gap needs 'by' (the two radii's sum)" in _error(document)
+
+
+def test_a_path_offset_needs_four_percepts_and_angle_units_and_no_by() -> None:
+    four = ["marker.distance", "marker.bearing", "marker.distance", "marker.bearing"]
+    document = base_document()
+    document["derived"]["off"] = {"operation": "path_offset", "of": four}
+    assert "derived.off.units: path_offset needs units deg or rad" in _error(document)
+    document["derived"]["off"] = {"operation": "path_offset", "of": four[:3], "units": "deg"}
+    assert "derived.off.of: path_offset takes 4 percepts, got 3" in _error(document)
+    document["derived"]["off"] = {"operation": "path_offset", "of": four, "units": "deg", "by": 1}
+    message = "derived.off.by: only beyond_distance, beyond_bearing, path_gap take 'by', not path_offset"
+    assert message in _error(document)
+    document["derived"]["off"] = {"operation": "path_offset", "of": [*four[:3], "nothing"], "units": "deg"}
+    assert "derived.off" in _error(document) and "nothing" in _error(document)

@@ -165,3 +165,53 @@ def test_the_point_beyond_a_on_the_line_from_b() -> None:
     vector = PerceptReader(skill).vector({"/marker": _marker(0.0, 1.0), "/scan": _scan([3.0, 2.0, 4.0])})
     # marker 1000 mm at 90 deg, b 2000 mm at 90 deg: 100 beyond the marker, toward the robot
     assert vector[3] == pytest.approx(90.0)
+
+
+def test_the_balls_offset_from_the_path_to_a_point() -> None:
+    from ebn_core.skills.steps import derived_operation, path_offset
+
+    # b (an approach point) 2000 mm ahead: a ball at (1000, 500) lies 500 mm left of the path,
+    # at (1000, -300) 300 mm right of it, at (1000, 0) on it
+    ahead = [2000.0, 0.0]
+    assert path_offset([math.hypot(1000, 500), math.degrees(math.atan2(500, 1000)), *ahead], True) == (
+        pytest.approx(500.0)
+    )
+    assert path_offset([math.hypot(1000, 300), math.degrees(math.atan2(-300, 1000)), *ahead], True) == (
+        pytest.approx(-300.0)
+    )
+    assert path_offset([1000.0, 0.0, *ahead], True) == pytest.approx(0.0)
+    # beyond b or behind the robot: the distance to that end, signed by the side
+    assert path_offset([math.hypot(2300, 400), math.degrees(math.atan2(400, 2300)), *ahead], True) == (
+        pytest.approx(500.0)
+    )
+    assert path_offset([600.0, -90.0 - 30.0, *ahead], True) == pytest.approx(-600.0)
+    # the path turned: b at 90 deg (left), a ball 1000 mm at 45 deg lies right of it
+    assert path_offset([1000.0, 45.0, 2000.0, 90.0], True) == pytest.approx(-1000.0 * math.sqrt(0.5))
+    # radians give the same; b at the robot: a's distance
+    assert path_offset([1000.0, math.radians(45.0), 2000.0, math.pi / 2], False) == pytest.approx(-707.10678)
+    assert path_offset([700.0, 10.0, 0.0, 0.0], True) == 700.0
+    assert derived_operation("path_offset", "deg")([1000.0, 0.0, *ahead]) == pytest.approx(0.0)
+    # a skill file's derived percept of derived percepts (the point behind the marker) computes it
+    skill = _skill(
+        {
+            "derived": {
+                "behind.distance": {
+                    "operation": "beyond_distance",
+                    "of": ["marker.distance", "marker.bearing", "wall.range", "marker.bearing"],
+                    "by": 100,
+                    "units": "deg",
+                },
+                "marker.offset": {
+                    "operation": "path_offset",
+                    "of": ["marker.distance", "marker.bearing", "behind.distance", "marker.bearing"],
+                    "units": "deg",
+                },
+            }
+        }
+    )
+    vector = PerceptReader(skill).vector({"/marker": _marker(0.0, 1.0), "/scan": _scan([3.0, 2.0, 4.0])})
+    names = list(skill.percept_names)
+    # the marker 1000 mm at 90 deg, the point 100 mm before it (900 mm at 90 deg): the marker lies
+    # on the path's line beyond its end, 100 mm from it
+    assert vector[names.index("behind.distance")] == pytest.approx(900.0)
+    assert vector[names.index("marker.offset")] == pytest.approx(100.0)

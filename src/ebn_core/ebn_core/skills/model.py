@@ -48,9 +48,13 @@ DERIVED_OPERATIONS: Final = {
     # gap (centre distance - ``by``) and bearing these are, ``by`` the sum of the two radii;
     # PATH_CLEAR when the straight walk passes it (an obstacle on the way, or not)
     "path_gap": (2, 2),
+    # of [a.distance, a.bearing, b.distance, b.bearing]: a's signed distance from the straight path
+    # (the segment) from the robot to b, > 0 when a lies left of it (a ball beside or on the way
+    # to an approach point), in a's distance units
+    "path_offset": (4, 4),
 }
 # Operations whose inputs include angles (their ``units`` say deg or rad).
-ANGLE_OPERATIONS: Final = ("angle_difference", "beyond_distance", "beyond_bearing", "path_gap")
+ANGLE_OPERATIONS: Final = ("angle_difference", "beyond_distance", "beyond_bearing", "path_gap", "path_offset")
 # Operations that take ``by``.
 BY_OPERATIONS: Final = ("beyond_distance", "beyond_bearing", "path_gap")
 PATH_CLEAR: Final = 1.0e6  # path_gap of a disc the straight walk passes (far beyond any field)

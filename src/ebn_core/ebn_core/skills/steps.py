@@ -67,9 +67,39 @@ def path_gap(values: list[float], by: float, degrees: bool) -> float:
     return max(0.0, ahead - math.sqrt(by * by - beside * beside))
 
 
+def path_offset(values: list[float], degrees: bool) -> float:
+    """a's signed distance from the segment from the robot (the origin) to b; > 0: a lies left of it.
+
+    ``values`` = [a.distance, a.bearing, b.distance, b.bearing] in the robot's frame; bearings
+    in degrees or radians. Where a's foot on the path's line falls behind the robot or beyond b,
+    the distance to that end (signed by the side of the line a lies on; on the line: > 0); when b
+    is at the robot, a's distance. Rounded to 1e-6 of the unit: a distance that is constant in
+    the geometry (a ball is always ``by`` from its own approach point) is then one value, not a
+    spread of rounding errors that a discretization would cut.
+    """
+    scale = math.pi / 180.0 if degrees else 1.0
+    ax, ay = values[0] * math.cos(values[1] * scale), values[0] * math.sin(values[1] * scale)
+    bx, by = values[2] * math.cos(values[3] * scale), values[2] * math.sin(values[3] * scale)
+    length = math.hypot(bx, by)
+    if length == 0.0:
+        return round(math.hypot(ax, ay), 6)
+    across = (ay * bx - ax * by) / length
+    along = (ax * bx + ay * by) / length
+    side = -1.0 if across < -1e-9 * length else 1.0  # on the line (to rounding): left
+    if along < 0.0:
+        offset = side * math.hypot(ax, ay)
+    elif along > length:
+        offset = side * math.hypot(ax - bx, ay - by)
+    else:
+        offset = across
+    return round(offset, 6)
+
+
 def _operation(name: str, units: str, by: float = 0.0) -> Callable[[list[float]], float]:
     if name == "path_gap":
         return lambda v: path_gap(v, by, units == "deg")
+    if name == "path_offset":
+        return lambda v: path_offset(v, units == "deg")
     if name == "beyond_distance":
         return lambda v: beyond_point(v, by, units == "deg")[0]
     if name == "beyond_bearing":
