@@ -14,6 +14,12 @@ runs the scripted teacher (seeded as ``ebn experiment`` seeds it on test situati
 Options:
     --demonstrations N   training demonstrations (default 240: experiment 5's headline size)
     --seed S             the training seed (default 1): the teacher's demonstrations, the learner
+    --seeds S,S,...      several training seeds (each its own demonstrations and network): every
+                         variant on each, the success pooled over them and per seed, McNemar on
+                         the pooled pairs (seed, situation), as ``ebn experiment`` pools them
+    --failures N         print the first N failures of each variant (per seed): the situation,
+                         the failure class, the last step's percepts (the skill's, derived ones
+                         too) and the commands of the last 100 steps (W walk, L/R turn, - none)
     --situations SETS    comma-separated ``split:first-last`` ranges (default ``test:0-99``);
                          ``train:800-999`` are training situations no demonstration up to 800
                          comes from: the validation set the settings were chosen on
@@ -26,6 +32,11 @@ Options:
 
 Each line gives the success with its Wilson interval and outcomes, then the paired exact McNemar
 test against the first variant (the same situations, the same noise).
+
+Example (docs/striker.md, "Three seeds on validation situations: the ball beside the path"):
+
+    python docs/striker_ebn_try.py --seeds 1,2,3 --situations train:800-999 --cache /tmp/striker_demos \
+        striker striker:skill=striker_pre_offset.yaml
 """
 
 from __future__ import annotations
@@ -47,6 +58,7 @@ from ebn_core.ebn.goals import load_goals
 from ebn_core.ebn.policy import NetworkPolicy
 from ebn_core.experiments import striker as exp
 from ebn_core.experiments.behaviours import TEST_TEACHER_BASE
+from ebn_core.experiments.failures import classify_failure
 from ebn_core.experiments.runner import NOISE_SEED_STRIDE
 from ebn_core.learning.learner import Learner
 from ebn_core.learning.tree import TreePolicy
@@ -124,9 +136,27 @@ class Teacher:
 
 
 _RUN: dict[str, Any] = {}
+Row = tuple[bool, str, int, str]  # success, outcome, steps, a failure's description ("" else)
 
 
-def _episode(situation: Any) -> tuple[bool, str, int]:
+def _command_letter(command: Any) -> str:
+    return ("W" if command.walk else "") + {1: "L", -1: "R", 0: ""}[command.turn] or "-"
+
+
+def _describe(episode: Any) -> str:
+    """A failed episode: its class, the last step's percepts (the policy's columns), the commands."""
+    columns = getattr(_RUN["policy"], "columns", None)
+    last = episode.percepts[-1]
+    if columns is not None:
+        values = zip(columns.names, columns.row(last), strict=True)
+    else:
+        values = zip(episode.percept_names, last, strict=True)
+    state = " ".join(f"{name}={value:.0f}" for name, value in values)
+    letters = collections.Counter(_command_letter(c) for c in episode.commands[-100:])
+    return f"{classify_failure(episode)}: {state}; last 100 commands {dict(sorted(letters.items()))}"
+
+
+def _episode(situation: Any) -> Row:
     episode = run_striker_episode(
         situation,
         _RUN["policy"],
@@ -136,18 +166,42 @@ def _episode(situation: Any) -> tuple[bool, str, int]:
         teacher_sees_noise=True,
         stop_when_settled=True,
     )
-    return episode.succeeded, episode.outcome, len(episode.commands)
+    described = "" if episode.succeeded or not _RUN["failures"] else _describe(episode)
+    return episode.succeeded, episode.outcome, len(episode.commands), described
 
 
-def run(
-    policy: Any, chosen: list[Any], args: argparse.Namespace, resources: int
-) -> list[tuple[bool, str, int]]:
-    """Every situation's (success, outcome, steps), in order, on ``args.jobs`` forked workers."""
-    _RUN.update(policy=policy, seed=args.seed, noise=args.noise or None, resources=resources)
+def run(policy: Any, chosen: list[Any], args: argparse.Namespace, resources: int) -> list[Row]:
+    """Every situation's (success, outcome, steps, failure), in order, on ``args.jobs`` forked workers."""
+    _RUN.update(
+        policy=policy, seed=args.seed, noise=args.noise or None, resources=resources, failures=args.failures
+    )
     if args.jobs <= 1:
         return [_episode(situation) for situation in chosen]
     with multiprocessing.get_context("fork").Pool(args.jobs) as pool:
         return pool.map(_episode, chosen, chunksize=1)
+
+
+def policy_of(text: str, args: argparse.Namespace, learned: Any) -> tuple[Any, Any, str, int]:
+    """The behaviour a variant names (for ``args.seed``): (policy, learned, its label, resources)."""
+    name, _, rest = text.partition(":")
+    overrides = dict(part.split("=", 1) for part in rest.split(",") if part)
+    resources = int(overrides.pop("resources", 1))
+    if name == "teacher":
+        return Teacher(args.seed, resources), learned, text, resources
+    if name == "tree":
+        assert learned is not None, "tree needs a network variant before it"
+        return exp.ByName(TreePolicy(learned[0].tree), learned[1], stateless=True), learned, text, resources
+    skill = load_skill(overrides.pop("skill", "striker"))
+    columns = exp.Columns(percept_names(False), skill)
+    goals = load_goals(name, percept_names=skill.percept_names)
+    options = {k: float(v) for k, v in overrides.items() if k in LEARNER_OPTIONS}
+    key = f"fit {args.demonstrations} {args.seed} {resources} {goals!r} {skill.document!r} {options}"
+    result = cached(args.cache, key, partial(fit, args, goals, skill, columns, resources, options))
+    pi = {k: float(v) for k, v in overrides.items() if k not in LEARNER_OPTIONS}
+    network = result.network
+    network = dataclasses.replace(network, parameters=dataclasses.replace(network.parameters, **pi))
+    label = f"{text} ({len(network.modules)} modules)"
+    return exp.ByName(NetworkPolicy(network), columns), (result, columns), label, resources
 
 
 def main(argv: list[str]) -> None:
@@ -155,42 +209,41 @@ def main(argv: list[str]) -> None:
     parser.add_argument("variants", nargs="+")
     parser.add_argument("--demonstrations", type=int, default=240)
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--seeds", default=None)
     parser.add_argument("--situations", default="test:0-99")
     parser.add_argument("--noise", type=float, default=0.0)
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--cache", type=Path, default=None)
+    parser.add_argument("--failures", type=int, default=0)
     args = parser.parse_args(argv)
+    seeds = [int(s) for s in args.seeds.split(",")] if args.seeds else [args.seed]
     chosen = situations(args.situations)
     first: list[bool] | None = None
-    learned: tuple[Any, Any] | None = None
+    learned: dict[int, Any] = {}
     for text in args.variants:
-        name, _, rest = text.partition(":")
-        overrides = dict(part.split("=", 1) for part in rest.split(",") if part)
-        resources = int(overrides.pop("resources", 1))
-        if name == "teacher":
-            policy: Any = Teacher(args.seed, resources)
-        elif name == "tree":
-            assert learned is not None, "tree needs a network variant before it"
-            policy = exp.ByName(TreePolicy(learned[0].tree), learned[1], stateless=True)
-        else:
-            skill = load_skill(overrides.pop("skill", "striker"))
-            columns = exp.Columns(percept_names(False), skill)
-            goals = load_goals(name, percept_names=skill.percept_names)
-            options = {k: float(v) for k, v in overrides.items() if k in LEARNER_OPTIONS}
-            key = f"fit {args.demonstrations} {args.seed} {resources} {goals!r} {skill.document!r} {options}"
-            result = cached(args.cache, key, partial(fit, args, goals, skill, columns, resources, options))
-            learned = (result, columns)
-            pi = {k: float(v) for k, v in overrides.items() if k not in LEARNER_OPTIONS}
-            network = result.network
-            network = dataclasses.replace(network, parameters=dataclasses.replace(network.parameters, **pi))
-            policy = exp.ByName(NetworkPolicy(network), columns)
-            text += f" ({len(network.modules)} modules)"
-        rows = run(policy, chosen, args, resources)
-        successes = [ok for ok, _, _ in rows]
-        ok, n = sum(successes), len(rows)
+        successes: list[bool] = []
+        outcomes: collections.Counter[str] = collections.Counter()
+        per_seed, labels, failed = [], [], []
+        for seed in seeds:
+            args.seed = seed
+            policy, learned[seed], label, resources = policy_of(text, args, learned.get(seed))
+            labels.append(label)
+            rows = run(policy, chosen, args, resources)
+            successes += [ok for ok, _, _, _ in rows]
+            outcomes.update(outcome for _, outcome, _, _ in rows)
+            per_seed.append(f"seed {seed}: {sum(ok for ok, _, _, _ in rows)}")
+            failed += [
+                f"  seed {seed}, {situation.split} {situation.index}: {described}"
+                for situation, (_, _, _, described) in zip(chosen, rows, strict=True)
+                if described
+            ][: args.failures]
+        ok, n = sum(successes), len(successes)
         low, high = wilson_interval(ok, n)
-        outcomes = collections.Counter(outcome for _, outcome, _ in rows)
-        line = f"{text}: {ok}/{n} = {100 * ok / n:.1f} % [{100 * low:.1f}-{100 * high:.1f}] {dict(outcomes)}"
+        line = f"{labels[0]}: {ok}/{n} = {100 * ok / n:.1f} % [{100 * low:.1f}-{100 * high:.1f}]"
+        line += f" {dict(outcomes)}"
+        if len(seeds) > 1:
+            modules = [label.rpartition("(")[2].rstrip(")") for label in labels if label.endswith("modules)")]
+            line += f" ({'; '.join([', '.join(per_seed), *([', '.join(modules)] if modules else [])])})"
         if first is None:
             first = successes
         else:
@@ -198,6 +251,8 @@ def main(argv: list[str]) -> None:
             p = mcnemar_exact(only_this, only_first)
             line += f"; vs first: +{only_this} -{only_first}, McNemar p = {p:.3g}"
         print(line, flush=True)
+        for failure in failed:
+            print(failure, flush=True)
 
 
 if __name__ == "__main__":
