@@ -61,6 +61,13 @@ def test_effect_probabilities_are_shares_of_d_k() -> None:
     assert effects_of(rise, fall, ["p", "q"], min_probability=0.5) == ()
     empty_rise, _, empty = effect_probabilities(found, pair_steps, np.zeros(3, dtype=bool))
     assert empty == 0 and not empty_rise.any()
+    # the pairs given by their indices (the trivial network's lookup) give the same numbers
+    some = np.array([True, False, True])
+    by_mask = effect_probabilities(found, pair_steps, some)
+    by_index = effect_probabilities(found, pair_steps, np.flatnonzero(some))
+    assert by_mask[2] == by_index[2] == 2
+    assert by_mask[0].tobytes() == by_index[0].tobytes() and by_mask[1].tobytes() == by_index[1].tobytes()
+    assert effect_probabilities(found, pair_steps, np.zeros(0, dtype=np.int64))[2] == 0
 
 
 def test_negative_effects_are_negated_literals() -> None:

@@ -85,6 +85,21 @@ def test_trivial_method_makes_one_module_per_distinct_state_and_action() -> None
     assert result.tree is None
 
 
+def test_the_trivial_modules_pairs_looked_up_by_state_give_the_masks_network(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # a trivial module's pairs are those of its action and state: looked up once for all modules
+    # instead of compared with every pair per module; the network must be the same to the bit
+    from ebn_core.learning import learner as learner_module
+
+    demonstrations = record_demonstrations("exp1", 12, seed=3)
+    looked_up = Learner("go_to_ball", method="trivial").fit(demonstrations)
+    monkeypatch.setattr(learner_module, "_pairs_by_state", lambda *_: None)
+    masked = Learner("go_to_ball", method="trivial").fit(demonstrations)
+    assert dumps_network(looked_up.network) == dumps_network(masked.network)
+    assert looked_up.stats == masked.stats and len(looked_up.network.modules) > 10
+
+
 def test_learning_twice_from_the_same_input_gives_the_same_file() -> None:
     demonstrations = record_demonstrations("exp1", 30, seed=2)
     first = dumps_network(Learner("go_to_ball", seed=5).fit(demonstrations).network)

@@ -114,3 +114,72 @@ def random_truth(
     crisp = rng.random(truth.shape) < crisp_share
     truth[crisp] = np.round(truth[crisp])
     return truth
+
+
+def trivial_network(
+    modules: int,
+    *,
+    seed: int = 0,
+    percepts: int = 5,
+    intervals: int = 6,
+    states: int | None = None,
+    goals: int = 4,
+    parameters: Parameters | None = None,
+) -> Network:
+    """A random network shaped like the paper's trivial network (one module per state/action).
+
+    ``percepts`` percepts of ``intervals`` intervals each (propositions ``x{i}:{j}``) and one goal
+    proposition per goal (``g{n}``). Every module's precondition holds one interval of each
+    percept (its state, drawn from a pool of ``states`` states, by default a third of the
+    modules, so that states repeat with other actions); its effects are what a recorded step
+    shows: for one to three percepts the next interval rises and its own falls (a conflictor
+    from every module of the same interval, the module itself among them), now and then a goal
+    proposition rises; probabilities are shares of a few pairs (1/2, 1/3, 1: many equal). Goals
+    need their proposition, the last one also an interval, and half of them are relevant only
+    in an interval. Links grow with the square of the modules: every module that holds an
+    interval is linked to every module with an effect on it.
+    """
+    if modules < 0 or percepts < 1 or intervals < 2 or goals < 1:
+        raise ValueError("trivial_network needs modules >= 0, percepts >= 1, intervals >= 2, goals >= 1")
+    rng = np.random.default_rng(seed)
+    interval_names = [[f"x{i}:{j}" for j in range(intervals)] for i in range(percepts)]
+    goal_names = [f"g{n}" for n in range(goals)]
+    propositions = tuple(Proposition(name) for row in interval_names for name in row) + tuple(
+        Proposition(name) for name in goal_names
+    )
+    goal_list = []
+    for n, name in enumerate(goal_names):
+        condition: tuple[Literal, ...] = (Literal(name),)
+        if n == goals - 1:
+            condition += (Literal(interval_names[0][0]),)
+        relevance = (Literal(interval_names[-1][int(rng.integers(intervals))]),) if n % 2 else ()
+        goal_list.append(Goal(f"goal{n}", condition, float(rng.uniform(0.5, 1.0)), relevance))
+    pool = rng.integers(intervals, size=(max(1, states if states is not None else modules // 3), percepts))
+    module_list = []
+    for k in range(modules):
+        state = pool[int(rng.integers(len(pool)))]
+        precondition = tuple(Literal(interval_names[i][int(state[i])]) for i in range(percepts))
+        effects: list[Effect] = []
+        pairs = int(rng.integers(1, 4))
+        for i in rng.choice(percepts, size=min(percepts, int(rng.integers(1, 4))), replace=False):
+            here = int(state[int(i)])
+            there = here + 1 if here + 1 < intervals else here - 1
+            share = round(int(rng.integers(1, pairs + 1)) / pairs, 4)
+            effects.append(Effect(Literal(interval_names[int(i)][there]), share))
+            effects.append(Effect(Literal(interval_names[int(i)][here], True), share))
+        if rng.random() < 0.3:
+            effects.append(Effect(Literal(goal_names[int(rng.integers(goals))]), round(1 / pairs, 4)))
+        action = ACTIONS[int(rng.integers(len(ACTIONS)))]
+        module_list.append(
+            CompetenceModule(f"{action}_{k}", precondition, action, tuple(effects), {"legs": 1})
+        )
+    return Network(
+        propositions=propositions,
+        goals=tuple(goal_list),
+        modules=tuple(module_list),
+        resources=(Resource("legs", 1),),
+        parameters=parameters if parameters is not None else Parameters(),
+        source={
+            "synthetic": {"trivial": modules, "seed": seed, "percepts": percepts, "intervals": intervals}
+        },
+    )

@@ -4,7 +4,8 @@
 (numba, cached on disk) with no per-module Python loop: up to N_max spreading steps (synchronous,
 or in place with ``Parameters.synchronous=False``), each followed by one resource pass, stopping at
 the first pass in which a module runs. Activations and thresholds persist from tick to tick until
-:meth:`Engine.reset`.
+:meth:`Engine.reset`. Synchronous steps spread through the precondition literals (a step's cost
+grows with the modules, not with their links: see :class:`Engine`'s ``spreading``).
 
 The arithmetic is done in the same order as :mod:`ebn_core.ebn.reference_engine` (the oracle of the
 tests), so both give the same numbers and, above all, the same strongest path when two
@@ -39,6 +40,9 @@ except ImportError:  # pragma: no cover - numba is pinned; this keeps the engine
 FloatArray = npt.NDArray[np.float64]
 DECAY_RULES: Final = ("multiplicative", "subtractive")
 SELECTION_MODES: Final = ("concurrent", "sequential")
+LITERALS: Final = "literals"
+LINKS: Final = "links"
+SPREADING_MODES: Final = (LITERALS, LINKS)
 
 
 class EngineError(ValueError):
@@ -339,11 +343,83 @@ def _strongest_two_goals(  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
+def _strongest_through_literals(  # type: ignore[no-untyped-def]
+    base_positive, base_negative, entry_start, active_entry, active_factor, entry_literal, entry_self,
+    literal_needed, holder_start, holder_module, source, goal_activation,
+    best, best_module, second, worst, worst_module, second_worst,
+):
+    """A_k[g] for every module k and goal g, factorised through the literals (synchronous only).
+
+    A module link l -> k of literal q contributes F sigma(A_l[g]) with F = (weight) times the
+    tick's factor of q (1 - tau(q) or tau(q)), the same F for every holder l of q in its
+    precondition: k's effect j is linked to all of them but k itself. Rounding is monotone, so
+    for F > 0 the largest of the F sigma(A_l[g]) is F times the largest sigma(A_l[g]) and the
+    smallest F times the smallest, exchanged for F < 0: bit for bit the values the per-link
+    passes take as max and min. So each literal's holders are read once per step (their largest
+    and smallest sigma(A_l[g]), and the runners-up for the one holder that is k itself), and
+    each module reads one entry per effect and link kind instead of one per link: a trivial
+    network's millions of links become its modules' precondition literals.
+    """
+    literals, goals = best.shape
+    for q in range(literals):
+        if not literal_needed[q]:
+            continue
+        for g in range(goals):
+            best[q, g] = -np.inf
+            second[q, g] = -np.inf
+            worst[q, g] = np.inf
+            second_worst[q, g] = np.inf
+            best_module[q, g] = -1
+            worst_module[q, g] = -1
+        for i in range(holder_start[q], holder_start[q + 1]):
+            l = holder_module[i]
+            for g in range(goals):
+                value = source[l, g]
+                # equal values fall to the runner-up: it then equals the best
+                if value > best[q, g]:
+                    second[q, g] = best[q, g]
+                    best[q, g] = value
+                    best_module[q, g] = l
+                elif value > second[q, g]:
+                    second[q, g] = value
+                if value < worst[q, g]:
+                    second_worst[q, g] = worst[q, g]
+                    worst[q, g] = value
+                    worst_module[q, g] = l
+                elif value < second_worst[q, g]:
+                    second_worst[q, g] = value
+    modules = len(entry_start) - 1
+    for k in range(modules):
+        for g in range(goals):
+            positive = base_positive[k, g]
+            negative = base_negative[k, g]
+            for a in range(entry_start[k], entry_start[k + 1]):
+                entry = active_entry[a]
+                factor = active_factor[a]
+                q = entry_literal[entry]
+                high = best[q, g]
+                low = worst[q, g]
+                if entry_self[entry]:  # k holds q itself: it never links to itself
+                    if best_module[q, g] == k:
+                        high = second[q, g]
+                    if worst_module[q, g] == k:
+                        low = second_worst[q, g]
+                if factor >= 0.0:
+                    positive = max(positive, factor * high)
+                    negative = min(negative, factor * low)
+                else:
+                    positive = max(positive, factor * low)
+                    negative = min(negative, factor * high)
+            goal_activation[k, g] = positive if positive >= -negative else negative
+
+
+@njit(cache=True)
 def _tick_kernel(  # type: ignore[no-untyped-def]
     truth, steps_allowed,
     precondition, relevance, importance,
     goal_module, goal_goal, goal_weight,
     module_group_start, group_link_start, group_factor_index, link_source, link_weight,
+    entry_start, entry_literal, entry_factor_index, entry_weight, entry_self, holder_start, holder_module,
     need_start, need_resource, need_units, capacities,
     goal_activation, activation, thresholds,
     settings, switches,
@@ -352,10 +428,13 @@ def _tick_kernel(  # type: ignore[no-untyped-def]
     """Up to ``steps_allowed`` (spreading step + resource pass) for one truth vector.
 
     Updates goal_activation, activation and thresholds in place, writes e and h of the last step
-    and the modules that ran; returns (steps taken, how many ran).
+    and the modules that ran; returns (steps taken, how many ran). Synchronous steps spread
+    through the literals (:func:`_strongest_through_literals`: ``entry_*`` and ``holder_*``), in
+    place ones over the grouped links (``module_group_start`` .. ``link_weight``), whose values
+    change while a step runs.
     """
     beta, p, sigmoid_lambda, sigmoid_mu = settings[0], settings[1], settings[2], settings[3]
-    product, sigmoid, in_place = switches[0], switches[1], switches[4]
+    product, sigmoid, in_place, by_literals = switches[0], switches[1], switches[4], switches[5]
     propositions = len(truth)
     modules, goals = goal_activation.shape
 
@@ -405,6 +484,30 @@ def _tick_kernel(  # type: ignore[no-untyped-def]
                 active_factor[kept] = factor
                 kept += 1
     active_start[modules] = kept
+    # the same for the entries of the synchronous pass (one per effect and link kind), whose
+    # factor is the link's weight times the table's entry, in the per-link passes' order
+    literals = len(holder_start) - 1
+    entry_active_start = np.empty(modules + 1, dtype=np.int64)
+    active_entry = np.empty(len(entry_literal), dtype=np.int64)
+    active_entry_factor = np.empty(len(entry_literal))
+    literal_needed = np.zeros(literals, dtype=np.bool_)
+    kept = 0
+    for k in range(modules):
+        entry_active_start[k] = kept
+        for entry in range(entry_start[k], entry_start[k + 1]):
+            factor = factor_table[entry_factor_index[entry]]
+            if factor != 0.0:
+                active_entry[kept] = entry
+                active_entry_factor[kept] = entry_weight[entry] * factor
+                literal_needed[entry_literal[entry]] = True
+                kept += 1
+    entry_active_start[modules] = kept
+    best = np.empty((literals, goals))
+    second = np.empty((literals, goals))
+    worst = np.empty((literals, goals))
+    second_worst = np.empty((literals, goals))
+    best_module = np.empty((literals, goals), dtype=np.int64)
+    worst_module = np.empty((literals, goals), dtype=np.int64)
 
     free = np.empty(len(capacities))
     source = np.empty((modules, goals))  # sigma(A_l[g]) of the previous step
@@ -413,24 +516,31 @@ def _tick_kernel(  # type: ignore[no-untyped-def]
         for l in range(modules):
             for g in range(goals):
                 source[l, g] = _sigma(goal_activation[l, g], sigmoid, sigmoid_lambda, sigmoid_mu)
-        for g in range(0, goals - 3, 4):
-            _strongest_four_goals(
-                g, base_positive, base_negative, active_start, active_group,
-                active_factor, group_link_start, link_source, link_weight,
-                source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
+        if by_literals:
+            _strongest_through_literals(
+                base_positive, base_negative, entry_active_start, active_entry, active_entry_factor,
+                entry_literal, entry_self, literal_needed, holder_start, holder_module, source,
+                goal_activation, best, best_module, second, worst, worst_module, second_worst,
             )
-        if goals % 4 >= 2:
-            _strongest_two_goals(
-                goals - goals % 4, base_positive, base_negative, active_start, active_group,
-                active_factor, group_link_start, link_source, link_weight,
-                source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
-            )
-        if goals % 2 == 1:
-            _strongest_one_goal(
-                goals - 1, base_positive, base_negative, active_start, active_group,
-                active_factor, group_link_start, link_source, link_weight,
-                source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
-            )
+        else:
+            for g in range(0, goals - 3, 4):
+                _strongest_four_goals(
+                    g, base_positive, base_negative, active_start, active_group,
+                    active_factor, group_link_start, link_source, link_weight,
+                    source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
+                )
+            if goals % 4 >= 2:
+                _strongest_two_goals(
+                    goals - goals % 4, base_positive, base_negative, active_start, active_group,
+                    active_factor, group_link_start, link_source, link_weight,
+                    source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
+                )
+            if goals % 2 == 1:
+                _strongest_one_goal(
+                    goals - 1, base_positive, base_negative, active_start, active_group,
+                    active_factor, group_link_start, link_source, link_weight,
+                    source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
+                )
         for k in range(modules):
             total = 0.0
             for g in range(goals):
@@ -511,13 +621,14 @@ def _settings(parameters: Parameters) -> FloatArray:
     )
 
 
-def _switches(parameters: Parameters) -> npt.NDArray[np.bool_]:
-    """The kernel's switches: product t-norm, sigmoid, subtractive decay, sequential, in place."""
+def _switches(parameters: Parameters, by_literals: bool = False) -> npt.NDArray[np.bool_]:
+    """The kernel's switches: product t-norm, sigmoid, subtractive decay, sequential, in place,
+    spreading through the literals (else over the grouped links)."""
     return np.array(
         [
             parameters.t_norm == "product", bool(parameters.sigmoid),
             parameters.decay == "subtractive", parameters.selection == "sequential",
-            not parameters.synchronous,
+            not parameters.synchronous, by_literals,
         ],
         dtype=np.bool_,
     )
@@ -526,21 +637,51 @@ def _switches(parameters: Parameters) -> npt.NDArray[np.bool_]:
 class Engine:
     """Runs one Extended Behavior Network: truth values in, the modules that run out.
 
-    The network is compiled to arrays once (links from :func:`ebn_core.ebn.links.build_links`);
-    ``parameters`` default to the network's own. Modules that declare no resource use the implicit
-    global resource (:data:`ebn_core.ebn.network.GLOBAL_RESOURCE`, unlimited capacity).
+    The network is compiled to arrays once; ``parameters`` default to the network's own. Modules
+    that declare no resource use the implicit global resource
+    (:data:`ebn_core.ebn.network.GLOBAL_RESOURCE`, unlimited capacity).
+
+    ``spreading``: how activation goes from module to module. ``literals`` (the default for
+    synchronous steps) reads each precondition literal's holders once per step and each module
+    one entry per effect and link kind (:func:`_strongest_through_literals`): its cost grows
+    with the modules, not with the links, which a trivial network has millions of. ``links``
+    reads the links (:func:`ebn_core.ebn.links.build_links`) one by one, grouped per module; in
+    place (``synchronous=False``) only that is possible, a module's new activation being read by
+    the ones after it in the same step. Both give the same numbers, bit for bit.
     """
 
-    def __init__(self, network: Network, parameters: Parameters | None = None):
+    def __init__(
+        self, network: Network, parameters: Parameters | None = None, *, spreading: str | None = None
+    ):
         self.network = network
         self.parameters = parameters if parameters is not None else network.parameters
         check_parameters(self.parameters)
+        if spreading is None:
+            spreading = LITERALS if self.parameters.synchronous else LINKS
+        if spreading not in SPREADING_MODES:
+            expected = ", ".join(SPREADING_MODES)
+            raise EngineError(f"unknown spreading {spreading!r}; expected one of {expected}")
+        if spreading == LITERALS and not self.parameters.synchronous:
+            raise EngineError("spreading through the literals needs synchronous steps (in place reads links)")
+        self.spreading = spreading
+        self._links: Links | None = None
         try:
-            self.links: Links = build_links(network)
+            # every name is checked here; the module links are built only where they are read
+            self._goal_links = build_links(network, module_links=spreading == LINKS)
         except ValueError as error:
             raise EngineError(str(error)) from None
+        if spreading == LINKS:
+            self._links = self._goal_links
         self._compile()
         self.reset()
+
+    @property
+    def links(self) -> Links:
+        """All links of the network (:func:`ebn_core.ebn.links.build_links`; built on first use
+        where synchronous steps spread through the literals and do not read them)."""
+        if self._links is None:
+            self._links = build_links(self.network)
+        return self._links
 
     def _compile(self) -> None:
         network, parameters = self.network, self.parameters
@@ -573,38 +714,19 @@ class Engine:
         self._importance = np.array([float(goal.importance) for goal in network.goals], dtype=np.float64)
 
         gamma, delta = float(parameters.gamma), float(parameters.delta)
-        links = self.links
+        links = self._goal_links
         self._goal_module = np.concatenate([links.goal.module, links.protected_goal.module]).astype(np.int32)
         self._goal_goal = np.concatenate([links.goal.goal, links.protected_goal.goal]).astype(np.int32)
         # same order of multiplication as the reference: (gamma ex) u and (-delta ex) u
         self._goal_weight = np.concatenate(
             [gamma * links.goal.probability, -delta * links.protected_goal.probability]
         )
-        successor, conflictor = links.successor, links.conflictor
-        target = np.concatenate([successor.target, conflictor.target]).astype(np.int64)
-        q_literal = np.concatenate([
-            successor.proposition + np.where(successor.negated, propositions, 0),
-            conflictor.proposition + np.where(conflictor.negated, propositions, 0),
-        ]).astype(np.int64)
-        # index into the kernel's factor table: 1 - tau(q) for successors, tau(q) for conflictors
-        conflictor_offset = np.concatenate(
-            [np.zeros(len(successor), dtype=np.int64), np.full(len(conflictor), 2 * propositions)]
-        )
-        factor_index = q_literal + conflictor_offset
-        # grouped by receiving module (CSR rows), within a module by factor-table entry
-        order = np.lexsort((factor_index, target))
-        target, factor_index = target[order], factor_index[order]
-        self._link_source = np.concatenate([successor.source, conflictor.source])[order].astype(np.int32)
-        self._link_weight = np.concatenate(
-            [gamma * successor.probability, -delta * conflictor.probability]
-        )[order]
-        first = np.ones(len(target), dtype=np.bool_)
-        first[1:] = (target[1:] != target[:-1]) | (factor_index[1:] != factor_index[:-1])
-        starts = np.flatnonzero(first)
-        self._group_link_start = np.append(starts, len(target)).astype(np.int64)
-        self._group_factor_index = factor_index[starts].astype(np.int32)
-        self._module_group_start = np.zeros(len(modules) + 1, dtype=np.int64)
-        np.cumsum(np.bincount(target[starts], minlength=len(modules)), out=self._module_group_start[1:])
+        if self.spreading == LITERALS:
+            self._compile_entries(index)
+            self._compile_groups(None)
+        else:
+            self._compile_entries(None)
+            self._compile_groups(links)
 
         declared = {resource.name for resource in network.resources}
         names: list[str] = [resource.name for resource in network.resources]
@@ -630,10 +752,109 @@ class Engine:
         self._need_resource = np.asarray(need_resource, dtype=np.int64)
         self._need_units = np.asarray(need_units, dtype=np.float64)
         self._settings = _settings(parameters)
-        self._switches = _switches(parameters)
+        self._switches = _switches(parameters, self.spreading == LITERALS)
         self._max_steps = int(parameters.max_steps)
         self._module_names = tuple(module.name for module in modules)
         self._proposition_names = tuple(proposition.name for proposition in network.propositions)
+
+    def _compile_groups(self, links: Links | None) -> None:
+        """The module links for spreading over links, grouped per receiving module by their
+        literal's factor (None: no links, for spreading through the literals)."""
+        propositions, modules = self._propositions, len(self.network.modules)
+        if links is None:
+            self._link_source = np.zeros(0, dtype=np.int32)
+            self._link_weight = np.zeros(0, dtype=np.float64)
+            self._group_link_start = np.zeros(1, dtype=np.int64)
+            self._group_factor_index = np.zeros(0, dtype=np.int32)
+            self._module_group_start = np.zeros(modules + 1, dtype=np.int64)
+            return
+        gamma, delta = float(self.parameters.gamma), float(self.parameters.delta)
+        successor, conflictor = links.successor, links.conflictor
+        target = np.concatenate([successor.target, conflictor.target]).astype(np.int64)
+        q_literal = np.concatenate([
+            successor.proposition + np.where(successor.negated, propositions, 0),
+            conflictor.proposition + np.where(conflictor.negated, propositions, 0),
+        ]).astype(np.int64)
+        # index into the kernel's factor table: 1 - tau(q) for successors, tau(q) for conflictors
+        conflictor_offset = np.concatenate(
+            [np.zeros(len(successor), dtype=np.int64), np.full(len(conflictor), 2 * propositions)]
+        )
+        factor_index = q_literal + conflictor_offset
+        # grouped by receiving module (CSR rows), within a module by factor-table entry
+        order = np.lexsort((factor_index, target))
+        target, factor_index = target[order], factor_index[order]
+        self._link_source = np.concatenate([successor.source, conflictor.source])[order].astype(np.int32)
+        self._link_weight = np.concatenate(
+            [gamma * successor.probability, -delta * conflictor.probability]
+        )[order]
+        first = np.ones(len(target), dtype=np.bool_)
+        first[1:] = (target[1:] != target[:-1]) | (factor_index[1:] != factor_index[:-1])
+        starts = np.flatnonzero(first)
+        self._group_link_start = np.append(starts, len(target)).astype(np.int64)
+        self._group_factor_index = factor_index[starts].astype(np.int32)
+        self._module_group_start = np.zeros(modules + 1, dtype=np.int64)
+        np.cumsum(np.bincount(target[starts], minlength=modules), out=self._module_group_start[1:])
+
+    def _compile_entries(self, index: Mapping[str, int] | None) -> None:
+        """The links for synchronous steps, factorised through the literals: which modules hold
+        each literal in their precondition (``holder_*``, each once) and, per receiving module,
+        one entry per effect and link kind (``entry_*``: the literal q, its factor's index in the
+        kernel's table, the weight gamma ex or -delta ex, whether the module holds q itself). An
+        effect whose literal no other module holds (or its inverse, for a conflictor) has no link
+        and no entry. None: no entries, for spreading over links.
+        """
+        network, propositions = self.network, self._propositions
+        modules = network.modules
+        literals = 2 * propositions
+        if index is None:
+            self._holder_start = np.zeros(literals + 1, dtype=np.int64)
+            self._holder_module = np.zeros(0, dtype=np.int32)
+            self._entry_start = np.zeros(len(modules) + 1, dtype=np.int64)
+            self._entry_literal = np.zeros(0, dtype=np.int64)
+            self._entry_factor_index = np.zeros(0, dtype=np.int64)
+            self._entry_weight = np.zeros(0, dtype=np.float64)
+            self._entry_self = np.zeros(0, dtype=np.bool_)
+            return
+
+        def literal(of: Literal) -> int:
+            return index[of.proposition] + (propositions if of.negated else 0)
+
+        held = [dict.fromkeys(literal(q) for q in module.precondition) for module in modules]
+        holders: list[list[int]] = [[] for _ in range(literals)]
+        for l, keys in enumerate(held):
+            for q in keys:
+                holders[q].append(l)
+        counts = np.array([len(row) for row in holders], dtype=np.int64)
+        self._holder_start = np.zeros(literals + 1, dtype=np.int64)
+        np.cumsum(counts, out=self._holder_start[1:])
+        self._holder_module = np.array([l for row in holders for l in row], dtype=np.int32)
+        gamma, delta = float(self.parameters.gamma), float(self.parameters.delta)
+        entry_start = [0]
+        entry_literal: list[int] = []
+        entry_factor_index: list[int] = []
+        entry_weight: list[float] = []
+        entry_self: list[bool] = []
+        for k, module in enumerate(modules):
+            for effect in module.effects:
+                ex = float(effect.probability)
+                same = literal(effect.literal)
+                inverse = same - propositions if same >= propositions else same + propositions
+                # successor: q is the effect, factor 1 - tau(q); conflictor: q is its inverse, tau(q)
+                for q, factor_index, weight in (
+                    (same, same, gamma * ex), (inverse, literals + inverse, -delta * ex)
+                ):
+                    holds = q in held[k]
+                    if counts[q] - holds > 0:
+                        entry_literal.append(q)
+                        entry_factor_index.append(factor_index)
+                        entry_weight.append(weight)
+                        entry_self.append(holds)
+            entry_start.append(len(entry_literal))
+        self._entry_start = np.asarray(entry_start, dtype=np.int64)
+        self._entry_literal = np.asarray(entry_literal, dtype=np.int64)
+        self._entry_factor_index = np.asarray(entry_factor_index, dtype=np.int64)
+        self._entry_weight = np.asarray(entry_weight, dtype=np.float64)
+        self._entry_self = np.asarray(entry_self, dtype=np.bool_)
 
     @property
     def nbytes(self) -> int:
@@ -699,6 +920,8 @@ class Engine:
             self._goal_module, self._goal_goal, self._goal_weight,
             self._module_group_start, self._group_link_start, self._group_factor_index,
             self._link_source, self._link_weight,
+            self._entry_start, self._entry_literal, self._entry_factor_index, self._entry_weight,
+            self._entry_self, self._holder_start, self._holder_module,
             self._need_start, self._need_resource, self._need_units, self._capacities,
             self._goal_activation, self._activation, self._thresholds,
             self._settings, self._switches,

@@ -171,8 +171,12 @@ def _module_links(parts: list[tuple[int, int, float, int, bool, npt.NDArray[np.i
     )
 
 
-def build_links(network: Network) -> Links:
-    """Build every link of ``network`` from its structure (never from a module to itself)."""
+def build_links(network: Network, *, module_links: bool = True) -> Links:
+    """Build every link of ``network`` from its structure (never from a module to itself).
+
+    ``module_links=False``: the goal and protected-goal links alone (every name is still
+    checked), for an engine that spreads between modules through their literals instead.
+    """
     index = network.proposition_index()
     # literal -> the modules whose precondition holds it (each module once per literal)
     holders: dict[tuple[int, bool], list[int]] = {}
@@ -206,6 +210,8 @@ def build_links(network: Network) -> Links:
                         parts_of_kind[1].append(g)
                         parts_of_kind[2].append(j)
                         parts_of_kind[3].append(ex)
+            if not module_links:
+                continue
             for same, parts in ((True, successor_parts), (False, conflictor_parts)):
                 # q equals the effect (successor) or is its inverse (conflictor); q's sign is q's own.
                 q_negated = negated if same else not negated
@@ -221,3 +227,38 @@ def build_links(network: Network) -> Links:
         successor=_module_links(successor_parts),
         conflictor=_module_links(conflictor_parts),
     )
+
+
+def link_counts(network: Network) -> dict[str, int]:
+    """:attr:`Links.counts` of ``network`` without building its links (names are checked alike).
+
+    A module link is one (effect of k, holder l != k of the literal): per effect, the holders of
+    its literal (successor) or of the inverse (conflictor) less k itself. A trivial network of
+    15,000 modules has 60 million links, which :func:`build_links` holds as arrays of about 1.5
+    GB; this counts them in the time of one pass over the effects.
+    """
+    index = network.proposition_index()
+    held: list[set[tuple[int, bool]]] = []
+    holders: dict[tuple[int, bool], int] = {}
+    for module in network.modules:
+        keys = {_literal_key(q, index, f"module {module.name!r} precondition") for q in module.precondition}
+        held.append(keys)
+        for key in keys:
+            holders[key] = holders.get(key, 0) + 1
+    goal_conditions = [
+        set(_literal_key(literal, index, f"goal {goal.name!r} condition") for literal in goal.condition)
+        for goal in network.goals
+    ]
+    for goal in network.goals:
+        for literal in goal.relevance:
+            _literal_key(literal, index, f"goal {goal.name!r} relevance")
+    counts = dict.fromkeys(LINK_KINDS, 0)
+    for k, module in enumerate(network.modules):
+        for j, effect in enumerate(module.effects):
+            proposition, negated = _literal_key(effect.literal, index, f"module {module.name!r} effect {j}")
+            for condition in goal_conditions:
+                counts[GOAL] += (proposition, negated) in condition
+                counts[PROTECTED_GOAL] += (proposition, not negated) in condition
+            for kind, q in ((SUCCESSOR, (proposition, negated)), (CONFLICTOR, (proposition, not negated))):
+                counts[kind] += holders.get(q, 0) - (q in held[k])
+    return counts

@@ -75,12 +75,12 @@ def same_policy(policy: Any) -> Callable[[Situation], Any]:
 
 def network_info(network: Network) -> dict[str, float]:
     """Modules, propositions and links of a network."""
-    from ebn_core.ebn.links import build_links
+    from ebn_core.ebn.links import link_counts
 
     return {
         "modules": float(len(network.modules)),
         "propositions": float(len(network.propositions)),
-        "links": float(build_links(network).total),
+        "links": float(sum(link_counts(network).values())),
     }
 
 

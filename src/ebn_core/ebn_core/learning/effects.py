@@ -99,16 +99,20 @@ def transitions(
 
 
 def effect_probabilities(
-    found: Transitions, pair_steps: npt.NDArray[np.int64], members: npt.NDArray[np.bool_]
+    found: Transitions,
+    pair_steps: npt.NDArray[np.int64],
+    members: npt.NDArray[np.bool_] | npt.NDArray[np.int64],
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], int]:
     """P(p becomes true | D_k), P(p becomes false | D_k) per proposition, and |D_k|.
 
     Args:
         found: T over the steps.
         pair_steps: for each demonstration pair, its index into ``found``'s steps.
-        members: which pairs belong to D_k.
+        members: which pairs belong to D_k: a mask over the pairs, or their indices in ascending
+            order (the same D_k gives the same numbers either way).
     """
-    chosen = np.asarray(pair_steps)[np.asarray(members, dtype=bool)]
+    given = np.asarray(members)
+    chosen = np.asarray(pair_steps)[given if given.dtype.kind in "iu" else given.astype(bool)]
     size = len(chosen)
     if size == 0:
         zeros = np.zeros(found.rise.shape[1])
@@ -130,7 +134,11 @@ def effects_of(
     give identical files.
     """
     effects: list[Effect] = []
-    for index, name in enumerate(propositions):
+    rise, fall = np.asarray(rise), np.asarray(fall)
+    # only where either is above 0 (what rounds to 0 is left out anyway): a trivial network's
+    # modules have a few effects among hundreds of propositions
+    for index in np.flatnonzero((rise > 0) | (fall > 0)).tolist():
+        name = propositions[index]
         for probability, negated in ((rise[index], False), (fall[index], True)):
             value = round(float(probability), decimals)
             if value > 0 and value > min_probability:

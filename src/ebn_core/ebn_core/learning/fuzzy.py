@@ -15,6 +15,7 @@ A percept without cut points yields no proposition: it cannot tell situations ap
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -45,14 +46,16 @@ def format_number(value: float, decimals: int = 1) -> str:
     return text
 
 
-def _cut_texts(cuts: tuple[float, ...]) -> list[str]:
+@functools.lru_cache(maxsize=1024)
+def _cut_texts(cuts: tuple[float, ...]) -> tuple[str, ...]:
     # One decimal, unless two cuts of the percept would read the same (MDLP can place cuts a few
-    # hundredths apart on a derived angle): then as many decimals as tell them apart.
+    # hundredths apart on a derived angle): then as many decimals as tell them apart. Cached: a
+    # trivial network names tens of thousands of ranges over the same cuts.
     for decimals in range(1, 7):
-        texts = [format_number(cut, decimals) for cut in cuts]
+        texts = tuple(format_number(cut, decimals) for cut in cuts)
         if len(set(texts)) == len(texts):
             return texts
-    return [repr(float(cut)) for cut in cuts]
+    return tuple(repr(float(cut)) for cut in cuts)
 
 
 @dataclass(frozen=True)

@@ -36,7 +36,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ebn_core.ebn.goals import GoalSet, load_goals
-from ebn_core.ebn.links import build_links
+from ebn_core.ebn.links import link_counts
 from ebn_core.ebn.logic import TruthFunction
 from ebn_core.ebn.network import CompetenceModule, Literal, Network, Parameters, Proposition, Resource
 from ebn_core.io.bag_folders import load_demonstrations  # noqa: F401  (its old place; moved to io)
@@ -304,10 +304,10 @@ class Learner:
         clock.lap("effects")
         source = self._source(discretization, demonstrations, pairs)
         network = self._network(propositions, modules, source, pairs.percept_names)
-        links = build_links(network)
+        links = link_counts(network)
         clock.lap("network")
         learned_tree = _learned_tree(trees, vocabulary, source)
-        stats = _stats(len(demonstrations), pairs, vocabulary, network, support, links.counts, trees)
+        stats = _stats(len(demonstrations), pairs, vocabulary, network, support, links, trees)
         return LearnResult(network, learned_tree, discretization, vocabulary, stats, clock.times)
 
     def _check_percepts(self, names: tuple[str, ...]) -> None:
@@ -521,14 +521,20 @@ class Learner:
         modules: list[CompetenceModule] = []
         support: dict[str, int] = {}
         counters: dict[str, int] = {}
+        exact = _pairs_by_state(pairs, pair_states, specs)
         for spec, precondition in zip(specs, preconditions, strict=True):
             if spec.action not in needs:
                 raise LearnError(
                     f"the demonstrations hold action {spec.action!r}, which the skill does not declare"
                 )
-            members = pairs.pair_actions == spec.action
-            for column, (low, high) in enumerate(spec.ranges):
-                members &= (pair_states[:, column] >= low) & (pair_states[:, column] <= high)
+            members: npt.NDArray[np.bool_] | npt.NDArray[np.int64]
+            if exact is not None and all(low == high for low, high in spec.ranges):
+                key = (spec.action, tuple(low for low, _ in spec.ranges))
+                members = exact.get(key, np.zeros(0, dtype=np.int64))
+            else:
+                members = pairs.pair_actions == spec.action
+                for column, (low, high) in enumerate(spec.ranges):
+                    members &= (pair_states[:, column] >= low) & (pair_states[:, column] <= high)
             rise, fall, size = effect_probabilities(found, pairs.pair_steps, members)
             counters[spec.action] = counters.get(spec.action, 0) + 1
             module = CompetenceModule(
@@ -597,6 +603,30 @@ class Learner:
             action_names=self.skill.action_names,
             skill=dict(self.skill.document),
         )
+
+
+def _pairs_by_state(
+    pairs: _Pairs, pair_states: npt.NDArray[np.int64], specs: Sequence[_ModuleSpec]
+) -> dict[tuple[str, tuple[int, ...]], npt.NDArray[np.int64]] | None:
+    """The pairs of each distinct (action, state), their indices ascending; None when no module
+    fixes every percept to one interval (a tree's seldom do, every trivial module does).
+
+    The pairs of such a module are exactly those of its action and state: looked up here instead
+    of compared with every pair, which for a trivial network's thousands of modules was most of
+    a fit (36 of 40 s at 60 striker demonstrations).
+    """
+    if not any(all(low == high for low, high in spec.ranges) for spec in specs) or not len(pair_states):
+        return None
+    actions, action_codes = np.unique(pairs.pair_actions, return_inverse=True)
+    keys = np.concatenate([pair_states, action_codes.reshape(-1, 1)], axis=1)
+    unique, inverse = np.unique(keys, axis=0, return_inverse=True)
+    inverse = inverse.reshape(-1)
+    order = np.argsort(inverse, kind="stable")  # ascending pair indices within each key
+    bounds = np.cumsum(np.bincount(inverse, minlength=len(unique)))[:-1]
+    return {
+        (str(actions[row[-1]]), tuple(int(value) for value in row[:-1])): indices
+        for row, indices in zip(unique.tolist(), np.split(order, bounds), strict=True)
+    }
 
 
 def _leaf_actions(leaf: Leaf, share: float | None) -> list[str]:
