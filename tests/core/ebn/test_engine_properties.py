@@ -62,9 +62,15 @@ def assert_same_tick(left: Tick, right: Tick, tolerance: float = 1e-9) -> None:
 
 
 @settings(max_examples=150, deadline=None)
-@given(network=networks(), truth_seed=st.integers(0, 1000))
-def test_engine_agrees_with_the_reference(network: Network, truth_seed: int) -> None:
-    engine, reference = Engine(network), ReferenceEngine(network)
+@given(
+    network=networks(),
+    truth_seed=st.integers(0, 1000),
+    spreading=st.sampled_from([None, "links", "literals"]),
+)
+def test_engine_agrees_with_the_reference(network: Network, truth_seed: int, spreading: str | None) -> None:
+    if spreading == "literals" and not network.parameters.synchronous:
+        spreading = None  # in place reads the links
+    engine, reference = Engine(network, spreading=spreading), ReferenceEngine(network)
     for index, truth in enumerate(random_truth(network, 8, seed=truth_seed)):
         if index == 5:  # state survives ticks; reset must forget it in both
             engine.reset()
@@ -116,15 +122,21 @@ def test_runs_are_deterministic(network: Network, truth_seed: int) -> None:
 
 
 @pytest.mark.parametrize("goals", [1, 2, 3, 4, 5, 6])
-@pytest.mark.parametrize("synchronous", [True, False])
-def test_the_grouped_links_give_the_references_numbers_bit_for_bit(goals: int, synchronous: bool) -> None:
+@pytest.mark.parametrize(
+    ("synchronous", "spreading"), [(True, "links"), (True, "literals"), (False, "links")]
+)
+def test_the_grouped_links_give_the_references_numbers_bit_for_bit(
+    goals: int, synchronous: bool, spreading: str
+) -> None:
     # The engine groups a module's links by literal, skips the groups of factor 0 and passes over
-    # the links for four, two or one goal at a time; the reference adds every link one by one. The
-    # strongest contribution must come out the same, to the last bit, in both modes.
+    # the links for four, two or one goal at a time, or spreads through the literals (the largest
+    # and smallest activation among each literal's holders); the reference adds every link one by
+    # one. The strongest contribution must come out the same, to the last bit, in every mode.
     network = random_network(
         120, seed=goals, goals=goals, relevance_share=0.5, parameters=Parameters(synchronous=synchronous)
     )
-    engine, reference = Engine(network), ReferenceEngine(network)
+    engine, reference = Engine(network, spreading=spreading), ReferenceEngine(network)
+    assert engine.spreading == spreading
     for truth in random_truth(network, 30, seed=3):
         left, right = engine.tick(truth), reference.tick(truth)
         assert left.ran == right.ran and left.steps == right.steps

@@ -43,6 +43,13 @@ SELECTION_MODES: Final = ("concurrent", "sequential")
 LITERALS: Final = "literals"
 LINKS: Final = "links"
 SPREADING_MODES: Final = (LITERALS, LINKS)
+# By default synchronous steps spread through the literals when the network has at least this
+# many module links per entry and holder they read instead; below it the per-link passes (four
+# goals per pass over the links) are faster. Measured (CPU per tick, spreading="literals" /
+# "links"): the striker's EBN, 165 modules and 4 links per entry/holder: 82 / 63 us; synthetic
+# trivial networks at 8, 15, 30, 60 links per entry/holder: 43 / 30, 66 / 69, 84 / 186, 158 /
+# 1015 us; the striker's trivial network of 30 demonstrations (81): 338 / 4547 us.
+LINKS_PER_LITERAL_READ: Final = 12
 
 
 class EngineError(ValueError):
@@ -365,29 +372,30 @@ def _strongest_through_literals(  # type: ignore[no-untyped-def]
         if not literal_needed[q]:
             continue
         for g in range(goals):
-            best[q, g] = -np.inf
-            second[q, g] = -np.inf
-            worst[q, g] = np.inf
-            second_worst[q, g] = np.inf
-            best_module[q, g] = -1
-            worst_module[q, g] = -1
-        for i in range(holder_start[q], holder_start[q + 1]):
-            l = holder_module[i]
-            for g in range(goals):
+            high, runner_up, high_module = -np.inf, -np.inf, -1
+            low, runner_down, low_module = np.inf, np.inf, -1
+            for i in range(holder_start[q], holder_start[q + 1]):
+                l = holder_module[i]
                 value = source[l, g]
                 # equal values fall to the runner-up: it then equals the best
-                if value > best[q, g]:
-                    second[q, g] = best[q, g]
-                    best[q, g] = value
-                    best_module[q, g] = l
-                elif value > second[q, g]:
-                    second[q, g] = value
-                if value < worst[q, g]:
-                    second_worst[q, g] = worst[q, g]
-                    worst[q, g] = value
-                    worst_module[q, g] = l
-                elif value < second_worst[q, g]:
-                    second_worst[q, g] = value
+                if value > high:
+                    runner_up = high
+                    high = value
+                    high_module = l
+                elif value > runner_up:
+                    runner_up = value
+                if value < low:
+                    runner_down = low
+                    low = value
+                    low_module = l
+                elif value < runner_down:
+                    runner_down = value
+            best[q, g] = high
+            second[q, g] = runner_up
+            best_module[q, g] = high_module
+            worst[q, g] = low
+            second_worst[q, g] = runner_down
+            worst_module[q, g] = low_module
     modules = len(entry_start) - 1
     for k in range(modules):
         for g in range(goals):
@@ -641,13 +649,16 @@ class Engine:
     that declare no resource use the implicit global resource
     (:data:`ebn_core.ebn.network.GLOBAL_RESOURCE`, unlimited capacity).
 
-    ``spreading``: how activation goes from module to module. ``literals`` (the default for
-    synchronous steps) reads each precondition literal's holders once per step and each module
-    one entry per effect and link kind (:func:`_strongest_through_literals`): its cost grows
-    with the modules, not with the links, which a trivial network has millions of. ``links``
-    reads the links (:func:`ebn_core.ebn.links.build_links`) one by one, grouped per module; in
-    place (``synchronous=False``) only that is possible, a module's new activation being read by
-    the ones after it in the same step. Both give the same numbers, bit for bit.
+    ``spreading``: how activation goes from module to module. ``literals`` reads each
+    precondition literal's holders once per step and each module one entry per effect and link
+    kind (:func:`_strongest_through_literals`): its cost grows with the modules, not with the
+    links, which a trivial network has millions of. ``links`` reads the links
+    (:func:`ebn_core.ebn.links.build_links`) one by one, grouped per module; in place
+    (``synchronous=False``) only that is possible, a module's new activation being read by the
+    ones after it in the same step. Both give the same numbers, bit for bit. None (default):
+    ``literals`` for synchronous steps where the network has at least
+    :data:`LINKS_PER_LITERAL_READ` links per value that reads, else ``links``
+    (:attr:`spreading` says which).
     """
 
     def __init__(
@@ -656,23 +667,18 @@ class Engine:
         self.network = network
         self.parameters = parameters if parameters is not None else network.parameters
         check_parameters(self.parameters)
-        if spreading is None:
-            spreading = LITERALS if self.parameters.synchronous else LINKS
-        if spreading not in SPREADING_MODES:
+        if spreading is not None and spreading not in SPREADING_MODES:
             expected = ", ".join(SPREADING_MODES)
             raise EngineError(f"unknown spreading {spreading!r}; expected one of {expected}")
         if spreading == LITERALS and not self.parameters.synchronous:
             raise EngineError("spreading through the literals needs synchronous steps (in place reads links)")
-        self.spreading = spreading
         self._links: Links | None = None
         try:
             # every name is checked here; the module links are built only where they are read
-            self._goal_links = build_links(network, module_links=spreading == LINKS)
+            self._goal_links = build_links(network, module_links=False)
         except ValueError as error:
             raise EngineError(str(error)) from None
-        if spreading == LINKS:
-            self._links = self._goal_links
-        self._compile()
+        self.spreading = self._compile(spreading)
         self.reset()
 
     @property
@@ -683,7 +689,7 @@ class Engine:
             self._links = build_links(self.network)
         return self._links
 
-    def _compile(self) -> None:
+    def _compile(self, spreading: str | None) -> str:
         network, parameters = self.network, self.parameters
         index = network.proposition_index()
         propositions = len(network.propositions)
@@ -721,12 +727,17 @@ class Engine:
         self._goal_weight = np.concatenate(
             [gamma * links.goal.probability, -delta * links.protected_goal.probability]
         )
-        if self.spreading == LITERALS:
-            self._compile_entries(index)
+        module_links = self._compile_entries(index)
+        work = len(self._entry_literal) + len(self._holder_module)
+        if spreading is None:  # through the literals where that reads fewer values
+            by_literals = parameters.synchronous and module_links >= LINKS_PER_LITERAL_READ * work
+            spreading = LITERALS if by_literals else LINKS
+        if spreading == LITERALS:
             self._compile_groups(None)
         else:
             self._compile_entries(None)
-            self._compile_groups(links)
+            self._links = build_links(network)
+            self._compile_groups(self._links)
 
         declared = {resource.name for resource in network.resources}
         names: list[str] = [resource.name for resource in network.resources]
@@ -752,10 +763,11 @@ class Engine:
         self._need_resource = np.asarray(need_resource, dtype=np.int64)
         self._need_units = np.asarray(need_units, dtype=np.float64)
         self._settings = _settings(parameters)
-        self._switches = _switches(parameters, self.spreading == LITERALS)
+        self._switches = _switches(parameters, spreading == LITERALS)
         self._max_steps = int(parameters.max_steps)
         self._module_names = tuple(module.name for module in modules)
         self._proposition_names = tuple(proposition.name for proposition in network.propositions)
+        return spreading
 
     def _compile_groups(self, links: Links | None) -> None:
         """The module links for spreading over links, grouped per receiving module by their
@@ -795,13 +807,14 @@ class Engine:
         self._module_group_start = np.zeros(modules + 1, dtype=np.int64)
         np.cumsum(np.bincount(target[starts], minlength=modules), out=self._module_group_start[1:])
 
-    def _compile_entries(self, index: Mapping[str, int] | None) -> None:
+    def _compile_entries(self, index: Mapping[str, int] | None) -> int:
         """The links for synchronous steps, factorised through the literals: which modules hold
         each literal in their precondition (``holder_*``, each once) and, per receiving module,
         one entry per effect and link kind (``entry_*``: the literal q, its factor's index in the
         kernel's table, the weight gamma ex or -delta ex, whether the module holds q itself). An
         effect whose literal no other module holds (or its inverse, for a conflictor) has no link
-        and no entry. None: no entries, for spreading over links.
+        and no entry. None: no entries, for spreading over links. Returns the number of module
+        links (successors and conflictors) the entries stand for.
         """
         network, propositions = self.network, self._propositions
         modules = network.modules
@@ -814,7 +827,7 @@ class Engine:
             self._entry_factor_index = np.zeros(0, dtype=np.int64)
             self._entry_weight = np.zeros(0, dtype=np.float64)
             self._entry_self = np.zeros(0, dtype=np.bool_)
-            return
+            return 0
 
         def literal(of: Literal) -> int:
             return index[of.proposition] + (propositions if of.negated else 0)
@@ -834,6 +847,7 @@ class Engine:
         entry_factor_index: list[int] = []
         entry_weight: list[float] = []
         entry_self: list[bool] = []
+        module_links = 0
         for k, module in enumerate(modules):
             for effect in module.effects:
                 ex = float(effect.probability)
@@ -845,6 +859,7 @@ class Engine:
                 ):
                     holds = q in held[k]
                     if counts[q] - holds > 0:
+                        module_links += int(counts[q] - holds)
                         entry_literal.append(q)
                         entry_factor_index.append(factor_index)
                         entry_weight.append(weight)
@@ -855,6 +870,7 @@ class Engine:
         self._entry_factor_index = np.asarray(entry_factor_index, dtype=np.int64)
         self._entry_weight = np.asarray(entry_weight, dtype=np.float64)
         self._entry_self = np.asarray(entry_self, dtype=np.bool_)
+        return module_links
 
     @property
     def nbytes(self) -> int:
