@@ -15,7 +15,9 @@ slows it down only through the caches, not by the time it takes):
    situations spread evenly over its set, run as the runner runs them (seed 1, its noise,
    ``stop_when_settled``), with the decisions timed apart from the rest (the world, the record):
    CPU per episode times the plan's episode count; a learned variant at a size left out of
-   ``--sizes`` is charged its nearest measured size's cost per episode.
+   ``--sizes`` is charged its nearest measured size's cost per episode. Exp. 7's noise-free
+   episodes are not counted: ``ebn experiment all`` takes them from exp. 5's
+   (``experiments.striker.shared_key``).
 
 The total is divided by the cores (``--processes``: a pool with no idle core) and the paper's
 experiments 1-4 are added as measured by ``ebn experiment exp1 ... exp4 --tests 100`` (README).
@@ -124,11 +126,14 @@ def main(argv: Sequence[str] | None = None) -> None:
 
     problems = check_plan(settings)
     episodes_of: Counter[tuple[str, str, int, str]] = Counter()
+    reused = 0
     for job in planned:
-        for label, _, _ in conditions(job.experiment, settings):
-            episodes_of[(job.experiment, job.variant, job.training_size, label)] += striker.test_count(
-                job.experiment, job.training_size, settings
-            )
+        for label, noise_ratio, _ in conditions(job.experiment, settings):
+            count = striker.test_count(job.experiment, job.training_size, settings)
+            if job.experiment == "exp7" and noise_ratio == 0.0 and striker.shared_key(job, settings):
+                reused += count  # exp. 5's episodes, found in the task they share (not run again)
+                continue
+            episodes_of[(job.experiment, job.variant, job.training_size, label)] += count
     by_experiment = Counter({name: 0 for name in STRIKER_EXPERIMENTS})
     for (experiment, *_), count in episodes_of.items():
         by_experiment[experiment] += count
@@ -141,6 +146,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         "  against PROTOCOL_STRIKER.md: " + ("as required" if not problems else "; ".join(problems)),
         flush=True,
     )
+    print(f"  beside them, exp. 7's {reused} noise-free episodes: exp. 5's, not run again", flush=True)
 
     # 1. recording
     largest: dict[tuple[str, int], int] = {}

@@ -41,6 +41,30 @@ def test_a_skill_reads_the_worlds_percepts_by_name_and_derives_its_own() -> None
     assert list(values[4:6]) == [5000.0, 0.0]
 
 
+@pytest.mark.parametrize("obstacles", [False, True])
+@pytest.mark.parametrize("name", ["striker", "striker_obstacles", "striker_avoid"])
+def test_the_derived_columns_from_a_tuple_equal_each_operation_on_its_own(obstacles: bool, name: str) -> None:
+    # Columns computes a beyond point's distance and bearing by one call and reads the world's
+    # tuple; row_by_operation calls each operation on its own, from an array: equal to the bit.
+    columns = Columns(percept_names(obstacles), skill(name))
+    rng = np.random.default_rng(5)
+    width = len(percept_names(obstacles))
+    rows = np.column_stack(
+        [rng.uniform(0.0, 6000.0, 300), rng.uniform(-180.0, 180.0, 300)] * (width // 2)
+    )
+    rows[0, :4] = [500.0, 30.0, 500.0, 30.0]  # ball and goal at one point: the line has no direction
+    rows[1, :4] = [0.0, 0.0, 4000.0, 180.0]
+    for values in rows:
+        expected = columns.row_by_operation(values)
+        assert columns.row(values).tobytes() == expected.tobytes()
+        assert columns.row(tuple(values.tolist())).tobytes() == expected.tobytes()
+    demonstration = striker.demonstrations("striker", 1, 1, 1)[0]
+    if not obstacles:
+        converted = columns.demonstration(demonstration).percepts
+        reference = np.array([columns.row_by_operation(r) for r in demonstration.percepts])
+        assert converted.tobytes() == reference.tobytes()
+
+
 def test_teacher_jobs_of_experiments_5_to_7_give_rows_of_every_condition() -> None:
     for experiment, per_job in (("exp5", 2), ("exp6", 4), ("exp7", 4)):
         result = run_job(Job(experiment, "teacher", 0, 1), QUICK)
@@ -99,3 +123,30 @@ def test_the_striker_goal_propositions_are_named_apart_from_the_expert_intervals
     for name in ("striker", "striker_obstacles", "striker_avoid"):
         goals = skill(name).goals
         assert not {p.name for p in goals.propositions} & intervals, name
+
+
+def test_exp7s_noise_free_episodes_found_in_exp5s_task_are_the_ones_it_would_run() -> None:
+    # Exp. 5's and exp. 7's jobs of one behaviour share a task; exp. 7's noise-free condition
+    # takes exp. 5's episodes (shared_key). Its rows, decision count and examples must be those
+    # of exp. 7's job run alone.
+    from ebn_core.experiments.runner import bundles
+    from ebn_core.experiments.striker import shared_key
+
+    settings = Settings(seeds=1, tests=2, quick=True)
+    exp5, exp7 = Job("exp5", "teacher", 0, 1), Job("exp7", "teacher", 0, 1)
+    assert shared_key(exp5, settings) == shared_key(exp7, settings) is not None
+    assert shared_key(Job("exp5", "teacher-2", 0, 1), settings) is None  # no exp. 7 partner
+    assert shared_key(Job("exp5", "ebn-mdlp-1", 30, 1), settings) is None  # not exp. 7's size
+    assert (exp5, exp7) in bundles([exp7, exp5, Job("exp6", "teacher", 0, 1)], settings)
+    shared: dict[object, object] = {}
+    run_job(exp5, settings, shared)
+    assert len(shared) == 2  # the two noise-free test situations exp. 7 runs
+    found = run_job(exp7, settings, shared)
+    assert shared == {}
+    alone = run_job(exp7, settings)
+    assert found.rows == alone.rows
+    assert found.info["decisions"] == alone.info["decisions"]
+    assert found.examples.keys() == alone.examples.keys()
+    for failure, record in found.examples.items():
+        other = alone.examples[failure]
+        assert record.situation == other.situation and record.percepts.tobytes() == other.percepts.tobytes()

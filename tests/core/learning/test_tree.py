@@ -157,6 +157,48 @@ def test_pruning_one_grown_tree_gives_the_tree_fitted_at_each_alpha() -> None:
         assert grown.tree_.node_count == _fit(states, labels, weights, leaf_size, 0.0, 7).tree_.node_count
 
 
+@pytest.mark.parametrize("seed", [4, 11])
+def test_one_pruning_sequence_predicts_as_sklearns_pruned_tree_at_every_alpha(seed: int) -> None:
+    # The cross-validation scores every alpha from one pruning sequence of the grown tree
+    # (_pruned_predictions) instead of sklearn's pruning per alpha: the same predictions, and the
+    # sequence's alphas are sklearn's pruning path to the bit.
+    from sklearn.tree._tree import ccp_pruning_path
+
+    from ebn_core.learning.tree import (
+        _candidate_alphas,
+        _fit,
+        _pruned,
+        _pruned_predictions,
+        _pruning_sequence,
+    )
+
+    rng = np.random.default_rng(seed)
+    states = rng.integers(0, 7, size=(600, 5)).astype(np.int64)
+    noise = rng.random(600) < 0.15
+    labels = ((states[:, 0] + states[:, 1] > 6) + 2 * (states[:, 2] == 3) + noise).astype(np.int64)
+    weights = rng.integers(1, 6, size=600).astype(np.float64)
+    for leaf_size in (1, 5, 25):
+        grown = _fit(states, labels, weights, leaf_size, 0.0, seed)
+        tree = grown.tree_
+        _, alphas = _pruning_sequence(
+            np.asarray(tree.children_left, dtype=np.int64),
+            np.asarray(tree.children_right, dtype=np.int64),
+            np.asarray(tree.weighted_n_node_samples, dtype=np.float64),
+            np.asarray(tree.impurity, dtype=np.float64),
+        )
+        path = ccp_pruning_path(tree)["ccp_alphas"]
+        assert alphas.tobytes() == path[1:].tobytes()
+        candidates = _candidate_alphas(states, labels, weights, leaf_size)
+        # every candidate, 0, each path alpha and its neighbouring floats (the stop's edges)
+        probes = sorted(
+            {0.0, *candidates, *path, *np.nextafter(path, np.inf), *np.nextafter(path, -np.inf), 1.0}
+        )
+        probes = [alpha for alpha in probes if alpha >= 0.0]
+        predicted = _pruned_predictions(grown, probes, states)
+        for alpha, mine in zip(probes, predicted, strict=True):
+            assert np.array_equal(mine, _pruned(grown, alpha).predict(states)), (leaf_size, alpha)
+
+
 @pytest.mark.parametrize("resources", [1, 2])
 def test_the_policys_remembered_commands_are_the_trees_predictions(resources: int) -> None:
     # TreePolicy predicts each state once and looks it up afterwards (bisect on the cuts): on

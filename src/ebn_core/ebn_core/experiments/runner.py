@@ -152,6 +152,8 @@ class TimedPolicy:
         self.clock = clock
         self.uses_exact_percepts = bool(getattr(policy, "uses_exact_percepts", False))
         self.uses_pose = bool(getattr(policy, "uses_pose", False))  # the striker's teacher reads odometry
+        # the striker's teacher and learned behaviours take the world's percept tuple (no array)
+        self.takes_tuples = bool(getattr(policy, "takes_tuples", False))
         self.nanoseconds = 0
         self.calls = 0
 
@@ -183,12 +185,16 @@ def test_situations(experiment: str, settings: Settings, obstacles: int) -> list
     return list(situations(experiment, "test", count=count))
 
 
-def run_job(job: Job, settings: Settings) -> JobResult:
-    """Learn a job's behaviour and execute it on all its test situations."""
+def run_job(job: Job, settings: Settings, shared: dict[Any, Any] | None = None) -> JobResult:
+    """Learn a job's behaviour and execute it on all its test situations.
+
+    ``shared``: episodes the jobs of one task have in common (a striker job of exp. 7 finds the
+    noise-free episodes its exp. 5 partner ran: :func:`ebn_core.experiments.striker.shared_key`).
+    """
     if job.experiment in STRIKER_EXPERIMENTS:
         from ebn_core.experiments.striker import run_striker_job
 
-        return run_striker_job(job, settings)
+        return run_striker_job(job, settings, shared)
     from ebn_core.worlds.episode import run_episode
 
     behaviour: Behaviour = build_behaviour(job, settings)
@@ -263,9 +269,10 @@ def evaluate(job: Job, trials: Sequence[TestSet], episode: Callable[..., Demonst
 def _run_bundle_task(task: tuple[tuple[Job, ...], Settings]) -> list[JobResult]:
     bundle, settings = task
     results = []
+    shared: dict[Any, Any] = {}  # the episodes the task's jobs have in common (dropped after it)
     for job in bundle:
         try:
-            results.append(run_job(job, settings))
+            results.append(run_job(job, settings, shared))
         except Exception as error:  # report which job failed, in the parent process
             raise ExperimentError(
                 f"{job.experiment} {job.variant} n={job.training_size} seed={job.training_seed}: "
@@ -274,15 +281,21 @@ def _run_bundle_task(task: tuple[tuple[Job, ...], Settings]) -> list[JobResult]:
     return results
 
 
-def _bundle_key(job: Job) -> tuple[object, ...]:
+def _bundle_key(job: Job, settings: Settings) -> tuple[object, ...]:
     """Jobs that share a training set run in one task, so they share its recording and learning.
 
     (The network and its decision tree come from one fit; the cloning baselines reuse the
     recording.) Experiment 3's jobs are the longest and run alone, to spread them over the cores;
     so do the striker's (experiments 5-7), whose training sets and fits are prepared before the
-    jobs run (:func:`_prepare_striker`), so a job alone shares them all the same.
+    jobs run (:func:`_prepare_striker`), so a job alone shares them all the same; but exp. 5's
+    headline job and exp. 7's of the same behaviour run together, so that exp. 7's noise-free
+    condition reuses exp. 5's episodes (:func:`ebn_core.experiments.striker.shared_key`).
     """
-    if job.experiment == "exp3" or job.experiment in STRIKER_EXPERIMENTS:
+    if job.experiment in STRIKER_EXPERIMENTS:
+        from ebn_core.experiments.striker import shared_key
+
+        return shared_key(job, settings) or (job,)
+    if job.experiment == "exp3":
         return (job,)
     return (job.experiment, job.training_size, job.training_seed)
 
@@ -294,7 +307,7 @@ def bundles(planned: Sequence[Job], settings: Settings) -> list[tuple[Job, ...]]
     """
     grouped: dict[tuple[object, ...], list[Job]] = defaultdict(list)
     for job in sorted(planned):
-        grouped[_bundle_key(job)].append(job)
+        grouped[_bundle_key(job, settings)].append(job)
     tasks = [tuple(jobs_) for jobs_ in grouped.values()]
     return sorted(tasks, key=lambda bundle: (-sum(_cost(job, settings) for job in bundle), bundle))
 

@@ -24,7 +24,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ebn_core.experiments.behaviours import TEST_TEACHER_BASE, Behaviour, same_policy
-from ebn_core.experiments.plan import STRIKER_EXPERIMENTS, Job, Settings, variant
+from ebn_core.experiments.plan import STRIKER_EXPERIMENTS, VARIANTS, Job, Settings, variant
 from ebn_core.worlds.demonstration import Demonstration, Situation
 from ebn_core.worlds.striker.protocol import (
     CURVE_TEST_SITUATIONS,
@@ -70,9 +70,17 @@ def _operation(name: str, units: str, by: float) -> Callable[[list[float]], floa
 
 
 class Columns:
-    """From a world's percept vector (its names) to a skill's (its read and derived percepts)."""
+    """From a world's percept vector (its names) to a skill's (its read and derived percepts).
+
+    The derived percepts are computed by the skill files' operations in their order; the two of
+    one beyond point (``beyond_distance`` and ``beyond_bearing`` of the same inputs and ``by``)
+    share one :func:`~ebn_core.skills.steps.beyond_point` call, which gives both (the same
+    numbers as one call each; tests/core/experiments checks against the operations one by one).
+    """
 
     def __init__(self, world_names: Sequence[str], target: Skill) -> None:
+        from ebn_core.skills.steps import beyond_point
+
         self.names = target.percept_names
         read = [p.name for p in target.percepts]
         absent: dict[str, float | None] = {p.name: p.absent for p in target.percepts}
@@ -88,6 +96,22 @@ class Columns:
         self._derived = [
             (_operation(d.operation, d.units, d.by), [index[i] for i in d.inputs]) for d in target.derived
         ]
+        # (operation, inputs, None) or (None, inputs, (point, part)): a point's two parts are
+        # computed once per row, by beyond_point(inputs, by, degrees)
+        points: dict[tuple[Any, ...], int] = {}
+        self._steps: list[tuple[Any, list[int], tuple[int, int] | None]] = []
+        self._points: list[tuple[float, bool]] = []
+        for d, (operation, inputs) in zip(target.derived, self._derived, strict=True):
+            if d.operation in ("beyond_distance", "beyond_bearing"):
+                key = (tuple(inputs), d.by, d.units == "deg")
+                if key not in points:
+                    points[key] = len(self._points)
+                    self._points.append((d.by, d.units == "deg"))
+                part = 0 if d.operation == "beyond_distance" else 1
+                self._steps.append((None, inputs, (points[key], part)))
+            else:
+                self._steps.append((operation, inputs, None))
+        self._beyond_point = beyond_point
         # the skill's temporal filters (skills.filters): state over an episode, fed step by step
         self.filters: PerceptFilters | None = None
         if target.filters:
@@ -109,8 +133,33 @@ class Columns:
         """The filters' state (b"" without filters)."""
         return b"" if self.filters is None else self.filters.state()
 
-    def row(self, values: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-        """One vector in the skill's order (the next step of an episode, with filters)."""
+    def values(self, values: Sequence[float]) -> list[float]:
+        """One vector in the skill's order, from the world's as plain floats (a tuple or list; the
+        next step of an episode, with filters)."""
+        out = [values[k] if k >= 0 else fill for k, fill in self._picks]
+        if self.filters is not None:
+            self.filters.apply(out)
+        found: list[tuple[float, float] | None] = [None] * len(self._points)
+        for operation, inputs, point in self._steps:
+            if point is None:
+                out.append(operation([out[i] for i in inputs]))
+                continue
+            which, part = point
+            pair = found[which]
+            if pair is None:
+                by, degrees = self._points[which]
+                pair = found[which] = self._beyond_point([out[i] for i in inputs], by, degrees)
+            out.append(pair[part])
+        return out
+
+    def row(self, values: npt.NDArray[np.float64] | Sequence[float]) -> npt.NDArray[np.float64]:
+        """One vector in the skill's order (from an array or a tuple of the world's percepts; the
+        next step of an episode, with filters)."""
+        plain = values.tolist() if isinstance(values, np.ndarray) else values
+        return np.array(self.values(plain), dtype=np.float64)
+
+    def row_by_operation(self, values: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        """:meth:`row` with every derived percept by its own operation (the reference for tests)."""
         out = [float(values[k]) if k >= 0 else fill for k, fill in self._picks]
         if self.filters is not None:
             self.filters.apply(out)
@@ -122,12 +171,13 @@ class Columns:
         """A demonstration with the skill's percept columns (filtered along it with its commands)."""
         self.reset()
         rows = []
-        for t, values in enumerate(demonstration.percepts):
-            if t > 0:
+        for t, values in enumerate(demonstration.percepts.tolist()):
+            if t > 0 and self.filters is not None:
                 self.command(demonstration.commands[t - 1])
-            rows.append(self.row(values))
+            rows.append(self.values(values))
         self.reset()
-        return replace(demonstration, percepts=np.array(rows, dtype=np.float64), percept_names=self.names)
+        percepts = np.array(rows, dtype=np.float64).reshape(len(demonstration.percepts), len(self.names))
+        return replace(demonstration, percepts=percepts, percept_names=self.names)
 
 
 class ByName:
@@ -135,7 +185,11 @@ class ByName:
 
     ``stateless``: the policy is a pure function of its percepts (a tree, kNN, an MLP), so its
     settled state is empty; otherwise it is the policy's own ``settled_state()`` (or none).
+    It takes the world's percepts as an array or, in the striker's episodes, as the world's tuple
+    (``takes_tuples``: no array per step before the skill's own is built).
     """
+
+    takes_tuples = True
 
     def __init__(self, policy: Any, columns: Columns, *, stateless: bool = False) -> None:
         self.policy = policy
@@ -159,7 +213,7 @@ class ByName:
         if reset is not None:
             reset(situation)
 
-    def __call__(self, percepts: npt.NDArray[np.float64]) -> Any:
+    def __call__(self, percepts: npt.NDArray[np.float64] | Sequence[float]) -> Any:
         command = self.policy(self.columns.row(percepts))
         if self.columns.filters is not None:
             self.columns.command(command)
@@ -437,8 +491,62 @@ def test_situations(experiment: str, size: int, settings: Settings, obstacles: i
     return striker_situations(TEST, count=count, obstacles=obstacles, experiment=experiment)
 
 
-def run_striker_job(job: Job, settings: Settings) -> JobResult:
-    """Learn a striker job's behaviour and run it on every test situation of every condition."""
+def shared_key(job: Job, settings: Settings) -> tuple[Any, ...] | None:
+    """What an exp. 5 job and an exp. 7 job of one behaviour share; None for every other job.
+
+    Exp. 7's noise-free condition runs the behaviour of exp. 5 at exp. 7's training size (the same
+    fit, or the same teacher seeds) on the first test situations of exp. 5's set (the same draws;
+    only the label differs), with the noise off: the same episodes. The runner puts the two jobs
+    in one task (exp. 5's first) and exp. 7's finds exp. 5's episodes instead of running them.
+    """
+    if job.experiment not in ("exp5", "exp7"):
+        return None
+    spec = variant(job.experiment, job.variant)
+    behaviour = (spec.kind, spec.discretization, spec.resources, spec.tuning)
+    in_exp7 = {(v.kind, v.discretization, v.resources, v.tuning) for v in VARIANTS["exp7"]}
+    size = training_sizes("exp7", settings)[0] if spec.learns else 0
+    if behaviour not in in_exp7 or job.training_size != size:
+        return None
+    return ("noise-free striker episodes", *behaviour, job.training_size, job.training_seed)
+
+
+def _shared_episodes(
+    job: Job,
+    settings: Settings,
+    shared: dict[Any, Any] | None,
+    episode: Callable[..., Demonstration],
+) -> Callable[..., Demonstration]:
+    """``episode``, reading and writing the noise-free episodes of a shared task (see
+    :func:`shared_key`): exp. 5's first ones are kept, exp. 7's are found there, with their
+    decisions and decision time added to the policy's (so the job counts the same decisions)."""
+    key = shared_key(job, settings)
+    if shared is None or key is None:
+        return episode
+    keep = job.experiment == "exp5"
+    kept = test_count("exp7", job.training_size, settings)
+
+    def run(situation: Situation, policy: Any, **options: Any) -> Demonstration:
+        if options.get("noise_ratio"):
+            return episode(situation, policy, **options)
+        where = (key, replace(situation, experiment=""), tuple(sorted(options.items())))
+        if not keep and where in shared:
+            record, calls, nanoseconds = shared.pop(where)
+            policy.calls += calls
+            policy.nanoseconds += nanoseconds
+            return replace(record, situation=situation)
+        record = episode(situation, policy, **options)
+        if keep and situation.index < kept:
+            shared[where] = (record, policy.calls, policy.nanoseconds)
+        return record
+
+    return run
+
+
+def run_striker_job(job: Job, settings: Settings, shared: dict[Any, Any] | None = None) -> JobResult:
+    """Learn a striker job's behaviour and run it on every test situation of every condition.
+
+    ``shared``: the noise-free episodes of the task's jobs (:func:`shared_key`), or None.
+    """
     from ebn_core.experiments.plan import conditions
     from ebn_core.experiments.runner import TestSet, evaluate
     from ebn_core.worlds.striker.episode import run_striker_episode
@@ -452,4 +560,4 @@ def run_striker_job(job: Job, settings: Settings) -> JobResult:
         trials.append(TestSet(label, noise_ratio, situations, behaviour))
     # a settled episode (nothing moves, the policy's state is fixed) is completed without running it
     episode = partial(run_striker_episode, teacher_sees_noise=True, stop_when_settled=True)
-    return evaluate(job, trials, episode)
+    return evaluate(job, trials, _shared_episodes(job, settings, shared, episode))

@@ -12,8 +12,10 @@ pairs whose state matches k's (broader) precondition and whose action is k's act
 those pairs whose transition shows the effect (paper section 3). A pair without a transition
 counts in D_k with no effect.
 
-T is vectorised over all steps of all demonstrations at once: offset i = 1, 2, ... is tried for
-every step still unresolved, so the work is the sum of the offsets found, not steps x length.
+T is one compiled loop over the steps: each looks ahead row by row and stops at the first
+proposition that changed, so the work is the sum of the offsets found (its first version, offset
+i = 1, 2, ... tried in numpy for every step still unresolved, is kept as
+:func:`_targets_vectorised`; a test compares them).
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from typing import Final
 import numpy as np
 import numpy.typing as npt
 
+from ebn_core.ebn.engine import njit
 from ebn_core.ebn.network import Effect, Literal
 
 # A fifth of full truth: low enough that T sees a proposition entering a soft edge (so a turn gets
@@ -79,6 +82,41 @@ def transitions(
         )
     if not 0.0 <= threshold < 1.0:
         raise EffectsError(f"the effect threshold must lie in [0, 1), got {threshold}")
+    target = _targets(truth, steps, last_rows, float(threshold))
+    found = target >= 0
+    delta = np.zeros((len(steps), truth.shape[1]), dtype=np.float64)
+    delta[found] = truth[target[found]] - truth[steps[found]]
+    return Transitions(steps, target, delta > threshold, delta < -threshold)
+
+
+@njit(cache=True)
+def _targets(truth, steps, last_rows, threshold):  # type: ignore[no-untyped-def]
+    """Each step's target row: the first later row (up to its last row) where some proposition's
+    truth differs from the step's by more than ``threshold`` (``abs(a - b) > threshold``, as
+    numpy computes it); -1 for none."""
+    target = np.full(len(steps), -1, dtype=np.int64)
+    width = truth.shape[1]
+    if width == 0:
+        return target
+    for k in range(len(steps)):
+        step = steps[k]
+        for row in range(step + 1, last_rows[k] + 1):
+            for p in range(width):
+                if abs(truth[row, p] - truth[step, p]) > threshold:
+                    target[k] = row
+                    break
+            if target[k] >= 0:
+                break
+    return target
+
+
+def _targets_vectorised(
+    truth: npt.NDArray[np.float64],
+    steps: npt.NDArray[np.int64],
+    last_rows: npt.NDArray[np.int64],
+    threshold: float,
+) -> npt.NDArray[np.int64]:
+    """:func:`_targets` in numpy, offset by offset for every step still unresolved (the reference)."""
     target = np.full(len(steps), -1, dtype=np.int64)
     pending = np.arange(len(steps))
     offset = 1
@@ -92,10 +130,7 @@ def transitions(
         target[pending[changed]] = candidate[changed]
         pending = pending[~changed]
         offset += 1
-    found = target >= 0
-    delta = np.zeros((len(steps), truth.shape[1]), dtype=np.float64)
-    delta[found] = truth[target[found]] - truth[steps[found]]
-    return Transitions(steps, target, delta > threshold, delta < -threshold)
+    return target
 
 
 def effect_probabilities(

@@ -33,6 +33,7 @@ from typing import TYPE_CHECKING, Any, Final
 import numpy as np
 import numpy.typing as npt
 
+from ebn_core.ebn.engine import njit
 from ebn_core.learning.discretize import PerceptIntervals
 from ebn_core.worlds.actions import Command
 from ebn_core.worlds.demonstration import Situation
@@ -237,15 +238,161 @@ def _candidate_alphas(
     weights: npt.NDArray[np.float64],
     leaf_size: int,
 ) -> list[float]:
+    from sklearn.tree._tree import ccp_pruning_path
+
     model = _fit(states, labels, weights, leaf_size, 0.0, 0)
-    path = model.cost_complexity_pruning_path(states, labels, sample_weight=weights)
-    alphas = sorted({max(0.0, float(alpha)) for alpha in path.ccp_alphas})
+    # what model.cost_complexity_pruning_path(states, labels, weights) returns, without its refit
+    # of the same tree (a clone at ccp_alpha 0, the same data and random_state: the same tree)
+    ccp_alphas = ccp_pruning_path(model.tree_)["ccp_alphas"]
+    alphas = sorted({max(0.0, float(alpha)) for alpha in ccp_alphas})
     if alphas and alphas[-1] > 0:
         alphas = alphas[:-1]  # the last alpha prunes to the root: never a useful behaviour
     if len(alphas) > MAX_ALPHAS:
         picks = np.unique(np.linspace(0, len(alphas) - 1, MAX_ALPHAS).round().astype(int))
         alphas = [alphas[index] for index in picks]
     return alphas or [0.0]
+
+
+@njit(cache=True)
+def _pruning_sequence(children_left, children_right, weighted, impurity):  # type: ignore[no-untyped-def]
+    """The steps of scikit-learn's minimal cost-complexity pruning of a grown tree: the node each
+    step collapses into a leaf and its effective alpha, in order.
+
+    ``_cost_complexity_prune`` of sklearn/tree/_tree.pyx (the pinned version), operation for
+    operation (the same sums in the same order, the same first-minimum choice), without its stop:
+    pruning at ``ccp_alpha`` performs the steps before the first whose alpha exceeds it.
+    """
+    n_nodes = len(children_left)
+    total = weighted[0]
+    r_node = np.empty(n_nodes)
+    for i in range(n_nodes):
+        r_node[i] = weighted[i] * impurity[i] / total
+    parent = np.full(n_nodes, -1, dtype=np.int64)
+    leaf = np.zeros(n_nodes, dtype=np.bool_)
+    for i in range(n_nodes):
+        if children_left[i] == -1:
+            leaf[i] = True
+        else:
+            parent[children_left[i]] = i
+            parent[children_right[i]] = i
+    n_leaves = np.zeros(n_nodes, dtype=np.int64)
+    r_branch = np.zeros(n_nodes)
+    for i in range(n_nodes):
+        if not leaf[i]:
+            continue
+        r_branch[i] = r_node[i]
+        current = r_node[i]
+        node = i
+        while node != 0:
+            up = parent[node]
+            r_branch[up] += current
+            n_leaves[up] += 1
+            node = up
+    candidate = ~leaf
+    in_subtree = np.ones(n_nodes, dtype=np.bool_)
+    pruned = np.empty(n_nodes, dtype=np.int64)
+    alphas = np.empty(n_nodes)
+    count = 0
+    stack = np.empty(n_nodes, dtype=np.int64)
+    while candidate[0]:
+        effective = 1.7976931348623157e308  # np.finfo(np.float64).max, as sklearn starts
+        chosen = 0
+        for i in range(n_nodes):
+            if not candidate[i]:
+                continue
+            subtree_alpha = (r_node[i] - r_branch[i]) / (n_leaves[i] - 1)
+            if subtree_alpha < effective:
+                effective = subtree_alpha
+                chosen = i
+        pruned[count] = chosen
+        alphas[count] = effective
+        count += 1
+        top = 0
+        stack[top] = chosen
+        top += 1
+        while top:
+            top -= 1
+            node = stack[top]
+            if not in_subtree[node]:
+                continue
+            candidate[node] = False
+            in_subtree[node] = False
+            if children_left[node] != -1:
+                stack[top] = children_left[node]
+                stack[top + 1] = children_right[node]
+                top += 2
+        in_subtree[chosen] = True
+        pruned_leaves = n_leaves[chosen] - 1
+        n_leaves[chosen] = 0
+        r_diff = r_node[chosen] - r_branch[chosen]
+        r_branch[chosen] = r_node[chosen]
+        node = parent[chosen]
+        while node != -1:
+            n_leaves[node] -= pruned_leaves
+            r_branch[node] += r_diff
+            node = parent[node]
+    return pruned[:count], alphas[:count]
+
+
+@njit(cache=True)
+def _pruned_leaves(children_left, children_right, pruned, steps, leaves):  # type: ignore[no-untyped-def]
+    """The leaf of the tree pruned by the first ``steps`` pruning steps that each row reaches, from
+    the grown tree's leaf of the row: its highest ancestor (or itself) collapsed by those steps."""
+    n_nodes = len(children_left)
+    collapsed = np.zeros(n_nodes, dtype=np.bool_)
+    for k in range(steps):
+        collapsed[pruned[k]] = True
+    top = np.full(n_nodes, -1, dtype=np.int64)  # the highest collapsed node on the way to a node
+    stack = np.empty(n_nodes, dtype=np.int64)
+    stack[0] = 0
+    size = 1
+    while size:
+        size -= 1
+        node = stack[size]
+        if top[node] < 0 and collapsed[node]:
+            top[node] = node
+        if children_left[node] != -1:
+            for child in (children_left[node], children_right[node]):
+                top[child] = top[node]
+                stack[size] = child
+                size += 1
+    out = np.empty(len(leaves), dtype=np.int64)
+    for row in range(len(leaves)):
+        reached = top[leaves[row]]
+        out[row] = leaves[row] if reached < 0 else reached
+    return out
+
+
+def _pruned_predictions(
+    grown: DecisionTreeClassifier, alphas: Sequence[float], states: npt.NDArray[np.int64]
+) -> list[npt.NDArray[np.int64]]:
+    """``_pruned(grown, alpha).predict(states)`` for each alpha, from one pruning sequence.
+
+    The tree pruned at alpha is the grown tree with the pruning steps before the first whose
+    effective alpha exceeds alpha performed (none at alpha 0: ``_prune_tree`` returns at once);
+    its nodes keep the grown tree's values, so a row's prediction is the class of the largest
+    value of the highest collapsed node on its way to its grown leaf (tests/core/learning checks
+    this against scikit-learn's pruning at every alpha).
+    """
+    tree = grown.tree_
+    left = np.asarray(tree.children_left, dtype=np.int64)
+    right = np.asarray(tree.children_right, dtype=np.int64)
+    pruned, steps_alpha = _pruning_sequence(
+        left,
+        right,
+        np.asarray(tree.weighted_n_node_samples, dtype=np.float64),
+        np.asarray(tree.impurity, dtype=np.float64),
+    )
+    leaves = np.asarray(grown.apply(states), dtype=np.int64)
+    node_class = grown.classes_.take(np.argmax(tree.value[:, 0, :], axis=1), axis=0)
+    predictions = []
+    for alpha in alphas:
+        steps = 0
+        if alpha != 0.0:
+            while steps < len(steps_alpha) and not alpha < steps_alpha[steps]:
+                steps += 1
+        predictions.append(node_class[_pruned_leaves(left, right, pruned, steps, leaves)])
+    return predictions
 
 
 def fit_tree(
@@ -371,9 +518,8 @@ def _cross_validate(
             # one grown tree per fold, pruned at each alpha: what fitting at each alpha does
             states, codes = rows.states[present], rows.codes[present]
             grown = _fit(states, codes, train_weights[present], leaf_size, 0.0, seed)
-            for index, alpha in enumerate(alphas):
-                model = _pruned(grown, alpha)
-                correct = model.predict(rows.states) == rows.codes
+            for index, predicted in enumerate(_pruned_predictions(grown, alphas, rows.states)):
+                correct = predicted == rows.codes
                 scores[index, fold] = float(test_weights[correct].sum() / test_weights.sum())
         for index, alpha in enumerate(alphas):
             mean = float(scores[index].mean())
