@@ -27,6 +27,9 @@ Options:
     --demonstrations N   training demonstrations per seed (default 240: experiment 7's)
     --jobs J             worker processes (default 2)
     --cache DIR          keep the recorded demonstrations and the fits there
+    --cost               instead of episodes, time (CPU) one decision of each ``ebn``/``tree``
+                         variant (the skill's columns, filters included, and the policy) over the
+                         percept rows of the teacher's first 10 training demonstrations, interleaved
     --flips              for each ``ebn``/``tree`` variant also count, per percept, the steps whose
                          interval (the fit's discretization) differs between the exact percepts and
                          the ones the policy was given, and the steps that reverse a turn
@@ -211,6 +214,7 @@ def main(argv: list[str]) -> None:
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--cache", type=Path, default=None)
     parser.add_argument("--flips", action="store_true")
+    parser.add_argument("--cost", action="store_true")
     args = parser.parse_args(argv)
     chosen = []
     for part in args.situations.split(","):
@@ -220,6 +224,7 @@ def main(argv: list[str]) -> None:
     levels = [float(r) for r in args.noise.split(",")]
     seeds = [int(s) for s in args.seeds.split(",")]
     firsts: dict[float, list[bool]] = {}
+    timed: list[tuple[str, Any]] = []
     for text in args.variants:
         kind, _, rest = text.partition(":")
         options = dict([*part.split("=", 1), ""][:2] for part in rest.split(",") if part)
@@ -248,6 +253,9 @@ def main(argv: list[str]) -> None:
             policies[seed] = Shown(policy) if args.flips else policy
             results[seed] = result
         _RUN.update(policies=policies, results=results, skills=skills, flips=args.flips)
+        if args.cost:
+            timed.append((label, policies[seeds[0]]))
+            continue
         for noise in levels:
             tasks = [(seed, noise, situation) for seed in seeds for situation in chosen]
             if args.jobs <= 1:
@@ -284,6 +292,27 @@ def main(argv: list[str]) -> None:
                     f"turn reversals {1000 * reversals / steps:.1f} per 1000 steps",
                     flush=True,
                 )
+    if timed:
+        cost(timed, args.cache)
+
+
+def cost(timed: list[tuple[str, Any]], cache: Path | None) -> None:
+    """CPU per decision of each policy on the same rows, interleaved over 5 rounds (median)."""
+    import statistics
+    import time
+
+    recorded = cached(cache, "demonstrations 240 1 1", lambda: record_striker_demonstrations(240, 1, 1))
+    rows = [np.array(row) for d in recorded[:10] for row in d.percepts]
+    spent: dict[str, list[float]] = {label: [] for label, _ in timed}
+    for _ in range(5):
+        for label, policy in timed:
+            policy.reset()
+            start = time.process_time()
+            for row in rows:
+                policy(row)
+            spent[label].append((time.process_time() - start) / len(rows) * 1e6)
+    for label, values in spent.items():
+        print(f"{label}: {statistics.median(values):.1f} us CPU per decision ({len(rows)} rows, 5 rounds)")
 
 
 if __name__ == "__main__":

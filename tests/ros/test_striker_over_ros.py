@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import signal
 from pathlib import Path
@@ -10,9 +11,11 @@ import numpy as np
 import pytest
 
 from ebn_core.cli import main
+from ebn_core.experiments.striker import Columns
 from ebn_core.skills.bag_source import skill_demonstration_reader
 from ebn_core.skills.skill_file import load_skill
 from ebn_core.worlds.striker.episode import record_striker_demonstrations
+from ebn_core.worlds.striker.percepts import percept_names
 from ebn_testing.ros import Nodes, require_workspace, wait_until
 
 pytestmark = [pytest.mark.timeout(150)]
@@ -58,8 +61,13 @@ def test_striker_demonstrations_over_ros_are_the_in_process_ones_and_learnable_w
         assert np.array_equal(np.array(line["balls"]), reference.balls)
         assert np.array_equal(np.array(line["percepts"]), reference.percepts)
     # the bags, read through the shipped striker skill file (its /ball and /goal, the derived angle)
-    read = skill_demonstration_reader(load_skill("striker"))
+    shipped = load_skill("striker")
+    read = skill_demonstration_reader(dataclasses.replace(shipped, filters=()))
+    filtered = skill_demonstration_reader(shipped)
+    columns = Columns(percept_names(False), shipped)
     for bag, reference in zip(sorted(folder.iterdir()), expected, strict=True):
+        # with the skill's temporal filters: the experiments' values along the record, bit for bit
+        assert np.array_equal(filtered(bag).percepts, columns.demonstration(reference).percepts)
         recorded = read(bag)
         assert recorded.commands == reference.commands and recorded.outcome == reference.outcome
         assert recorded.percept_names[:4] == reference.percept_names

@@ -33,7 +33,9 @@ def test_a_skill_reads_the_worlds_percepts_by_name_and_derives_its_own() -> None
     assert columns.names[4:] == ("goal_ball.angle", "p.distance", "p.bearing")
     assert list(row[:4]) == [500.0, 170.0, 4000.0, -170.0]
     assert row[4] == pytest.approx(20.0)  # wrapped: -170 - 170 = -340 -> 20
-    # the approach point P, 350 mm behind the ball on the goal's line through it
+    # the approach point P, 350 mm behind the ball on the goal's line through it (a new episode:
+    # the skill's filters start from this step's measurement)
+    columns.reset()
     straight = columns.row(np.array([500.0, 0.0, 4000.0, 0.0, 300.0, 10.0]))
     assert list(straight[5:]) == pytest.approx([150.0, 0.0])
     avoid = Columns(percept_names(False), skill("striker_avoid"))  # no obstacle: its absent values

@@ -9,6 +9,8 @@ messages, rclpy messages and plain objects all work. Modules:
   gamepad), :class:`SkillError`.
 - ``extractors``: the fixed set of extractors per message type and their units.
 - ``skill_file``: reading and checking ``format: ebn-skill`` files; the shipped skills.
+- ``filters``: temporal filters of a point's percepts over the steps (``filters:`` of a skill file),
+  the same live (step by step) and along a recorded demonstration.
 - ``steps``: :class:`PerceptReader`, messages -> percept vectors, exact or latest matching.
 - ``commands``: actions <-> Twist, gamepad (teleop_twist_joy) -> Twist.
 - ``bag_source``: a bag's messages through a skill, and ``ebn skill check``'s report.

@@ -152,14 +152,14 @@ class PerceptFilters:
             theta = bearing / angle
             mx, my = distance * math.cos(theta), distance * math.sin(theta)
             point = points[k]
-            if point is None:
-                x, y = mx, my
-            else:
-                x, y = point
-                if moves and (forward != 0.0 or yaw != 0.0):
-                    x, y = _moved(x, y, forward * period * length, yaw * period)
-                x += gain * (mx - x)
-                y += gain * (my - y)
+            if point is None:  # the first step: its measurement, the values as they are
+                points[k] = (mx, my)
+                continue
+            x, y = point
+            if moves and (forward != 0.0 or yaw != 0.0):
+                x, y = _moved(x, y, forward * period * length, yaw * period)
+            x += gain * (mx - x)
+            y += gain * (my - y)
             points[k] = (x, y)
             values[kd] = math.hypot(x, y)
             values[kb] = bearing_degrees(x, y) if degrees else _bearing_radians(x, y)
