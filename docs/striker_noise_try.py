@@ -11,6 +11,7 @@ Options of ``ebn`` and ``tree`` choose the skill's filters (``filters:`` of ``st
     (none)          the shipped skill file as it is
     raw             no filters at all
     ball=G,goal=G   a filter of gain G on the ball's / the goal's point only (either may be left out)
+    ball_velocity=H the ball's filter also tracks its velocity with gain H (goal_velocity likewise)
     motion=none     the filters do not compensate the robot's own motion (default: the command)
 
 Every variant runs on the same situations, noise levels, noise seeds and training seeds; each
@@ -30,6 +31,8 @@ Options:
     --cost               instead of episodes, time (CPU) one decision of each ``ebn``/``tree``
                          variant (the skill's columns, filters included, and the policy) over the
                          percept rows of the teacher's first 10 training demonstrations, interleaved
+    --render DIR         draw the first two failed episodes of each variant and noise level
+                         (PNG: the robot's path, the ball's track) into DIR
     --flips              for each ``ebn``/``tree`` variant also count, per percept, the steps whose
                          interval (the fit's discretization) differs between the exact percepts and
                          the ones the policy was given, and the steps that reverse a turn
@@ -99,7 +102,15 @@ def skill_variant(options: dict[str, str]) -> Any:
     motion = options.get("motion", COMMAND)
     period = PERIOD_S if motion == COMMAND else 0.0
     filters = tuple(
-        PointFilter(name, f"{name}.distance", f"{name}.bearing", float(options[name]), motion, period)
+        PointFilter(
+            name,
+            f"{name}.distance",
+            f"{name}.bearing",
+            float(options[name]),
+            motion,
+            period,
+            float(options.get(f"{name}_velocity", 0.0)),
+        )
         for name in ("ball", "goal")
         if name in options
     )
@@ -190,7 +201,7 @@ def _episode(task: tuple[int, float, Any]) -> tuple[bool, str, Any]:
         teacher_sees_noise=True,
         stop_when_settled=not _RUN["flips"],
     )
-    extra = None
+    extra: Any = None
     if _RUN["flips"] and isinstance(policy, Shown):
         result = _RUN["results"][seed]
         names = policy.policy.columns.names
@@ -201,6 +212,8 @@ def _episode(task: tuple[int, float, Any]) -> tuple[bool, str, Any]:
         turns = [c.turn for c in episode.commands if c.turn != 0]
         reversals = sum(1 for a, b in itertools.pairwise(turns) if a != b)
         extra = (dict(zip(names, differ.tolist(), strict=True)), len(episode.commands), reversals)
+    if _RUN["render"]:
+        extra = (extra, None if episode.succeeded else episode)
     return episode.succeeded, episode.outcome, extra
 
 
@@ -215,6 +228,7 @@ def main(argv: list[str]) -> None:
     parser.add_argument("--cache", type=Path, default=None)
     parser.add_argument("--flips", action="store_true")
     parser.add_argument("--cost", action="store_true")
+    parser.add_argument("--render", type=Path, default=None)
     args = parser.parse_args(argv)
     chosen = []
     for part in args.situations.split(","):
@@ -252,7 +266,7 @@ def main(argv: list[str]) -> None:
                 )
             policies[seed] = Shown(policy) if args.flips else policy
             results[seed] = result
-        _RUN.update(policies=policies, results=results, skills=skills, flips=args.flips)
+        _RUN.update(policies=policies, results=results, skills=skills, flips=args.flips, render=args.render)
         if args.cost:
             timed.append((label, policies[seeds[0]]))
             continue
@@ -279,6 +293,11 @@ def main(argv: list[str]) -> None:
                 p = mcnemar_exact(only_this, only_first)
                 line += f"; vs first: +{only_this} -{only_first}, McNemar p = {p:.3g}"
             print(line, flush=True)
+            if args.render:
+                failed = [extra[1] for _, _, extra in rows if extra[1] is not None][:2]
+                rows = [(ok, outcome, extra[0]) for ok, outcome, extra in rows]
+                for episode in failed:
+                    render_failure(args.render, text, noise, episode)
             extras = [extra for _, _, extra in rows if extra is not None]
             if extras:
                 steps = sum(e[1] for e in extras)
@@ -294,6 +313,24 @@ def main(argv: list[str]) -> None:
                 )
     if timed:
         cost(timed, args.cache)
+
+
+def render_failure(folder: Path, variant: str, noise: float, episode: Any) -> None:
+    """One failed episode as a PNG named by the variant, the noise and the situation."""
+    from ebn_core.analysis.render import render_demonstration
+
+    turns = [c.turn for c in episode.commands if c.turn != 0]
+    reversals = sum(1 for a, b in itertools.pairwise(turns) if a != b)
+    walks = sum(1 for c in episode.commands if c.walk)
+    name = (
+        f"{variant.replace(':', '_').replace(',', '_').replace('=', '')}_r{noise:g}_{episode.situation.name}"
+    )
+    title = (
+        f"{variant}, r = {noise:g}, {episode.situation.name}: {episode.outcome}; "
+        f"{walks} walks, {reversals} turn reversals in {len(episode.commands)} steps"
+    )
+    path = render_demonstration(episode, folder / f"{name}.png", title=title)
+    print(f"    {path}: {title}", flush=True)
 
 
 def cost(timed: list[tuple[str, Any]], cache: Path | None) -> None:

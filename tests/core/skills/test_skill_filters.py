@@ -321,3 +321,41 @@ def test_a_filter_needs_its_pair_in_the_row_and_known_actions() -> None:
     with pytest.raises(SkillError, match="the demonstration's percepts are"):
         recorded = _demonstration(skill, [[1.0] * len(skill.percept_names)], [])
         filter_demonstration(skill, replace(recorded, percept_names=RAW + skill.percept_names[4:][::-1]))
+
+
+def test_a_tracked_velocity_follows_a_rolling_ball_without_the_averages_lag() -> None:
+    lagging, tracking = (
+        _ball(0.4),
+        _skill(
+            {
+                "ball": {
+                    "of": ["ball.distance", "ball.bearing"],
+                    "gain": 0.4,
+                    "velocity_gain": 0.1,
+                    "motion": "none",
+                }
+            }
+        ),
+    )
+    assert tracking.filters[0].velocity_gain == 0.1
+    seen = {}
+    for skill in (lagging, tracking):
+        state = PerceptFilters(skill)
+        for t in range(80):  # rolling 20 mm a step toward the robot, straight ahead
+            values = _row(skill, (3000.0 - 20.0 * t, 0.0))
+            state.apply(values)
+        seen[skill.filters[0].velocity_gain] = values[0] - (3000.0 - 20.0 * 79)
+    # the average lags (1 - g) / g steps behind: 30 mm; the alpha-beta filter catches up
+    assert seen[0.0] == pytest.approx(30.0, abs=0.01)
+    assert abs(seen[0.1]) < 0.01
+    with pytest.raises(SkillError, match=r"filters\.ball\.velocity_gain: must be in \[0, 1\)"):
+        _skill(
+            {
+                "ball": {
+                    "of": ["ball.distance", "ball.bearing"],
+                    "gain": 0.4,
+                    "velocity_gain": 1,
+                    "motion": "none",
+                }
+            }
+        )

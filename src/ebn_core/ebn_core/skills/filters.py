@@ -16,7 +16,10 @@ step's percepts it moves its point by the robot's own motion since the previous 
 (``motion: command``: the Twist of the previous step's actions, as the skill file declares them,
 acting for ``period_s``, along an arc; ``motion: none``: the robot is taken to stand still), then
 moves it toward the step's measured point by ``gain`` (an exponential average: gain 1 is no
-filter, gain g weights the measurement k steps ago by g (1 - g)^k). The filtered point replaces
+filter, gain g weights the measurement k steps ago by g (1 - g)^k). With ``velocity_gain`` h > 0
+the filter also tracks the object's own velocity (an alpha-beta filter: the point first moves by
+its velocity, and each step's residual corrects the velocity by h), so a ball that rolls or is
+pushed along is followed without the lag of a standing point's average. The filtered point replaces
 the pair's values; derived percepts are computed from the filtered values. The first step after
 :meth:`PerceptFilters.reset` (an episode's or a demonstration's start) takes the measured point.
 
@@ -53,7 +56,7 @@ if TYPE_CHECKING:
 COMMAND: Final = "command"
 NONE: Final = "none"
 MOTIONS: Final = (COMMAND, NONE)
-FILTER_KEYS: Final = {"of", "gain", "motion", "period_s", "description"}
+FILTER_KEYS: Final = {"of", "gain", "velocity_gain", "motion", "period_s", "description"}
 LENGTH_UNITS: Final = {"m": 1.0, "cm": 100.0, "mm": 1000.0}  # percept units per metre
 ANGLE_UNITS: Final = {"rad": 1.0, "deg": 180.0 / math.pi}  # percept units per radian
 
@@ -68,6 +71,7 @@ class PointFilter:
     gain: float  # 0 < gain <= 1: the weight of each step's measurement
     motion: str = COMMAND
     period_s: float = 0.1  # how long one step's command acts (motion: command)
+    velocity_gain: float = 0.0  # 0: the object stands; > 0: its own velocity is tracked (alpha-beta)
 
 
 class PerceptFilters:
@@ -84,7 +88,7 @@ class PerceptFilters:
         names = list(skill.percept_names if names is None else names)
         units = {p.name: p.units for p in skill.percepts}
         self.filters = skill.filters
-        self._slots: list[tuple[int, int, float, float, float, bool, bool, float]] = []
+        self._slots: list[tuple[int, int, float, float, float, bool, bool, float, float]] = []
         for item in skill.filters:
             for percept in (item.distance, item.bearing):
                 if percept not in names:
@@ -103,6 +107,7 @@ class PerceptFilters:
                     angle == ANGLE_UNITS["deg"],
                     item.motion == COMMAND,
                     item.period_s,
+                    item.velocity_gain,
                 )
             )
         # action name -> (forward m/s, yaw rad/s) as the skill file declares its Twist
@@ -111,11 +116,13 @@ class PerceptFilters:
             for action in skill.actions
         }
         self._points: list[tuple[float, float] | None] = [None] * len(self._slots)
+        self._velocities: list[tuple[float, float]] = [(0.0, 0.0)] * len(self._slots)  # per step
         self._twist = (0.0, 0.0)
 
     def reset(self) -> None:
         """Forget every point and the last command: the next step starts an episode."""
         self._points = [None] * len(self._slots)
+        self._velocities = [(0.0, 0.0)] * len(self._slots)
         self._twist = (0.0, 0.0)
 
     def commanded(self, actions: Iterable[str]) -> None:
@@ -136,18 +143,19 @@ class PerceptFilters:
 
     def state(self) -> bytes:
         """The filters' state as bytes (what decides the next values besides the percepts)."""
-        return repr((self._points, self._twist)).encode()
+        return repr((self._points, self._velocities, self._twist)).encode()
 
     def apply(self, values: list[float]) -> None:
         """Filter one step's values in place (the robot's motion since the previous step first)."""
         forward, yaw = self._twist
         self._twist = (0.0, 0.0)  # a step without commanded() is a step standing still
         points = self._points
-        for k, (kd, kb, gain, length, angle, degrees, moves, period) in enumerate(self._slots):
+        for k, (kd, kb, gain, length, angle, degrees, moves, period, tracking) in enumerate(self._slots):
             distance, bearing = values[kd], values[kb]
             if distance != distance or bearing != bearing:
                 values[kd] = values[kb] = math.nan
                 points[k] = None
+                self._velocities[k] = (0.0, 0.0)
                 continue
             theta = bearing / angle
             mx, my = distance * math.cos(theta), distance * math.sin(theta)
@@ -156,10 +164,20 @@ class PerceptFilters:
                 points[k] = (mx, my)
                 continue
             x, y = point
-            if moves and (forward != 0.0 or yaw != 0.0):
+            turning = moves and (forward != 0.0 or yaw != 0.0)
+            if tracking:  # the object's own motion over the step first (in the old frame)
+                vx, vy = self._velocities[k]
+                x, y = x + vx, y + vy
+                if turning and yaw != 0.0:
+                    cos, sin = math.cos(yaw * period), math.sin(yaw * period)
+                    vx, vy = cos * vx + sin * vy, cos * vy - sin * vx
+            if turning:
                 x, y = _moved(x, y, forward * period * length, yaw * period)
-            x += gain * (mx - x)
-            y += gain * (my - y)
+            rx, ry = mx - x, my - y
+            x += gain * rx
+            y += gain * ry
+            if tracking:
+                self._velocities[k] = (vx + tracking * rx, vy + tracking * ry)
             points[k] = (x, y)
             values[kd] = math.hypot(x, y)
             values[kb] = bearing_degrees(x, y) if degrees else _bearing_radians(x, y)

@@ -326,7 +326,14 @@ def _read_filters(reader: _Reader, value: object, percepts: list[PerceptSource])
                     f"{where}.period_s", "motion: command needs period_s (how long a step's command acts)"
                 )
             period = reader.number(item["period_s"], f"{where}.period_s", positive=True)
-        found.append(PointFilter(name, distance.name, bearing.name, gain, motion, period))
+        tracking = 0.0
+        if "velocity_gain" in item:
+            tracking = reader.number(item["velocity_gain"], f"{where}.velocity_gain")
+            if not 0.0 <= tracking < 1.0:
+                raise reader.fail(
+                    f"{where}.velocity_gain", f"must be in [0, 1), got {_short(item['velocity_gain'])}"
+                )
+        found.append(PointFilter(name, distance.name, bearing.name, gain, motion, period, tracking))
     return found
 
 
