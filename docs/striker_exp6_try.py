@@ -20,26 +20,34 @@ Usage: python docs/striker_exp6_try.py [options] VARIANT [VARIANT ...]
 
 A variant is ``alone`` (the striker network), ``teacher`` (both rules, avoidance first) or
 ``combined[:option,...]`` (``ebn combine`` of the striker's and the avoidance skill's networks as
-``ebn experiment exp6`` builds it: the striker first, --tuning exp6). Options undo or change one
-step at a time: ``order=avoid`` (as before: the avoidance network first, so the combination runs
-with its Pi, the paper's, and without the tuning), ``relevance=gap`` (the avoidance goal relevant
-with the gap alone, as before), ``beta=0.5`` (or any parameter of Pi),
-``striker_relevance=LITERAL;LITERAL`` (a relevance condition for each of the striker's goals),
+``ebn experiment exp6`` builds it: the striker first, --tuning exp6 with one resource, exp6_2 with
+two). Options undo or change one step at a time: ``order=avoid`` (as before: the avoidance
+network first, so the combination runs with its Pi, the paper's, and without the tuning),
+``relevance=gap`` (the avoidance goal relevant with the gap alone, as before), ``beta=0.5`` (or
+any parameter of Pi), ``striker_relevance=LITERAL;LITERAL`` (a relevance condition for each of
+the striker's goals; ``striker_relevance=`` none, as before exp6_2.yaml),
+``avoid_relevance=LITERAL;...`` (the avoidance goal's: ``avoid_relevance=obstacle_within_gap;
+obstacle_ahead`` is its goals file's, without exp6.yaml's obstacle_at_hand),
 ``importance=GOAL:VALUE;...`` (the goals' static importance), ``tuning=FILE`` (a further tuning
 file, as ``ebn combine --tuning``: goal propositions, relevance, Pi, ``resources: first``),
 ``avoid_goals=FILE`` (the avoidance skill learned with another goals file: its split percepts, goal,
-relevance), ``avoid_resources=2`` (the avoidance skill learned from the teacher walking round; with
+relevance), ``avoid_gap=MM`` (the avoidance goal relevant below that gap, fading out over 30 mm
+more: ``avoid_gap=200`` is the teacher's distance, the goals file's before it became 50),
+``avoid_resources=2`` (the avoidance skill learned from the teacher walking round; with
 ``--resources 1`` its modules then take the striker's resource, legs: ``resources: first``).
 Every variant runs on the same situations (training seed 1, noise seeds 100000 + index, as ebn
 experiment does); each line gives the success with its Wilson interval, the failures, and the
-paired McNemar test against the first variant.
+paired McNemar test against the first variant; a variant run (not read from --cache) also prints its
+CPU time per decision.
 """
 
 import argparse
 import collections
 import dataclasses
 import hashlib
+import math
 import pickle
+import time
 from importlib import resources
 from pathlib import Path
 
@@ -47,10 +55,11 @@ from ebn_core.analysis.render import render_demonstration
 from ebn_core.analysis.statistics import mcnemar_exact, paired_discordance, wilson_interval
 from ebn_core.ebn.combine import CombineError, combine_networks, tune_network
 from ebn_core.ebn.goals import load_goals
-from ebn_core.ebn.network import Literal
+from ebn_core.ebn.network import Literal, Trapezoid
 from ebn_core.ebn.policy import NetworkPolicy
 from ebn_core.experiments import striker as exp
 from ebn_core.experiments.failures import classify_failure
+from ebn_core.experiments.runner import TimedPolicy
 from ebn_core.io.yaml_files import read_yaml
 from ebn_core.worlds.striker.episode import run_striker_episode
 from ebn_core.worlds.striker.percepts import percept_names
@@ -87,17 +96,36 @@ version = hashlib.sha256(
 ).hexdigest()[:12]
 
 
-def fit(skill_name: str, count: int, resources: int | None = None, goals: str | None = None):
+model = hashlib.sha256((data / "striker" / "field.xml").read_bytes()).hexdigest()[:12]  # the teacher's
+
+
+def fit(
+    skill_name: str,
+    count: int,
+    resources: int | None = None,
+    goals: str | None = None,
+    gap: float | None = None,
+):
     """The network learned as ebn experiment exp6 learns it (cached in --cache); ``goals``: another
-    goals file for the skill (its split percepts, goals, relevance)."""
+    goals file for the skill (its split percepts, goals, relevance); ``gap``: the avoidance goal
+    relevant below this gap (mm; fading out over 30 mm more) instead of the goals file's."""
     resources = args.resources if resources is None else resources
     tag = version
-    if goals is not None:
-        tag += "-" + hashlib.sha256(Path(goals).read_bytes()).hexdigest()[:8]
+    if goals is not None or gap is not None:
         target = exp.skill(skill_name)
-        exp._SKILLS[skill_name] = dataclasses.replace(
-            target, goals=load_goals(goals, percept_names=target.percept_names)
-        )
+        goal_set = target.goals if goals is None else load_goals(goals, percept_names=target.percept_names)
+        tag += "-" + hashlib.sha256(Path(goals).read_bytes()).hexdigest()[:8] if goals else ""
+        if gap is not None:
+            tag += f"-gap{gap:g}"
+            close = Trapezoid("obstacle.distance", -math.inf, -math.inf, gap, gap + 30.0)
+            goal_set = dataclasses.replace(
+                goal_set,
+                propositions=tuple(
+                    dataclasses.replace(p, membership=close) if p.name == "obstacle_within_gap" else p
+                    for p in goal_set.propositions
+                ),
+            )
+        exp._SKILLS[skill_name] = dataclasses.replace(target, goals=goal_set)
         exp._LEARNED.clear()
     path = args.cache / f"fit-{skill_name}-{count}-{resources}-{tag}.pkl" if args.cache else None
     if path is not None and path.exists():
@@ -105,7 +133,7 @@ def fit(skill_name: str, count: int, resources: int | None = None, goals: str | 
         exp._SKILLS.pop(skill_name, None)
         return found
     key = (skill_name, 1, resources)
-    recorded = args.cache / f"demos-{skill_name}-{count}-{resources}-{version}.pkl" if args.cache else None
+    recorded = args.cache / f"demos-{skill_name}-{count}-{resources}-{model}.pkl" if args.cache else None
     if recorded is not None and recorded.exists():
         exp._DEMONSTRATIONS[key] = pickle.loads(recorded.read_bytes())
     result = exp._learn(skill_name, "tree", "mdlp", resources, count, 1)[0]
@@ -140,7 +168,8 @@ def behaviour(text: str):
         )
     assert name == "combined", f"unknown variant {text!r}"
     avoid_resources = int(options.pop("avoid_resources", args.resources))
-    avoid_network = fit(exp.AVOID_SKILL, 400, avoid_resources, options.pop("avoid_goals", None)).network
+    gap = float(options.pop("avoid_gap")) if "avoid_gap" in options else None
+    avoid_network = fit(exp.AVOID_SKILL, 400, avoid_resources, options.pop("avoid_goals", None), gap).network
     if options.pop("relevance", None) == "gap":
         avoid_network = relevance(avoid_network, ("avoid_obstacle",), ["obstacle_within_gap"])
     if options.pop("order", None) == "avoid":  # as before: the avoidance network's Pi, no tuning
@@ -151,7 +180,11 @@ def behaviour(text: str):
         if avoid_resources != args.resources:  # one robot: the striker's resources (legs)
             network = tune_network(network, {"resources": "first"}, "avoid_resources")
     if "striker_relevance" in options:
-        network = relevance(network, STRIKER_GOALS, options.pop("striker_relevance").split(";"))
+        literals = [text for text in options.pop("striker_relevance").split(";") if text]
+        network = relevance(network, STRIKER_GOALS, literals)
+    if "avoid_relevance" in options:
+        literals = [text for text in options.pop("avoid_relevance").split(";") if text]
+        network = relevance(network, ("avoid_obstacle",), literals)
     if "importance" in options:
         values = dict(item.split(":") for item in options.pop("importance").split(";"))
         goals = tuple(
@@ -177,7 +210,7 @@ def run(text: str, situations: list) -> list[str]:
     )
     first = situations[0]
     where = f"{args.split}-{first.index}-{len(situations)}-{len(first.obstacles)}-{args.resources}"
-    files += (data / "combine" / f"{exp.COMBINED_TUNING}.yaml").read_bytes()
+    files += (data / "combine" / f"{exp.COMBINED_TUNING[args.resources]}.yaml").read_bytes()
     key = hashlib.sha256(text.encode() + files + where.encode() + version.encode()).hexdigest()[:16]
     stored = args.cache / f"outcomes-{key}.pkl" if args.cache and args.render is None else None
     if stored is not None and stored.exists():
@@ -190,7 +223,8 @@ def run(text: str, situations: list) -> list[str]:
 
 
 def _run(text: str, situations: list) -> list[str]:
-    policy = behaviour(text)
+    made = behaviour(text)
+    policy = None if made is None else TimedPolicy(made, time.process_time_ns)
     outcomes = []
     drawn: collections.Counter[str] = collections.Counter()
     for situation in situations:
@@ -218,6 +252,8 @@ def _run(text: str, situations: list) -> list[str]:
             name = f"{label}-{len(situation.obstacles)}obst-{situation.index}"
             title = f"{text}, {situation.split} {situation.index}: {kind}"
             render_demonstration(episode, args.render / f"{name}.png", title=title)
+    if policy is not None and policy.calls:
+        print(f"  ({text}: {policy.nanoseconds / policy.calls / 1000:.0f} us CPU per decision)", flush=True)
     return outcomes
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from ebn_core.cli import main
@@ -22,6 +23,7 @@ from ebn_core.worlds.striker.episode import run_striker_episode
 from ebn_core.worlds.striker.percepts import percept_names
 
 STEPS = 100
+SIZES = (("striker", 12), (striker.AVOID_SKILL, 20))  # demonstrations of each part
 
 
 @pytest.fixture(scope="module")
@@ -72,12 +74,27 @@ def test_the_combined_network_turns_away_from_an_obstacle_between_robot_and_ball
     close_ahead = [
         command
         for percepts, command in zip(episode.percepts, episode.commands, strict=False)
-        if percepts[4] < 190.0 and 0.0 < percepts[5] < 30.0  # gap below 0.2 m, obstacle ahead on the left
+        if percepts[4] < 45.0 and 0.0 < percepts[5] < 30.0  # gap below 50 mm, obstacle ahead on the left
     ]
-    # it turns right, away from it, as soon as it is close (with one resource it may then turn to
-    # and fro at the edge of the avoidance cone, as the teacher does, but it never walks into it)
+    # it turns right, away from it, as soon as it is close (the avoidance goal's gap, 50 mm; with
+    # one resource it may then turn to and fro at the edge of the avoidance cone, as the teacher
+    # does, but it never walks into it)
     assert close_ahead and sum(command.turn == -1 for command in close_ahead) > len(close_ahead) / 2
-    assert min(percepts[4] for percepts in episode.percepts) > 100.0  # it stopped walking at it
+    assert min(percepts[4] for percepts in episode.percepts) > 10.0  # it stopped walking at it
+
+
+@pytest.mark.slow
+def test_the_combined_network_walks_past_an_obstacle_beside_its_way(combined: striker.ByName) -> None:
+    # the ball 1.2 m straight ahead, an obstacle whose edge the straight walk passes 80 mm beside
+    # (its gap falls below the teacher's 0.2 m within 60 deg ahead): relevant from 0.2 m, as the
+    # teacher's rule, the avoidance goal turned the robot away, and it turned to and fro at the
+    # edge of the cone for the rest of the episode; relevant from 50 mm it walks on to the ball
+    situation = _situation(2, (-2000.0, 0.0), (-800.0, 0.0), (-1500.0, 380.0))
+    episode = run_striker_episode(situation, combined, seed=1)
+    assert episode.outcome != "collision"
+    walks = sum(command.walk for command in episode.commands[:25])
+    assert walks >= 20, [str(command) for command in episode.commands[:25]]
+    assert episode.percepts[25][0] < 500.0  # at the ball (centre distance), past the obstacle
 
 
 @pytest.mark.slow
@@ -89,3 +106,39 @@ def test_the_combined_network_walks_away_from_an_obstacle_close_behind(combined:
     walks = sum(command.walk for command in episode.commands[:20])
     assert walks >= 15, [str(command) for command in episode.commands[:20]]
     assert episode.percepts[20][4] > 500.0  # the gap grew: it walked away
+
+
+def test_with_two_resources_the_strikers_goals_let_go_while_its_straight_walk_would_hit_an_obstacle() -> None:
+    # with two resources the striker's walk kept the translation while the avoidance turned, and
+    # the robot walked into the obstacle it turned from: exp6_2.yaml makes the striker's goals
+    # relevant only while walking straight on would not touch the nearest obstacle within 0.2 m
+    from ebn_core.ebn.logic import TruthFunction
+
+    def relevance(network: Network, obstacle: tuple[float, float]) -> dict[str, float]:
+        # the ball 1 m ahead, the goal 3 m ahead, the nearest obstacle (gap mm, bearing deg)
+        columns = striker.combined_policy(network, percept_names(True)).columns
+        row = columns.row(np.array([1000.0, 0.0, 3000.0, 0.0, *obstacle]))
+        truth = TruthFunction(network.propositions, network.percept_names)(row[None, :])[0]
+        index = {proposition.name: k for k, proposition in enumerate(network.propositions)}
+        return {
+            goal.name: min(
+                (1.0 - truth[index[lit.proposition]] if lit.negated else truth[index[lit.proposition]])
+                for lit in goal.relevance
+            )
+            if goal.relevance
+            else 1.0
+            for goal in network.goals
+        }
+
+    fits = {r: [striker._learn(k, "tree", "mdlp", r, n, 1)[0].network for k, n in SIZES] for r in (1, 2)}
+    two = striker.combined_network(*fits[2])
+    assert two.parameters.beta == 0.8
+    on_the_way, beside = relevance(two, (100.0, 0.0)), relevance(two, (100.0, 60.0))
+    for goal in ("score", "lined_up", "facing_ball", "at_p"):
+        assert on_the_way[goal] == 0.0 and beside[goal] == 1.0
+    # with one resource (exp6.yaml) they are relevant wherever the obstacle is, and the avoidance
+    # goal only once it is at hand (gap below 50 mm) and ahead
+    one = striker.combined_network(*fits[1])
+    assert relevance(one, (100.0, 0.0))["score"] == 1.0
+    assert relevance(one, (100.0, 0.0))["avoid_obstacle"] == 0.0
+    assert relevance(one, (30.0, 0.0))["avoid_obstacle"] == 1.0

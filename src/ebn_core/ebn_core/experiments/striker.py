@@ -45,7 +45,8 @@ SKILL_OF: Final = {"exp5": "striker", "exp6": "striker", "exp7": "striker"}
 AVOID_SKILL: Final = "striker_avoid"
 EXPERT_FILE: Final = "striker_expert"
 COMBINED_IMPORTANCE: Final = {"avoid_obstacle": 1.0, "score": 0.6}  # as the paper's experiment 3
-COMBINED_TUNING: Final = "exp6"  # data/combine/exp6.yaml, as ebn combine --tuning exp6
+# data/combine/exp6.yaml (one resource) and exp6_2.yaml (two), as ebn combine --tuning exp6
+COMBINED_TUNING: Final = {1: "exp6", 2: "exp6_2"}
 
 _SKILLS: dict[str, Any] = {}
 _DEMONSTRATIONS: dict[tuple[str, int, int], list[Demonstration]] = {}
@@ -443,9 +444,11 @@ def combined_network(striker: Network, avoid: Network) -> Network:
     The striker first: a combined network runs with its first part's Pi, and the striker's goals
     file sets delta 0.1, theta 0.2 (with the avoidance network's, the paper's, the striker's
     modules stayed below threshold and the robot stood still: 0 of 10, docs/striker.md); the
-    avoidance network has three modules and needs no Pi of its own. Then the shipped tuning
-    ``data/combine/exp6.yaml`` (beta 0.8). ``ebn combine STRIKER AVOID --importance
-    avoid_obstacle=1.0,score=0.6 --tuning exp6`` writes the same network.
+    avoidance network has three modules and needs no Pi of its own. Then the shipped tuning of
+    the striker's resources: ``data/combine/exp6.yaml`` with one (beta 0.8, the avoidance goal
+    relevant once an obstacle is at hand), ``exp6_2.yaml`` with two (beta 0.8, the striker's goals
+    relevant while its straight walk is clear). ``ebn combine STRIKER AVOID --importance
+    avoid_obstacle=1.0,score=0.6 --tuning exp6`` (or ``exp6_2``) writes the same network.
     """
     from importlib import resources
 
@@ -453,7 +456,8 @@ def combined_network(striker: Network, avoid: Network) -> Network:
     from ebn_core.io.yaml_files import read_yaml
 
     network = combine_networks(striker, avoid, importance=COMBINED_IMPORTANCE)
-    tuning = resources.files("ebn_core") / "data" / "combine" / f"{COMBINED_TUNING}.yaml"
+    name = COMBINED_TUNING[2 if len(striker.resources) == 2 else 1]
+    tuning = resources.files("ebn_core") / "data" / "combine" / f"{name}.yaml"
     network = tune_network(network, read_yaml(str(tuning), CombineError), str(tuning))
     # its percepts are the avoidance skill's (the striker's and the obstacle's), in that skill's order
     return replace(network, percept_names=skill(AVOID_SKILL).percept_names)
