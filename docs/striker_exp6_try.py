@@ -8,6 +8,7 @@ Usage: python docs/striker_exp6_try.py [options] VARIANT [VARIANT ...]
   --start K             first situation (default 0)
   --obstacles 3,5       the counts (default both)
   --resources 1|2       of every variant (default 1)
+  --seed S              the training seed (default 1: demonstrations, fits, the teacher's seeds)
   --demonstrations N    striker demonstrations (default 240; the avoidance skill: 400, as exp6)
   --avoid               run instead the avoidance network alone (and the teacher) on the avoidance
                         skill's own situations (striker_avoid: one obstacle ahead, 40 steps)
@@ -35,7 +36,7 @@ relevance), ``avoid_gap=MM`` (the avoidance goal relevant below that gap, fading
 more: ``avoid_gap=200`` is the teacher's distance, the goals file's before it became 50),
 ``avoid_resources=2`` (the avoidance skill learned from the teacher walking round; with
 ``--resources 1`` its modules then take the striker's resource, legs: ``resources: first``).
-Every variant runs on the same situations (training seed 1, noise seeds 100000 + index, as ebn
+Every variant runs on the same situations (training seed --seed, noise seeds 100000 + index, as ebn
 experiment does); each line gives the success with its Wilson interval, the failures, and the
 paired McNemar test against the first variant; a variant run (not read from --cache) also prints its
 CPU time per decision.
@@ -78,6 +79,7 @@ parser.add_argument("--resources", type=int, default=1, choices=(1, 2))
 parser.add_argument("--demonstrations", type=int, default=240)
 parser.add_argument("--avoid", action="store_true")
 parser.add_argument("--cache", type=Path)
+parser.add_argument("--seed", type=int, default=1)
 parser.add_argument("--render", type=Path, metavar="DIR")
 parser.add_argument("--render-count", type=int, default=2)
 args = parser.parse_args()
@@ -127,16 +129,19 @@ def fit(
             )
         exp._SKILLS[skill_name] = dataclasses.replace(target, goals=goal_set)
         exp._LEARNED.clear()
+    seed = args.seed
+    tag += "" if seed == 1 else f"-seed{seed}"
     path = args.cache / f"fit-{skill_name}-{count}-{resources}-{tag}.pkl" if args.cache else None
     if path is not None and path.exists():
         found = pickle.loads(path.read_bytes())
         exp._SKILLS.pop(skill_name, None)
         return found
-    key = (skill_name, 1, resources)
-    recorded = args.cache / f"demos-{skill_name}-{count}-{resources}-{model}.pkl" if args.cache else None
+    key = (skill_name, seed, resources)
+    stem = f"demos-{skill_name}-{count}-{resources}-{model}" + ("" if seed == 1 else f"-seed{seed}")
+    recorded = args.cache / f"{stem}.pkl" if args.cache else None
     if recorded is not None and recorded.exists():
         exp._DEMONSTRATIONS[key] = pickle.loads(recorded.read_bytes())
-    result = exp._learn(skill_name, "tree", "mdlp", resources, count, 1)[0]
+    result = exp._learn(skill_name, "tree", "mdlp", resources, count, seed)[0]
     exp._SKILLS.pop(skill_name, None)  # the shipped skill again
     exp._LEARNED.clear()
     if path is not None and recorded is not None:
@@ -210,6 +215,7 @@ def run(text: str, situations: list) -> list[str]:
     )
     first = situations[0]
     where = f"{args.split}-{first.index}-{len(situations)}-{len(first.obstacles)}-{args.resources}"
+    where += "" if args.seed == 1 else f"-seed{args.seed}"
     files += (data / "combine" / f"{exp.COMBINED_TUNING[args.resources]}.yaml").read_bytes()
     key = hashlib.sha256(text.encode() + files + where.encode() + version.encode()).hexdigest()[:16]
     stored = args.cache / f"outcomes-{key}.pkl" if args.cache and args.render is None else None
@@ -229,7 +235,7 @@ def _run(text: str, situations: list) -> list[str]:
     drawn: collections.Counter[str] = collections.Counter()
     for situation in situations:
         if policy is None:
-            teacher_of = teacher_seed(exp.TEST_TEACHER_BASE + 1, situation.index)
+            teacher_of = teacher_seed(exp.TEST_TEACHER_BASE + args.seed, situation.index)
             acting = StrikerTeacher(seed=teacher_of, skill=situation.skill, resources=args.resources)
         else:
             acting = policy
@@ -269,7 +275,7 @@ def avoid_check() -> None:
             situation = avoid_situation(args.split, index)
             acting = policy
             if name == "teacher":
-                seed = teacher_seed(exp.TEST_TEACHER_BASE + 1, index)
+                seed = teacher_seed(exp.TEST_TEACHER_BASE + args.seed, index)
                 acting = StrikerTeacher(seed=seed, skill=situation.skill, resources=args.resources)
             episode = run_striker_episode(situation, acting, seed=100_000 + index, resources=args.resources)
             outcomes.append(episode.outcome)

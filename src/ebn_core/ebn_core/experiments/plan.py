@@ -158,9 +158,10 @@ VARIANTS: Final[dict[str, tuple[Variant, ...]]] = {
         _v("teacher", "teacher", "teacher, 1 resource"),
         _v("teacher-2", "teacher", "teacher, 2 resources", resources=2),
     ),
-    # Exp. 6 with one and with two resources: with one, turning away leaves the gap as it is and
-    # the robot turns to and fro at the edge of the avoidance cone (as the teacher does); with two
-    # it walks round (the calibration's teacher reached 80 % at 5 obstacles only so; docs/striker.md).
+    # Exp. 6 with one and with two resources: with one, turning away leaves the gap as it is (the
+    # combination turns away only from an obstacle at hand, data/combine/exp6.yaml); with two it
+    # walks round (the calibration's teacher reached 80 % at 5 obstacles only so; the striker's
+    # goals let go while its straight walk would hit an obstacle, exp6_2.yaml; docs/striker.md).
     "exp6": (
         _v("striker-alone", "ebn", "striker network alone", discretization="mdlp"),
         _v("combined", "combined", "striker + avoidance (ebn combine)", discretization="mdlp"),
