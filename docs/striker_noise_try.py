@@ -31,6 +31,9 @@ Options:
     --cost               instead of episodes, time (CPU) one decision of each ``ebn``/``tree``
                          variant (the skill's columns, filters included, and the policy) over the
                          percept rows of the teacher's first 10 training demonstrations, interleaved
+    --against CSV:VARIANT  also pair each level's first variant with a variant of an experiment's
+                         results.csv (``ebn experiment exp7``: the same test situations, training
+                         seeds and noise seeds), e.g. ``results/exp7/results.csv:ebn``
     --render DIR         draw the first two failed episodes of each variant and noise level
                          (PNG: the robot's path, the ball's track) into DIR
     --flips              for each ``ebn``/``tree`` variant also count, per percept, the steps whose
@@ -229,6 +232,7 @@ def main(argv: list[str]) -> None:
     parser.add_argument("--flips", action="store_true")
     parser.add_argument("--cost", action="store_true")
     parser.add_argument("--render", type=Path, default=None)
+    parser.add_argument("--against", default=None)
     args = parser.parse_args(argv)
     chosen = []
     for part in args.situations.split(","):
@@ -288,6 +292,10 @@ def main(argv: list[str]) -> None:
             )
             if noise not in firsts:
                 firsts[noise] = successes
+                if args.against:
+                    line += against(
+                        args.against, noise, [(s, situation.index) for s, _, situation in tasks], successes
+                    )
             else:
                 only_this, only_first = paired_discordance(successes, firsts[noise])
                 p = mcnemar_exact(only_this, only_first)
@@ -313,6 +321,26 @@ def main(argv: list[str]) -> None:
                 )
     if timed:
         cost(timed, args.cache)
+
+
+def against(spec: str, noise: float, keys: list[tuple[int, int]], successes: list[bool]) -> str:
+    """McNemar of ``successes`` (per (seed, situation index)) against a results.csv variant."""
+    import csv
+
+    path, _, variant = spec.rpartition(":")
+    found: dict[tuple[int, int], bool] = {}
+    with open(path, newline="") as stream:
+        for row in csv.DictReader(stream):
+            if row["variant"] == variant and row["condition"] == f"noise {noise:g}":
+                index = int(row["situation"].rsplit("-", 1)[1])
+                found[(int(row["training_seed"]), index)] = row["success"] == "1"
+    if not all(key in found for key in keys):
+        return f"; {variant} of {path}: not every pair there"
+    theirs = [found[key] for key in keys]
+    only_this, only_that = paired_discordance(successes, theirs)
+    p = mcnemar_exact(only_this, only_that)
+    theirs_ok = f"{sum(theirs)}/{len(theirs)}"
+    return f"; vs {variant} of {path} ({theirs_ok}): +{only_this} -{only_that}, McNemar p = {p:.3g}"
 
 
 def render_failure(folder: Path, variant: str, noise: float, episode: Any) -> None:

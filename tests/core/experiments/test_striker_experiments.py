@@ -56,15 +56,23 @@ def test_the_derived_columns_from_a_tuple_equal_each_operation_on_its_own(obstac
     )
     rows[0, :4] = [500.0, 30.0, 500.0, 30.0]  # ball and goal at one point: the line has no direction
     rows[1, :4] = [0.0, 0.0, 4000.0, 180.0]
-    for values in rows:
+    for values in rows:  # each row an episode's first (the skill's filters keep it as it is)
+        columns.reset()
         expected = columns.row_by_operation(values)
+        columns.reset()
         assert columns.row(values).tobytes() == expected.tobytes()
+        columns.reset()
         assert columns.row(tuple(values.tolist())).tobytes() == expected.tobytes()
     demonstration = striker.demonstrations("striker", 1, 1, 1)[0]
     if not obstacles:
         converted = columns.demonstration(demonstration).percepts
-        reference = np.array([columns.row_by_operation(r) for r in demonstration.percepts])
-        assert converted.tobytes() == reference.tobytes()
+        columns.reset()  # along the record as Columns.demonstration runs the filters
+        reference = []
+        for t, values in enumerate(demonstration.percepts):
+            if t > 0:
+                columns.command(demonstration.commands[t - 1])
+            reference.append(columns.row_by_operation(values))
+        assert converted.tobytes() == np.array(reference).tobytes()
 
 
 def test_teacher_jobs_of_experiments_5_to_7_give_rows_of_every_condition() -> None:
