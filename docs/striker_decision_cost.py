@@ -4,8 +4,9 @@
 
 Learns the variant from the first N demonstrations of training seed 1 (as experiment 5 does),
 then times (CPU, process_time) one decision of the experiments' policy on a fixed percept vector
-over a few thousand calls, split into its parts (the columns by name, the compiled call, the
-engine's tick alone), and runs the first 3 test situations with and without stop_when_settled,
+over a few thousand calls, split into its parts (the columns by name, from an array and from the
+world's tuple as the episodes pass it, the compiled call, the engine's tick alone), and runs the
+first 3 test situations with and without stop_when_settled,
 checking that the records are equal.
 """
 
@@ -59,7 +60,12 @@ def main() -> None:
     row = policy.columns.row(x)
     truth = inner.truth_function(row)
     calls = 2000 if len(inner.network.modules) < 500 else 20
+    shown = tuple(x.tolist())  # what the striker's episode hands a policy that takes tuples
     print(f"decision (columns + compiled call): {per_call(lambda: policy(x), calls):.1f} us CPU")
+    from_tuple = per_call(lambda: policy(shown), calls)
+    columns_alone = per_call(lambda: policy.columns.row(shown), calls)
+    print(f"  from the world's tuple:          {from_tuple:.1f} us CPU")
+    print(f"  columns alone (tuple):           {columns_alone:.1f} us CPU")
     print(
         f"  engine tick alone:               {per_call(lambda: inner.engine.tick(truth), calls):.1f} us CPU"
     )

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from typing import Final
 
 import numpy as np
 import numpy.typing as npt
@@ -178,6 +179,10 @@ def command_of(network: Network, tick: Tick) -> Command:
     return _command([module.action for module in network.modules], tick.ran)
 
 
+# The six commands of the paper's actions, built once (a Command is frozen: one object serves all)
+_COMMANDS: Final = {(walk, turn): Command(walk, turn) for walk in (False, True) for turn in (-1, 0, 1)}
+
+
 def _command(actions: Sequence[str], ran: Sequence[int]) -> Command:
     """:func:`command_of` from the modules' actions and the indices of those that ran."""
     walk = False
@@ -188,4 +193,4 @@ def _command(actions: Sequence[str], ran: Sequence[int]) -> Command:
             walk = True
         elif action in (TURN_LEFT, TURN_RIGHT) and turn == 0:
             turn = 1 if action == TURN_LEFT else -1
-    return Command(walk, turn)
+    return _COMMANDS[(walk, turn)]

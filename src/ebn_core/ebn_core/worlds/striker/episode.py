@@ -98,7 +98,10 @@ def run_striker_episode(
         commands.append(command)
         step(command)
         if settled_state is not None and not world.done:
-            rest, key = world.at_rest(), settled_state()
+            # the policy's state is read only where the world is at rest: a settled step needs
+            # both, and the one before it too (its rest equal, so not None, and its key read)
+            rest = world.at_rest()
+            key = settled_state() if rest is not None else None
             if (
                 rest is not None
                 and key is not None
