@@ -1,6 +1,7 @@
 """What `ebn experiment all` costs at the protocol's sizes, measured part by part (CPU seconds).
 
     python docs/striker_cost.py [--samples 4] [--sizes 30,60,120,240,480] [--processes 2]
+                                [--only exp5:trivial,...]
 
 The counts come from the plan (``experiments.plan.jobs`` at ``--seeds 3``, the striker's test
 counts and conditions, its training sets and fits, as ``ebn experiment all`` runs them); the costs
@@ -21,6 +22,8 @@ slows it down only through the caches, not by the time it takes):
 
 The total is divided by the cores (``--processes``: a pool with no idle core) and the paper's
 experiments 1-4 are added as measured by ``ebn experiment exp1 ... exp4 --tests 100`` (README).
+``--only EXPERIMENT:VARIANT,...``: what those variants add to the run: their fits and test
+episodes, and the recordings that the rest of the plan does not make anyway (no exp1-4).
 It also checks the plan against PROTOCOL_STRIKER.md (sizes x seeds x test counts) and prints it.
 """
 
@@ -119,10 +122,21 @@ def main(argv: Sequence[str] | None = None) -> None:
         "--sizes", default=",".join(map(str, EXP5_DEMONSTRATION_COUNTS)), help="fit sizes measured"
     )
     parser.add_argument("--processes", type=int, default=2, help="cores the run spreads over")
+    parser.add_argument(
+        "--only", default="", help="EXPERIMENT:VARIANT,...: the cost these variants add to the run"
+    )
     args = parser.parse_args(argv)
     sizes = sorted({int(size) for size in args.sizes.split(",")})
     settings = Settings(seeds=SEEDS)
     planned = [job for name in STRIKER_EXPERIMENTS for job in jobs(name, settings)]
+    only = {tuple(part.split(":", 1)) for part in args.only.split(",") if part.strip()}
+    rest: list[Job] = []
+    if only:
+        unknown = only - {(job.experiment, job.variant) for job in planned}
+        if unknown:
+            parser.error(f"--only: not in the plan: {', '.join(':'.join(pair) for pair in sorted(unknown))}")
+        rest = [job for job in planned if (job.experiment, job.variant) not in only]
+        planned = [job for job in planned if (job.experiment, job.variant) in only]
 
     problems = check_plan(settings)
     episodes_of: Counter[tuple[str, str, int, str]] = Counter()
@@ -151,7 +165,10 @@ def main(argv: Sequence[str] | None = None) -> None:
     # 1. recording
     largest: dict[tuple[str, int], int] = {}
     demonstrations: Counter[tuple[str, int]] = Counter()
-    for skill_name, seed, resources, first, stop in striker.recording_tasks(planned):
+    made_anyway = set(striker.recording_tasks(rest)) if only else set()
+    for skill_name, seed, resources, first, stop in striker.recording_tasks(planned + rest):
+        if only and (skill_name, seed, resources, first, stop) in made_anyway:
+            continue
         demonstrations[(skill_name, resources)] += stop - first
         if seed == 1:
             largest[(skill_name, resources)] = max(largest.get((skill_name, resources), 0), stop)
@@ -285,6 +302,15 @@ def main(argv: Sequence[str] | None = None) -> None:
         )
     )
     total = recording + learning + episodes_total
+    if only:
+        print(
+            f"added by {args.only}: recording {recording:.0f} + learning {learning:.0f} + episodes "
+            f"{episodes_total:.0f} = {total:.0f} CPU s -> {total / args.processes:.0f} s on "
+            f"{args.processes} cores"
+        )
+        if failed:
+            raise SystemExit(1)
+        return
     wall = total / args.processes + PAPER_SECONDS
     print(
         f"striker: recording {recording:.0f} + learning {learning:.0f} + episodes {episodes_total:.0f} "

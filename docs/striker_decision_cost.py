@@ -34,24 +34,14 @@ def per_call(function, calls: int) -> float:  # type: ignore[no-untyped-def]
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("variant", nargs="?", default="ebn-mdlp-1", help="an exp5 variant, or trivial")
+    parser.add_argument("variant", nargs="?", default="ebn-mdlp-1", help="an exp5 variant (e.g. trivial)")
     parser.add_argument("demonstrations", nargs="?", type=int, default=30, help="training size (default 30)")
     arguments = parser.parse_args()
     name, size = arguments.variant, arguments.demonstrations
     settings = Settings(seeds=1, tests=3, quick=True)
     start = time.process_time()
-    if name == "trivial":  # not in the plan (see docs/striker.md): built as the plan builds a network
-        from ebn_core.ebn.policy import NetworkPolicy
-        from ebn_core.experiments.behaviours import Behaviour, network_info, same_policy
-
-        result, seconds, _ = striker._learn("striker", "trivial", "mdlp", 1, size, 1)
-        columns = striker.Columns(percept_names(False), striker.skill("striker"))
-        policy_ = striker.ByName(NetworkPolicy(result.network), columns)
-        behaviour = Behaviour(
-            same_policy(policy_), 1, {**network_info(result.network), "learn_time_s": seconds}
-        )
-    else:
-        behaviour = striker.build_behaviour(Job("exp5", name, size, 1), settings, percept_names(False))
+    # any size, also one the plan does not run the variant at (the trivial network: 30 and 60)
+    behaviour = striker.build_behaviour(Job("exp5", name, size, 1), settings, percept_names(False))
     print(f"{name} from {size} demonstrations: {behaviour.info}, {time.process_time() - start:.1f} CPU s")
     situations = striker.test_situations("exp5", size, settings, 0)
     policy = behaviour.make_policy(situations[0])
@@ -68,6 +58,7 @@ def main() -> None:
     print(f"  columns alone (tuple):           {columns_alone:.1f} us CPU")
     print(
         f"  engine tick alone:               {per_call(lambda: inner.engine.tick(truth), calls):.1f} us CPU"
+        f" (spreading through the {inner.engine.spreading})"
     )
     for situation in situations:
         runs = []

@@ -28,8 +28,24 @@ def test_measure_reports_both_engines_on_a_tiny_network() -> None:
     assert "ref step us" in text and f"{row.links:,}" in text
 
 
+def test_trivial_shaped_rows_give_both_ratios_in_one_run(capsys: pytest.CaptureFixture[str]) -> None:
+    # a trivial-shaped network spreads through the literals; its row times the engine's per-link
+    # passes and the reference (its step) on the same network in the same run, as ratios
+    row = measure(300, repetitions=20, budget_s=0.2, shape="trivial")
+    assert row.shape == "trivial" and row.spreading == "literals" and row.links > 20_000
+    assert row.links_step_us is not None and row.links_ratio == row.links_step_us / row.engine_step_us
+    assert row.reference_step_us is not None and row.ratio == row.reference_step_us / row.engine_step_us
+    assert row.reference_tick_us is None  # ten reference steps of seconds each at real sizes
+    text = table([measure(12, repetitions=10, budget_s=0.1), row])
+    assert "links/lit" in text and "     300 " in text.split("links/lit")[1]
+    assert cli.main(["bench", "engine", "--sizes", "5", "--trivial", "40", "--json", "--budget", "0.05"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert [(r["modules"], r["shape"]) for r in rows] == [(5, "random"), (40, "trivial")]
+    assert cli.main(["bench", "engine", "--trivial", "x"]) == 2
+
+
 def test_bench_engine_prints_json_rows(capsys: pytest.CaptureFixture[str]) -> None:
-    arguments = ["--sizes", "5,15", "--json", "--repetitions", "20", "--budget", "0.1"]
+    arguments = ["--sizes", "5,15", "--trivial", "", "--json", "--repetitions", "20", "--budget", "0.1"]
     status = cli.main(["bench", "engine", *arguments])
     assert status == 0
     rows = json.loads(capsys.readouterr().out)

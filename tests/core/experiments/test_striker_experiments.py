@@ -27,6 +27,16 @@ def test_the_seven_experiments_are_planned_with_the_protocols_sizes() -> None:
     assert striker.test_count("exp6", 240, full) == 300 and striker.test_count("exp7", 240, full) == 100
 
 
+def test_exp5_runs_the_trivial_network_at_the_smallest_sizes_on_the_first_100_test_situations() -> None:
+    full, quick = Settings(seeds=3), Settings(seeds=1, tests=2, quick=True)
+    trivial = [job for job in jobs("exp5", full) if job.variant == "trivial"]
+    assert sorted({job.training_size for job in trivial}) == [30, 60]
+    assert {job.training_seed for job in trivial} == {1, 2, 3}
+    assert all(striker.test_count("exp5", job.training_size, full) == 100 for job in trivial)
+    assert [job.training_size for job in jobs("exp5", quick) if job.variant == "trivial"] == [30]
+    assert striker.fits_of(trivial[0]) == [("striker", "trivial", "mdlp", 1, 30, 1)]
+
+
 def test_a_skill_reads_the_worlds_percepts_by_name_and_derives_its_own() -> None:
     columns = Columns(percept_names(True), skill("striker"))
     row = columns.row(np.array([500.0, 170.0, 4000.0, -170.0, 300.0, 10.0]))

@@ -17,9 +17,10 @@ PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 @pytest.fixture(scope="module")
 def striker_results(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """The teachers of experiments 5-7 (no learning: seconds), in the layout ebn experiment writes."""
+    """The teachers of experiments 5-7 and exp. 5's trivial network from 30 demonstrations (its fit
+    takes ~2 s), in the layout ebn experiment writes."""
     folder = tmp_path_factory.mktemp("striker_results")
-    jobs = [Job("exp5", "teacher", 0, 1), Job("exp5", "teacher-2", 0, 1)]
+    jobs = [Job("exp5", "teacher", 0, 1), Job("exp5", "teacher-2", 0, 1), Job("exp5", "trivial", 30, 1)]
     jobs += [Job("exp6", "teacher", 0, 1), Job("exp7", "teacher", 0, 1)]
     write_results(run_jobs(jobs, QUICK, processes=1), QUICK, folder, metadata={"experiments": ["test"]})
     return folder
@@ -40,6 +41,10 @@ def test_each_striker_experiment_gets_its_section_table_and_figure(
     exp5 = text[text.index("## Experiment 5") : text.index("## Experiment 6")]
     assert "teacher, 2 resources" in exp5 and "% [" in exp5
     assert "2 test situations per point and seed" in exp5
+    # the trivial network is a row of exp. 5's table, with its size (thousands of modules)
+    row = next(line for line in exp5.splitlines() if line.startswith("| trivial network, F&I |"))
+    numbers = [cell.strip().replace(",", "") for cell in row.split("|")]
+    assert "| 30 |" in row and any(cell.isdigit() and int(cell) > 1000 for cell in numbers)
 
 
 def test_paired_comparisons_pair_the_teachers_on_the_same_situations(striker_results: Path) -> None:

@@ -8,6 +8,12 @@ control tick, the ratio reference / engine, and memory (the engine's arrays; the
 resident-memory growth while it is built). The reference is measured with fewer repetitions where
 it is slow (a time budget per measurement), and skipped above a link count.
 
+Then the same for networks of the trivial method's shape (:func:`~ebn_core.benchmarks.synthetic.
+trivial_network`: one module per state and action, 5 percepts of 6 intervals, 4 goals; millions
+of links at a few thousand modules), where the engine spreads through the literals: beside the
+reference (its step alone: one of its ticks takes up to ten steps of seconds each) the engine's
+own per-link passes (``Engine(spreading="links")``) on the same network, as a second ratio.
+
 Calls are timed in batches of about 2 ms (a call of 20 us is too short to time alone), and each
 time is given as the minimum and the median over the batches. The minimum is the least disturbed
 batch: on this shared machine two back-to-back runs agree on it within a few per cent given enough
@@ -29,11 +35,13 @@ from typing import Any, Final
 import numpy as np
 import numpy.typing as npt
 
-from ebn_core.benchmarks.synthetic import random_network, random_truth
-from ebn_core.ebn.engine import Engine
+from ebn_core.benchmarks.synthetic import random_network, random_truth, trivial_network
+from ebn_core.ebn.engine import LINKS, LITERALS, Engine
 from ebn_core.ebn.reference_engine import ReferenceEngine
 
 DEFAULT_SIZES: Final = (10, 100, 200, 1000, 10000)
+DEFAULT_TRIVIAL_SIZES: Final = (1000, 3000)
+TRIVIAL_REFERENCE_MAX_LINKS: Final = 1_000_000  # the reference's step at 1000 modules: ~2.5 s
 TARGET_STEP_US_AT_200: Final = 30.0
 TARGET_TICK_US_AT_200: Final = 100.0
 TARGET_RATIO_AT_1000: Final = 30.0
@@ -75,6 +83,10 @@ class EngineMeasurement:
     reference_repetitions: int
     ratio: float | None
     tick_ratio: float | None
+    shape: str = "random"
+    spreading: str = LINKS
+    links_step_us: float | None = None
+    links_ratio: float | None = None
 
 
 def _resident_bytes() -> int:
@@ -144,8 +156,13 @@ def measure(
     budget_s: float = DEFAULT_BUDGET_S,
     reference_max_links: int = 25_000_000,
     clock: str = "cpu",
+    shape: str = "random",
 ) -> EngineMeasurement:
     """Measure engine and reference on one synthetic network of ``modules`` modules.
+
+    ``shape``: ``random`` (:func:`random_network` over ``propositions`` propositions) or
+    ``trivial`` (:func:`trivial_network`; the reference's tick is not timed, and where the engine
+    spreads through the literals its per-link passes are timed beside it).
 
     ``repetitions``: batches of calls per measurement (the reference: a quarter), each batch
     about 2 ms of calls, within ``budget_s`` per measurement. ``clock``: "cpu" times by this
@@ -153,7 +170,10 @@ def measure(
     machine), "wall" by the wall clock.
     """
     timer = CLOCKS[clock]
-    network = random_network(modules, seed=seed, propositions=propositions)
+    if shape == "trivial":
+        network = trivial_network(modules, seed=seed)
+    else:
+        network = random_network(modules, seed=seed, propositions=propositions)
     truths = random_truth(network, 256, seed=seed + 1)
 
     start = time.perf_counter()
@@ -178,9 +198,20 @@ def measure(
         steps.append(engine.tick(truth).steps)
 
     tick = timed(engine_tick)
-    engine_bytes = engine.nbytes + sum(
-        array.nbytes for kind in vars(engine.links).values() for array in vars(kind).values()
-    )
+    engine_bytes = engine.nbytes
+    if engine.spreading == LINKS:  # the links it reads (through the literals it reads none)
+        engine_bytes += sum(
+            array.nbytes for kind in vars(engine.links).values() for array in vars(kind).values()
+        )
+    links_step: Timing | None = None
+    if engine.spreading == LITERALS:
+        per_link = Engine(network, spreading=LINKS)
+        per_link.tick(truths[0])
+        per_link.reset()
+        for truth in truths[:20]:
+            per_link.tick(truth)
+        links_step = timed(per_link.step)
+        del per_link
 
     reference_step: Timing | None = None
     reference_tick: Timing | None = None
@@ -201,9 +232,10 @@ def measure(
             reference.step, truths, batches=batches, budget_s=reference_budget, clock=timer
         )
         reference.reset()
-        reference_tick = _timed_us(
-            reference.tick, truths, batches=batches, budget_s=reference_budget, clock=timer
-        )
+        if shape != "trivial":
+            reference_tick = _timed_us(
+                reference.tick, truths, batches=batches, budget_s=reference_budget, clock=timer
+            )
         del reference
         gc.collect()
     return EngineMeasurement(
@@ -227,6 +259,10 @@ def measure(
         reference_repetitions=reference_step.calls if reference_step else 0,
         ratio=reference_step.minimum_us / step.minimum_us if reference_step else None,
         tick_ratio=reference_tick.minimum_us / tick.minimum_us if reference_tick else None,
+        shape=shape,
+        spreading=engine.spreading,
+        links_step_us=links_step.minimum_us if links_step else None,
+        links_ratio=links_step.minimum_us / step.minimum_us if links_step else None,
     )
 
 
@@ -250,6 +286,8 @@ def table(rows: Sequence[EngineMeasurement]) -> str:
         f"{'engine MiB':>10} {'ref MiB':>8}"
     )
     lines = [header, "-" * len(header)]
+    trivial = [row for row in rows if row.shape == "trivial"]
+    rows = [row for row in rows if row.shape != "trivial"]
     for row in rows:
         step = f"{_cell(row.engine_step_us)} / {_cell(row.engine_step_median_us)}"
         tick = f"{_cell(row.engine_tick_us)} / {_cell(row.engine_tick_median_us)}"
@@ -275,7 +313,31 @@ def table(rows: Sequence[EngineMeasurement]) -> str:
         "random truth vector;\nmin / med: minimum and median over batches of about 2 ms of calls (targets on "
         "the minimum); ratio: reference step / engine step (minima); ref MiB: resident growth while built"
     )
+    if trivial:
+        lines += ["", *_trivial_table(trivial)]
     return "\n".join(lines)
+
+
+def _trivial_table(rows: Sequence[EngineMeasurement]) -> list[str]:
+    header = (
+        f"{'trivial':>8} {'links':>11} {'spreading':>9} {'step us min/med':>17} {'tick us min/med':>17} "
+        f"{'links step us':>13} {'links/lit':>9} {'ref step us':>12} {'ratio':>7} {'engine MiB':>10}"
+    )
+    lines = [header, "-" * len(header)]
+    for row in rows:
+        step = f"{_cell(row.engine_step_us)} / {_cell(row.engine_step_median_us)}"
+        tick = f"{_cell(row.engine_tick_us)} / {_cell(row.engine_tick_median_us)}"
+        lines.append(
+            f"{row.modules:>8,} {row.links:>11,} {row.spreading:>9} {step:>17} {tick:>17} "
+            f"{_cell(row.links_step_us, 0):>13} {_cell(row.links_ratio):>9} "
+            f"{_cell(row.reference_step_us, 0):>12} {_cell(row.ratio):>7} {_mib(row.engine_bytes):>10}"
+        )
+    lines.append(
+        "trivial: modules of a network of the trivial method's shape (synthetic.trivial_network); links "
+        "step: the engine's\nper-link passes (spreading='links') on the same network; links/lit: their step "
+        "/ the engine's (minima); ratio: reference step / engine step"
+    )
+    return lines
 
 
 def _check(name: str, value: float, target: float, unit: str, at_most: bool) -> str:
@@ -291,6 +353,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--sizes",
         default=",".join(str(size) for size in DEFAULT_SIZES),
         help="comma-separated module counts (default %(default)s)",
+    )
+    parser.add_argument(
+        "--trivial",
+        default=",".join(str(size) for size in DEFAULT_TRIVIAL_SIZES),
+        help="comma-separated module counts of trivial-shaped networks (default %(default)s; '' for none)",
+    )
+    parser.add_argument(
+        "--trivial-reference-max-links",
+        type=int,
+        default=TRIVIAL_REFERENCE_MAX_LINKS,
+        help="skip the reference on trivial-shaped networks above this many links (default %(default)s)",
     )
     parser.add_argument(
         "--json", action="store_true", help="print the rows as a JSON list instead of a table"
@@ -330,11 +403,15 @@ def run(args: argparse.Namespace) -> int:
     """Measure every size and print the table (or JSON)."""
     try:
         sizes = [int(size) for size in args.sizes.split(",") if size.strip()]
+        trivial_sizes = [int(size) for size in args.trivial.split(",") if size.strip()]
     except ValueError:
-        print(f"ebn bench engine: --sizes must be integers separated by commas, not {args.sizes!r}")
+        print(
+            f"ebn bench engine: --sizes and --trivial must be integers separated by commas, not "
+            f"{args.sizes!r} / {args.trivial!r}"
+        )
         return 2
-    if not sizes or any(size < 1 for size in sizes):
-        print("ebn bench engine: --sizes needs at least one positive module count")
+    if not sizes or any(size < 1 for size in sizes + trivial_sizes):
+        print("ebn bench engine: --sizes needs at least one positive module count (--trivial positive ones)")
         return 2
     start = time.perf_counter()
     rows: list[EngineMeasurement] = []
@@ -348,6 +425,18 @@ def run(args: argparse.Namespace) -> int:
                 budget_s=args.budget,
                 reference_max_links=args.reference_max_links,
                 clock=args.clock,
+            )
+        )
+    for size in trivial_sizes:
+        rows.append(
+            measure(
+                size,
+                seed=args.seed,
+                repetitions=max(1, args.repetitions),
+                budget_s=args.budget,
+                reference_max_links=args.trivial_reference_max_links,
+                clock=args.clock,
+                shape="trivial",
             )
         )
     if args.json:

@@ -51,8 +51,9 @@ class Variant:
     only while no obstacle is near, ``inertia`` raises beta; see
     :func:`ebn_core.experiments.behaviours.tune_combination`.
     ``sizes``: which training sizes the variant runs at (``all``, ``table`` = the paper's table
-    rows, ``ends`` = the first and last table rows, ``largest``), ignored by behaviours that learn
-    nothing.
+    rows, ``ends`` = the first and last table rows, ``largest``, ``headline`` = exp. 5's 240,
+    ``smallest`` = the first two sizes, the first alone in quick mode), ignored by behaviours that
+    learn nothing.
     """
 
     name: str
@@ -144,8 +145,15 @@ VARIANTS: Final[dict[str, tuple[Variant, ...]]] = {
         _v("mlp", "mlp", "MLP cloning"),
     ),
     # The striker (PROTOCOL_STRIKER.md). The cloning baselines at the headline size only (240
-    # demonstrations; every episode of a failing behaviour runs 600 steps). No trivial network:
-    # from 30 demonstrations it has 2981 modules, 3.3 million links, 192 ms per decision (docs/striker.md).
+    # demonstrations; every episode of a failing behaviour runs 600 steps). The trivial network
+    # (the protocol does not name it; the issue does) at the two smallest sizes, 30 and 60, on the
+    # first 100 test situations (as every learning-curve point): it grows with the demonstrations
+    # (seed 1: 2,708 / 6,463 / 15,309 / 33,183 modules and 3.1 / 14 / 61 / 249 million links at
+    # 30 / 60 / 120 / 240), and on seed 1's first 100 test situations it stood still in every
+    # episode at 30 and 60 (and in 30 of 30 at 120): no module's state is the situation's, so no
+    # module is executable; episodes settle after 7-22 decisions. 30 and 60 cost ~80 CPU s in all
+    # (3 seeds: fits 2 + 4 s, decisions 2.9 / 6.4 ms), 120 would add ~75 CPU s and 240 ~400 with
+    # 1.3 GB per fit, against a run within 30 minutes (docs/striker.md, "The trivial network").
     "exp5": (
         _v("ebn-mdlp-1", "ebn", "EBN, F&I, 1 resource", discretization="mdlp"),
         _v("ebn-mdlp-2", "ebn", "EBN, F&I, 2 resources", discretization="mdlp", resources=2),
@@ -155,6 +163,7 @@ VARIANTS: Final[dict[str, tuple[Variant, ...]]] = {
         _v("tree-expert", "tree", "decision tree, expert", discretization="expert"),
         _v("knn", "knn", "kNN cloning", sizes="headline"),
         _v("mlp", "mlp", "MLP cloning", sizes="headline"),
+        _v("trivial", "trivial", "trivial network, F&I", discretization="mdlp", sizes="smallest"),
         _v("teacher", "teacher", "teacher, 1 resource"),
         _v("teacher-2", "teacher", "teacher, 2 resources", resources=2),
     ),
@@ -214,6 +223,8 @@ def _sizes_of(variant_: Variant, experiment: str, settings: Settings) -> tuple[i
         return (0,)
     if variant_.sizes == "largest":
         return (sizes[-1],)
+    if variant_.sizes == "smallest":
+        return sizes[:1] if settings.quick else sizes[:2]
     if variant_.sizes == "headline":
         return (sizes[-1],) if settings.quick else (EXP5_HEADLINE_COUNT,)
     if variant_.sizes == "table" and experiment == "exp1" and not settings.quick:

@@ -65,6 +65,7 @@ STRIKER_SECTIONS: Final = {
             ("ebn-mdlp-1", "teacher"),
             ("ebn-expert-1", "teacher"),
             ("mlp", "teacher"),
+            ("ebn-mdlp-1", "trivial"),
         ),
         goals=(
             Goal("Exp. 5, striker, 240 demonstrations (EBN, F&I, 1 resource)", "ebn-mdlp-1", 240, "", 0.90),
@@ -105,6 +106,7 @@ _COLORS: Final = {  # by name prefix, the longer first
     "teacher": "black",
     "combined": "navy",
     "striker": "tab:orange",
+    "trivial": "tab:brown",
 }
 
 
