@@ -77,6 +77,7 @@ from ebn_core.worlds.striker.teacher import StrikerTeacher
 from ebn_core.worlds.teacher import teacher_seed
 
 PERIOD_S = 0.1  # one command per 0.1 s (PROTOCOL_STRIKER.md)
+RAW_NAMES = ("ball.distance", "ball.bearing", "goal.distance", "goal.bearing")
 
 
 def cached(cache: Path | None, key: str, make: Callable[[], Any]) -> Any:
@@ -378,6 +379,22 @@ def cost(timed: list[tuple[str, Any]], cache: Path | None) -> None:
             spent[label].append((time.process_time() - start) / len(rows) * 1e6)
     for label, values in spent.items():
         print(f"{label}: {statistics.median(values):.1f} us CPU per decision ({len(rows)} rows, 5 rounds)")
+    # the shipped skill's filters alone: one step's apply and the command after it
+    from ebn_core.skills.filters import PerceptFilters
+    from ebn_core.worlds.actions import Command
+
+    state = PerceptFilters(load_skill("striker"), RAW_NAMES)
+    plain = [row.tolist() for row in rows]
+    walk = Command(walk=True).actions
+    alone = []
+    for _ in range(5):
+        state.reset()
+        start = time.process_time()
+        for values in plain:
+            state.apply(list(values))
+            state.commanded(walk)
+        alone.append((time.process_time() - start) / len(plain) * 1e6)
+    print(f"the shipped filters alone (apply + commanded): {statistics.median(alone):.1f} us CPU per step")
 
 
 if __name__ == "__main__":
