@@ -127,5 +127,13 @@ def test_the_executor_filters_as_the_record_is_filtered_offline(
 
     commands = [command(m) for m in sent]
     assert commands == _offline(skill, network, points, commands)
+    # the ball lost (NaN in its point): a zero command, the robot stands
+    lost = stamp + len(points) * period
+    goal.publish(_stamped(points[0][1], lost))
+    ball.publish(_stamped((math.nan, math.nan), lost))
+    assert wait_until(lambda: any(_stamp_ns(m) == lost for _, m in answers), 5), executor.output()
+    stood = next(m for _, m in answers if _stamp_ns(m) == lost)
+    assert (stood.twist.linear.x, stood.twist.angular.z) == (0.0, 0.0)
+    assert wait_until(lambda: "invalid percepts" in executor.output(), 3), executor.output()
     unfiltered = _offline(_skill(None), dataclasses.replace(network, skill=None), points, commands)
     assert commands != unfiltered  # the filter decides: without it the same network answers otherwise
