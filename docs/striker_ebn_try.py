@@ -20,6 +20,8 @@ Options:
     --failures N         print the first N failures of each variant (per seed): the situation,
                          the failure class, the last step's percepts (the skill's, derived ones
                          too) and the commands of the last 100 steps (W walk, L/R turn, - none)
+    --render DIR         draw every failed episode there (``ebn render``'s picture), named by the
+                         variant's place, the seed and the situation
     --situations SETS    comma-separated ``split:first-last`` ranges (default ``test:0-99``);
                          ``train:800-999`` are training situations no demonstration up to 800
                          comes from: the validation set the settings were chosen on
@@ -53,6 +55,7 @@ from functools import partial
 from pathlib import Path
 from typing import Any
 
+from ebn_core.analysis.render import render_demonstration
 from ebn_core.analysis.statistics import mcnemar_exact, paired_discordance, wilson_interval
 from ebn_core.ebn.goals import load_goals
 from ebn_core.ebn.policy import NetworkPolicy
@@ -167,6 +170,10 @@ def _episode(situation: Any) -> Row:
         stop_when_settled=True,
     )
     described = "" if episode.succeeded or not _RUN["failures"] else _describe(episode)
+    if not episode.succeeded and _RUN["render"] is not None:
+        name = f"{_RUN['variant']}_seed{_RUN['seed']}_{situation.split}{situation.index}.png"
+        title = f"{_RUN['label']}, seed {_RUN['seed']}: {classify_failure(episode)}"
+        render_demonstration(episode, _RUN["render"] / name, title=title)
     return episode.succeeded, episode.outcome, len(episode.commands), described
 
 
@@ -175,6 +182,8 @@ def run(policy: Any, chosen: list[Any], args: argparse.Namespace, resources: int
     _RUN.update(
         policy=policy, seed=args.seed, noise=args.noise or None, resources=resources, failures=args.failures
     )
+    if args.render is not None:
+        args.render.mkdir(parents=True, exist_ok=True)
     if args.jobs <= 1:
         return [_episode(situation) for situation in chosen]
     with multiprocessing.get_context("fork").Pool(args.jobs) as pool:
@@ -215,12 +224,15 @@ def main(argv: list[str]) -> None:
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--cache", type=Path, default=None)
     parser.add_argument("--failures", type=int, default=0)
+    parser.add_argument("--render", type=Path, default=None)
     args = parser.parse_args(argv)
     seeds = [int(s) for s in args.seeds.split(",")] if args.seeds else [args.seed]
     chosen = situations(args.situations)
     first: list[bool] | None = None
     learned: dict[int, Any] = {}
-    for text in args.variants:
+    _RUN["render"] = args.render
+    for place, text in enumerate(args.variants):
+        _RUN.update(variant=place, label=text)
         successes: list[bool] = []
         outcomes: collections.Counter[str] = collections.Counter()
         per_seed, labels, failed = [], [], []
