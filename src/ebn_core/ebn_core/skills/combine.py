@@ -1,9 +1,10 @@
 """The union of two skills, for the network that combines their networks (``ebn combine``).
 
-Percepts, derived percepts, actions and resources are joined by name: an entry both skills declare
-must be the same in both (one topic and extractor per percept name, one Twist per action). The step
-rule must agree. The gamepad and the goals are the first skill's (the combined network holds both
-skills' goals itself). The result is a skill document, checked like a file.
+Percepts, derived percepts, temporal filters, actions and resources are joined by name: an entry
+both skills declare must be the same in both (one topic and extractor per percept name, one filter
+per name, one Twist per action). The step rule must agree. The gamepad and the goals are the first
+skill's (the combined network holds both skills' goals itself). The result is a skill document,
+checked like a file.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from typing import Any
 from ebn_core.skills.model import SkillError
 from ebn_core.skills.skill_file import skill_from_dict
 
-_JOINED = ("percepts", "derived", "actions", "resources")
+_JOINED = ("percepts", "derived", "filters", "actions", "resources")
 
 
 def combine_skill_documents(
