@@ -132,3 +132,19 @@ def test_a_malformed_discretization_file_names_the_field(tmp_path: Path) -> None
     bad.write_text("percepts:\n  ball.speed: {cuts: [1]}\n")
     with pytest.raises(DiscretizationError, match=r"percepts\.ball\.speed: unknown percept"):
         load_discretization(bad)
+
+
+def test_values_a_float_apart_get_strictly_ascending_cuts_on_the_right_sides() -> None:
+    # Three classes on three neighbouring floats (a derived percept computed two ways can differ
+    # in its last bit): a midpoint can round onto the value above it.
+    low = 350.0
+    middle = float(np.nextafter(low, math.inf))
+    high = float(np.nextafter(middle, math.inf))
+    values = np.array([low] * 100 + [middle] * 100 + [high] * 100)
+    labels = np.array(["a"] * 100 + ["b"] * 100 + ["c"] * 100)
+    cuts = mdlp_cuts(values, labels)
+    assert len(cuts) == 2
+    assert cuts[0] < cuts[1]
+    # each value in its own interval, with the cut convention (a value equal to a cut is below it)
+    bins = np.searchsorted(np.asarray(cuts), [low, middle, high], side="left")
+    assert list(bins) == [0, 1, 2]

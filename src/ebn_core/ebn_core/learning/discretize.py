@@ -198,7 +198,19 @@ def mdlp_cuts(values: npt.ArrayLike, labels: npt.ArrayLike, *, max_depth: int = 
         stack.append((lo, position, depth + 1))
         stack.append((position, hi, depth + 1))
     cut_positions.sort()
-    return tuple(float((distinct[i - 1] + distinct[i]) / 2.0) for i in cut_positions)
+    return tuple(_cut_between(float(distinct[i - 1]), float(distinct[i])) for i in cut_positions)
+
+
+def _cut_between(below: float, above: float) -> float:
+    """The midpoint of two neighbouring distinct values, kept below ``above``.
+
+    A value equal to a cut belongs to the interval below it (``searchsorted(side="left")``), so a
+    cut must satisfy ``below <= cut < above``. For two values one or two floats apart the midpoint
+    can round up onto ``above`` (e.g. 350.0 and 350.0000000000001), which would put ``above`` in
+    the lower interval and could make two cuts equal; then ``below`` itself is the cut.
+    """
+    middle = (below + above) / 2.0
+    return middle if middle < above else below
 
 
 def mdlp_discretization(
