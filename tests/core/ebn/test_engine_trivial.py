@@ -58,6 +58,29 @@ def test_spreading_through_the_literals_gives_the_references_numbers_bit_for_bit
         assert engine.goal_activation.tobytes() == reference.goal_activation.tobytes()
 
 
+@pytest.mark.parametrize("spreading", [LITERALS, LINKS])
+def test_a_network_that_stands_still_keeps_the_references_state_bit_for_bit(spreading: str) -> None:
+    # no module executable (its state is none of the truth's): every tick runs all N_max steps;
+    # once a step leaves A_k[g] as it was, the engine skips the spreading of the tick's later steps
+    # and only a_k (beta a_k + sum A_k) and the thresholds go on: the same bits as the reference's
+    network = trivial_network(200, seed=4, parameters=Parameters(max_steps=10))
+    engine, reference = Engine(network, spreading=spreading), ReferenceEngine(network)
+    still = np.zeros(len(network.propositions))
+    still[-4:] = 1.0  # the goal propositions hold, no interval does: e_k = 0 for every module
+    moving = crisp_truth(random_truth(network, 2, seed=9), 5, 6, 9)
+    for truth in (moving[0], still, still, moving[1], still):
+        left, right = engine.tick(truth), reference.tick(truth)
+        assert_same_bits(left, right)
+        assert engine.state_bytes() == reference_state(reference)
+    assert left.steps == 10 and not left.ran
+
+
+def reference_state(reference: ReferenceEngine) -> bytes:
+    """The reference's A_k[g], a_k and thresholds in the engine's state_bytes layout."""
+    thresholds = np.array(list(reference.thresholds.values()), dtype=np.float64)
+    return reference.goal_activation.tobytes() + reference.activation.tobytes() + thresholds.tobytes()
+
+
 def test_at_the_size_of_the_striker_trivial_network_literals_and_links_agree_bit_for_bit() -> None:
     # 3,000 modules, ~4 million links: the reference would take ~15 s a step; the per-link passes
     # (checked against the reference on smaller networks) stand in for it

@@ -519,36 +519,55 @@ def _tick_kernel(  # type: ignore[no-untyped-def]
 
     free = np.empty(len(capacities))
     source = np.empty((modules, goals))  # sigma(A_l[g]) of the previous step
+    previous = np.empty((modules, goals))
+    # Within a tick the truth is fixed, so a step's A_k[g] depend only on the step before's: once a
+    # step leaves every A_k[g] as it found it (bit for bit, the sign of a zero too), every later
+    # step of the tick would too, and only a_k, h_k and the thresholds still change. Those steps
+    # skip the spreading (a network that stands still runs all N_max steps of every tick).
+    fixed = False
     for step in range(steps_allowed):
-        # synchronous: every module reads the previous step's A_l[g] (in place: see the passes)
-        for l in range(modules):
-            for g in range(goals):
-                source[l, g] = _sigma(goal_activation[l, g], sigmoid, sigmoid_lambda, sigmoid_mu)
-        if by_literals:
-            _strongest_through_literals(
-                base_positive, base_negative, entry_active_start, active_entry, active_entry_factor,
-                entry_literal, entry_self, literal_needed, holder_start, holder_module, source,
-                goal_activation, best, best_module, second, worst, worst_module, second_worst,
-            )
-        else:
-            for g in range(0, goals - 3, 4):
-                _strongest_four_goals(
-                    g, base_positive, base_negative, active_start, active_group,
-                    active_factor, group_link_start, link_source, link_weight,
-                    source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
+        if not fixed:
+            for l in range(modules):
+                for g in range(goals):
+                    previous[l, g] = goal_activation[l, g]
+            # synchronous: every module reads the previous step's A_l[g] (in place: see the passes)
+            for l in range(modules):
+                for g in range(goals):
+                    source[l, g] = _sigma(goal_activation[l, g], sigmoid, sigmoid_lambda, sigmoid_mu)
+            if by_literals:
+                _strongest_through_literals(
+                    base_positive, base_negative, entry_active_start, active_entry, active_entry_factor,
+                    entry_literal, entry_self, literal_needed, holder_start, holder_module, source,
+                    goal_activation, best, best_module, second, worst, worst_module, second_worst,
                 )
-            if goals % 4 >= 2:
-                _strongest_two_goals(
-                    goals - goals % 4, base_positive, base_negative, active_start, active_group,
-                    active_factor, group_link_start, link_source, link_weight,
-                    source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
-                )
-            if goals % 2 == 1:
-                _strongest_one_goal(
-                    goals - 1, base_positive, base_negative, active_start, active_group,
-                    active_factor, group_link_start, link_source, link_weight,
-                    source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
-                )
+            else:
+                for g in range(0, goals - 3, 4):
+                    _strongest_four_goals(
+                        g, base_positive, base_negative, active_start, active_group,
+                        active_factor, group_link_start, link_source, link_weight,
+                        source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
+                    )
+                if goals % 4 >= 2:
+                    _strongest_two_goals(
+                        goals - goals % 4, base_positive, base_negative, active_start, active_group,
+                        active_factor, group_link_start, link_source, link_weight,
+                        source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
+                    )
+                if goals % 2 == 1:
+                    _strongest_one_goal(
+                        goals - 1, base_positive, base_negative, active_start, active_group,
+                        active_factor, group_link_start, link_source, link_weight,
+                        source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
+                    )
+            fixed = True
+            for l in range(modules):
+                for g in range(goals):
+                    now, before = goal_activation[l, g], previous[l, g]
+                    if now != before or math.copysign(1.0, now) != math.copysign(1.0, before):
+                        fixed = False
+                        break
+                if not fixed:
+                    break
         for k in range(modules):
             total = 0.0
             for g in range(goals):
