@@ -523,13 +523,15 @@ def _tick_kernel(  # type: ignore[no-untyped-def]
     # Within a tick the truth is fixed, so a step's A_k[g] depend only on the step before's: once a
     # step leaves every A_k[g] as it found it (bit for bit, the sign of a zero too), every later
     # step of the tick would too, and only a_k, h_k and the thresholds still change. Those steps
-    # skip the spreading (a network that stands still runs all N_max steps of every tick).
+    # skip the spreading (a network that stands still runs all N_max steps of every tick). Checked
+    # from the second step on: a tick whose first pass runs a module (most) pays nothing for it.
     fixed = False
     for step in range(steps_allowed):
         if not fixed:
-            for l in range(modules):
-                for g in range(goals):
-                    previous[l, g] = goal_activation[l, g]
+            if step > 0:
+                for l in range(modules):
+                    for g in range(goals):
+                        previous[l, g] = goal_activation[l, g]
             # synchronous: every module reads the previous step's A_l[g] (in place: see the passes)
             for l in range(modules):
                 for g in range(goals):
@@ -559,8 +561,8 @@ def _tick_kernel(  # type: ignore[no-untyped-def]
                         active_factor, group_link_start, link_source, link_weight,
                         source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
                     )
-            fixed = True
-            for l in range(modules):
+            fixed = step > 0
+            for l in range(modules if step > 0 else 0):
                 for g in range(goals):
                     now, before = goal_activation[l, g], previous[l, g]
                     if now != before or math.copysign(1.0, now) != math.copysign(1.0, before):
