@@ -148,12 +148,12 @@ VARIANTS: Final[dict[str, tuple[Variant, ...]]] = {
     # demonstrations; every episode of a failing behaviour runs 600 steps). The trivial network
     # (the protocol does not name it; the issue does) at the two smallest sizes, 30 and 60, on the
     # first 100 test situations (as every learning-curve point): it grows with the demonstrations
-    # (seed 1: 2,708 / 6,463 / 15,309 / 33,183 modules and 3.1 / 14 / 61 / 249 million links at
-    # 30 / 60 / 120 / 240), and on seed 1's first 100 test situations it stood still in every
-    # episode at 30 and 60 (and in 30 of 30 at 120): no module's state is the situation's, so no
-    # module is executable; episodes settle after 7-22 decisions. 30 and 60 cost ~80 CPU s in all
-    # (3 seeds: fits 2 + 4 s, decisions 2.9 / 6.4 ms), 120 would add ~75 CPU s and 240 ~400 with
-    # 1.3 GB per fit, against a run within 30 minutes (docs/striker.md, "The trivial network").
+    # (seed 1: 2,926 / 5,557 modules and 3.5 / 11 million links at 30 / 60; before the point
+    # filters 15,309 / 33,183 modules and 61 / 249 million links at 120 / 240), and it stands
+    # still (0 of 100 on seed 1 at 30 and 60): no module's state is the situation's, so no module
+    # is executable; episodes settle after 7-22 decisions. 30 and 60 cost ~46 CPU s in all
+    # (docs/striker_cost.py --only exp5:trivial), 120 would add ~75 CPU s and 240 ~400 with 1.3 GB
+    # per fit, against a run within 30 minutes (docs/striker.md, "The trivial network (exp. 5)").
     "exp5": (
         _v("ebn-mdlp-1", "ebn", "EBN, F&I, 1 resource", discretization="mdlp"),
         _v("ebn-mdlp-2", "ebn", "EBN, F&I, 2 resources", discretization="mdlp", resources=2),
