@@ -6,7 +6,8 @@ Usage:
 A variant is ``KIND[:option,...]``: ``ebn`` (the network learned from the demonstrations read
 through the skill file's percepts), ``tree`` (that fit's decision tree) or ``teacher`` (the
 scripted teacher following its rules on the noisy percepts, seeded as ``ebn experiment`` seeds it).
-Options of ``ebn`` and ``tree`` choose the skill's filters (``filters:`` of ``striker.yaml``):
+Options of ``ebn`` and ``tree`` choose the skill's filters (``filters:`` of ``striker_filtered.yaml``,
+exp. 7's skill):
 
     (none)          the shipped skill file as it is
     raw             no filters at all
@@ -97,8 +98,8 @@ def cached(cache: Path | None, key: str, make: Callable[[], Any]) -> Any:
 
 
 def skill_variant(options: dict[str, str]) -> Any:
-    """The shipped striker skill with the filters the options say."""
-    skill = load_skill("striker")
+    """The shipped filtered striker skill (exp. 7's) with the filters the options say."""
+    skill = load_skill("striker_filtered")
     if not options:
         return skill
     if "raw" in options:
@@ -383,7 +384,7 @@ def cost(timed: list[tuple[str, Any]], cache: Path | None) -> None:
     from ebn_core.skills.filters import PerceptFilters
     from ebn_core.worlds.actions import Command
 
-    state = PerceptFilters(load_skill("striker"), RAW_NAMES)
+    state = PerceptFilters(load_skill("striker_filtered"), RAW_NAMES)
     plain = [row.tolist() for row in rows]
     walk = Command(walk=True).actions
     alone = []

@@ -61,7 +61,7 @@ def test_striker_demonstrations_over_ros_are_the_in_process_ones_and_learnable_w
         assert np.array_equal(np.array(line["balls"]), reference.balls)
         assert np.array_equal(np.array(line["percepts"]), reference.percepts)
     # the bags, read through the shipped striker skill file (its /ball and /goal, the derived angle)
-    shipped = load_skill("striker")
+    shipped = load_skill("striker_filtered")  # striker.yaml with temporal filters (exp. 7's)
     read = skill_demonstration_reader(dataclasses.replace(shipped, filters=()))
     filtered = skill_demonstration_reader(shipped)
     columns = Columns(percept_names(False), shipped)

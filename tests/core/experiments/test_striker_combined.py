@@ -144,15 +144,16 @@ def test_with_two_resources_the_strikers_goals_let_go_while_its_straight_walk_wo
     assert relevance(one, (30.0, 0.0))["avoid_obstacle"] == 1.0
 
 
-def test_the_combination_reads_the_strikers_percepts_filtered_as_its_striker_part_learned_them() -> None:
-    # the striker's skill filters the ball's and the goal's points (skills/striker.yaml); the
-    # combined network reads the avoidance skill's columns, so that skill filters them the same way
+def test_the_combination_reads_the_strikers_percepts_as_its_striker_part_learned_them() -> None:
+    # the combined network reads the avoidance skill's columns; its striker part was learned on
+    # skills/striker.yaml's: both skills must give the striker's percepts the same values (filtered
+    # alike, or, as shipped for exp. 6, neither filtered)
     from ebn_core.worlds.actions import Command
 
     world = percept_names(True)
     both = striker.Columns(world, striker.skill(striker.AVOID_SKILL))
-    alone = striker.Columns(world, striker.skill("striker"))
-    assert alone.filters is not None and both.filters is not None
+    alone = striker.Columns(world, striker.skill(striker.SKILL_OF["exp6"]))
+    assert (alone.filters is None) == (both.filters is None)
     shared = [k for k, name in enumerate(both.names) if name in alone.names]
     rows = [(1000.0 + 40.0 * k, 10.0 - 3.0 * k, 3000.0, 5.0, 400.0, 20.0) for k in range(6)]
     for values in rows:

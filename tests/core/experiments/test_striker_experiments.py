@@ -37,6 +37,24 @@ def test_exp5_runs_the_trivial_network_at_the_smallest_sizes_on_the_first_100_te
     assert striker.fits_of(trivial[0]) == [("striker", "trivial", "mdlp", 1, 30, 1)]
 
 
+def test_exp7_learns_on_the_filtered_skill_from_exp5s_demonstrations_and_shares_only_the_teacher() -> None:
+    # exp. 7 (noisy percepts) learns on striker_filtered.yaml, exp. 5 and 6 on striker.yaml; all
+    # three read the one recorded training set of the striker's teacher
+    from ebn_core.experiments.striker import recordings_of, shared_key
+
+    full = Settings(seeds=3)
+    assert striker.skill(striker.SKILL_OF["exp7"]).filters
+    assert not striker.skill(striker.SKILL_OF["exp5"]).filters
+    assert not striker.skill(striker.SKILL_OF["exp6"]).filters
+    exp5, exp7 = Job("exp5", "ebn-mdlp-1", 240, 1), Job("exp7", "ebn", 240, 1)
+    assert striker.fits_of(exp7) == [("striker_filtered", "tree", "mdlp", 1, 240, 1)]
+    assert striker.fits_of(exp5) == [("striker", "tree", "mdlp", 1, 240, 1)]
+    assert recordings_of(exp7) == recordings_of(exp5) == [("striker", 1, 1, 240)]
+    # another skill, other episodes: only the teacher's noise-free episodes are shared
+    assert shared_key(exp5, full) is None and shared_key(exp7, full) is None
+    assert shared_key(Job("exp7", "teacher", 0, 1), full) is not None
+
+
 def test_a_skill_reads_the_worlds_percepts_by_name_and_derives_its_own() -> None:
     columns = Columns(percept_names(True), skill("striker"))
     row = columns.row(np.array([500.0, 170.0, 4000.0, -170.0, 300.0, 10.0]))
@@ -54,7 +72,7 @@ def test_a_skill_reads_the_worlds_percepts_by_name_and_derives_its_own() -> None
 
 
 @pytest.mark.parametrize("obstacles", [False, True])
-@pytest.mark.parametrize("name", ["striker", "striker_obstacles", "striker_avoid"])
+@pytest.mark.parametrize("name", ["striker", "striker_filtered", "striker_obstacles", "striker_avoid"])
 def test_the_derived_columns_from_a_tuple_equal_each_operation_on_its_own(obstacles: bool, name: str) -> None:
     # Columns computes a beyond point's distance and bearing by one call and reads the world's
     # tuple; row_by_operation calls each operation on its own, from an array: equal to the bit.

@@ -359,3 +359,12 @@ def test_a_tracked_velocity_follows_a_rolling_ball_without_the_averages_lag() ->
                 }
             }
         )
+
+
+def test_the_filtered_striker_skill_is_the_striker_skill_with_filters() -> None:
+    # experiment 7's skill file repeats striker.yaml and adds its filters: nothing else may drift
+    plain = yaml.safe_load(resolve_skill_path("striker").read_text())
+    filtered = yaml.safe_load(resolve_skill_path("striker_filtered").read_text())
+    assert "filters" not in plain and set(filtered.pop("filters")) == {"ball", "goal"}
+    assert (plain.pop("name"), filtered.pop("name")) == ("striker", "striker_filtered")
+    assert filtered == plain

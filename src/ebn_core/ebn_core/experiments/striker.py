@@ -41,7 +41,9 @@ if TYPE_CHECKING:
     from ebn_core.skills.model import Skill
     from ebn_core.worlds.actions import Command
 
-SKILL_OF: Final = {"exp5": "striker", "exp6": "striker", "exp7": "striker"}
+# Exp. 7 runs on noisy percepts: its skill filters the ball's and the goal's point over the steps;
+# exp. 5 and 6 (no noise) read them as they are (the filter lags and costs there: docs/striker.md).
+SKILL_OF: Final = {"exp5": "striker", "exp6": "striker", "exp7": "striker_filtered"}
 AVOID_SKILL: Final = "striker_avoid"
 EXPERT_FILE: Final = "striker_expert"
 COMBINED_IMPORTANCE: Final = {"avoid_obstacle": 1.0, "score": 0.6}  # as the paper's experiment 3
@@ -239,11 +241,16 @@ def test_count(experiment: str, size: int, settings: Settings) -> int:
     return CURVE_TEST_SITUATIONS
 
 
+def recorded_as(skill_name: str) -> str:
+    """The training set a skill learns from: its teacher's (the striker's skills share one)."""
+    return AVOID_SKILL if skill_name == AVOID_SKILL else "striker"
+
+
 def demonstrations(skill_name: str, count: int, seed: int, resources: int) -> list[Demonstration]:
     """The first ``count`` teacher demonstrations of a skill's training set (cached per process)."""
     from ebn_core.worlds.striker.episode import record_striker_demonstrations
 
-    key = (skill_name, seed, resources)
+    key = (recorded_as(skill_name), seed, resources)
     cached = _DEMONSTRATIONS.get(key, [])
     if len(cached) < count:
         world_skill = STRIKER_AVOID if skill_name == AVOID_SKILL else STRIKER
@@ -318,23 +325,27 @@ def fits_of(job: Job) -> list[FitKey]:
     size, seed = job.training_size, job.training_seed
     if spec.kind == "teacher":
         return []
+    learner_skill = SKILL_OF[job.experiment]
     if spec.kind in CLONING:
-        return [("striker", spec.kind, "", 1, size, seed)]
+        return [(learner_skill, spec.kind, "", 1, size, seed)]
     if spec.kind == "combined":
         from ebn_core.worlds.striker.protocol import AVOID_TRAIN_DEMONSTRATIONS
 
         avoid_count = 60 if size < EXP5_HEADLINE_COUNT else AVOID_TRAIN_DEMONSTRATIONS
         return [
-            ("striker", "tree", spec.discretization, spec.resources, size, seed),
+            (learner_skill, "tree", spec.discretization, spec.resources, size, seed),
             (AVOID_SKILL, "tree", spec.discretization, spec.resources, avoid_count, seed),
         ]
     method = "trivial" if spec.kind == "trivial" else "tree"
-    return [("striker", method, spec.discretization, spec.resources, size, seed)]
+    return [(learner_skill, method, spec.discretization, spec.resources, size, seed)]
 
 
 def recordings_of(job: Job) -> list[tuple[str, int, int, int]]:
     """The training sets a striker job reads: (skill, teacher seed, resources, how many)."""
-    return [(skill_name, seed, resources, size) for skill_name, _, _, resources, size, seed in fits_of(job)]
+    return [
+        (recorded_as(skill_name), seed, resources, size)
+        for skill_name, _, _, resources, size, seed in fits_of(job)
+    ]
 
 
 def recording_tasks(planned: Sequence[Job]) -> list[tuple[str, int, int, int, int]]:
@@ -419,14 +430,21 @@ def build_behaviour(job: Job, settings: Settings, world_names: Sequence[str]) ->
         return Behaviour(make_teacher, spec.resources)
     striker = skill(SKILL_OF[job.experiment])
     if spec.kind in CLONING:
-        policy, elapsed, _ = _learn("striker", spec.kind, "", 1, job.training_size, job.training_seed)
+        policy, elapsed, _ = _learn(
+            SKILL_OF[job.experiment], spec.kind, "", 1, job.training_size, job.training_seed
+        )
         columns = Columns(world_names, striker)
         return Behaviour(same_policy(ByName(policy, columns, stateless=True)), info={"learn_time_s": elapsed})
     if spec.kind == "combined":
         return _combined(job, world_names)
     method = "trivial" if spec.kind == "trivial" else "tree"
     result, elapsed, _ = _learn(
-        "striker", method, spec.discretization, spec.resources, job.training_size, job.training_seed
+        SKILL_OF[job.experiment],
+        method,
+        spec.discretization,
+        spec.resources,
+        job.training_size,
+        job.training_seed,
     )
     columns = Columns(world_names, striker)
     if spec.kind == "tree":
@@ -476,7 +494,12 @@ def _combined(job: Job, world_names: Sequence[str]) -> Behaviour:
 
     spec = variant(job.experiment, job.variant)
     striker_result, striker_time, _ = _learn(
-        "striker", "tree", spec.discretization, spec.resources, job.training_size, job.training_seed
+        SKILL_OF[job.experiment],
+        "tree",
+        spec.discretization,
+        spec.resources,
+        job.training_size,
+        job.training_seed,
     )
     avoid_count = 60 if job.training_size < EXP5_HEADLINE_COUNT else AVOID_TRAIN_DEMONSTRATIONS
     avoid_result, avoid_time, _ = _learn(
@@ -511,6 +534,8 @@ def shared_key(job: Job, settings: Settings) -> tuple[Any, ...] | None:
     size = training_sizes("exp7", settings)[0] if spec.learns else 0
     if behaviour not in in_exp7 or job.training_size != size:
         return None
+    if spec.learns and SKILL_OF["exp5"] != SKILL_OF["exp7"]:
+        return None  # exp. 7 learns on its own skill (filtered percepts): other fits, other episodes
     return ("noise-free striker episodes", *behaviour, job.training_size, job.training_seed)
 
 

@@ -1,4 +1,4 @@
-# The striker of PROTOCOL_STRIKER.md (experiments 5 and 7) on the MuJoCo world's topics: the ball
+# The striker of PROTOCOL_STRIKER.md (experiments 5 and 6) on the MuJoCo world's topics: the ball
 # and the goal's centre (4.75, 0) as points in base_link, and one derived percept.
 format: ebn-skill
 version: 1
@@ -40,12 +40,3 @@ gamepad:
   axis_angular.yaw: 0
   scale_angular.yaw: 1.0471975511965976
 goals: striker
-# Temporal filters (ebn_core/skills/filters.py): the ball's and the goal's point averaged over the
-# steps (each step's measurement weighs 0.4), moved by the robot's commanded motion between steps,
-# reset at each episode's start; the derived percepts above are computed from the filtered values.
-# On noisy percepts (experiment 7) the unfiltered network crossed its cells back and forth and timed
-# out; gain 0.4 was chosen on validation situations (docs/striker.md, "Experiment 7: a temporal
-# filter"): lower gains lag behind the pushed ball and lose episodes without noise.
-filters:
-  ball: {of: [ball.distance, ball.bearing], gain: 0.4, motion: command, period_s: 0.1}
-  goal: {of: [goal.distance, goal.bearing], gain: 0.4, motion: command, period_s: 0.1}

@@ -43,10 +43,3 @@ gamepad:
   axis_angular.yaw: 0
   scale_angular.yaw: 1.0471975511965976
 goals: striker_avoid
-# The striker's temporal filters (skills/striker.yaml), the same: the combined network of
-# experiment 6 reads this skill's percepts, and its striker part was learned on filtered ball and
-# goal points (the obstacle's percepts are not filtered; this skill's own network splits only on
-# them).
-filters:
-  ball: {of: [ball.distance, ball.bearing], gain: 0.4, motion: command, period_s: 0.1}
-  goal: {of: [goal.distance, goal.bearing], gain: 0.4, motion: command, period_s: 0.1}
