@@ -27,8 +27,8 @@ from typing import Final
 import numpy as np
 import numpy.typing as npt
 
-from ebn_core.ebn.engine import njit
 from ebn_core.ebn.network import Effect, Literal
+from ebn_core.jit import COMPILED_FROM_ROWS, lazy_njit
 
 # A fifth of full truth: low enough that T sees a proposition entering a soft edge (so a turn gets
 # credit for bringing the ball into the goal's bearing even when another cut is crossed later),
@@ -82,14 +82,17 @@ def transitions(
         )
     if not 0.0 <= threshold < 1.0:
         raise EffectsError(f"the effect threshold must lie in [0, 1), got {threshold}")
-    target = _targets(truth, steps, last_rows, float(threshold))
+    # the compiled loop on large sets; numpy's offset-by-offset reference (equal, tested) on small
+    # ones, which then never load numba (ebn learn on a few bags)
+    compute = _targets if len(steps) >= COMPILED_FROM_ROWS else _targets_vectorised
+    target = compute(truth, steps, last_rows, float(threshold))
     found = target >= 0
     delta = np.zeros((len(steps), truth.shape[1]), dtype=np.float64)
     delta[found] = truth[target[found]] - truth[steps[found]]
     return Transitions(steps, target, delta > threshold, delta < -threshold)
 
 
-@njit(cache=True)
+@lazy_njit
 def _targets(truth, steps, last_rows, threshold):  # type: ignore[no-untyped-def]
     """Each step's target row: the first later row (up to its last row) where some proposition's
     truth differs from the step's by more than ``threshold`` (``abs(a - b) > threshold``, as

@@ -33,7 +33,7 @@ from typing import TYPE_CHECKING, Any, Final
 import numpy as np
 import numpy.typing as npt
 
-from ebn_core.ebn.engine import njit
+from ebn_core.jit import COMPILED_FROM_ROWS, lazy_njit
 from ebn_core.learning.discretize import PerceptIntervals
 from ebn_core.worlds.actions import Command
 from ebn_core.worlds.demonstration import Situation
@@ -253,7 +253,7 @@ def _candidate_alphas(
     return alphas or [0.0]
 
 
-@njit(cache=True)
+@lazy_njit
 def _pruning_sequence(children_left, children_right, weighted, impurity):  # type: ignore[no-untyped-def]
     """The steps of scikit-learn's minimal cost-complexity pruning of a grown tree: the node each
     step collapses into a leaf and its effective alpha, in order.
@@ -334,7 +334,7 @@ def _pruning_sequence(children_left, children_right, weighted, impurity):  # typ
     return pruned[:count], alphas[:count]
 
 
-@njit(cache=True)
+@lazy_njit
 def _pruned_leaves(children_left, children_right, pruned, steps, leaves):  # type: ignore[no-untyped-def]
     """The leaf of the tree pruned by the first ``steps`` pruning steps that each row reaches, from
     the grown tree's leaf of the row: its highest ancestor (or itself) collapsed by those steps."""
@@ -374,6 +374,10 @@ def _pruned_predictions(
     value of the highest collapsed node on its way to its grown leaf (tests/core/learning checks
     this against scikit-learn's pruning at every alpha).
     """
+    if len(states) < COMPILED_FROM_ROWS:
+        # few rows: scikit-learn's own pruning per alpha (the same predictions, tested), and numba
+        # is never loaded (ebn learn on a few bags)
+        return [np.asarray(_pruned(grown, alpha).predict(states)) for alpha in alphas]
     tree = grown.tree_
     left = np.asarray(tree.children_left, dtype=np.int64)
     right = np.asarray(tree.children_right, dtype=np.int64)
