@@ -76,12 +76,13 @@ from ebn_core.worlds.teacher import teacher_seed
 LEARNER_OPTIONS = ("overlap", "effect_threshold", "min_effect_probability", "leaf_action_share")
 
 
-def cached(cache: Path | None, key: str, make: Callable[[], Any]) -> Any:
-    """``make()``, kept in ``cache`` under a name hashed from ``key`` and the model file."""
+def cached(cache: Path | None, key: str, make: Callable[[], Any], prefix: str = "striker") -> Any:
+    """``make()``, kept in ``cache`` under a name hashed from ``key`` and the model file (the
+    docs scripts beside this one keep theirs so too, under their own ``prefix``)."""
     if cache is None:
         return make()
     model = default_model_path().read_bytes()
-    path = cache / f"striker_{hashlib.sha256(model + key.encode()).hexdigest()[:16]}.pickle"
+    path = cache / f"{prefix}_{hashlib.sha256(model + key.encode()).hexdigest()[:16]}.pickle"
     if path.exists():
         with path.open("rb") as stream:
             return pickle.load(stream)

@@ -47,11 +47,9 @@ from __future__ import annotations
 import argparse
 import collections
 import dataclasses
-import hashlib
 import itertools
 import math
 import multiprocessing
-import pickle
 import sys
 from collections.abc import Callable
 from functools import partial
@@ -70,7 +68,6 @@ from ebn_core.learning.tree import TreePolicy
 from ebn_core.skills.filters import COMMAND, PointFilter
 from ebn_core.skills.skill_file import load_skill
 from ebn_core.worlds.striker.episode import record_striker_demonstrations, run_striker_episode
-from ebn_core.worlds.striker.model import default_model_path
 from ebn_core.worlds.striker.percepts import percept_names, striker_percepts
 from ebn_core.worlds.striker.protocol import GOAL_CENTRE_M
 from ebn_core.worlds.striker.scenarios import striker_situations
@@ -82,19 +79,10 @@ RAW_NAMES = ("ball.distance", "ball.bearing", "goal.distance", "goal.bearing")
 
 
 def cached(cache: Path | None, key: str, make: Callable[[], Any]) -> Any:
-    """``make()``, kept in ``cache`` under a name hashed from ``key`` and the model file."""
-    if cache is None:
-        return make()
-    model = default_model_path().read_bytes()
-    path = cache / f"noise_{hashlib.sha256(model + key.encode()).hexdigest()[:16]}.pickle"
-    if path.exists():
-        with path.open("rb") as stream:
-            return pickle.load(stream)
-    found = make()
-    cache.mkdir(parents=True, exist_ok=True)
-    with path.open("wb") as stream:
-        pickle.dump(found, stream)
-    return found
+    """``make()``, kept in ``cache`` (``docs/striker_ebn_try.py``'s cache, this script's prefix)."""
+    from striker_ebn_try import cached as kept  # the script beside this one (sys.path[0])
+
+    return kept(cache, key, make, prefix="noise")
 
 
 def skill_variant(options: dict[str, str]) -> Any:

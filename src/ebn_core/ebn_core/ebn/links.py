@@ -143,6 +143,18 @@ def _literal_key(literal: Literal, index: dict[str, int], where: str) -> tuple[i
     return index[literal.proposition], literal.negated
 
 
+def _goal_conditions(network: Network, index: dict[str, int]) -> list[set[tuple[int, bool]]]:
+    """Each goal's condition as literal keys; every condition and relevance literal checked."""
+    conditions = [
+        {_literal_key(literal, index, f"goal {goal.name!r} condition") for literal in goal.condition}
+        for goal in network.goals
+    ]
+    for goal in network.goals:
+        for literal in goal.relevance:
+            _literal_key(literal, index, f"goal {goal.name!r} relevance")
+    return conditions
+
+
 def _goal_links(module: list[int], goal: list[int], effect: list[int], probability: list[float]) -> GoalLinks:
     return GoalLinks(
         np.asarray(module, dtype=np.int32),
@@ -187,13 +199,7 @@ def build_links(network: Network, *, module_links: bool = True) -> Links:
         for key in keys:
             holders.setdefault(key, []).append(l)
     holder_arrays = {key: np.asarray(value, dtype=np.int64) for key, value in holders.items()}
-    goal_conditions = [
-        set(_literal_key(literal, index, f"goal {goal.name!r} condition") for literal in goal.condition)
-        for goal in network.goals
-    ]
-    for goal in network.goals:
-        for literal in goal.relevance:
-            _literal_key(literal, index, f"goal {goal.name!r} relevance")
+    goal_conditions = _goal_conditions(network, index)
 
     goal_parts: tuple[list[int], list[int], list[int], list[float]] = ([], [], [], [])
     protected_parts: tuple[list[int], list[int], list[int], list[float]] = ([], [], [], [])
@@ -245,13 +251,7 @@ def link_counts(network: Network) -> dict[str, int]:
         held.append(keys)
         for key in keys:
             holders[key] = holders.get(key, 0) + 1
-    goal_conditions = [
-        set(_literal_key(literal, index, f"goal {goal.name!r} condition") for literal in goal.condition)
-        for goal in network.goals
-    ]
-    for goal in network.goals:
-        for literal in goal.relevance:
-            _literal_key(literal, index, f"goal {goal.name!r} relevance")
+    goal_conditions = _goal_conditions(network, index)
     counts = dict.fromkeys(LINK_KINDS, 0)
     for k, module in enumerate(network.modules):
         for j, effect in enumerate(module.effects):
