@@ -42,9 +42,12 @@ def test_each_striker_experiment_gets_its_section_table_and_figure(
     assert "teacher, 2 resources" in exp5 and "% [" in exp5
     assert "2 test situations per point and seed" in exp5
     # the trivial network is a row of exp. 5's table, with its size (thousands of modules)
-    row = next(line for line in exp5.splitlines() if line.startswith("| trivial network, F&I |"))
-    numbers = [cell.strip().replace(",", "") for cell in row.split("|")]
-    assert "| 30 |" in row and any(cell.isdigit() and int(cell) > 1000 for cell in numbers)
+    lines = exp5.splitlines()
+    row = next(line for line in lines if line.startswith("| trivial network, F&I |"))
+    header = next(line for line in lines if line.startswith("| behaviour |"))
+    cells = [cell.strip() for cell in row.split("|")]
+    modules = [cell.strip() for cell in header.split("|")].index("modules")
+    assert "| 30 |" in row and float(cells[modules].replace(",", "")) > 1000
 
 
 def test_paired_comparisons_pair_the_teachers_on_the_same_situations(striker_results: Path) -> None:

@@ -27,8 +27,8 @@ from typing import Final
 import numpy as np
 import numpy.typing as npt
 
+from ebn_core.ebn.jit import COMPILED_FROM_ROWS, lazy_njit
 from ebn_core.ebn.network import Effect, Literal
-from ebn_core.jit import COMPILED_FROM_ROWS, lazy_njit
 
 # A fifth of full truth: low enough that T sees a proposition entering a soft edge (so a turn gets
 # credit for bringing the ball into the goal's bearing even when another cut is crossed later),

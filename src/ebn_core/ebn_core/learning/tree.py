@@ -33,7 +33,7 @@ from typing import TYPE_CHECKING, Any, Final
 import numpy as np
 import numpy.typing as npt
 
-from ebn_core.jit import COMPILED_FROM_ROWS, lazy_njit
+from ebn_core.ebn.jit import COMPILED_FROM_ROWS, lazy_njit
 from ebn_core.learning.discretize import PerceptIntervals
 from ebn_core.worlds.actions import Command
 from ebn_core.worlds.demonstration import Situation
