@@ -32,8 +32,20 @@ setup(
         "ebn.commands": [
             f"{name} = ebn_core.commands.{name}"
             for name in (
-                "record", "render", "learn", "combine", "skill", "show", "dot", "replay",
-                "experiment", "report", "bench", "demo", "corrections", "evaluate",
+                "record",
+                "render",
+                "learn",
+                "combine",
+                "skill",
+                "show",
+                "dot",
+                "replay",
+                "experiment",
+                "report",
+                "bench",
+                "demo",
+                "corrections",
+                "evaluate",
             )
         ],
         "ebn.benchmarks": [f"{name} = ebn_core.benchmarks.{name}" for name in ("engine", "sim", "learn")],

@@ -31,12 +31,30 @@ SOURCES = sorted(
     and (path.suffix == ".py" or (path.suffix == "" and path.read_bytes()[:40].startswith(PYTHON_SHEBANG)))
 )
 FORBIDDEN_MODULES = {
-    "pickle", "_pickle", "cPickle", "joblib", "dill", "cloudpickle", "shelve", "marshal", "torch",
+    "pickle",
+    "_pickle",
+    "cPickle",
+    "joblib",
+    "dill",
+    "cloudpickle",
+    "shelve",
+    "marshal",
+    "torch",
 }
 FORBIDDEN_CALLS = {"eval", "exec", "compile", "__import__"}
 FORBIDDEN_ATTRIBUTES = {
-    "unsafe_load", "unsafe_load_all", "full_load", "full_load_all", "Loader", "FullLoader",
-    "UnsafeLoader", "CLoader", "CFullLoader", "CUnsafeLoader", "read_pickle", "load_pickle",
+    "unsafe_load",
+    "unsafe_load_all",
+    "full_load",
+    "full_load_all",
+    "Loader",
+    "FullLoader",
+    "UnsafeLoader",
+    "CLoader",
+    "CFullLoader",
+    "CUnsafeLoader",
+    "read_pickle",
+    "load_pickle",
 }
 SAFE_YAML_LOADERS = {"SafeLoader", "CSafeLoader", "BaseLoader", "CBaseLoader", "SAFE_LOADER"}
 # import_module with a computed name: where the name comes from and why that is safe
@@ -128,8 +146,12 @@ def test_loaders_refuse_python_tags_without_running_them(tmp_path: Path) -> None
     from ebn_core.learning.discretize import DiscretizationError, load_discretization
 
     cases = [
-        (load_network, NetworkFileError, "format: ebn-network\nversion: 1\nsource: {x: PAYLOAD}\n"
-         "propositions: []\ngoals: []\nmodules: []\n"),
+        (
+            load_network,
+            NetworkFileError,
+            "format: ebn-network\nversion: 1\nsource: {x: PAYLOAD}\n"
+            "propositions: []\ngoals: []\nmodules: []\n",
+        ),
         (load_network, NetworkFileError, "PAYLOAD\n"),
         (load_goals, GoalsError, "goals: PAYLOAD\n"),
         (load_discretization, DiscretizationError, "percepts: PAYLOAD\n"),

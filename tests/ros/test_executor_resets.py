@@ -83,9 +83,11 @@ def test_activations_start_afresh_on_episode_start_time_going_back_and_a_gap_onl
     obstacles_out = probe.publisher(PoseArray, "/obstacles")
     episode_out = probe.node.create_publisher(DiagnosticStatus, "/sim/episode", probe.qos(latched=True))
     assert wait_until(
-        lambda: ball_out.get_subscription_count() > 0  # type: ignore[attr-defined]
-        and episode_out.get_subscription_count() > 0
-        and probe.node.count_publishers("/ebn/status") > 0,
+        lambda: (
+            ball_out.get_subscription_count() > 0  # type: ignore[attr-defined]
+            and episode_out.get_subscription_count() > 0
+            and probe.node.count_publishers("/ebn/status") > 0
+        ),
         60,
     )
     situation = situations("exp1", "test", count=1)[0]

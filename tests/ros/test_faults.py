@@ -97,8 +97,12 @@ def test_every_node_stops_within_a_second_on_sigint_or_sigterm_closing_what_it_w
         "ebn_sim_node",
         "sim",
         params={
-            "experiment": "exp1", "split": "train", "stepping": "realtime", "rate": 100.0,
-            "markers": False, "results_file": str(results),
+            "experiment": "exp1",
+            "split": "train",
+            "stepping": "realtime",
+            "rate": 100.0,
+            "markers": False,
+            "results_file": str(results),
         },
     )
     executor = nodes.start("ebn_exec_node", "executor", params={"network_files": [str(network)]})
@@ -163,7 +167,11 @@ def test_executor_stops_the_robot_when_the_sim_stops_restarts_or_slows_and_resum
         params={"network_files": [str(network)], "rate": rate, "timeout": timeout, "status": False},
     )
     sim_params: dict[str, object] = {
-        "experiment": "exp1", "split": "test", "stepping": "realtime", "rate": rate, "markers": False,
+        "experiment": "exp1",
+        "split": "test",
+        "stepping": "realtime",
+        "rate": rate,
+        "markers": False,
         "episodes": 500,
     }
     sim = nodes.start("ebn_sim_node", "sim", params=sim_params, label="sim-1")
@@ -365,8 +373,15 @@ def test_invalid_percepts_are_answered_with_zero_and_one_throttled_warning(
     from ebn_core.worlds.percepts import validate_percepts
 
     # the percept check itself: every kind of absurd value, and a valid vector passes
-    for percepts in ([-1.0, 0, 5000, 0], [10, 181, 5000, 0], [10, 0, -301, 0], [10, 0, 0, -180.5],
-                     [math.nan, 0, 0, 0], [10, 0, math.inf, 0], [10, 0, 0]):
+    for percepts in (
+        [-1.0, 0, 5000, 0],
+        [10, 181, 5000, 0],
+        [10, 0, -301, 0],
+        [10, 0, 0, -180.5],
+        [math.nan, 0, 0, 0],
+        [10, 0, math.inf, 0],
+        [10, 0, 0],
+    ):
         assert validate_percepts(percepts) is not None, percepts
     assert validate_percepts([10.0, 180.0, -300.0, -180.0]) is None
 
@@ -377,6 +392,7 @@ def test_invalid_percepts_are_answered_with_zero_and_one_throttled_warning(
     commands = probe.record(TwistStamped, "/cmd_vel")
     ball = probe.publisher(PointStamped, "/ball")
     obstacles = probe.publisher(PoseArray, "/obstacles")
+
     def listening() -> bool:
         return bool(ball.get_subscription_count() > 0 and obstacles.get_subscription_count() > 0)  # type: ignore[attr-defined]
 

@@ -106,8 +106,13 @@ def test_bad_parameters_stop_every_node_before_it_publishes(
     from visualization_msgs.msg import MarkerArray
 
     topics = {
-        "/cmd_vel": TwistStamped, "/ebn/status": DiagnosticArray, "/ball": PointStamped,
-        "/obstacles": PoseArray, "/odom": Odometry, "/clock": Clock, "/sim/markers": MarkerArray,
+        "/cmd_vel": TwistStamped,
+        "/ebn/status": DiagnosticArray,
+        "/ball": PointStamped,
+        "/obstacles": PoseArray,
+        "/odom": Odometry,
+        "/clock": Clock,
+        "/sim/markers": MarkerArray,
         "/joy": Joy,
     }
     received = {topic: probe.record(kind, topic) for topic, kind in topics.items()}

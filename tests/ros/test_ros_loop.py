@@ -303,7 +303,6 @@ def test_ebn_demo_stops_every_node_it_started_on_ctrl_c(tmp_path: Path, ros_doma
     assert wait_until(lambda: not _processes_in_domain(ros_domain), 5), _processes_in_domain(ros_domain)
 
 
-
 @pytest.mark.ros
 def test_executor_combines_several_network_files(nodes: Nodes, tmp_path: Path) -> None:
     require_workspace()

@@ -95,9 +95,7 @@ class Plugin:
         """
         if self.conflicts:
             others = ", ".join(self.conflicts)
-            raise PluginError(
-                f"registered more than once: {self.value} ({self.distribution}), {others}"
-            )
+            raise PluginError(f"registered more than once: {self.value} ({self.distribution}), {others}")
         try:
             target: Any = importlib.import_module(self.module)
             if self.attribute:
@@ -137,9 +135,7 @@ def discover(group: str) -> dict[str, Plugin]:
     return plugins
 
 
-def load_and_parse(
-    plugin: Plugin, prog: str, argv: list[str]
-) -> tuple[Command, argparse.Namespace]:
+def load_and_parse(plugin: Plugin, prog: str, argv: list[str]) -> tuple[Command, argparse.Namespace]:
     """Load ``plugin``, give it a parser named ``prog`` and parse ``argv`` with it.
 
     Raises:

@@ -88,40 +88,66 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
         "importance", Parameter.Type.STRING_ARRAY, "with several networks: goal=importance entries"
     ),
     ParameterSpec(
-        "beta", PAPER_PARAMETERS["beta"], "inertia beta of the activation", minimum=0.0, maximum=1.0,
+        "beta",
+        PAPER_PARAMETERS["beta"],
+        "inertia beta of the activation",
+        minimum=0.0,
+        maximum=1.0,
         exclusive_maximum=True,
     ),
     ParameterSpec("gamma", PAPER_PARAMETERS["gamma"], "activation weight gamma", minimum=0.0),
     ParameterSpec("delta", PAPER_PARAMETERS["delta"], "inhibition weight delta", minimum=0.0),
     ParameterSpec(
-        "theta", PAPER_PARAMETERS["theta"], "initial activation threshold theta", minimum=0.0, maximum=1.0,
+        "theta",
+        PAPER_PARAMETERS["theta"],
+        "initial activation threshold theta",
+        minimum=0.0,
+        maximum=1.0,
         exclusive_minimum=True,
     ),
     ParameterSpec(
-        "theta_decay", PAPER_PARAMETERS["theta_decay"], "threshold decay Theta", minimum=0.0, maximum=1.0,
-        exclusive_minimum=True, exclusive_maximum=True,
+        "theta_decay",
+        PAPER_PARAMETERS["theta_decay"],
+        "threshold decay Theta",
+        minimum=0.0,
+        maximum=1.0,
+        exclusive_minimum=True,
+        exclusive_maximum=True,
     ),
     ParameterSpec(
         "p", 0.5, "risk readiness p of the goal strength u = (r i)^(2p)", minimum=0.0, exclusive_minimum=True
     ),
     ParameterSpec(
-        "resources", 0, "1 or 2: the resources the network must use (0: whatever it has)", minimum=0,
+        "resources",
+        0,
+        "1 or 2: the resources the network must use (0: whatever it has)",
+        minimum=0,
         maximum=2,
     ),
     ParameterSpec(
-        "rate", 10.0, "control rate in Hz: the watchdog's period", minimum=0.0,
+        "rate",
+        10.0,
+        "control rate in Hz: the watchdog's period",
+        minimum=0.0,
         exclusive_minimum=True,
     ),
     ParameterSpec(
-        "timeout", 0.3, "seconds without percepts before the robot is stopped and, between two percept "
-        "stamps, before the activations start afresh", minimum=0.0, exclusive_minimum=True,
+        "timeout",
+        0.3,
+        "seconds without percepts before the robot is stopped and, between two percept "
+        "stamps, before the activations start afresh",
+        minimum=0.0,
+        exclusive_minimum=True,
     ),
     ParameterSpec("status", True, "publish /ebn/status (after the tick's /cmd_vel is sent)"),
     ParameterSpec(
         "status_rate", 0.0, "most /ebn/status messages per second (0: one after every tick)", minimum=0.0
     ),
     ParameterSpec(
-        "realtime_priority", 0, "SCHED_FIFO priority for all threads (0: the normal scheduler)", minimum=0,
+        "realtime_priority",
+        0,
+        "SCHED_FIFO priority for all threads (0: the normal scheduler)",
+        minimum=0,
         maximum=99,
     ),
 )
@@ -136,6 +162,7 @@ PARAMETERS = tuple(
 )
 NETWORK_HINT = "--ros-args -p network_files:=[net.yaml]"
 CLOSE_ACK_S = 0.3
+
 
 def _skill(network: Network, files: Sequence[str]) -> Skill | None:
     """The skill the network records (None: the paper's /ball + /obstacles), checked for this node."""

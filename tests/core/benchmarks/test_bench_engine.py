@@ -51,8 +51,17 @@ def test_bench_engine_prints_json_rows(capsys: pytest.CaptureFixture[str]) -> No
     rows = json.loads(capsys.readouterr().out)
     assert [row["modules"] for row in rows] == [5, 15]
     for row in rows:
-        for key in ("modules", "links", "engine_step_us", "engine_tick_us", "reference_step_us", "ratio",
-                    "engine_step_median_us", "engine_tick_median_us", "engine_batches"):
+        for key in (
+            "modules",
+            "links",
+            "engine_step_us",
+            "engine_tick_us",
+            "reference_step_us",
+            "ratio",
+            "engine_step_median_us",
+            "engine_tick_median_us",
+            "engine_batches",
+        ):
             assert key in row
 
 

@@ -18,7 +18,17 @@ from ebn_core.cli import main
 from ebn_core.plugins import BENCHMARKS, COMMANDS, discover
 
 CORE_COMMANDS = {
-    "record", "render", "learn", "combine", "show", "dot", "replay", "experiment", "report", "bench", "demo",
+    "record",
+    "render",
+    "learn",
+    "combine",
+    "show",
+    "dot",
+    "replay",
+    "experiment",
+    "report",
+    "bench",
+    "demo",
 }
 
 Install = Callable[..., Path]
@@ -184,4 +194,3 @@ def test_the_ros_commands_are_registered_by_a_ros_package() -> None:
         )
         assert result.returncode == 0, result.stderr
         assert result.stdout.startswith("usage: ebn ")
-

@@ -35,7 +35,7 @@ def crisp_truth(network_truth: np.ndarray, percepts: int, intervals: int, seed: 
             share = float(rng.choice([1.0, 1.0, rng.random()]))
             row[i * intervals + j] = share
             row[i * intervals + j + 1] = 1.0 - share
-        row[percepts * intervals:] = rng.integers(2, size=len(row) - percepts * intervals)
+        row[percepts * intervals :] = rng.integers(2, size=len(row) - percepts * intervals)
     return truth
 
 
@@ -48,9 +48,9 @@ def test_spreading_through_the_literals_gives_the_references_numbers_bit_for_bit
     assert sum(link_counts(network).values()) > 40_000
     engine, reference = Engine(network), ReferenceEngine(network)
     assert engine.spreading == LITERALS
-    truths = np.concatenate([
-        random_truth(network, 3, seed=seed), crisp_truth(random_truth(network, 4, seed=seed), 5, 6, seed)
-    ])
+    truths = np.concatenate(
+        [random_truth(network, 3, seed=seed), crisp_truth(random_truth(network, 4, seed=seed), 5, 6, seed)]
+    )
     for index, truth in enumerate(truths):
         left = engine.step(truth) if index % 2 else engine.tick(truth)
         right = reference.step(truth) if index % 2 else reference.tick(truth)

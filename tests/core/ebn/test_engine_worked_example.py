@@ -37,7 +37,6 @@ K, A, S = 0, 1, 2
 TRUTH = np.array([0.3, 0.8, 0.0])  # ballNear, ballVisible, scored
 
 
-
 @pytest.mark.parametrize("engine_class", ENGINES)
 def test_activations_after_steps_one_to_three(engine_class: type[Engine]) -> None:
     engine = engine_class(kick_approach_search())
@@ -114,9 +113,7 @@ def test_product_t_norm_in_executability(engine_class: type[Engine]) -> None:
         propositions=(Proposition("x"), Proposition("y"), Proposition("goal")),
         goals=(Goal("g", (Literal("goal"),), 1.0),),
         modules=(
-            CompetenceModule(
-                "m", (Literal("x"), Literal("y")), "walk", (Effect(Literal("goal"), 1.0),)
-            ),
+            CompetenceModule("m", (Literal("x"), Literal("y")), "walk", (Effect(Literal("goal"), 1.0),)),
         ),
     )
     truth = np.array([0.6, 0.7, 0.0])
@@ -131,9 +128,7 @@ def test_two_goals_add_up_with_their_signs(engine_class: type[Engine]) -> None:
         propositions=(Proposition("g1"), Proposition("g2")),
         goals=(Goal("first", (Literal("g1"),), 0.8), Goal("second", (Literal("g2"),), 0.6)),
         modules=(
-            CompetenceModule(
-                "m", (), "walk", (Effect(Literal("g1"), 1.0), Effect(Literal("g2", True), 0.5))
-            ),
+            CompetenceModule("m", (), "walk", (Effect(Literal("g1"), 1.0), Effect(Literal("g2", True), 0.5))),
         ),
     )
     engine = engine_class(network)

@@ -22,7 +22,6 @@ from ebn_testing.networks import hand_built_network
 INF = math.inf
 
 
-
 def go_to_ball(two_resources: bool = False) -> Network:
     """A hand-made go-to-ball network over the protocol's percepts."""
     return hand_built_network("go_to_ball_two_resources" if two_resources else "go_to_ball_one_resource")

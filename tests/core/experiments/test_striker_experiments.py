@@ -79,9 +79,7 @@ def test_the_derived_columns_from_a_tuple_equal_each_operation_on_its_own(obstac
     columns = Columns(percept_names(obstacles), skill(name))
     rng = np.random.default_rng(5)
     width = len(percept_names(obstacles))
-    rows = np.column_stack(
-        [rng.uniform(0.0, 6000.0, 300), rng.uniform(-180.0, 180.0, 300)] * (width // 2)
-    )
+    rows = np.column_stack([rng.uniform(0.0, 6000.0, 300), rng.uniform(-180.0, 180.0, 300)] * (width // 2))
     rows[0, :4] = [500.0, 30.0, 500.0, 30.0]  # ball and goal at one point: the line has no direction
     rows[1, :4] = [0.0, 0.0, 4000.0, 180.0]
     for values in rows:  # each row an episode's first (the skill's filters keep it as it is)

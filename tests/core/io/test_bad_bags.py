@@ -87,9 +87,7 @@ def _unfinished(folder: Path, demonstration: Demonstration) -> Path:
     with DemonstrationBagWriter(path, skill=demonstration.skill, seed=demonstration.seed) as writer:
         writer.add_episode(step_stamp_ns(0), episode_start_values(demonstration.situation))
         for step in range(3):
-            writer.add_step(
-                step_stamp_ns(step), odometry=(0.0, 0.0, 0.0, 1.0), ball=(1.0, 0.5), obstacles=()
-            )
+            writer.add_step(step_stamp_ns(step), odometry=(0.0, 0.0, 0.0, 1.0), ball=(1.0, 0.5), obstacles=())
     return path
 
 

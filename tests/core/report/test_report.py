@@ -151,12 +151,29 @@ def test_a_malformed_point_is_one_line_naming_the_file_and_field(
 def test_every_per_behaviour_table_comes_from_one_builder() -> None:
     point = ResultPoint.from_json(
         {
-            "experiment": "exp1", "variant": "knn", "label": "kNN cloning", "training_size": 30,
-            "condition": "", "seeds": [1], "successes_per_seed": [9], "tests_per_seed": [10],
-            "successes": 9, "trials": 10, "rate": 0.9, "rate_min": 0.9, "rate_max": 0.9,
-            "wilson_low": 0.6, "wilson_high": 0.98, "mean_steps_success": 31.5,
-            "failures": {"collision": 1}, "modules": float("nan"), "propositions": float("nan"),
-            "links": float("nan"), "learn_time_s": 0.25, "decision_time_us": 12.0, "decisions": 300.0,
+            "experiment": "exp1",
+            "variant": "knn",
+            "label": "kNN cloning",
+            "training_size": 30,
+            "condition": "",
+            "seeds": [1],
+            "successes_per_seed": [9],
+            "tests_per_seed": [10],
+            "successes": 9,
+            "trials": 10,
+            "rate": 0.9,
+            "rate_min": 0.9,
+            "rate_max": 0.9,
+            "wilson_low": 0.6,
+            "wilson_high": 0.98,
+            "mean_steps_success": 31.5,
+            "failures": {"collision": 1},
+            "modules": float("nan"),
+            "propositions": float("nan"),
+            "links": float("nan"),
+            "learn_time_s": 0.25,
+            "decision_time_us": 12.0,
+            "decisions": 300.0,
         }
     )
     columns = [BEHAVIOUR, DEMONSTRATIONS, SUCCESS, MODULES, versus("vs")]

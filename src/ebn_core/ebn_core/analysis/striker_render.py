@@ -75,9 +75,7 @@ def draw_field(axes: Any, situation: Situation) -> None:
             zorder=2,
         )
         for y in (post, -post):
-            axes.add_patch(
-                Circle((line, y), GOAL_POST_RADIUS_M * _MM, color=_GOAL_COLOUR, zorder=3)
-            )
+            axes.add_patch(Circle((line, y), GOAL_POST_RADIUS_M * _MM, color=_GOAL_COLOUR, zorder=3))
     axes.plot(*(v * _MM for v in GOAL_CENTRE_M), marker="x", color=_GOAL_COLOUR, ms=7, zorder=3)
     for ox, oy in situation.obstacles:
         axes.add_patch(
@@ -95,9 +93,7 @@ def draw_field(axes: Any, situation: Situation) -> None:
             )
         )
     axes.add_patch(
-        Circle(
-            situation.ball, BALL_RADIUS_M * _MM, fc="white", ec=BALL_TRACK_COLOUR, lw=1.5, zorder=4
-        )
+        Circle(situation.ball, BALL_RADIUS_M * _MM, fc="white", ec=BALL_TRACK_COLOUR, lw=1.5, zorder=4)
     )
 
 

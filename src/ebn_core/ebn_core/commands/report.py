@@ -33,9 +33,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="where the PNG figures go (default: figures/ beside the report)",
     )
-    parser.add_argument(
-        "--force", action="store_true", help="overwrite an existing report and its figures"
-    )
+    parser.add_argument("--force", action="store_true", help="overwrite an existing report and its figures")
 
 
 def run(args: argparse.Namespace) -> int:

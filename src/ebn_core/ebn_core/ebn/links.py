@@ -169,8 +169,12 @@ def _module_links(parts: list[tuple[int, int, float, int, bool, npt.NDArray[np.i
     if not parts:
         empty_int = np.zeros(0, dtype=np.int32)
         return ModuleLinks(
-            empty_int, empty_int.copy(), empty_int.copy(), empty_int.copy(),
-            np.zeros(0, dtype=np.bool_), np.zeros(0, dtype=np.float64),
+            empty_int,
+            empty_int.copy(),
+            empty_int.copy(),
+            empty_int.copy(),
+            np.zeros(0, dtype=np.bool_),
+            np.zeros(0, dtype=np.float64),
         )
     sizes = np.array([len(part[5]) for part in parts], dtype=np.int64)
     return ModuleLinks(

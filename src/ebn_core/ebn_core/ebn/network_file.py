@@ -138,9 +138,7 @@ class _Reader:
         allowed = set(required) | set(optional)
         extra = [key for key in value if key not in allowed]
         if extra:
-            raise self.fail(
-                where, f"unknown key {extra[0]!r}; expected {', '.join(sorted(allowed))}"
-            )
+            raise self.fail(where, f"unknown key {extra[0]!r}; expected {', '.join(sorted(allowed))}")
         return value
 
     def sequence(self, value: object, where: str) -> list[Any]:
@@ -577,8 +575,10 @@ def _represent_list(dumper: yaml.SafeDumper, data: list[Any]) -> yaml.Node:
 
 
 def _represent_dict(dumper: yaml.SafeDumper, data: dict[str, Any]) -> yaml.Node:
-    flow = len(data) <= 2 and all(not isinstance(item, dict) for item in data.values()) and all(
-        not isinstance(item, list) or len(item) <= 4 for item in data.values()
+    flow = (
+        len(data) <= 2
+        and all(not isinstance(item, dict) for item in data.values())
+        and all(not isinstance(item, list) or len(item) <= 4 for item in data.values())
     )
     return dumper.represent_mapping("tag:yaml.org,2002:map", data.items(), flow_style=flow)
 
@@ -589,9 +589,7 @@ _Dumper.add_representer(dict, _represent_dict)
 
 def dumps_network(network: Network) -> str:
     """The network file's text."""
-    text = yaml.dump(
-        network_to_dict(network), Dumper=_Dumper, sort_keys=False, allow_unicode=True, width=100
-    )
+    text = yaml.dump(network_to_dict(network), Dumper=_Dumper, sort_keys=False, allow_unicode=True, width=100)
     return "# Extended Behavior Network (ebn-network v1); see ebn_core/ebn/network_file.py\n" + text
 
 

@@ -78,11 +78,12 @@ MIN_TRAINING_SEEDS: Final = 3
 # The paper's numbers (section 4), for the reports.
 PAPER_EXP1_COMPETENCES: Final = {90: (3, 138), 180: (14, 175), 270: (23, 193), 360: (33, 213)}
 PAPER_EXP1_SUCCESS_FAYYAD_IRANI: Final = {
-    90: (0.39, 0.39), 180: (0.48, 0.31), 270: (0.21, 0.31), 360: (0.23, 0.35)
+    90: (0.39, 0.39),
+    180: (0.48, 0.31),
+    270: (0.21, 0.31),
+    360: (0.23, 0.35),
 }
-PAPER_EXP1_SUCCESS_EXPERT: Final = {
-    90: (0.48, 0.10), 180: (0.76, 0.16), 270: (0.85, 0.21), 360: (0.77, 0.28)
-}
+PAPER_EXP1_SUCCESS_EXPERT: Final = {90: (0.48, 0.10), 180: (0.76, 0.16), 270: (0.85, 0.21), 360: (0.77, 0.28)}
 PAPER_EXP3_SUCCESS: Final = {6: (0.46, 0.59), 8: (0.40, 0.52), 10: (0.31, 0.53)}
 PAPER_EXP4_EBN_AT_15_PERCENT: Final = 0.70
 
