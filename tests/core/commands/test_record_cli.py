@@ -15,7 +15,7 @@ import pytest
 
 from ebn_core.cli import main
 from ebn_core.experiments.reference import teacher_reference
-from ebn_core.io.bags import read_demonstration_bag
+from ebn_core.io.bags import bag_teacher, read_demonstration_bag
 from ebn_core.worlds.episode import record_demonstrations
 
 
@@ -33,6 +33,17 @@ def test_record_writes_the_teachers_demonstrations(
     expected = record_demonstrations("exp1", 4, seed=7)
     read = sorted((read_demonstration_bag(b) for b in bags_in(out)), key=lambda d: d.situation.index)
     assert all(a.same_as(b) for a, b in zip(read, expected, strict=True))
+
+
+def test_record_with_the_person_teacher_writes_its_d(tmp_path: Path) -> None:
+    out = tmp_path / "person"
+    args = ["record", "--n", "4", "--seed", "7", "--teacher", "person", "--out", str(out), "--quiet"]
+    assert main(args) == 0
+    expected = record_demonstrations("exp1", 4, seed=7, teacher="person")
+    read = sorted((read_demonstration_bag(b) for b in bags_in(out)), key=lambda d: d.situation.index)
+    assert all(a.same_as(b) for a, b in zip(read, expected, strict=True))
+    assert {d.metadata["reaction_steps"] for d in read} <= {"1", "2"}
+    assert {bag_teacher(b) for b in bags_in(out)} == {"person"}
 
 
 def test_record_never_overwrites(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -1,11 +1,15 @@
-"""``ebn record``: the scripted teacher's demonstrations as rosbag2 bags, without ROS.
+"""``ebn record``: the scripted (or the person) teacher's demonstrations as rosbag2 bags, without ROS.
 
     ebn record --experiment exp1 --n 360 --seed 1          # -> bags/go_to_ball/, where teach records too
+    ebn record --experiment exp1 --n 90 --teacher person   # PROTOCOL.md's person teacher: d steps late
 
 Demonstration i is the teacher seeded with ``teacher_seed(seed, i)`` on training situation i, one
 bag directory per demonstration, named after the situation and the teacher seed. A name that is
 taken gets a numeric suffix: an existing bag is never overwritten. An interrupted recording keeps
-every finished bag: Ctrl-C or SIGTERM stops it between two bags.
+every finished bag: Ctrl-C or SIGTERM stops it between two bags. The person teacher
+(``--teacher person``) is that scripted teacher answering the percepts of d steps before, d drawn
+per demonstration; its bags say ``teacher: person`` and carry d as ``metadata.reaction_steps``
+(the truth a reaction estimate is checked against; the learner never reads it).
 """
 
 from __future__ import annotations
@@ -17,7 +21,8 @@ import time
 from pathlib import Path
 from types import FrameType
 
-from ebn_core.worlds.protocol import EXP2_TRAIN_DEMONSTRATIONS
+from ebn_core.worlds.protocol import EXP2_TRAIN_DEMONSTRATIONS, PERSON_REACTION_STEPS
+from ebn_core.worlds.teacher import SCRIPTED_TEACHER, TEACHER_KINDS
 
 RECORDABLE: tuple[str, ...] = ("exp1", "exp2")
 
@@ -34,6 +39,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help=f"number of demonstrations (default: all, 360 or {EXP2_TRAIN_DEMONSTRATIONS})",
     )
     parser.add_argument("--seed", type=int, default=1, help="the recording's base teacher seed")
+    parser.add_argument(
+        "--teacher",
+        choices=TEACHER_KINDS,
+        default=SCRIPTED_TEACHER,
+        help="scripted (default), or person: the scripted teacher answering the percepts of d steps "
+        f"before, d drawn per demonstration from {{{', '.join(map(str, PERSON_REACTION_STEPS))}}}",
+    )
     parser.add_argument(
         "--resources", type=int, choices=(1, 2), default=1, help="2: walk and turn in one step"
     )
@@ -99,8 +111,9 @@ def run(args: argparse.Namespace) -> int:
                     args.resources,
                     scenario_seed=args.scenario_seed,
                     start=index,
+                    teacher=args.teacher,
                 )
-                path = write_demonstration_bag(demonstration, out)
+                path = write_demonstration_bag(demonstration, out, teacher=args.teacher)
             except (ScenarioError, BagError) as error:
                 print(f"\nebn record: {error}", file=sys.stderr)
                 return 1

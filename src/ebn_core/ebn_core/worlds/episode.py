@@ -5,7 +5,8 @@ A policy is a callable from percepts (a float64 array of shape (4,), PERCEPT_NAM
 step. A policy whose ``uses_exact_percepts`` attribute is true (the scripted teacher) is given the
 exact percepts; every other policy (a network, a decision tree, a baseline) the perceived ones,
 noisy in experiment 4. The record (:class:`~ebn_core.worlds.demonstration.Demonstration`) holds what the
-robot perceived either way (or the exact percepts, with ``record_exact``).
+robot perceived either way (or the exact percepts, with ``record_exact``), and the metadata a
+policy's ``demonstration_metadata()`` gives (the person teacher's d).
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from ebn_core.worlds.actions import Command
 from ebn_core.worlds.demonstration import Demonstration, Situation
 from ebn_core.worlds.field import World
 from ebn_core.worlds.scenarios import TRAIN, situations
-from ebn_core.worlds.teacher import Teacher, teacher_seed
+from ebn_core.worlds.teacher import SCRIPTED_TEACHER, make_teacher, policy_metadata, teacher_seed
 
 
 @runtime_checkable
@@ -89,6 +90,7 @@ def run_episode(
         poses=np.array(pose_rows, dtype=np.float64),
         outcome=world.outcome,
         resources=resources,
+        metadata=policy_metadata(policy),
     )
 
 
@@ -100,11 +102,13 @@ def record_demonstrations(
     *,
     scenario_seed: int | None = None,
     start: int = 0,
+    teacher: str = SCRIPTED_TEACHER,
 ) -> list[Demonstration]:
-    """The scripted teacher's demonstrations ``start .. n - 1`` on an experiment's training set.
+    """The teacher's demonstrations ``start .. n - 1`` on an experiment's training set.
 
     Demonstration i is the teacher seeded with ``teacher_seed(seed, i)`` on training situation i,
-    so any one of them can be recorded again alone.
+    so any one of them can be recorded again alone; the person teacher is that scripted teacher
+    answering d steps late (d in the demonstration's metadata).
 
     Args:
         experiment: ``exp1`` or ``exp2``.
@@ -113,11 +117,12 @@ def record_demonstrations(
         resources: 1 or 2 (two: the teacher may walk and turn in one step).
         scenario_seed: The training set's generator seed (default: the protocol's fixed one).
         start: The first index (to record a range).
+        teacher: ``scripted`` or ``person`` (PROTOCOL.md's person teacher).
     """
     result = []
     for situation in situations(experiment, TRAIN, count=n, seed=scenario_seed, start=start):
-        teacher = Teacher(
-            seed=teacher_seed(seed, situation.index), skill=situation.skill, resources=resources
+        policy = make_teacher(
+            teacher, seed=teacher_seed(seed, situation.index), skill=situation.skill, resources=resources
         )
-        result.append(run_episode(situation, teacher, resources=resources))
+        result.append(run_episode(situation, policy, resources=resources))
     return result

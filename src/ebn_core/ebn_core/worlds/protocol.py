@@ -41,6 +41,10 @@ TEACHER_AVOID_BEARING_DEG: Final = 70.0  # ... and |obstacle.bearing| < this
 TEACHER_DEAD_AHEAD_DEG: Final = 3.0  # |bearing| < this: turn toward the side of the ball
 TEACHER_COMBINE_MAX_BEARING_DEG: Final = 60.0  # two resources: walk + turn when t < |bearing| < 60
 
+# The person teacher: the scripted teacher deciding on the percepts of d steps before, d drawn once
+# per demonstration uniformly from these (0.2-0.4 s at the quickstart's 5 Hz).
+PERSON_REACTION_STEPS: Final = (1, 2)
+
 # Experiment 1: go to ball
 EXP1_TRAIN_ROBOT_X_MM: Final = -100.0
 EXP1_TRAIN_ROBOT_Y_MM: Final = (-2000.0, 2000.0)
@@ -98,4 +102,8 @@ STEP_PERIOD_S: Final = 0.1
 # walker's success among experiment 3's obstacles (a check of the placement).
 PROTOCOL_TEACHER_SUCCESS: Final = {"exp1": (1.0, 1.0), "exp2": (0.99, 0.99), "exp3": (0.29, 0.46)}
 PROTOCOL_TEACHER_EXP1_MEAN_STEPS: Final = 36.0
+# PROTOCOL.md's calibration of the person teacher (an independent implementation, exp1's test
+# distribution, 500 situations): success and mean steps of the teacher answering d steps late.
+PROTOCOL_PERSON_TEACHER_EXP1_SUCCESS: Final = {0: 1.0, 1: 1.0, 2: 0.898, 3: 0.61, 4: 0.15}
+PROTOCOL_PERSON_TEACHER_EXP1_MEAN_STEPS: Final = {0: 33.0, 1: 53.0, 2: 89.0}
 PROTOCOL_WALKER_SUCCESS_EXP3: Final = {6: 0.42, 8: 0.31, 10: 0.23}

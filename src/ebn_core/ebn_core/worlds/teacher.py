@@ -16,13 +16,21 @@ A person with a joystick is not consistent, so the teacher reads the exact world
 The repertoire is walk, turn left and turn right; with two resources also walk + turn left and
 walk + turn right (a slip picks uniformly among the repertoire without the intended command).
 The teacher stops when its goal is reached: the world ends the episode there.
+
+The **person teacher** (PROTOCOL.md, "The person teacher"; :class:`PersonTeacher`) is this
+teacher, or the striker's, deciding on the percepts of d steps before (the first step's while
+fewer exist), d drawn once per demonstration (at each reset) from the world's
+``PERSON_REACTION_STEPS`` by a stream of its own seeded from the teacher's seed: the wrapped
+teacher draws exactly what it draws alone. d goes into the demonstration's metadata
+(``reaction_steps``): the truth a lag estimate is checked against, never read by the learner.
 """
 
 from __future__ import annotations
 
 import random
+from collections import deque
 from collections.abc import Sequence
-from typing import Final
+from typing import Any, Final
 
 import numpy as np
 
@@ -30,6 +38,7 @@ from ebn_core.worlds.actions import Command
 from ebn_core.worlds.demonstration import AVOID_OBSTACLE, BOTH, GO_TO_BALL, SKILLS, Situation
 from ebn_core.worlds.percepts import PerceptVector
 from ebn_core.worlds.protocol import (
+    PERSON_REACTION_STEPS,
     TEACHER_AVOID_BEARING_DEG,
     TEACHER_AVOID_DISTANCE_MM,
     TEACHER_COMBINE_MAX_BEARING_DEG,
@@ -44,6 +53,13 @@ LEFT: Final = Command(turn=1)
 RIGHT: Final = Command(turn=-1)
 WALK_LEFT: Final = Command(walk=True, turn=1)
 WALK_RIGHT: Final = Command(walk=True, turn=-1)
+
+SCRIPTED_TEACHER: Final = "scripted"  # answers the very state it is shown
+PERSON_TEACHER: Final = "person"  # the scripted teacher answering d steps late
+TEACHER_KINDS: Final = (SCRIPTED_TEACHER, PERSON_TEACHER)
+REACTION_STEPS_KEY: Final = "reaction_steps"  # the person teacher's d in a demonstration's metadata
+# The index of the reaction's stream in teacher_seed(seed, .): no demonstration index reaches it.
+_REACTION_STREAM: Final = 2**40 + 21
 
 INTENTION: Final = "intention"
 LATE_REACTION: Final = "late_reaction"
@@ -161,3 +177,97 @@ def human_errors(
     if draw.random() < TEACHER_SLIP_PROBABILITY:
         return draw.choice([c for c in repertoire if c != intended]), SLIP
     return intended, INTENTION
+
+
+class PersonTeacher:
+    """A scripted teacher (either world's) answering the percepts of d steps before.
+
+    Step t is decided on the percepts (and, for a teacher that reads it, the pose) of step
+    max(0, t - d): what a person saw d steps ago; the wrapped teacher's tolerance, late reactions
+    and slips are its own, drawn from its own seed. Everything else (``tolerance``, ``phase``,
+    ``last_choice``, ``skill``, ...) is the wrapped teacher's.
+
+    Args:
+        teacher: The scripted teacher (:class:`Teacher` or the striker's ``StrikerTeacher``).
+        choices: The d to draw from, once per demonstration (at each :meth:`reset`), uniformly.
+        reaction: A fixed d instead of a draw (the protocol's calibration at d = 0, 1, 2, ...).
+
+    Attributes:
+        reaction_steps: This demonstration's d (None before the first reset).
+    """
+
+    def __init__(
+        self,
+        teacher: Any,
+        *,
+        choices: Sequence[int] = PERSON_REACTION_STEPS,
+        reaction: int | None = None,
+    ) -> None:
+        if reaction is not None and (isinstance(reaction, bool) or int(reaction) != reaction or reaction < 0):
+            raise TeacherError(f"reaction must be a number of steps >= 0, not {reaction!r}")
+        if reaction is None and (not choices or any(int(d) != d or d < 0 for d in choices)):
+            raise TeacherError(f"reaction choices must be numbers of steps >= 0, not {tuple(choices)!r}")
+        self.teacher: Final = teacher
+        self.seed: Final = int(teacher.seed)
+        self.uses_exact_percepts: Final = bool(getattr(teacher, "uses_exact_percepts", False))
+        self.uses_pose: Final = bool(getattr(teacher, "uses_pose", False))
+        self.takes_tuples: Final = bool(getattr(teacher, "takes_tuples", False))
+        self.choices: Final = tuple(int(d) for d in choices)
+        self.fixed_reaction: Final = None if reaction is None else int(reaction)
+        # its own stream: the wrapped teacher's draws (tolerance, errors) stay what they are alone
+        self._draw = random.Random(teacher_seed(self.seed, _REACTION_STREAM))
+        self.reaction_steps: int | None = None
+        self._seen: deque[tuple[Any, Any]] = deque(maxlen=1)
+
+    def reset(self, situation: Situation | None = None) -> None:
+        """Start a demonstration: the wrapped teacher's reset, this demonstration's d drawn."""
+        self.teacher.reset(situation)
+        drawn = self._draw.choice(self.choices) if self.choices else 0
+        self.reaction_steps = self.fixed_reaction if self.fixed_reaction is not None else drawn
+        self._seen = deque(maxlen=self.reaction_steps + 1)
+
+    def __call__(self, percepts: Any, pose: Any = None) -> Command:
+        """The command of this step: the wrapped teacher's answer to the percepts of d steps before."""
+        if self.reaction_steps is None:
+            self.reset()
+        # a copy: a caller may reuse its percept array
+        if self.takes_tuples:
+            seen: Any = tuple(float(v) for v in percepts)
+        else:
+            seen = np.array(percepts, dtype=np.float64)
+        self._seen.append((seen, pose))
+        old_percepts, old_pose = self._seen[0]  # step max(0, t - d)
+        if self.uses_pose:
+            return self.teacher(old_percepts, pose=old_pose)
+        return self.teacher(old_percepts)
+
+    def demonstration_metadata(self) -> dict[str, str]:
+        """What a demonstration's record carries of this teacher: its d (``reaction_steps``)."""
+        return {REACTION_STEPS_KEY: str(self.reaction_steps)}
+
+    def __getattr__(self, name: str) -> Any:
+        # the wrapped teacher's state (tolerance, phase, last_choice, skill, ...)
+        if name.startswith("__") or name == "teacher":
+            raise AttributeError(name)
+        return getattr(self.teacher, name)
+
+
+def policy_metadata(policy: Any) -> dict[str, str]:
+    """The record's metadata a policy gives (``demonstration_metadata()``; the person teacher's d)."""
+    given = getattr(policy, "demonstration_metadata", None)
+    return {str(k): str(v) for k, v in given().items()} if callable(given) else {}
+
+
+def make_teacher(
+    kind: str, *, seed: int, skill: str, resources: int = 1, reaction: int | None = None
+) -> Teacher | PersonTeacher:
+    """The paper world's teacher of ``kind`` (``scripted`` or ``person``) for one demonstration.
+
+    ``reaction`` fixes the person teacher's d (default: drawn from ``PERSON_REACTION_STEPS``).
+    """
+    scripted = Teacher(seed=seed, skill=skill, resources=resources)
+    if kind == SCRIPTED_TEACHER:
+        return scripted
+    if kind == PERSON_TEACHER:
+        return PersonTeacher(scripted, choices=PERSON_REACTION_STEPS, reaction=reaction)
+    raise TeacherError(f"unknown teacher {kind!r}; expected one of {', '.join(TEACHER_KINDS)}")

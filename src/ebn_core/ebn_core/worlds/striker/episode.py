@@ -21,9 +21,9 @@ from ebn_core.worlds.actions import Command
 from ebn_core.worlds.demonstration import Demonstration, Situation
 from ebn_core.worlds.striker.protocol import STRIKER
 from ebn_core.worlds.striker.scenarios import TRAIN, avoid_situation, striker_situation
-from ebn_core.worlds.striker.teacher import StrikerTeacher
+from ebn_core.worlds.striker.teacher import make_striker_teacher
 from ebn_core.worlds.striker.world import StrikerWorld
-from ebn_core.worlds.teacher import teacher_seed
+from ebn_core.worlds.teacher import SCRIPTED_TEACHER, policy_metadata, teacher_seed
 
 
 def run_striker_episode(
@@ -115,7 +115,9 @@ def run_striker_episode(
                 break
             last_rest, last_key = rest, key
     assert world.outcome is not None
-    metadata = {"invalid": world.invalid_reason} if world.invalid_reason else {}
+    metadata = policy_metadata(policy)
+    if world.invalid_reason:
+        metadata["invalid"] = world.invalid_reason
     if world.clamped_commands:
         metadata["clamped_commands"] = str(world.clamped_commands)
     return Demonstration(
@@ -158,13 +160,22 @@ def _policy_seed(policy: Any, default: int) -> int:
 
 
 def record_striker_demonstrations(
-    n: int, seed: int, resources: int = 1, *, skill: str = STRIKER, start: int = 0
+    n: int,
+    seed: int,
+    resources: int = 1,
+    *,
+    skill: str = STRIKER,
+    start: int = 0,
+    teacher: str = SCRIPTED_TEACHER,
 ) -> list[Demonstration]:
-    """The scripted teacher's demonstrations ``start .. n - 1`` on the striker's (or the avoidance
-    skill's) training set; demonstration i is the teacher seeded ``teacher_seed(seed, i)``."""
+    """The teacher's demonstrations ``start .. n - 1`` on the striker's (or the avoidance skill's)
+    training set; demonstration i is the teacher seeded ``teacher_seed(seed, i)`` (``teacher``:
+    ``scripted``, or ``person``: that teacher answering d steps late, d in the metadata)."""
     result = []
     for index in range(start, n):
         situation = striker_situation(TRAIN, index) if skill == STRIKER else avoid_situation(TRAIN, index)
-        teacher = StrikerTeacher(seed=teacher_seed(seed, index), skill=situation.skill, resources=resources)
-        result.append(run_striker_episode(situation, teacher, resources=resources))
+        policy = make_striker_teacher(
+            teacher, seed=teacher_seed(seed, index), skill=situation.skill, resources=resources
+        )
+        result.append(run_striker_episode(situation, policy, resources=resources))
     return result

@@ -95,6 +95,12 @@ TEACHER_COMBINE_MAX_BEARING_DEG: Final = 60.0  # two resources: walk + turn whil
 TEACHER_AVOID_GAP_M: Final = 0.2  # turn away while the nearest obstacle's gap is below this ...
 TEACHER_AVOID_BEARING_DEG: Final = 60.0  # ... and it lies within +-60 deg ahead
 TEACHER_AVOID_WALK_BEARING_DEG: Final = 30.0  # two resources: walk while turning once it is 30 deg off
+
+# The person teacher (PROTOCOL.md, "The person teacher"): at this world's 10 Hz d is drawn once per
+# demonstration from these (0.2-0.3 s). PROTOCOL.md's calibration, an independent implementation
+# of the striker's teacher on 100 situations: success at d steps late.
+PERSON_REACTION_STEPS: Final = (2, 3)
+PROTOCOL_PERSON_TEACHER_SUCCESS: Final = {0: 1.0, 1: 1.0, 2: 1.0, 3: 0.91, 4: 0.61}
 ARRIVAL_RADIUS_M: Final = 0.15  # (ours) the robot is "at P" within its own radius of it
 PASS_CLEARANCE_M: Final = 0.30  # (ours) the ball "lies between": within this of the path to P
 PASS_OFFSET_M: Final = 0.45  # (ours) the waypoint beside the ball, this far from its centre

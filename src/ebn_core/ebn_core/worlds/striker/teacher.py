@@ -17,6 +17,9 @@ The teacher remembers the push line in field coordinates, as a person does; it r
 pose (odometry) for that alone. Errors as PROTOCOL.md: tolerance t ~ U(9, 20) deg per episode,
 15 % of steps late (the previous command again), 5 % slips (a random other command).
 
+The person teacher of this world (:func:`make_striker_teacher` ``person``) is this teacher answering
+the percepts and pose of d steps before, d from {2, 3} (PROTOCOL.md, "The person teacher").
+
 Avoidance (the avoidance skill, and experiment 6's "both rules, avoidance first"): while the
 nearest obstacle's gap is below 0.2 m and it lies within +-60 deg ahead, turn away from it
 (toward the ball's side when it is dead ahead, within 3 deg, as PROTOCOL.md's teacher); with two
@@ -40,6 +43,7 @@ from ebn_core.worlds.striker.protocol import (
     GOAL_CENTRE_M,
     PASS_CLEARANCE_M,
     PASS_OFFSET_M,
+    PERSON_REACTION_STEPS,
     STRIKER,
     STRIKER_AVOID,
     STRIKER_BOTH,
@@ -50,7 +54,19 @@ from ebn_core.worlds.striker.protocol import (
     TEACHER_COMBINE_MAX_BEARING_DEG,
     TEACHER_TOLERANCE_DEG,
 )
-from ebn_core.worlds.teacher import INTENTION, LEFT, RIGHT, WALK, WALK_LEFT, WALK_RIGHT, human_errors
+from ebn_core.worlds.teacher import (
+    INTENTION,
+    LEFT,
+    PERSON_TEACHER,
+    RIGHT,
+    SCRIPTED_TEACHER,
+    TEACHER_KINDS,
+    WALK,
+    WALK_LEFT,
+    WALK_RIGHT,
+    PersonTeacher,
+    human_errors,
+)
 
 APPROACH: Final = "approach"
 ALIGN: Final = "align"
@@ -239,3 +255,25 @@ def _to_field(point: tuple[float, float], pose: PoseValues) -> tuple[float, floa
     heading = math.radians(heading_deg)
     cos, sin = math.cos(heading), math.sin(heading)
     return (x / _MM + cos * point[0] - sin * point[1], y / _MM + sin * point[0] + cos * point[1])
+
+
+def make_striker_teacher(
+    kind: str,
+    *,
+    seed: int,
+    skill: str = STRIKER,
+    resources: int = 1,
+    errors: bool = True,
+    reaction: int | None = None,
+) -> StrikerTeacher | PersonTeacher:
+    """The striker world's teacher of ``kind`` (``scripted`` or ``person``) for one demonstration.
+
+    ``reaction`` fixes the person teacher's d (default: drawn from this world's
+    ``PERSON_REACTION_STEPS``, {2, 3} at 10 Hz).
+    """
+    scripted = StrikerTeacher(seed=seed, skill=skill, resources=resources, errors=errors)
+    if kind == SCRIPTED_TEACHER:
+        return scripted
+    if kind == PERSON_TEACHER:
+        return PersonTeacher(scripted, choices=PERSON_REACTION_STEPS, reaction=reaction)
+    raise StrikerTeacherError(f"unknown teacher {kind!r}; expected one of {', '.join(TEACHER_KINDS)}")
