@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 from ebn_core.io.processes import NodeProcesses
-from ebn_ros.answer_latency import EXECUTORS, PerceptSource, start_answerer, summarise
+from ebn_ros.answer_latency import EXECUTORS, PerceptSource, round_of, start_answerer
 from ebn_ros.conversions import header_stamp_ns
 from ebn_testing.networks import copy_network
 from ebn_testing.ros import (
@@ -45,7 +45,7 @@ def test_the_executor_answers_the_very_first_percept_set_and_drops_none_at_start
             source.wait_for(process)  # sends as soon as the executor subscribes, and a handshake
             sent, received = source.run(50.0, 2.0)
         assert process.poll() is None, process.tail()
-    result = summarise(sent, received, 50.0, answerer="executor", executor=executor)
+    result = round_of(sent, received, 50.0, answerer="executor", executor=executor)
     first = min(sent)
     assert first in received, "the first percept set of the run was not answered"
     assert result.sets == 100 and result.unanswered == 0, result

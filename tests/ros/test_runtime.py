@@ -14,7 +14,7 @@ pytest.importorskip("rclpy")
 
 from rclpy.parameter import Parameter
 
-from ebn_ros.latency import summarise
+from ebn_ros.latency import latency_of
 from ebn_ros.pairing import PerceptPairing
 from ebn_ros.runtime import (
     ParameterError,
@@ -168,13 +168,13 @@ def test_latency_numbers_count_late_and_missing_answers_and_late_ticks() -> None
     # 50 Hz (20 ms): steps at 0, 20, 40, 100 (a late tick), 120 ms; the last is left out (window end)
     balls = {1: 0, 2: 20 * ms, 3: 40 * ms, 4: 100 * ms, 5: 120 * ms}
     commands = {1: 2 * ms, 2: 20 * ms + 3 * ms, 4: 100 * ms + 30 * ms}  # 3 never answered, 4 late
-    result = summarise(balls, commands, 50.0)
+    result = latency_of(balls, commands, 50.0)
     assert result.steps == 4
     assert result.unanswered == 1 and result.late_answers == 1 and result.missed_periods == 2
     assert result.late_sim_ticks == 1
     assert result.latency_median_ms == pytest.approx(3.0)
     assert result.latency_max_ms == pytest.approx(30.0)
-    empty = summarise({}, {}, 50.0)
+    empty = latency_of({}, {}, 50.0)
     assert empty.steps == 0 and math.isnan(empty.latency_p99_ms)
 
 

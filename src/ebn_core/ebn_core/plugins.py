@@ -37,7 +37,7 @@ class PluginError(RuntimeError):
     """A registered command that cannot be used (the message says why, in one line)."""
 
 
-class Command(Protocol):
+class CommandModule(Protocol):
     """What an entry point of ``ebn.commands`` or ``ebn.benchmarks`` resolves to."""
 
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
@@ -86,7 +86,7 @@ class Plugin:
         first = docstring.strip().splitlines()[0] if docstring.strip() else ""
         return _LABEL.sub("", first).replace("``", "").rstrip(".")
 
-    def load(self) -> Command:
+    def load(self) -> CommandModule:
         """Import the command.
 
         Raises:
@@ -135,7 +135,7 @@ def discover(group: str) -> dict[str, Plugin]:
     return plugins
 
 
-def load_and_parse(plugin: Plugin, prog: str, argv: list[str]) -> tuple[Command, argparse.Namespace]:
+def load_and_parse(plugin: Plugin, prog: str, argv: list[str]) -> tuple[CommandModule, argparse.Namespace]:
     """Load ``plugin``, give it a parser named ``prog`` and parse ``argv`` with it.
 
     Raises:

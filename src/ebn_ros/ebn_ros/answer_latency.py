@@ -64,7 +64,7 @@ class RoundResult:
         return asdict(self)
 
 
-def summarise(
+def round_of(
     sent: dict[int, int], received: dict[int, int], rate: float, *, answerer: str, executor: str
 ) -> RoundResult:
     """The numbers of one round: send and receive times (ns) by stamp, at ``rate`` Hz."""
@@ -331,7 +331,7 @@ def answer_rounds(
                         processes.stop(list(names.values()))
                     for answerer in ANSWERERS:
                         sent, received = lanes[LANES[answerer]]
-                        result = summarise(sent, received, rate, answerer=answerer, executor=executor)
+                        result = round_of(sent, received, rate, answerer=answerer, executor=executor)
                         results.append(result)
                         if report is not None:
                             report(result)

@@ -4,7 +4,7 @@ The probe is an rclpy node in its own context, spun in a background thread, that
 and /cmd_vel. For each step (stamp) it keeps the receive time of the step's first /ball and of the
 first /cmd_vel carrying that stamp, both as the middleware took them (``MessageInfo``'s
 ``received_timestamp``), so this process's own scheduling does not count as the loop's latency.
-:func:`summarise` turns those times into the numbers both programs report:
+:func:`latency_of` turns those times into the numbers both programs report:
 
 - latency: /cmd_vel receive time minus /ball receive time, per answered step;
 - late answers: answered later than one control period; unanswered: never answered;
@@ -50,7 +50,7 @@ class LatencyResult:
         return {**asdict(self), "missed_periods": self.missed_periods}
 
 
-def summarise(ball_times: dict[int, int], command_times: dict[int, int], rate: float) -> LatencyResult:
+def latency_of(ball_times: dict[int, int], command_times: dict[int, int], rate: float) -> LatencyResult:
     """The latency numbers of receive times (ns) by stamp, at a control rate of ``rate`` Hz.
 
     The window's last step is left out: its answer may come after the window closed.
@@ -144,8 +144,8 @@ class LatencyProbe:
         return time.monotonic() - started
 
     def result(self, rate: float) -> LatencyResult:
-        """The numbers of the window (see :func:`summarise`)."""
-        return summarise(dict(self.ball_times), dict(self.command_times), rate)
+        """The numbers of the window (see :func:`latency_of`)."""
+        return latency_of(dict(self.ball_times), dict(self.command_times), rate)
 
     def close(self) -> None:
         """Stop spinning and shut the probe's context down."""

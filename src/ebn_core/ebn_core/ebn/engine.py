@@ -16,27 +16,17 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Final
+from typing import Final
 
 import numpy as np
 import numpy.typing as npt
 
+from ebn_core.ebn.jit import njit
 from ebn_core.ebn.links import Links, build_links
 from ebn_core.ebn.logic import check_t_norm
 from ebn_core.ebn.network import GLOBAL_RESOURCE, Literal, Network, Parameters
-
-try:
-    from numba import njit
-except ImportError:  # pragma: no cover - numba is pinned; this keeps the engine usable without it
-
-    def njit(*_args: Any, **_kwargs: Any) -> Callable[[Callable[..., Any]], Callable[..., Any]]:  # type: ignore[no-redef]
-        def identity(function: Callable[..., Any]) -> Callable[..., Any]:
-            return function
-
-        return identity
-
 
 FloatArray = npt.NDArray[np.float64]
 DECAY_RULES: Final = ("multiplicative", "subtractive")

@@ -13,6 +13,24 @@ from collections.abc import Callable
 from typing import Any
 
 
+def njit(*arguments: Any, **options: Any) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """``numba.njit(*arguments, **options)``, or the plain function where numba is missing.
+
+    numba is imported here, on the first decoration, not when this module is: the engine's kernels
+    are decorated at the engine's import, the learner's only on their first call.
+    """
+    try:
+        from numba import njit as numba_njit
+    except ImportError:  # pragma: no cover - numba is pinned; this keeps the code usable without it
+
+        def identity(function: Callable[..., Any]) -> Callable[..., Any]:
+            return function
+
+        return identity
+    decorator: Callable[[Callable[..., Any]], Callable[..., Any]] = numba_njit(*arguments, **options)
+    return decorator
+
+
 def lazy_njit(function: Callable[..., Any]) -> Callable[..., Any]:
     """``function`` compiled by ``numba.njit(cache=True)`` when it is first called."""
     compiled: Callable[..., Any] | None = None
@@ -21,8 +39,6 @@ def lazy_njit(function: Callable[..., Any]) -> Callable[..., Any]:
     def call(*arguments: Any) -> Any:
         nonlocal compiled
         if compiled is None:
-            from ebn_core.ebn.engine import njit  # numba, or the plain function without it
-
             compiled = njit(cache=True)(function)
         return compiled(*arguments)
 

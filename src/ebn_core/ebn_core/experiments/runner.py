@@ -494,7 +494,7 @@ def wilson(successes: int, trials: int) -> tuple[float, float]:
     return float(low), float(high)
 
 
-def summarise(results: Iterable[JobResult], settings: Settings) -> list[ResultPoint]:
+def result_points(results: Iterable[JobResult], settings: Settings) -> list[ResultPoint]:
     """One point per (experiment, variant, training size, condition): rates over the seeds."""
     groups: dict[tuple[str, str, int, str], list[JobResult]] = defaultdict(list)
     condition_order: dict[str, int] = {}
@@ -676,7 +676,7 @@ def _write_experiment(
     summary = {
         "experiment": name,
         "metadata": {**metadata, "settings": asdict(settings)},
-        "points": [point.to_json() for point in summarise(results, settings)],
+        "points": [point.to_json() for point in result_points(results, settings)],
     }
     (out / SUMMARY_FILE).write_text(json.dumps(summary, indent=1, allow_nan=True))
     return summary

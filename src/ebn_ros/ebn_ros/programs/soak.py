@@ -38,7 +38,7 @@ from typing import Any, Final
 import numpy as np
 
 from ebn_core.io.processes import NodeProcess, NodeProcesses, ProcessError, default_install
-from ebn_ros.answer_latency import BARE_LANE, PerceptSource, RoundResult, start_answerer, summarise
+from ebn_ros.answer_latency import BARE_LANE, PerceptSource, RoundResult, round_of, start_answerer
 from ebn_ros.programs.nodes import cpu_seconds, default_network, rss_mib
 
 TARGET_P99_RATIO: Final = 1.5
@@ -180,8 +180,8 @@ def run_soak(
     return SoakResult(
         rate_hz=rate,
         seconds=wall,
-        executor=summarise(*lanes[EXECUTOR_LANE], rate, answerer="executor", executor="events"),
-        bare=summarise(*lanes[BARE_LANE], rate, answerer="bare", executor="events"),
+        executor=round_of(*lanes[EXECUTOR_LANE], rate, answerer="executor", executor="events"),
+        bare=round_of(*lanes[BARE_LANE], rate, answerer="bare", executor="events"),
         executor_rss_start_mib=after[0],
         executor_rss_end_mib=after[-1],
         executor_rss_max_mib=float(np.max([mib for _, mib in samples])),
