@@ -14,6 +14,8 @@ messages, rclpy messages and plain objects all work. Modules:
 - ``steps``: :class:`PerceptReader`, messages -> percept vectors, exact or latest matching.
 - ``commands``: actions <-> Twist, gamepad (teleop_twist_joy) -> Twist.
 - ``bag_source``: a bag's messages through a skill, and ``ebn skill check``'s report.
+- ``paper``: the paper's world as its shipped skill files (:func:`paper_skill`), and the skill a
+  network reads (:func:`network_skill`: its own, or the paper's for a file without one).
 """
 
 from __future__ import annotations
@@ -32,6 +34,8 @@ _PUBLIC: dict[str, str] = {
     "latest_steps": "steps",
     "load_skill": "skill_file",
     "loads_skill": "skill_file",
+    "network_skill": "paper",
+    "paper_skill": "paper",
     "packaged_skills": "skill_file",
     "skill_from_dict": "skill_file",
     "twist_of": "commands",
