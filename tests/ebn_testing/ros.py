@@ -17,12 +17,18 @@ import sys
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import pytest
 
 from ebn_core.io.processes import NodeProcess, node_command, node_environment
 from ebn_testing import REPO
+
+if TYPE_CHECKING:  # rclpy only under a sourced ROS; the probe imports it when it is made
+    from rclpy.publisher import Publisher
+    from rclpy.qos import QoSProfile
+
+Message = TypeVar("Message")  # a ROS message class's instances (the generated classes are untyped)
 
 WORKSPACE = REPO / "ros2_ws"
 INSTALL = WORKSPACE / "install"
@@ -140,7 +146,7 @@ class RosProbe:
         self.node = rclpy.create_node(name, context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
-        self.received: dict[str, list[tuple[float, object]]] = {}
+        self.received: dict[str, list[tuple[float, Any]]] = {}  # per topic: messages of its type
         self._lock = threading.Lock()
         self._thread = threading.Thread(target=self._spin, daemon=True)
         self._running = True
@@ -154,7 +160,7 @@ class RosProbe:
                 return
 
     @staticmethod
-    def qos(depth: int = 50, *, latched: bool = False) -> object:
+    def qos(depth: int = 50, *, latched: bool = False) -> QoSProfile:
         """Reliable, optionally transient-local QoS (what the nodes use)."""
         from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
@@ -164,16 +170,18 @@ class RosProbe:
             durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
         )
 
-    def publisher(self, message_type: type, topic: str) -> object:
+    def publisher(self, message_type: type, topic: str) -> Publisher:
         """A reliable publisher."""
         return self.node.create_publisher(message_type, topic, self.qos())
 
-    def record(self, message_type: type, topic: str, *, latched: bool = False) -> list[tuple[float, object]]:
+    def record(
+        self, message_type: type[Message], topic: str, *, latched: bool = False
+    ) -> list[tuple[float, Message]]:
         """Keep every message of ``topic`` with its receive time; returns the (growing) list."""
-        box: list[tuple[float, object]] = []
+        box: list[tuple[float, Message]] = []
         self.received[topic] = box
 
-        def keep(message: object) -> None:
+        def keep(message: Message) -> None:
             with self._lock:
                 box.append((time.monotonic(), message))
 

@@ -106,9 +106,9 @@ def test_the_sim_applies_the_answer_to_its_very_first_step(nodes: Nodes, probe: 
         command.twist.linear.x = 0.5
         if not first_stamp:
             first_stamp.append(header_stamp_ns(ball))
-        answers.publish(command)  # type: ignore[attr-defined]
+        answers.publish(command)
 
-    probe.node.create_subscription(PointStamped, "/ball", answer, probe.qos())  # type: ignore[arg-type]
+    probe.node.create_subscription(PointStamped, "/ball", answer, probe.qos())
     odometry = probe.record(Odometry, "/odom")
     nodes.start(
         "ebn_sim_node",
@@ -116,15 +116,15 @@ def test_the_sim_applies_the_answer_to_its_very_first_step(nodes: Nodes, probe: 
         params={"stepping": "realtime", "rate": 10.0, "markers": False, "episodes": 1, "start_delay": 0.2},
     )
     assert wait_until(lambda: len(odometry) >= 3, 30), "the sim published no steps"
-    by_stamp = {header_stamp_ns(message): message for _, message in list(odometry)}  # type: ignore[arg-type]
+    by_stamp = {header_stamp_ns(message): message for _, message in list(odometry)}
     stamps = sorted(by_stamp)
     assert first_stamp and stamps[0] == first_stamp[0], "the first /ball seen is not the first step's"
 
     def x(stamp: int) -> float:
-        return float(by_stamp[stamp].pose.pose.position.x)  # type: ignore[attr-defined]
+        return float(by_stamp[stamp].pose.pose.position.x)
 
     def y(stamp: int) -> float:
-        return float(by_stamp[stamp].pose.pose.position.y)  # type: ignore[attr-defined]
+        return float(by_stamp[stamp].pose.pose.position.y)
 
     moved = math.hypot(x(stamps[1]) - x(stamps[0]), y(stamps[1]) - y(stamps[0]))
     assert moved > 0.01, "the first tick applied no command: the answer to step 0 came too late"

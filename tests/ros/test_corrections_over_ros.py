@@ -68,7 +68,7 @@ def test_taken_over_stretches_become_correction_bags_and_nothing_else_is_kept(
         label="teach",
     )
     # the person's gamepad must reach the teach node before the first situation starts
-    assert wait_until(lambda: joy.get_subscription_count() > 0, 30), teach.output()  # type: ignore[attr-defined]
+    assert wait_until(lambda: joy.get_subscription_count() > 0, 30), teach.output()
     _start_the_executor_on_nav_vel(nodes)
     sim = nodes.start(
         "ebn_sim_node",
@@ -94,12 +94,12 @@ def test_taken_over_stretches_become_correction_bags_and_nothing_else_is_kept(
     while sim.poll() is None and time.monotonic() < deadline:
         for _, message in episodes[read:]:
             read += 1
-            values = key_values(message)  # type: ignore[arg-type]
-            first_stamp, number = episode_first_stamp(values), episode_number(message)  # type: ignore[arg-type]
+            values = key_values(message)
+            first_stamp, number = episode_first_stamp(values), episode_number(message)
             if values.get("event") == EPISODE_START and first_stamp is not None and number is not None:
                 timeline.started(number, first_stamp, int(values["step_limit"]))
                 seen += [] if number in seen else [number]
-        located = timeline.locate(stamp_ns(odometry[-1][1].header.stamp)) if odometry else None  # type: ignore[attr-defined]
+        located = timeline.locate(stamp_ns(odometry[-1][1].header.stamp)) if odometry else None
         if located is None:
             time.sleep(0.05)
             continue
@@ -111,7 +111,7 @@ def test_taken_over_stretches_become_correction_bags_and_nothing_else_is_kept(
         )
         if holding:
             held[index].append(int(step))
-        joy.publish(_joy(deadman=holding))  # type: ignore[attr-defined]
+        joy.publish(_joy(deadman=holding))
         time.sleep(0.05)
     assert sim.wait(timeout=10) == 0, sim.output()
     assert wait_until(lambda: teach.poll() is None, 1)
@@ -181,7 +181,7 @@ def test_corrections_in_a_teaching_session_start_end_and_keep_from_the_gamepad(
         },
         label="teach",
     )
-    assert wait_until(lambda: joy.get_subscription_count() > 0, 30), teach.output()  # type: ignore[attr-defined]
+    assert wait_until(lambda: joy.get_subscription_count() > 0, 30), teach.output()
     _start_the_executor_on_nav_vel(nodes)
     sim = nodes.start(
         "ebn_sim_node",
@@ -191,12 +191,12 @@ def test_corrections_in_a_teaching_session_start_end_and_keep_from_the_gamepad(
     )
 
     def status() -> dict[str, str]:
-        return {kv.key: kv.value for kv in statuses[-1][1].values} if statuses else {}  # type: ignore[attr-defined]
+        return {kv.key: kv.value for kv in statuses[-1][1].values} if statuses else {}
 
     def publish_for(seconds: float, message: object) -> None:
         stop = time.monotonic() + seconds
         while time.monotonic() < stop:
-            joy.publish(message)  # type: ignore[attr-defined]
+            joy.publish(message)
             time.sleep(0.05)
 
     def press_until(button: int, done: object, timeout: float = 15.0) -> None:
@@ -241,7 +241,7 @@ def test_corrections_in_a_teaching_session_start_end_and_keep_from_the_gamepad(
     (cut,) = interrupted.glob("*/metadata.yaml")
     assert "set_apart" in cut.read_text() and "no /joy" in cut.read_text()
     time.sleep(1.0)
-    late = [m for t, m in commands if t > silent + 0.5 + 0.3 and (m.twist.linear.x or m.twist.angular.z)]  # type: ignore[attr-defined]
+    late = [m for t, m in commands if t > silent + 0.5 + 0.3 and (m.twist.linear.x or m.twist.angular.z)]
     assert not late, "the robot was driven on after the gamepad fell silent (joy timeout 0.5 s)"
     # the third run: started, taken over for a moment, released, ended: a correction kept
     press_until(start, lambda: status().get("phase") == "recording")

@@ -55,7 +55,16 @@ def _activations(status: Any) -> list[str]:
 
 def _in_process(network_path: Path, stamps: list[int], resets: list[int] | None) -> list[list[str]]:
     network = load_network(network_path)
-    parameters = dataclasses.replace(network.parameters, **PAPER_PARAMETERS, p=0.5)
+    paper = PAPER_PARAMETERS
+    parameters = dataclasses.replace(
+        network.parameters,
+        beta=paper["beta"],
+        gamma=paper["gamma"],
+        delta=paper["delta"],
+        theta=paper["theta"],
+        theta_decay=paper["theta_decay"],
+        p=0.5,
+    )
     policy = NetworkPolicy(network, parameters)
     rows = []
     for k in range(len(stamps)):
@@ -84,7 +93,7 @@ def test_activations_start_afresh_on_episode_start_time_going_back_and_a_gap_onl
     episode_out = probe.node.create_publisher(DiagnosticStatus, "/sim/episode", probe.qos(latched=True))
     assert wait_until(
         lambda: (
-            ball_out.get_subscription_count() > 0  # type: ignore[attr-defined]
+            ball_out.get_subscription_count() > 0
             and episode_out.get_subscription_count() > 0
             and probe.node.count_publishers("/ebn/status") > 0
         ),
@@ -108,19 +117,19 @@ def test_activations_start_afresh_on_episode_start_time_going_back_and_a_gap_onl
         obstacles_message.header.stamp = time_message(stamp)
         ball_message = PointStamped(point=Point(x=ball[0], y=ball[1]))
         ball_message.header.stamp = time_message(stamp)
-        obstacles_out.publish(obstacles_message)  # type: ignore[attr-defined]
-        ball_out.publish(ball_message)  # type: ignore[attr-defined]
+        obstacles_out.publish(obstacles_message)
+        ball_out.publish(ball_message)
 
         def answered(stamp: int = stamp) -> bool:
             return any(
-                m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec == stamp  # type: ignore[attr-defined]
+                m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec == stamp
                 for _, m in list(statuses)
             )
 
         assert wait_until(answered, 10), f"no /ebn/status for step {k}"
         message = next(
             m for _, m in reversed(list(statuses))
-            if m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec == stamp  # type: ignore[attr-defined]
+            if m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec == stamp
         )  # fmt: skip
         seen.append(_activations(message))
 

@@ -394,7 +394,7 @@ def test_invalid_percepts_are_answered_with_zero_and_one_throttled_warning(
     obstacles = probe.publisher(PoseArray, "/obstacles")
 
     def listening() -> bool:
-        return bool(ball.get_subscription_count() > 0 and obstacles.get_subscription_count() > 0)  # type: ignore[attr-defined]
+        return bool(ball.get_subscription_count() > 0 and obstacles.get_subscription_count() > 0)
 
     assert wait_until(listening, 20)
     time.sleep(0.3)
@@ -409,8 +409,8 @@ def test_invalid_percepts_are_answered_with_zero_and_one_throttled_warning(
         poses.header = message.header
         if obstacle is not None:
             poses.poses = [Pose(position=Point(x=obstacle[0], y=obstacle[1]))]
-        ball.publish(message)  # type: ignore[attr-defined]
-        obstacles.publish(poses)  # type: ignore[attr-defined]
+        ball.publish(message)
+        obstacles.publish(poses)
 
     stamp = 1_000_000_000
     bad = [(math.nan, 0.0, None), (math.inf, 1.0, None), (1e308, 1e308, None), (2.0, 0.0, (math.nan, 0.0))]

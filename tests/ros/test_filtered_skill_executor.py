@@ -43,6 +43,10 @@ def _skill(filters: Any) -> Any:
     return skill_from_dict(document, "striker.yaml")
 
 
+def _cartesian(distance: float, bearing: float) -> tuple[float, float]:
+    return distance * math.cos(bearing), distance * math.sin(bearing)
+
+
 def _points(steps: int) -> list[tuple[tuple[float, float], tuple[float, float]]]:
     """Noisy ball and goal points (base_link, m): the ball ahead-left, the goal beyond it."""
     rng = random.Random(7)
@@ -50,7 +54,7 @@ def _points(steps: int) -> list[tuple[tuple[float, float], tuple[float, float]]]
     for _ in range(steps):
         ball = 0.8 * (1 + 0.15 * rng.gauss(0, 1)), math.radians(35 + 13.5 * rng.gauss(0, 1))
         goal = 3.5 * (1 + 0.15 * rng.gauss(0, 1)), math.radians(10 + 13.5 * rng.gauss(0, 1))
-        found.append(tuple((d * math.cos(b), d * math.sin(b)) for d, b in (ball, goal)))  # type: ignore[misc]
+        found.append((_cartesian(*ball), _cartesian(*goal)))
     return found
 
 

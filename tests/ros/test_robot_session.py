@@ -132,7 +132,7 @@ def test_two_demonstrations_on_a_robot_are_learnable_and_carry_the_stick_s_comma
     assert first.percepts[-1, 0] > first.percepts[0, 0]  # backing up opened the gap in front
 
     # what the node published: the skill's Twists for the stick, zero while the deadman was released
-    twists = [(at, (m.twist.linear.x, m.twist.linear.y)) for at, m in commands]  # type: ignore[attr-defined]
+    twists = [(at, (m.twist.linear.x, m.twist.linear.y)) for at, m in commands]
     assert {t for _, t in twists} <= {(-1.0, 0.0), (0.0, 1.0), (0.0, 0.0)}
     assert (-1.0, 0.0) in {t for _, t in twists} and (0.0, 1.0) in {t for _, t in twists}
     while_released = [t for at, t in twists if released < at < released_until]
@@ -189,12 +189,12 @@ def test_a_missing_source_nan_and_ctrl_c_stop_the_robot_and_lose_nothing(
 
     # the scanner comes: the demonstration begins; then NaN in the odometry cuts it
     robot.scanning = True
-    assert wait_until(lambda: any(m.twist.linear.x == -1.0 for _, m in commands), 10), teach.output()  # type: ignore[attr-defined]
+    assert wait_until(lambda: any(m.twist.linear.x == -1.0 for _, m in commands), 10), teach.output()
     robot.odom_nan = True
     assert wait_until(lambda: _status(statuses).get("interrupted") == "1", 10), teach.output()
     time.sleep(0.3)
     last = commands[-1][1]
-    assert (last.twist.linear.x, last.twist.linear.y) == (0.0, 0.0)  # type: ignore[attr-defined]
+    assert (last.twist.linear.x, last.twist.linear.y) == (0.0, 0.0)
     assert _warnings(teach.output(), "/odom: NaN in percept speed") == 1, teach.output()
     assert _status(statuses).get("phase") == "waiting"
 
@@ -203,7 +203,7 @@ def test_a_missing_source_nan_and_ctrl_c_stop_the_robot_and_lose_nothing(
     gamepad.press(START)
     assert wait_until(lambda: _status(statuses).get("phase") == "recording", 10), teach.output()
     _drive(gamepad, LEFT, 0.3)
-    assert wait_until(lambda: any(m.twist.linear.y == 1.0 for _, m in commands), 10), teach.output()  # type: ignore[attr-defined]
+    assert wait_until(lambda: any(m.twist.linear.y == 1.0 for _, m in commands), 10), teach.output()
     teach.send(signal.SIGINT)
     assert teach.wait(timeout=20) == 0, teach.output()
     folder = bags / "keep_clear"

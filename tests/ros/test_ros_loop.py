@@ -10,6 +10,7 @@ import signal
 import subprocess
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pytest
@@ -21,6 +22,9 @@ from ebn_core.worlds.scenarios import situations
 from ebn_testing import REPO
 from ebn_testing.networks import copy_network
 from ebn_testing.ros import VENV_BIN, Nodes, RosProbe, require_workspace, wait_until, workspace_environment
+
+if TYPE_CHECKING:
+    from rclpy.publisher import Publisher
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(120)]
 
@@ -60,7 +64,7 @@ def test_seeded_lockstep_run_over_ros_equals_the_run_in_one_process(
         assert np.array_equal(np.array(record["percepts"]), reference.percepts)
 
 
-def _percepts(probe: RosProbe) -> tuple[object, object, object]:
+def _percepts(probe: RosProbe) -> tuple[Publisher, Publisher, list[tuple[float, Any]]]:
     from geometry_msgs.msg import PointStamped, PoseArray, TwistStamped
 
     ball = probe.publisher(PointStamped, "/ball")
@@ -69,7 +73,9 @@ def _percepts(probe: RosProbe) -> tuple[object, object, object]:
     return ball, obstacles, commands
 
 
-def _send(ball_publisher: object, obstacles_publisher: object, stamp_ns: int, x: float, y: float) -> None:
+def _send(
+    ball_publisher: Publisher, obstacles_publisher: Publisher, stamp_ns: int, x: float, y: float
+) -> None:
     from geometry_msgs.msg import PointStamped, PoseArray
 
     sec, nanosec = divmod(stamp_ns, 1_000_000_000)
@@ -79,17 +85,17 @@ def _send(ball_publisher: object, obstacles_publisher: object, stamp_ns: int, x:
     ball.point.x, ball.point.y = x, y
     obstacles = PoseArray()
     obstacles.header = ball.header
-    obstacles_publisher.publish(obstacles)  # type: ignore[attr-defined]
-    ball_publisher.publish(ball)  # type: ignore[attr-defined]
+    obstacles_publisher.publish(obstacles)
+    ball_publisher.publish(ball)
 
 
-def _stamp(message: object) -> int:
-    header = message.header  # type: ignore[attr-defined]
+def _stamp(message: Any) -> int:  # a stamped message (the generated classes are untyped)
+    header = message.header
     return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
 
 
-def _moving(message: object) -> bool:
-    twist = message.twist  # type: ignore[attr-defined]
+def _moving(message: Any) -> bool:  # a TwistStamped
+    twist = message.twist
     return twist.linear.x != 0.0 or twist.angular.z != 0.0
 
 
@@ -109,7 +115,7 @@ def test_executor_stops_the_robot_within_one_control_period_when_percepts_stop_o
     ball, obstacles, commands = _percepts(probe)
     assert wait_until(
         lambda: ball.get_subscription_count() > 0 and obstacles.get_subscription_count() > 0, 20
-    )  # type: ignore[attr-defined]
+    )
     assert wait_until(lambda: probe.node.count_publishers("/cmd_vel") > 0, 20)
     time.sleep(0.5)  # let discovery settle both ways
 
@@ -166,7 +172,7 @@ def test_executor_publishes_status_with_a_e_h_per_module(
     nodes.start("ebn_exec_node", "executor", params={"network_files": [str(network_path)]})
     ball, obstacles, _commands = _percepts(probe)
     statuses = probe.record(DiagnosticArray, "/ebn/status")
-    assert wait_until(lambda: ball.get_subscription_count() > 0, 20)  # type: ignore[attr-defined]
+    assert wait_until(lambda: ball.get_subscription_count() > 0, 20)
     assert wait_until(lambda: probe.node.count_publishers("/ebn/status") > 0, 20)
     time.sleep(0.3)
     # ball to the left: turn left (sent again, one step later, until the probe hears the answer)
@@ -176,16 +182,16 @@ def test_executor_publishes_status_with_a_e_h_per_module(
             break
     assert statuses, "no /ebn/status"
     array = statuses[0][1]
-    names = [status.name for status in array.status]  # type: ignore[attr-defined]
+    names = [status.name for status in array.status]
     assert names[0] == "ebn/executor"
     assert set(names[1:]) == {
         "ebn/module/turn_left_to_ball",
         "ebn/module/turn_right_to_ball",
         "ebn/module/walk_to_ball",
     }
-    summary = {kv.key: kv.value for kv in array.status[0].values}  # type: ignore[attr-defined]
+    summary = {kv.key: kv.value for kv in array.status[0].values}
     assert summary["ran"] == "turn_left_to_ball" and summary["command"] == "turn_left"
-    for status in array.status[1:]:  # type: ignore[attr-defined]
+    for status in array.status[1:]:
         values = {kv.key: kv.value for kv in status.values}
         assert {"a", "e", "h", "ran"} <= set(values)
         assert float(values["h"]) == pytest.approx(
@@ -193,7 +199,7 @@ def test_executor_publishes_status_with_a_e_h_per_module(
         )
 
 
-def _ebn(args: list[str], **kwargs: object) -> subprocess.Popen[str]:
+def _ebn(args: list[str]) -> subprocess.Popen[str]:
     return subprocess.Popen(
         [str(VENV_BIN / "python"), "-m", "ebn_core.cli", *args],
         env=workspace_environment(),
@@ -201,7 +207,6 @@ def _ebn(args: list[str], **kwargs: object) -> subprocess.Popen[str]:
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,
-        **kwargs,  # type: ignore[arg-type]
     )
 
 
@@ -239,7 +244,7 @@ def test_ebn_play_drives_the_executor_from_recorded_bags(
         expected += [policy(row) for row in read_demonstration_bag(bag).percepts]
     from ebn_core.io.wire import command_from_twist
 
-    got = [command_from_twist(m.twist.linear.x, m.twist.angular.z) for m in answers]  # type: ignore[attr-defined]
+    got = [command_from_twist(m.twist.linear.x, m.twist.angular.z) for m in answers]
     assert got == expected
 
 

@@ -156,7 +156,7 @@ def test_sim_starts_the_next_situation_on_the_trigger_service(
     second = call()  # nobody answers the percepts, so the first situation is still running
     assert not second.success and "still running" in second.message  # type: ignore[attr-defined]
     assert wait_until(lambda: len(episodes) >= 1, 5)
-    values = {kv.key: kv.value for kv in episodes[0][1].values}  # type: ignore[attr-defined]
+    values = {kv.key: kv.value for kv in episodes[0][1].values}
     assert values["event"] == "start" and values["index"] == "5" and values["experiment"] == "exp1"
 
 
@@ -169,9 +169,9 @@ def test_teach_ignores_a_joy_with_too_few_axes_and_says_so_once(
 
     teach = nodes.start("ebn_teach_node", "teach", params={"record": False, "axis_angular.yaw": 3})
     joy = probe.publisher(Joy, "/joy")
-    assert wait_until(lambda: joy.get_subscription_count() > 0, 20)  # type: ignore[attr-defined]
+    assert wait_until(lambda: joy.get_subscription_count() > 0, 20)
     for _ in range(10):
-        joy.publish(Joy(axes=[0.0, 1.0], buttons=[1]))  # type: ignore[attr-defined]
+        joy.publish(Joy(axes=[0.0, 1.0], buttons=[1]))
         time.sleep(0.02)
     assert wait_until(lambda: "ignoring /joy" in teach.output(), 5), teach.output()
     time.sleep(0.3)
@@ -196,22 +196,22 @@ def test_teach_maps_the_stick_and_sends_one_zero_command_when_the_deadman_is_rel
     ball = probe.publisher(PointStamped, "/ball")
     obstacles = probe.publisher(PoseArray, "/obstacles")
     commands = probe.record(TwistStamped, "/cmd_vel")
-    assert wait_until(lambda: joy.get_subscription_count() > 0 and ball.get_subscription_count() > 0, 20)  # type: ignore[attr-defined]
+    assert wait_until(lambda: joy.get_subscription_count() > 0 and ball.get_subscription_count() > 0, 20)
     assert wait_until(lambda: probe.node.count_publishers("/cmd_vel") > 0, 20)
     time.sleep(0.5)
 
     def percepts(stamp: int) -> None:
         message = PointStamped()
         message.header.stamp.sec, message.header.stamp.nanosec = divmod(stamp, 1_000_000_000)
-        obstacles.publish(PoseArray(header=message.header))  # type: ignore[attr-defined]
-        ball.publish(message)  # type: ignore[attr-defined]
+        obstacles.publish(PoseArray(header=message.header))
+        ball.publish(message)
 
     def answer(stamp: int) -> object:
         assert wait_until(lambda: any(_stamp(m) == stamp for _, m in commands), 5), stamp
         return next(m for _, m in commands if _stamp(m) == stamp)
 
     held = Joy(axes=[0.0, 1.0], buttons=[0, 0, 1])
-    joy.publish(held)  # type: ignore[attr-defined]
+    joy.publish(held)
     time.sleep(0.2)
     percepts(1_000_000_000)
     walking = answer(1_000_000_000)
@@ -221,7 +221,7 @@ def test_teach_maps_the_stick_and_sends_one_zero_command_when_the_deadman_is_rel
     assert wait_until(lambda: len(commands) > before, 5)
     time.sleep(0.3)
     released = [m for _, m in commands[before:]]
-    assert len(released) == 1 and released[0].twist.linear.x == 0.0  # type: ignore[attr-defined]
+    assert len(released) == 1 and released[0].twist.linear.x == 0.0
     joy.publish(Joy(axes=[0.0, 1.0], buttons=[0, 0, 0]))  # still released: nothing more
     time.sleep(0.3)
     assert len(commands) == before + 1

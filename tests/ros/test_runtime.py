@@ -200,9 +200,8 @@ def test_executor_starts_afresh_on_an_announced_episode_time_going_back_or_a_gap
     assert not resets.due(3 * step + 501_000_000)
 
 
-def _status_fields(message: object) -> list[tuple[str, ...]]:
-    array: Any = message
-    rows = [("stamp", str(array.header.stamp.sec), str(array.header.stamp.nanosec))]
+def _status_fields(array: Any) -> list[tuple[str, ...]]:  # a DiagnosticArray (untyped class)
+    rows: list[tuple[str, ...]] = [("stamp", str(array.header.stamp.sec), str(array.header.stamp.nanosec))]
     for status in array.status:
         rows.append((status.name, status.message, status.hardware_id, repr(status.level)))
         rows.extend((item.key, item.value) for item in status.values)

@@ -61,7 +61,7 @@ def test_the_executor_reads_the_skills_topics_and_publishes_its_twists(
     marker = probe.publisher(PointStamped, "/marker")
     obstacles = probe.publisher(PoseArray, "/obstacles")
     commands = probe.record(TwistStamped, "/cmd_vel")
-    assert wait_until(lambda: marker.get_subscription_count() > 0, 20), executor.output()  # type: ignore[attr-defined]
+    assert wait_until(lambda: marker.get_subscription_count() > 0, 20), executor.output()
     assert probe.node.count_subscribers("/ball") == 0
     time.sleep(0.5)
     stamp, step = 1_000_000_000, 100_000_000

@@ -76,7 +76,7 @@ def _one_line(text: str) -> list[str]:
 def _publish_as(probe: RosProbe, message_type: type, topic: str, count: int = 20) -> None:
     publisher = probe.publisher(message_type, topic)
     for _ in range(count):
-        publisher.publish(message_type())  # type: ignore[attr-defined]
+        publisher.publish(message_type())
         time.sleep(0.05)
 
 
@@ -95,9 +95,9 @@ def test_a_skill_topic_of_another_type_stops_the_teach_node_and_the_executor(
         "ebn_exec_node", "executor", params={"network_files": [str(_marker_network(tmp_path))]}
     )
     for _ in range(100):
-        scan.publish(Float32())  # type: ignore[attr-defined]
-        marker.publish(Float32())  # type: ignore[attr-defined]
-        if teach.poll() is not None and executor.poll() is not None:  # type: ignore[attr-defined]
+        scan.publish(Float32())
+        marker.publish(Float32())
+        if teach.poll() is not None and executor.poll() is not None:
             break
         time.sleep(0.1)
     assert teach.wait(timeout=20) == 2 and executor.wait(timeout=20) == 2, teach.output() + executor.output()
@@ -149,11 +149,11 @@ def test_the_teach_node_stops_on_a_scan_in_another_frame_without_answering(
     joy = probe.publisher(Joy, "/joy")
     commands = probe.record(TwistStamped, "/cmd_vel")
     teach = nodes.start("ebn_teach_node", "teach", params={"skill": str(KEEP_CLEAR), "record": False})
-    assert wait_until(lambda: scan.get_subscription_count() > 0, 30), teach.output()  # type: ignore[attr-defined]
+    assert wait_until(lambda: scan.get_subscription_count() > 0, 30), teach.output()
     held = Joy(axes=[0.0, -1.0, 0.0, 0.0, 0.0, 0.0], buttons=[1] + [0] * 10)
     held.header.stamp.sec = 2
-    joy.publish(held)  # type: ignore[attr-defined]
-    scan.publish(_scan("laser"))  # type: ignore[attr-defined]
+    joy.publish(held)
+    scan.publish(_scan("laser"))
     assert teach.wait(timeout=20) == 2, teach.output()
     (line,) = _one_line(teach.stderr())
     assert line == f"teach: /scan: frame 'laser', but {KEEP_CLEAR}: percepts.front.range declares 'base_link'"
@@ -172,22 +172,26 @@ def test_the_teach_node_drives_with_the_skills_mapping_and_names_a_missing_axis(
     joy = probe.publisher(Joy, "/joy")
     commands = probe.record(TwistStamped, "/cmd_vel")
     teach = nodes.start("ebn_teach_node", "teach", params={"skill": str(KEEP_CLEAR), "record": False})
-    assert wait_until(lambda: scan.get_subscription_count() > 0 and joy.get_subscription_count() > 0, 30)  # type: ignore[attr-defined]
+    assert wait_until(lambda: scan.get_subscription_count() > 0 and joy.get_subscription_count() > 0, 30)
     short = Joy(axes=[1.0], buttons=[1])  # one axis: the mapping's linear.x is axis 1
     short.header.stamp.sec = 5
-    joy.publish(short)  # type: ignore[attr-defined]
+    joy.publish(short)
     assert wait_until(lambda: "ignoring /joy" in teach.output(), 10), teach.output()
     (line,) = [x for x in teach.output().splitlines() if "ignoring /joy" in x]
     assert f"Joy has 1 axes, {KEEP_CLEAR}: gamepad.axis_linear.x is axis 1" in line
     for stamp, axes in ((1, [0.0, -1.0]), (2, [1.0, 0.0]), (3, [-0.9, 0.2])):
         message = Joy(axes=[*axes, 0.0, 0.0, 0.0, 0.0], buttons=[1] + [0] * 10)
         message.header.stamp.sec = stamp + 10
-        joy.publish(message)  # type: ignore[attr-defined]
+        joy.publish(message)
         step = _scan()
         step.header.stamp.sec = stamp
         time.sleep(0.2)
-        scan.publish(step)  # type: ignore[attr-defined]
-        assert wait_until(lambda stamp=stamp: any(m.header.stamp.sec == stamp for _, m in commands), 10)
+        scan.publish(step)
+
+        def answered(stamp: int = stamp) -> bool:
+            return any(m.header.stamp.sec == stamp for _, m in commands)
+
+        assert wait_until(answered, 10)
     twists = {
         m.header.stamp.sec: (m.twist.linear.x, m.twist.linear.y, m.twist.angular.z) for _, m in commands
     }
@@ -225,7 +229,7 @@ def test_the_executor_steps_latest_at_rate_and_a_source_past_its_max_age_is_miss
     distance, bearing = probe.publisher(Float64, "/ball_range"), probe.publisher(Float32, "/ball_bearing")
     obstacles = probe.publisher(PoseArray, "/obstacles")
     executor = nodes.start("ebn_exec_node", "executor", params={"network_files": [str(path)]})
-    assert wait_until(lambda: distance.get_subscription_count() > 0, 30), executor.output()  # type: ignore[attr-defined]
+    assert wait_until(lambda: distance.get_subscription_count() > 0, 30), executor.output()
 
     def walking() -> bool:
         return any(m.twist.linear.x > 0 for _, m in commands[-3:])
@@ -233,14 +237,14 @@ def test_the_executor_steps_latest_at_rate_and_a_source_past_its_max_age_is_miss
     empty = PoseArray()
     empty.header.frame_id = "base_link"
     for _ in range(20):  # the ball 2 m straight ahead: walk
-        distance.publish(Float64(data=2000.0))  # type: ignore[attr-defined]
-        bearing.publish(Float32(data=0.0))  # type: ignore[attr-defined]
-        obstacles.publish(empty)  # type: ignore[attr-defined]
+        distance.publish(Float64(data=2000.0))
+        bearing.publish(Float32(data=0.0))
+        obstacles.publish(empty)
         time.sleep(0.05)
     assert walking(), executor.output()
     for _ in range(12):  # the bearing falls silent: older than 0.3 s, it is missing
-        distance.publish(Float64(data=2000.0))  # type: ignore[attr-defined]
-        obstacles.publish(empty)  # type: ignore[attr-defined]
+        distance.publish(Float64(data=2000.0))
+        obstacles.publish(empty)
         time.sleep(0.05)
     assert not walking()
     assert wait_until(lambda: "missing percepts ball.bearing" in executor.output(), 5), executor.output()
@@ -261,7 +265,7 @@ def test_skill_check_live_names_a_topic_of_another_type_and_a_silent_one(probe: 
 
     def publish() -> None:
         while running[0]:
-            scan.publish(Float32())  # type: ignore[attr-defined]
+            scan.publish(Float32())
             time.sleep(0.05)
 
     thread = threading.Thread(target=publish, daemon=True)
@@ -339,15 +343,15 @@ def test_the_teach_node_answers_a_latest_matching_skill_at_its_first_sources_pac
     marker = probe.publisher(PointStamped, "/marker")
     commands = probe.record(TwistStamped, "/cmd_vel")
     teach = nodes.start("ebn_teach_node", "teach", params={"skill": str(path), "record": False})
-    assert wait_until(lambda: scan.get_subscription_count() > 0 and marker.get_subscription_count() > 0, 30)  # type: ignore[attr-defined]
+    assert wait_until(lambda: scan.get_subscription_count() > 0 and marker.get_subscription_count() > 0, 30)
     held = Joy(axes=[0.0, -1.0, 0.0, 0.0, 0.0, 0.0], buttons=[1] + [0] * 10)
     held.header.stamp.sec = 100
-    joy.publish(held)  # type: ignore[attr-defined]
+    joy.publish(held)
     time.sleep(0.2)
     for second in (1, 2, 3):  # /marker never comes: each scan is a step all the same
         step = _scan()
         step.header.stamp.sec = second
-        scan.publish(step)  # type: ignore[attr-defined]
+        scan.publish(step)
         time.sleep(0.1)
     assert wait_until(lambda: len(commands) >= 3, 10), teach.output()
     assert [(m.header.stamp.sec, m.twist.linear.x) for _, m in commands[:3]] == [

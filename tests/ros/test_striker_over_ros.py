@@ -58,7 +58,7 @@ def test_striker_demonstrations_over_ros_are_the_in_process_ones_and_learnable_w
     for line, reference in zip(lines, expected, strict=True):
         assert line["world"] == "striker" and line["outcome"] == reference.outcome
         assert line["commands"] == [c.label for c in reference.commands]
-        assert np.array_equal(np.array(line["balls"]), reference.balls)
+        assert reference.balls is not None and np.array_equal(np.array(line["balls"]), reference.balls)
         assert np.array_equal(np.array(line["percepts"]), reference.percepts)
     # the bags, read through the shipped striker skill file (its /ball and /goal, the derived angle)
     shipped = load_skill("striker_filtered")  # striker.yaml with temporal filters (exp. 7's)
@@ -72,7 +72,8 @@ def test_striker_demonstrations_over_ros_are_the_in_process_ones_and_learnable_w
         assert recorded.commands == reference.commands and recorded.outcome == reference.outcome
         assert recorded.percept_names[:4] == reference.percept_names
         assert np.array_equal(recorded.percepts[:, :4], reference.percepts)  # bit for bit
-        assert recorded.balls is not None and np.array_equal(recorded.balls, reference.balls)
+        assert recorded.balls is not None and reference.balls is not None
+        assert np.array_equal(recorded.balls, reference.balls)
         assert np.allclose(recorded.poses, reference.poses, rtol=0.0, atol=1e-9)  # /odom's quaternion
     # ebn learn reads them through the striker skill file
     network = tmp_path / "striker.yaml"
@@ -121,7 +122,7 @@ def test_the_avoidance_skills_demonstrations_over_ros_are_the_in_process_ones(
 @pytest.mark.ros
 def test_a_set_of_the_other_world_is_one_line_and_status_2(nodes: Nodes) -> None:
     require_workspace()
-    cases = [
+    cases: list[tuple[dict[str, object], str]] = [
         ({"experiment": "exp5"}, "exp5 is the striker world's; set world:=striker"),
         ({"world": "striker", "experiment": "exp3"}, "exp3 is the paper world's"),
         ({"world": "striker", "experiment": "exp5", "obstacles": 3}, "exp5 has none"),

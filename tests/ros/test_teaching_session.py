@@ -76,8 +76,8 @@ def test_a_session_keeps_what_the_person_keeps_and_sets_discarded_ones_apart(
     assert _status(statuses)["kept"] == "2" and len(list(folder.glob("*/metadata.yaml"))) == 2
     # the person throws the last one away (the teacher is silent now: its deadman timed out)
     time.sleep(1.0)
-    joy.publish(_joy("pad", press=DISCARD))  # type: ignore[attr-defined]
-    joy.publish(_joy("pad"))  # type: ignore[attr-defined]
+    joy.publish(_joy("pad", press=DISCARD))
+    joy.publish(_joy("pad"))
     # the session reopens and the sim sets up the next situation; the teacher records it
     assert wait_until(lambda: (folder / "discarded").is_dir() and any((folder / "discarded").iterdir()), 20)
     assert wait_until(
@@ -135,13 +135,13 @@ def test_an_unplugged_gamepad_stops_the_robot_and_interrupts_the_demonstration(
         end = time.monotonic() + seconds
         while time.monotonic() < end:
             for message in messages:
-                joy.publish(message)  # type: ignore[attr-defined]
+                joy.publish(message)
             time.sleep(0.05)
 
     assert wait_until(lambda: len(odometry) > 0, 30), sim.output()
     # waiting: the stick is pushed but start is not pressed: nothing moves, no step is taken
     publish_for(1.5, _joy("pad", deadman=True, walk=True))
-    stamps = {m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for _, m in odometry}  # type: ignore[attr-defined]
+    stamps = {m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for _, m in odometry}
     assert len(stamps) == 1, "the sim stepped before the person started"
     statuses = probe.record(DiagnosticStatus, "/teach/session", latched=True)
     assert wait_until(lambda: _status(statuses).get("phase") == "waiting", 10)
@@ -153,11 +153,11 @@ def test_an_unplugged_gamepad_stops_the_robot_and_interrupts_the_demonstration(
     # recording, with a second gamepad at rest publishing at once: the first keeps driving
     publish_for(2.0, _joy("pad", deadman=True, walk=True), _joy("window"))
     moving = [m for _, m in commands[-5:]]
-    assert moving and all(m.twist.linear.x > 0 for m in moving), nodes.started[0].output()  # type: ignore[attr-defined]
+    assert moving and all(m.twist.linear.x > 0 for m in moving), nodes.started[0].output()
     unplugged = time.monotonic()
     assert wait_until(lambda: (bags / "go_to_ball" / "interrupted").is_dir(), 5), sim.output()
     time.sleep(1.0)
-    last_walk = max(t for t, m in commands if m.twist.linear.x > 0)  # type: ignore[attr-defined]
+    last_walk = max(t for t, m in commands if m.twist.linear.x > 0)
     assert last_walk <= unplugged + 0.5 + 0.3, "the robot walked on after the joy timeout (0.5 s)"
     (interrupted,) = (bags / "go_to_ball" / "interrupted").iterdir()
     assert (interrupted / "metadata.yaml").exists()  # closed, a valid bag, never learned

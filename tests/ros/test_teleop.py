@@ -4,21 +4,22 @@ from __future__ import annotations
 
 import os
 import time
+from pathlib import Path
 
 import pytest
 
 from ebn_testing.ros import Nodes, RosProbe, require_workspace, wait_until
 
-os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
-pygame = pytest.importorskip("pygame")
+os.environ.setdefault("SDL_VIDEODRIVER", "dummy")  # headless: before pygame starts a display
+import pygame
 
-from ebn_core.worlds.actions import IDLE, Command  # noqa: E402
-from ebn_teach_node import field_view  # noqa: E402
-from ebn_teach_node.field_view import FieldState, FieldView, base_link_to_world  # noqa: E402
-from ebn_teach_node.joy_mapping import Deadman, JoyLayout, command_to_joy, keys_to_command  # noqa: E402
+from ebn_core.worlds.actions import IDLE, Command
+from ebn_teach_node import field_view
+from ebn_teach_node.field_view import FieldState, FieldView, base_link_to_world
+from ebn_teach_node.joy_mapping import Deadman, JoyLayout, command_to_joy, keys_to_command
 
 
-def _drawn(state: FieldState, tmp_path: object) -> tuple[FieldView, object]:
+def _drawn(state: FieldState, tmp_path: Path) -> tuple[FieldView, pygame.Surface]:
     pygame.init()
     surface = pygame.Surface((400, 400))
     view = FieldView((400, 400))
@@ -29,7 +30,7 @@ def _drawn(state: FieldState, tmp_path: object) -> tuple[FieldView, object]:
     return view, pygame.image.load(path)
 
 
-def test_window_shows_robot_heading_ball_goal_radius_and_obstacles(tmp_path: object) -> None:
+def test_window_shows_robot_heading_ball_goal_radius_and_obstacles(tmp_path: Path) -> None:
     state = FieldState(
         robot=(0.0, 0.0, 0.0), ball=(2000.0, 1000.0), obstacles=[(1000.0, -1000.0)], action="walk"
     )
@@ -51,13 +52,11 @@ def test_window_shows_robot_heading_ball_goal_radius_and_obstacles(tmp_path: obj
     assert robot != ball
 
 
-def test_window_draws_the_current_action_text(tmp_path: object) -> None:
+def test_window_draws_the_current_action_text(tmp_path: Path) -> None:
     _, walking = _drawn(FieldState(robot=(0.0, 0.0, 90.0), action="walk"), tmp_path)
     _, turning = _drawn(FieldState(robot=(0.0, 0.0, 90.0), action="turn_left+walk"), tmp_path)
     band = [(x, y) for x in range(8, 200) for y in range(8, 26)]
-    texts = [
-        sum(1 for p in band if tuple(image.get_at(p))[:3] == field_view.TEXT) for image in (walking, turning)
-    ]
+    texts = [sum(tuple(image.get_at(p))[:3] == field_view.TEXT for p in band) for image in (walking, turning)]
     assert texts[0] > 20 and texts[1] > texts[0]
 
 
@@ -116,7 +115,7 @@ def test_command_to_joy_round_trips_through_the_layout() -> None:
 def test_teleop_window_runs_headless_shows_the_robot_and_publishes_joy(
     nodes: Nodes,
     probe: RosProbe,
-    tmp_path: object,
+    tmp_path: Path,
 ) -> None:
     require_workspace()
     from geometry_msgs.msg import PointStamped, PoseArray
@@ -146,9 +145,9 @@ def test_teleop_window_runs_headless_shows_the_robot_and_publishes_joy(
     seen.point.x, seen.point.y = 2.0, 1.0  # the ball 2 m ahead, 1 m to the left
     deadline = time.monotonic() + 60
     while teleop.poll() is None and time.monotonic() < deadline:
-        odom.publish(message)  # type: ignore[attr-defined]
-        ball.publish(seen)  # type: ignore[attr-defined]
-        obstacles.publish(PoseArray())  # type: ignore[attr-defined]
+        odom.publish(message)
+        ball.publish(seen)
+        obstacles.publish(PoseArray())
         time.sleep(0.05)
     assert teleop.wait(timeout=5) == 0, teleop.output()
     image = pygame.image.load(screenshot)
@@ -159,10 +158,10 @@ def test_teleop_window_runs_headless_shows_the_robot_and_publishes_joy(
     # No key held: the virtual stick at rest with the deadman released.
     assert wait_until(lambda: len(joys) > 0, 5)
     last = joys[-1][1]
-    assert list(last.buttons) == [0] and list(last.axes) == [0.0, 0.0]  # type: ignore[attr-defined]
+    assert list(last.buttons) == [0] and list(last.axes) == [0.0, 0.0]
 
 
-def test_window_draws_the_striker_field_its_goals_and_the_balls_track(tmp_path: object) -> None:
+def test_window_draws_the_striker_field_its_goals_and_the_balls_track(tmp_path: Path) -> None:
     track = [(0.0, 0.0), (1000.0, 200.0), (2000.0, 400.0)]
     state = FieldState(
         robot=(-1500.0, 0.0, 0.0), ball=track[-1], striker=True, ball_track=track, obstacles=[(0.0, 2000.0)]
@@ -185,7 +184,7 @@ def test_window_draws_the_striker_field_its_goals_and_the_balls_track(tmp_path: 
 def test_teleop_window_shows_the_striker_field_once_the_balls_ground_truth_comes(
     nodes: Nodes,
     probe: RosProbe,
-    tmp_path: object,
+    tmp_path: Path,
 ) -> None:
     require_workspace()
     from geometry_msgs.msg import PointStamped
@@ -218,9 +217,9 @@ def test_teleop_window_shows_the_striker_field_once_the_balls_ground_truth_comes
         seen.point.x = rolled.point.x = x
         rolled.header.stamp.sec = 1 + step // 10
         rolled.header.stamp.nanosec = (step % 10) * 100_000_000
-        odom.publish(message)  # type: ignore[attr-defined]
-        truth.publish(rolled)  # type: ignore[attr-defined]
-        ball.publish(seen)  # type: ignore[attr-defined]
+        odom.publish(message)
+        truth.publish(rolled)
+        ball.publish(seen)
         time.sleep(0.05)
     assert teleop.wait(timeout=5) == 0, teleop.output()
     image = pygame.image.load(screenshot)

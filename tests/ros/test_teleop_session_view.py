@@ -4,15 +4,13 @@ from __future__ import annotations
 
 import os
 
-import pytest
+os.environ.setdefault("SDL_VIDEODRIVER", "dummy")  # headless: before pygame starts a display
+import pygame
 
-os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
-pygame = pytest.importorskip("pygame")
-
-from ebn_core.teaching.session import RECORDING, WAITING, SessionButtons, SessionStatus  # noqa: E402
-from ebn_teach_node import field_view  # noqa: E402
-from ebn_teach_node.field_view import FieldState, FieldView  # noqa: E402
-from ebn_teach_node.joy_mapping import SESSION_KEYS, press_session_buttons  # noqa: E402
+from ebn_core.teaching.session import RECORDING, WAITING, SessionButtons, SessionStatus
+from ebn_teach_node import field_view
+from ebn_teach_node.field_view import FieldState, FieldView
+from ebn_teach_node.joy_mapping import SESSION_KEYS, press_session_buttons
 
 
 def _pixels(state: FieldState) -> pygame.Surface:

@@ -87,8 +87,6 @@ def test_teleop_window_is_a_real_x_window_showing_the_robot_and_the_ball(
     xvfb: tuple[str, Path], nodes: Nodes, probe: RosProbe
 ) -> None:
     require_workspace()
-    pygame = pytest.importorskip("pygame")
-    del pygame  # the colours and the view's geometry come from the package
     from geometry_msgs.msg import PointStamped, PoseArray
     from nav_msgs.msg import Odometry
 
@@ -117,9 +115,9 @@ def test_teleop_window_is_a_real_x_window_showing_the_robot_and_the_ball(
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline:
         assert teleop.poll() is None, teleop.output()
-        odom.publish(message)  # type: ignore[attr-defined]
-        ball.publish(seen)  # type: ignore[attr-defined]
-        obstacles.publish(PoseArray())  # type: ignore[attr-defined]
+        odom.publish(message)
+        ball.publish(seen)
+        obstacles.publish(PoseArray())
         time.sleep(0.1)
         candidate = Screen(framebuffer)
         if candidate.rgb(*robot_pixel) == field_view.ROBOT and candidate.rgb(*ball_pixel) == field_view.BALL:

@@ -220,8 +220,11 @@ def test_a_leaf_action_share_adds_modules_for_the_minority_actions_of_a_leaf(tmp
         _demonstration([30.0, 5.0, 5.0], [1000.0, 1000.0, 900.0], [LEFT, WALK]),
     ]
 
-    def modules(**options: float) -> dict[tuple[str, tuple[Literal, ...]], tuple[Effect, ...]]:
-        network = Learner("go_to_ball", discretization=BEARING_ONLY, **options).fit(demonstrations).network
+    def modules(
+        leaf_action_share: float | None = None,
+    ) -> dict[tuple[str, tuple[Literal, ...]], tuple[Effect, ...]]:
+        learner = Learner("go_to_ball", discretization=BEARING_ONLY, leaf_action_share=leaf_action_share)
+        network = learner.fit(demonstrations).network
         return {(m.action, m.precondition): m.effects for m in network.modules}
 
     left_of_ten = (Literal("ball.bearing:10.."),)
