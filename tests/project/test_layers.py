@@ -7,6 +7,7 @@ The order is docs/architecture.md's picture; a new subpackage takes its place in
 from __future__ import annotations
 
 import ast
+import re
 from pathlib import Path
 
 from ebn_testing import REPO
@@ -121,3 +122,27 @@ def test_ebn_core_names_no_module_of_a_ros_package_even_as_a_string() -> None:
         and any(node.value.startswith(f"{package}.") for package in ROS_PACKAGES if package != "launch")
     ]
     assert not found, "\n".join(found)
+
+
+def test_each_subpackage_states_the_layer_this_test_places_it_in() -> None:
+    # The docstrings are what a reader sees first; they drifted once (worlds said 1, this table 0).
+    wrong: list[str] = []
+    for init in sorted(CORE.glob("*/__init__.py")):
+        subpackage = init.parent.name
+        docstring = ast.get_docstring(ast.parse(init.read_text())) or ""
+        stated = re.search(r"\bLayer (\d+)\b", docstring)
+        if stated is None:
+            wrong.append(f"{init.relative_to(REPO)}: its docstring states no 'Layer N'")
+        elif int(stated.group(1)) != LAYERS[subpackage]:
+            wrong.append(
+                f"{init.relative_to(REPO)}: says Layer {stated.group(1)}, LAYERS has {LAYERS[subpackage]}"
+            )
+    assert not wrong, "\n".join(wrong)
+
+
+def test_the_architecture_page_numbers_the_layers_as_this_test_does() -> None:
+    page = (REPO / "docs" / "architecture.md").read_text()
+    placed = {name: int(number) for number, name in re.findall(r"^\| (\d+) \| `(\w+)/` \|", page, re.M)}
+    subpackages = {init.parent.name for init in CORE.glob("*/__init__.py")}
+    assert set(placed) == subpackages, f"docs/architecture.md's table lists {sorted(placed)}"
+    assert placed == {name: LAYERS[name] for name in placed}

@@ -1,6 +1,6 @@
 """The Extended Behavior Network: model, truth values, links, engine, policy, files.
 
-Layer 3 (uses ``worlds`` for the action names and ``io.yaml_files``). Modules:
+Layer 2 (uses ``worlds`` for the action names and ``io.yaml_files``). Modules:
 
 - ``network``: the immutable model (propositions, goals, competence modules, resources, parameters).
 - ``logic``: fuzzy truth values and t-norms; ``links``: successor/predecessor/conflictor links.

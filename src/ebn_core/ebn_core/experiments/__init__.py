@@ -1,5 +1,8 @@
 """The paper's four experiments (``PROTOCOL.md``): plan, behaviours, failures, parallel runner, and
-the scripted teacher's reference success."""
+the scripted teacher's reference success.
+
+Layer 6 (uses ``analysis`` and everything below; ``report`` reads what it writes).
+"""
 
 from __future__ import annotations
 

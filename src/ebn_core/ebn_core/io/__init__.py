@@ -1,6 +1,6 @@
 """Files and the wire: rosbag2 bags, the ROS wire format as plain values, user YAML files.
 
-Layer 2 (uses ``worlds``). Modules:
+Layer 1 (uses ``worlds``). Modules:
 
 - ``bags``: one rosbag2 (MCAP) directory per demonstration, written from raw CDR and read back
   into :class:`~ebn_core.worlds.demonstration.Demonstration` with one-line :class:`BagError`;

@@ -8,7 +8,7 @@ behaviour beats another, the failure taxonomy with a rendered example of each cl
 paper's numbers beside ours. Every rate is pooled over the training seeds with its 95 % Wilson
 interval, followed by the range of the per-seed rates.
 
-Layer 6 (uses experiments and below). Modules:
+Layer 7 (uses experiments and below). Modules:
 
 - ``results``: a results folder read back (:class:`ExperimentResults` of typed
   :class:`~ebn_core.experiments.points.ResultPoint`).

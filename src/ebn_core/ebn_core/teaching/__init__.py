@@ -1,6 +1,6 @@
 """Teaching as a person does it: the session's state machine, command arbitration, the corrector.
 
-Layer 2 (imports only ``worlds``). Modules:
+Layer 1 (imports only ``worlds``). Modules:
 
 - ``session``: :class:`TeachingSession`, the state machine of a recording session a person drives
   with gamepad buttons or keys (start when ready, end, discard the last, re-record), and

@@ -1,6 +1,6 @@
 """The paper's world: its protocol constants, the robot's actions, the one demonstration record.
 
-Layer 1 (imports nothing else of ebn_core). Modules:
+Layer 0 (imports nothing else of ebn_core). Modules:
 
 - ``protocol``: every constant of PROTOCOL.md (geometry, noise, scenario ranges, teacher errors).
 - ``actions``: walk / turn_left / turn_right and :class:`Command`, one step's command.
