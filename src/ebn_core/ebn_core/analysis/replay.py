@@ -120,9 +120,18 @@ class ReplayReport:
 
 
 def replay_demonstration(
-    network: Network, demonstration: Demonstration, *, name: str = "", parameters: Parameters | None = None
+    network: Network,
+    demonstration: Demonstration,
+    *,
+    name: str = "",
+    parameters: Parameters | None = None,
+    reaction: int = 0,
 ) -> DemonstrationReplay:
-    """Run the network over one demonstration's percepts (state carried between steps)."""
+    """Run the network over one demonstration's percepts (state carried between steps).
+
+    With a ``reaction`` d the network is shown at step t what the teacher saw when giving the
+    command of step t: the percepts of step max(0, t - d) (:mod:`ebn_core.learning.reaction`).
+    """
     from ebn_core.ebn.policy import NetworkPolicy  # the engine's numba kernels: loaded when replaying
 
     policy = NetworkPolicy(network, parameters)
@@ -133,7 +142,7 @@ def replay_demonstration(
     chosen: list[str] = []
     ran: list[tuple[str, ...]] = []
     for step in range(demonstration.steps):
-        command = policy(demonstration.percepts[step])
+        command = policy(demonstration.percepts[max(0, step - reaction)])
         chosen.append(command.label)
         ran.append(policy.ran_names())
         tick = policy.last_tick
@@ -157,11 +166,17 @@ def replay(
     *,
     names: Sequence[str] | None = None,
     parameters: Parameters | None = None,
+    reactions: Sequence[int] | None = None,
 ) -> ReplayReport:
-    """Replay every demonstration and gather the agreement and the confusion matrix."""
+    """Replay every demonstration and gather the agreement and the confusion matrix
+    (``reactions``: each demonstration's reaction in steps, default 0: as recorded)."""
     replays = [
         replay_demonstration(
-            network, demonstration, name=names[index] if names else "", parameters=parameters
+            network,
+            demonstration,
+            name=names[index] if names else "",
+            parameters=parameters,
+            reaction=reactions[index] if reactions is not None else 0,
         )
         for index, demonstration in enumerate(demonstrations)
     ]

@@ -22,6 +22,7 @@ from ebn_core.learning.discretize import DiscretizationError
 from ebn_core.learning.effects import DEFAULT_THRESHOLD
 from ebn_core.learning.fuzzy import DEFAULT_OVERLAP, FuzzyError
 from ebn_core.learning.learner import METHODS, TREE, Learner, LearnError, LearnResult
+from ebn_core.learning.reaction import AUTO, Reaction, ReactionError, parse_reaction
 from ebn_core.skills.bag_source import skill_demonstration_reader
 from ebn_core.skills.model import Skill, SkillError
 from ebn_core.skills.skill_file import load_skill
@@ -29,6 +30,7 @@ from ebn_core.worlds.demonstration import SKILLS
 from ebn_core.worlds.protocol import PERCEPT_NAMES
 
 EXIT_SKIPPED = 3
+EXIT_BAD_INPUT = 2
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -81,6 +83,27 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help=(
             "how many times each corrected step counts (correction bags, recorded while the network "
             f"drove); 0 leaves corrections out (default {DEFAULT_CORRECTION_WEIGHT})"
+        ),
+    )
+    parser.add_argument(
+        "--reaction",
+        default=AUTO,
+        metavar="auto|STEPS|SECONDS",
+        help=(
+            "how late the teacher answers what they saw: 'auto' (default) estimates it from the "
+            "demonstrations, per demonstration; STEPS (0: each command paired with its own step, as "
+            "recorded) or SECONDS (0.3s) gives it. The decision is learned from the percepts the "
+            "teacher saw, the effects from what the robot did"
+        ),
+    )
+    parser.add_argument(
+        "--rate",
+        type=float,
+        default=None,
+        metavar="HZ",
+        help=(
+            "the rate the demonstrations were given at, for --reaction SECONDS and the seconds "
+            "reported (default: the bags' rate_hz, else the skill's, else 5 Hz: the quickstart's)"
         ),
     )
     parser.add_argument("-o", "--output", required=True, metavar="NET.yaml", help="the network file to write")
@@ -162,8 +185,19 @@ def report(
         "modules_by_action": stats["modules_by_action"],
         "links": stats["links"],
         "trees": stats["trees"],
+        "reaction": _reaction_report(stats["reaction"]),
         "times_s": {stage: round(seconds, 4) for stage, seconds in times.items()},
         "total_s": round(sum(times.values()), 4),
+    }
+
+
+def _reaction_report(reaction: Reaction) -> dict[str, Any]:
+    """The reaction as ``--json`` prints it: the network file's entry, its line and its warnings."""
+    return {
+        **reaction.to_source(),
+        "per_demonstration_steps": list(reaction.steps),
+        "line": reaction.summary(),
+        "warnings": reaction.warnings(),
     }
 
 
@@ -179,6 +213,9 @@ def _print_text(data: dict[str, Any], outputs: list[str]) -> None:
         f"learned from {data['demonstrations']} demonstrations{corrections}: {data['steps']} steps{idle}, "
         f"{data['pairs']} pairs ({', '.join(f'{a} {n}' for a, n in data['actions'].items())})"
     )
+    print(data["reaction"]["line"])
+    for warning in data["reaction"]["warnings"]:
+        print(f"  {warning}")
     if data["skipped"]:
         print(f"skipped {len(data['skipped'])} input(s):")
         for entry in data["skipped"]:
@@ -213,6 +250,14 @@ def run(args: argparse.Namespace) -> int:
     from ebn_core.ebn.network_file import save_network
     from ebn_core.learning.tree import save_tree
 
+    try:
+        reaction = parse_reaction(args.reaction)
+    except ReactionError as error:
+        print(f"ebn learn: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    if args.rate is not None and not args.rate > 0:
+        print(f"ebn learn: --rate: {args.rate:g} Hz must be positive", file=sys.stderr)
+        return EXIT_BAD_INPUT
     outputs = [Path(args.output)] + ([Path(args.tree_out)] if args.tree_out else [])
     for output in outputs:
         if output.exists() and not args.force:
@@ -247,10 +292,18 @@ def run(args: argparse.Namespace) -> int:
             effect_threshold=args.effect_threshold,
             seed=args.seed,
             skill=skill_file,
+            reaction=reaction,
+            rate_hz=args.rate,
         )
         folded = fold_corrections(demonstrations, weight=args.correction_weight)
         if not folded.training:
             return _fail("nothing to learn from: only corrections, and --correction-weight 0")
+        if not reaction.auto:
+            try:  # a reaction in seconds beyond the range at this rate: bad input, not a failed fit
+                reaction.given_steps(learner.rate_of(folded.training))
+            except ReactionError as error:
+                print(f"ebn learn: {error}", file=sys.stderr)
+                return EXIT_BAD_INPUT
         result = learner.fit(folded.training)
     except (GoalsError, DiscretizationError, FuzzyError, LearnError, CorrectionError, SkillError) as error:
         return _fail(str(error))

@@ -35,6 +35,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=DEFAULT_TOP_MODULES,
         help=f"modules in the plot (default {DEFAULT_TOP_MODULES})",
     )
+    parser.add_argument(
+        "--reaction",
+        default="auto",
+        metavar="auto|STEPS|SECONDS",
+        help=(
+            "also replay with the network shown what the teacher saw when giving each command: "
+            "'auto' (default) estimates the reaction from the replayed demonstrations, as ebn learn "
+            "does; STEPS or SECONDS gives it; 0 replays as recorded only"
+        ),
+    )
+    parser.add_argument(
+        "--rate",
+        type=float,
+        default=None,
+        metavar="HZ",
+        help="the demonstrations' rate, for --reaction SECONDS (default: the network's, else 5 Hz)",
+    )
     parser.add_argument("--json", action="store_true", help="print the numbers as JSON")
 
 
@@ -44,11 +61,26 @@ def run(args: argparse.Namespace) -> int:
     from ebn_core.ebn.network_file import NetworkFileError, load_network
     from ebn_core.io.bag_folders import load_demonstrations
     from ebn_core.io.bags import read_demonstration_bag
+    from ebn_core.learning.reaction import (
+        DEFAULT_RATE_HZ,
+        ReactionError,
+        estimate_demonstrations,
+        given_reaction,
+        parse_reaction,
+    )
     from ebn_core.skills.bag_source import skill_demonstration_reader
     from ebn_core.skills.model import SkillError
     from ebn_core.skills.skill_file import skill_from_dict
     from ebn_core.worlds.protocol import PERCEPT_NAMES
 
+    try:
+        setting = parse_reaction(args.reaction)
+    except ReactionError as error:
+        print(f"ebn replay: {error}", file=sys.stderr)
+        return 2
+    if args.rate is not None and not args.rate > 0:
+        print(f"ebn replay: --rate: {args.rate:g} Hz must be positive", file=sys.stderr)
+        return 2
     try:
         network = load_network(args.network)
     except NetworkFileError as error:
@@ -84,6 +116,24 @@ def run(args: argparse.Namespace) -> int:
         print(f"ebn replay: no usable demonstrations in {' '.join(args.bags)}", file=sys.stderr)
         return 1
     report = replay(network, demonstrations)
+    learned = network.source.get("reaction") if isinstance(network.source, dict) else None
+    rate = args.rate or (
+        float(learned["rate_hz"])
+        if isinstance(learned, dict) and isinstance(learned.get("rate_hz"), int | float)
+        else DEFAULT_RATE_HZ
+        if network.percept_names == PERCEPT_NAMES
+        else 10.0
+    )
+    if setting.auto:
+        reaction = estimate_demonstrations(demonstrations, percepts=network.percept_names, rate_hz=rate)
+    else:
+        try:
+            reaction = given_reaction(len(demonstrations), setting.given_steps(rate), rate)
+        except ReactionError as error:
+            print(f"ebn replay: {error}", file=sys.stderr)
+            return 2
+    # the agreement at the reaction: the network shown what the teacher saw (0 everywhere: as recorded)
+    at_reaction = None if reaction.is_zero else replay(network, demonstrations, reactions=reaction.steps)
     if args.plot:
         if not 0 <= args.plot_index < len(report.replays):
             print(f"ebn replay: --plot-index must lie in 0..{len(report.replays) - 1}", file=sys.stderr)
@@ -92,6 +142,16 @@ def run(args: argparse.Namespace) -> int:
         plot_replay(report.replays[args.plot_index], args.plot, top=args.top)
     data = report.to_json()
     data["skipped"] = [{"path": path, "reason": reason} for path, reason in skipped]
+    data["reaction"] = {
+        **reaction.to_source(),
+        "line": reaction.summary(),
+        "agreement": round((at_reaction or report).agreement, 4),
+        "moving_agreement": round((at_reaction or report).moving_agreement, 4),
+        "per_demonstration": [
+            {"name": r.name, "reaction": d, "agreement": round(r.agreement, 4)}
+            for r, d in zip((at_reaction or report).replays, reaction.steps, strict=True)
+        ],
+    }
     if args.plot:
         data["plot"] = args.plot
     if args.json:
@@ -110,6 +170,15 @@ def run(args: argparse.Namespace) -> int:
             f"overall: {data['steps']} steps over {len(report.replays)} demonstrations, "
             f"agreement with the teacher {100 * data['agreement']:.1f} %{idle}"
         )
+        if at_reaction is None:
+            print(f"{reaction.summary()}: the agreement above is the agreement at the reaction")
+        else:
+            print(
+                f"{reaction.summary()}\n  with the network shown what the teacher saw: agreement "
+                f"{100 * at_reaction.agreement:.1f} % (moving steps "
+                f"{100 * at_reaction.moving_agreement:.1f} %;"
+                f" as recorded {100 * report.agreement:.1f} %)"
+            )
         width = max([len(label) for label in report.labels] + [len("teacher \\ network")])
         print("confusion (rows: teacher, columns: network):")
         print(

@@ -26,6 +26,7 @@ in-process experiments use, so both share one path after reading.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
@@ -49,6 +50,17 @@ from ebn_core.learning.discretize import (
 )
 from ebn_core.learning.effects import DEFAULT_THRESHOLD, effect_probabilities, effects_of, transitions
 from ebn_core.learning.fuzzy import DEFAULT_OVERLAP, FuzzyVocabulary, fuzzify
+from ebn_core.learning.reaction import (
+    DEFAULT_RATE_HZ,
+    RATE_KEY,
+    Reaction,
+    ReactionError,
+    ReactionSetting,
+    estimate_reaction,
+    given_reaction,
+    parse_reaction,
+    seen_rows,
+)
 from ebn_core.learning.tree import (
     DEFAULT_FOLDS,
     DEFAULT_LEAF_SIZES,
@@ -62,6 +74,7 @@ from ebn_core.skills.model import Skill
 from ebn_core.worlds.actions import TURN_LEFT, TURN_RIGHT, WALK, Command
 from ebn_core.worlds.demonstration import Demonstration
 from ebn_core.worlds.protocol import PERCEPT_NAMES
+from ebn_core.worlds.striker.protocol import CONTROL_PERIOD_S as STRIKER_PERIOD_S
 
 TREE: Final = "tree"
 TRIVIAL: Final = "trivial"
@@ -116,6 +129,10 @@ class _Pairs:
     pair_actions: npt.NDArray[np.str_]
     percept_names: tuple[str, ...] = PERCEPT_NAMES  # the columns of ``percepts``
     step_actions: tuple[tuple[str, ...], ...] = ()  # the actions of each step (a skill's resources)
+    first_rows: npt.NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    # the row each step's command answers (what the person saw: ``reaction`` rows before); the
+    # decision is learned from these rows, the effects from ``step_rows`` (what the robot did)
+    seen_rows: npt.NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
 
     @property
     def steps(self) -> int:
@@ -155,10 +172,12 @@ def _pairs(demonstrations: Sequence[Demonstration]) -> _Pairs:
     within = np.arange(len(codes)) - step_starts[demonstration_of_step]
     rows_of_steps = row_starts[demonstration_of_step] + within
     last_rows = row_starts[demonstration_of_step] + steps_per[demonstration_of_step]
+    first_rows = row_starts[demonstration_of_step]
     # Nothing to learn from doing nothing: idle steps give no pair (their rows still count for T).
     idle = np.array([command.is_idle for command in table], dtype=bool)
     keep = ~idle[codes] if len(codes) else np.zeros(0, dtype=bool)
     codes, rows_of_steps, last_rows = codes[keep], rows_of_steps[keep], last_rows[keep]
+    first_rows = first_rows[keep]
     labels = np.array([command.label for command in table] or [""], dtype=str)
     # one pair per action of a step: the table of each distinct command's actions, padded
     width = max([len(command.actions) for command in table] or [1]) or 1
@@ -186,6 +205,8 @@ def _pairs(demonstrations: Sequence[Demonstration]) -> _Pairs:
         pair_actions.astype(str),
         tuple(names),
         tuple(table[code].actions for code in codes.tolist()),
+        first_rows.astype(np.int64),
+        rows_of_steps.astype(np.int64),
     )
 
 
@@ -225,6 +246,14 @@ class Learner:
             Default: the goals file's ``learning.leaf_action_share``.
         skill: the skill file the demonstrations were read with (None: the paper's world); the
             network records it, reads its percepts and takes its actions.
+        reaction: how late the teacher answers (:mod:`ebn_core.learning.reaction`): 0 (default)
+            pairs each command with the percepts of its own step (the scripted teacher's, and
+            today's networks bit for bit); STEPS pairs it with those STEPS before; ``"auto"``
+            estimates it per demonstration. The decision (discretization, tree, preconditions) is
+            learned from the percepts the teacher saw, the effects from the recorded transitions.
+        rate_hz: the rate the demonstrations were given at, for a reaction in seconds and for the
+            seconds reported (default: the demonstrations' ``rate_hz`` metadata, else the skill's
+            step rate, else 5 Hz in the paper's world and 10 Hz in another).
     """
 
     def __init__(
@@ -243,6 +272,8 @@ class Learner:
         parameters: Parameters | None = None,
         skill: Skill | None = None,
         leaf_action_share: float | None = None,
+        reaction: ReactionSetting | int | str = 0,
+        rate_hz: float | None = None,
     ) -> None:
         if method not in METHODS:
             raise LearnError(f"method must be one of {', '.join(METHODS)}, not {method!r}")
@@ -269,6 +300,18 @@ class Learner:
         # Pi: given here, else the goals file's, else the paper's values (section 4)
         self.parameters = parameters or self.goals.parameters or Parameters()
         self.skill = skill
+        try:
+            if isinstance(reaction, ReactionSetting):
+                self.reaction = reaction
+            elif isinstance(reaction, int) and not isinstance(reaction, bool):
+                self.reaction = parse_reaction(str(reaction))
+            else:
+                self.reaction = parse_reaction(str(reaction))
+        except ReactionError as error:
+            raise LearnError(str(error)) from None
+        if rate_hz is not None and not (math.isfinite(rate_hz) and rate_hz > 0):
+            raise LearnError(f"rate_hz must be a positive number, not {rate_hz}")
+        self.rate_hz = rate_hz
         # A skill whose actions are the paper's three is learned as the paper's robot (legs, or
         # translation and rotation, as ``resources`` says: the paper's networks come out the same);
         # any other action set takes the skill's resources and each action's needs from the file.
@@ -293,6 +336,11 @@ class Learner:
         if len(pairs.pair_actions) == 0:
             raise LearnError("no demonstration pairs: every demonstration is empty or idle")
         clock.lap("pairs")
+        reaction = self._reaction(demonstrations, pairs)
+        if not reaction.is_zero:
+            step_reactions = np.asarray(reaction.steps, dtype=np.int64)[pairs.groups[pairs.step_rows]]
+            pairs = replace(pairs, seen_rows=seen_rows(pairs.step_rows, pairs.first_rows, step_reactions))
+        clock.lap("reaction")
         discretization = self._discretize(pairs)
         clock.lap("discretize")
         vocabulary, states = self._fuzzify(discretization, pairs)
@@ -303,12 +351,57 @@ class Learner:
         modules, support = self._competence_modules(pairs, states, specs, preconditions, propositions)
         clock.lap("effects")
         source = self._source(discretization, demonstrations, pairs)
+        if not (reaction.is_zero and not reaction.estimated):
+            # only then: a network learned as before (--reaction 0) keeps its file bit for bit
+            source["reaction"] = reaction.to_source()
         network = self._network(propositions, modules, source, pairs.percept_names)
         links = link_counts(network)
         clock.lap("network")
         learned_tree = _learned_tree(trees, vocabulary, source)
         stats = _stats(len(demonstrations), pairs, vocabulary, network, support, links, trees)
+        stats["reaction"] = reaction
         return LearnResult(network, learned_tree, discretization, vocabulary, stats, clock.times)
+
+    def rate_of(self, demonstrations: Sequence[Demonstration]) -> float:
+        """The rate (Hz) the demonstrations were given at: ``rate_hz`` as given, else their common
+        ``rate_hz`` metadata, else the skill's step rate, else 5 Hz (the paper's world, taught by a
+        person at the quickstart's rate) or 10 Hz (the striker's control period)."""
+        if self.rate_hz is not None:
+            return self.rate_hz
+        recorded = {demonstration.metadata.get(RATE_KEY) for demonstration in demonstrations}
+        if len(recorded) == 1 and None not in recorded:
+            try:
+                value = float(recorded.pop() or "")
+            except ValueError:
+                value = math.nan
+            if math.isfinite(value) and value > 0:
+                return value
+        if self.skill is not None and self.skill.step.rate_hz:
+            return float(self.skill.step.rate_hz)
+        names = demonstrations[0].percept_names if demonstrations else PERCEPT_NAMES
+        return DEFAULT_RATE_HZ if names == PERCEPT_NAMES else 1.0 / STRIKER_PERIOD_S
+
+    def _reaction(self, demonstrations: Sequence[Demonstration], pairs: _Pairs) -> Reaction:
+        """Stage 1b: the reaction of every demonstration, given or estimated from them."""
+        rate = self.rate_of(demonstrations)
+        if not self.reaction.auto:
+            try:
+                steps = self.reaction.given_steps(rate)
+            except ReactionError as error:
+                raise LearnError(str(error)) from None
+            return given_reaction(len(demonstrations), steps, rate)
+        columns = [index for index, name in enumerate(pairs.percept_names) if name in self.goals.percepts]
+        step_groups = pairs.groups[pairs.step_rows]
+        return estimate_reaction(
+            pairs.percepts,
+            pairs.step_rows,
+            pairs.first_rows,
+            step_groups,
+            pairs.step_labels,
+            len(demonstrations),
+            columns=columns,
+            rate_hz=rate,
+        )
 
     def _check_percepts(self, names: tuple[str, ...]) -> None:
         """The demonstrations' percepts must be the skill's, and cover what the goals read.
@@ -359,7 +452,7 @@ class Learner:
             found = self.discretization
         elif str(self.discretization) == MDLP:
             found = mdlp_discretization(
-                pairs.percepts[pairs.step_rows],
+                pairs.percepts[pairs.seen_rows],
                 np.asarray(pairs.step_labels),
                 percept_names=pairs.percept_names,
             )
@@ -376,7 +469,7 @@ class Learner:
         self, discretization: Discretization, pairs: _Pairs
     ) -> tuple[FuzzyVocabulary, npt.NDArray[np.int64]]:
         """Stage 3: the propositions of the intervals, and the state l_t of every row."""
-        step_percepts = pairs.percepts[pairs.step_rows]
+        step_percepts = pairs.percepts[pairs.seen_rows]
         spans = {
             name: (float(np.nanmin(step_percepts[:, index])), float(np.nanmax(step_percepts[:, index])))
             for index, name in enumerate(pairs.percept_names)
@@ -396,7 +489,7 @@ class Learner:
         self, pairs: _Pairs, states: npt.NDArray[np.int64], sizes: list[int]
     ) -> tuple[list[_ModuleSpec], list[FittedTree]]:
         """One tree per resource problem; each path to a leaf with an action is one module."""
-        step_states = states[pairs.step_rows]
+        step_states = states[pairs.seen_rows]
         step_groups = pairs.groups[pairs.step_rows]
         problems: list[tuple[str, npt.NDArray[np.int64], npt.NDArray[np.int64], list[str]]] = []
         if self._resources is not None and len(self._resources) > 1:
@@ -447,7 +540,7 @@ class Learner:
     @staticmethod
     def _trivial_specs(pairs: _Pairs, states: npt.NDArray[np.int64]) -> list[_ModuleSpec]:
         """One module per distinct (state, action) of the pairs (the paper's trivial network)."""
-        pair_states = states[pairs.step_rows][pairs.pair_steps]
+        pair_states = states[pairs.seen_rows][pairs.pair_steps]
         if len(pairs.pair_actions) == 0:
             return []
         actions, action_codes = np.unique(pairs.pair_actions, return_inverse=True)
@@ -516,6 +609,9 @@ class Learner:
         truth = TruthFunction(propositions, pairs.percept_names)(pairs.percepts)
         found = transitions(truth, pairs.step_rows, pairs.last_rows, self.effect_threshold)
         names = [proposition.name for proposition in propositions]
+        # D_k: the pairs of k's action whose state matches k's precondition, in the state the robot
+        # was in when the command moved it (what the robot did: the network, too, acts on the
+        # state it is in); with a reaction the precondition itself came from what the teacher saw
         pair_states = states[pairs.step_rows][pairs.pair_steps]
         needs = resources_for(self.resources)[1] if self._needs is None else self._needs
         modules: list[CompetenceModule] = []

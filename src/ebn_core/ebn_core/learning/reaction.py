@@ -1,0 +1,419 @@
+"""A person's reaction time, estimated from the demonstrations themselves (issue 21).
+
+A person with a gamepad answers what they saw a moment ago: the command recorded at step t is
+their answer to the percepts of step t - d, d steps before (PROTOCOL.md, "The person teacher").
+The learner then learns the decision (tree, preconditions, actions) from what the person saw
+(the percepts of t - d paired with command t) and the effects from what the robot did (command t
+moved the robot from the state of t to the states after it: the recorded transition).
+
+d is estimated per teacher folder (the demonstrations given together) and per demonstration:
+
+- **state cells**: each percept the learner splits is cut into equal-frequency bins over the
+  steps with a command, and a row's cell is its bin of each percept (NaN, "not seen", a bin of its
+  own). The cells are the same for every shift, so shifts are compared on one footing.
+- **the folder's policy at a pairing**: the command label most often given in each cell, counted
+  over every *other* demonstration (leave one demonstration out: a demonstration's own steps never
+  vote on how well it agrees).
+- **the folder's estimate**: the shift s at which that policy, with every demonstration paired at
+  s, agrees best with the commands (a cheap stand-in for the grouped cross-validated tree accuracy
+  the issue found to peak at the true d).
+- **per demonstration**: the shift at which its commands are most likely under the folder's
+  policy (learned with every other demonstration at its current estimate; the cell here also
+  holds the command given just before, so a person's own repeated commands do not pass for lag),
+  times a prior: the share of the folder's demonstrations at each shift so far (empirical Bayes:
+  a folder of scripted demonstrations keeps them at 0, a person's 1-2 steps are not pulled to
+  one value). Three rounds, each learning the policy with every demonstration at its own
+  estimate. A demonstration with fewer than :data:`MIN_STEPS` commands gets the folder's
+  estimate, the most frequent of the others'.
+
+Everything is counting (``numpy.bincount`` over cells and labels): no seed, no fit, and the cost
+is a few passes over the steps per shift (measured in the README's ``ebn learn`` section).
+Nothing recorded is changed: the estimate changes only which percept row the learner pairs with
+each command.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections import Counter
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, Final
+
+import numpy as np
+import numpy.typing as npt
+
+from ebn_core.worlds.demonstration import Demonstration
+
+AUTO: Final = "auto"
+# The searched shifts 0 .. MAX_STEPS: a person at 10 Hz reacting within 0.6 s (PROTOCOL.md's
+# person teacher: 1-2 steps at 5 Hz, 2-3 at 10 Hz).
+MAX_STEPS: Final = 6
+# The largest reaction --reaction accepts (in steps, or seconds at the demonstrations' rate).
+MAX_GIVEN_STEPS: Final = 20
+BINS: Final = 12
+# Fewer commands than this and a demonstration's own estimate is noise: it takes the folder's.
+MIN_STEPS: Final = 12
+# The prior's pseudo-count per shift (added to the demonstrations at each shift before sharing).
+PRIOR_COUNT: Final = 0.5
+ROUNDS: Final = 3
+SMOOTHING: Final = 1.0  # add-one: a cell no other demonstration visited says nothing
+# "Demonstrations disagree widely": more than this share is more than one step from the folder's.
+WIDE_SHARE: Final = 0.25
+# The rate a person teaches the paper's world at in the quickstart (PROTOCOL.md) when neither the
+# demonstrations nor a skill file say.
+DEFAULT_RATE_HZ: Final = 5.0
+RATE_KEY: Final = "rate_hz"
+
+
+class ReactionError(ValueError):
+    """A --reaction value that cannot be used (the message says why)."""
+
+
+@dataclass(frozen=True)
+class ReactionSetting:
+    """What ``--reaction`` asked for: ``auto``, a number of steps, or seconds."""
+
+    auto: bool = False
+    steps: int | None = None
+    seconds: float | None = None
+
+    def given_steps(self, rate_hz: float) -> int:
+        """The steps of a given reaction at ``rate_hz`` (seconds rounded to the nearest step)."""
+        if self.steps is not None:
+            steps = self.steps
+        else:
+            assert self.seconds is not None
+            steps = round(self.seconds * rate_hz)
+        if not 0 <= steps <= MAX_GIVEN_STEPS:
+            raise ReactionError(
+                f"--reaction: {self.text()} is {steps} steps at {rate_hz:g} Hz; it must lie in "
+                f"0..{MAX_GIVEN_STEPS} steps"
+            )
+        return steps
+
+    def text(self) -> str:
+        """The setting as ``--reaction`` takes it."""
+        if self.auto:
+            return AUTO
+        return str(self.steps) if self.steps is not None else f"{self.seconds:g}s"
+
+
+TODAY: Final = ReactionSetting(steps=0)
+
+
+def parse_reaction(text: str) -> ReactionSetting:
+    """``auto``, STEPS (an integer: ``0`` is the pairing as recorded) or SECONDS (``0.3``, ``0.3s``).
+
+    Raises:
+        ReactionError: anything else, or a value outside the accepted range.
+    """
+    value = text.strip().lower()
+    if value == AUTO:
+        return ReactionSetting(auto=True)
+    if re.fullmatch(r"\d+", value):
+        steps = int(value)
+        if steps > MAX_GIVEN_STEPS:
+            raise ReactionError(f"--reaction: {text} steps is out of range 0..{MAX_GIVEN_STEPS}")
+        return ReactionSetting(steps=steps)
+    match = re.fullmatch(r"(\d+\.\d*|\.\d+|\d+)\s*s?", value)
+    if match and (value.endswith("s") or "." in value):
+        seconds = float(match.group(1))
+        if not math.isfinite(seconds) or seconds > MAX_GIVEN_STEPS:
+            raise ReactionError(f"--reaction: {text} s is out of range")
+        return ReactionSetting(seconds=seconds)
+    raise ReactionError(
+        f"--reaction: {text!r} is not 'auto', a number of steps (0, 1, 2 ...) or seconds (0.3s)"
+    )
+
+
+@dataclass(frozen=True)
+class Reaction:
+    """The reaction (in steps) of every demonstration, and how it came about.
+
+    ``steps[i]`` is demonstration i's d: its command of step t is paired with its percepts of
+    step max(0, t - d). ``folder`` is the folder's d; ``scores[s]`` the folder's leave-one-out
+    agreement at shift s (empty when the reaction was given, not estimated).
+    """
+
+    steps: tuple[int, ...]
+    folder: int
+    estimated: bool
+    rate_hz: float
+    searched: int = MAX_STEPS
+    scores: tuple[float, ...] = ()
+    short: int = 0  # demonstrations too short for an estimate of their own (given the folder's)
+
+    @property
+    def is_zero(self) -> bool:
+        """True when every command is paired with the step it was recorded in (today's pairing)."""
+        return not any(self.steps)
+
+    @property
+    def at_edge(self) -> bool:
+        """The folder's estimate is the largest shift searched: the true reaction may be longer."""
+        return self.estimated and self.folder >= self.searched
+
+    @property
+    def wide(self) -> bool:
+        """The demonstrations disagree widely: many lie more than a step from the folder's d."""
+        if not self.estimated or not self.steps:
+            return False
+        far = sum(1 for d in self.steps if abs(d - self.folder) > 1)
+        return far / len(self.steps) > WIDE_SHARE
+
+    def histogram(self) -> dict[int, int]:
+        """How many demonstrations have each reaction, by steps ascending."""
+        return dict(sorted(Counter(self.steps).items()))
+
+    def summary(self) -> str:
+        """The line ``ebn learn`` prints: "reaction: 1 step, 0.2 s at 5 Hz, from 10 demonstrations;
+        per demonstration 1 x7, 2 x3"."""
+        unit = "step" if self.folder == 1 else "steps"
+        how = f"from {len(self.steps)} demonstrations" if self.estimated else "given (--reaction)"
+        seconds = self.folder / self.rate_hz
+        line = f"reaction: {self.folder} {unit}, {seconds:.2g} s at {self.rate_hz:g} Hz, {how}"
+        if self.estimated:
+            line += "; per demonstration " + ", ".join(f"{d} x{n}" for d, n in self.histogram().items())
+        return line
+
+    def warnings(self) -> list[str]:
+        """What the estimate must not hide: short demonstrations, an estimate at the edge of the
+        searched range, demonstrations that disagree widely."""
+        found = []
+        if self.short:
+            found.append(
+                f"reaction: {self.short} demonstration(s) with fewer than {MIN_STEPS} commands take the "
+                f"folder's estimate ({self.folder} steps)"
+            )
+        if self.at_edge:
+            found.append(
+                f"reaction: the estimate {self.folder} steps is the largest searched (0..{self.searched}): "
+                "the person may react later still; give it with --reaction STEPS"
+            )
+        if self.wide:
+            found.append(
+                "reaction: the demonstrations disagree widely (per demonstration "
+                + ", ".join(f"{d} x{n}" for d, n in self.histogram().items())
+                + "): several people, or commands that do not follow the percepts"
+            )
+        return found
+
+    def to_source(self) -> dict[str, Any]:
+        """What the network file's ``source.reaction`` records."""
+        entry: dict[str, Any] = {
+            "steps": self.folder,
+            "seconds": round(self.folder / self.rate_hz, 4),
+            "rate_hz": self.rate_hz,
+            "estimated": self.estimated,
+        }
+        if self.estimated:
+            entry["per_demonstration"] = {str(d): n for d, n in self.histogram().items()}
+            entry["searched"] = self.searched
+            entry["scores"] = [round(score, 4) for score in self.scores]
+            if self.short:
+                entry["short"] = self.short
+        return entry
+
+
+def given_reaction(count: int, steps: int, rate_hz: float) -> Reaction:
+    """Every one of ``count`` demonstrations paired at ``steps`` (``--reaction STEPS``)."""
+    return Reaction((steps,) * count, steps, False, rate_hz)
+
+
+def seen_rows(
+    step_rows: npt.NDArray[np.int64], first_rows: npt.NDArray[np.int64], reactions: npt.NDArray[np.int64]
+) -> npt.NDArray[np.int64]:
+    """The row each step's command answers: ``d`` rows before, never before its demonstration's
+    first row (the person saw the first percepts while fewer existed)."""
+    return np.maximum(step_rows - reactions, first_rows).astype(np.int64)
+
+
+def state_cells(
+    percepts: npt.NDArray[np.float64],
+    step_rows: npt.NDArray[np.int64],
+    columns: Sequence[int],
+    bins: int = BINS,
+) -> npt.NDArray[np.int64]:
+    """Each row's cell: its equal-frequency bin (over the steps) of every column, NaN a bin of its own."""
+    codes = np.zeros(len(percepts), dtype=np.int64)
+    for column in columns:
+        values = percepts[:, column]
+        stepped = values[step_rows]
+        stepped = stepped[np.isfinite(stepped)]
+        if len(stepped) == 0:
+            continue
+        edges = np.unique(np.quantile(stepped, np.linspace(0.0, 1.0, bins + 1)[1:-1]))
+        code = np.searchsorted(edges, values, side="right")
+        code[~np.isfinite(values)] = len(edges) + 1
+        codes = codes * (len(edges) + 2) + code
+    return np.unique(codes, return_inverse=True)[1].reshape(-1).astype(np.int64)
+
+
+class _Votes:
+    """Command counts per cell, overall and per demonstration (to leave one demonstration out)."""
+
+    def __init__(
+        self,
+        cells: npt.NDArray[np.int64],
+        labels: npt.NDArray[np.int64],
+        groups: npt.NDArray[np.int64],
+        n_cells: int,
+        n_labels: int,
+    ) -> None:
+        self.n_cells = n_cells
+        self.n_labels = n_labels
+        self.total = np.bincount(cells * n_labels + labels, minlength=n_cells * n_labels).reshape(
+            n_cells, n_labels
+        )
+        keys = groups * n_cells + cells
+        self.keys, inverse = np.unique(keys, return_inverse=True)
+        self.own = np.bincount(
+            inverse.reshape(-1) * n_labels + labels, minlength=len(self.keys) * n_labels
+        ).reshape(len(self.keys), n_labels)
+
+    def agrees(
+        self, cells: npt.NDArray[np.int64], labels: npt.NDArray[np.int64], groups: npt.NDArray[np.int64]
+    ) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
+        """Per step: does the other demonstrations' majority of its cell give its label; and did
+        the other demonstrations vote there at all."""
+        others = self.total[cells].copy()
+        keys = groups * self.n_cells + cells
+        where = np.searchsorted(self.keys, keys)
+        where = np.minimum(where, len(self.keys) - 1)
+        found = self.keys[where] == keys
+        others[found] -= self.own[where[found]]
+        voted = others.sum(axis=1) > 0
+        return (np.argmax(others, axis=1) == labels) & voted, voted
+
+    def log_likelihood(
+        self, cells: npt.NDArray[np.int64], labels: npt.NDArray[np.int64], groups: npt.NDArray[np.int64]
+    ) -> npt.NDArray[np.float64]:
+        """Per step: the log-probability of its label under the other demonstrations' counts of its
+        cell (add-one smoothing: a cell nobody else visited says nothing, log 1/labels)."""
+        others = self.total[cells].copy()
+        keys = groups * self.n_cells + cells
+        where = np.minimum(np.searchsorted(self.keys, keys), len(self.keys) - 1)
+        found = self.keys[where] == keys
+        others[found] -= self.own[where[found]]
+        chosen = others[np.arange(len(cells)), labels]
+        return np.log((chosen + SMOOTHING) / (others.sum(axis=1) + SMOOTHING * self.n_labels))
+
+
+def estimate_reaction(
+    percepts: npt.NDArray[np.float64],
+    step_rows: npt.NDArray[np.int64],
+    first_rows: npt.NDArray[np.int64],
+    step_groups: npt.NDArray[np.int64],
+    step_labels: Sequence[str] | npt.NDArray[np.str_],
+    demonstrations: int,
+    *,
+    columns: Sequence[int],
+    rate_hz: float = DEFAULT_RATE_HZ,
+    max_steps: int = MAX_STEPS,
+    bins: int | None = None,
+) -> Reaction:
+    """The reaction of each demonstration and of the folder (the module docstring says how).
+
+    Args:
+        percepts: every percept row of every demonstration.
+        step_rows: the row of each step with a command (idle steps left out).
+        first_rows: the first row of each step's demonstration.
+        step_groups: the demonstration index of each step.
+        step_labels: each step's command label.
+        demonstrations: how many demonstrations (the largest group + 1, or more).
+        columns: the percept columns the learner splits (the cells are made of them).
+        rate_hz: the rate the demonstrations were given at (for the seconds reported).
+        max_steps: the largest shift searched.
+        bins: equal-frequency bins per percept.
+    """
+    step_rows = np.asarray(step_rows, dtype=np.int64)
+    first_rows = np.asarray(first_rows, dtype=np.int64)
+    groups = np.asarray(step_groups, dtype=np.int64)
+    if len(step_rows) == 0 or demonstrations == 0:
+        return Reaction((0,) * demonstrations, 0, True, rate_hz, max_steps, (), demonstrations)
+    names, labels = np.unique(np.asarray(step_labels), return_inverse=True)
+    labels = labels.reshape(-1).astype(np.int64)
+    cells = state_cells(np.asarray(percepts, dtype=np.float64), step_rows, columns, bins or BINS)
+    n_cells, n_labels = int(cells.max()) + 1, len(names)
+    shifts = np.arange(max_steps + 1)
+    shifted = [cells[seen_rows(step_rows, first_rows, np.full(len(step_rows), s))] for s in shifts]
+    # the folder: every demonstration paired at s, scored by the others' majority (leave one out)
+    scores = []
+    for cells_at in shifted:
+        agree, voted = _Votes(cells_at, labels, groups, n_cells, n_labels).agrees(cells_at, labels, groups)
+        scores.append(float(agree.sum() / max(1, voted.sum())))
+    folder = int(np.argmax(scores))
+    # per demonstration, the command given just before is part of the cell: a person's own late
+    # reactions (PROTOCOL.md: 15 % of the steps repeat the previous command) then do not pass for lag
+    previous = np.concatenate([[n_labels], labels[:-1]])
+    previous[np.concatenate([[True], groups[1:] != groups[:-1]])] = n_labels
+    shifted = [cells_at * (n_labels + 1) + previous for cells_at in shifted]
+    n_cells *= n_labels + 1
+    short = np.bincount(groups, minlength=demonstrations) < MIN_STEPS
+    estimate = np.full(demonstrations, folder, dtype=np.int64)
+    every_step = np.arange(len(step_rows))
+    for _ in range(ROUNDS):
+        # the folder's policy with every demonstration at its current estimate ...
+        paired = np.array(shifted)[estimate[groups], every_step]
+        votes = _Votes(paired, labels, groups, n_cells, n_labels)
+        # ... and how likely each demonstration's commands are under it at each shift
+        likelihood = np.zeros((demonstrations, len(shifts)))
+        for s, cells_at in enumerate(shifted):
+            likelihood[:, s] = np.bincount(
+                groups, weights=votes.log_likelihood(cells_at, labels, groups), minlength=demonstrations
+            )
+        # the prior of a shift: the share of demonstrations at it so far (smoothed; empirical
+        # Bayes), so a folder of one person's 1-2 steps is not pulled to one value, and a folder
+        # at 0 keeps its demonstrations there; among equals the shorter shift
+        share = (np.bincount(estimate, minlength=len(shifts)) + PRIOR_COUNT) / (
+            demonstrations + PRIOR_COUNT * len(shifts)
+        )
+        estimate = np.argmax(likelihood + np.log(share) - 1e-9 * shifts, axis=1).astype(np.int64)
+        own = estimate[~short]
+        if len(own):  # the folder's d: the most frequent of the demonstrations' own
+            folder = int(np.argmax(np.bincount(own, minlength=len(shifts))))
+        estimate[short] = folder
+    return Reaction(
+        tuple(int(d) for d in estimate),
+        folder,
+        True,
+        rate_hz,
+        max_steps,
+        tuple(scores),
+        int(short.sum()),
+    )
+
+
+def estimate_demonstrations(
+    demonstrations: Sequence[Demonstration],
+    *,
+    percepts: Sequence[str] | None = None,
+    rate_hz: float = DEFAULT_RATE_HZ,
+) -> Reaction:
+    """:func:`estimate_reaction` over demonstrations as they are (``ebn replay``): every step with
+    a command other than idle, cells over ``percepts`` (default: all of the demonstrations')."""
+    if not demonstrations:
+        return Reaction((), 0, True, rate_hz)
+    names = demonstrations[0].percept_names
+    wanted = names if percepts is None else tuple(percepts)
+    rows = np.concatenate([[0], np.cumsum([d.steps + 1 for d in demonstrations])[:-1]]).astype(np.int64)
+    step_rows, first_rows, groups, labels = [], [], [], []
+    for index, demonstration in enumerate(demonstrations):
+        for step, command in enumerate(demonstration.commands):
+            if not command.is_idle:
+                step_rows.append(rows[index] + step)
+                first_rows.append(rows[index])
+                groups.append(index)
+                labels.append(command.label)
+    return estimate_reaction(
+        np.concatenate([np.asarray(d.percepts, dtype=np.float64) for d in demonstrations]),
+        np.asarray(step_rows, dtype=np.int64),
+        np.asarray(first_rows, dtype=np.int64),
+        np.asarray(groups, dtype=np.int64),
+        labels,
+        len(demonstrations),
+        columns=[index for index, name in enumerate(names) if name in wanted],
+        rate_hz=rate_hz,
+    )

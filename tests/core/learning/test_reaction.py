@@ -1,0 +1,212 @@
+"""A person's reaction, estimated from the demonstrations (``ebn_core.learning.reaction``), and the
+learner's pairing with it: the decision from what the teacher saw, the effects from what the robot
+did; ``--reaction 0`` is the pairing as recorded, bit for bit."""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+import pytest
+
+from ebn_core.analysis.replay import replay
+from ebn_core.cli import main
+from ebn_core.ebn.network_file import load_network, save_network
+from ebn_core.io.bags import write_demonstration_bag
+from ebn_core.learning.learner import Learner, LearnError
+from ebn_core.learning.reaction import (
+    MAX_STEPS,
+    ReactionError,
+    estimate_demonstrations,
+    parse_reaction,
+)
+from ebn_core.worlds.actions import Command
+from ebn_core.worlds.demonstration import Demonstration
+from ebn_core.worlds.episode import record_demonstrations, run_episode
+from ebn_core.worlds.scenarios import TRAIN, situations
+from ebn_core.worlds.teacher import Teacher, teacher_seed
+
+
+class _Late:
+    """Test data only: the scripted teacher deciding on the percepts of ``d`` steps before (the
+    first step's while fewer exist), as PROTOCOL.md's person teacher does."""
+
+    uses_exact_percepts = True
+
+    def __init__(self, teacher: Teacher, d: int) -> None:
+        self.teacher, self.d, self.seed = teacher, d, teacher.seed
+        self.seen: list[npt.NDArray[np.float64]] = []
+
+    def reset(self, situation: object = None) -> None:
+        self.teacher.reset()
+        self.seen = []
+
+    def __call__(self, percepts: npt.NDArray[np.float64]) -> Command:
+        self.seen.append(np.array(percepts))
+        return self.teacher(self.seen[max(0, len(self.seen) - 1 - self.d)])
+
+
+def _late_demonstrations(
+    n: int, seed: int, reactions: tuple[int, ...]
+) -> tuple[list[Demonstration], list[int]]:
+    """Experiment 1's first ``n`` training situations, each with d drawn from ``reactions``."""
+    draw = np.random.default_rng(seed)
+    demonstrations, truth = [], []
+    for situation in situations("exp1", TRAIN, count=n):
+        d = int(draw.choice(reactions))
+        teacher = Teacher(seed=teacher_seed(seed, situation.index), skill=situation.skill)
+        demonstrations.append(run_episode(situation, _Late(teacher, d)))
+        truth.append(d)
+    return demonstrations, truth
+
+
+@pytest.fixture(scope="module")
+def person() -> tuple[list[Demonstration], list[int]]:
+    return _late_demonstrations(40, 5, (1, 2))
+
+
+def test_the_estimate_finds_each_demonstrations_reaction(
+    person: tuple[list[Demonstration], list[int]],
+) -> None:
+    demonstrations, truth = person
+    reaction = estimate_demonstrations(demonstrations)
+    right = sum(1 for found, true in zip(reaction.steps, truth, strict=True) if found == true)
+    assert right >= 0.9 * len(truth)
+    assert reaction.folder in (1, 2) and reaction.estimated
+    assert np.argmax(reaction.scores) in (1, 2)  # the folder's agreement peaks at a person's shift
+    assert "from 40 demonstrations; per demonstration" in reaction.summary()
+    assert reaction.warnings() == []
+
+
+def test_the_scripted_teacher_is_estimated_at_zero() -> None:
+    demonstrations = record_demonstrations("exp1", 40, seed=5)
+    reaction = estimate_demonstrations(demonstrations)
+    assert reaction.steps == (0,) * 40 and reaction.folder == 0 and reaction.is_zero
+
+
+def test_a_shorter_reaction_everywhere_is_found_too() -> None:
+    demonstrations, _ = _late_demonstrations(20, 3, (2,))
+    reaction = estimate_demonstrations(demonstrations)
+    assert reaction.folder == 2 and reaction.steps.count(2) >= 18
+
+
+def test_short_demonstrations_take_the_folders_estimate_and_say_so(
+    person: tuple[list[Demonstration], list[int]],
+) -> None:
+    demonstrations, _ = person
+    short = [
+        Demonstration(d.situation, d.skill, d.seed, d.percepts[:6], d.commands[:5], d.poses[:6], d.outcome)
+        for d in demonstrations[:3]
+    ]
+    reaction = estimate_demonstrations(list(demonstrations) + short)
+    assert reaction.short == 3
+    assert reaction.steps[-3:] == (reaction.folder,) * 3
+    assert sum("fewer than" in warning for warning in reaction.warnings()) == 1
+
+
+def test_an_estimate_at_the_edge_of_the_range_is_reported() -> None:
+    demonstrations, _ = _late_demonstrations(20, 4, (MAX_STEPS + 2,))
+    reaction = estimate_demonstrations(demonstrations)
+    assert reaction.folder == MAX_STEPS and reaction.at_edge
+    assert any("largest searched" in warning for warning in reaction.warnings())
+
+
+def test_reaction_values_parse_or_fail_with_one_reason() -> None:
+    assert parse_reaction("auto").auto
+    assert parse_reaction("2").steps == 2
+    assert parse_reaction("0.3s").given_steps(5.0) == 2  # 1.5 steps at 5 Hz: rounded to even
+    assert parse_reaction("0.4").given_steps(10.0) == 4
+    for bad in ("-1", "soon", "21", "1e3"):
+        with pytest.raises(ReactionError):
+            parse_reaction(bad)
+    with pytest.raises(ReactionError, match=r"0\.\.20 steps"):
+        parse_reaction("5s").given_steps(10.0)
+    with pytest.raises(LearnError):
+        Learner("go_to_ball", reaction="later")
+
+
+# The network files today's learner (before reactions) wrote for these inputs: --reaction 0 must
+# keep them bit for bit (recompute with the learner of 689228d if the file format changes).
+TODAY = {
+    (1, "tree"): "aa2855fa865ab6ae841783f0173b51eca8d2d21b60edc42e5a65fca2a859f1aa",
+    (1, "trivial"): "1dc65b062184d99a1269e7fa9f6d9f8efff876c55aba26eaed9a27c4b90387f7",
+    (2, "tree"): "6bb748c16c9cff2eabe2dcf1fef5cf29b0486a152dff5f926d8b5e8e4993dcd3",
+    (2, "trivial"): "02c01e52182faed081a3ebac9d443fcc204359a30a92eebb493942aedddd21b5",
+}
+
+
+@pytest.mark.parametrize("resources", [1, 2])
+def test_reaction_zero_learns_todays_networks_bit_for_bit(resources: int, tmp_path: Path) -> None:
+    demonstrations = record_demonstrations("exp1", 12, seed=7, resources=resources)
+    for method in ("tree", "trivial"):
+        network = Learner("go_to_ball", method=method, resources=resources, seed=3, reaction=0)
+        path = tmp_path / f"{method}.yaml"
+        save_network(network.fit(demonstrations).network, path)
+        assert hashlib.sha256(path.read_bytes()).hexdigest() == TODAY[(resources, method)]
+
+
+def test_the_decision_comes_from_what_the_teacher_saw(person: tuple[list[Demonstration], list[int]]) -> None:
+    demonstrations, _ = person
+    as_recorded = Learner("go_to_ball", reaction=0).fit(demonstrations)
+    estimated = Learner("go_to_ball", reaction="auto").fit(demonstrations)
+    # the tree predicts the person's commands far better from what they saw
+    recorded_accuracy = as_recorded.stats["trees"][0]["cv_accuracy"]
+    assert estimated.stats["trees"][0]["cv_accuracy"] > recorded_accuracy + 0.1
+    entry = estimated.network.source["reaction"]
+    assert entry["steps"] in (1, 2) and entry["estimated"] and sum(entry["per_demonstration"].values()) == 40
+    assert "reaction" not in as_recorded.network.source
+    # and the network agrees with the person far better when shown what the person saw
+    steps = estimated.stats["reaction"].steps
+    assert replay(estimated.network, demonstrations, reactions=steps).agreement > (
+        replay(estimated.network, demonstrations).agreement + 0.05
+    )
+
+
+def test_the_estimate_does_not_depend_on_the_learners_seed(
+    person: tuple[list[Demonstration], list[int]],
+) -> None:
+    demonstrations, _ = person
+    found = {
+        Learner("go_to_ball", reaction="auto", seed=seed).fit(demonstrations).stats["reaction"].steps
+        for seed in (0, 1, 2)
+    }
+    assert len(found) == 1
+
+
+def test_learn_and_replay_print_the_reaction_and_refuse_a_bad_one(
+    person: tuple[list[Demonstration], list[int]], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    demonstrations, _ = person
+    bags = tmp_path / "bags"
+    for demonstration in demonstrations[:20]:
+        write_demonstration_bag(demonstration, bags)
+    output = tmp_path / "net.yaml"
+    assert main(["learn", str(bags), "--goals", "go_to_ball", "-o", str(output)]) == 0
+    text = capsys.readouterr().out
+    assert "reaction: " in text and "at 5 Hz, from 20 demonstrations; per demonstration" in text
+    assert load_network(output).source["reaction"]["estimated"] is True
+    assert main(["replay", str(bags), "--network", str(output)]) == 0
+    text = capsys.readouterr().out
+    assert "with the network shown what the teacher saw: agreement" in text
+    for bad in ("-2", "99", "whenever", "30s"):
+        assert (
+            main(
+                [
+                    "learn",
+                    str(bags),
+                    "--goals",
+                    "go_to_ball",
+                    "-o",
+                    str(tmp_path / "x.yaml"),
+                    "--reaction",
+                    bad,
+                ]
+            )
+            == 2
+        )
+        error = capsys.readouterr().err
+        assert error.count("\n") == 1 and error.startswith("ebn learn: --reaction")
+    assert not (tmp_path / "x.yaml").exists()
+    assert main(["replay", str(bags), "--network", str(output), "--reaction", "soon"]) == 2
