@@ -62,10 +62,18 @@ def test_situation_png(tmp_path: Path) -> None:
     assert colour_pixels(path, "#616161") > 50 and colour_pixels(path, "#ff9800") > 20
 
 
+def _frames(path: Path) -> int:
+    """How many frames the image holds (PIL gives ``n_frames`` to the formats that have frames)."""
+    with Image.open(path) as image:
+        return int(getattr(image, "n_frames", 1))
+
+
 def test_gif_animates_every_step(tmp_path: Path, go_to_ball: Demonstration) -> None:
     path = animate_demonstration(go_to_ball, tmp_path / "demo.gif")
     image = Image.open(path)
-    assert image.format == "GIF" and image.n_frames > 10
+    assert (
+        image.format == "GIF" and getattr(image, "n_frames", 1) > 10
+    )  # PIL: n_frames on formats with frames
 
 
 def test_render_command_draws_a_bag_and_a_situation(
@@ -88,7 +96,10 @@ def test_render_command_draws_a_bag_and_a_situation(
 def test_render_takes_gif_before_or_after_the_bag(tmp_path: Path) -> None:
     bag = sorted((REPO / "bags" / "sample").iterdir())[0]
     assert main(["render", "--gif", str(bag), "-o", str(tmp_path / "first.png")]) == 0
-    assert Image.open(tmp_path / "first.gif").n_frames > 10
+    assert _frames(tmp_path / "first.gif") > 10
     gif_out = ["--gif-out", str(tmp_path / "elsewhere.gif")]
     assert main(["render", str(bag), *gif_out, "-o", str(tmp_path / "b.png")]) == 0
-    assert Image.open(tmp_path / "elsewhere.gif").n_frames > 10 and not (tmp_path / "b.gif").exists()
+    assert (
+        getattr(Image.open(tmp_path / "elsewhere.gif"), "n_frames", 1) > 10
+        and not (tmp_path / "b.gif").exists()
+    )

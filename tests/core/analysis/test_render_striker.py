@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 from PIL import Image
 
 from ebn_core.analysis.render import animate_demonstration, render_demonstration
@@ -36,10 +37,12 @@ def test_a_striker_episode_animates_with_the_ball(tmp_path: Path) -> None:
     )
     gif = animate_demonstration(episode, tmp_path / "e.gif", max_frames=20)
     with Image.open(gif) as image:
-        assert image.n_frames >= 20
+        assert getattr(image, "n_frames", 1) >= 20  # PIL: n_frames on formats with frames
 
 
-def test_ebn_render_draws_a_striker_situation_and_refuses_a_bad_count(tmp_path: Path, capsys) -> None:
+def test_ebn_render_draws_a_striker_situation_and_refuses_a_bad_count(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     out = tmp_path / "s.png"
     assert (
         main(["render", "--experiment", "exp6", "--index", "0", "--obstacles", "3", "-o", str(out), "--gif"])

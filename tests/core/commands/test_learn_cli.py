@@ -6,6 +6,7 @@ import json
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from ebn_core.cli import main
@@ -47,7 +48,7 @@ def test_network_learned_from_the_sample_bags_loads_shows_and_runs(
     policy = NetworkPolicy(network)
     command = policy([2000.0, 60.0, 5000.0, 0.0])
     assert command.turn == 1  # the ball is far to the left: turn left
-    assert TreePolicy(tree)([2000.0, -60.0, 5000.0, 0.0]).turn == -1
+    assert TreePolicy(tree)(np.array([2000.0, -60.0, 5000.0, 0.0])).turn == -1
     try:
         from ebn_core.commands import show  # noqa: F401  (the engine engineer's command)
     except ImportError:

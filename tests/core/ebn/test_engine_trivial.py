@@ -92,7 +92,7 @@ def test_at_the_size_of_the_striker_trivial_network_literals_and_links_agree_bit
     truths = np.concatenate(
         [random_truth(network, 4, seed=4), crisp_truth(random_truth(network, 8, seed=5), 5, 6, 5)]
     )
-    ran = set()
+    ran: set[int] = set()  # module indices
     for truth in truths:
         left, right = by_literals.tick(truth), by_links.tick(truth)
         assert_same_bits(left, right)

@@ -259,8 +259,8 @@ def _started_experiment(out: Path) -> tuple[subprocess.Popen[bytes], list[bytes]
         start_new_session=True,  # a terminal's Ctrl-C reaches the whole group: so do we, below
     )
     chunks: list[bytes] = []
-    assert process.stderr is not None
     stream = process.stderr
+    assert isinstance(stream, io.BufferedReader)  # unbuffered it would be a FileIO, without read1
     threading.Thread(target=lambda: chunks.extend(iter(lambda: stream.read1(4096), b"")), daemon=True).start()
     return process, chunks
 

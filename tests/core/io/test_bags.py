@@ -91,6 +91,7 @@ def test_bag_has_the_topics_types_frames_and_zstd_mcap(tmp_path: Path) -> None:
     with Reader(bag) as reader:
         assert {c.topic: c.msgtype for c in reader.connections} == RECORDED_TOPICS
         custom = reader.storage.metadata.custom
+        assert custom is not None
         assert custom["skill"] == "go_to_ball" and custom["outcome"] == "success"
         assert custom["seed"] == str(demonstration.seed) and custom["resources"] == "1"
         frames: dict[str, set[str]] = {}

@@ -52,9 +52,11 @@ def test_d_is_drawn_per_demonstration_from_its_own_stream_uniformly() -> None:
     draws = []
     for seed in range(2000):
         person = make_teacher(PERSON_TEACHER, seed=seed, skill=GO_TO_BALL)
+        assert isinstance(person, PersonTeacher)
         person.reset()
         draws.append(person.reaction_steps)
         again = make_teacher(PERSON_TEACHER, seed=seed, skill=GO_TO_BALL)
+        assert isinstance(again, PersonTeacher)
         again.reset()
         assert again.reaction_steps == person.reaction_steps  # seeded by the teacher's seed
         # the wrapped teacher's own draws are untouched by d's: the same tolerance as alone
@@ -84,6 +86,7 @@ def test_the_striker_person_teacher_draws_from_its_worlds_set_and_passes_the_pos
     draws = set()
     for seed in range(50):
         person = make_striker_teacher(PERSON_TEACHER, seed=seed)
+        assert isinstance(person, PersonTeacher)
         person.reset()
         draws.add(person.reaction_steps)
     assert draws == {2, 3}

@@ -263,4 +263,5 @@ def test_a_world_after_an_invalid_one_runs_as_in_a_fresh_process() -> None:
     assert broken.step(WALK) == INVALID
     del broken
     again = run_striker_episode(situation, StrikerTeacher(seed=3, skill=situation.skill))
+    assert again.balls is not None and first.balls is not None
     assert again.same_as(first) and np.array_equal(again.balls, first.balls)
