@@ -136,7 +136,7 @@ def fit(
         found = pickle.loads(path.read_bytes())
         exp._SKILLS.pop(skill_name, None)
         return found
-    key = (skill_name, seed, resources)
+    key = exp._set_key(skill_name, seed, resources)
     stem = f"demos-{skill_name}-{count}-{resources}-{model}" + ("" if seed == 1 else f"-seed{seed}")
     recorded = args.cache / f"{stem}.pkl" if args.cache else None
     if recorded is not None and recorded.exists():

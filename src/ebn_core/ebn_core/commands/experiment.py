@@ -1,13 +1,19 @@
 """``ebn experiment``: the protocol's experiments, or the scripted teacher alone.
 
     ebn experiment exp1|...|exp7|all [--seeds 3] [--tests 100|500] [--jobs N | --cluster ADDRESS]
-                   [--out results/] [--quick]
+                   [--out results/] [--quick] [--teacher scripted|person] [--reaction 0|auto]
     ebn experiment teacher [--tests 100|500] [--quick] [--seed N] [--no-walker] [--json]
 
 ``exp1`` .. ``exp4`` learn from the teacher, execute and write one results folder each
 (:mod:`ebn_core.experiments`); ``all`` runs them in one pool of processes. ``teacher`` prints the
 scripted teacher's own success on every test set (:mod:`ebn_core.experiments.reference`), the
 reference the learned behaviours are compared with.
+
+``--teacher person`` teaches with PROTOCOL.md's person teacher (the scripted teacher answering d
+steps late); ``--reaction`` is the learner's option (``0``: each command paired with its own step,
+``auto``: the reaction estimated). Either one other than the default runs the person teacher's
+comparison plan only (exp1 at 90 and 360, exp3's combined network, exp5 at 240:
+:data:`ebn_core.experiments.plan.PERSON_PLAN`), on the scripted teacher's situations and seeds.
 """
 
 from __future__ import annotations
@@ -24,6 +30,7 @@ from pathlib import Path
 
 from ebn_core.experiments.plan import EXPERIMENTS, PlanError, Settings
 from ebn_core.worlds.protocol import MIN_TRAINING_SEEDS, TEST_SITUATIONS, TEST_SITUATIONS_EXTENDED
+from ebn_core.worlds.teacher import SCRIPTED_TEACHER, TEACHER_KINDS
 
 QUICK_TESTS = 10
 
@@ -78,6 +85,19 @@ def _add_protocol_arguments(parser: argparse.ArgumentParser) -> None:
         help="run the tasks on the Dask scheduler at ADDRESS (tcp://host:8786) instead of local "
         "processes; same results row for row (needs Dask's distributed on every worker)",
     )
+    parser.add_argument(
+        "--teacher",
+        choices=TEACHER_KINDS,
+        default=SCRIPTED_TEACHER,
+        help="who teaches: scripted (default) or person (the scripted teacher answering the percepts "
+        "of d steps before; runs the person plan only)",
+    )
+    parser.add_argument(
+        "--reaction",
+        default="0",
+        help="the learner's reaction option: 0 (default: each command with its own step) or auto "
+        "(estimated per demonstration; runs the person plan only)",
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
 
 
@@ -98,11 +118,24 @@ def _run_protocol(experiment: str, args: argparse.Namespace) -> int:
             f"ebn experiment: note: the protocol asks for at least {MIN_TRAINING_SEEDS} training seeds",
             file=sys.stderr,
         )
-    settings = Settings(seeds=args.seeds, tests=tests, quick=args.quick)
+    reaction = str(args.reaction).strip()
+    if reaction not in ("0", "auto") and not _is_steps(reaction):
+        print(
+            f"ebn experiment: --reaction must be 0, auto or a number of steps, not {args.reaction!r}",
+            file=sys.stderr,
+        )
+        return 2
+    settings = Settings(
+        seeds=args.seeds, tests=tests, quick=args.quick, teacher=args.teacher, reaction=reaction
+    )
     processes = args.jobs if args.jobs is not None else (os.cpu_count() or 1)
     quick = " --quick" if args.quick else ""
     on = f" --cluster {args.cluster}" if args.cluster else ""
-    line = f"ebn experiment {experiment} --seeds {args.seeds} --tests {tests}{quick}{on} --out {args.out}"
+    teaching = ""
+    if settings.person_plan:
+        teaching = f" --teacher {settings.teacher} --reaction {settings.reaction}"
+    options = f"--seeds {args.seeds} --tests {tests}{quick}{on}{teaching}"
+    line = f"ebn experiment {experiment} {options} --out {args.out}"
     try:
         summaries = run_experiments(
             [experiment],
@@ -130,6 +163,10 @@ def _run_protocol(experiment: str, args: argparse.Namespace) -> int:
     # The report of these results goes beside them: the default output is the shipped docs/results.md.
     print(f"next: ebn report {args.out} -o {args.out / 'results.md'}")
     return 0
+
+
+def _is_steps(text: str) -> bool:
+    return text.isdigit() and int(text) <= 20
 
 
 def _add_teacher_arguments(parser: argparse.ArgumentParser) -> None:

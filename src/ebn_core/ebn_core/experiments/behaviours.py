@@ -40,23 +40,26 @@ class Behaviour:
     info: dict[str, float] = field(default_factory=dict)
 
 
-_DEMONSTRATIONS: dict[tuple[str, int, int], list[Demonstration]] = {}
+_DEMONSTRATIONS: dict[tuple[str, int, int, str], list[Demonstration]] = {}
 _LEARNED: dict[tuple[Any, ...], Any] = {}
 
 
 def demonstrations(
     experiment: str, count: int, seed: int, resources: int, settings: Settings
 ) -> list[Demonstration]:
-    """The first ``count`` demonstrations of the teacher with ``seed`` on a training set."""
+    """The first ``count`` demonstrations of the teacher with ``seed`` on a training set (the
+    settings' teacher: the scripted one, or the person teacher)."""
     from ebn_core.worlds.episode import record_demonstrations
 
-    key = (experiment, seed, resources)
+    key = (experiment, seed, resources, settings.teacher)
     cached = _DEMONSTRATIONS.get(key)
     if cached is None or len(cached) < count:
         largest = max(count, training_sizes(experiment, settings)[-1])
         if experiment == "exp2":
             largest = max(largest, exp2_size_for_combination(settings))
-        cached = list(record_demonstrations(experiment, largest, seed, resources=resources))
+        cached = list(
+            record_demonstrations(experiment, largest, seed, resources=resources, teacher=settings.teacher)
+        )
         _DEMONSTRATIONS[key] = cached
     return cached[:count]
 
@@ -93,8 +96,21 @@ def learn(
     seed: int,
     settings: Settings,
 ) -> Any:
-    """Learn (or reuse) the result of the learner on a training set; cached per process."""
-    key = (training_experiment, method, discretization, resources, size, seed, settings.quick)
+    """Learn (or reuse) the result of the learner on a training set; cached per process.
+
+    Returns (result, seconds, facts of the reaction estimate: :func:`reaction_info`).
+    """
+    key = (
+        training_experiment,
+        method,
+        discretization,
+        resources,
+        size,
+        seed,
+        settings.quick,
+        settings.teacher,
+        settings.reaction,
+    )
     if key in _LEARNED:
         return _LEARNED[key]
     from ebn_core.learning.learner import Learner
@@ -107,11 +123,53 @@ def learn(
         method=method,
         resources=resources,
         seed=seed,
+        **reaction_option(settings.reaction),
     )
     result = learner.fit(training)
     elapsed = time.perf_counter() - start
-    _LEARNED[key] = (result, elapsed)
-    return result, elapsed
+    _LEARNED[key] = (result, elapsed, reaction_info(result, training))
+    return _LEARNED[key]
+
+
+def reaction_option(reaction: str) -> dict[str, Any]:
+    """The learner's ``reaction`` keyword for a run's setting (none for ``0``: today's pairing)."""
+    return {} if reaction == "0" else {"reaction": reaction}
+
+
+def reaction_info(result: Any, training: list[Demonstration]) -> dict[str, float]:
+    """How the learner's per-demonstration reaction estimate compares with the truth.
+
+    The truth is the person teacher's d in each demonstration's metadata (``reaction_steps``),
+    0 for the scripted teacher (it answers the very state it is shown). Empty when the learner
+    estimated nothing (``reaction`` 0).
+    """
+    from ebn_core.worlds.teacher import REACTION_STEPS_KEY
+
+    stats = getattr(result, "stats", None)
+    reaction = stats.get("reaction") if isinstance(stats, dict) else None
+    steps = getattr(reaction, "steps", None)
+    if reaction is None or not getattr(reaction, "estimated", False) or steps is None:
+        return {}
+    truth = [int(d.metadata.get(REACTION_STEPS_KEY, "0")) for d in training]
+    if len(steps) != len(truth):
+        return {}
+    return {
+        "reaction_demonstrations": float(len(truth)),
+        "reaction_correct": float(sum(int(e) == t for e, t in zip(steps, truth, strict=True))),
+        "reaction_folder": float(getattr(reaction, "folder", float("nan"))),
+    }
+
+
+def add_reaction_info(*infos: dict[str, float]) -> dict[str, float]:
+    """The reaction facts of the fits a behaviour joins (experiment 3: two), pooled."""
+    pooled: dict[str, float] = {}
+    for info in infos:
+        for key in ("reaction_demonstrations", "reaction_correct"):
+            if key in info:
+                pooled[key] = pooled.get(key, 0.0) + info[key]
+        if "reaction_folder" in info:
+            pooled.setdefault("reaction_folder", info["reaction_folder"])
+    return pooled
 
 
 def _network_policy(network: Network) -> Any:
@@ -120,14 +178,13 @@ def _network_policy(network: Network) -> Any:
     return NetworkPolicy(network)
 
 
-def _teacher_factory(seed: int) -> Callable[[Situation], Any]:
-    from ebn_core.worlds.teacher import Teacher, teacher_seed
+def _teacher_factory(seed: int, kind: str = "scripted") -> Callable[[Situation], Any]:
+    from ebn_core.worlds.teacher import make_teacher, teacher_seed
 
     def make(situation: Situation) -> Any:
-        teacher = Teacher(
-            seed=teacher_seed(TEST_TEACHER_BASE + seed, situation.index), skill=situation.skill, resources=1
+        return make_teacher(
+            kind, seed=teacher_seed(TEST_TEACHER_BASE + seed, situation.index), skill=situation.skill
         )
-        return teacher
 
     return make
 
@@ -137,7 +194,7 @@ def build_behaviour(job: Job, settings: Settings) -> Behaviour:
     spec = variant(job.experiment, job.variant)
     training_experiment = "exp2" if job.experiment == "exp2" else "exp1"
     if spec.kind == "teacher":
-        return Behaviour(_teacher_factory(job.training_seed))
+        return Behaviour(_teacher_factory(job.training_seed, settings.teacher))
     if spec.kind == "chaser":
         from ebn_core.learning.baselines import BallChaser
 
@@ -152,7 +209,7 @@ def build_behaviour(job: Job, settings: Settings) -> Behaviour:
     if spec.kind == "combined":
         return _combined(job, settings)
     method = "trivial" if spec.kind == "trivial" else "tree"
-    result, elapsed = learn(
+    result, elapsed, reaction = learn(
         training_experiment,
         method,
         spec.discretization,
@@ -165,9 +222,9 @@ def build_behaviour(job: Job, settings: Settings) -> Behaviour:
         from ebn_core.learning.tree import TreePolicy
 
         tree_policy = TreePolicy(result.tree)
-        info = {"learn_time_s": elapsed, "modules": float(len(result.network.modules))}
+        info = {"learn_time_s": elapsed, "modules": float(len(result.network.modules)), **reaction}
         return Behaviour(same_policy(tree_policy), resources=1, info=info)
-    info = {**network_info(result.network), "learn_time_s": elapsed}
+    info = {**network_info(result.network), "learn_time_s": elapsed, **reaction}
     return Behaviour(same_policy(_network_policy(result.network)), resources=spec.resources, info=info)
 
 
@@ -175,10 +232,10 @@ def _combined(job: Job, settings: Settings) -> Behaviour:
     from ebn_core.ebn.combine import combine_networks
 
     spec = variant(job.experiment, job.variant)
-    go_to_ball, first = learn(
+    go_to_ball, first, first_reaction = learn(
         "exp1", "tree", spec.discretization, 1, job.training_size, job.training_seed, settings
     )
-    avoid, second = learn(
+    avoid, second, second_reaction = learn(
         "exp2",
         "tree",
         spec.discretization,
@@ -191,7 +248,8 @@ def _combined(job: Job, settings: Settings) -> Behaviour:
     network = combine_networks(go_to_ball.network, avoid.network, importance=dict(EXP3_IMPORTANCE))
     network = tune_combination(network, spec.tuning)
     elapsed = first + second + time.perf_counter() - start
-    info = {**network_info(network), "learn_time_s": elapsed}
+    reaction = add_reaction_info(first_reaction, second_reaction)
+    info = {**network_info(network), "learn_time_s": elapsed, **reaction}
     return Behaviour(same_policy(_network_policy(network)), info=info)
 
 

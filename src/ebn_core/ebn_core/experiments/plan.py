@@ -25,6 +25,7 @@ from ebn_core.worlds.scenarios import EXPERIMENTS as PAPER_EXPERIMENTS
 from ebn_core.worlds.striker.protocol import EXP5_DEMONSTRATION_COUNTS, EXP5_HEADLINE_COUNT
 from ebn_core.worlds.striker.protocol import NOISE_RATIOS as STRIKER_NOISE_RATIOS
 from ebn_core.worlds.striker.protocol import OBSTACLE_COUNTS as STRIKER_OBSTACLE_COUNTS
+from ebn_core.worlds.teacher import SCRIPTED_TEACHER
 
 # Experiments 5-7: the striker in the MuJoCo world (PROTOCOL_STRIKER.md, experiments/striker.py).
 STRIKER_EXPERIMENTS: Final = ("exp5", "exp6", "exp7")
@@ -82,11 +83,25 @@ class Job:
 
 @dataclass(frozen=True)
 class Settings:
-    """How large a run is: training seeds, test situations per set, quick mode."""
+    """How large a run is: training seeds, test situations per set, quick mode; who teaches.
+
+    ``teacher``: ``scripted`` (the protocol's) or ``person`` (PROTOCOL.md's person teacher, the
+    scripted teacher answering d steps late); ``reaction``: the learner's ``reaction`` option
+    (``0``: each command paired with its own step, as before; ``auto``: estimated). Either one
+    other than the default runs :data:`PERSON_PLAN` only (the person teacher's rows beside the
+    scripted teacher's, on the same situations and seeds).
+    """
 
     seeds: int = 3
     tests: int = 100
     quick: bool = False
+    teacher: str = SCRIPTED_TEACHER
+    reaction: str = "0"
+
+    @property
+    def person_plan(self) -> bool:
+        """True when the run is one of the person teacher's comparison (:data:`PERSON_PLAN`)."""
+        return self.teacher != SCRIPTED_TEACHER or self.reaction != "0"
 
     def training_seeds(self) -> tuple[int, ...]:
         """Teacher seeds 1..seeds (a training seed never equals a test seed: see scenarios)."""
@@ -189,6 +204,20 @@ VARIANTS: Final[dict[str, tuple[Variant, ...]]] = {
 }
 
 
+# What runs with the person teacher (issue 21), beside the scripted teacher's rows of the same
+# variants, sizes, situations and seeds: exp. 1 at 90 and 360 demonstrations, exp. 3's combined
+# network (ours) among 6 / 8 / 10 obstacles, exp. 5 at 240. The teacher itself runs as a reference
+# (as the person teacher when it teaches).
+PERSON_PLAN: Final[dict[str, tuple[tuple[str, ...], tuple[int, ...]]]] = {
+    "exp1": (
+        ("ebn-expert-1", "ebn-mdlp-1", "tree-expert", "teacher"),
+        (EXP1_TABLE_COUNTS[0], EXP1_TABLE_COUNTS[-1]),
+    ),
+    "exp3": (("combined-tuned",), (EXP1_DEMONSTRATION_COUNTS[-1],)),
+    "exp5": (("ebn-mdlp-1",), (EXP5_HEADLINE_COUNT,)),
+}
+
+
 def variant(experiment: str, name: str) -> Variant:
     """The variant of an experiment by name."""
     for candidate in VARIANTS[experiment]:
@@ -239,8 +268,20 @@ def jobs(experiment: str, settings: Settings) -> list[Job]:
     if experiment not in VARIANTS:
         raise PlanError(f"unknown experiment {experiment!r}; expected one of {', '.join(EXPERIMENTS)}")
     planned = []
+    person: tuple[tuple[str, ...], tuple[int, ...]] | None = None
+    if settings.person_plan:
+        if experiment not in PERSON_PLAN:
+            raise PlanError(
+                f"{experiment} has no person-teacher runs (--teacher person and --reaction run "
+                f"{', '.join(PERSON_PLAN)})"
+            )
+        person = PERSON_PLAN[experiment]
     for variant_ in VARIANTS[experiment]:
+        if person is not None and variant_.name not in person[0]:
+            continue
         for size in _sizes_of(variant_, experiment, settings):
+            if person is not None and variant_.learns and size not in person[1] and not settings.quick:
+                continue
             for seed in settings.training_seeds():
                 planned.append(Job(experiment, variant_.name, size, seed))
     return planned

@@ -35,6 +35,7 @@ from ebn_core.experiments.behaviours import Behaviour, build_behaviour
 from ebn_core.experiments.failures import FAILURE_CLASSES, classify_failure
 from ebn_core.experiments.plan import (
     EXPERIMENTS,
+    PERSON_PLAN,
     STRIKER_EXPERIMENTS,
     VARIANTS,
     Job,
@@ -51,6 +52,10 @@ from ebn_core.worlds.protocol import PERCEPT_NAMES
 RESULTS_FILE: Final = "results.csv"
 JOBS_FILE: Final = "jobs.csv"
 SUMMARY_FILE: Final = "summary.json"
+# Runs whose learner estimates the reaction (issue 21): per job, the per-demonstration estimate
+# against the truth (the person teacher's d, 0 for the scripted teacher).
+REACTIONS_FILE: Final = "reactions.csv"
+REACTION_FIELDS: Final = ("reaction_demonstrations", "reaction_correct", "reaction_folder")
 EXAMPLES_FOLDER: Final = "examples"
 ROW_FIELDS: Final = (
     "experiment",
@@ -430,6 +435,10 @@ def run_jobs(
             if on_result is not None:
                 on_result(result)
 
+    if any(job.experiment in STRIKER_EXPERIMENTS for job in planned):
+        from ebn_core.experiments.striker import use_teaching
+
+        use_teaching(settings)  # the preparation's workers fork from here
     if not cluster and processes > 1:
         _prepare_striker(planned, processes, on_phase)
     if cluster:
@@ -652,6 +661,22 @@ def _write_experiment(
                     *(result.info.get(key, float("nan")) for key in INFO_FIELDS),
                 ]
             )
+    estimated = [result for result in results if "reaction_demonstrations" in result.info]
+    if estimated:
+        with (out / REACTIONS_FILE).open("w", newline="") as stream:
+            writer = csv.writer(stream)
+            writer.writerow(("experiment", "variant", "training_size", "training_seed", *REACTION_FIELDS))
+            for result in estimated:
+                job = result.job
+                writer.writerow(
+                    [
+                        job.experiment,
+                        job.variant,
+                        job.training_size,
+                        job.training_seed,
+                        *(int(result.info.get(key, -1)) for key in REACTION_FIELDS),
+                    ]
+                )
     examples_folder = out / EXAMPLES_FOLDER
     examples_folder.mkdir(exist_ok=True)
     for stale in examples_folder.glob("*.json"):
@@ -702,6 +727,8 @@ def run_experiments(
             were written (their summaries say ``"interrupted"``).
     """
     selected = list(EXPERIMENTS) if "all" in names else list(dict.fromkeys(names))
+    if settings.person_plan and "all" in names:
+        selected = [name for name in selected if name in PERSON_PLAN]
     planned = [job for name in selected for job in jobs(name, settings)]
     processes = processes or os.cpu_count() or 1
     bar = Progress(len(planned), label=",".join(selected)) if progress else None

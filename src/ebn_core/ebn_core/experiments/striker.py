@@ -51,8 +51,22 @@ COMBINED_IMPORTANCE: Final = {"avoid_obstacle": 1.0, "score": 0.6}  # as the pap
 COMBINED_TUNING: Final = {1: "exp6", 2: "exp6_2"}
 
 _SKILLS: dict[str, Any] = {}
-_DEMONSTRATIONS: dict[tuple[str, int, int], list[Demonstration]] = {}
+_DEMONSTRATIONS: dict[tuple[str, int, int, str], list[Demonstration]] = {}
 _LEARNED: dict[tuple[Any, ...], Any] = {}
+# Who teaches and the learner's reaction option in this process (the run's Settings: the scripted
+# teacher and reaction 0 unless the run is the person teacher's, PERSON_PLAN); set by use_teaching
+# before the training sets are recorded and the networks learned, and part of the caches' keys.
+_TEACHING: dict[str, str] = {"teacher": "scripted", "reaction": "0"}
+
+
+def use_teaching(settings: Settings) -> None:
+    """Record and learn as the run's settings say (teacher, reaction) in this process."""
+    _TEACHING["teacher"] = settings.teacher
+    _TEACHING["reaction"] = settings.reaction
+
+
+def _set_key(skill_name: str, seed: int, resources: int) -> tuple[str, int, int, str]:
+    return (skill_name, seed, resources, _TEACHING["teacher"])
 
 
 def skill(name: str) -> Skill:
@@ -250,11 +264,13 @@ def demonstrations(skill_name: str, count: int, seed: int, resources: int) -> li
     """The first ``count`` teacher demonstrations of a skill's training set (cached per process)."""
     from ebn_core.worlds.striker.episode import record_striker_demonstrations
 
-    key = (recorded_as(skill_name), seed, resources)
+    key = _set_key(recorded_as(skill_name), seed, resources)
     cached = _DEMONSTRATIONS.get(key, [])
     if len(cached) < count:
         world_skill = STRIKER_AVOID if skill_name == AVOID_SKILL else STRIKER
-        more = record_striker_demonstrations(count, seed, resources, skill=world_skill, start=len(cached))
+        more = record_striker_demonstrations(
+            count, seed, resources, skill=world_skill, start=len(cached), teacher=_TEACHING["teacher"]
+        )
         cached = [*cached, *more]
         _DEMONSTRATIONS[key] = cached
     return cached[:count]
@@ -272,8 +288,8 @@ def _learn(skill_name: str, method: str, discretization: str, resources: int, si
     it under five noise levels, experiment 5 at the same size and seed).
     """
     key = (skill_name, method, discretization, resources, size, seed)
-    if key in _LEARNED:
-        return _LEARNED[key]
+    if _fit_key(key) in _LEARNED:
+        return _LEARNED[_fit_key(key)]
     if method in CLONING:
         return _fit_cloning(key)
     from ebn_core.learning.discretize import load_discretization
@@ -292,12 +308,25 @@ def _learn(skill_name: str, method: str, discretization: str, resources: int, si
         found = load_discretization(_expert_path(), percept_names=every)
         kept = tuple(entry for entry in found.percepts if entry.percept in target.percept_names)
         chosen = replace(found, percepts=kept)
+    from ebn_core.experiments.behaviours import reaction_info, reaction_option
+
     start = time.perf_counter()
     result = Learner(
-        goals=target.goals, discretization=chosen, method=method, resources=resources, seed=seed, skill=target
+        goals=target.goals,
+        discretization=chosen,
+        method=method,
+        resources=resources,
+        seed=seed,
+        skill=target,
+        **reaction_option(_TEACHING["reaction"]),
     ).fit(training)
-    _LEARNED[key] = (result, time.perf_counter() - start, None)
-    return _LEARNED[key]
+    _LEARNED[_fit_key(key)] = (result, time.perf_counter() - start, reaction_info(result, training))
+    return _LEARNED[_fit_key(key)]
+
+
+def _fit_key(key: tuple[Any, ...]) -> tuple[Any, ...]:
+    """A fit's cache key: its :data:`FitKey` and who taught it, with which reaction option."""
+    return (*key, _TEACHING["teacher"], _TEACHING["reaction"])
 
 
 def _fit_cloning(key: tuple[str, str, str, int, int, int]) -> Any:
@@ -309,8 +338,8 @@ def _fit_cloning(key: tuple[str, str, str, int, int, int]) -> Any:
     training = [base.demonstration(d) for d in demonstrations(skill_name, size, seed, resources)]
     start = time.perf_counter()
     policy = fit_knn(training) if method == "knn" else fit_mlp(training, seed=seed)
-    _LEARNED[key] = (policy, time.perf_counter() - start, None)
-    return _LEARNED[key]
+    _LEARNED[_fit_key(key)] = (policy, time.perf_counter() - start, None)
+    return _LEARNED[_fit_key(key)]
 
 
 # ----- preparation: the training sets and the fits, done once per run before the test episodes
@@ -371,16 +400,19 @@ def record_task(
 
     skill_name, seed, resources, start, stop = task
     world_skill = STRIKER_AVOID if skill_name == AVOID_SKILL else STRIKER
-    return task, record_striker_demonstrations(stop, seed, resources, skill=world_skill, start=start)
+    recorded = record_striker_demonstrations(
+        stop, seed, resources, skill=world_skill, start=start, teacher=_TEACHING["teacher"]
+    )
+    return task, recorded
 
 
 def install_recordings(
     chunks: Sequence[tuple[tuple[str, int, int, int, int], list[Demonstration]]],
 ) -> None:
     """Put recorded chunks into this process's cache of training sets (they are prefixes)."""
-    by_set: dict[tuple[str, int, int], list[tuple[int, list[Demonstration]]]] = {}
+    by_set: dict[tuple[str, int, int, str], list[tuple[int, list[Demonstration]]]] = {}
     for (skill_name, seed, resources, start, _), recorded in chunks:
-        by_set.setdefault((skill_name, seed, resources), []).append((start, recorded))
+        by_set.setdefault(_set_key(skill_name, seed, resources), []).append((start, recorded))
     for key, parts in by_set.items():
         ordered = [d for _, recorded in sorted(parts, key=lambda part: part[0]) for d in recorded]
         if len(ordered) > len(_DEMONSTRATIONS.get(key, [])):
@@ -401,7 +433,7 @@ def fit_task(key: FitKey) -> tuple[FitKey, Any]:
 def install_fits(fits: Sequence[tuple[FitKey, Any]]) -> None:
     """Put learned fits into this process's cache."""
     for key, value in fits:
-        _LEARNED.setdefault(key, value)
+        _LEARNED.setdefault(_fit_key(key), value)
 
 
 def _expert_path() -> str:
@@ -417,11 +449,12 @@ def build_behaviour(job: Job, settings: Settings, world_names: Sequence[str]) ->
 
     spec = variant(job.experiment, job.variant)
     if spec.kind == "teacher":
-        from ebn_core.worlds.striker.teacher import StrikerTeacher
+        from ebn_core.worlds.striker.teacher import make_striker_teacher
         from ebn_core.worlds.teacher import teacher_seed
 
         def make_teacher(situation: Situation) -> Any:
-            return StrikerTeacher(
+            return make_striker_teacher(
+                settings.teacher,
                 seed=teacher_seed(TEST_TEACHER_BASE + job.training_seed, situation.index),
                 skill=situation.skill,
                 resources=spec.resources,
@@ -438,7 +471,7 @@ def build_behaviour(job: Job, settings: Settings, world_names: Sequence[str]) ->
     if spec.kind == "combined":
         return _combined(job, world_names)
     method = "trivial" if spec.kind == "trivial" else "tree"
-    result, elapsed, _ = _learn(
+    result, elapsed, reaction = _learn(
         SKILL_OF[job.experiment],
         method,
         spec.discretization,
@@ -450,9 +483,9 @@ def build_behaviour(job: Job, settings: Settings, world_names: Sequence[str]) ->
     if spec.kind == "tree":
         from ebn_core.learning.tree import TreePolicy
 
-        info = {"learn_time_s": elapsed, "modules": float(len(result.network.modules))}
+        info = {"learn_time_s": elapsed, "modules": float(len(result.network.modules)), **reaction}
         return Behaviour(same_policy(ByName(TreePolicy(result.tree), columns, stateless=True)), 1, info)
-    info = {**network_info(result.network), "learn_time_s": elapsed}
+    info = {**network_info(result.network), "learn_time_s": elapsed, **reaction}
     return Behaviour(same_policy(ByName(NetworkPolicy(result.network), columns)), spec.resources, info)
 
 
@@ -581,6 +614,7 @@ def run_striker_job(job: Job, settings: Settings, shared: dict[Any, Any] | None 
     from ebn_core.worlds.striker.episode import run_striker_episode
     from ebn_core.worlds.striker.percepts import percept_names
 
+    use_teaching(settings)
     trials = []
     for label, noise_ratio, obstacles in conditions(job.experiment, settings):
         # a behaviour reads the percepts of its condition's world (with or without obstacles)
