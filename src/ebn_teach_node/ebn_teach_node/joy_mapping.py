@@ -26,6 +26,7 @@ from typing import Final
 from ebn_core.skills.commands import actions_of_twist, twist_of, twist_of_joy
 from ebn_core.skills.model import AXIS_OF_FIELD, Gamepad, Skill
 from ebn_core.teaching.session import DISCARD, END, RERECORD, START, SessionButtons
+from ebn_core.teaching.stick import Deadman as Deadman  # teleop_twist_joy's deadman (the teleop window's too)
 from ebn_core.worlds.actions import ACTIONS, IDLE, Command
 
 # teleop_twist_keyboard's moveBindings as (forward, turn); backward motion dropped (see above).
@@ -103,23 +104,6 @@ class JoyLayout:
             else:
                 turn = 0
         return Command(walk, turn)
-
-
-class Deadman:
-    """teleop_twist_joy's rule: commands while enabled, one zero command on release, then silence."""
-
-    def __init__(self) -> None:
-        self._sent_zero = True
-
-    def update(self, enabled: bool, command: Command) -> Command | None:
-        """The command to publish for this Joy message, or None to publish nothing."""
-        if enabled:
-            self._sent_zero = False
-            return command
-        if not self._sent_zero:
-            self._sent_zero = True
-            return IDLE
-        return None
 
 
 def command_to_joy(command: Command, layout: JoyLayout = JoyLayout()) -> tuple[list[float], list[int]]:

@@ -15,10 +15,13 @@ from pathlib import Path
 from typing import Final
 
 from ebn_core.io.bags import BagError, read_demonstration_bag
-from ebn_core.teaching.session import SET_APART_FOLDERS
 from ebn_core.worlds.demonstration import Demonstration
 
 CORRECTIONS_FOLDER: Final = "corrections"  # bags/<skill>/corrections/: correction bags, read with the rest
+# Where a teaching session puts bags that must not reach the learner (bags/<skill>/<folder>/): never read.
+DISCARDED_FOLDER: Final = "discarded"
+INTERRUPTED_FOLDER: Final = "interrupted"
+SET_APART_FOLDERS: Final = (DISCARDED_FOLDER, INTERRUPTED_FOLDER)
 
 Progress = Callable[[int, int], None]
 """Called after each bag with (bags done, bags in all)."""

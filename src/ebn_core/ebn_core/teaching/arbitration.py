@@ -23,7 +23,8 @@ from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
 from typing import Final
 
-from ebn_core.worlds.actions import Command
+from ebn_core.teaching.episodes import STEP_PERIOD_NS, EpisodeSpan
+from ebn_core.worlds.actions import IDLE, Command
 
 NAVIGATION: Final = "navigation"
 JOYSTICK: Final = "joystick"
@@ -141,16 +142,29 @@ class JoySources:
         self.enable_button = enable_button
         self.timeout_ns = int(timeout_s * NANOSECONDS)
         self._seen: dict[Hashable, int] = {}
+        self._gone: list[Hashable] = []
         self.holder: Hashable | None = None
+
+    def expire(self, now_ns: int) -> list[Hashable]:
+        """Forget every source silent for the timeout (a holder among them lets go); returns the
+        sources forgotten since the last call (here or while accepting a message)."""
+        self._prune(now_ns)
+        gone, self._gone = self._gone, []
+        return gone
+
+    def _prune(self, now_ns: int) -> None:
+        for other, stamp in list(self._seen.items()):
+            if now_ns - stamp > self.timeout_ns:
+                del self._seen[other]
+                self._gone.append(other)
+                del self._gone[:-16]  # nobody asked: keep the newest few
+                if other == self.holder:
+                    self.holder = None
 
     def accept(self, source: Hashable, buttons: Sequence[int], now_ns: int) -> bool:
         """Whether this message of ``source`` is the one to act on (False: ignore it)."""
         self._seen[source] = now_ns
-        for other, stamp in list(self._seen.items()):
-            if now_ns - stamp > self.timeout_ns:
-                del self._seen[other]
-                if other == self.holder:
-                    self.holder = None
+        self._prune(now_ns)
         pressed = len(buttons) > self.enable_button and bool(buttons[self.enable_button])
         if self.holder is None:
             if pressed:
@@ -166,3 +180,50 @@ class JoySources:
     def sources(self) -> int:
         """How many sources published within the timeout."""
         return len(self._seen)
+
+
+class CorrectionGate:
+    """HG-DAgger's gate per step: the person's held deadman over the network, as twist_mux decides.
+
+    The executor's answer to each step (its /cmd_vel, remapped to /nav_vel) is the navigation
+    input, the stick the joystick input, both offered at the step's stamp (its sim time), so after
+    the deadman's release teleop_twist_joy's zero command holds for the joystick's timeout before
+    the network drives again. The stamps the person drove are kept to mark the correction bag.
+    """
+
+    def __init__(self, mux: TwistMux | None = None) -> None:
+        self.mux = mux if mux is not None else TwistMux()
+        self._navigation: dict[int, Command] = {}  # the executor's answer per step stamp
+        self._corrected: set[int] = set()  # stamps of the steps the person drove
+        self._was_holding = False
+
+    def navigation(self, stamp: int, command: Command) -> None:
+        """The executor's answer to the step at ``stamp``."""
+        self._navigation[stamp] = command
+        for old in sorted(self._navigation)[:-20]:
+            del self._navigation[old]
+
+    def choose(self, stamp: int, holding: bool, stick: Command) -> Command | None:
+        """The step's command: the held deadman's, its zero after the release, else the
+        executor's; None while the executor's answer has not come and the stick does not drive."""
+        if holding:
+            self.mux.offer(JOYSTICK, stick, stamp)
+            self._corrected.add(stamp)
+        elif self._was_holding:
+            self.mux.offer(JOYSTICK, IDLE, stamp)  # teleop_twist_joy's one zero command on release
+        self._was_holding = holding
+        if stamp in self._navigation:
+            self.mux.offer(NAVIGATION, self._navigation[stamp], stamp)
+        elif not self.mux.active(JOYSTICK, stamp):
+            return None
+        chosen = self.mux.select(stamp)
+        return IDLE if chosen is None else chosen[1]
+
+    def corrected_steps(self, span: EpisodeSpan | None, length: int) -> set[int]:
+        """At an episode's end: the steps (0-based, below ``length``) the person drove; forgets
+        them and every earlier stamp."""
+        mine = {stamp for stamp in self._corrected if span is not None and span.holds(stamp)}
+        self._corrected = {stamp for stamp in self._corrected - mine if span is None or stamp > span.last}
+        first = span.first if span is not None else 0
+        # an answer to the end state (the sim sends it in real time) is no step of the episode
+        return {step for step in ((stamp - first) // STEP_PERIOD_NS for stamp in mine) if step < length}

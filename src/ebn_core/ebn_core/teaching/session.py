@@ -32,6 +32,8 @@ from collections.abc import Hashable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Final
 
+from ebn_core.io import bag_folders
+
 WAITING: Final = "waiting"
 RECORDING: Final = "recording"
 FINISHED: Final = "finished"
@@ -48,10 +50,11 @@ DISCARDED: Final = "discarded"
 INTERRUPTED: Final = "interrupted"
 UNTOUCHED: Final = "untouched"  # corrections: the network ran and nobody took over
 
-# Where the node puts bags that must not reach the learner (under bags/<skill>/).
-DISCARDED_FOLDER: Final = "discarded"
-INTERRUPTED_FOLDER: Final = "interrupted"
-SET_APART_FOLDERS: Final = (DISCARDED_FOLDER, INTERRUPTED_FOLDER)
+# Where the node puts bags that must not reach the learner (under bags/<skill>/): the bag
+# folders' names (io.bag_folders, which never reads them), re-exported for the node.
+DISCARDED_FOLDER: Final = bag_folders.DISCARDED_FOLDER
+INTERRUPTED_FOLDER: Final = bag_folders.INTERRUPTED_FOLDER
+SET_APART_FOLDERS: Final = bag_folders.SET_APART_FOLDERS
 
 # Actions the node carries out.
 BEGIN: Final = "begin"  # let the person's commands through: the held situation starts
