@@ -284,13 +284,13 @@ def main(argv: Sequence[str] | None = None) -> None:
         parts_of[part][0] += count
         parts_of[part][1] += cost * decision_share
         parts_of[part][2] += cost * (1 - decision_share)
-        rest = (sample.seconds - sample.decision) / max(sample.steps, 1) * 1e6
+        rest_us = (sample.seconds - sample.decision) / max(sample.steps, 1) * 1e6
         per_decision = sample.decision / max(sample.decisions, 1) * 1e6
         size_text = f"{size}" if measured_size == size else f"{size}(~{measured_size})"
         print(
             f"{experiment} {name:14s} {size_text:9s} {label or '-':13s} "
             f"{sample.wins:2d}/{sample.episodes:<2d} "
-            f"{sample.steps / sample.episodes:5.0f} {per_decision:11.0f} {rest:12.0f} {per_episode:9.3f} "
+            f"{sample.steps / sample.episodes:5.0f} {per_decision:11.0f} {rest_us:12.0f} {per_episode:9.3f} "
             f"{count:8d} {cost:6.0f}",
             flush=True,
         )

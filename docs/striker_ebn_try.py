@@ -101,9 +101,10 @@ def demonstrations(count: int, seed: int, resources: int, cache: Path | None) ->
 
 
 def fit(
-    args: argparse.Namespace, goals: Any, skill: Any, columns: Any, resources: int, options: dict[str, float]
+    args: argparse.Namespace, goals: Any, skill: Any, columns: Any, resources: int, options: dict[str, Any]
 ) -> Any:
-    """The learner's fit on the training demonstrations (the skill's columns)."""
+    """The learner's fit on the training demonstrations (the skill's columns); ``options``: the
+    learner's keyword arguments as named on the command line (the Learner refuses unknown ones)."""
     demonstrated = demonstrations(args.demonstrations, args.seed, resources, args.cache)
     training = [columns.demonstration(d) for d in demonstrated]
     return Learner(goals, seed=args.seed, skill=skill, resources=resources, **options).fit(training)

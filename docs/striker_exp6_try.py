@@ -49,19 +49,23 @@ import hashlib
 import math
 import pickle
 import time
+from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 from ebn_core.analysis.render import render_demonstration
 from ebn_core.analysis.statistics import mcnemar_exact, paired_discordance, wilson_interval
 from ebn_core.ebn.combine import CombineError, combine_networks, tune_network
 from ebn_core.ebn.goals import load_goals
-from ebn_core.ebn.network import Literal, Trapezoid
+from ebn_core.ebn.network import Literal, Network, Trapezoid
 from ebn_core.ebn.policy import NetworkPolicy
 from ebn_core.experiments import striker as exp
 from ebn_core.experiments.failures import classify_failure
 from ebn_core.experiments.runner import TimedPolicy
 from ebn_core.io.yaml_files import read_yaml
+from ebn_core.learning.learner import LearnResult
+from ebn_core.worlds.actions import Command
 from ebn_core.worlds.striker.episode import run_striker_episode
 from ebn_core.worlds.striker.percepts import percept_names
 from ebn_core.worlds.striker.scenarios import avoid_situation, striker_situations
@@ -107,7 +111,7 @@ def fit(
     resources: int | None = None,
     goals: str | None = None,
     gap: float | None = None,
-):
+) -> LearnResult:
     """The network learned as ebn experiment exp6 learns it (cached in --cache); ``goals``: another
     goals file for the skill (its split percepts, goals, relevance); ``gap``: the avoidance goal
     relevant below this gap (mm; fading out over 30 mm more) instead of the goals file's."""
@@ -151,7 +155,7 @@ def fit(
     return result
 
 
-def relevance(network, names: tuple[str, ...], literals: list[str]):
+def relevance(network: Network, names: tuple[str, ...], literals: list[str]) -> Network:
     goals = tuple(
         dataclasses.replace(goal, relevance=tuple(Literal.parse(text) for text in literals))
         if goal.name in names
@@ -161,7 +165,7 @@ def relevance(network, names: tuple[str, ...], literals: list[str]):
     return dataclasses.replace(network, goals=goals)
 
 
-def behaviour(text: str):
+def behaviour(text: str) -> exp.ByName | None:
     name, _, rest = text.partition(":")
     options = dict(part.split("=", 1) for part in rest.split(",") if part)
     if name == "teacher":
@@ -200,7 +204,8 @@ def behaviour(text: str):
     if "tuning" in options:  # a further tuning file (propositions, relevance, Pi), as ebn combine --tuning
         path = options.pop("tuning")
         network = tune_network(network, read_yaml(path, CombineError), path)
-    pi = {key: float(value) for key, value in options.items()}
+    # Pi's names as given on the command line: replace() refuses one that Parameters does not have
+    pi: dict[str, Any] = {key: float(value) for key, value in options.items()}
     network = dataclasses.replace(network, parameters=dataclasses.replace(network.parameters, **pi))
     return exp.combined_policy(network, percept_names(True))
 
@@ -234,6 +239,7 @@ def _run(text: str, situations: list) -> list[str]:
     outcomes = []
     drawn: collections.Counter[str] = collections.Counter()
     for situation in situations:
+        acting: Callable[..., Command]
         if policy is None:
             teacher_of = teacher_seed(exp.TEST_TEACHER_BASE + args.seed, situation.index)
             acting = StrikerTeacher(seed=teacher_of, skill=situation.skill, resources=args.resources)
@@ -273,7 +279,7 @@ def avoid_check() -> None:
         outcomes = []
         for index in range(args.start, args.start + args.count):
             situation = avoid_situation(args.split, index)
-            acting = policy
+            acting: Callable[..., Command] = policy
             if name == "teacher":
                 seed = teacher_seed(exp.TEST_TEACHER_BASE + args.seed, index)
                 acting = StrikerTeacher(seed=seed, skill=situation.skill, resources=args.resources)

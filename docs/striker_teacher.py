@@ -59,7 +59,7 @@ import numpy as np
 from ebn_core.analysis.statistics import wilson_interval
 from ebn_core.worlds.actions import Command
 from ebn_core.worlds.demonstration import Pose, Situation
-from ebn_core.worlds.percepts import bearing_degrees, wrap_degrees
+from ebn_core.worlds.percepts import PerceptVector, bearing_degrees, wrap_degrees
 from ebn_core.worlds.striker.episode import run_striker_episode
 from ebn_core.worlds.striker.protocol import (
     APPROACH_OFFSET_M,
@@ -85,12 +85,13 @@ from ebn_core.worlds.striker.protocol import (
     TURN_RATE_DEG_S,
     WALK_SPEED_M_S,
 )
-from ebn_core.worlds.striker.scenarios import TEST_SEED, _mouth_distance, _u, striker_situations
+from ebn_core.worlds.striker.scenarios import TEST_SEED, mouth_distance, striker_situations, uniform
 from ebn_core.worlds.striker.teacher import (
     ALIGN,
     APPROACH,
     LOST_BALL_M,
     PUSH,
+    PoseLike,
     StrikerTeacher,
     approach_point,
     approach_target,
@@ -117,7 +118,7 @@ class TracedTeacher(StrikerTeacher):
         self.counts: collections.Counter[str] = collections.Counter()
         self.trail: list[tuple[bool, float, int]] = []  # (avoidance decided, obstacle bearing, pushes)
 
-    def __call__(self, percepts: Sequence[float], pose: Any = None) -> Command:
+    def __call__(self, percepts: PerceptVector, pose: PoseLike | None = None) -> Command:
         before = self.phase
         command = super().__call__(percepts, pose)
         self.counts[f"steps_{self.phase}"] += 1
@@ -197,7 +198,7 @@ class PartlyNoisy:
     def reset(self, situation: Any = None) -> None:
         self.teacher.reset(situation)
 
-    def __call__(self, percepts: Sequence[float], pose: Any = None) -> Command:
+    def __call__(self, percepts: PerceptVector, pose: PoseLike | None = None) -> Command:
         values = list(percepts)
         for column in self.columns:
             normal = self._draw.gauss(0.0, 1.0)
@@ -223,15 +224,14 @@ def measure(resources: int, obstacles: int, noise: float, args: argparse.Namespa
         if args.step_limit:
             situation = replace(situation, step_limit=args.step_limit)
         skill = STRIKER if args.no_avoidance else situation.skill
-        settings = dict(
-            seed=teacher_seed(1, situation.index),
-            skill=skill,
-            resources=resources,
-            errors=not args.error_free,
-        )
-        teacher = (
-            VariantTeacher(options=args.variant, **settings) if args.variant else TracedTeacher(**settings)
-        )
+        seed, errors = teacher_seed(1, situation.index), not args.error_free
+        teacher: TracedTeacher
+        if args.variant:
+            teacher = VariantTeacher(
+                options=args.variant, seed=seed, skill=skill, resources=resources, errors=errors
+            )
+        else:
+            teacher = TracedTeacher(seed=seed, skill=skill, resources=resources, errors=errors)
         policy: Any = teacher
         noise_seed = NOISE_SEED_BASE + situation.index
         if args.noisy:
@@ -279,20 +279,20 @@ def gap_spaced(situation: Situation) -> Situation:
     surface to surface (``striker_situation``'s draws in its order, only the spacing tests differ)."""
     count = len(situation.obstacles)
     rng = np.random.default_rng([TEST_SEED, situation.index, count])
-    robot = (_u(rng, ROBOT_X_M), _u(rng, ROBOT_Y_M))
-    _u(rng, ROBOT_HEADING_DEG)
+    robot = (uniform(rng, ROBOT_X_M), uniform(rng, ROBOT_Y_M))
+    uniform(rng, ROBOT_HEADING_DEG)
     while True:
-        ball = (_u(rng, BALL_X_M), _u(rng, BALL_Y_M))
+        ball = (uniform(rng, BALL_X_M), uniform(rng, BALL_Y_M))
         if math.dist(ball, robot) >= BALL_MIN_ROBOT_DISTANCE_M:
             break
     gap = OBSTACLE_SPACING_M
     placed: list[tuple[float, float]] = []
     while len(placed) < count:
-        candidate = (_u(rng, OBSTACLE_X_M), _u(rng, OBSTACLE_Y_M))
+        candidate = (uniform(rng, OBSTACLE_X_M), uniform(rng, OBSTACLE_Y_M))
         if (
             math.dist(candidate, robot) >= gap + OBSTACLE_RADIUS_M + ROBOT_RADIUS_M
             and math.dist(candidate, ball) >= gap + OBSTACLE_RADIUS_M + BALL_RADIUS_M
-            and _mouth_distance(*candidate) >= gap + OBSTACLE_RADIUS_M
+            and mouth_distance(*candidate) >= gap + OBSTACLE_RADIUS_M
             and all(math.dist(candidate, other) >= gap + 2.0 * OBSTACLE_RADIUS_M for other in placed)
         ):
             placed.append(candidate)

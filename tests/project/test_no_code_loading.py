@@ -13,6 +13,7 @@ from __future__ import annotations
 import ast
 import json
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -145,7 +146,7 @@ def test_loaders_refuse_python_tags_without_running_them(tmp_path: Path) -> None
     from ebn_core.ebn.network_file import NetworkFileError, load_network
     from ebn_core.learning.discretize import DiscretizationError, load_discretization
 
-    cases = [
+    cases: list[tuple[Callable[[Path], object], type[Exception], str]] = [
         (
             load_network,
             NetworkFileError,
@@ -186,13 +187,12 @@ def test_a_bag_whose_metadata_carries_a_python_tag_is_skipped_without_running_it
 
 
 def test_a_bag_cannot_make_ebn_play_import_a_module() -> None:
-    pytest.importorskip("rclpy")
-    from ebn_ros.programs.play import PlayError, _message_class
+    from ebn_ros.programs.play import PlayError, message_class
 
-    assert _message_class("geometry_msgs/msg/PointStamped").__name__ == "PointStamped"
+    assert message_class("geometry_msgs/msg/PointStamped").__name__ == "PointStamped"
     for msgtype in ("this/msg/Zen", "antigravity/msg/Fly", "ebn_core.commands.demo/msg/X", "os/msg/Path"):
         with pytest.raises(PlayError):
-            _message_class(msgtype)
+            message_class(msgtype)
     assert "this" not in sys.modules and "antigravity" not in sys.modules
 
 

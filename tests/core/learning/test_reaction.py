@@ -155,6 +155,7 @@ def test_the_decision_comes_from_what_the_teacher_saw(person: tuple[list[Demonst
     recorded_accuracy = as_recorded.stats["trees"][0]["cv_accuracy"]
     assert estimated.stats["trees"][0]["cv_accuracy"] > recorded_accuracy + 0.1
     entry = estimated.network.source["reaction"]
+    assert isinstance(entry, dict)
     assert entry["steps"] in (1, 2) and entry["estimated"] and sum(entry["per_demonstration"].values()) == 40
     assert "reaction" not in as_recorded.network.source
     # and the network agrees with the person far better when shown what the person saw
@@ -186,7 +187,8 @@ def test_learn_and_replay_print_the_reaction_and_refuse_a_bad_one(
     assert main(["learn", str(bags), "--goals", "go_to_ball", "-o", str(output)]) == 0
     text = capsys.readouterr().out
     assert "reaction: " in text and "at 5 Hz, from 20 demonstrations; per demonstration" in text
-    assert load_network(output).source["reaction"]["estimated"] is True
+    reaction = load_network(output).source["reaction"]
+    assert isinstance(reaction, dict) and reaction["estimated"] is True
     assert main(["replay", str(bags), "--network", str(output)]) == 0
     text = capsys.readouterr().out
     assert "with the network shown what the teacher saw: agreement" in text

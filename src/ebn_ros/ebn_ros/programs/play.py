@@ -80,7 +80,7 @@ def _bag_paths(arguments: list[str]) -> list[Path]:
 _MESSAGE_TYPE = re.compile(r"[a-z][a-z0-9_]*/msg/[A-Z][A-Za-z0-9]*")
 
 
-def _message_class(msgtype: str) -> Any:
+def message_class(msgtype: str) -> Any:
     """The rclpy class of ``package/msg/Name``.
 
     The name comes from the bag, a file a user may have received: only a ROS interface package
@@ -182,7 +182,7 @@ class _Player:
     def publisher(self, topic: str, msgtype: str) -> Any:
         """The publisher of ``topic`` (created on first use)."""
         if topic not in self.publishers:
-            self.publishers[topic] = self.node.create_publisher(_message_class(msgtype), topic, self.qos)
+            self.publishers[topic] = self.node.create_publisher(message_class(msgtype), topic, self.qos)
         return self.publishers[topic]
 
     def wait_for_subscribers(self, path: Path) -> None:

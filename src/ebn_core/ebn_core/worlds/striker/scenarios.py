@@ -64,11 +64,13 @@ class StrikerScenarioError(ValueError):
     """A situation set the striker protocol does not define."""
 
 
-def _u(rng: np.random.Generator, bounds: tuple[float, float]) -> float:
+def uniform(rng: np.random.Generator, bounds: tuple[float, float]) -> float:
+    """One draw of ``rng`` in ``bounds`` (the situations' every coordinate, in their order)."""
     return float(rng.uniform(bounds[0], bounds[1]))
 
 
-def _mouth_distance(x: float, y: float) -> float:
+def mouth_distance(x: float, y: float) -> float:
+    """The distance of a point (m) from the attacked goal's mouth (the segment between its posts)."""
     return math.hypot(x - GOAL_LINE_X_M, max(0.0, abs(y) - GOAL_POST_Y_M))
 
 
@@ -86,20 +88,20 @@ def striker_situation(
         raise StrikerScenarioError(f"obstacle count {obstacles}; the protocol has 0, 3 or 5")
     seed = (TRAIN_SEED if split == TRAIN else TEST_SEED) if seed is None else int(seed)
     rng = np.random.default_rng([seed, index, obstacles])
-    robot = (_u(rng, ROBOT_X_M), _u(rng, ROBOT_Y_M))
-    heading = _u(rng, ROBOT_HEADING_DEG)
+    robot = (uniform(rng, ROBOT_X_M), uniform(rng, ROBOT_Y_M))
+    heading = uniform(rng, ROBOT_HEADING_DEG)
     for _ in range(_MAX_DRAWS):
-        ball = (_u(rng, BALL_X_M), _u(rng, BALL_Y_M))
+        ball = (uniform(rng, BALL_X_M), uniform(rng, BALL_Y_M))
         if math.dist(ball, robot) >= BALL_MIN_ROBOT_DISTANCE_M:
             break
     placed: list[tuple[float, float]] = []
     for k in range(obstacles):
         for _ in range(_MAX_DRAWS):
-            candidate = (_u(rng, OBSTACLE_X_M), _u(rng, OBSTACLE_Y_M))
+            candidate = (uniform(rng, OBSTACLE_X_M), uniform(rng, OBSTACLE_Y_M))
             if (
                 math.dist(candidate, robot) >= OBSTACLE_SPACING_M
                 and math.dist(candidate, ball) >= OBSTACLE_SPACING_M
-                and _mouth_distance(*candidate) >= OBSTACLE_SPACING_M
+                and mouth_distance(*candidate) >= OBSTACLE_SPACING_M
                 and all(math.dist(candidate, other) >= OBSTACLE_SPACING_M for other in placed)
             ):
                 placed.append(candidate)
@@ -143,8 +145,8 @@ def avoid_situation(split: str, index: int, *, seed: int | None = None) -> Situa
     seed = (AVOID_TRAIN_SEED if split == TRAIN else AVOID_TEST_SEED) if seed is None else int(seed)
     rng = np.random.default_rng([seed, index])
     for _ in range(_MAX_DRAWS):
-        x, y, heading = _u(rng, ROBOT_X_M), _u(rng, ROBOT_Y_M), _u(rng, ROBOT_HEADING_DEG)
-        gap, offset = _u(rng, AVOID_GAP_M), _u(rng, AVOID_OFFSET_DEG)
+        x, y, heading = uniform(rng, ROBOT_X_M), uniform(rng, ROBOT_Y_M), uniform(rng, ROBOT_HEADING_DEG)
+        gap, offset = uniform(rng, AVOID_GAP_M), uniform(rng, AVOID_OFFSET_DEG)
         direction = math.radians(heading + offset)
         reach = gap + OBSTACLE_CLEARANCE_M
         obstacle = (x + reach * math.cos(direction), y + reach * math.sin(direction))
