@@ -115,8 +115,9 @@ def test_activations_start_afresh_on_episode_start_time_going_back_and_a_gap_onl
         ball, obstacles = _positions(k)
         obstacles_message = PoseArray(poses=[Pose(position=Point(x=x, y=y)) for x, y in obstacles])
         obstacles_message.header.stamp = time_message(stamp)
+        obstacles_message.header.frame_id = "base_link"  # the frame the paper's skill file declares
         ball_message = PointStamped(point=Point(x=ball[0], y=ball[1]))
-        ball_message.header.stamp = time_message(stamp)
+        ball_message.header = obstacles_message.header
         obstacles_out.publish(obstacles_message)
         ball_out.publish(ball_message)
 

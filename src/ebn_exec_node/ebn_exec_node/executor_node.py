@@ -1,19 +1,23 @@
 """The executor node: a learned Extended Behavior Network driving the robot.
 
-/ball + /obstacles (base_link positions, one stamp per step) -> the four percepts
-(:func:`ebn_core.worlds.percepts.percepts_from_positions`) ->
-:class:`ebn_core.ebn.policy.NetworkPolicy` (truth values, one engine tick) -> /cmd_vel stamped
+The network's skill (:func:`ebn_core.skills.paper.network_skill`: the one its file records, or for
+a file without one the paper's shipped skill, ``go_to_ball.yaml``: /ball + /obstacles in
+base_link) says what to subscribe to and how the messages of one step form the percepts
+(:class:`ebn_core.skills.steps.PerceptReader`) -> :class:`ebn_core.ebn.policy.NetworkPolicy` (truth
+values, one engine tick) -> /cmd_vel, the Twist the skill declares for the actions that ran, stamped
 with the percepts' stamp, and /ebn/status with every module's activation a, executability e and
-execution value h and what ran.
+execution value h and what ran. The paper's world has no percept path of its own.
 
-Each percept set is answered exactly once, as soon as both of its messages are in, which is what
-the simulator's lockstep needs and keeps the latency low in real time. A percept set sent again
-(same stamp) gets the same answer again without another tick. The network's activations start
-afresh on an explicit episode start (a /sim/episode start message; when it names its first stamp,
-from that stamp on), when time goes backwards (bags played one after another, a restarted source)
-and after a gap of more than ``timeout`` seconds between percept stamps (a source that paused or
-began a new run): nothing here knows how any source lays out its time. Invalid percepts (NaN, inf,
-absurd values) are answered with a zero command and a throttled warning; a watchdog at the control
+Under the skill's exact matching (the simulator's lockstep) each percept set is answered exactly
+once, as soon as all of its messages are in, which keeps the latency low in real time; a percept
+set sent again (same stamp) gets the same answer again without another tick. Under latest matching
+a timer at the skill's rate answers each source's latest fresh message. The network's activations
+(and the skill's temporal filters) start afresh on an explicit episode start (a /sim/episode start
+message; when it names its first stamp, from that stamp on), when time goes backwards (bags played
+one after another, a restarted source) and after a gap of more than ``timeout`` seconds between
+percept stamps (a source that paused or began a new run): nothing here knows how any source lays
+out its time. Invalid percepts (missing, NaN, inf, overflowing positions, a frame other than the
+declared one) are answered with a zero command and a throttled warning; a watchdog at the control
 rate publishes a zero command while no percepts came for ``timeout`` seconds. Both resume on the
 next good percepts.
 
@@ -34,7 +38,7 @@ from pathlib import Path
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from geometry_msgs.msg import PointStamped, PoseArray, Twist, TwistStamped
+from geometry_msgs.msg import Twist, TwistStamped
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -43,33 +47,22 @@ from ebn_core.ebn.network import Network
 from ebn_core.ebn.network_file import NetworkFileError, load_network
 from ebn_core.ebn.policy import NetworkPolicy
 from ebn_core.io.wire import (
-    BALL_TOPIC,
     BASE_FRAME,
     CMD_VEL_TOPIC,
     EPISODE_START,
     EPISODE_TOPIC,
-    OBSTACLES_TOPIC,
     STATUS_TOPIC,
     episode_first_stamp,
     stamp_to_sec_nanosec,
-    twist_from_command,
 )
 from ebn_core.skills.commands import twist_of
 from ebn_core.skills.model import EXACT, Skill, SkillError
-from ebn_core.skills.skill_file import skill_from_dict
+from ebn_core.skills.paper import network_skill
 from ebn_core.skills.steps import PerceptReader, StampedSteps
 from ebn_core.worlds.actions import IDLE, Command
-from ebn_core.worlds.percepts import percepts_from_positions, validate_positions
-from ebn_core.worlds.protocol import PAPER_PARAMETERS, PERCEPT_NAMES
+from ebn_core.worlds.protocol import PAPER_PARAMETERS
 from ebn_exec_node.conversions import StatusMessage
-from ebn_ros.conversions import (
-    ball_position,
-    cmd_vel_message,
-    header_stamp_ns,
-    key_values,
-    obstacle_positions,
-)
-from ebn_ros.pairing import PerceptPairing
+from ebn_ros.conversions import cmd_vel_message, header_stamp_ns, key_values
 from ebn_ros.qos import PERCEPT_DEPTH, episode_qos, reliable
 from ebn_ros.runtime import (
     ParameterError,
@@ -162,27 +155,15 @@ PARAMETERS = tuple(
 )
 NETWORK_HINT = "--ros-args -p network_files:=[net.yaml]"
 CLOSE_ACK_S = 0.3
+ZERO_TWIST = (0.0, 0.0, 0.0)  # linear.x, linear.y, angular.z of a zero command
 
 
-def _skill(network: Network, files: Sequence[str]) -> Skill | None:
-    """The skill the network records (None: the paper's /ball + /obstacles), checked for this node."""
-    if network.skill is None:
-        if network.percept_names != PERCEPT_NAMES:
-            raise ParameterError(
-                f"parameter network_files: {', '.join(files)}: the network reads "
-                f"{', '.join(network.percept_names)} but records no skill that says where they come from "
-                "(learn it with ebn learn --skill)"
-            )
-        return None
+def _skill(network: Network, files: Sequence[str]) -> Skill:
+    """The skill whose percepts the network reads (its file's, else the paper's), checked for this node."""
     try:
-        skill = skill_from_dict(network.skill, f"parameter network_files: {', '.join(files)}: skill")
+        skill = network_skill(network, f"parameter network_files: {', '.join(files)}")
     except SkillError as error:
         raise ParameterError(str(error)) from None
-    if skill.percept_names != network.percept_names:
-        raise ParameterError(
-            f"parameter network_files: {', '.join(files)}: skill: perceives "
-            f"{', '.join(skill.percept_names)}, the network reads {', '.join(network.percept_names)}"
-        )
     for percept in skill.percepts:
         if percept.message_type not in SKILL_MESSAGE_TYPES:
             raise ParameterError(
@@ -319,7 +300,12 @@ class ExecutorNode(Node):
         self._command_message = TwistStamped()
         self._command_message.header.frame_id = BASE_FRAME
 
-        self._pairing: PerceptPairing[PointStamped | PoseArray] = PerceptPairing()
+        self.skill = _skill(network, values["network_files"] or [])
+        # the skill's filters run over the steps answered, in order
+        self.reader = PerceptReader(self.skill, live=True)
+        self._twists: dict[tuple[str, ...], tuple[float, float, float]] = {}
+        self._steps = StampedSteps(self.skill.topics)
+        self._latest: dict[str, tuple[float, Any]] = {}
         self._resets = EpisodeResets(round(self.timeout * 1e9))
         self._last_stamp: int | None = None
         self._last_answer: TwistStamped | Twist | None = None
@@ -335,25 +321,17 @@ class ExecutorNode(Node):
         # the very first percept set is answered within a control period. /sim/episode first: when
         # its message and a step's are ready together, the episode goes first.
         self.create_subscription(DiagnosticStatus, EPISODE_TOPIC, self._on_episode, episode_qos())
-        self.skill = _skill(network, values["network_files"] or [])
-        if self.skill is None:
-            self.create_subscription(PointStamped, BALL_TOPIC, self._on_ball, qos)
-            self.create_subscription(PoseArray, OBSTACLES_TOPIC, self._on_obstacles, qos)
-        else:
-            self._subscribe_skill(self.skill, qos)
+        self._subscribe(self.skill, qos)
         self.create_timer(1.0 / self.rate, self._on_watchdog)
         self.get_logger().info(
-            f"running {len(self.module_names)} modules from {', '.join(values['network_files'])}"
+            f"running {len(self.module_names)} modules from {', '.join(values['network_files'])} "
+            f"(skill {self.skill.name}: {', '.join(self.skill.topics)})"
         )
 
-    def _subscribe_skill(self, skill: Skill, qos: Any) -> None:
+    def _subscribe(self, skill: Skill, qos: Any) -> None:
         """Subscribe to what the skill declares; its step rule says when a step is complete."""
-        self.reader = PerceptReader(skill, live=True)  # the skill's filters run over the steps answered
-        self._twists: dict[tuple[str, ...], tuple[float, float, float]] = {}
-        self._steps = StampedSteps(skill.topics)
-        self._latest: dict[str, tuple[float, Any]] = {}
         for topic, message_type in skill.topics.items():
-            callback = self._skill_callback(topic)
+            callback = self._percept_callback(topic, skill.step.match == EXACT)
             self.create_subscription(SKILL_MESSAGE_TYPES[message_type], topic, callback, qos)
         if skill.step.match != EXACT and skill.step.rate_hz is not None:
             self.create_timer(1.0 / skill.step.rate_hz, self._on_control_tick)
@@ -365,15 +343,15 @@ class ExecutorNode(Node):
             self.exit_status = 2
             self.finished = True
 
-    def _skill_callback(self, topic: str) -> Any:
-        exact = self.skill is not None and self.skill.step.match == EXACT
+    def _percept_callback(self, topic: str, exact: bool) -> Any:
+        steps, answer = self._steps, self._answer_step
 
         def on_message(message: Any) -> None:
             if exact:
                 stamp = header_stamp_ns(message)
-                step = self._steps.add(topic, stamp, message)
+                step = steps.add(topic, stamp, message)
                 if step is not None:
-                    self._answer_skill_step(stamp, step)
+                    answer(stamp, step)
             else:
                 self._latest[topic] = (time.monotonic(), message)
 
@@ -381,57 +359,62 @@ class ExecutorNode(Node):
 
     def _on_control_tick(self) -> None:
         """match: latest: every source's latest message not older than its maximum age."""
-        assert self.skill is not None
         now = time.monotonic()
-        fresh = {t: m for t, (at, m) in self._latest.items() if now - at <= self.skill.step.max_age(t)}
+        step = self.skill.step
+        fresh = {t: m for t, (at, m) in self._latest.items() if now - at <= step.max_age(t)}
         if fresh:
-            self._answer_skill_step(self.get_clock().now().nanoseconds, fresh)
+            self._answer_step(self.get_clock().now().nanoseconds, fresh)
 
-    def _answer_skill_step(self, stamp: int, messages: dict[str, Any]) -> None:
-        """One step of a skill's percepts: extractors -> network -> the declared actions' Twist."""
+    def _answer_step(self, stamp: int, messages: dict[str, Any]) -> None:
+        """One step's messages: the skill's extractors -> the network -> the declared actions' Twist."""
         self._last_percepts_at = time.monotonic()
         if stamp == self._last_stamp and self._last_answer is not None:
-            self.cmd_publisher.publish(self._last_answer)
+            self.cmd_publisher.publish(self._last_answer)  # the same step sent again
             return
         if self._resets.due(stamp):
             self.policy.reset()
             self.reader.reset()
         self._last_stamp = stamp
-        reason = ""
-        try:
-            # a plain list, checked in Python: a handful of numbers costs less than numpy's calls
-            percepts = self.reader.row(messages)
-        except SkillError as error:  # a frame other than the declared one
-            percepts, reason = [], str(error)
-        if not reason:
-            missing = self.reader.missing_in(percepts)
-            if missing:
-                reason = f"missing percepts {', '.join(missing)}"
-            elif not all(map(math.isfinite, percepts)):
-                reason = "a percept is not finite"
+        # a plain list, checked in Python: a handful of numbers costs less than numpy's calls
+        percepts, reason = self._percepts(messages)
         if reason:
             self.get_logger().warn(
                 f"invalid percepts ({reason}): holding a zero command", throttle_duration_sec=2.0
             )
             self._answer(stamp, IDLE, note=f"invalid percepts: {reason}")
             return
-        self._stopped = False
+        if self._stopped:
+            self.get_logger().info("percepts are back: running the network again")
+            self._stopped = False
         command = self.policy(percepts)
         actions = self.policy.actions()
         self.reader.commanded(actions)  # the motion the filters' points move by before the next step
         twist = self._twists.get(actions)
         if twist is None:  # the Twist of each set of actions, summed once
-            assert self.skill is not None
             fields = twist_of(self.skill, actions)
             twist = self._twists[actions] = (fields["linear.x"], fields["linear.y"], fields["angular.z"])
         self._answer(stamp, command, twist=twist)
+
+    def _percepts(self, messages: dict[str, Any]) -> tuple[list[float], str]:
+        """The step's percept vector, and why it cannot be acted on ("" when it can)."""
+        try:
+            percepts = self.reader.row(messages)
+        except SkillError as error:  # a frame other than the declared one
+            return [], str(error)
+        missing = self.reader.missing_in(percepts)
+        if missing:  # no message and no absent value, or a NaN read (a NaN position)
+            return percepts, f"missing percepts {', '.join(missing)}"
+        if not all(map(math.isfinite, percepts)):
+            names = zip(self.reader.names, percepts, strict=True)
+            return percepts, f"{', '.join(name for name, value in names if math.isinf(value))} not finite"
+        return percepts, ""
 
     def _warm_up(self) -> None:
         """Everything a first answer would pay, paid now: the engine's compiled kernels load on the
         first tick (about 0.4 s), the messages' conversions run once; then the garbage collector's
         full pass, and what exists so far is frozen out of its reach."""
         command = self.policy([1.0] * len(self.policy.truth_function.percept_names))
-        self._command(command, 0, (0.0, 0.0, 0.0))
+        self._command(0, ZERO_TWIST)
         self._status(0, command, "")
         self.policy.reset()
         gc.collect()
@@ -442,46 +425,10 @@ class ExecutorNode(Node):
         if values.get("event") == EPISODE_START:
             self._resets.announced(episode_first_stamp(values))
 
-    def _on_ball(self, message: PointStamped) -> None:
-        self._on_percept(BALL_TOPIC, message)
-
-    def _on_obstacles(self, message: PoseArray) -> None:
-        self._on_percept(OBSTACLES_TOPIC, message)
-
-    def _on_percept(self, topic: str, message: PointStamped | PoseArray) -> None:
-        stamp = header_stamp_ns(message)
-        pair = self._pairing.add(topic, stamp, message)
-        if pair is not None:
-            ball, obstacles = pair
-            self._answer_step(stamp, ball_position(ball), obstacle_positions(obstacles))
-
-    def _answer_step(
-        self, stamp: int, ball: tuple[float, float], obstacles: tuple[tuple[float, float], ...]
-    ) -> None:
-        self._last_percepts_at = time.monotonic()
-        if stamp == self._last_stamp and self._last_answer is not None:
-            self.cmd_publisher.publish(self._last_answer)  # the same step sent again
-            return
-        if self._resets.due(stamp):
-            self.policy.reset()
-        self._last_stamp = stamp
-        reason = validate_positions(ball, obstacles)
-        if reason is not None:
-            self.get_logger().warn(
-                f"invalid percepts ({reason}): holding a zero command", throttle_duration_sec=2.0
-            )
-            self._answer(stamp, IDLE, note=f"invalid percepts: {reason}")
-            return
-        if self._stopped:
-            self.get_logger().info("percepts are back: running the network again")
-            self._stopped = False
-        command = self.policy(percepts_from_positions(ball, obstacles))
-        self._answer(stamp, command)
-
     def _answer(
-        self, stamp: int, command: Command, note: str = "", twist: tuple[float, float, float] | None = None
+        self, stamp: int, command: Command, note: str = "", twist: tuple[float, float, float] = ZERO_TWIST
     ) -> None:
-        message = self._command(command, stamp, twist)
+        message = self._command(stamp, twist)
         self.cmd_publisher.publish(message)
         self._last_answer = message
         self.ticks += 1
@@ -492,18 +439,12 @@ class ExecutorNode(Node):
                 self._status_due = now + self.status_period
                 self.status_publisher.publish(self._status(stamp, command, note))
 
-    def _command(
-        self, command: Command, stamp: int, twist: tuple[float, float, float] | None
-    ) -> TwistStamped:
-        """The /cmd_vel of ``command`` (or of a skill's declared ``twist``) stamped ``stamp``, in the
-        node's one command message (what :func:`ebn_ros.conversions.cmd_vel_message` builds)."""
+    def _command(self, stamp: int, twist: tuple[float, float, float]) -> TwistStamped:
+        """The /cmd_vel of the skill's ``twist`` (linear.x, linear.y, angular.z) stamped ``stamp``, in
+        the node's one command message (what :func:`ebn_ros.conversions.cmd_vel_message` builds)."""
         message = self._command_message
         message.header.stamp.sec, message.header.stamp.nanosec = stamp_to_sec_nanosec(stamp)
-        if twist is None:
-            message.twist.linear.x, message.twist.angular.z = twist_from_command(command)
-            message.twist.linear.y = 0.0
-        else:  # the skill's actions as declared (linear.x, linear.y, angular.z)
-            message.twist.linear.x, message.twist.linear.y, message.twist.angular.z = twist
+        message.twist.linear.x, message.twist.linear.y, message.twist.angular.z = twist
         return message
 
     def _status(self, stamp: int, command: Command, note: str) -> DiagnosticArray:
@@ -553,7 +494,10 @@ def main(args: Sequence[str] | None = None) -> int:
         ExecutorNode,
         program="executor",
         package="ebn_exec_node",
-        description="Runs a learned Extended Behavior Network: /ball + /obstacles -> /cmd_vel, /ebn/status.",
+        description=(
+            "Runs a learned Extended Behavior Network: its skill's percepts (the paper's: /ball + "
+            "/obstacles) -> /cmd_vel, /ebn/status."
+        ),
         specs=PARAMETERS,
         args=args,
     )

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 
@@ -11,6 +13,8 @@ from ebn_core.ebn.network_file import load_network, save_network
 from ebn_core.skills.model import SkillError
 from ebn_core.skills.paper import PAPER_SKILL, network_skill, paper_skill, paper_skill_for
 from ebn_core.skills.skill_file import load_skill
+from ebn_core.skills.steps import PerceptReader
+from ebn_core.worlds.percepts import percepts_from_positions
 from ebn_core.worlds.protocol import PERCEPT_NAMES
 from ebn_testing.networks import hand_built_network, network_file
 
@@ -68,3 +72,29 @@ def test_a_recorded_skill_is_the_networks_from_any_folder_and_must_perceive_its_
     refused = r"^net.yaml: skill: perceives ball.bearing, ball.distance, .*, the network reads ball.distance"
     with pytest.raises(SkillError, match=refused):
         network_skill(dataclasses.replace(network, skill=reordered), "net.yaml")
+
+
+def _pose(x: float, y: float) -> SimpleNamespace:
+    return SimpleNamespace(position=SimpleNamespace(x=x, y=y, z=0.0))
+
+
+def _step(ball: tuple[float, float], obstacles: list[tuple[float, float]]) -> dict[str, SimpleNamespace]:
+    header = SimpleNamespace(frame_id="base_link", stamp=SimpleNamespace(sec=1, nanosec=0))
+    return {
+        "/ball": SimpleNamespace(header=header, point=SimpleNamespace(x=ball[0], y=ball[1], z=0.0)),
+        "/obstacles": SimpleNamespace(header=header, poses=[_pose(x, y) for x, y in obstacles]),
+    }
+
+
+def test_an_unknown_obstacle_position_is_a_missing_percept_never_no_obstacle() -> None:
+    reader = PerceptReader(paper_skill())
+    ball = (2.0, 0.5)
+    assert reader.row(_step(ball, [(1.0, 1.0)])) == list(percepts_from_positions(ball, [(1.0, 1.0)]))
+    assert reader.row(_step(ball, [])) == list(percepts_from_positions(ball, []))  # absent: 5000, 0
+    for unknown in ((math.nan, 0.0), (math.inf, 1.0)):
+        for obstacles in ([unknown], [(1.0, 1.0), unknown], [unknown, (1.0, 1.0)]):
+            row = reader.row(_step(ball, obstacles))
+            # the executor holds a zero command on a missing percept (it would walk on "no obstacle")
+            assert reader.missing_in(row) == ["obstacle.distance", "obstacle.bearing"], obstacles
+    # a finite position whose distance in mm overflows: an infinite gap, which the executor refuses
+    assert math.isinf(reader.row(_step(ball, [(1e308, 1e308)]))[2])

@@ -186,6 +186,8 @@ def _nearest_of(message: Any) -> tuple[float, float, float] | None:
         distance = math.hypot(p.x, p.y)
         if distance < nearest:
             nearest, nx, ny = distance, p.x, p.y
+        elif not distance < math.inf:  # NaN or inf: which pose is nearest is unknown, not absent
+            return (math.nan, math.nan, math.nan)
     return None if nearest == math.inf else (nearest, nx, ny)
 
 
