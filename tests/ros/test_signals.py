@@ -111,3 +111,31 @@ def test_every_node_stops_cleanly_in_the_middle_of_its_work(
     assert len(unfinished) <= 1 and all(name == bags_in_order[-1].name for name, _ in unfinished), (
         "\n".join(error for _, error in unfinished) + "\n" + teach.stderr()
     )
+
+
+def test_a_node_started_in_the_background_with_scripts_env_stops_on_kill_int(
+    ros_domain: int, tmp_path: Path
+) -> None:
+    """``source scripts/env; ros2 run ... & kill -INT $!``: $! is the node itself (the fallback
+    ros2 execs it), so the signal stops it; before, it reached only a subshell and the node ran on."""
+    require_workspace()
+    import subprocess
+
+    from ebn_testing import REPO
+
+    script = f"""
+source {REPO}/scripts/env >/dev/null
+ros2 run ebn_teach_node teach --ros-args -p record:=false > {tmp_path}/teach.log 2>&1 &
+node=$!
+for _ in $(seq 100); do grep -q teaching {tmp_path}/teach.log && break; sleep 0.1; done
+kill -INT $node
+for _ in $(seq 50); do kill -0 $node 2>/dev/null || break; sleep 0.1; done
+if kill -0 $node 2>/dev/null; then echo still-running; kill -KILL $node; exit 1; fi
+wait $node; echo "status $?"
+"""
+    done = subprocess.run(["bash", "-c", script], capture_output=True, text=True, timeout=60, check=False)
+    log = (tmp_path / "teach.log").read_text() if (tmp_path / "teach.log").exists() else ""
+    assert done.returncode == 0 and done.stdout.split()[-2:] in (["status", "0"], ["status", "130"]), (
+        done.stdout + done.stderr + log
+    )
+    assert "Traceback" not in log, log
