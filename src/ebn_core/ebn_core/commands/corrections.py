@@ -1,6 +1,9 @@
 """``ebn corrections``: corrections while the network runs against fresh demonstrations.
 
-``--world exp3`` (experiment 3, the default) or ``--world striker`` (the MuJoCo striker).
+``--world exp3`` (experiment 3, the default) or ``--world striker`` (the MuJoCo striker);
+``--driver ebn|tree`` (striker: what drives and is tested, the EBN by default); ``--teacher
+scripted|person`` (striker: who teaches, the person teacher answering d steps late);
+``--reaction 0|auto|STEPS`` (how the learner pairs the teacher's commands with the percepts).
 
 See :mod:`ebn_core.experiments.corrections` for what is measured. Prints one row per round (both
 arms' pooled success with its Wilson interval, the per-seed range, the recorded steps, McNemar's
@@ -25,10 +28,25 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--world", choices=("exp3", "striker"), default="exp3", help="experiment 3 (default) or the striker"
     )
     parser.add_argument(
+        "--driver",
         "--behaviour",
-        choices=("tree", "ebn"),
-        default="tree",
-        help="striker: what drives and is tested, the learned tree (default) or the EBN",
+        dest="behaviour",
+        choices=("ebn", "tree"),
+        default="ebn",
+        help="striker: what drives and is tested, the learned EBN (default) or its decision tree",
+    )
+    parser.add_argument(
+        "--teacher",
+        choices=("scripted", "person"),
+        default="scripted",
+        help="striker: who gives the base and fresh demonstrations and corrects, the scripted teacher "
+        "(default) or the person teacher (PROTOCOL.md: it answers the percepts of d steps before)",
+    )
+    parser.add_argument(
+        "--reaction",
+        default="0",
+        help="how the learner pairs commands with percepts (ebn learn --reaction): 0 as recorded "
+        "(default), auto (estimated), or a number of steps",
     )
     parser.add_argument("--seeds", type=int, default=3, help="training seeds 1..N (default 3)")
     parser.add_argument("--rounds", type=int, default=5, help="rounds of teaching, k = 1..R (default 5)")
@@ -68,8 +86,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run the study; exit 0 (whatever the verdict), 1 on bad options."""
-    from ebn_core.experiments.corrections import StudySettings, format_summary, run_study
+    """Run the study; exit 0 (whatever the verdict), 2 on bad options."""
+    from ebn_core.experiments.corrections import (
+        FIGURE_FILE,
+        StudySettings,
+        format_summary,
+        plot_summary,
+        run_study,
+    )
     from ebn_core.teaching.corrector import CorrectionRule
 
     if args.quick:
@@ -77,10 +101,16 @@ def run(args: argparse.Namespace) -> int:
     for name in ("seeds", "rounds", "per_round", "tests"):
         if getattr(args, name) < 1:
             print(f"ebn corrections: --{name.replace('_', '-')} must be >= 1", file=sys.stderr)
-            return 1
+            return 2
     if args.weight < 1 or args.base_go < 1 or args.base_avoid < 1:
         print("ebn corrections: --weight, --base-go and --base-avoid must be >= 1", file=sys.stderr)
-        return 1
+        return 2
+    if args.teacher == "person" and args.world != "striker":
+        print(
+            "ebn corrections: --teacher person is measured in the striker world only (--world striker)",
+            file=sys.stderr,
+        )
+        return 2
     settings = StudySettings(
         seeds=tuple(range(1, args.seeds + 1)),
         rounds=args.rounds,
@@ -92,14 +122,17 @@ def run(args: argparse.Namespace) -> int:
         weight=args.weight,
         world=args.world,
         behaviour=args.behaviour,
+        teacher=args.teacher,
+        reaction=str(args.reaction),
     )
     if args.settle_walks is not None:
         settings = dataclasses.replace(settings, rule=CorrectionRule(settle_walks=args.settle_walks))
     progress = (lambda _: None) if args.json else (lambda line: print(line, file=sys.stderr, flush=True))
     summary = run_study(settings, Path(args.out), progress)
+    plot_summary(summary, Path(args.out) / FIGURE_FILE)
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
         print(format_summary(summary))
-        print(f"{summary['seconds']:.0f} s; wrote {Path(args.out) / 'summary.json'}")
+        print(f"{summary['seconds']:.0f} s; wrote {Path(args.out) / 'summary.json'} and {FIGURE_FILE}")
     return 0

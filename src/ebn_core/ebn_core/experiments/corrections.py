@@ -37,8 +37,16 @@ obstacles), each round adds ``per_round`` training situations from index 500 on 
 base's), the corrector is :class:`~ebn_core.teaching.corrector.StrikerCorrector` (no progress
 toward scoring), every step is the striker skill's, and the tests are the first ``tests``
 situations of the striker's test set (exp. 5). What drives and is measured is ``behaviour``: the
-learned decision tree (default; the striker's EBN sends no action yet, docs/striker.md) or the
-EBN learned from the same data.
+EBN (default) or the decision tree learned from the same data (the study's first striker run drove
+the tree, when the striker's EBN sent no action).
+
+Who teaches is ``teacher``: the scripted teacher (default), or the **person teacher** of
+PROTOCOL.md (the scripted teacher answering the percepts of d steps before, d drawn per
+demonstration: {2, 3} in the striker world, {1, 2} in the paper's). It gives the base
+demonstrations, the fresh demonstrations and the corrector (who then sees everything d steps
+late: :mod:`ebn_core.teaching.corrector`), each from its own seeds as before. ``reaction`` is
+how the learner pairs a person's commands with the percepts (``ebn learn --reaction``: 0, as
+recorded, or ``auto``, estimated from the records).
 """
 
 from __future__ import annotations
@@ -68,7 +76,16 @@ from ebn_core.worlds.demonstration import AVOID_OBSTACLE, BOTH, GO_TO_BALL, Demo
 from ebn_core.worlds.field import World
 from ebn_core.worlds.percepts import PERCEPT_NAMES
 from ebn_core.worlds.protocol import EXP3_IMPORTANCE, STEP_PERIOD_S, TEACHER_AVOID_DISTANCE_MM
-from ebn_core.worlds.teacher import Teacher, avoid_obstacle_intention, teacher_seed
+from ebn_core.worlds.teacher import (
+    PERSON_TEACHER,
+    REACTION_STEPS_KEY,
+    SCRIPTED_TEACHER,
+    TEACHER_KINDS,
+    avoid_obstacle_intention,
+    make_teacher,
+    policy_metadata,
+    teacher_seed,
+)
 
 FRESH_TEACHER_BASE: Final = 20_000
 CORRECTOR_BASE: Final = 30_000
@@ -76,6 +93,7 @@ CORRECTIONS: Final = "corrections"
 FRESH: Final = "fresh"
 ARMS: Final = (CORRECTIONS, FRESH)
 SUMMARY_FILE: Final = "summary.json"
+FIGURE_FILE: Final = "corrections.png"
 EXP3: Final = "exp3"
 STRIKER_WORLD: Final = "striker"
 WORLDS: Final = (EXP3, STRIKER_WORLD)
@@ -100,14 +118,24 @@ class StudySettings:
     weight: int = DEFAULT_CORRECTION_WEIGHT
     rule: CorrectionRule = field(default_factory=CorrectionRule)
     world: str = EXP3
-    behaviour: str = TREE  # striker: what drives and is tested (the learned tree or the EBN)
+    behaviour: str = EBN  # striker: what drives and is tested (the learned EBN or its tree)
     striker_rule: StrikerCorrectionRule = field(default_factory=StrikerCorrectionRule)
+    teacher: str = SCRIPTED_TEACHER  # who teaches: base, fresh demonstrations and the corrector
+    reaction: str = "0"  # the learner's pairing (ebn learn --reaction): 0 as recorded, auto, STEPS
 
     def __post_init__(self) -> None:
         if self.world not in WORLDS:
             raise ValueError(f"world must be one of {', '.join(WORLDS)}, not {self.world!r}")
         if self.behaviour not in (TREE, EBN):
             raise ValueError(f"behaviour must be {TREE} or {EBN}, not {self.behaviour!r}")
+        if self.teacher not in TEACHER_KINDS:
+            raise ValueError(f"teacher must be one of {', '.join(TEACHER_KINDS)}, not {self.teacher!r}")
+        if self.teacher == PERSON_TEACHER and self.world != STRIKER_WORLD:
+            raise ValueError("the person teacher is measured in the striker world only (world=striker)")
+
+    def learner_options(self) -> dict[str, Any]:
+        """The learner's keyword arguments for ``reaction`` (none for 0: today's pairing)."""
+        return {} if str(self.reaction) == "0" else {"reaction": str(self.reaction)}
 
 
 @dataclass
@@ -202,6 +230,7 @@ def run_corrected_episode(
         outcome=world.outcome,
         percept_names=tuple(names) if names is not None else PERCEPT_NAMES,
         balls=np.array(balls, dtype=np.float64) if moving_ball else None,
+        metadata=policy_metadata(corrector.teacher),  # the person teacher's d (the truth, never learned)
     )
     return CorrectedEpisode(episode, corrected, takeovers, reasons)
 
@@ -314,7 +343,9 @@ class Exp3Study:
 
     def corrector(self, seed: int, situation: Situation) -> ScriptedCorrector:
         """The scripted corrector of a training situation."""
-        teacher = Teacher(seed=teacher_seed(CORRECTOR_BASE + seed, situation.index), skill=BOTH)
+        teacher = make_teacher(
+            self.settings.teacher, seed=teacher_seed(CORRECTOR_BASE + seed, situation.index), skill=BOTH
+        )
         return ScriptedCorrector(teacher, self.settings.rule)
 
     def watch(self, situation: Situation, policy: Any, corrector: ScriptedCorrector) -> CorrectedEpisode:
@@ -325,7 +356,9 @@ class Exp3Study:
         """The teacher's fresh demonstration of a training situation."""
         from ebn_core.worlds.episode import run_episode
 
-        teacher = Teacher(seed=teacher_seed(FRESH_TEACHER_BASE + seed, situation.index), skill=BOTH)
+        teacher = make_teacher(
+            self.settings.teacher, seed=teacher_seed(FRESH_TEACHER_BASE + seed, situation.index), skill=BOTH
+        )
         return run_episode(situation, teacher)
 
     def skills_of(self, percepts: np.ndarray, command: Command) -> tuple[str, ...]:
@@ -343,10 +376,15 @@ class StrikerStudy:
         self.settings = settings
 
     def base(self, seed: int) -> dict[str, list[Demonstration]]:
-        """The first ``base_go`` striker demonstrations of the teacher seeded ``seed``."""
+        """The first ``base_go`` striker demonstrations of the teacher seeded ``seed`` (experiment 5's
+        training set and seeds; the person teacher: the same teachers answering d steps late)."""
         from ebn_core.experiments.striker import demonstrations
+        from ebn_core.worlds.striker.episode import record_striker_demonstrations
 
-        return {STRIKER_SKILL: list(demonstrations(STRIKER_SKILL, self.settings.base_go, seed, 1))}
+        count = self.settings.base_go
+        if self.settings.teacher == SCRIPTED_TEACHER:
+            return {STRIKER_SKILL: list(demonstrations(STRIKER_SKILL, count, seed, 1))}
+        return {STRIKER_SKILL: record_striker_demonstrations(count, seed, 1, teacher=self.settings.teacher)}
 
     def training(self, start: int, count: int) -> list[Situation]:
         """The rounds' training situations, from index 500 on."""
@@ -373,14 +411,17 @@ class StrikerStudy:
         columns = Columns(percept_names(False), target)
         folded = fold_corrections(records[STRIKER_SKILL], weight=weight)
         training = [columns.demonstration(d) for d in folded.training]
-        result = Learner(goals=target.goals, discretization="mdlp", seed=seed, skill=target).fit(training)
+        options = self.settings.learner_options()
+        result = Learner(goals=target.goals, discretization="mdlp", seed=seed, skill=target, **options).fit(
+            training
+        )
         if self.settings.behaviour == TREE:
             assert result.tree is not None  # the tree method always has one
             policy: Any = TreePolicy(result.tree)
         else:
             policy = NetworkPolicy(result.network)
         stateless = self.settings.behaviour == TREE  # a tree's command is a function of its percepts
-        info = {"modules": float(len(result.network.modules))}
+        info = {"modules": float(len(result.network.modules)), **_reaction_info(result.stats, training)}
         return Learned(ByName(policy, columns, stateless=stateless), info)
 
     def test_episode(self, learned: Learned, situation: Situation, seed: int) -> Demonstration:
@@ -395,10 +436,12 @@ class StrikerStudy:
 
     def corrector(self, seed: int, situation: Situation) -> ScriptedCorrector:
         """The striker's corrector of a training situation."""
-        from ebn_core.worlds.striker.teacher import StrikerTeacher
+        from ebn_core.worlds.striker.teacher import make_striker_teacher
 
-        teacher = StrikerTeacher(
-            seed=teacher_seed(CORRECTOR_BASE + seed, situation.index), skill=situation.skill
+        teacher = make_striker_teacher(
+            self.settings.teacher,
+            seed=teacher_seed(CORRECTOR_BASE + seed, situation.index),
+            skill=situation.skill,
         )
         return StrikerCorrector(teacher, self.settings.striker_rule)
 
@@ -412,10 +455,12 @@ class StrikerStudy:
     def fresh(self, situation: Situation, seed: int) -> Demonstration:
         """The striker teacher's fresh demonstration of a training situation."""
         from ebn_core.worlds.striker.episode import run_striker_episode
-        from ebn_core.worlds.striker.teacher import StrikerTeacher
+        from ebn_core.worlds.striker.teacher import make_striker_teacher
 
-        teacher = StrikerTeacher(
-            seed=teacher_seed(FRESH_TEACHER_BASE + seed, situation.index), skill=situation.skill
+        teacher = make_striker_teacher(
+            self.settings.teacher,
+            seed=teacher_seed(FRESH_TEACHER_BASE + seed, situation.index),
+            skill=situation.skill,
         )
         return run_striker_episode(situation, teacher)
 
@@ -423,6 +468,21 @@ class StrikerStudy:
         """Every step is the striker's."""
         del percepts, command
         return (STRIKER_SKILL,)
+
+
+def _reaction_info(stats: dict[str, Any], training: Sequence[Demonstration]) -> dict[str, float]:
+    """The learner's reaction (folder's d) and how many records' d is the teacher's true one."""
+    reaction = stats.get("reaction")
+    steps = getattr(reaction, "steps", None)
+    if reaction is None or steps is None:
+        return {}
+    info = {"reaction_steps": float(reaction.folder)}
+    truth = [record.metadata.get(REACTION_STEPS_KEY) for record in training]
+    known = [(int(true), int(found)) for true, found in zip(truth, steps, strict=True) if true is not None]
+    if known:
+        info["reaction_records"] = float(len(known))
+        info["reaction_true"] = float(sum(true == found for true, found in known))
+    return info
 
 
 def study_world(settings: StudySettings) -> Exp3Study | StrikerStudy:
@@ -628,9 +688,13 @@ def run_study(
 
 def format_summary(summary: dict[str, Any]) -> str:
     """The study as a text table and its verdict."""
+    settings = summary["settings"]
     lines = [
+        f"world {settings['world']}, driver {settings.get('behaviour', EBN)}, teacher "
+        f"{settings.get('teacher', SCRIPTED_TEACHER)}, reaction {settings.get('reaction', '0')}, "
+        f"base {settings['base_go']}, {len(settings['seeds'])} seeds x {settings['tests']} tests",
         "round | corrections: success [95 % Wilson] (seeds), steps "
-        "| fresh: success [95 % Wilson] (seeds), steps | only c / only f, mid-p"
+        "| fresh: success [95 % Wilson] (seeds), steps | only c / only f, mid-p",
     ]
     for entry in summary["rounds"]:
         cells = []
@@ -660,3 +724,56 @@ def format_summary(summary: dict[str, Any]) -> str:
             f"(goal <= 50 %: {'met' if goal['met'] else 'not met'})"
         )
     return "\n".join(lines)
+
+
+def plot_summary(summary: dict[str, Any], path: Path) -> None:
+    """Success against the steps a person drove, both arms, one point per round (the figure).
+
+    Each point is a round's success pooled over the seeds with its Wilson interval, at the mean
+    recorded steps per seed (the corrector's steps; every step of the fresh demonstrations); the
+    round's number is written beside it.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    settings = summary["settings"]
+    figure, axis = plt.subplots(figsize=(8, 4.8))
+    styles = {
+        CORRECTIONS: ("tab:blue", "o", "corrections (the network drives)"),
+        FRESH: ("tab:orange", "s", "fresh demonstrations"),
+    }
+    for arm in ARMS:
+        color, marker, label = styles[arm]
+        xs = [entry[arm]["recorded_steps_mean"] for entry in summary["rounds"]]
+        ys = [100 * entry[arm]["success"] for entry in summary["rounds"]]
+        low = [y - 100 * entry[arm]["wilson"][0] for y, entry in zip(ys, summary["rounds"], strict=True)]
+        high = [100 * entry[arm]["wilson"][1] - y for y, entry in zip(ys, summary["rounds"], strict=True)]
+        axis.errorbar(xs, ys, yerr=[low, high], color=color, marker=marker, capsize=3, label=label)
+        for x, y, entry in zip(xs, ys, summary["rounds"], strict=True):
+            axis.annotate(
+                str(entry["round"]),
+                (x, y),
+                textcoords="offset points",
+                xytext=(5, 4),
+                fontsize=8,
+                color=color,
+            )
+    teacher = settings.get("teacher", SCRIPTED_TEACHER)
+    world = settings["world"]
+    driver = settings.get("behaviour", EBN) if world == STRIKER_WORLD else "tuned combined EBN"
+    axis.set_title(
+        f"corrections vs fresh demonstrations: {world}, {driver} drives, {teacher} teacher, "
+        f"reaction {settings.get('reaction', '0')}",
+        fontsize=10,
+    )
+    axis.set_xlabel("steps the teacher drove (mean per seed; numbers: rounds)")
+    axis.set_ylabel(f"success (%), {len(settings['seeds'])} seeds x {settings['tests']} tests")
+    axis.set_ylim(0, 105)
+    axis.grid(alpha=0.3)
+    axis.legend(loc="lower right", fontsize=8)
+    figure.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(path, dpi=110)
+    plt.close(figure)

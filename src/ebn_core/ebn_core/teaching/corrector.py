@@ -24,6 +24,15 @@ ball came less than ``stall_progress_mm`` nearer the goal and the robot less tha
 the teacher's approach point P behind the ball; it hands back once its teacher is pushing the ball
 with the ball ahead (within its heading tolerance), after ``hold_steps`` at least and
 ``max_hold_steps`` at most.
+
+Either corrector takes the **person teacher** (PROTOCOL.md, "The person teacher";
+:class:`~ebn_core.worlds.teacher.PersonTeacher`) as its teacher: then the whole person sees late.
+The person teacher's d (drawn at each :meth:`ScriptedCorrector.reset`, one per corrected episode)
+delays everything the corrector perceives, every step, while the network drives too: its rule
+(when to take over, when to hand back) reads the percepts, the network's command and the pose of
+d steps before, and its commands are the scripted teacher's answers to them (the person watched
+all along, so at a takeover it answers what it saw d steps ago, not the first held step). With the
+scripted teacher (d = 0) it is the corrector it always was, step for step.
 """
 
 from __future__ import annotations
@@ -33,10 +42,12 @@ from collections import deque
 from dataclasses import dataclass
 from typing import Any, Final
 
+import numpy as np
+
 from ebn_core.worlds.actions import Command
 from ebn_core.worlds.demonstration import Pose, Situation
 from ebn_core.worlds.percepts import PerceptVector
-from ebn_core.worlds.teacher import avoid_obstacle_intention
+from ebn_core.worlds.teacher import PersonTeacher, avoid_obstacle_intention
 
 DANGER: Final = "about to collide"
 STALL: Final = "no progress"
@@ -85,10 +96,18 @@ class ScriptedCorrector:
         self._held_for = 0
         self._walks = 0  # walks in a row while holding
         self._distances: deque[float] = deque(maxlen=rule.stall_steps)
+        # what the person saw: (percepts, network command, pose) of the last reaction_steps + 1 steps
+        self._seen: deque[tuple[PerceptVector, Command, Pose | None]] = deque(maxlen=1)
+
+    @property
+    def reaction_steps(self) -> int:
+        """How many steps late the corrector sees (the person teacher's d; 0 for the scripted)."""
+        return int(getattr(self.teacher, "reaction_steps", None) or 0)
 
     def reset(self, situation: Situation | None = None) -> None:
-        """Start an episode: nothing held, no history."""
+        """Start an episode: nothing held, no history (the person teacher draws its d here)."""
         self.teacher.reset(situation)
+        self._seen = deque(maxlen=self.reaction_steps + 1)
         self.holding = False
         self.reason = None
         self._held_for = 0
@@ -119,8 +138,13 @@ class ScriptedCorrector:
     ) -> Command | None:
         """The corrector's command while it holds the deadman this step, else None.
 
-        ``pose``: the robot's pose, for a teacher that reads it (the striker's push line).
+        ``pose``: the robot's pose, for a teacher that reads it (the striker's push line). With the
+        person teacher the step is decided on what was given ``reaction_steps`` steps before (the
+        first step's while fewer exist).
         """
+        # a copy: the caller may reuse its percept array while the person still "sees" it
+        self._seen.append((np.array(percepts, dtype=np.float64), network_command, pose))
+        percepts, network_command, pose = self._seen[0]
         trouble = self.trouble(percepts, network_command)
         self._distances.append(self.progress_measure(percepts))
         if not self.holding and trouble is not None:
@@ -138,10 +162,13 @@ class ScriptedCorrector:
         if not self.holding:
             return None
         self._held_for += 1
-        if getattr(self.teacher, "uses_pose", False):
-            command: Command = self.teacher(percepts, pose=pose)
+        # the person teacher's scripted teacher, answering the (already late) percepts: the
+        # PersonTeacher's own delay line saw only the held steps, not what the person watched
+        teacher = self.teacher.teacher if isinstance(self.teacher, PersonTeacher) else self.teacher
+        if getattr(teacher, "uses_pose", False):
+            command: Command = teacher(percepts, pose=pose)
         else:
-            command = self.teacher(percepts)
+            command = teacher(percepts)
         self._walks = self._walks + 1 if command.walk else 0
         return command
 
