@@ -17,18 +17,14 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
-import importlib.machinery
-import importlib.util
 import itertools
 import json
 import os
 import re
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
-from types import ModuleType
 from typing import Any
 
 import pytest
@@ -36,21 +32,9 @@ import pytest
 from ebn_core.cli import main as ebn
 from ebn_core.io.bags import BagError, read_demonstration_bag
 from ebn_core.worlds.episode import record_demonstrations
-from ebn_testing import REPO
+from ebn_ros.programs.kill_recorder import run_kills
 from ebn_testing.networks import copy_network
 from ebn_testing.ros import Nodes, RosProbe, require_workspace, wait_until
-
-
-def _kill_recorder() -> ModuleType:
-    """scripts/kill_recorder as a module (it has no .py suffix: it is a command)."""
-    path = REPO / "scripts" / "kill_recorder"
-    loader = importlib.machinery.SourceFileLoader("kill_recorder", str(path))
-    spec = importlib.util.spec_from_loader("kill_recorder", loader)
-    assert spec is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["kill_recorder"] = module  # dataclasses look their module up
-    loader.exec_module(module)
-    return module
 
 
 @pytest.mark.ros
@@ -60,14 +44,23 @@ def test_sigkill_of_the_teach_node_at_random_moments_loses_only_the_demonstratio
 ) -> None:
     require_workspace()
     del ros_domain  # the rounds' processes inherit this test's ROS_DOMAIN_ID
-    module = _kill_recorder()
-    outcome = module.run_kills(3, seed=7, out=tmp_path / "bags", max_delay=1.0)
+    outcome = run_kills(3, seed=7, out=tmp_path / "bags", max_delay=1.0)
     assert outcome.held, "\n".join(outcome.problems)
     assert len(outcome.rounds) == 3 and outcome.finished >= 3
     assert outcome.readable == outcome.identical == outcome.learned == outcome.finished
     assert len(outcome.lost) <= 3
     for path, reason in outcome.skipped.items():
         assert path in outcome.lost and "metadata.yaml" in reason
+
+
+def test_kill_recorder_is_a_module_whose_help_names_its_options(capsys: pytest.CaptureFixture[str]) -> None:
+    from ebn_ros.programs.kill_recorder import main
+
+    with pytest.raises(SystemExit) as stopped:
+        main(["--help"])
+    assert stopped.value.code == 0
+    text = capsys.readouterr().out
+    assert "scripts/kill_recorder" in text and "--kills" in text and "100 + pid % 100" in text
 
 
 def _stop_within(node: Any, signum: int, limit: float = 1.0) -> float:
