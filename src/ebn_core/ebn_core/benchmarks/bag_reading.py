@@ -87,7 +87,7 @@ def _rounds(folder: Path, rounds: int, method: str, discretization: str) -> dict
     from ebn_core.skills.bag_source import skill_demonstration_reader
     from ebn_core.skills.skill_file import load_skill
 
-    learner = Learner("go_to_ball", method=method, discretization=discretization)
+    learner = Learner("go_to_ball", method=method, discretization=discretization, reaction="auto")
     learner.fit(load_demonstrations([str(path) for path in paths[:5]])[0])  # imports, caches
     skill_reader = skill_demonstration_reader(load_skill("go_to_ball"))
     load_demonstrations([str(path) for path in paths[:5]], read=skill_reader)

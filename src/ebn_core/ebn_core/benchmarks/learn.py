@@ -67,7 +67,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def _learn_once(demonstrations: list[Any], method: str, discretization: str) -> tuple[dict[str, float], int]:
     from ebn_core.learning.learner import Learner
 
-    result = Learner("go_to_ball", method=method, discretization=discretization).fit(demonstrations)
+    # reaction "auto", as ebn learn learns: its estimate is a stage of every learn (its time "reaction")
+    result = Learner("go_to_ball", method=method, discretization=discretization, reaction="auto").fit(
+        demonstrations
+    )
     return dict(result.times), len(result.network.modules)
 
 

@@ -354,9 +354,10 @@ def estimate_reaction(
     short = np.bincount(groups, minlength=demonstrations) < MIN_STEPS
     estimate = np.full(demonstrations, folder, dtype=np.int64)
     every_step = np.arange(len(step_rows))
+    stacked = np.stack(shifted)
     for _ in range(ROUNDS):
         # the folder's policy with every demonstration at its current estimate ...
-        paired = np.array(shifted)[estimate[groups], every_step]
+        paired = stacked[estimate[groups], every_step]
         votes = _Votes(paired, labels, groups, n_cells, n_labels)
         # ... and how likely each demonstration's commands are under it at each shift
         likelihood = np.zeros((demonstrations, len(shifts)))
