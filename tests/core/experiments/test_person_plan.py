@@ -19,6 +19,7 @@ def test_the_person_plan_runs_its_variants_and_sizes_only_and_the_scripted_plan_
     person = Settings(seeds=3, tests=500, teacher="person")
     estimated = Settings(seeds=3, tests=500, reaction="auto")
     assert not scripted.person_plan and person.person_plan and estimated.person_plan
+    assert jobs("exp5", Settings(seeds=3, plan="person")) == jobs("exp5", person)
     for experiment, (variants, sizes) in PERSON_PLAN.items():
         planned = jobs(experiment, person)
         assert planned == jobs(experiment, estimated)  # the scripted teacher's comparison rows

@@ -98,6 +98,13 @@ def _add_protocol_arguments(parser: argparse.ArgumentParser) -> None:
         help="the learner's reaction option: 0 (default: each command with its own step) or auto "
         "(estimated per demonstration; runs the person plan only)",
     )
+    parser.add_argument(
+        "--plan",
+        choices=("protocol", "person"),
+        default="protocol",
+        help="person: the person teacher's comparison plan only (implied by --teacher person or a "
+        "--reaction other than 0), e.g. for the scripted teacher's rows at --reaction 0",
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
 
 
@@ -126,14 +133,19 @@ def _run_protocol(experiment: str, args: argparse.Namespace) -> int:
         )
         return 2
     settings = Settings(
-        seeds=args.seeds, tests=tests, quick=args.quick, teacher=args.teacher, reaction=reaction
+        seeds=args.seeds,
+        tests=tests,
+        quick=args.quick,
+        teacher=args.teacher,
+        reaction=reaction,
+        plan=args.plan,
     )
     processes = args.jobs if args.jobs is not None else (os.cpu_count() or 1)
     quick = " --quick" if args.quick else ""
     on = f" --cluster {args.cluster}" if args.cluster else ""
     teaching = ""
     if settings.person_plan:
-        teaching = f" --teacher {settings.teacher} --reaction {settings.reaction}"
+        teaching = f" --teacher {settings.teacher} --reaction {settings.reaction} --plan person"
     options = f"--seeds {args.seeds} --tests {tests}{quick}{on}{teaching}"
     line = f"ebn experiment {experiment} {options} --out {args.out}"
     try:

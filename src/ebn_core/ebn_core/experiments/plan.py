@@ -89,7 +89,8 @@ class Settings:
     scripted teacher answering d steps late); ``reaction``: the learner's ``reaction`` option
     (``0``: each command paired with its own step, as before; ``auto``: estimated). Either one
     other than the default runs :data:`PERSON_PLAN` only (the person teacher's rows beside the
-    scripted teacher's, on the same situations and seeds).
+    scripted teacher's, on the same situations and seeds); so does ``plan`` ``person``, for the
+    scripted teacher's own rows at reaction 0.
     """
 
     seeds: int = 3
@@ -97,11 +98,12 @@ class Settings:
     quick: bool = False
     teacher: str = SCRIPTED_TEACHER
     reaction: str = "0"
+    plan: str = "protocol"  # or "person": PERSON_PLAN even for the scripted teacher at reaction 0
 
     @property
     def person_plan(self) -> bool:
         """True when the run is one of the person teacher's comparison (:data:`PERSON_PLAN`)."""
-        return self.teacher != SCRIPTED_TEACHER or self.reaction != "0"
+        return self.plan == "person" or self.teacher != SCRIPTED_TEACHER or self.reaction != "0"
 
     def training_seeds(self) -> tuple[int, ...]:
         """Teacher seeds 1..seeds (a training seed never equals a test seed: see scenarios)."""
