@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import signal
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -21,12 +22,15 @@ def _start_teaching(
     bag_dir: Path,
     seed: int,
     episodes: int,
+    teacher_params: dict[str, object] | None = None,
     **sim: object,
 ) -> tuple[object, object, object]:
     teach = nodes.start(
         "ebn_teach_node", "teach", params={"bag_dir": str(bag_dir), "teacher_seed": seed}, label="teach"
     )
-    teacher = nodes.start("ebn_teach_node", "teacher", params={"seed": seed}, label="teacher")
+    teacher = nodes.start(
+        "ebn_teach_node", "teacher", params={"seed": seed, **(teacher_params or {})}, label="teacher"
+    )
     simulator = nodes.start(
         "ebn_sim_node",
         "sim",
@@ -64,6 +68,32 @@ def test_demonstrations_recorded_over_ros_equal_ebn_record_for_the_same_seed(
     assert summary is not None and {chunk.compression for chunk in summary.chunk_indexes} == {"zstd"}
     for key in ("skill: go_to_ball", f"seed: '{expected[0].seed}'", "outcome: success"):
         assert key in metadata, key
+
+
+@pytest.mark.ros
+def test_the_person_teacher_over_ros_in_lockstep_is_ebn_records_person_teacher(
+    nodes: Nodes,
+    tmp_path: Path,
+) -> None:
+    require_workspace()
+    seed, count = 4, 4
+    teach, teacher, simulator = _start_teaching(
+        nodes, tmp_path / "bags", seed, count, {"teacher": "person"}, exit_when_done=True
+    )
+    assert simulator.wait(timeout=60) == 0, simulator.output()  # type: ignore[attr-defined]
+    folder = tmp_path / "bags" / "go_to_ball"
+    assert wait_until(lambda: len(list(folder.glob("*/metadata.yaml"))) == count, 10), teach.output()  # type: ignore[attr-defined]
+    teach.send(signal.SIGINT)  # type: ignore[attr-defined]
+    assert teach.wait(timeout=5) == 0  # type: ignore[attr-defined]
+
+    expected = record_demonstrations("exp1", count, seed=seed, teacher="person")
+    log = teacher.output()  # type: ignore[attr-defined]
+    for bag, reference in zip(sorted(folder.iterdir()), expected, strict=True):
+        recorded = read_demonstration_bag(bag)
+        # the same demonstration; d is in the in-process record's metadata and in the node's log
+        assert replace(recorded, metadata=reference.metadata).same_as(reference), bag.name
+        d = reference.metadata["reaction_steps"]
+        assert f"situation {reference.situation.index}: answering {d} steps late" in log, log
 
 
 @pytest.mark.ros

@@ -12,12 +12,29 @@ the step's stamp, so the teach node treats it like a person. Demonstration of si
 seed ``teacher_seed(seed, i)``, as ``ebn record`` does, so both record the same demonstrations.
 With ``start_button`` >= 0 it presses that button at each situation's first step, as a person
 starts a teaching session's demonstration (the teach node's ``session``).
+
+Like a person (PROTOCOL.md, "The person teacher"), it can answer late. ``teacher:=person`` draws d
+per demonstration as the protocol says (from {1, 2}, the striker's world {2, 3}, by the
+demonstration's seed: the d ``ebn record --teacher person`` draws); ``reaction`` fixes the lateness
+instead. How late depends on ``stepping``, which says how the sim steps:
+
+- ``lockstep``: each step's /joy is the answer to the percepts of d steps before (``reaction`` in
+  steps; the first step's while fewer exist), stamped with the step it answers;
+- ``realtime``: it decides on what it sees at once and its hand moves ``reaction`` seconds later
+  (a person's seconds: the /joy is published then); ``teacher:=person`` waits d - 0.5 step periods
+  (measured from the /odom arrivals), so the teach node records the answer d steps late.
+
+Each demonstration's d is logged ("situation 3: answering 2 steps late").
 """
 
 from __future__ import annotations
 
+import heapq
+import statistics
 import sys
+import time
 from collections.abc import Sequence
+from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PointStamped
@@ -42,8 +59,16 @@ from ebn_core.worlds.demonstration import Situation
 from ebn_core.worlds.percepts import percepts_from_positions
 from ebn_core.worlds.striker.percepts import percepts_from_ground_truth
 from ebn_core.worlds.striker.protocol import STRIKER, STRIKER_SKILLS
-from ebn_core.worlds.striker.teacher import StrikerTeacher
-from ebn_core.worlds.teacher import Teacher, teacher_seed
+from ebn_core.worlds.striker.teacher import StrikerTeacher, make_striker_teacher
+from ebn_core.worlds.teacher import (
+    PERSON_TEACHER,
+    SCRIPTED_TEACHER,
+    TEACHER_KINDS,
+    PersonTeacher,
+    Teacher,
+    make_teacher,
+    teacher_seed,
+)
 from ebn_ros.conversions import episode_number, key_values, stamp_ns
 from ebn_ros.qos import TEACH_DEPTH, episode_qos, reliable
 from ebn_ros.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
@@ -68,7 +93,30 @@ PARAMETERS = (
         ">= 0: press this button at each situation's first step (session start)",
         minimum=-1,
     ),
+    ParameterSpec(
+        "teacher",
+        SCRIPTED_TEACHER,
+        "scripted, or person: answer d steps late, d drawn per demonstration (PROTOCOL.md)",
+        choices=TEACHER_KINDS,
+    ),
+    ParameterSpec(
+        "reaction",
+        0.0,
+        "answer late by this much: steps in lockstep (a whole number), seconds in realtime",
+        minimum=0.0,
+        maximum=20.0,
+    ),
+    ParameterSpec(
+        "stepping",
+        "lockstep",
+        "how the sim steps: lockstep (reaction in steps) or realtime (reaction in seconds)",
+        choices=("lockstep", "realtime"),
+    ),
 )
+# Real time, before two step periods were measured: the quickstart's 5 Hz.
+DEFAULT_PERIOD_S = 0.2
+# How often a delayed /joy is looked at (real time): well inside half a step at 20 Hz.
+DELAY_TICK_S = 0.005
 
 
 class TeacherNode(Node):
@@ -93,9 +141,23 @@ class TeacherNode(Node):
         self.start_button = int(values["start_button"])
         if self.start_button == self.layout.enable_button:
             raise ParameterError("parameter start_button: must differ from enable_button")
+        self.kind = str(values["teacher"])
+        self.reaction = float(values["reaction"])
+        self.realtime = str(values["stepping"]) == "realtime"
+        if self.kind == PERSON_TEACHER and self.reaction:
+            raise ParameterError("parameter reaction: teacher person draws its own; give one or the other")
+        if not self.realtime and self.reaction != int(self.reaction):
+            raise ParameterError(
+                f"parameter reaction: in lockstep a whole number of steps, not {self.reaction:g}"
+            )
+        self._delayed: list[tuple[float, int, Joy]] = []  # (due, order, message)
+        self._sent = 0
+        self._arrivals: list[float] = []  # realtime: wall intervals between consecutive steps
+        self._previous_arrival: float | None = None
+        self._reaction_steps = 0
         self._situations: dict[int, Situation] = {}
         self.timeline = EpisodeTimeline()  # which episode an /odom is of: /sim/episode says
-        self._teacher: Teacher | StrikerTeacher | None = None
+        self._teacher: Teacher | StrikerTeacher | PersonTeacher | None = None
         self._ball_truths: dict[int, tuple[float, float]] = {}  # striker: stamp -> ball (odom, m)
         self._odom_waiting: dict[int, Odometry] = {}  # striker: /odom before its ball truth
         self._teacher_episode: int | None = None
@@ -108,7 +170,14 @@ class TeacherNode(Node):
         self.create_subscription(DiagnosticStatus, EPISODE_TOPIC, self._on_episode, latched)
         self.create_subscription(Odometry, ODOM_TOPIC, self._on_odom, qos)
         self.create_subscription(PointStamped, BALL_TRUTH_TOPIC, self._on_ball_truth, qos)
-        self.get_logger().info(f"scripted teacher, seed {self.seed}, {self.resources} resource(s)")
+        if self.realtime and (self.kind == PERSON_TEACHER or self.reaction > 0.0):
+            self.create_timer(DELAY_TICK_S, self._publish_due)
+        late = ""
+        if self.kind == PERSON_TEACHER:
+            late = ", a person: d steps late, drawn per demonstration"
+        elif self.reaction:
+            late = f", {self.reaction:g} {'s' if self.realtime else 'steps'} late"
+        self.get_logger().info(f"scripted teacher, seed {self.seed}, {self.resources} resource(s){late}")
 
     def _on_episode(self, message: DiagnosticStatus) -> None:
         values = key_values(message)
@@ -136,8 +205,11 @@ class TeacherNode(Node):
 
     def _on_odom(self, message: Odometry) -> None:
         stamp = stamp_ns(message.header.stamp)
+        if self.realtime:
+            self._measure_period()
         if self._last is not None and self._last[0] == stamp:
-            self.joy_publisher.publish(self._last[1])  # the same step sent again
+            if not self._delay():
+                self.joy_publisher.publish(self._last[1])  # the same step sent again
             return
         episode = self.timeline.episode_of(stamp)
         situation = self._situations.get(episode) if episode is not None else None
@@ -152,12 +224,7 @@ class TeacherNode(Node):
             self._odom_waiting[stamp] = message  # the ball rolls: wait for its ground truth
             return
         if self._teacher_episode != episode or self._teacher is None:
-            seed = teacher_seed(self.seed, situation.index)
-            if striker:
-                self._teacher = StrikerTeacher(seed=seed, skill=situation.skill, resources=self.resources)
-            else:
-                self._teacher = Teacher(seed=seed, skill=situation.skill, resources=self.resources)
-            self._teacher.reset(situation)
+            self._teacher = self._new_teacher(situation, striker)
             self._teacher_episode = episode
         if striker:
             with_obstacles = bool(situation.obstacles) or situation.skill != STRIKER
@@ -167,7 +234,7 @@ class TeacherNode(Node):
                 [(x / 1000.0, y / 1000.0) for x, y in situation.obstacles],
                 with_obstacles=with_obstacles,
             )
-            assert isinstance(self._teacher, StrikerTeacher)
+            assert not isinstance(self._teacher, Teacher)  # the striker's (perhaps answering late)
             command = self._teacher(percepts, pose=robot)
         else:
             ball, obstacles = exact_positions(situation, odometry)
@@ -178,8 +245,63 @@ class TeacherNode(Node):
             buttons[self.start_button] = int(self.timeline.is_first_step(stamp))  # released after
         joy = joy_message(axes, buttons, stamp)
         joy.header.frame_id = "teacher"  # the teach node tells /joy publishers apart by it
-        self.joy_publisher.publish(joy)
         self._last = (stamp, joy)
+        delay = self._delay()
+        if delay > 0.0:
+            # a person's hand: what they saw now moves the stick this much later
+            self._sent += 1
+            heapq.heappush(self._delayed, (time.monotonic() + delay, self._sent, joy))
+            return
+        self.joy_publisher.publish(joy)
+
+    def _new_teacher(self, situation: Situation, striker: bool) -> Any:
+        """The teacher of one demonstration: scripted, or answering late as the parameters say."""
+        seed = teacher_seed(self.seed, situation.index)
+        make = make_striker_teacher if striker else make_teacher
+        teacher: Any = make(self.kind, seed=seed, skill=situation.skill, resources=self.resources)
+        if not self.realtime and self.reaction:
+            teacher = PersonTeacher(teacher, reaction=int(self.reaction))
+        teacher.reset(situation)
+        self._reaction_steps = int(getattr(teacher, "reaction_steps", 0) or 0)
+        if self.realtime and isinstance(teacher, PersonTeacher):
+            # in real time the lateness is the hand's delay: it sees each step as it comes
+            teacher = teacher.teacher
+        if self.kind == PERSON_TEACHER or self.reaction:
+            if not self.realtime:
+                late = f"{self._reaction_steps} steps late"
+            elif self.kind == PERSON_TEACHER:
+                late = f"{self._reaction_steps} steps late ({self._delay():.2f} s after seeing)"
+            else:
+                late = f"{self.reaction:g} s late"
+            self.get_logger().info(f"situation {situation.index}: answering {late}")
+        return teacher
+
+    def _delay(self) -> float:
+        """Real time: how long after seeing a step its /joy goes out (0: at once).
+
+        The person teacher's d steps: d - 0.5 step periods, so its answer reaches the teach node
+        half a period before the step d later, which the teach node answers with it.
+        """
+        if not self.realtime:
+            return 0.0
+        if self.kind == PERSON_TEACHER:
+            return max(0.0, (self._reaction_steps - 0.5) * self._period_s())
+        return self.reaction
+
+    def _measure_period(self) -> None:
+        """Real time: the wall time between /odom arrivals (one per tick, a held step's too)."""
+        now = time.monotonic()
+        if self._previous_arrival is not None and 0.0 < now - self._previous_arrival < 1.0:
+            self._arrivals = [*self._arrivals[-8:], now - self._previous_arrival]
+        self._previous_arrival = now
+
+    def _period_s(self) -> float:
+        return statistics.median(self._arrivals) if len(self._arrivals) >= 2 else DEFAULT_PERIOD_S
+
+    def _publish_due(self) -> None:
+        now = time.monotonic()
+        while self._delayed and self._delayed[0][0] <= now:
+            self.joy_publisher.publish(heapq.heappop(self._delayed)[2])
 
     def _on_ball_truth(self, message: PointStamped) -> None:
         stamp = stamp_ns(message.header.stamp)
