@@ -65,7 +65,7 @@ from ebn_core.experiments.behaviours import TEST_TEACHER_BASE
 from ebn_core.experiments.runner import NOISE_SEED_STRIDE
 from ebn_core.learning.learner import Learner
 from ebn_core.learning.tree import TreePolicy
-from ebn_core.skills.filters import COMMAND, PointFilter
+from ebn_core.skills.model import COMMAND, PointFilter
 from ebn_core.skills.skill_file import load_skill
 from ebn_core.worlds.striker.episode import record_striker_demonstrations, run_striker_episode
 from ebn_core.worlds.striker.percepts import percept_names, striker_percepts

@@ -19,9 +19,8 @@ from ebn_core.ebn.network_file import save_network
 from ebn_core.ebn.policy import NetworkPolicy
 from ebn_core.experiments.striker import Columns
 from ebn_core.learning.learner import Learner
-from ebn_core.skills.filters import filter_demonstration
 from ebn_core.skills.skill_file import resolve_skill_path, skill_from_dict
-from ebn_core.skills.steps import PerceptReader
+from ebn_core.skills.steps import PerceptReader, filter_demonstration
 from ebn_core.worlds.actions import Command
 from ebn_core.worlds.striker.episode import record_striker_demonstrations
 from ebn_core.worlds.striker.percepts import percept_names

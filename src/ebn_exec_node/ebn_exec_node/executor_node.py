@@ -55,7 +55,7 @@ from ebn_core.io.wire import (
     episode_first_stamp,
     stamp_to_sec_nanosec,
 )
-from ebn_core.skills.commands import twist_of
+from ebn_core.skills.action_twists import twist_of
 from ebn_core.skills.model import EXACT, Skill, SkillError
 from ebn_core.skills.paper import network_skill
 from ebn_core.skills.steps import PerceptReader, StampedSteps

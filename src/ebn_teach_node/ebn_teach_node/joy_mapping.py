@@ -23,7 +23,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Final
 
-from ebn_core.skills.commands import actions_of_twist, twist_of, twist_of_joy
+from ebn_core.skills.action_twists import actions_of_twist, twist_of, twist_of_joy
 from ebn_core.skills.model import AXIS_OF_FIELD, Gamepad, Skill
 from ebn_core.teaching.session import DISCARD, END, RERECORD, START, SessionButtons
 from ebn_core.teaching.stick import Deadman as Deadman  # teleop_twist_joy's deadman (the teleop window's too)
@@ -139,9 +139,9 @@ def keys_to_command(pressed: Sequence[str], *, resources: int = 1) -> Command | 
 class SkillJoy:
     """A skill file's gamepad mapping (teleop_twist_joy's names) read as discrete actions.
 
-    The stick gives a Twist under the skill's ``gamepad`` (:func:`ebn_core.skills.commands.
+    The stick gives a Twist under the skill's ``gamepad`` (:func:`ebn_core.skills.action_twists.
     twist_of_joy`: axes, scales, enable button, threshold); the Twist gives the skill's actions by
-    sign within the resources' capacities (:func:`~ebn_core.skills.commands.actions_of_twist`),
+    sign within the resources' capacities (:func:`~ebn_core.skills.action_twists.actions_of_twist`),
     so a stick pushed left with ``axis_linear.y`` strafes left if the skill declares such an
     action. The same interface as :class:`JoyLayout`, for the teach node.
 

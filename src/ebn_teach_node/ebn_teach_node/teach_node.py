@@ -104,7 +104,7 @@ from ebn_core.io.wire import (
     command_from_twist,
 )
 from ebn_core.learning.corrections import CORRECTED_STEPS_KEY, CORRECTION, KIND_KEY, format_steps
-from ebn_core.skills.commands import actions_of_twist
+from ebn_core.skills.action_twists import actions_of_twist
 from ebn_core.skills.extractors import is_stamped
 from ebn_core.skills.model import EXACT, Skill, SkillError
 from ebn_core.skills.skill_file import load_skill

@@ -151,7 +151,7 @@ def mutated_documents(draw: Any) -> Any:
 _ENTRY = re.compile(r"^[A-Za-z_]\w*(?:\[\d+\])*(?:\.[A-Za-z_]\w*(?:\[\d+\])*)*$")
 _TOKEN = re.compile(r"([A-Za-z_]\w*)|\[(\d+)\]")
 _TOP_LEVEL = ("missing key", "unknown key", "expected a mapping", "keys must be strings", "not valid YAML")
-_YAML_POSITION = re.compile(r"^line \d+, column \d+: not valid YAML")
+_YAML_POSITION = re.compile(r"^line \d+, column \d+: ")  # the YAML layer: a position in the text
 
 
 def _resolve(data: Any, entry: str) -> tuple[bool, Any]:

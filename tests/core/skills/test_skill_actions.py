@@ -21,8 +21,8 @@ from ebn_core.ebn.network_file import load_network
 from ebn_core.ebn.policy import NetworkPolicy
 from ebn_core.io.bags import BagError, _header, episode_message, odometry_message, typestore
 from ebn_core.io.wire import episode_end_values, episode_start_values, step_stamp_ns
+from ebn_core.skills.action_twists import twist_of
 from ebn_core.skills.bag_source import skill_demonstration_reader, write_bag
-from ebn_core.skills.commands import twist_of
 from ebn_core.skills.skill_file import load_skill, skill_from_dict
 from ebn_core.skills.steps import PerceptReader
 from ebn_core.worlds.actions import Command

@@ -15,10 +15,10 @@ import pytest
 import yaml
 
 from ebn_core.experiments.striker import ByName, Columns
-from ebn_core.skills.filters import PerceptFilters, filter_demonstration, filter_rows
+from ebn_core.skills.filters import PerceptFilters, filter_rows
 from ebn_core.skills.model import SkillError
 from ebn_core.skills.skill_file import resolve_skill_path, skill_from_dict
-from ebn_core.skills.steps import PerceptReader
+from ebn_core.skills.steps import PerceptReader, filter_demonstration
 from ebn_core.worlds.actions import Command
 from ebn_core.worlds.demonstration import Demonstration
 from ebn_core.worlds.striker.scenarios import TRAIN, striker_situation

@@ -10,8 +10,8 @@ import pytest
 
 from ebn_core.io.bags import read_demonstration_bag, write_demonstration_bag
 from ebn_core.io.wire import command_from_twist, twist_from_command
+from ebn_core.skills.action_twists import actions_of_twist, twist_of
 from ebn_core.skills.bag_source import bag_steps
-from ebn_core.skills.commands import actions_of_twist, twist_of
 from ebn_core.skills.skill_file import load_skill, packaged_skills
 from ebn_core.worlds.actions import Command
 from ebn_core.worlds.episode import record_demonstrations, run_episode

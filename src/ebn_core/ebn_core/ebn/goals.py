@@ -49,6 +49,10 @@ from ebn_core.ebn.network import Goal, Literal, Parameters, Proposition, Trapezo
 from ebn_core.io.yaml_files import read_yaml
 from ebn_core.worlds.protocol import PERCEPT_NAMES
 
+_TOP_KEYS = ("propositions", "goals", "percepts", "parameters", "learning", "description")
+_PROPOSITION_KEYS = ("percept", "at_most", "at_least", "between", "soft", "description")
+_GOAL_KEYS = ("name", "condition", "importance", "relevance", "description")
+
 
 class GoalsError(ValueError):
     """A goals file that cannot be read or is malformed (the message names the file and field)."""
@@ -90,21 +94,45 @@ def resolve_goals_path(name_or_path: str | Path) -> Path:
     )
 
 
+def _short(value: Any) -> str:
+    text = " ".join(repr(value).split())
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
 def _number(value: Any, where: str) -> float:
+    """A finite number: an infinite or NaN bound or edge makes the truth NaN outside the interval."""
     if isinstance(value, bool) or not isinstance(value, int | float):
-        raise GoalsError(f"{where}: must be a number, got {value!r}")
+        raise GoalsError(f"{where}: must be a number, got {_short(value)}")
     try:
-        return float(value)
+        number = float(value)
     except OverflowError:  # an integer beyond any float
         raise GoalsError(f"{where}: must be a number, got an integer too large for a float") from None
+    if not math.isfinite(number):
+        raise GoalsError(f"{where}: must be a finite number, got {number}")
+    return number
+
+
+def _known_keys(entry: dict[Any, Any], allowed: tuple[str, ...], where: str) -> None:
+    """Refuse a misspelt key (``percept:`` for ``percepts:`` would silently change what is learned)."""
+    for key in entry:
+        if key not in allowed:
+            raise GoalsError(f"{where}.{key}: unknown entry (expected one of {', '.join(allowed)})")
+
+
+def _description(entry: dict[Any, Any], where: str) -> str:
+    description = entry.get("description", "")
+    if not isinstance(description, str):
+        raise GoalsError(f"{where}.description: must be text, got {_short(description)}")
+    return description
 
 
 def _membership(name: str, entry: Any, where: str, percept_names: tuple[str, ...]) -> Trapezoid:
     if not isinstance(entry, dict):
         raise GoalsError(f"{where}: needs 'percept' and one of 'at_most', 'at_least', 'between'")
+    _known_keys(entry, _PROPOSITION_KEYS, where)
     percept = entry.get("percept")
     if percept not in percept_names:
-        raise GoalsError(f"{where}.percept: {percept!r} is not one of {', '.join(percept_names)}")
+        raise GoalsError(f"{where}.percept: {_short(percept)} is not one of {', '.join(percept_names)}")
     soft = _number(entry.get("soft", 0.0), f"{where}.soft")
     if soft < 0:
         raise GoalsError(f"{where}.soft: must be >= 0, got {soft}")
@@ -113,17 +141,19 @@ def _membership(name: str, entry: Any, where: str, percept_names: tuple[str, ...
         raise GoalsError(f"{where}: needs exactly one of 'at_most', 'at_least', 'between'")
     kind = kinds[0]
     if kind == "at_most":
-        high = _number(entry[kind], f"{where}.at_most")
-        return Trapezoid(percept, -math.inf, -math.inf, high, high + soft)
-    if kind == "at_least":
-        low = _number(entry[kind], f"{where}.at_least")
-        return Trapezoid(percept, low - soft, low, math.inf, math.inf)
-    bounds = entry[kind]
-    if not isinstance(bounds, list) or len(bounds) != 2:
-        raise GoalsError(f"{where}.between: needs [low, high]")
-    low, high = _number(bounds[0], f"{where}.between"), _number(bounds[1], f"{where}.between")
-    if high < low:
-        raise GoalsError(f"{where}.between: low {low} is above high {high}")
+        low, high = -math.inf, _number(entry[kind], f"{where}.at_most")
+    elif kind == "at_least":
+        low, high = _number(entry[kind], f"{where}.at_least"), math.inf
+    else:
+        bounds = entry[kind]
+        if not isinstance(bounds, list) or len(bounds) != 2:
+            raise GoalsError(f"{where}.between: needs [low, high]")
+        low, high = _number(bounds[0], f"{where}.between"), _number(bounds[1], f"{where}.between")
+        if high < low:
+            raise GoalsError(f"{where}.between: low {low} is above high {high}")
+    # the soft edges must be numbers too: a bound near the float's limit plus soft overflows
+    if math.isinf(low - soft) != math.isinf(low) or math.isinf(high + soft) != math.isinf(high):
+        raise GoalsError(f"{where}.soft: the condition's bound plus soft {soft:g} overflows a float")
     return Trapezoid(percept, low - soft, low, high, high + soft)
 
 
@@ -155,8 +185,8 @@ def parse_propositions(
     propositions = []
     for name, entry in raw_propositions.items():
         where = f"{source}: propositions.{name}"
-        description = str(entry.get("description", "")) if isinstance(entry, dict) else ""
         try:
+            description = _description(entry, where) if isinstance(entry, dict) else ""
             membership = _membership(str(name), entry, where, percept_names)
         except GoalsError:
             raise
@@ -175,6 +205,9 @@ def parse_goals(
     """
     if not isinstance(document, dict):
         raise GoalsError(f"{source}: needs a mapping with 'propositions' and 'goals'")
+    for key in document:
+        if key not in _TOP_KEYS:
+            raise GoalsError(f"{source}: {key}: unknown entry (expected one of {', '.join(_TOP_KEYS)})")
     propositions = parse_propositions(document.get("propositions"), source, percept_names=percept_names)
     known = {proposition.name for proposition in propositions}
     raw_goals = document.get("goals")
@@ -186,6 +219,8 @@ def parse_goals(
         if not isinstance(entry, dict) or not isinstance(entry.get("name"), str):
             raise GoalsError(f"{where}: needs a 'name'")
         where = f"{source}: goals.{entry['name']}"
+        _known_keys(entry, _GOAL_KEYS, where)
+        _description(entry, where)
         condition = _literals(entry.get("condition"), f"{where}.condition", known)
         if not condition:
             raise GoalsError(f"{where}.condition: needs at least one literal")

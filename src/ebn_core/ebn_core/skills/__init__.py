@@ -12,7 +12,7 @@ messages, rclpy messages and plain objects all work. Modules:
 - ``filters``: temporal filters of a point's percepts over the steps (``filters:`` of a skill file),
   the same live (step by step) and along a recorded demonstration.
 - ``steps``: :class:`PerceptReader`, messages -> percept vectors, exact or latest matching.
-- ``commands``: actions <-> Twist, gamepad (teleop_twist_joy) -> Twist.
+- ``action_twists``: actions <-> Twist, gamepad (teleop_twist_joy) -> Twist.
 - ``bag_source``: a bag's messages through a skill, and ``ebn skill check``'s report.
 - ``paper``: the paper's world as its shipped skill files (:func:`paper_skill`), and the skill a
   network reads (:func:`network_skill`: its own, or the paper's for a file without one).
@@ -28,7 +28,7 @@ _PUBLIC: dict[str, str] = {
     "PerceptReader": "steps",
     "Skill": "model",
     "SkillError": "model",
-    "actions_of_twist": "commands",
+    "actions_of_twist": "action_twists",
     "check_bag": "bag_source",
     "exact_steps": "steps",
     "latest_steps": "steps",
@@ -38,8 +38,8 @@ _PUBLIC: dict[str, str] = {
     "paper_skill": "paper",
     "packaged_skills": "skill_file",
     "skill_from_dict": "skill_file",
-    "twist_of": "commands",
-    "twist_of_joy": "commands",
+    "twist_of": "action_twists",
+    "twist_of_joy": "action_twists",
 }
 __all__ = sorted(_PUBLIC)
 

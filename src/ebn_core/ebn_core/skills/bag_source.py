@@ -44,11 +44,16 @@ from ebn_core.io.wire import (
     outcome_from_values,
     situation_from_values,
 )
-from ebn_core.skills.commands import actions_of_twist
+from ebn_core.skills.action_twists import actions_of_twist
 from ebn_core.skills.extractors import frame_of, stamp_of
-from ebn_core.skills.filters import filter_demonstration
 from ebn_core.skills.model import EXACT, Skill, SkillError
-from ebn_core.skills.steps import PerceptReader, exact_rows, exact_steps, latest_steps
+from ebn_core.skills.steps import (
+    PerceptReader,
+    exact_rows,
+    exact_steps,
+    filter_demonstration,
+    latest_steps,
+)
 from ebn_core.worlds.actions import ACTIONS, Command
 from ebn_core.worlds.demonstration import Demonstration
 from ebn_core.worlds.geometry import pose_from_odometry
@@ -234,7 +239,7 @@ def skill_demonstration(skill: Skill, bag: BagMessages) -> Demonstration:
     The bag holds the skill's topics, /cmd_vel (TwistStamped) and /sim/episode (its start and
     end, the situation and the outcome), /odom optionally. Steps are formed as the skill says;
     each step's command is its /cmd_vel decoded into the skill's actions
-    (:func:`ebn_core.skills.commands.actions_of_twist`): under exact matching the one stamped
+    (:func:`ebn_core.skills.action_twists.actions_of_twist`): under exact matching the one stamped
     with the step, under latest matching the last one received before the next tick (none
     within a period: idle). Poses come from /odom at the steps (NaN without /odom).
 
@@ -511,7 +516,7 @@ def check_bag(skill: Skill, path: str | Path) -> CheckReport:
                 f"rate {skill.step.rate_hz:g} Hz"
             )
     if skill.gamepad is not None:
-        from ebn_core.skills.commands import joy_shortfall
+        from ebn_core.skills.action_twists import joy_shortfall
 
         for axes, buttons in sorted(joy_sizes):
             shortfall = joy_shortfall(skill.gamepad, axes, buttons)

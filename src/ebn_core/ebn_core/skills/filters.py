@@ -36,42 +36,21 @@ One implementation serves the three places a filter runs: :class:`PerceptFilters
 and is fed step by step (the executor node through
 :class:`~ebn_core.skills.steps.PerceptReader`, the experiments through their columns), and
 :func:`filter_rows` runs the same object along a recorded demonstration's rows and commands (the
-learner), so offline and live values are the same floats.
+learner, through :func:`ebn_core.skills.steps.filter_demonstration`), so offline and live values
+are the same floats.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Final
+from typing import TYPE_CHECKING
 
+from ebn_core.skills.model import ANGLE_UNITS, COMMAND, LENGTH_UNITS, Skill, SkillError
 from ebn_core.worlds.percepts import bearing_degrees
 
 if TYPE_CHECKING:
-    from ebn_core.skills.model import Skill
     from ebn_core.worlds.actions import Command
-    from ebn_core.worlds.demonstration import Demonstration
-
-COMMAND: Final = "command"
-NONE: Final = "none"
-MOTIONS: Final = (COMMAND, NONE)
-FILTER_KEYS: Final = {"of", "gain", "velocity_gain", "motion", "period_s", "description"}
-LENGTH_UNITS: Final = {"m": 1.0, "cm": 100.0, "mm": 1000.0}  # percept units per metre
-ANGLE_UNITS: Final = {"rad": 1.0, "deg": 180.0 / math.pi}  # percept units per radian
-
-
-@dataclass(frozen=True)
-class PointFilter:
-    """One ``filters:`` entry: a distance and a bearing percept of one object, smoothed together."""
-
-    name: str
-    distance: str
-    bearing: str
-    gain: float  # 0 < gain <= 1: the weight of each step's measurement
-    motion: str = COMMAND
-    period_s: float = 0.1  # how long one step's command acts (motion: command)
-    velocity_gain: float = 0.0  # 0: the object stands; > 0: its own velocity is tracked (alpha-beta)
 
 
 class PerceptFilters:
@@ -83,8 +62,6 @@ class PerceptFilters:
     """
 
     def __init__(self, skill: Skill, names: Sequence[str] | None = None) -> None:
-        from ebn_core.skills.model import SkillError
-
         names = list(skill.percept_names if names is None else names)
         units = {p.name: p.units for p in skill.percepts}
         self.filters = skill.filters
@@ -218,31 +195,3 @@ def filter_rows(
         state.apply(values)
         out.append(values)
     return out
-
-
-def filter_demonstration(skill: Skill, demonstration: Demonstration) -> Demonstration:
-    """A demonstration read with ``skill`` (its percept columns, unfiltered) with the skill's
-    filters run along it and the derived percepts computed again from the filtered values; the
-    same demonstration when the skill has no filters.
-
-    Raises:
-        SkillError: The demonstration's percepts are not the skill's.
-    """
-    if not skill.filters:
-        return demonstration
-    from dataclasses import replace
-
-    import numpy as np
-
-    from ebn_core.skills.model import SkillError
-    from ebn_core.skills.steps import PerceptReader
-
-    names = tuple(demonstration.percept_names or ())
-    if names != skill.percept_names:
-        raise SkillError(
-            f"{skill.source}: filters: the demonstration's percepts are {', '.join(names) or 'unnamed'}, "
-            f"not the skill's {', '.join(skill.percept_names)}"
-        )
-    reader = PerceptReader(skill)
-    rows = filter_rows(skill, demonstration.percepts.tolist(), demonstration.commands, names)
-    return replace(demonstration, percepts=np.array([reader.derive(row) for row in rows], dtype=np.float64))

@@ -14,7 +14,6 @@ from typing import Any, Final
 
 from ebn_core.ebn.goals import GoalSet
 from ebn_core.skills.extractors import Extract
-from ebn_core.skills.filters import PointFilter
 
 EXACT: Final = "exact"
 LATEST: Final = "latest"
@@ -58,6 +57,28 @@ ANGLE_OPERATIONS: Final = ("angle_difference", "beyond_distance", "beyond_bearin
 # Operations that take ``by``.
 BY_OPERATIONS: Final = ("beyond_distance", "beyond_bearing", "path_gap")
 PATH_CLEAR: Final = 1.0e6  # path_gap of a disc the straight walk passes (far beyond any field)
+
+# temporal filters of a read point (skills.filters): how the robot's own motion is known
+COMMAND: Final = "command"
+NONE: Final = "none"
+MOTIONS: Final = (COMMAND, NONE)
+FILTER_KEYS: Final = {"of", "gain", "velocity_gain", "motion", "period_s", "description"}
+LENGTH_UNITS: Final = {"m": 1.0, "cm": 100.0, "mm": 1000.0}  # percept units per metre
+ANGLE_UNITS: Final = {"rad": 1.0, "deg": 180.0 / math.pi}  # percept units per radian
+
+
+@dataclass(frozen=True)
+class PointFilter:
+    """One ``filters:`` entry: a distance and a bearing percept of one object, smoothed together
+    (:mod:`ebn_core.skills.filters`)."""
+
+    name: str
+    distance: str
+    bearing: str
+    gain: float  # 0 < gain <= 1: the weight of each step's measurement
+    motion: str = COMMAND
+    period_s: float = 0.1  # how long one step's command acts (motion: command)
+    velocity_gain: float = 0.0  # 0: the object stands; > 0: its own velocity is tracked (alpha-beta)
 
 
 class SkillError(ValueError):

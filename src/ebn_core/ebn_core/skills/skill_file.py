@@ -36,8 +36,15 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, Final
 
-from ebn_core.ebn.goals import GoalsError, load_goals, parse_goals, resolve_goals_path
-from ebn_core.io.yaml_files import parse_yaml, read_text
+from ebn_core.ebn.goals import (
+    GoalsError,
+    GoalSet,
+    load_goals,
+    packaged_goals,
+    parse_goals,
+    resolve_goals_path,
+)
+from ebn_core.io.yaml_files import parse_yaml, read_text, read_yaml
 from ebn_core.skills.extractors import (
     EXTRACTORS,
     ExtractorError,
@@ -45,20 +52,25 @@ from ebn_core.skills.extractors import (
     is_stamped,
     message_type_name,
 )
-from ebn_core.skills.filters import ANGLE_UNITS, COMMAND, FILTER_KEYS, LENGTH_UNITS, MOTIONS, PointFilter
 from ebn_core.skills.model import (
     ANGLE_OPERATIONS,
+    ANGLE_UNITS,
     AXIS_OF_FIELD,
     BY_OPERATIONS,
+    COMMAND,
     DERIVED_OPERATIONS,
     EXACT,
+    FILTER_KEYS,
     LATEST,
+    LENGTH_UNITS,
     MATCHES,
+    MOTIONS,
     SCALE_OF_FIELD,
     TWIST_FIELDS,
     DerivedPercept,
     Gamepad,
     PerceptSource,
+    PointFilter,
     Skill,
     SkillAction,
     SkillError,
@@ -94,6 +106,12 @@ _GAMEPAD_KEYS: Final = {
     *SCALE_OF_FIELD.values(),
 }
 _MAX_UNITS: Final = 1000
+MAX_NAME: Final = 64  # characters of a name (skill, percept, action, resource, filter)
+MAX_TEXT: Final = 256  # characters of a topic, message type, extractor, units or frame
+# The largest Twist an action may command (ROS units): far above any walking or wheeled robot the
+# project knows (the striker walks at 0.3 m/s and turns at 1.05 rad/s), far below a typo's 1e300.
+MAX_LINEAR_M_S: Final = 5.0
+MAX_ANGULAR_RAD_S: Final = 2.0 * math.pi  # one turn a second
 
 
 def _short(value: object) -> str:
@@ -127,13 +145,15 @@ class _Reader:
                 )
         return value
 
-    def text(self, value: object, where: str) -> str:
+    def text(self, value: object, where: str, *, longest: int = MAX_TEXT) -> str:
         if not isinstance(value, str) or not value.strip():
             raise self.fail(where, f"must be non-empty text, got {_short(value)}")
+        if len(value) > longest:
+            raise self.fail(where, f"{len(value)} characters, more than the {longest} allowed")
         return value
 
     def name(self, value: object, where: str) -> str:
-        text = self.text(value, where)
+        text = self.text(value, where, longest=MAX_NAME)
         if not _NAME.match(text):
             raise self.fail(where, f"{_short(text)} is not a name (letters, digits, '_', '.', '-')")
         return text
@@ -150,6 +170,12 @@ class _Reader:
             raise self.fail(where, f"must be an integer in [{low}, {high}], got {_short(value)}")
         return value
 
+    def description(self, entry: Mapping[str, Any], where: str) -> None:
+        """An entry's optional ``description``: text (a YAML structure there is a mistake)."""
+        if "description" in entry and not isinstance(entry["description"], str):
+            place = f"{where}.description" if where else "description"
+            raise self.fail(place, f"must be text, got {_short(entry['description'])}")
+
     def boolean(self, value: object, where: str) -> bool:
         if not isinstance(value, bool):
             raise self.fail(where, f"must be true or false, got {_short(value)}")
@@ -159,6 +185,7 @@ class _Reader:
 def _read_percept(reader: _Reader, name: str, value: object, match: str) -> PerceptSource:
     where = f"percepts.{name}"
     entry = reader.mapping(value, where, _PERCEPT_KEYS)
+    reader.description(entry, where)
     for key in ("topic", "type", "extractor", "units"):
         if key not in entry:
             raise reader.fail(where, f"needs {key!r}")
@@ -217,6 +244,7 @@ def _read_step(reader: _Reader, value: object) -> StepRule:
 def _read_derived(reader: _Reader, name: str, value: object) -> DerivedPercept:
     where = f"derived.{name}"
     entry = reader.mapping(value, where, _DERIVED_KEYS)
+    reader.description(entry, where)
     operation = entry.get("operation")
     if not isinstance(operation, str) or operation not in DERIVED_OPERATIONS:
         raise reader.fail(
@@ -280,6 +308,7 @@ def _read_filters(reader: _Reader, value: object, percepts: list[PerceptSource])
         name = reader.name(key, f"filters.{key}")
         where = f"filters.{name}"
         item = reader.mapping(raw, where, FILTER_KEYS)
+        reader.description(item, where)
         pair = item.get("of")
         if not isinstance(pair, list) or len(pair) != 2 or not all(isinstance(p, str) for p in pair):
             raise reader.fail(f"{where}.of", "must name [distance, bearing]: two read percepts of one object")
@@ -349,8 +378,11 @@ def _read_resources(reader: _Reader, value: object) -> dict[str, int]:
 def _read_action(reader: _Reader, name: str, value: object, capacities: Mapping[str, int]) -> SkillAction:
     where = f"actions.{name}"
     entry = reader.mapping(value, where, {"twist", "resources", "description"})
+    reader.description(entry, where)
     raw_twist = reader.mapping(entry.get("twist"), f"{where}.twist", set(TWIST_FIELDS))
     twist = {k: reader.number(v, f"{where}.twist.{k}") for k, v in raw_twist.items()}
+    for twist_field, value in twist.items():
+        _check_speed(reader, f"{where}.twist.{twist_field}", twist_field, value)
     if not any(twist.values()):
         raise reader.fail(f"{where}.twist", "must set a non-zero linear.x, linear.y or angular.z")
     needs = entry.get("resources")
@@ -380,6 +412,14 @@ def _read_action(reader: _Reader, name: str, value: object, capacities: Mapping[
     return SkillAction(name, twist, units)
 
 
+def _check_speed(reader: _Reader, where: str, twist_field: str, value: float) -> None:
+    """A Twist field within :data:`MAX_LINEAR_M_S` or :data:`MAX_ANGULAR_RAD_S`."""
+    angular = twist_field.startswith("angular")
+    limit, units = (MAX_ANGULAR_RAD_S, "rad/s") if angular else (MAX_LINEAR_M_S, "m/s")
+    if abs(value) > limit:
+        raise reader.fail(where, f"{value:g} {units} is beyond the plausible {limit:.4g} {units}")
+
+
 def _read_gamepad(reader: _Reader, value: object, actions: list[SkillAction]) -> Gamepad:
     entry = reader.mapping(value, "gamepad", _GAMEPAD_KEYS)
     joy = reader.mapping(entry.get("joy", {}), "gamepad.joy", {"axes", "buttons"})
@@ -403,6 +443,8 @@ def _read_gamepad(reader: _Reader, value: object, actions: list[SkillAction]) ->
             raise reader.fail(f"gamepad.{axis_key}", f"axis {axis}, but the Joy has {joy_axes} axes")
         axes[twist_field] = axis
         scales[twist_field] = reader.number(entry.get(scale_key, 1.0), f"gamepad.{scale_key}", positive=True)
+        # a full stick commands the scale: the same bound as an action's Twist
+        _check_speed(reader, f"gamepad.{scale_key}", twist_field, scales[twist_field])
     enable = reader.integer(entry.get("enable_button", 0), "gamepad.enable_button", high=63)
     require = reader.boolean(entry.get("require_enable_button", True), "gamepad.require_enable_button")
     if require and joy_buttons is not None and enable >= joy_buttons:
@@ -413,15 +455,29 @@ def _read_gamepad(reader: _Reader, value: object, actions: list[SkillAction]) ->
     return Gamepad(axes, scales, enable, require, threshold, joy_axes, joy_buttons)
 
 
-def _read_goals(reader: _Reader, value: object, names: tuple[str, ...], base: Path | None) -> Any:
+def _read_goals(
+    reader: _Reader, value: object, names: tuple[str, ...], base: Path | None
+) -> tuple[GoalSet, object]:
+    """The skill's goals, and what the skill's document records for them.
+
+    A goals file's name is looked up beside the skill file (``base``) when it is not absolute,
+    else among the shipped goals. A file's goals are recorded inline (its parsed document), so a
+    network learned with the skill carries them and is read alike from any folder; a shipped
+    goals name is recorded as the name.
+    """
     try:
-        if isinstance(value, str):
-            local = base / value if base is not None else None
-            target: str | Path = local if local is not None and local.is_file() else value
-            resolve_goals_path(target)
-            return load_goals(target, percept_names=names)
-        document = reader.mapping(value, "goals")
-        return parse_goals(document, f"{reader.origin}: goals", percept_names=names)
+        if not isinstance(value, str):
+            document = reader.mapping(value, "goals")
+            return parse_goals(document, f"{reader.origin}: goals", percept_names=names), value
+        path = Path(value)
+        if base is not None and not path.is_absolute():
+            path = base / path
+        if not path.is_file() and value in packaged_goals():
+            return load_goals(value, percept_names=names), value
+        if not path.is_file():
+            resolve_goals_path(path)  # its one-line error: no such file, and the shipped names
+        found = read_yaml(path, GoalsError)
+        return parse_goals(found, str(path), percept_names=names), found
     except GoalsError as error:
         message = str(error)
         if isinstance(value, str):
@@ -449,6 +505,7 @@ def skill_from_dict(document: object, origin: str = "<skill>", *, base: Path | N
     """
     reader = _Reader(origin)
     top = reader.mapping(document, "file", _TOP_KEYS)
+    reader.description(top, "")
     if top.get("format") != FORMAT:
         raise reader.fail("format", f"must be {FORMAT!r}, got {_short(top.get('format'))}")
     if top.get("version") != VERSION or isinstance(top.get("version"), bool):
@@ -487,7 +544,9 @@ def skill_from_dict(document: object, origin: str = "<skill>", *, base: Path | N
     if "goals" not in top:
         raise reader.fail("goals", "needs the skill's goals (a goals file's name or path, or inline)")
     names = tuple(p.name for p in percepts) + tuple(d.name for d in derived)
-    goals = _read_goals(reader, top["goals"], names, base)
+    goals, recorded_goals = _read_goals(reader, top["goals"], names, base)
+    if isinstance(document, dict) and recorded_goals is not top["goals"]:
+        document = {**document, "goals": recorded_goals}
     return Skill(
         name=name,
         percepts=tuple(percepts),
@@ -522,8 +581,10 @@ def resolve_skill_path(name_or_path: str | os.PathLike[str]) -> Path:
     shipped = packaged_skills()
     if str(name_or_path) in shipped:
         return shipped[str(name_or_path)]
-    if path.exists():
+    if path.is_dir():
         raise SkillError(f"{name_or_path}: is a directory, not a skill file")
+    if path.exists():
+        raise SkillError(f"{name_or_path}: not a regular file (a device or a pipe?), not a skill file")
     raise SkillError(
         f"{name_or_path}: no such skill file, and not a shipped skill ({', '.join(shipped) or 'none'})"
     )

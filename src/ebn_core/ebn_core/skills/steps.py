@@ -14,16 +14,20 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from typing import Any
+from dataclasses import replace
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
 
 from ebn_core.io.cdr import MESSAGE_DECODERS
 from ebn_core.skills.extractors import Extract, frame_of, stamp_of
-from ebn_core.skills.filters import PerceptFilters
+from ebn_core.skills.filters import PerceptFilters, filter_rows
 from ebn_core.skills.model import EXACT, PATH_CLEAR, Skill, SkillError
 from ebn_core.worlds.percepts import wrap_degrees
+
+if TYPE_CHECKING:
+    from ebn_core.worlds.demonstration import Demonstration
 
 _NAN = math.nan
 
@@ -123,7 +127,7 @@ class PerceptReader:
     the steps it is given, in order, between the read and the derived percepts; its caller says
     where an episode starts (:meth:`reset`) and what the robot was sent (:meth:`commanded`). A
     reader that is not live (a bag's steps, read before their commands are known) gives the
-    unfiltered values: :func:`ebn_core.skills.filters.filter_demonstration` filters the record.
+    unfiltered values: :func:`filter_demonstration` filters the record.
     """
 
     def __init__(self, skill: Skill, *, live: bool = False):
@@ -337,3 +341,24 @@ class StampedSteps:
 def derived_operation(name: str, units: str, by: float = 0.0) -> Callable[[list[float]], float]:
     """A derived percept's operation as a function of its input values (in ``of`` order)."""
     return _operation(name, units, by)
+
+
+def filter_demonstration(skill: Skill, demonstration: Demonstration) -> Demonstration:
+    """A demonstration read with ``skill`` (its percept columns, unfiltered) with the skill's
+    filters run along it and the derived percepts computed again from the filtered values; the
+    same demonstration when the skill has no filters.
+
+    Raises:
+        SkillError: The demonstration's percepts are not the skill's.
+    """
+    if not skill.filters:
+        return demonstration
+    names = tuple(demonstration.percept_names or ())
+    if names != skill.percept_names:
+        raise SkillError(
+            f"{skill.source}: filters: the demonstration's percepts are {', '.join(names) or 'unnamed'}, "
+            f"not the skill's {', '.join(skill.percept_names)}"
+        )
+    reader = PerceptReader(skill)
+    rows = filter_rows(skill, demonstration.percepts.tolist(), demonstration.commands, names)
+    return replace(demonstration, percepts=np.array([reader.derive(row) for row in rows], dtype=np.float64))
