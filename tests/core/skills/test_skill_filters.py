@@ -17,7 +17,7 @@ import yaml
 from ebn_core.experiments.striker import ByName, Columns
 from ebn_core.skills.filters import PerceptFilters, filter_rows
 from ebn_core.skills.model import SkillError
-from ebn_core.skills.skill_file import resolve_skill_path, skill_from_dict
+from ebn_core.skills.skill_file import load_skill, resolve_skill_path, skill_from_dict
 from ebn_core.skills.steps import PerceptReader, filter_demonstration
 from ebn_core.worlds.actions import Command
 from ebn_core.worlds.demonstration import Demonstration
@@ -362,9 +362,23 @@ def test_a_tracked_velocity_follows_a_rolling_ball_without_the_averages_lag() ->
 
 
 def test_the_filtered_striker_skill_is_the_striker_skill_with_filters() -> None:
-    # experiment 7's skill file repeats striker.yaml and adds its filters: nothing else may drift
-    plain = yaml.safe_load(resolve_skill_path("striker").read_text())
-    filtered = yaml.safe_load(resolve_skill_path("striker_filtered").read_text())
-    assert "filters" not in plain and set(filtered.pop("filters")) == {"ball", "goal"}
-    assert (plain.pop("name"), filtered.pop("name")) == ("striker", "striker_filtered")
-    assert filtered == plain
+    # experiment 7's skill file extends striker.yaml by its name and its filters: nothing else
+    written = yaml.safe_load(resolve_skill_path("striker_filtered").read_text())
+    assert set(written) == {"format", "version", "extends", "name", "filters"}
+    assert written["extends"] == "striker.yaml"
+    plain, filtered = load_skill("striker"), load_skill("striker_filtered")
+    assert set(filtered.document["filters"]) == {"ball", "goal"} and "filters" not in plain.document
+    document = dict(filtered.document)
+    del document["filters"]
+    assert document == {**plain.document, "name": "striker_filtered"}
+    assert (filtered.percepts, filtered.derived, filtered.actions) == (
+        plain.percepts,
+        plain.derived,
+        plain.actions,
+    )
+    assert (filtered.step, filtered.resources, filtered.gamepad, filtered.goals) == (
+        plain.step,
+        plain.resources,
+        plain.gamepad,
+        plain.goals,
+    )

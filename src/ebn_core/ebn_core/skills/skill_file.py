@@ -85,6 +85,7 @@ _PERCEPT_KEYS: Final = {"topic", "type", "extractor", "units", "frame", "absent"
 _DERIVED_KEYS: Final = {"operation", "of", "units", "by", "description"}
 _TOP_KEYS: Final = {
     "format",
+    "extends",
     "version",
     "name",
     "description",
@@ -106,6 +107,9 @@ _GAMEPAD_KEYS: Final = {
     *SCALE_OF_FIELD.values(),
 }
 _MAX_UNITS: Final = 1000
+# the sections of named entries that a skill extending another merges entry by entry
+MERGED_SECTIONS: Final = ("percepts", "derived", "filters", "actions", "resources")
+MAX_EXTENDS: Final = 8  # skill files extending one another
 MAX_NAME: Final = 64  # characters of a name (skill, percept, action, resource, filter)
 MAX_TEXT: Final = 256  # characters of a topic, message type, extractor, units or frame
 # The largest Twist an action may command (ROS units): far above any walking or wheeled robot the
@@ -492,17 +496,83 @@ def _finite(value: int | float) -> bool:
         return False
 
 
+def _parent_path(reader: _Reader, value: object, base: Path | None) -> Path:
+    """The skill file ``extends:`` names: a path (beside the extending file when relative) or the
+    name of a shipped skill."""
+    text = reader.text(value, "extends")
+    path = Path(text)
+    if base is not None and not path.is_absolute():
+        path = base / path
+    if path.is_file():
+        return path
+    shipped = packaged_skills()
+    if text in shipped:
+        return shipped[text]
+    if path.exists():
+        raise reader.fail("extends", f"{path}: not a regular file")
+    raise reader.fail(
+        "extends", f"{path}: no such skill file, and not a shipped skill ({', '.join(shipped) or 'none'})"
+    )
+
+
+def _extended(
+    reader: _Reader, top: dict[str, Any], base: Path | None, chain: tuple[Path, ...]
+) -> dict[str, Any]:
+    """The document of a skill that ``extends:`` another: the parent's, merged with its own.
+
+    The parent is read and checked as a skill of its own first (its errors name its file). Then
+    the sections of named entries (:data:`MERGED_SECTIONS`) merge entry by entry: an entry of the
+    extending file replaces the parent's entry of that name whole, in the parent's place (the
+    percept vector keeps its order), ``null`` removes it, a new one comes after the parent's.
+    Every other key (name, description, step, gamepad, goals) replaces the parent's value whole;
+    ``gamepad: null`` removes the gamepad.
+    """
+    if "name" not in top:
+        raise reader.fail("name", "a skill that extends another needs a name of its own")
+    path = _parent_path(reader, top["extends"], base)
+    resolved = path.resolve()
+    if resolved in chain:
+        names = " -> ".join(str(link) for link in (*chain, resolved))
+        raise reader.fail("extends", f"{top['extends']}: extends itself ({names})")
+    if len(chain) >= MAX_EXTENDS:
+        raise reader.fail("extends", f"more than {MAX_EXTENDS} skill files extend one another")
+    parent_document = parse_yaml(read_text(path, SkillError), str(path), SkillError)
+    parent = _skill_from_dict(parent_document, str(path), path.parent, (*chain, resolved)).document
+    merged = dict(parent)
+    for key, value in top.items():
+        if key == "extends":
+            continue
+        if key not in MERGED_SECTIONS or value is None:
+            merged[key] = value
+            continue
+        section = dict(parent.get(key) or {})
+        for name, entry in reader.mapping(value, key).items():
+            if entry is not None:
+                section[name] = entry
+            elif name in section:
+                del section[name]
+            else:
+                raise reader.fail(f"{key}.{name}", f"null removes an inherited entry, but {path} has none")
+        merged[key] = section
+    return merged
+
+
 def skill_from_dict(document: object, origin: str = "<skill>", *, base: Path | None = None) -> Skill:
     """A checked :class:`Skill` from a parsed skill document.
 
     Args:
         document: The parsed YAML.
         origin: The file's name, the start of every error line.
-        base: The folder a referenced goals file is looked up in (the skill file's).
+        base: The folder a referenced goals file (or the file ``extends:`` names) is looked up in
+            (the skill file's).
 
     Raises:
         SkillError: One line naming ``origin``, the entry and the reason.
     """
+    return _skill_from_dict(document, origin, base, ())
+
+
+def _skill_from_dict(document: object, origin: str, base: Path | None, chain: tuple[Path, ...]) -> Skill:
     reader = _Reader(origin)
     top = reader.mapping(document, "file", _TOP_KEYS)
     reader.description(top, "")
@@ -512,6 +582,9 @@ def skill_from_dict(document: object, origin: str = "<skill>", *, base: Path | N
         raise reader.fail(
             "version", f"must be {VERSION}, got {_short(top.get('version'))} (newer than this ebn?)"
         )
+    if "extends" in top:
+        top = _extended(reader, top, base, chain)
+        document = top  # what a network learned with it records: the whole skill, no parent to find
     name = reader.name(top.get("name"), "name")
     step = _read_step(reader, top.get("step", {}))
     raw_percepts = reader.mapping(top.get("percepts"), "percepts")
@@ -597,6 +670,7 @@ def load_skill(name_or_path: str | os.PathLike[str]) -> Skill:
     the package is installed.
     """
     path = resolve_skill_path(name_or_path)
-    skill = loads_skill(read_text(path, SkillError), str(path), base=path.parent)
+    document = parse_yaml(read_text(path, SkillError), str(path), SkillError)
+    skill = _skill_from_dict(document, str(path), path.parent, (path.resolve(),))
     shipped = not Path(name_or_path).is_file() and str(name_or_path) in packaged_skills()
     return replace(skill, source=str(name_or_path)) if shipped else skill
