@@ -1,10 +1,13 @@
 """README's quickstart, command by command, from a shell that sources scripts/env.
 
-The scripted teacher stands in for the person (the README's own alternative to the window:
-``teacher --ros-args -p start_button:=7``); to keep the test short it keeps 3 demonstrations
-instead of 10 and runs the training situations at 20 steps a second instead of 5. Everything else
-is the README's text. Commands run in a fresh folder (``scripts/`` resolved to the repository), so
-their bags and networks land there.
+The person teacher stands in for the person, in real time (the README's own alternative to the
+window: ``teacher --ros-args -p start_button:=7 -p teacher:=person -p stepping:=realtime``): the
+scripted teacher answering what it saw d steps before, d drawn per demonstration from {1, 2}
+(PROTOCOL.md), as a person does, so ``ebn learn`` must find the reaction in the bags to learn a
+network that reaches the ball. To keep the test short the training situations run at 10 steps a
+second instead of 5. Everything else is the README's text, and the learned network must succeed
+on at least 90 % of the 20 test situations over ROS. Commands run in a fresh folder (``scripts/``
+resolved to the repository), so their bags and networks land there.
 """
 
 from __future__ import annotations
@@ -21,12 +24,16 @@ import pytest
 from ebn_testing import REPO
 from ebn_testing.ros import require_workspace, wait_until
 
+PERSON = (
+    "ros2 run ebn_teach_node teacher --ros-args -p start_button:=7 -p teacher:=person -p stepping:=realtime"
+)
+DEMONSTRATIONS = 10  # the README's
 SUBSTITUTIONS = (
-    ("ros2 run ebn_teach_node teleop", "ros2 run ebn_teach_node teacher --ros-args -p start_button:=7"),
-    ("demonstrations:=10", "demonstrations:=3"),
-    ("rate:=5.0", "rate:=20.0"),
+    ("ros2 run ebn_teach_node teleop", PERSON),
+    ("rate:=5.0", "rate:=10.0"),
     ("scripts/", f"{REPO}/scripts/"),
 )
+MIN_SUCCESS = 18  # of the 20 test situations: 90 %
 
 
 def quickstart_blocks() -> list[list[str]]:
@@ -99,12 +106,14 @@ def test_every_command_of_the_quickstart_runs(tmp_path: Path, ros_domain: int) -
         return "\n".join((tmp_path / f"terminal-{k}.log").read_text(errors="replace") for k in range(3))
 
     try:
-        assert wait_until(lambda: len(list(folder.glob("*/metadata.yaml"))) >= 3, 240), logs()
+        assert wait_until(lambda: len(list(folder.glob("*/metadata.yaml"))) >= DEMONSTRATIONS, 300), logs()
         taught = time.monotonic() - started
     finally:
         statuses = [_stop(process) for process in running]
     assert statuses == [0, 0, 0], logs()
-    assert len(list(folder.glob("*/metadata.yaml"))) == 3
+    assert len(list(folder.glob("*/metadata.yaml"))) == DEMONSTRATIONS
+    taught_late = re.findall(r"answering (\d) steps late", logs())
+    assert len(taught_late) >= DEMONSTRATIONS and set(taught_late) <= {"1", "2"}, logs()
 
     for command in run:
         if command.startswith("ros2 run ebn_sim_node sim"):
@@ -120,7 +129,19 @@ def test_every_command_of_the_quickstart_runs(tmp_path: Path, ros_domain: int) -
         else:
             done = _run(command, tmp_path, env)
             assert done.returncode == 0, f"{command}\n{done.stdout}\n{done.stderr}"
-    assert "all situations done: exp1 test: success" in (tmp_path / "sim-test.log").read_text()
+            if command.startswith("ebn learn"):
+                learn = done
+    tested = re.search(
+        r"all situations done: exp1 test: success (\d+)/20", (tmp_path / "sim-test.log").read_text()
+    )
+    assert tested is not None, (tmp_path / "sim-test.log").read_text()
+    learned = learn.stdout + learn.stderr
+    assert int(tested.group(1)) >= MIN_SUCCESS, f"{tested.group(0)}\n{learned}"
+    assert "reaction:" in learned, learned  # the estimate, printed
     assert "success" in done.stdout and (tmp_path / "networks" / "go_to_ball.evaluation.json").exists()
     assert (tmp_path / "networks" / "go_to_ball.svg").read_text().lstrip().startswith(("<?xml", "<svg"))
-    print(f"quickstart: 3 demonstrations in {taught:.0f} s at 20 Hz; 20 test situations in {evaluated:.0f} s")
+    print(
+        f"quickstart: {DEMONSTRATIONS} person-teacher demonstrations in {taught:.0f} s at 10 Hz; "
+        f"{tested.group(0)} in {evaluated:.0f} s; taught {' '.join(taught_late)} steps late, learned with "
+        + next(line for line in learned.splitlines() if "reaction:" in line).strip()
+    )
