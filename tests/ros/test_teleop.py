@@ -159,6 +159,7 @@ def test_teleop_window_runs_headless_shows_the_robot_and_publishes_joy(
     assert wait_until(lambda: len(joys) > 0, 5)
     last = joys[-1][1]
     assert list(last.buttons) == [0] and list(last.axes) == [0.0, 0.0]
+    assert last.header.frame_id == "teleop/keys"  # its own source: the teach node times each out
 
 
 def test_window_draws_the_striker_field_its_goals_and_the_balls_track(tmp_path: Path) -> None:

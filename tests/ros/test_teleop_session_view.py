@@ -7,7 +7,7 @@ import os
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")  # headless: before pygame starts a display
 import pygame
 
-from ebn_core.teaching.session import RECORDING, WAITING, SessionButtons, SessionStatus
+from ebn_core.teaching.session import FINISHED, PHASES, RECORDING, WAITING, SessionButtons, SessionStatus
 from ebn_teach_node import field_view
 from ebn_teach_node.field_view import FieldState, FieldView
 from ebn_teach_node.joy_mapping import SESSION_KEYS, press_session_buttons
@@ -48,3 +48,52 @@ def test_session_keys_press_the_configured_joy_buttons() -> None:
     assert press_session_buttons([1], ["return"], buttons) == [1, 0, 0, 0, 1, 0, 0, 0]
     assert press_session_buttons([0, 0], ["backspace", "r", "i"], buttons) == [0, 0, 0, 0, 0, 0, 1, 1]
     assert press_session_buttons([0], [], buttons) == [0] * 8
+
+
+def _contrast(first: tuple[int, int, int], second: tuple[int, int, int]) -> float:
+    """WCAG 2 contrast ratio of two sRGB colours (1: the same, 21: black on white)."""
+
+    def luminance(colour: tuple[int, int, int]) -> float:
+        linear = [
+            c / 255 / 12.92 if c / 255 <= 0.03928 else ((c / 255 + 0.055) / 1.055) ** 2.4 for c in colour
+        ]
+        return 0.2126 * linear[0] + 0.7152 * linear[1] + 0.0722 * linear[2]
+
+    high, low = sorted((luminance(first), luminance(second)), reverse=True)
+    return (high + 0.05) / (low + 0.05)
+
+
+def test_every_phase_square_stands_out_on_the_field_the_finished_one_too() -> None:
+    size, ring = field_view.PHASE_SQUARE, field_view.PHASE_RING
+    left = 400 - 6 - size
+    for phase in PHASES:
+        surface = _pixels(FieldState(robot=(0.0, 0.0, 0.0), phase=phase))
+        assert tuple(surface.get_at((left + size // 2, 6 + size // 2)))[:3] == field_view.PHASE_COLOURS[phase]
+        for edge in ((left, 6), (left + size - 1, 6 + size - 1), (left + ring - 1, 6 + size // 2)):
+            assert tuple(surface.get_at(edge))[:3] == field_view.PHASE_OUTLINE, (phase, edge)
+    # the ring is as bright as the field's lines; the finished green is light, not the field's
+    for background in (field_view.BACKGROUND, field_view.GRID):
+        assert _contrast(field_view.PHASE_OUTLINE, background) > 4.5  # WCAG AA for text, even
+        assert _contrast(field_view.PHASE_COLOURS[FINISHED], background) > 4.5
+
+
+def _lit(surface: pygame.Surface, rows: range) -> int:
+    return sum(tuple(surface.get_at((x, y)))[:3] == field_view.TEXT for x in range(8, 300) for y in rows)
+
+
+def test_the_session_keys_are_listed_only_with_a_session() -> None:
+    session_row = range(400 - 44, 400 - 26)  # the line above the drive keys
+    drive_row = range(400 - 24, 400 - 6)
+    alone = _pixels(FieldState(robot=(0.0, 0.0, 0.0)))
+    teaching = _pixels(FieldState(robot=(0.0, 0.0, 0.0), phase=WAITING))
+    assert _lit(alone, drive_row) > 100 and _lit(teaching, drive_row) > 100
+    assert _lit(alone, session_row) == 0 and _lit(teaching, session_row) > 100
+
+
+def test_the_corrections_driver_line_is_drawn_below_the_session_lines() -> None:
+    status = SessionStatus(RECORDING, 1, 3, 0, 0, 0, corrections=True)
+    third = range(52 + 44, 52 + 44 + 18)
+    plain = _pixels(FieldState(robot=(0.0, 0.0, 0.0), phase=RECORDING, session=status.lines()))
+    driver = "DRIVING: network - not kept unless you take over"
+    shown = _pixels(FieldState(robot=(0.0, 0.0, 0.0), phase=RECORDING, session=status.lines(), driver=driver))
+    assert _lit(plain, third) == 0 and _lit(shown, third) > 100

@@ -2,9 +2,10 @@
 obstacles and the current action, drawn top-down in world coordinates (x right, y up, mm), and the
 striker world's field instead when the state says so (the 9 m x 6 m field, both goals with posts
 and walls, the goal centre the percepts aim at, the ball's track since the episode began); and the
-teaching session's state (a coloured square in the top right corner: yellow waiting, red
-recording, green finished; its two lines of text: demonstration k of n, the counts, the last one's
-outcome) and the keys.
+teaching session's state (a square in the top right corner, outlined so that it stands out on the
+field: yellow waiting, red recording, light green finished; its two lines of text: demonstration k
+of n, the counts, the last one's outcome; with corrections a third line: who drives, the network
+or the person, and whether the run will be kept) and the keys (the session's only with a session).
 
 Kept apart from the node so a test can draw a known state on an off-screen surface and check its
 pixels.
@@ -12,7 +13,6 @@ pixels.
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass, field
 from typing import Final
@@ -48,12 +48,14 @@ BALL: Final = (250, 140, 20)
 GOAL_RADIUS: Final = (250, 220, 90)
 OBSTACLE: Final = (200, 40, 40)
 TEXT: Final = (250, 250, 250)
-PHASE_COLOURS: Final = {"waiting": (240, 200, 40), "recording": (220, 30, 30), "finished": (60, 200, 90)}
-PHASE_SQUARE: Final = 18  # pixels, in the top right corner
-KEY_LINES: Final = (
-    "drive: i walk, j / l turn, u / o walk+turn (2 resources), k stop",
-    "session: Enter start, e end, Backspace discard last, r re-record",
-)
+# The finished green is light (WCAG contrast 6.9 against the field; the darker (60, 200, 90) of
+# before had 3.7 and the field's hue, so it vanished), and every square has a white ring.
+PHASE_COLOURS: Final = {"waiting": (240, 200, 40), "recording": (220, 30, 30), "finished": (170, 255, 200)}
+PHASE_OUTLINE: Final = (250, 250, 250)
+PHASE_SQUARE: Final = 22  # pixels, in the top right corner, the ring included
+PHASE_RING: Final = 3  # pixels of the ring
+DRIVE_KEYS: Final = "drive: i walk, j / l turn, u / o walk+turn (2 resources), k stop"
+SESSION_KEYS_LINE: Final = "session: Enter start, e end, Backspace discard last, r re-record"
 _MINIMUM_SPAN_MM: Final = 5000.0
 _MARGIN_MM: Final = 600.0
 _STRIKER_MARGIN_MM: Final = 200.0
@@ -73,6 +75,7 @@ class FieldState:
     info: str = ""
     phase: str = ""  # the teaching session's phase ("" when no session runs)
     session: list[str] = field(default_factory=list)  # its lines of text
+    driver: str = ""  # corrections: who drives and whether the run is kept ("" otherwise)
     striker: bool = False  # the striker world's field (MuJoCo): goals, and the ball rolls
     ball_track: list[tuple[float, float]] = field(default_factory=list)  # striker: ground truth, mm
 
@@ -94,6 +97,7 @@ class FieldView:
         self.size = size
         self.center = (0.0, 0.0)
         self.span_mm = _MINIMUM_SPAN_MM
+        self._font: pygame.font.Font | None = None
 
     def fit(self, state: FieldState) -> None:
         """Centre and scale the view so robot, ball and obstacles are all visible (the striker's
@@ -161,12 +165,18 @@ class FieldView:
         self._draw_text(surface, f"action: {state.action}", (8, 8))
         if state.info:
             self._draw_text(surface, state.info, (8, 30))
-        for row, line in enumerate(state.session):
+        lines = [*state.session, state.driver] if state.driver else state.session
+        for row, line in enumerate(lines):
             self._draw_text(surface, line, (8, 52 + 22 * row))
         if state.phase in PHASE_COLOURS:
             corner = pygame.Rect(self.size[0] - PHASE_SQUARE - 6, 6, PHASE_SQUARE, PHASE_SQUARE)
-            pygame.draw.rect(surface, PHASE_COLOURS[state.phase], corner)
-        for row, line in enumerate(reversed(KEY_LINES)):
+            pygame.draw.rect(surface, PHASE_OUTLINE, corner)
+            pygame.draw.rect(
+                surface, PHASE_COLOURS[state.phase], corner.inflate(-2 * PHASE_RING, -2 * PHASE_RING)
+            )
+        # the session's keys only while a session runs (/teach/session said so): else they do nothing
+        keys = [DRIVE_KEYS, SESSION_KEYS_LINE] if state.phase else [DRIVE_KEYS]
+        for row, line in enumerate(reversed(keys)):
             self._draw_text(surface, line, (8, self.size[1] - 24 - 20 * row))
 
     def _draw_striker_field(self, surface: pygame.Surface) -> None:
@@ -200,13 +210,11 @@ class FieldView:
             pygame.draw.line(surface, GRID, (gx, 0), (gx, height))
             pygame.draw.line(surface, GRID, (0, gy), (width, gy))
 
-    @staticmethod
-    def _draw_text(surface: pygame.Surface, text: str, position: tuple[int, int]) -> None:
-        surface.blit(_font().render(text, True, TEXT), position)
-
-
-@functools.lru_cache(maxsize=1)
-def _font() -> pygame.font.Font:
-    if not pygame.font.get_init():
-        pygame.font.init()
-    return pygame.font.Font(None, 22)
+    def _draw_text(self, surface: pygame.Surface, text: str, position: tuple[int, int]) -> None:
+        if self._font is None:
+            # the view's own font: one made before a pygame.quit() (a window closed) is freed, and
+            # drawing with it crashes the process
+            if not pygame.font.get_init():
+                pygame.font.init()
+            self._font = pygame.font.Font(None, 22)
+        surface.blit(self._font.render(text, True, TEXT), position)

@@ -4,18 +4,24 @@ In the striker world (its sim publishes /sim/ball_truth) the window shows the st
 field with both goals and the ball's track since the situation began.
 
 A person without ROS's joy driver teaches through this window: it publishes sensor_msgs/Joy as a
-gamepad would (a connected gamepad's axes and buttons as joy_node reports them, axes negated to
-joy_node's sign convention; else the keyboard's u i o / j k l / m , . keys as a virtual stick with
-the enable button held while a key is held), so the teach node cannot tell it from a gamepad.
-The teaching session's keys (Enter start, e end, Backspace discard, r re-record) press the
-session's buttons in that Joy, and the session's state from /teach/session is drawn: a square in
-the top right corner (yellow waiting, red recording, green finished) and two lines of text.
+gamepad would, one Joy per source and frame, each source with its own ``header.frame_id``
+(:mod:`ebn_teach_node.teleop_sources`): the keyboard's u i o / j k l / m , . keys as a virtual
+stick with the enable button held while a key is held ("teleop/keys"), and a connected gamepad's
+axes and buttons as joy_node reports them ("teleop/gamepad/<id>"). A gamepad unplugged is no
+longer sent, so the teach node's timeout per source releases its deadman (a gamepad plugged in
+later is taken up). The teaching session's keys (Enter start, e end, Backspace discard, r
+re-record) press the session's buttons, and the session's state from /teach/session is drawn: a
+square in the top right corner (yellow waiting, red recording, light green finished) and two lines
+of text; with corrections a third says who drives (a /joy holding the deadman ``enable_button``:
+the person; else the network) and whether the run will be kept (once the person took over).
+"action:" is the latest /cmd_vel while a demonstration runs (none while the session waits).
 """
 
 from __future__ import annotations
 
 import os
 import sys
+import time
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -38,8 +44,7 @@ from ebn_core.io.wire import (
     episode_first_stamp,
 )
 from ebn_core.teaching.episodes import EpisodeTimeline
-from ebn_core.teaching.session import SessionButtons, SessionStatus
-from ebn_core.worlds.actions import IDLE
+from ebn_core.teaching.session import FINISHED, RECORDING, SessionButtons, SessionStatus
 from ebn_ros.conversions import (
     ball_position,
     command_from_cmd_vel,
@@ -52,14 +57,9 @@ from ebn_ros.qos import episode_qos, reliable
 from ebn_ros.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
 from ebn_teach_node.conversions import joy_message, pose_from_odometry_message
 from ebn_teach_node.field_view import FieldState, FieldView, base_link_to_world
-from ebn_teach_node.joy_mapping import (
-    SESSION_KEYS,
-    JoyLayout,
-    command_to_joy,
-    keys_to_command,
-    press_session_buttons,
-)
+from ebn_teach_node.joy_mapping import SESSION_KEYS, JoyLayout
 from ebn_teach_node.teach_node import SESSION_TOPIC
+from ebn_teach_node.teleop_sources import Gamepads, window_joys
 
 PARAMETERS = (
     ParameterSpec("width", 800, "window width in pixels", minimum=100),
@@ -84,10 +84,15 @@ PARAMETERS = (
     ParameterSpec("rerecord_button", 3, "the session's re-record button (key r)"),
     ParameterSpec("screenshot", "", "save the window to this PNG after screenshot_after frames"),
     ParameterSpec(
-        "screenshot_after", 10, "frames drawn with the robot in view before the screenshot", minimum=1
+        "screenshot_after",
+        10,
+        "frames drawn with the robot in view (or the session finished) before the screenshot",
+        minimum=1,
     ),
     ParameterSpec("exit_after_screenshot", False, "stop the node once the screenshot is saved"),
 )
+
+JOY_HEARD_S = 0.5  # the teach node's default joy_timeout: a source silent longer is gone
 
 _KEY_NAMES = {
     pygame.K_u: "u",
@@ -139,15 +144,22 @@ class TeleopNode(Node):
         self.state = FieldState(info="waiting for /odom")
         self._ball_m: tuple[float, float] | None = None
         self._obstacles_m: list[tuple[float, float]] = []
-        self.gamepad: pygame.joystick.JoystickType | None = None
+        self.gamepads: Gamepads | None = None
         if values["use_gamepad"]:
             pygame.joystick.init()
-            if pygame.joystick.get_count() > 0:
-                self.gamepad = pygame.joystick.Joystick(0)
-                self.get_logger().info(f"gamepad: {self.gamepad.get_name()}")
+            self.gamepads = Gamepads(
+                pygame.joystick.Joystick, pygame.joystick.get_count, self.get_logger().info
+            )
+        # corrections: who drives (each /joy source's latest deadman, by frame_id) and whether
+        # the person took over in this run
+        self._deadman: dict[str, tuple[float, bool]] = {}
+        self._taken_over = False
+        self._corrections = False
+        self._number = 0
 
         qos = reliable()
         self.joy_publisher = self.create_publisher(Joy, JOY_TOPIC, qos)
+        self.create_subscription(Joy, JOY_TOPIC, self._on_joy, qos)  # every source's, the window's too
         self.create_subscription(Odometry, ODOM_TOPIC, self._on_odom, qos)
         self.create_subscription(PointStamped, BALL_TOPIC, self._on_ball, qos)
         self.create_subscription(PoseArray, OBSTACLES_TOPIC, self._on_obstacles, qos)
@@ -194,8 +206,15 @@ class TeleopNode(Node):
         self._place_perceived()
 
     def _on_cmd_vel(self, message: TwistStamped) -> None:
+        if self.state.phase and self.state.phase != RECORDING:
+            return  # a session between demonstrations: nothing is being demonstrated
         command = command_from_cmd_vel(message, resources=2)
         self.state.action = command.label
+
+    def _on_joy(self, message: Joy) -> None:
+        buttons, index = message.buttons, self.layout.enable_button
+        held = len(buttons) > index and bool(buttons[index])
+        self._deadman[message.header.frame_id] = (time.monotonic(), held)
 
     def _on_session(self, message: DiagnosticStatus) -> None:
         try:
@@ -203,8 +222,30 @@ class TeleopNode(Node):
         except ValueError as error:
             self.get_logger().warn(f"{SESSION_TOPIC}: {error}", throttle_duration_sec=10.0)
             return
+        if status.phase == RECORDING and (self.state.phase != RECORDING or status.number != self._number):
+            self._taken_over = False  # a new run
+        if status.phase != RECORDING:
+            self.state.action = "none"  # the last situation's command is not this one's
+        self._number = status.number
+        self._corrections = status.corrections
         self.state.phase = status.phase
         self.state.session = status.lines()
+
+    def _person_drives(self) -> bool:
+        # A /joy source that held the deadman in its latest message, heard within the teach
+        # node's default timeout: twist_mux gives it the robot over the network.
+        now = time.monotonic()
+        return any(held and now - heard < JOY_HEARD_S for heard, held in self._deadman.values())
+
+    def _driver_line(self) -> str:
+        if not (self._corrections and self.state.phase == RECORDING):
+            return ""
+        if self._person_drives():
+            self._taken_over = True
+            return "DRIVING: you (deadman held) - kept as a correction"
+        if self._taken_over:
+            return "DRIVING: network again - kept as a correction"
+        return "DRIVING: network - not kept unless you take over"
 
     def _place_perceived(self) -> None:
         # What the robot perceives, drawn where it perceives it.
@@ -214,37 +255,29 @@ class TeleopNode(Node):
             self.state.ball = base_link_to_world(self.state.robot, self._ball_m)
         self.state.obstacles = [base_link_to_world(self.state.robot, point) for point in self._obstacles_m]
 
-    def _joy_values(self, pressed: Sequence[str]) -> tuple[list[float], list[int]]:
-        if self.gamepad is not None:
-            axes = [-self.gamepad.get_axis(k) for k in range(self.gamepad.get_numaxes())]
-            buttons = [int(self.gamepad.get_button(k)) for k in range(self.gamepad.get_numbuttons())]
-            return axes, buttons
-        command = keys_to_command(pressed, resources=self.layout.resources)
-        if command is None:
-            # No key held: the stick at rest and the enable button released (the deadman).
-            axes, buttons = command_to_joy(IDLE, self.layout)
-            buttons[self.layout.enable_button] = 0
-            return axes, buttons
-        return command_to_joy(command, self.layout)
-
     def _on_frame(self) -> None:
         for event in pygame.event.get():
             if event.type == pygame.QUIT:
                 self.finished = True
+            elif self.gamepads is not None:
+                self.gamepads.handle(event)  # plugged in, unplugged
         keys = pygame.key.get_pressed()
         pressed = [name for code, name in _KEY_NAMES.items() if keys[code]]
-        axes, buttons = self._joy_values(pressed)
         held = [name for name in SESSION_KEYS if keys[pygame.key.key_code(name)]]
-        if held:
-            buttons = press_session_buttons(buttons, held, self.session_buttons)
-        joy = joy_message(axes, buttons, self.get_clock().now().nanoseconds)
-        joy.header.frame_id = "teleop"  # the teach node tells /joy publishers apart by it
-        self.joy_publisher.publish(joy)
+        gamepad = self.gamepads.read() if self.gamepads is not None else None
+        stamp = self.get_clock().now().nanoseconds
+        for values in window_joys(gamepad, pressed, held, self.layout, self.session_buttons):
+            joy = joy_message(values.axes, values.buttons, stamp)
+            joy.header.frame_id = values.frame_id  # the teach node times each source out on its own
+            self.joy_publisher.publish(joy)
+        self.state.driver = self._driver_line()
         self.view.fit(self.state)
         self.view.draw(self.surface, self.state)
         pygame.display.flip()
-        if self.state.robot is not None:
-            self._frames += 1  # frames with the robot in view: a screenshot always shows the field
+        if self.state.robot is not None or self.state.phase == FINISHED:
+            # frames with the robot in view (a screenshot shows the field), or of a finished
+            # session, which sets up no situation: no /odom would ever come
+            self._frames += 1
         if self.screenshot is not None and self._frames == self.screenshot_after:
             self.screenshot.parent.mkdir(parents=True, exist_ok=True)
             pygame.image.save(self.surface, os.fspath(self.screenshot))
