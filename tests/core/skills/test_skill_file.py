@@ -109,9 +109,10 @@ def test_a_derived_operation_outside_the_fixed_set_is_rejected_not_evaluated() -
     document = base_document()
     document["derived"]["angle"] = {
         "operation": "angle_difference",
-        "of": ["marker.bearing", "marker.bearing"],
+        "of": ["marker.bearing", "marker.distance"],
     }
-    assert "derived.angle.units: angle_difference needs units deg or rad" in _error(document)
+    message = "derived.angle.of: angle_difference's angles must all be in deg or all in rad "
+    assert message + "(marker.bearing 'deg', marker.distance 'mm')" in _error(document)
 
 
 def test_an_action_needing_an_undeclared_resource_is_rejected() -> None:
@@ -205,25 +206,58 @@ def test_a_beyond_operation_needs_its_distance_and_angle_units() -> None:
     document = base_document()
     document["derived"]["p"] = {"operation": "beyond_bearing", "of": four, "units": "deg"}
     assert "derived.p.by: beyond_bearing needs 'by'" in _error(document)
-    document["derived"]["p"] = {"operation": "beyond_distance", "of": four, "by": 350}
-    assert "derived.p.units: beyond_distance needs units deg or rad" in _error(document)
-    document["derived"]["p"] = {"operation": "beyond_distance", "of": four[:2], "by": 350, "units": "deg"}
+    document["derived"]["p"] = {"operation": "beyond_distance", "of": four[:2], "by": 350, "units": "mm"}
     assert "derived.p.of: beyond_distance takes 4 percepts, got 2" in _error(document)
     document["derived"]["p"] = {"operation": "absolute", "of": ["marker.bearing"], "by": 350}
     assert "derived.p.by: only beyond_distance, beyond_bearing, path_gap take 'by'" in _error(document)
-    document["derived"]["p"] = {"operation": "path_gap", "of": four[:2], "units": "deg"}
+    document["derived"]["p"] = {"operation": "path_gap", "of": four[:2], "units": "mm"}
     assert "derived.p.by: path_gap needs 'by' (the two radii's sum)" in _error(document)
+    swapped = ["marker.bearing", "marker.distance", "marker.distance", "marker.bearing"]
+    document["derived"]["p"] = {"operation": "beyond_distance", "of": swapped, "by": 350}
+    assert "derived.p.of: beyond_distance's angles must all be in deg or all in rad" in _error(document)
+    mixed = ["marker.distance", "marker.bearing", "marker.offset", "marker.bearing"]
+    document["derived"]["p"] = {"operation": "beyond_distance", "of": mixed, "by": 350}
+    assert "derived.p.of: beyond_distance's angles must all be in deg" not in _error(document)
+    assert "beyond_distance's distances must share one length unit" in _error(document)
+
+
+def test_a_length_is_not_labelled_as_its_angles() -> None:
+    # path_gap, path_offset and beyond_distance give lengths (their distances' units); the units of
+    # their angles come from their inputs: a file saying deg for their result is wrong
+    four = ["marker.distance", "marker.bearing", "marker.distance", "marker.bearing"]
+    cases = [
+        ("beyond_distance", four, 350.0, "mm", "a length"),
+        ("path_gap", four[:2], 300.0, "mm", "a length"),
+        ("path_offset", four, None, "mm", "a length"),
+        ("beyond_bearing", four, 350.0, "deg", "an angle"),
+        ("angle_difference", ["marker.bearing", "marker.offset"], None, "deg", "an angle"),
+    ]
+    for operation, inputs, by, result, kind in cases:
+        entry: dict[str, Any] = {"operation": operation, "of": inputs}
+        if by is not None:
+            entry["by"] = by
+        document = base_document()
+        document["derived"]["p"] = entry
+        skill = skill_from_dict(document, "t.yaml")
+        derived = {d.name: d for d in skill.derived}["p"]
+        assert (derived.units, derived.angles, skill.units("p")) == (result, "deg", result)
+        wrong = "rad" if result == "deg" else "deg"
+        document["derived"]["p"] = {**entry, "units": wrong}
+        message = (
+            f"derived.p.units: {operation} gives {kind} in {result!r} (its inputs' units), not {wrong!r}"
+        )
+        assert message in _error(document)
+        document["derived"]["p"] = {**entry, "units": result}
+        assert skill_from_dict(document, "t.yaml") == skill
 
 
 def test_a_path_offset_needs_four_percepts_and_angle_units_and_no_by() -> None:
     four = ["marker.distance", "marker.bearing", "marker.distance", "marker.bearing"]
     document = base_document()
-    document["derived"]["off"] = {"operation": "path_offset", "of": four}
-    assert "derived.off.units: path_offset needs units deg or rad" in _error(document)
-    document["derived"]["off"] = {"operation": "path_offset", "of": four[:3], "units": "deg"}
+    document["derived"]["off"] = {"operation": "path_offset", "of": four[:3], "units": "mm"}
     assert "derived.off.of: path_offset takes 4 percepts, got 3" in _error(document)
-    document["derived"]["off"] = {"operation": "path_offset", "of": four, "units": "deg", "by": 1}
+    document["derived"]["off"] = {"operation": "path_offset", "of": four, "units": "mm", "by": 1}
     message = "derived.off.by: only beyond_distance, beyond_bearing, path_gap take 'by', not path_offset"
     assert message in _error(document)
-    document["derived"]["off"] = {"operation": "path_offset", "of": [*four[:3], "nothing"], "units": "deg"}
+    document["derived"]["off"] = {"operation": "path_offset", "of": [*four[:3], "nothing"], "units": "mm"}
     assert "derived.off" in _error(document) and "nothing" in _error(document)

@@ -60,11 +60,13 @@ def test_wrapped_angle_difference_minimum_and_maximum() -> None:
             "derived": {
                 "turn": {
                     "operation": "angle_difference",
-                    "of": ["marker.bearing", "wall.range"],
+                    "of": ["marker.bearing", "far"],
                     "units": "deg",
                 },
                 "low": {"operation": "minimum", "of": ["marker.distance", "wall.range", "turn"]},
                 "high": {"operation": "maximum", "of": ["marker.distance", "wall.range"]},
+                # the wall's range taken as an angle: far outside (-180, 180]
+                "far": {"operation": "maximum", "of": ["wall.range", "wall.range"], "units": "deg"},
             }
         }
     )
@@ -199,12 +201,12 @@ def test_the_balls_offset_from_the_path_to_a_point() -> None:
                     "operation": "beyond_distance",
                     "of": ["marker.distance", "marker.bearing", "wall.range", "marker.bearing"],
                     "by": 100,
-                    "units": "deg",
+                    "units": "mm",
                 },
                 "marker.offset": {
                     "operation": "path_offset",
                     "of": ["marker.distance", "marker.bearing", "behind.distance", "marker.bearing"],
-                    "units": "deg",
+                    "units": "mm",
                 },
             }
         }

@@ -79,11 +79,11 @@ def skill(name: str) -> Skill:
     return found
 
 
-def _operation(name: str, units: str, by: float) -> Callable[[list[float]], float]:
+def _operation(name: str, angles: str, by: float) -> Callable[[list[float]], float]:
     # The skill files' fixed operations, as the skill reader computes them.
     from ebn_core.skills.steps import derived_operation
 
-    return derived_operation(name, units, by)
+    return derived_operation(name, angles, by)
 
 
 class Columns:
@@ -111,7 +111,7 @@ class Columns:
                 raise ValueError(f"skill {target.name}: the world has no percept {name!r}")
         index = {name: k for k, name in enumerate(self.names)}
         self._derived = [
-            (_operation(d.operation, d.units, d.by), [index[i] for i in d.inputs]) for d in target.derived
+            (_operation(d.operation, d.angles, d.by), [index[i] for i in d.inputs]) for d in target.derived
         ]
         # (operation, inputs, None) or (None, inputs, (point, part)): a point's two parts are
         # computed once per row, by beyond_point(inputs, by, degrees)
@@ -120,10 +120,10 @@ class Columns:
         self._points: list[tuple[float, bool]] = []
         for d, (operation, inputs) in zip(target.derived, self._derived, strict=True):
             if d.operation in ("beyond_distance", "beyond_bearing"):
-                key = (tuple(inputs), d.by, d.units == "deg")
+                key = (tuple(inputs), d.by, d.degrees)
                 if key not in points:
                     points[key] = len(self._points)
-                    self._points.append((d.by, d.units == "deg"))
+                    self._points.append((d.by, d.degrees))
                 part = 0 if d.operation == "beyond_distance" else 1
                 self._steps.append((None, inputs, (points[key], part)))
             else:

@@ -52,8 +52,24 @@ DERIVED_OPERATIONS: Final = {
     # to an approach point), in a's distance units
     "path_offset": (4, 4),
 }
-# Operations whose inputs include angles (their ``units`` say deg or rad).
-ANGLE_OPERATIONS: Final = ("angle_difference", "beyond_distance", "beyond_bearing", "path_gap", "path_offset")
+# Operations whose inputs include angles: the positions of their angle inputs (deg or rad, one
+# unit) and of their distance inputs (one unit), and whether the result is an angle (else a length
+# in the distance inputs' units). A derived percept's ``units`` are its result's.
+ANGLE_INPUTS: Final = {
+    "angle_difference": (0, 1),
+    "beyond_distance": (1, 3),
+    "beyond_bearing": (1, 3),
+    "path_gap": (1,),
+    "path_offset": (1, 3),
+}
+DISTANCE_INPUTS: Final = {
+    "beyond_distance": (0, 2),
+    "beyond_bearing": (0, 2),
+    "path_gap": (0,),
+    "path_offset": (0, 2),
+}
+ANGLE_RESULTS: Final = ("angle_difference", "beyond_bearing")
+ANGLE_OPERATIONS: Final = tuple(ANGLE_INPUTS)
 # Operations that take ``by``.
 BY_OPERATIONS: Final = ("beyond_distance", "beyond_bearing", "path_gap")
 PATH_CLEAR: Final = 1.0e6  # path_gap of a disc the straight walk passes (far beyond any field)
@@ -112,8 +128,14 @@ class DerivedPercept:
     name: str
     operation: str
     inputs: tuple[str, ...]
-    units: str = ""
+    units: str = ""  # the result's
     by: float = 0.0  # beyond_*: how far beyond the first point (in its distance's units)
+    angles: str = ""  # an angle operation's: the units of its angle inputs (deg or rad)
+
+    @property
+    def degrees(self) -> bool:
+        """True when the operation's angle inputs are in degrees."""
+        return self.angles == "deg"
 
 
 @dataclass(frozen=True)

@@ -53,12 +53,14 @@ from ebn_core.skills.extractors import (
     message_type_name,
 )
 from ebn_core.skills.model import (
-    ANGLE_OPERATIONS,
+    ANGLE_INPUTS,
+    ANGLE_RESULTS,
     ANGLE_UNITS,
     AXIS_OF_FIELD,
     BY_OPERATIONS,
     COMMAND,
     DERIVED_OPERATIONS,
+    DISTANCE_INPUTS,
     EXACT,
     FILTER_KEYS,
     LATEST,
@@ -263,9 +265,7 @@ def _read_derived(reader: _Reader, name: str, value: object) -> DerivedPercept:
     if not fewest <= len(inputs) <= most:
         count = str(fewest) if fewest == most else f"{fewest} to {most}"
         raise reader.fail(f"{where}.of", f"{operation} takes {count} percepts, got {len(inputs)}")
-    units = str(entry.get("units", ""))
-    if operation in ANGLE_OPERATIONS and units not in ("deg", "rad"):
-        raise reader.fail(f"{where}.units", f"{operation} needs units deg or rad (of its angles)")
+    units = reader.text(entry["units"], f"{where}.units") if "units" in entry else ""
     by = 0.0
     if operation in BY_OPERATIONS:
         if "by" not in entry:
@@ -275,6 +275,66 @@ def _read_derived(reader: _Reader, name: str, value: object) -> DerivedPercept:
     elif "by" in entry:
         raise reader.fail(f"{where}.by", f"only {', '.join(BY_OPERATIONS)} take 'by', not {operation}")
     return DerivedPercept(name, operation, tuple(inputs), units, by)
+
+
+def _derived_units(
+    reader: _Reader, percepts: list[PerceptSource], derived: list[DerivedPercept]
+) -> list[DerivedPercept]:
+    """The derived percepts with their units: an angle operation's from its inputs' units.
+
+    An angle operation's angle inputs must share deg or rad, its distance inputs one unit; its
+    result is an angle in the former or a length in the latter (``units``, when the file gives
+    them, must say the same: a path_gap is a length, not degrees).
+    """
+    units = {p.name: p.units for p in percepts}
+    by_name = {d.name: d for d in derived}
+    done: dict[str, DerivedPercept] = {}
+
+    def settle(item: DerivedPercept) -> DerivedPercept:
+        if item.name in done:
+            return done[item.name]
+        for source in item.inputs:  # the inputs' units first (no cycles: checked before)
+            if source in by_name:
+                units[source] = settle(by_name[source]).units
+        if item.operation not in ANGLE_INPUTS:
+            done[item.name] = item
+            units[item.name] = item.units
+            return item
+        where = f"derived.{item.name}"
+        angles = {units[item.inputs[k]] for k in ANGLE_INPUTS[item.operation]}
+        angle = next(iter(angles))
+        if len(angles) != 1 or angle not in ANGLE_UNITS:
+            found = ", ".join(
+                f"{item.inputs[k]} {units[item.inputs[k]]!r}" for k in ANGLE_INPUTS[item.operation]
+            )
+            raise reader.fail(
+                f"{where}.of", f"{item.operation}'s angles must all be in deg or all in rad ({found})"
+            )
+        result = angle
+        if item.operation in DISTANCE_INPUTS:
+            lengths = {units[item.inputs[k]] for k in DISTANCE_INPUTS[item.operation]}
+            length = next(iter(lengths))
+            if len(lengths) != 1 or length in ANGLE_UNITS:
+                found = ", ".join(
+                    f"{item.inputs[k]} {units[item.inputs[k]]!r}" for k in DISTANCE_INPUTS[item.operation]
+                )
+                raise reader.fail(
+                    f"{where}.of", f"{item.operation}'s distances must share one length unit ({found})"
+                )
+            if item.operation not in ANGLE_RESULTS:
+                result = length
+        if item.units and item.units != result:
+            kind = "an angle" if item.operation in ANGLE_RESULTS else "a length"
+            raise reader.fail(
+                f"{where}.units",
+                f"{item.operation} gives {kind} in {result!r} (its inputs' units), not {item.units!r}",
+            )
+        settled = replace(item, units=result, angles=angle)
+        done[item.name] = settled
+        units[item.name] = result
+        return settled
+
+    return [settle(item) for item in derived]
 
 
 def _check_derived(reader: _Reader, percepts: list[PerceptSource], derived: list[DerivedPercept]) -> None:
@@ -602,6 +662,7 @@ def _skill_from_dict(document: object, origin: str, base: Path | None, chain: tu
             raise reader.fail(f"derived.{item.name}", "a read percept has the same name")
         derived.append(item)
     _check_derived(reader, percepts, derived)
+    derived = _derived_units(reader, percepts, derived)
     filters = _read_filters(reader, top.get("filters", {}) or {}, percepts)
     for topic in step.max_age_s:
         if topic not in {p.topic for p in percepts}:

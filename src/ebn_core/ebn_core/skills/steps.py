@@ -99,15 +99,15 @@ def path_offset(values: list[float], degrees: bool) -> float:
     return round(offset, 6)
 
 
-def _operation(name: str, units: str, by: float = 0.0) -> Callable[[list[float]], float]:
+def _operation(name: str, angles: str, by: float = 0.0) -> Callable[[list[float]], float]:
     if name == "path_gap":
-        return lambda v: path_gap(v, by, units == "deg")
+        return lambda v: path_gap(v, by, angles == "deg")
     if name == "path_offset":
-        return lambda v: path_offset(v, units == "deg")
+        return lambda v: path_offset(v, angles == "deg")
     if name == "beyond_distance":
-        return lambda v: beyond_point(v, by, units == "deg")[0]
+        return lambda v: beyond_point(v, by, angles == "deg")[0]
     if name == "beyond_bearing":
-        return lambda v: beyond_point(v, by, units == "deg")[1]
+        return lambda v: beyond_point(v, by, angles == "deg")[1]
     if name == "difference":
         return lambda v: v[0] - v[1]
     if name == "absolute":
@@ -116,7 +116,7 @@ def _operation(name: str, units: str, by: float = 0.0) -> Callable[[list[float]]
         return min
     if name == "maximum":
         return max
-    wrap = wrap_degrees if units == "deg" else _wrap_radians
+    wrap = wrap_degrees if angles == "deg" else _wrap_radians
     return lambda v: wrap(v[0] - v[1])
 
 
@@ -156,7 +156,7 @@ class PerceptReader:
                     self._derived.append(
                         (
                             index[item.name],
-                            _operation(item.operation, item.units, item.by),
+                            _operation(item.operation, item.angles, item.by),
                             [index[s] for s in item.inputs],
                         )
                     )
@@ -338,9 +338,10 @@ class StampedSteps:
         return step
 
 
-def derived_operation(name: str, units: str, by: float = 0.0) -> Callable[[list[float]], float]:
-    """A derived percept's operation as a function of its input values (in ``of`` order)."""
-    return _operation(name, units, by)
+def derived_operation(name: str, angles: str, by: float = 0.0) -> Callable[[list[float]], float]:
+    """A derived percept's operation as a function of its input values (in ``of`` order);
+    ``angles`` are the units of its angle inputs (deg or rad: :attr:`DerivedPercept.angles`)."""
+    return _operation(name, angles, by)
 
 
 def filter_demonstration(skill: Skill, demonstration: Demonstration) -> Demonstration:

@@ -21,7 +21,7 @@ derived:
   # raw percepts a tree can only approximate "toward P" by many axis-parallel cells, at whose
   # boundaries the learned network turned left and right for the rest of an episode (measured in
   # docs/striker.md).
-  p.distance: {operation: beyond_distance, of: [ball.distance, ball.bearing, goal.distance, goal.bearing], by: 350, units: deg}
+  p.distance: {operation: beyond_distance, of: [ball.distance, ball.bearing, goal.distance, goal.bearing], by: 350, units: mm}
   p.bearing: {operation: beyond_bearing, of: [ball.distance, ball.bearing, goal.distance, goal.bearing], by: 350, units: deg}
 step: {match: exact}
 # walk = 0.3 m/s, turn = 60 deg/s (PROTOCOL_STRIKER.md); translation and rotation are the two resources.

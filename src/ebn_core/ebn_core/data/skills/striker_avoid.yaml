@@ -20,12 +20,12 @@ derived:
   goal_ball.angle: {operation: angle_difference, of: [goal.bearing, ball.bearing], units: deg}
   # The striker's approach point P (skills/striker.yaml): the combined network of experiment 6
   # reads this skill's percepts, so it carries the striker's derived ones too.
-  p.distance: {operation: beyond_distance, of: [ball.distance, ball.bearing, goal.distance, goal.bearing], by: 350, units: deg}
+  p.distance: {operation: beyond_distance, of: [ball.distance, ball.bearing, goal.distance, goal.bearing], by: 350, units: mm}
   p.bearing: {operation: beyond_bearing, of: [ball.distance, ball.bearing, goal.distance, goal.bearing], by: 350, units: deg}
   # How far a straight walk goes before the robot touches the nearest obstacle (the two radii sum
   # to 300 mm; 1e6 when the walk passes it): an obstacle on the way, in one percept (the gap and
   # the bearing, each alone, cannot say "walking now would hit it").
-  obstacle.path: {operation: path_gap, of: [obstacle.distance, obstacle.bearing], by: 300, units: deg}
+  obstacle.path: {operation: path_gap, of: [obstacle.distance, obstacle.bearing], by: 300, units: mm}
 step: {match: exact}
 # walk = 0.3 m/s, turn = 60 deg/s (PROTOCOL_STRIKER.md); translation and rotation are the two resources.
 resources: {translation: 1, rotation: 1}
