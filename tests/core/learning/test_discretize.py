@@ -11,7 +11,7 @@ import pytest
 from ebn_core.learning.discretize import (
     DiscretizationError,
     PerceptIntervals,
-    _best_cut,
+    best_cut,
     load_discretization,
     mdlp_cuts,
     mdlp_discretization,
@@ -76,7 +76,7 @@ def test_vectorised_best_cut_matches_brute_force() -> None:
     counts = np.zeros((len(distinct), 3))
     np.add.at(counts, (inverse, labels), 1)
     cumulative = np.vstack([np.zeros(3), np.cumsum(counts, axis=0)])
-    position, _ = _best_cut(cumulative, 0, len(distinct))
+    position, _ = best_cut(cumulative, 0, len(distinct))
     best = min(
         range(1, len(distinct)),
         key=lambda i: (

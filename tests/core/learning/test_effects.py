@@ -83,9 +83,9 @@ def test_threshold_outside_range_is_refused() -> None:
 
 
 def test_the_compiled_transition_loop_finds_the_vectorised_targets() -> None:
-    # T's compiled loop (_targets) against the numpy offset-by-offset version it replaced: runs of
+    # T's compiled loop (effect_targets) against the numpy offset-by-offset version it replaced: runs of
     # equal rows, changes of exactly the threshold, NaN, steps at a demonstration's last row.
-    from ebn_core.learning.effects import _targets, _targets_vectorised
+    from ebn_core.learning.effects import effect_targets, effect_targets_vectorised
 
     rng = np.random.default_rng(3)
     levels = np.array([0.0, 0.2, 0.25, 0.5, 0.7, 1.0])
@@ -96,7 +96,9 @@ def test_the_compiled_transition_loop_finds_the_vectorised_targets() -> None:
     steps = np.arange(400)
     keep = rng.random(400) < 0.8
     for threshold in (0.0, 0.2, 0.5):
-        found = _targets(truth, steps[keep], last_rows[keep], threshold)
-        assert np.array_equal(found, _targets_vectorised(truth, steps[keep], last_rows[keep], threshold))
+        found = effect_targets(truth, steps[keep], last_rows[keep], threshold)
+        assert np.array_equal(
+            found, effect_targets_vectorised(truth, steps[keep], last_rows[keep], threshold)
+        )
         assert (found >= 0).any() and (found < 0).any()
-    assert _targets(np.zeros((3, 0)), np.arange(2), np.full(2, 2), 0.2).tolist() == [-1, -1]
+    assert effect_targets(np.zeros((3, 0)), np.arange(2), np.full(2, 2), 0.2).tolist() == [-1, -1]

@@ -136,7 +136,7 @@ def test_a_malformed_tree_file_names_the_problem(tmp_path: Path) -> None:
 
 
 def test_pruning_one_grown_tree_gives_the_tree_fitted_at_each_alpha() -> None:
-    from ebn_core.learning.tree import _candidate_alphas, _fit, _pruned
+    from ebn_core.learning.tree import candidate_alphas, grow_classifier, pruned_classifier
 
     rng = np.random.default_rng(4)
     states = rng.integers(0, 6, size=(400, 4)).astype(np.int64)
@@ -144,32 +144,38 @@ def test_pruning_one_grown_tree_gives_the_tree_fitted_at_each_alpha() -> None:
     labels = ((states[:, 0] + states[:, 1] > 5) + (states[:, 2] == 3) + noise).astype(np.int64)
     weights = rng.integers(1, 5, size=400).astype(np.float64)
     for leaf_size in (1, 8):
-        alphas = _candidate_alphas(states, labels, weights, leaf_size)
+        alphas = candidate_alphas(states, labels, weights, leaf_size)
         assert len(alphas) > 3
-        grown = _fit(states, labels, weights, leaf_size, 0.0, 7)
+        grown = grow_classifier(states, labels, weights, leaf_size, 0.0, 7)
         for alpha in alphas:
-            fitted, pruned = _fit(states, labels, weights, leaf_size, alpha, 7), _pruned(grown, alpha)
+            fitted, pruned = (
+                grow_classifier(states, labels, weights, leaf_size, alpha, 7),
+                pruned_classifier(grown, alpha),
+            )
             a, b = fitted.tree_, pruned.tree_
             assert a.node_count == b.node_count
             for name in ("children_left", "children_right", "feature", "threshold", "value"):
                 assert np.array_equal(getattr(a, name), getattr(b, name))
             assert np.array_equal(fitted.predict(states), pruned.predict(states))
-        assert grown.tree_.node_count == _fit(states, labels, weights, leaf_size, 0.0, 7).tree_.node_count
+        assert (
+            grown.tree_.node_count
+            == grow_classifier(states, labels, weights, leaf_size, 0.0, 7).tree_.node_count
+        )
 
 
 @pytest.mark.parametrize("seed", [4, 11])
 def test_one_pruning_sequence_predicts_as_sklearns_pruned_tree_at_every_alpha(seed: int) -> None:
     # The cross-validation scores every alpha from one pruning sequence of the grown tree
-    # (_pruned_predictions) instead of sklearn's pruning per alpha: the same predictions, and the
+    # (pruned_predictions) instead of sklearn's pruning per alpha: the same predictions, and the
     # sequence's alphas are sklearn's pruning path to the bit.
     from sklearn.tree._tree import ccp_pruning_path
 
     from ebn_core.learning.tree import (
-        _candidate_alphas,
-        _fit,
-        _pruned,
-        _pruned_predictions,
-        _pruning_sequence,
+        candidate_alphas,
+        grow_classifier,
+        pruned_classifier,
+        pruned_predictions,
+        pruning_sequence,
     )
 
     rng = np.random.default_rng(seed)
@@ -178,9 +184,9 @@ def test_one_pruning_sequence_predicts_as_sklearns_pruned_tree_at_every_alpha(se
     labels = ((states[:, 0] + states[:, 1] > 6) + 2 * (states[:, 2] == 3) + noise).astype(np.int64)
     weights = rng.integers(1, 6, size=600).astype(np.float64)
     for leaf_size in (1, 5, 25):
-        grown = _fit(states, labels, weights, leaf_size, 0.0, seed)
+        grown = grow_classifier(states, labels, weights, leaf_size, 0.0, seed)
         tree = grown.tree_
-        _, alphas = _pruning_sequence(
+        _, alphas = pruning_sequence(
             np.asarray(tree.children_left, dtype=np.int64),
             np.asarray(tree.children_right, dtype=np.int64),
             np.asarray(tree.weighted_n_node_samples, dtype=np.float64),
@@ -188,15 +194,15 @@ def test_one_pruning_sequence_predicts_as_sklearns_pruned_tree_at_every_alpha(se
         )
         path = ccp_pruning_path(tree)["ccp_alphas"]
         assert alphas.tobytes() == path[1:].tobytes()
-        candidates = _candidate_alphas(states, labels, weights, leaf_size)
+        candidates = candidate_alphas(states, labels, weights, leaf_size)
         # every candidate, 0, each path alpha and its neighbouring floats (the stop's edges)
         probes = sorted(
             {0.0, *candidates, *path, *np.nextafter(path, np.inf), *np.nextafter(path, -np.inf), 1.0}
         )
         probes = [alpha for alpha in probes if alpha >= 0.0]
-        predicted = _pruned_predictions(grown, probes, states)
+        predicted = pruned_predictions(grown, probes, states)
         for alpha, mine in zip(probes, predicted, strict=True):
-            assert np.array_equal(mine, _pruned(grown, alpha).predict(states)), (leaf_size, alpha)
+            assert np.array_equal(mine, pruned_classifier(grown, alpha).predict(states)), (leaf_size, alpha)
 
 
 @pytest.mark.parametrize("resources", [1, 2])

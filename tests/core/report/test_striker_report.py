@@ -51,13 +51,13 @@ def test_each_striker_experiment_gets_its_section_table_and_figure(
 
 
 def test_paired_comparisons_pair_the_teachers_on_the_same_situations(striker_results: Path) -> None:
-    from ebn_core.report.striker import _comparisons
+    from ebn_core.report.striker import paired_comparisons
 
     found = load_results(striker_results)
-    lines = _comparisons("exp5", found["exp5"], STRIKER_SECTIONS["exp5"])
+    lines = paired_comparisons("exp5", found["exp5"], STRIKER_SECTIONS["exp5"])
     assert lines == []  # exp5's pairs need learned behaviours, none ran here
     section = STRIKER_SECTIONS["exp5"].__class__("t", pairs=(("teacher-2", "teacher"),))
-    lines = _comparisons("exp5", found["exp5"], section)
+    lines = paired_comparisons("exp5", found["exp5"], section)
     assert any("of 2, p" in line for line in lines)  # 2 paired episodes
 
 

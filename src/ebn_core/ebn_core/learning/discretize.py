@@ -119,7 +119,7 @@ def _entropy_rows(counts: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
     )
 
 
-def _best_cut(cumulative: npt.NDArray[np.float64], lo: int, hi: int) -> tuple[int, bool]:
+def best_cut(cumulative: npt.NDArray[np.float64], lo: int, hi: int) -> tuple[int, bool]:
     """The best cut of distinct values lo..hi-1 and whether MDL accepts it.
 
     ``cumulative[i]`` holds the class counts of distinct values 0..i-1, so a cut before distinct
@@ -191,7 +191,7 @@ def mdlp_cuts(values: npt.ArrayLike, labels: npt.ArrayLike, *, max_depth: int = 
         segment = cumulative[hi] - cumulative[lo]
         if np.count_nonzero(segment) < 2:
             continue  # a pure segment has no information to gain
-        position, accepted = _best_cut(cumulative, lo, hi)
+        position, accepted = best_cut(cumulative, lo, hi)
         if not accepted:
             continue
         cut_positions.append(position)

@@ -15,7 +15,7 @@ counts in D_k with no effect.
 T is one compiled loop over the steps: each looks ahead row by row and stops at the first
 proposition that changed, so the work is the sum of the offsets found (its first version, offset
 i = 1, 2, ... tried in numpy for every step still unresolved, is kept as
-:func:`_targets_vectorised`; a test compares them).
+:func:`effect_targets_vectorised`; a test compares them).
 """
 
 from __future__ import annotations
@@ -84,7 +84,7 @@ def transitions(
         raise EffectsError(f"the effect threshold must lie in [0, 1), got {threshold}")
     # the compiled loop on large sets; numpy's offset-by-offset reference (equal, tested) on small
     # ones, which then never load numba (ebn learn on a few bags)
-    compute = _targets if len(steps) >= COMPILED_FROM_ROWS else _targets_vectorised
+    compute = effect_targets if len(steps) >= COMPILED_FROM_ROWS else effect_targets_vectorised
     target = compute(truth, steps, last_rows, float(threshold))
     found = target >= 0
     delta = np.zeros((len(steps), truth.shape[1]), dtype=np.float64)
@@ -93,7 +93,7 @@ def transitions(
 
 
 @lazy_njit
-def _targets(truth, steps, last_rows, threshold):  # type: ignore[no-untyped-def]
+def effect_targets(truth, steps, last_rows, threshold):  # type: ignore[no-untyped-def]
     """Each step's target row: the first later row (up to its last row) where some proposition's
     truth differs from the step's by more than ``threshold`` (``abs(a - b) > threshold``, as
     numpy computes it); -1 for none."""
@@ -113,13 +113,13 @@ def _targets(truth, steps, last_rows, threshold):  # type: ignore[no-untyped-def
     return target
 
 
-def _targets_vectorised(
+def effect_targets_vectorised(
     truth: npt.NDArray[np.float64],
     steps: npt.NDArray[np.int64],
     last_rows: npt.NDArray[np.int64],
     threshold: float,
 ) -> npt.NDArray[np.int64]:
-    """:func:`_targets` in numpy, offset by offset for every step still unresolved (the reference)."""
+    """:func:`effect_targets` in numpy, offset by offset for every step still unresolved (the reference)."""
     target = np.full(len(steps), -1, dtype=np.int64)
     pending = np.arange(len(steps))
     offset = 1

@@ -196,7 +196,7 @@ def _aggregate(
     return unique, summed, inverse
 
 
-def _fit(
+def grow_classifier(
     states: npt.NDArray[np.int64],
     labels: npt.NDArray[np.int64],
     weights: npt.NDArray[np.float64],
@@ -204,6 +204,8 @@ def _fit(
     alpha: float,
     seed: int,
 ) -> DecisionTreeClassifier:
+    """scikit-learn's entropy tree on the coded states: leaves of at least ``leaf_size`` of the
+    weight, pruned at ``alpha`` (minimal cost-complexity), ``seed`` its random state."""
     from sklearn.tree import DecisionTreeClassifier
 
     total = float(weights.sum())
@@ -216,8 +218,8 @@ def _fit(
     return model.fit(states, labels, sample_weight=weights)
 
 
-def _pruned(grown: DecisionTreeClassifier, alpha: float) -> DecisionTreeClassifier:
-    """The tree ``_fit`` gives at ``alpha`` from the one it grew at 0 with the same data and seed.
+def pruned_classifier(grown: DecisionTreeClassifier, alpha: float) -> DecisionTreeClassifier:
+    """The tree ``grow_classifier`` gives at ``alpha``, from the one it grew at 0 (same data, seed).
 
     A DecisionTreeClassifier grows its tree without looking at ``ccp_alpha`` and prunes it at
     the end of ``fit`` (``_prune_tree``, which replaces ``tree_`` by a pruned copy), so growing
@@ -232,15 +234,17 @@ def _pruned(grown: DecisionTreeClassifier, alpha: float) -> DecisionTreeClassifi
     return model
 
 
-def _candidate_alphas(
+def candidate_alphas(
     states: npt.NDArray[np.int64],
     labels: npt.NDArray[np.int64],
     weights: npt.NDArray[np.float64],
     leaf_size: int,
 ) -> list[float]:
+    """The pruning alphas worth trying: the grown tree's effective alphas (at most MAX_ALPHAS,
+    spread over them), without the last, which prunes to the root; [0.0] when there are none."""
     from sklearn.tree._tree import ccp_pruning_path
 
-    model = _fit(states, labels, weights, leaf_size, 0.0, 0)
+    model = grow_classifier(states, labels, weights, leaf_size, 0.0, 0)
     # what model.cost_complexity_pruning_path(states, labels, weights) returns, without its refit
     # of the same tree (a clone at ccp_alpha 0, the same data and random_state: the same tree)
     ccp_alphas = ccp_pruning_path(model.tree_)["ccp_alphas"]
@@ -254,7 +258,7 @@ def _candidate_alphas(
 
 
 @lazy_njit
-def _pruning_sequence(children_left, children_right, weighted, impurity):  # type: ignore[no-untyped-def]
+def pruning_sequence(children_left, children_right, weighted, impurity):  # type: ignore[no-untyped-def]
     """The steps of scikit-learn's minimal cost-complexity pruning of a grown tree: the node each
     step collapses into a leaf and its effective alpha, in order.
 
@@ -363,10 +367,10 @@ def _pruned_leaves(children_left, children_right, pruned, steps, leaves):  # typ
     return out
 
 
-def _pruned_predictions(
+def pruned_predictions(
     grown: DecisionTreeClassifier, alphas: Sequence[float], states: npt.NDArray[np.int64]
 ) -> list[npt.NDArray[np.int64]]:
-    """``_pruned(grown, alpha).predict(states)`` for each alpha, from one pruning sequence.
+    """``pruned_classifier(grown, alpha).predict(states)`` for each alpha, from one pruning sequence.
 
     The tree pruned at alpha is the grown tree with the pruning steps before the first whose
     effective alpha exceeds alpha performed (none at alpha 0: ``_prune_tree`` returns at once);
@@ -377,11 +381,11 @@ def _pruned_predictions(
     if len(states) < COMPILED_FROM_ROWS:
         # few rows: scikit-learn's own pruning per alpha (the same predictions, tested), and numba
         # is never loaded (ebn learn on a few bags)
-        return [np.asarray(_pruned(grown, alpha).predict(states)) for alpha in alphas]
+        return [np.asarray(pruned_classifier(grown, alpha).predict(states)) for alpha in alphas]
     tree = grown.tree_
     left = np.asarray(tree.children_left, dtype=np.int64)
     right = np.asarray(tree.children_right, dtype=np.int64)
-    pruned, steps_alpha = _pruning_sequence(
+    pruned, steps_alpha = pruning_sequence(
         left,
         right,
         np.asarray(tree.weighted_n_node_samples, dtype=np.float64),
@@ -436,7 +440,7 @@ def fit_tree(
     if n_folds >= 2 and len(classes) > 1:
         grid = _cross_validate(rows, n_folds, leaf_sizes, seed)
     leaf_size, alpha, cv_accuracy = _one_standard_error(grid)
-    model = _fit(rows.states, rows.codes, rows.weights, leaf_size, alpha, seed)
+    model = grow_classifier(rows.states, rows.codes, rows.weights, leaf_size, alpha, seed)
     model.classes_ = np.asarray(class_names)  # codes -> label names for the conversion
     root = merge_leaves(_from_sklearn(model))
     return FittedTree(
@@ -509,7 +513,7 @@ def _cross_validate(
     size = len(rows.codes)
     grid: list[tuple[int, float, float, float]] = []
     for leaf_size in leaf_sizes:
-        alphas = _candidate_alphas(rows.states, rows.codes, rows.weights, leaf_size)
+        alphas = candidate_alphas(rows.states, rows.codes, rows.weights, leaf_size)
         scores = np.zeros((len(alphas), n_folds))
         for fold, (train, test) in enumerate(fold_indices):
             train_weights = np.bincount(
@@ -521,8 +525,8 @@ def _cross_validate(
             present = train_weights > 0
             # one grown tree per fold, pruned at each alpha: what fitting at each alpha does
             states, codes = rows.states[present], rows.codes[present]
-            grown = _fit(states, codes, train_weights[present], leaf_size, 0.0, seed)
-            for index, predicted in enumerate(_pruned_predictions(grown, alphas, rows.states)):
+            grown = grow_classifier(states, codes, train_weights[present], leaf_size, 0.0, seed)
+            for index, predicted in enumerate(pruned_predictions(grown, alphas, rows.states)):
                 correct = predicted == rows.codes
                 scores[index, fold] = float(test_weights[correct].sum() / test_weights.sum())
         for index, alpha in enumerate(alphas):

@@ -185,7 +185,7 @@ def section_striker(name: str, results: ExperimentResults, figures: Path, relati
     columns += [SUCCESS, STEPS, FAILURES, MODULES, LEARN_SECONDS, DECISION_MICROSECONDS]
     points = [p for condition in conditions for p in results.each_point(condition)]
     lines += point_table(points, columns)
-    lines += _comparisons(name, results, section)
+    lines += paired_comparisons(name, results, section)
     return lines
 
 
@@ -208,7 +208,9 @@ def _sizes_text(results: ExperimentResults) -> list[str]:
     ]
 
 
-def _comparisons(name: str, results: ExperimentResults, section: StrikerSection) -> list[str]:
+def paired_comparisons(name: str, results: ExperimentResults, section: StrikerSection) -> list[str]:
+    """The section's McNemar pairs (``section.pairs``) of experiment ``name`` as report lines, each
+    pair at the sizes and condition it shares on the same test situations."""
     rows = []
     for a, b in section.pairs:
         for size_a, size_b, condition in _paired_keys(results, name, a, b):
