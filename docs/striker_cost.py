@@ -40,8 +40,9 @@ from typing import Any
 import numpy as np
 
 from ebn_core.experiments import striker
-from ebn_core.experiments.plan import STRIKER_EXPERIMENTS, Job, Settings, conditions, jobs, variant
-from ebn_core.experiments.runner import NOISE_SEED_STRIDE, TimedPolicy
+from ebn_core.experiments.plan import Job, Settings, conditions, jobs, variant
+from ebn_core.experiments.trials import NOISE_SEED_STRIDE, TimedPolicy
+from ebn_core.worlds.registry import world
 from ebn_core.worlds.striker.episode import run_striker_episode
 from ebn_core.worlds.striker.percepts import percept_names
 from ebn_core.worlds.striker.protocol import (
@@ -52,6 +53,8 @@ from ebn_core.worlds.striker.protocol import (
     OBSTACLE_COUNTS,
     TEST_SITUATIONS,
 )
+
+STRIKER_EXPERIMENTS = world("striker").experiments
 
 PAPER_SECONDS = 127.0  # `ebn experiment exp1 ... exp4 --tests 100`, wall on the 2 cores (README)
 SEEDS = 3

@@ -19,7 +19,7 @@ import numpy as np
 
 from ebn_core.experiments import striker
 from ebn_core.experiments.plan import Job, Settings
-from ebn_core.experiments.runner import TimedPolicy
+from ebn_core.experiments.trials import TimedPolicy
 from ebn_core.worlds.striker.episode import run_striker_episode
 from ebn_core.worlds.striker.percepts import percept_names
 

@@ -62,7 +62,7 @@ from ebn_core.ebn.policy import NetworkPolicy
 from ebn_core.experiments import striker as exp
 from ebn_core.experiments.behaviours import TEST_TEACHER_BASE
 from ebn_core.experiments.failures import classify_failure
-from ebn_core.experiments.runner import NOISE_SEED_STRIDE
+from ebn_core.experiments.trials import NOISE_SEED_STRIDE
 from ebn_core.learning.learner import Learner
 from ebn_core.learning.tree import TreePolicy
 from ebn_core.skills.skill_file import load_skill

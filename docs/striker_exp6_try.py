@@ -62,7 +62,7 @@ from ebn_core.ebn.network import Literal, Network, Trapezoid
 from ebn_core.ebn.policy import NetworkPolicy
 from ebn_core.experiments import striker as exp
 from ebn_core.experiments.failures import classify_failure
-from ebn_core.experiments.runner import TimedPolicy
+from ebn_core.experiments.trials import TimedPolicy
 from ebn_core.io.yaml_files import read_yaml
 from ebn_core.learning.learner import LearnResult
 from ebn_core.worlds.actions import Command

@@ -62,6 +62,10 @@ SAFE_YAML_LOADERS = {"SafeLoader", "CSafeLoader", "BaseLoader", "CBaseLoader", "
 COMPUTED_IMPORTS = {
     "src/ebn_core/ebn_core/_exports.py": "the subpackages' _PUBLIC re-export tables (fixed names)",
     "src/ebn_core/ebn_core/plugins.py": "entry points of ebn.commands / ebn.benchmarks (installed packages)",
+    "src/ebn_core/ebn_core/worlds/registry.py": "the built-in worlds (fixed names), ebn.worlds entry points "
+    "(installed packages) and the modules a user names in EBN_WORLDS or world:= (code they run anyway)",
+    "src/ebn_core/ebn_core/experiments/suites.py": "the built-in suites (fixed names) and a registered "
+    "world's own experiment_suite",
     "src/ebn_ros/ebn_ros/programs/play.py": "a bag's message type, checked: a ROS interface package only",
 }
 PAYLOAD = "!!python/object/apply:os.system ['touch {marker}']"

@@ -11,14 +11,17 @@ Two ways to step (parameter ``stepping``):
   that answered the current step if it has arrived, else the latest command younger than
   ``command_timeout``, else nothing.
 
-Two worlds (parameter ``world``): the paper's 2D one (:class:`ebn_core.worlds.field.World`, the
-default) and the striker's MuJoCo field (:class:`ebn_core.worlds.striker.world.StrikerWorld`,
-experiments exp5-exp7 and the avoidance skill's set ``striker_avoid``), with the same topics and
-contract; the striker world adds /goal (the perceived goal centre, base_link) and /sim/ball_truth
-(the rolling ball's ground truth, odom), and its markers draw the field and both goals.
+Any registered world (parameter ``world``, :mod:`ebn_core.worlds.registry`): ``paper``, the
+paper's 2D field (the default), ``striker``, the striker's MuJoCo field (experiments exp5-exp7 and
+the avoidance skill's set ``striker_avoid``), or ``module:attribute`` naming a World in any
+importable module (a world outside the core, e.g. one defined in tests: ``world:=my_worlds.line:WORLD``
+with the module on PYTHONPATH; the environment variable ``EBN_WORLDS`` registers it as well). Every
+world has the same topics and contract; a world's own point topics come on top (the striker's
+/goal, the perceived goal centre in base_link, and /sim/ball_truth, the rolling ball's ground
+truth in odom), and its markers draw its field.
 
-Situations come from :mod:`ebn_core.worlds.scenarios` or :mod:`ebn_core.worlds.striker.scenarios`
-(``experiment``, ``split``, ``scenario_seed``, ``episode_index`` .. + ``episodes``). /sim/episode
+Situations come from the world (``experiment``: one of its situation sets, ``split``,
+``scenario_seed``, ``episode_index`` .. + ``episodes``). /sim/episode
 announces each situation's start and end (with the outcome); the std_srvs/Trigger service
 ``/sim/next`` starts the next situation, or they follow each other with
 ``autostart``/``autoadvance``. ``results_file`` collects one JSON line per finished episode
@@ -45,7 +48,6 @@ import json
 import sys
 import time
 from collections.abc import Sequence
-from dataclasses import replace
 from pathlib import Path
 from typing import IO, Any
 
@@ -61,14 +63,11 @@ from visualization_msgs.msg import MarkerArray
 
 from ebn_core.io.wire import (
     BALL_TOPIC,
-    BALL_TRUTH_TOPIC,
     CLOCK_TOPIC,
     CMD_VEL_TOPIC,
     EPISODE_TOPIC,
-    GOAL_TOPIC,
     MARKERS_TOPIC,
     OBSTACLES_TOPIC,
-    ODOM_FRAME,
     ODOM_TOPIC,
     episode_end_values,
     episode_start_ns,
@@ -77,9 +76,9 @@ from ebn_core.io.wire import (
 )
 from ebn_core.worlds.actions import IDLE, Command
 from ebn_core.worlds.demonstration import TIMEOUT, Situation
-from ebn_core.worlds.field import World
+from ebn_core.worlds.registry import World, WorldEpisode, WorldRegistryError, world_of
+from ebn_core.worlds.registry import world as registered_world
 from ebn_core.worlds.scan import ScanLayout, scan_ranges
-from ebn_core.worlds.scenarios import ScenarioError, situations
 from ebn_ros.conversions import command_from_cmd_vel, header_stamp_ns
 from ebn_ros.qos import episode_qos, reliable
 from ebn_ros.runtime import (
@@ -109,23 +108,22 @@ TWIST = "twist"
 SCAN_TOPIC = "/scan"
 
 PAPER = "paper"
-STRIKER_WORLD = "striker"
-PAPER_EXPERIMENTS = ("exp1", "exp2", "exp3", "exp4")
-STRIKER_EXPERIMENTS = ("exp5", "exp6", "exp7", "striker_avoid")
+DEFAULT_EXPERIMENT = "exp1"
+# the markers of a world's ``marker_style`` (its field drawn in RViz)
+MARKERS = {"paper": markers_message, "striker_field": striker_markers_message}
 
 PARAMETERS = (
     ParameterSpec(
         "world",
         PAPER,
-        "the paper's 2D world, or the striker's MuJoCo field (PROTOCOL_STRIKER.md)",
-        choices=(PAPER, STRIKER_WORLD),
+        "a registered world (paper: the paper's 2D world; striker: the striker's MuJoCo field, "
+        "PROTOCOL_STRIKER.md) or module:attribute naming a World in an importable module",
     ),
     ParameterSpec(
         "experiment",
-        "exp1",
-        "situation set: exp1-exp4 (paper world); exp5-exp7, striker_avoid (the avoidance skill's) in the "
-        "striker world, which reads exp1 as exp5",
-        choices=(*PAPER_EXPERIMENTS, *STRIKER_EXPERIMENTS),
+        DEFAULT_EXPERIMENT,
+        "the world's situation set: exp1-exp4 (paper world); exp5-exp7, striker_avoid (the avoidance "
+        "skill's) in the striker world; another world reads exp1 as its first set",
     ),
     ParameterSpec("split", "test", "which situations of the set", choices=("train", "test")),
     ParameterSpec(
@@ -202,7 +200,7 @@ class SimNode(Node):
         self._configure(values)
         self.finished = False
         self.exit_status = 0
-        self.world: Any = None  # ebn_core's World or StrikerWorld (the same interface here)
+        self.world: WorldEpisode | None = None  # the running episode of self.world_definition
         self.episode = -1  # ROS episode number of the running (or last) situation
         self._next_index = 0  # position in self.situations
         self._awaited: int | None = None  # lockstep: the stamp whose command we wait for
@@ -223,9 +221,11 @@ class SimNode(Node):
         self.ball_publisher = self.create_publisher(PointStamped, BALL_TOPIC, qos)
         self.obstacles_publisher = self.create_publisher(PoseArray, OBSTACLES_TOPIC, qos)
         self.markers_publisher = self.create_publisher(MarkerArray, MARKERS_TOPIC, qos)
-        if self.world_name == STRIKER_WORLD:
-            self.goal_publisher = self.create_publisher(PointStamped, GOAL_TOPIC, qos)
-            self.ball_truth_publisher = self.create_publisher(PointStamped, BALL_TRUTH_TOPIC, qos)
+        # the world's own point topics (the striker's /sim/ball_truth and /goal)
+        self.extra_publishers = {
+            topic: self.create_publisher(PointStamped, topic, qos)
+            for topic in self.world_definition.extra_topics
+        }
         self.scan_publisher = self.create_publisher(LaserScan, SCAN_TOPIC, qos) if self.publish_scan else None
         self.scan_layout = ScanLayout()
         # Latched, so a node that starts late still learns the running situation.
@@ -257,29 +257,10 @@ class SimNode(Node):
         first, count = int(values["episode_index"]), int(values["episodes"])
         seed = int(values["scenario_seed"])
         obstacles = int(values["obstacles"])
-        self.world_name = str(values["world"])
+        self.world_definition = self._world(str(values["world"]))
+        self.world_name = self.world_definition.name
         end = None if count == 0 else first + count
-        if self.world_name == STRIKER_WORLD:
-            self.situations: list[Situation] = self._striker_situations(first, end, seed, obstacles)
-        elif self.experiment in STRIKER_EXPERIMENTS:
-            raise ParameterError(
-                f"parameter experiment: {self.experiment} is the striker world's; set world:=striker"
-            )
-        else:
-            try:
-                self.situations = situations(
-                    self.experiment,
-                    self.split,
-                    count=end,
-                    seed=None if seed < 0 else seed,
-                    obstacles=obstacles or None,
-                    noise_ratio=self.noise if self.experiment == "exp4" else 0.0,
-                    start=first,
-                )
-            except ScenarioError as error:
-                raise ParameterError(
-                    f"parameters experiment/split/scenario_seed/obstacles: {error}"
-                ) from None
+        self.situations: list[Situation] = self._situations(first, end, seed, obstacles)
         if not self.situations:
             raise ParameterError(f"parameters episode_index/episodes: no situation from index {first}")
         self.autostart = bool(values["autostart"])
@@ -290,7 +271,7 @@ class SimNode(Node):
         self.publish_markers = bool(values["markers"])
         self.publish_scan = bool(values["scan"])
         self.motion = str(values["motion"])
-        if self.world_name == STRIKER_WORLD and (self.motion == TWIST or self.publish_scan):
+        if not self.world_definition.moves_by_twist and (self.motion == TWIST or self.publish_scan):
             raise ParameterError(
                 "parameters motion:=twist and scan:=true: the paper's world only (world:=paper)"
             )
@@ -298,47 +279,42 @@ class SimNode(Node):
         self.hold_first_step = bool(values["hold_first_step"])
         apply_realtime_priority(self, int(values["realtime_priority"]))
 
-    def _striker_situations(self, first: int, end: int | None, seed: int, obstacles: int) -> list[Situation]:
-        """The striker world's set: exp5 (no obstacles), exp6 (3 or 5), exp7 (exp5's, noisy), and
-        the avoidance skill's (one obstacle ahead, experiment 6's second skill)."""
-        from ebn_core.worlds.striker.protocol import TEST_SITUATIONS, TRAIN_SITUATIONS
-        from ebn_core.worlds.striker.scenarios import (
-            StrikerScenarioError,
-            avoid_situation,
-            striker_situations,
-        )
-
-        if self.experiment == "exp1":  # the parameter's default: the striker's first experiment
-            self.experiment = "exp5"
-        if self.experiment in PAPER_EXPERIMENTS:
-            raise ParameterError(
-                f"parameter experiment: {self.experiment} is the paper world's; "
-                f"the striker world runs {', '.join(STRIKER_EXPERIMENTS)}"
-            )
-        if self.experiment == "striker_avoid":
-            if obstacles:
-                raise ParameterError("parameter obstacles: striker_avoid has one obstacle per situation")
-            last = (TRAIN_SITUATIONS if self.split == "train" else TEST_SITUATIONS) if end is None else end
-            return [
-                avoid_situation(self.split, k, seed=None if seed < 0 else seed) for k in range(first, last)
-            ]
-        count = 5 if self.experiment == "exp6" and obstacles == 0 else obstacles
-        if self.experiment != "exp6" and obstacles:
-            raise ParameterError(f"parameter obstacles: {self.experiment} has none (exp6 has 3 or 5)")
+    def _world(self, name: str) -> World:
+        """The registered world ``name`` (or the World that ``module:attribute`` names)."""
         try:
-            found = striker_situations(
+            return registered_world(name)
+        except WorldRegistryError as error:
+            raise ParameterError(f"parameter world: {error}") from None
+
+    def _situations(self, first: int, end: int | None, seed: int, obstacles: int) -> list[Situation]:
+        """The world's set ``experiment`` (a world other than the paper's reads the default exp1 as
+        its first set: the striker's exp5); the noise goes into a noisy set's situations."""
+        world = self.world_definition
+        if self.experiment == DEFAULT_EXPERIMENT and self.experiment not in world.set_names:
+            self.experiment = world.set_names[0]
+        if self.experiment not in world.set_names:
+            try:
+                owner = world_of(self.experiment).name
+            except WorldRegistryError:
+                raise ParameterError(
+                    f"parameter experiment: {self.experiment} is not a set of the {world.name} world, "
+                    f"which has {', '.join(world.set_names)}"
+                ) from None
+            raise ParameterError(
+                f"parameter experiment: {self.experiment} is the {owner} world's; set world:={owner}"
+            )
+        try:
+            return world.situations(
+                self.experiment,
                 self.split,
                 count=end,
-                obstacles=count,
-                seed=None if seed < 0 else seed,
                 start=first,
-                experiment=self.experiment,
+                seed=None if seed < 0 else seed,
+                obstacles=obstacles or None,
+                noise_ratio=self.noise,
             )
-        except StrikerScenarioError as error:
-            raise ParameterError(f"parameters experiment/split/obstacles: {error}") from None
-        if self.experiment == "exp7":
-            found = [replace(situation, noise_ratio=self.noise) for situation in found]
-        return found
+        except ValueError as error:  # the worlds' scenario errors
+            raise ParameterError(f"parameters experiment/split/scenario_seed/obstacles: {error}") from None
 
     # -- situations -------------------------------------------------------------------------
 
@@ -367,7 +343,7 @@ class SimNode(Node):
         self._next_index += 1
         self.episode += 1
         try:
-            self.world = self._world_class()(
+            self.world = self.world_definition.start(
                 situation,
                 noise_ratio=self.noise if self.noise > 0.0 else None,
                 noise_seed=self.noise_seed,
@@ -376,7 +352,7 @@ class SimNode(Node):
         except ValueError as error:  # WorldError, StrikerWorldError: a situation the world refuses
             raise ParameterError(f"situation {situation.name}: {error}") from None
         self._trajectory = {"percepts": [], "poses": [], "commands": []}
-        if self.world_name == STRIKER_WORLD:
+        if self.world_definition.ball_rolls:
             self._trajectory["balls"] = []  # the ball's ground truth (mm), it rolls
         self._episode_started = time.monotonic()
         self.episode_publisher.publish(
@@ -390,13 +366,6 @@ class SimNode(Node):
         self._publish_step()
         return f"started {situation.name}"
 
-    def _world_class(self) -> Any:
-        if self.world_name == STRIKER_WORLD:
-            from ebn_core.worlds.striker.world import StrikerWorld
-
-            return StrikerWorld
-        return World
-
     def _stamp(self) -> int:
         assert self.world is not None
         return step_stamp_ns(self.world.steps, episode_start_ns(self.episode))
@@ -407,15 +376,13 @@ class SimNode(Node):
         stamp = self._stamp()
         odometry = world.odometry()
         world_ball, world_obstacles = world.world_positions()
-        if self.world_name == STRIKER_WORLD:
-            ball, goal, obstacles = world.perceived_points()
-        else:
-            ball, obstacles = world.observe()
+        perceived = self.world_definition.perceive(world)
+        ball, obstacles = perceived.ball, perceived.obstacles
         self.clock_publisher.publish(clock_message(stamp))
-        if self.world_name == STRIKER_WORLD:
-            # the ball rolls: its ground truth comes before /odom, which the scripted teacher reads
-            self.ball_truth_publisher.publish(ball_message(world_ball, stamp, frame=ODOM_FRAME))
-            self.goal_publisher.publish(ball_message(goal, stamp))
+        # a world's own points (the striker's rolling ball's ground truth) come before /odom, which
+        # the scripted teacher reads
+        for topic, (point, frame) in perceived.extra.items():
+            self.extra_publishers[topic].publish(ball_message(point, stamp, frame=frame))
         self.odom_publisher.publish(odometry_message(odometry, stamp))
         self.obstacles_publisher.publish(obstacles_message(obstacles, stamp))
         if self.scan_publisher is not None:
@@ -425,11 +392,8 @@ class SimNode(Node):
         # /ball last: receivers treat a step as complete once they hold both percept messages.
         self.ball_publisher.publish(ball_message(ball, stamp))
         if self.publish_markers:
-            if self.world_name == STRIKER_WORLD:
-                markers = striker_markers_message(odometry, world_ball, world_obstacles, stamp)
-            else:
-                markers = markers_message(odometry, world_ball, world_obstacles, stamp)
-            self.markers_publisher.publish(markers)
+            draw = MARKERS.get(self.world_definition.marker_style, markers_message)
+            self.markers_publisher.publish(draw(odometry, world_ball, world_obstacles, stamp))
         if not world.done:
             self._awaited = stamp
             self._sent_at = time.monotonic()
@@ -437,8 +401,8 @@ class SimNode(Node):
             pose = world.pose
             self._trajectory["percepts"].append(list(world.percept_values()))
             self._trajectory["poses"].append([pose.x, pose.y, pose.heading])
-            if self.world_name == STRIKER_WORLD:
-                self._trajectory["balls"].append(list(world.ball))
+            if self.world_definition.ball_rolls:
+                self._trajectory["balls"].append(list(world.ball))  # type: ignore[attr-defined]
 
     def _apply(self, command: Command, twist: Twist3 = (0.0, 0.0, 0.0)) -> None:
         world = self.world
@@ -447,7 +411,7 @@ class SimNode(Node):
         self._trajectory["commands"].append(command.label)
         if self.motion == TWIST:
             self._trajectory.setdefault("twists", []).append(list(twist))
-            world.step_twist(*twist)
+            world.step_twist(*twist)  # type: ignore[attr-defined]  # moves_by_twist worlds
         else:
             world.step(command)
         self._publish_step()

@@ -24,13 +24,16 @@ from ebn_core.experiments.failures import (
     FAILURE_STUCK,
     classify_failure,
 )
-from ebn_core.experiments.plan import EXPERIMENTS, Job, PlanError, Settings, conditions, jobs, training_sizes
-from ebn_core.experiments.runner import (
-    Progress,
-    demonstration_from_json,
-    run_jobs,
-    write_results,
+from ebn_core.experiments.plan import (
+    Job,
+    PlanError,
+    Settings,
+    conditions,
+    experiment_names,
+    jobs,
+    training_sizes,
 )
+from ebn_core.experiments.runner import Progress, run_jobs, write_results
 from ebn_core.worlds.actions import Command
 from ebn_core.worlds.demonstration import (
     COLLISION,
@@ -40,6 +43,7 @@ from ebn_core.worlds.demonstration import (
     Demonstration,
     Pose,
     Situation,
+    demonstration_from_json,
 )
 from ebn_core.worlds.protocol import (
     EXP1_DEMONSTRATION_COUNTS,
@@ -75,7 +79,7 @@ def test_unknown_experiment_is_a_clear_error() -> None:
 
 
 def test_every_experiment_has_a_quick_plan() -> None:
-    for name in EXPERIMENTS:
+    for name in experiment_names():
         assert jobs(name, QUICK)
 
 

@@ -6,16 +6,16 @@ import numpy as np
 import pytest
 
 from ebn_core.experiments import striker
-from ebn_core.experiments.plan import EXPERIMENTS, Job, Settings, conditions, jobs
-from ebn_core.experiments.runner import run_job
+from ebn_core.experiments.plan import Job, Settings, conditions, experiment_names, jobs
 from ebn_core.experiments.striker import Columns, skill
+from ebn_core.experiments.trials import run_job
 from ebn_core.worlds.striker.percepts import percept_names
 
 QUICK = Settings(seeds=1, tests=2, quick=True)
 
 
 def test_the_seven_experiments_are_planned_with_the_protocols_sizes() -> None:
-    assert EXPERIMENTS == ("exp1", "exp2", "exp3", "exp4", "exp5", "exp6", "exp7")
+    assert experiment_names()[:7] == ("exp1", "exp2", "exp3", "exp4", "exp5", "exp6", "exp7")
     full = Settings(seeds=3)
     sizes = {job.training_size for job in jobs("exp5", full) if job.variant == "ebn-mdlp-1"}
     assert sizes == {30, 60, 120, 240, 480}

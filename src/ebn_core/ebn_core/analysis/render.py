@@ -4,8 +4,9 @@ What a person should see at a glance: where the robot started and how it went (p
 tick per step, the start and end disks), the ball with its goal radius (the robot's centre must
 come within 300 mm, facing it within 20 degrees), the obstacles with their collision radius (the
 robot's centre inside it means contact), and the outcome in the title and the colour of the end.
-Matplotlib with the Agg backend: no display needed. The striker world's situations are drawn on
-their whole field with both goals and the ball's track (:mod:`ebn_core.analysis.striker_render`).
+Matplotlib with the Agg backend: no display needed. A world with a ``drawing`` of its own draws
+its field (the striker's: the whole field with both goals and the ball's track,
+:mod:`ebn_core.worlds.striker.drawing`); the others get the paper's robot, ball and obstacles.
 """
 
 from __future__ import annotations
@@ -17,7 +18,6 @@ from typing import Any, Final
 import numpy as np
 import numpy.typing as npt
 
-from ebn_core.analysis import striker_render
 from ebn_core.worlds.demonstration import (
     AVOID_OBSTACLE,
     COLLISION,
@@ -48,6 +48,7 @@ OUTCOME_COLOURS: Final = {
     None: "#1565c0",
 }
 _PATH_COLOUR: Final = "#1565c0"
+BALL_TRACK_COLOUR: Final = "#ef6c00"
 _BALL_COLOUR: Final = "#ff9800"
 _OBSTACLE_COLOUR: Final = "#616161"
 _TICK_MM: Final = 120.0
@@ -63,9 +64,21 @@ def _pyplot() -> Any:
     return plt
 
 
+def _drawing(situation: Situation) -> Any:
+    """The drawing of the situation's world (None: the paper's; also for a set no world names)."""
+    from ebn_core.worlds.registry import WorldRegistryError, world_of
+
+    try:
+        return world_of(situation.experiment).drawing
+    except WorldRegistryError:
+        return None
+
+
 def _extent(situation: Situation, poses: npt.NDArray[np.float64]) -> tuple[float, float, float, float]:
-    if striker_render.is_striker(situation):
-        return striker_render.field_extent()
+    drawing = _drawing(situation)
+    if drawing is not None:
+        extent: tuple[float, float, float, float] = drawing.extent(situation, poses)
+        return extent
     xs = [situation.ball[0], *(x for x, _ in situation.obstacles), *poses[:, 0].tolist()]
     ys = [situation.ball[1], *(y for _, y in situation.obstacles), *poses[:, 1].tolist()]
     return (min(xs) - _MARGIN_MM, max(xs) + _MARGIN_MM, min(ys) - _MARGIN_MM, max(ys) + _MARGIN_MM)
@@ -75,8 +88,9 @@ def _draw_scene(axes: Any, situation: Situation) -> None:
     """Ball with its goal radius, obstacles with their collision (and avoidance) radius."""
     from matplotlib.patches import Circle
 
-    if striker_render.is_striker(situation):
-        striker_render.draw_field(axes, situation)
+    drawing = _drawing(situation)
+    if drawing is not None:
+        drawing.draw_field(axes, situation)
         return
 
     for ox, oy in situation.obstacles:
@@ -138,8 +152,9 @@ def _heading_ticks(poses: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
 def _legend(axes: Any, with_path: bool, situation: Situation) -> None:
     from matplotlib.lines import Line2D
 
-    if striker_render.is_striker(situation):
-        handles = striker_render.legend_handles(situation)
+    drawing = _drawing(situation)
+    if drawing is not None:
+        handles = drawing.legend_handles(situation)
         if with_path:
             handles.append(Line2D([], [], color=_PATH_COLOUR, label="robot path, heading ticks"))
         axes.legend(
@@ -161,6 +176,17 @@ def _legend(axes: Any, with_path: bool, situation: Situation) -> None:
         handles.append(Line2D([], [], color=_PATH_COLOUR, label="robot path, heading ticks"))
     # outside the plot, on the right: it never hides the robot or an obstacle
     axes.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, borderaxespad=0.0)
+
+
+def _draw_ball_track(axes: Any, situation: Situation, balls: npt.NDArray[np.float64] | None) -> None:
+    """The ball's path and where it ended (a record with the ball's ground truth: it rolled)."""
+    from matplotlib.patches import Circle
+
+    if balls is None or len(balls) == 0:
+        return
+    radius = float(getattr(_drawing(situation), "BALL_RADIUS_MM", BALL_RADIUS_MM))
+    axes.plot(balls[:, 0], balls[:, 1], color=BALL_TRACK_COLOUR, lw=1.6, zorder=4)
+    axes.add_patch(Circle(tuple(balls[-1]), radius, color=BALL_TRACK_COLOUR, zorder=5))
 
 
 def _figure(situation: Situation, poses: npt.NDArray[np.float64], *, width: float = 7.0) -> tuple[Any, Any]:
@@ -206,7 +232,7 @@ def render_demonstration(demonstration: Demonstration, path: str | Path, *, titl
     axes.add_collection(
         LineCollection(list(_heading_ticks(poses)), colors=_PATH_COLOUR, linewidths=0.9, zorder=3)
     )
-    striker_render.draw_ball_track(axes, demonstration.balls)
+    _draw_ball_track(axes, situation, demonstration.balls)
     _robot(axes, *_xyh(poses[0]), _PATH_COLOUR, filled=False)
     _robot(axes, *_xyh(poses[-1]), colour, filled=True)
     axes.annotate("start", poses[0, :2], xytext=(6, 8), textcoords="offset points", fontsize=8, zorder=7)
@@ -282,12 +308,10 @@ def animate_demonstration(
         if ball_pixels is not None:
             ball_trail = [tuple(p) for p in ball_pixels[: index + 1].tolist()]
             if len(ball_trail) > 1:
-                draw.line(ball_trail, fill=striker_render.BALL_TRACK_COLOUR, width=2)
+                draw.line(ball_trail, fill=BALL_TRACK_COLOUR, width=2)
             bx, by = ball_pixels[index]
             radius = max(2.0, scale / 3.0)
-            draw.ellipse(
-                (bx - radius, by - radius, bx + radius, by + radius), fill=striker_render.BALL_TRACK_COLOUR
-            )
+            draw.ellipse((bx - radius, by - radius, bx + radius, by + radius), fill=BALL_TRACK_COLOUR)
         x, y = pixels[index]
         draw.ellipse((x - scale, y - scale, x + scale, y + scale), fill=colour, outline="black")
         angle = math.radians(poses[index, 2])

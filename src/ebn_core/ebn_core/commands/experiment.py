@@ -4,8 +4,9 @@
                    [--out results/] [--quick] [--teacher scripted|person] [--reaction 0|auto]
     ebn experiment teacher [--tests 100|500] [--quick] [--seed N] [--no-walker] [--json]
 
-``exp1`` .. ``exp4`` learn from the teacher, execute and write one results folder each
-(:mod:`ebn_core.experiments`); ``all`` runs them in one pool of processes. ``teacher`` prints the
+Every registered world's experiments (:mod:`ebn_core.worlds.registry`: ``exp1`` .. ``exp4`` the
+paper's, ``exp5`` .. ``exp7`` the striker's) learn from the teacher, execute and write one results
+folder each (:mod:`ebn_core.experiments`); ``all`` runs them in one pool of processes. ``teacher`` prints the
 scripted teacher's own success on every test set (:mod:`ebn_core.experiments.reference`), the
 reference the learned behaviours are compared with.
 
@@ -28,22 +29,11 @@ from dataclasses import asdict
 from functools import partial
 from pathlib import Path
 
-from ebn_core.experiments.plan import EXPERIMENTS, PlanError, Settings
+from ebn_core.experiments.plan import PlanError, Settings
 from ebn_core.worlds.protocol import MIN_TRAINING_SEEDS, TEST_SITUATIONS, TEST_SITUATIONS_EXTENDED
 from ebn_core.worlds.teacher import SCRIPTED_TEACHER, TEACHER_KINDS
 
 QUICK_TESTS = 10
-
-_PROTOCOL_HELP = {
-    "exp1": "go to ball: success vs demonstrations (figure 2, table 1)",
-    "exp2": "avoid obstacle: success vs demonstrations (figure 3)",
-    "exp3": "both goals among 6/8/10 obstacles (table 2)",
-    "exp4": "go to ball with noisy percepts (figure 4)",
-    "exp5": "striker (MuJoCo): success vs demonstrations, 30-480 (PROTOCOL_STRIKER.md)",
-    "exp6": "striker among 3 / 5 standing robots: alone vs combined with avoidance",
-    "exp7": "striker at 240 demonstrations with noisy percepts, r = 0-0.20",
-    "all": "every experiment, in one pool of processes",
-}
 
 
 def _add_protocol_arguments(parser: argparse.ArgumentParser) -> None:
@@ -111,7 +101,8 @@ def _add_protocol_arguments(parser: argparse.ArgumentParser) -> None:
 def _run_protocol(experiment: str, args: argparse.Namespace) -> int:
     """Run ``experiment`` (or ``all``) with the parsed options; print where the results went."""
     from ebn_core.experiments.cluster import ClusterError
-    from ebn_core.experiments.runner import ExperimentError, InterruptedRunError, run_experiments
+    from ebn_core.experiments.runner import InterruptedRunError, run_experiments
+    from ebn_core.experiments.trials import ExperimentError
 
     if args.seeds < 1:
         print(f"ebn experiment: --seeds must be at least 1, not {args.seeds}", file=sys.stderr)
@@ -220,25 +211,34 @@ def _run_teacher(args: argparse.Namespace) -> int:
     return 0
 
 
-# sub-command -> (help, add_arguments, run); one more experiment is one more entry.
-_SUBCOMMANDS: dict[
-    str, tuple[str, Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]
-] = {
-    "teacher": ("the scripted teacher's success on every test set", _add_teacher_arguments, _run_teacher),
-    **{
-        name: (_PROTOCOL_HELP[name], _add_protocol_arguments, partial(_run_protocol, name))
-        for name in (*EXPERIMENTS, "all")
-    },
-}
+Subcommand = tuple[str, Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]
+
+
+def _subcommands() -> dict[str, Subcommand]:
+    """sub-command -> (help, add_arguments, run): the teacher, every registered world's experiments
+    (their help is their situation set's description), and ``all``."""
+    from ebn_core.worlds.registry import registered
+
+    found: dict[str, Subcommand] = {
+        "teacher": ("the scripted teacher's success on every test set", _add_teacher_arguments, _run_teacher)
+    }
+    for world in registered():
+        for chosen in world.situation_sets:
+            if chosen.experiment:
+                run_it = partial(_run_protocol, chosen.name)
+                found[chosen.name] = (chosen.description, _add_protocol_arguments, run_it)
+    every = "every experiment, in one pool of processes"
+    found["all"] = (every, _add_protocol_arguments, partial(_run_protocol, "all"))
+    return found
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """One sub-parser per experiment (and one for the teacher alone)."""
     sub = parser.add_subparsers(dest="experiment", metavar="EXPERIMENT", required=True)
-    for name, (help_text, add, _run) in _SUBCOMMANDS.items():
+    for name, (help_text, add, _run) in _subcommands().items():
         add(sub.add_parser(name, help=help_text, description=help_text))
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the chosen experiment."""
-    return _SUBCOMMANDS[args.experiment][2](args)
+    return _subcommands()[args.experiment][2](args)

@@ -12,21 +12,22 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-from typing import TYPE_CHECKING, Final
+from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from ebn_core.worlds.demonstration import Demonstration, Situation
 
-STRIKER_EXPERIMENTS: Final = ("exp5", "exp6", "exp7", "striker_avoid")
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of ``ebn render``."""
+    from ebn_core.worlds.registry import set_names
+
     parser.add_argument("bag", nargs="?", type=Path, help="a demonstration bag (directory or .mcap)")
     parser.add_argument(
         "--experiment",
-        choices=("exp1", "exp2", "exp3", "exp4", *STRIKER_EXPERIMENTS),
-        help="draw a situation instead (exp5-exp7, striker_avoid: the striker world)",
+        choices=set_names(),
+        help="draw a situation of any registered world's set instead (exp5-exp7, striker_avoid: the "
+        "striker world)",
     )
     parser.add_argument("--split", choices=("train", "test"), default="test", help="the situation's set")
     parser.add_argument("--index", type=int, default=0, help="the situation's index in its set")
@@ -34,7 +35,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--obstacles", type=int, default=None, help="exp3: 6, 8 or 10 obstacles; exp6: 3 or 5"
     )
     parser.add_argument("--seed", type=int, default=None, help="the set's generator seed (default: fixed)")
-    parser.add_argument("--noise", type=float, default=0.0, help="exp4: the noise ratio")
+    parser.add_argument("--noise", type=float, default=0.0, help="exp4, exp7: the noise ratio")
     parser.add_argument("--teacher-seed", type=int, default=1, help="seed of the teacher that runs it")
     parser.add_argument("--resources", type=int, choices=(1, 2), default=1, help="the teacher's resources")
     parser.add_argument("--start-only", action="store_true", help="draw the start, do not run the teacher")
@@ -53,9 +54,6 @@ def run(args: argparse.Namespace) -> int:
     """Draw; exit status 0, or 1 with a one-line message on a bad bag or situation."""
     from ebn_core.analysis.render import animate_demonstration, render_demonstration, render_situation
     from ebn_core.io.bags import BagError, read_demonstration_bag
-    from ebn_core.worlds.episode import run_episode
-    from ebn_core.worlds.scenarios import ScenarioError, situation
-    from ebn_core.worlds.teacher import Teacher, teacher_seed
 
     if (args.bag is None) == (args.experiment is None):
         print("ebn render: give either a BAG or --experiment (with --split, --index)", file=sys.stderr)
@@ -68,32 +66,13 @@ def run(args: argparse.Namespace) -> int:
             print(f"ebn render: {error}", file=sys.stderr)
             return 1
         name = demonstration.situation.name
-    elif args.experiment in STRIKER_EXPERIMENTS:
-        try:
-            start, demonstration = _striker(args)
-        except ValueError as error:  # the striker's scenario, world and teacher errors
-            print(f"ebn render: {error}", file=sys.stderr)
-            return 1
-        name = start.name
     else:
         try:
-            start = situation(
-                args.experiment,
-                args.split,
-                args.index,
-                seed=args.seed,
-                obstacles=args.obstacles,
-                noise_ratio=args.noise,
-            )
-        except ScenarioError as error:
+            start, demonstration = _situation(args)
+        except ValueError as error:  # the worlds' scenario, world and teacher errors
             print(f"ebn render: {error}", file=sys.stderr)
             return 1
         name = start.name
-        if not args.start_only:
-            teacher = Teacher(
-                seed=teacher_seed(args.teacher_seed, start.index), skill=start.skill, resources=args.resources
-            )
-            demonstration = run_episode(start, teacher, resources=args.resources)
     out: Path = args.out if args.out is not None else Path("out") / f"{name}.png"
     gif: Path | None = args.gif_out or (out.with_suffix(".gif") if args.gif else None)
     if demonstration is None:
@@ -108,23 +87,30 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _striker(args: argparse.Namespace) -> tuple[Situation, Demonstration | None]:
-    """A striker situation and (unless --start-only) the teacher's episode from it."""
-    from ebn_core.worlds.striker.episode import run_striker_episode
-    from ebn_core.worlds.striker.scenarios import avoid_situation, striker_situation
-    from ebn_core.worlds.striker.teacher import StrikerTeacher
+def _situation(args: argparse.Namespace) -> tuple[Situation, Demonstration | None]:
+    """A situation of its world's set and (unless --start-only) the world's teacher's episode from it."""
+    from ebn_core.worlds.registry import world_of
     from ebn_core.worlds.teacher import teacher_seed
 
-    if args.experiment == "striker_avoid":
-        start = avoid_situation(args.split, args.index, seed=args.seed)
-    else:
-        obstacles = args.obstacles or (5 if args.experiment == "exp6" else 0)
-        start = striker_situation(args.split, args.index, obstacles=obstacles, seed=args.seed)
+    world = world_of(args.experiment)
+    if args.noise and not world.situation_set(args.experiment).noisy:
+        noisy = [s.name for w in (world,) for s in w.situation_sets if s.noisy]
+        raise ValueError(
+            f"--noise {args.noise:g}: {args.experiment}'s situations have no noise "
+            f"(this world's noisy sets: {', '.join(noisy) or 'none'})"
+        )
+    (start,) = world.situations(
+        args.experiment,
+        args.split,
+        count=args.index + 1,
+        start=args.index,
+        seed=args.seed,
+        obstacles=args.obstacles,
+        noise_ratio=args.noise,
+    )
     if args.start_only:
         return start, None
-    teacher = StrikerTeacher(
-        seed=teacher_seed(args.teacher_seed, start.index), skill=start.skill, resources=args.resources
+    teacher = world.teacher(
+        start, seed=teacher_seed(args.teacher_seed, start.index), resources=args.resources
     )
-    return start, run_striker_episode(
-        start, teacher, resources=args.resources, noise_ratio=args.noise, teacher_sees_noise=True
-    )
+    return start, world.run_episode(start, teacher, resources=args.resources)

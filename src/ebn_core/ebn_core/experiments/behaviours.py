@@ -17,9 +17,9 @@ from dataclasses import dataclass, field
 from typing import Any, Final
 
 from ebn_core.ebn.network import Literal, Network, Proposition, Trapezoid
-from ebn_core.experiments.plan import Job, Settings, exp2_size_for_combination, training_sizes, variant
+from ebn_core.experiments.plan import Job, Settings, training_sizes, variant
 from ebn_core.worlds.demonstration import Demonstration, Situation
-from ebn_core.worlds.protocol import EXP3_IMPORTANCE
+from ebn_core.worlds.protocol import EXP2_TRAIN_DEMONSTRATIONS, EXP3_IMPORTANCE
 
 # The scripted teacher acting as a test behaviour is seeded apart from the teachers that
 # recorded the training sets: base seed TEST_TEACHER_BASE + training seed, then per situation.
@@ -29,6 +29,11 @@ GOALS_OF: Final = {"exp1": "go_to_ball", "exp2": "avoid_obstacle"}
 OBSTACLE_FAR: Final = "no_obstacle_near"  # not "obstacle_far": the expert file names an interval so
 GO_TO_BALL_RELEVANT_GAP_MM: Final = (480.0, 580.0)
 COMBINED_INERTIA: Final = 0.8
+
+
+def exp2_size_for_combination(settings: Settings) -> int:
+    """How many avoidance demonstrations the network of experiment 3 learns from."""
+    return 40 if settings.quick else EXP2_TRAIN_DEMONSTRATIONS
 
 
 @dataclass

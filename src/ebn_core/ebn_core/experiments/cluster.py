@@ -4,7 +4,8 @@
 to a Dask ``distributed`` scheduler at ``ADDRESS`` (``tcp://host:8786``). Each task is self-contained
 and seeded from its jobs' fields, so the rows are the same, row for row, as the local pool's; only
 where and when a task runs differs. The workers must run the same ``ebn_core`` (same source, same
-pinned packages): a task is the module-level function ``_run_bundle_task`` and its arguments, pickled.
+pinned packages): a task is the module-level function :func:`ebn_core.experiments.trials.run_task` and
+its arguments, pickled.
 
 Why Dask rather than Ray: ``distributed`` is pure Python (a few MB, wheels for every platform, no
 daemon to install), its scheduler and workers start from one command each (``dask scheduler``,
@@ -22,7 +23,7 @@ from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from ebn_core.experiments.plan import Job, Settings
-    from ebn_core.experiments.runner import JobResult
+    from ebn_core.experiments.trials import JobResult
 
 
 class ClusterError(RuntimeError):
@@ -50,10 +51,10 @@ def run_on_cluster(
 ) -> None:
     """Submit every task to the cluster at ``address``, costliest first; collect each as it ends.
 
-    A task that fails raises its :class:`~ebn_core.experiments.runner.ExperimentError` here; an
+    A task that fails raises its :class:`~ebn_core.experiments.trials.ExperimentError` here; an
     interrupt (Ctrl-C, SIGTERM) cancels the tasks still queued before it propagates.
     """
-    from ebn_core.experiments.runner import _run_bundle_task
+    from ebn_core.experiments.trials import run_task
 
     client = connect(address)
     futures: list[Any] = []
@@ -62,7 +63,7 @@ def run_on_cluster(
 
         # priority keeps the submission order (costliest first) on the scheduler as well
         futures = [
-            client.submit(_run_bundle_task, task, pure=False, priority=len(tasks) - rank)
+            client.submit(run_task, task, pure=False, priority=len(tasks) - rank)
             for rank, task in enumerate(tasks)
         ]
         for future in as_completed(futures):

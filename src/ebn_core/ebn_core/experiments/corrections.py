@@ -426,7 +426,7 @@ class StrikerStudy:
 
     def test_episode(self, learned: Learned, situation: Situation, seed: int) -> Demonstration:
         """One test episode (percept noise seeded as experiment 5's)."""
-        from ebn_core.experiments.runner import NOISE_SEED_STRIDE
+        from ebn_core.experiments.trials import NOISE_SEED_STRIDE
         from ebn_core.worlds.striker.episode import run_striker_episode
 
         # a settled episode (nothing moves, the policy's state fixed) is completed without running it

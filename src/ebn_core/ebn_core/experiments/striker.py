@@ -24,11 +24,16 @@ import numpy as np
 import numpy.typing as npt
 
 from ebn_core.experiments.behaviours import TEST_TEACHER_BASE, Behaviour, same_policy
-from ebn_core.experiments.plan import STRIKER_EXPERIMENTS, VARIANTS, Job, Settings, variant
+from ebn_core.experiments.plan import Condition, Job, Settings, Variant, variant
+from ebn_core.experiments.suites import ExperimentSuite
+from ebn_core.experiments.trials import JobResult, TestSet, evaluate, quiet_worker
 from ebn_core.worlds.demonstration import Demonstration, Situation
 from ebn_core.worlds.striker.protocol import (
     CURVE_TEST_SITUATIONS,
+    EXP5_DEMONSTRATION_COUNTS,
     EXP5_HEADLINE_COUNT,
+    NOISE_RATIOS,
+    OBSTACLE_COUNTS,
     STRIKER,
     STRIKER_AVOID,
     TEST_SITUATIONS,
@@ -36,7 +41,6 @@ from ebn_core.worlds.striker.protocol import (
 
 if TYPE_CHECKING:
     from ebn_core.ebn.network import Network
-    from ebn_core.experiments.runner import JobResult
     from ebn_core.skills.filters import PerceptFilters
     from ebn_core.skills.model import Skill
     from ebn_core.worlds.actions import Command
@@ -49,6 +53,53 @@ EXPERT_FILE: Final = "striker_expert"
 COMBINED_IMPORTANCE: Final = {"avoid_obstacle": 1.0, "score": 0.6}  # as the paper's experiment 3
 # data/combine/exp6.yaml (one resource) and exp6_2.yaml (two), as ebn combine --tuning exp6
 COMBINED_TUNING: Final = {1: "exp6", 2: "exp6_2"}
+
+VARIANTS: Final[dict[str, tuple[Variant, ...]]] = {
+    # The striker (PROTOCOL_STRIKER.md). The cloning baselines at the headline size only (240
+    # demonstrations; every episode of a failing behaviour runs 600 steps). The trivial network
+    # (the protocol does not name it; the issue does) at the two smallest sizes, 30 and 60, on the
+    # first 100 test situations (as every learning-curve point): it grows with the demonstrations
+    # (seed 1: 2,926 / 5,557 modules and 3.5 / 11 million links at 30 / 60; before the point
+    # filters 15,309 / 33,183 modules and 61 / 249 million links at 120 / 240), and it stands
+    # still (0 of 100 on seed 1 at 30 and 60): no module's state is the situation's, so no module
+    # is executable; episodes settle after 7-22 decisions. 30 and 60 cost ~46 CPU s in all
+    # (docs/striker_cost.py --only exp5:trivial), 120 would add ~75 CPU s and 240 ~400 with 1.3 GB
+    # per fit, against a run within 30 minutes (docs/striker.md, "The trivial network (exp. 5)").
+    "exp5": (
+        Variant("ebn-mdlp-1", "ebn", "EBN, F&I, 1 resource", discretization="mdlp"),
+        Variant("ebn-mdlp-2", "ebn", "EBN, F&I, 2 resources", discretization="mdlp", resources=2),
+        Variant("tree-mdlp", "tree", "decision tree, F&I", discretization="mdlp"),
+        Variant("ebn-expert-1", "ebn", "EBN, expert, 1 resource", discretization="expert"),
+        Variant("ebn-expert-2", "ebn", "EBN, expert, 2 resources", discretization="expert", resources=2),
+        Variant("tree-expert", "tree", "decision tree, expert", discretization="expert"),
+        Variant("knn", "knn", "kNN cloning", sizes="headline"),
+        Variant("mlp", "mlp", "MLP cloning", sizes="headline"),
+        Variant("trivial", "trivial", "trivial network, F&I", discretization="mdlp", sizes="smallest"),
+        Variant("teacher", "teacher", "teacher, 1 resource"),
+        Variant("teacher-2", "teacher", "teacher, 2 resources", resources=2),
+    ),
+    # Exp. 6 with one and with two resources: with one, turning away leaves the gap as it is (the
+    # combination turns away only from an obstacle at hand, data/combine/exp6.yaml); with two it
+    # walks round (the calibration's teacher reached 80 % at 5 obstacles only so; the striker's
+    # goals let go while its straight walk would hit an obstacle, exp6_2.yaml; docs/striker.md).
+    "exp6": (
+        Variant("striker-alone", "ebn", "striker network alone", discretization="mdlp"),
+        Variant("combined", "combined", "striker + avoidance (ebn combine)", discretization="mdlp"),
+        Variant("striker-alone-2", "ebn", "striker alone, 2 resources", discretization="mdlp", resources=2),
+        Variant(
+            "combined-2", "combined", "striker + avoidance, 2 resources", discretization="mdlp", resources=2
+        ),
+        Variant("teacher", "teacher", "teacher (both rules, avoidance first)"),
+        Variant("teacher-2", "teacher", "teacher, 2 resources (walks round)", resources=2),
+    ),
+    "exp7": (
+        Variant("ebn", "ebn", "EBN, F&I", discretization="mdlp"),
+        Variant("tree", "tree", "decision tree, F&I", discretization="mdlp"),
+        Variant("knn", "knn", "kNN cloning"),
+        Variant("mlp", "mlp", "MLP cloning"),
+        Variant("teacher", "teacher", "teacher on noisy percepts"),
+    ),
+}
 
 _SKILLS: dict[str, Any] = {}
 _DEMONSTRATIONS: dict[tuple[str, int, int, str], list[Demonstration]] = {}
@@ -239,8 +290,6 @@ class ByName:
 
 def training_sizes(experiment: str, settings: Settings) -> tuple[int, ...]:
     """Exp. 5: the protocol's curve (30-480); exp. 6 and 7: the headline 240."""
-    from ebn_core.worlds.striker.protocol import EXP5_DEMONSTRATION_COUNTS
-
     if experiment == "exp5":
         return (30, 60) if settings.quick else EXP5_DEMONSTRATION_COUNTS
     return (60,) if settings.quick else (EXP5_HEADLINE_COUNT,)
@@ -381,7 +430,7 @@ def recording_tasks(planned: Sequence[Job]) -> list[tuple[str, int, int, int, in
     """Every training set the striker jobs read, in chunks: (skill, seed, resources, start, stop)."""
     largest: dict[tuple[str, int, int], int] = {}
     for job in planned:
-        if job.experiment in STRIKER_EXPERIMENTS:
+        if job.experiment in VARIANTS:
             for skill_name, seed, resources, count in recordings_of(job):
                 key = (skill_name, seed, resources)
                 largest[key] = max(largest.get(key, 0), count)
@@ -421,7 +470,7 @@ def install_recordings(
 
 def fit_tasks(planned: Sequence[Job]) -> list[FitKey]:
     """Every fit the striker jobs need, each once."""
-    keys = (key for job in planned if job.experiment in STRIKER_EXPERIMENTS for key in fits_of(job))
+    keys = (key for job in planned if job.experiment in VARIANTS for key in fits_of(job))
     return list(dict.fromkeys(keys))
 
 
@@ -609,14 +658,12 @@ def run_striker_job(job: Job, settings: Settings, shared: dict[Any, Any] | None 
 
     ``shared``: the noise-free episodes of the task's jobs (:func:`shared_key`), or None.
     """
-    from ebn_core.experiments.plan import conditions
-    from ebn_core.experiments.runner import TestSet, evaluate
     from ebn_core.worlds.striker.episode import run_striker_episode
     from ebn_core.worlds.striker.percepts import percept_names
 
     use_teaching(settings)
     trials = []
-    for label, noise_ratio, obstacles in conditions(job.experiment, settings):
+    for label, noise_ratio, obstacles in STRIKER_SUITE.conditions(job.experiment, settings):
         # a behaviour reads the percepts of its condition's world (with or without obstacles)
         behaviour = build_behaviour(job, settings, percept_names(obstacles > 0))
         situations = test_situations(job.experiment, job.training_size, settings, obstacles)
@@ -624,3 +671,106 @@ def run_striker_job(job: Job, settings: Settings, shared: dict[Any, Any] | None 
     # a settled episode (nothing moves, the policy's state is fixed) is completed without running it
     episode = partial(run_striker_episode, teacher_sees_noise=True, stop_when_settled=True)
     return evaluate(job, trials, _shared_episodes(job, settings, shared, episode))
+
+
+def conditions(experiment: str, settings: Settings) -> tuple[Condition, ...]:
+    """Exp. 6: 3 and 5 obstacles; exp. 7: the noise ratios; exp. 5: one plain condition."""
+    if experiment == "exp6":
+        return tuple((f"{count} obstacles", 0.0, count) for count in OBSTACLE_COUNTS)
+    if experiment == "exp7":
+        levels: tuple[float, ...] = (0.0, 0.15) if settings.quick else NOISE_RATIOS
+        return tuple((f"noise {ratio:g}", ratio, 0) for ratio in levels)
+    return (("", 0.0, 0),)
+
+
+def _prepared(function: Callable[[Any], Any], task: Any) -> Any:
+    from ebn_core.experiments.trials import ExperimentError
+
+    try:
+        return function(task)
+    except Exception as error:  # name the task in the parent process
+        raise ExperimentError(f"preparing {task}: {type(error).__name__}: {error}") from error
+
+
+def prepare(planned: Sequence[Job], processes: int, on_phase: Callable[[str], None] | None) -> None:
+    """Record the striker's training sets, then learn its fits, each once and in parallel, into this
+    process's caches, before the job pool forks from it (and inherits them).
+
+    Without this every task records and learns what it needs in its own process, so a training set
+    or a fit that several tasks share would be made once per process that runs one. Either way the
+    demonstrations and networks are the same (seeded); only the time differs.
+    """
+    import multiprocessing
+
+    recordings = recording_tasks(planned)
+    if not recordings:
+        return
+    context = multiprocessing.get_context("fork")
+    if on_phase is not None:
+        on_phase(f"recording the striker's training sets ({len(recordings)} tasks)")
+    with context.Pool(min(processes, len(recordings)), initializer=quiet_worker) as pool:
+        chunks = list(pool.imap_unordered(partial(_prepared, record_task), recordings, chunksize=1))
+    install_recordings(chunks)
+    # the largest training sets first: they take longest
+    fits = sorted(fit_tasks(planned), key=lambda key: (-key[4], key))
+    if on_phase is not None:
+        on_phase(f"learning the striker's networks ({len(fits)} fits)")
+    if fits:
+        with context.Pool(min(processes, len(fits)), initializer=quiet_worker) as pool:
+            install_fits(list(pool.imap_unordered(partial(_prepared, fit_task), fits, chunksize=1)))
+
+
+# a striker episode: ~350 steps of 20 physics steps each, ~30 paper episodes' worth of time
+_COST_PER_CONDITION: Final = {"exp5": 30.0, "exp6": 60.0, "exp7": 30.0}
+
+
+class StrikerSuite(ExperimentSuite):
+    """Experiments 5-7 of the striker world (PROTOCOL_STRIKER.md)."""
+
+    world = "striker"
+    variants = VARIANTS
+
+    def training_sizes(self, experiment: str, settings: Settings) -> tuple[int, ...]:
+        """Exp. 5: the protocol's curve (30-480); exp. 6 and 7: the headline 240."""
+        return training_sizes(experiment, settings)
+
+    def sizes_of(self, variant: Variant, experiment: str, settings: Settings) -> tuple[int, ...]:
+        """Besides the defaults: ``headline``, exp. 5's 240 (the largest size in quick mode)."""
+        if variant.learns and variant.sizes == "headline":
+            sizes = self.training_sizes(experiment, settings)
+            return (sizes[-1],) if settings.quick else (EXP5_HEADLINE_COUNT,)
+        return super().sizes_of(variant, experiment, settings)
+
+    def conditions(self, experiment: str, settings: Settings) -> tuple[Condition, ...]:
+        """Exp. 6: 3 and 5 obstacles; exp. 7: the noise ratios; exp. 5: one plain condition."""
+        return conditions(experiment, settings)
+
+    def run_job(self, job: Job, settings: Settings, shared: dict[Any, Any] | None = None) -> JobResult:
+        """:func:`run_striker_job`."""
+        return run_striker_job(job, settings, shared)
+
+    def bundle_key(self, job: Job, settings: Settings) -> tuple[object, ...]:
+        """A job alone (its training sets and fits are prepared before the jobs run, so a job alone
+        shares them all the same), but exp. 5's headline job and exp. 7's of the same behaviour
+        together, so that exp. 7's noise-free condition reuses exp. 5's episodes (:func:`shared_key`)."""
+        return shared_key(job, settings) or (job,)
+
+    def cost(self, job: Job, settings: Settings) -> float:
+        """~30 paper episodes per striker episode (60 among obstacles), per 100 test situations."""
+        per_condition = (
+            _COST_PER_CONDITION[job.experiment]
+            * test_count(job.experiment, job.training_size, settings)
+            / 100.0
+        )
+        return per_condition * len(self.conditions(job.experiment, settings)) + job.training_size / 200.0
+
+    def use_settings(self, settings: Settings) -> None:
+        """:func:`use_teaching`: the run's teacher and reaction option key the caches."""
+        use_teaching(settings)
+
+    def prepare(self, planned: Sequence[Job], processes: int, on_phase: Callable[[str], None] | None) -> None:
+        """:func:`prepare`: the training sets and fits, once, before the pool forks."""
+        prepare(planned, processes, on_phase)
+
+
+STRIKER_SUITE: Final = StrikerSuite()

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ebn_core.experiments.plan import EXPERIMENTS
+from ebn_core.experiments.plan import experiment_names
 from ebn_core.experiments.points import ResultPoint
 from ebn_core.experiments.runner import EXAMPLES_FOLDER, RESULTS_FILE, SUMMARY_FILE
 
@@ -73,7 +73,7 @@ def load_results(folder: Path) -> dict[str, ExperimentResults]:
     if not folder.is_dir():
         raise ReportError(f"{folder}: no such results folder (run 'ebn experiment ... --out {folder}' first)")
     found: dict[str, ExperimentResults] = {}
-    for name in EXPERIMENTS:
+    for name in experiment_names():
         summary_path = folder / name / SUMMARY_FILE
         if not summary_path.exists():
             continue

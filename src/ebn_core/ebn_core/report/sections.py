@@ -8,8 +8,6 @@ from pathlib import Path
 
 from ebn_core.experiments.failures import FAILURE_CLASSES, STRIKER_FAILURE_CLASSES
 from ebn_core.experiments.plan import DEFAULT_DISCRETIZATION
-from ebn_core.experiments.plan import STRIKER_EXPERIMENTS as STRIKER_NAMES
-from ebn_core.experiments.runner import demonstration_from_json
 from ebn_core.report.comparisons import compare, comparisons_over_sizes
 from ebn_core.report.figures import figure_exp1, figure_exp2, figure_exp3, figure_exp4
 from ebn_core.report.results import ExperimentResults
@@ -295,10 +293,21 @@ def section_failures(found: dict[str, ExperimentResults], figures: Path, relativ
     return lines + _failure_examples(found, figures, relative)
 
 
+def _more_outcomes(experiment: str) -> bool:
+    """Whether the experiment's world ends episodes in outcomes beyond success, collision, timeout."""
+    from ebn_core.worlds.registry import WorldRegistryError, world_of
+
+    try:
+        return bool(world_of(experiment).outcomes)
+    except WorldRegistryError:
+        return False
+
+
 def _failure_counts(found: dict[str, ExperimentResults]) -> list[str]:
     """Failed episodes per class of each behaviour that failed at all."""
-    # the striker's experiments add their classes (ball out, own goal, invalid physics) in front
-    classes = STRIKER_FAILURE_CLASSES if any(name in STRIKER_NAMES for name in found) else FAILURE_CLASSES
+    # a world whose episodes end in more outcomes (the striker's: ball out, own goal, invalid
+    # physics) adds their classes in front
+    classes = STRIKER_FAILURE_CLASSES if any(_more_outcomes(name) for name in found) else FAILURE_CLASSES
     counts: dict[tuple[str, str], dict[str, int]] = defaultdict(lambda: dict.fromkeys(classes, 0))
     totals: dict[tuple[str, str], int] = defaultdict(int)
     for name, results in found.items():
@@ -320,11 +329,13 @@ def _failure_counts(found: dict[str, ExperimentResults]) -> list[str]:
 def _failure_examples(found: dict[str, ExperimentResults], figures: Path, relative: str) -> list[str]:
     """One rendered episode of each failure class (experiment 3's first, where they are most telling)."""
     from ebn_core.analysis.render import render_demonstration
+    from ebn_core.worlds.demonstration import demonstration_from_json
 
     lines: list[str] = []
     shown = 0
+    preferred = ("exp3", "exp1", "exp4", "exp2", "exp6", "exp5", "exp7")
     for failure in STRIKER_FAILURE_CLASSES:
-        for name in ("exp3", "exp1", "exp4", "exp2", "exp6", "exp5", "exp7"):
+        for name in (*preferred, *(name for name in found if name not in preferred)):
             source = found.get(name)
             if source is None or failure not in source.examples:
                 continue

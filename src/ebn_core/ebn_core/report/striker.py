@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Final
 
-from ebn_core.experiments.plan import VARIANTS
+from ebn_core.experiments.plan import PlanError, variants
 from ebn_core.experiments.points import ResultPoint
 from ebn_core.report.comparisons import claim_over, compare
 from ebn_core.report.results import ExperimentResults
@@ -111,7 +111,11 @@ _COLORS: Final = {  # by name prefix, the longer first
 
 
 def _learns(experiment: str, variant: str) -> bool:
-    return next((v.learns for v in VARIANTS.get(experiment, ()) if v.name == variant), True)
+    try:
+        known = variants(experiment)
+    except PlanError:
+        return True
+    return next((v.learns for v in known if v.name == variant), True)
 
 
 def _color(variant: str) -> str:

@@ -7,8 +7,8 @@ step, the ground-truth poses, the outcome, the situation it started from and the
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Final
+from dataclasses import asdict, dataclass, field
+from typing import Any, Final
 
 import numpy as np
 import numpy.typing as npt
@@ -148,3 +148,43 @@ def _same_optional(a: npt.NDArray[np.float64] | None, b: npt.NDArray[np.float64]
     if a is None or b is None:
         return a is b
     return bool(np.array_equal(a, b))
+
+
+def demonstration_to_json(demonstration: Demonstration) -> dict[str, Any]:
+    """The record as plain JSON values (the experiments' example files; :func:`demonstration_from_json`
+    reads it back field for field)."""
+    situation = demonstration.situation
+    return {
+        "situation": {**asdict(situation), "robot": asdict(situation.robot)},
+        "skill": demonstration.skill,
+        "seed": demonstration.seed,
+        "percepts": demonstration.percepts.tolist(),
+        "poses": demonstration.poses.tolist(),
+        "commands": [command.label for command in demonstration.commands],
+        "outcome": demonstration.outcome,
+        "resources": demonstration.resources,
+        "metadata": dict(demonstration.metadata),
+        "percept_names": list(demonstration.percept_names),
+        "balls": None if demonstration.balls is None else demonstration.balls.tolist(),
+    }
+
+
+def demonstration_from_json(data: dict[str, Any]) -> Demonstration:
+    """Inverse of :func:`demonstration_to_json` (the report renders the example files with it)."""
+    fields = dict(data["situation"])
+    fields["robot"] = Pose(**fields["robot"])
+    fields["ball"] = tuple(fields["ball"])
+    fields["obstacles"] = tuple(tuple(obstacle) for obstacle in fields["obstacles"])
+    return Demonstration(
+        situation=Situation(**fields),
+        skill=data["skill"],
+        seed=int(data["seed"]),
+        percepts=np.asarray(data["percepts"], dtype=np.float64),
+        commands=tuple(Command.from_label(label) for label in data["commands"]),
+        poses=np.asarray(data["poses"], dtype=np.float64),
+        outcome=data["outcome"],
+        resources=int(data["resources"]),
+        metadata=dict(data["metadata"]),
+        percept_names=tuple(data.get("percept_names", PERCEPT_NAMES)),
+        balls=None if data.get("balls") is None else np.asarray(data["balls"], dtype=np.float64),
+    )

@@ -1,4 +1,4 @@
-"""What the pictures of :mod:`ebn_core.analysis.render` draw for the striker world.
+"""How the striker world is drawn (its ``drawing``: :mod:`ebn_core.analysis.render` calls these).
 
 The whole field (9 m x 6 m) with its lines, both goals (posts, side and back walls; the attacked
 one on the right), the goal centre the percepts aim at, obstacles with their collision radius,
@@ -23,24 +23,20 @@ from ebn_core.worlds.striker.protocol import (
     GOAL_POST_Y_M,
     OBSTACLE_CLEARANCE_M,
     OBSTACLE_RADIUS_M,
-    STRIKER_SKILLS,
 )
 
 _MM: Final = 1000.0
-BALL_TRACK_COLOUR: Final = "#ef6c00"
+BALL_RADIUS_MM: Final = BALL_RADIUS_M * _MM  # the ball track's end (analysis.render)
+BALL_TRACK_COLOUR: Final = "#ef6c00"  # as analysis.render's ball track
 _FIELD_COLOUR: Final = "#e8f5e9"
 _LINE_COLOUR: Final = "#9e9e9e"
 _GOAL_COLOUR: Final = "#424242"
 _OBSTACLE_COLOUR: Final = "#616161"
 
 
-def is_striker(situation: Situation) -> bool:
-    """Whether a situation is of the striker world."""
-    return situation.skill in STRIKER_SKILLS
-
-
-def field_extent() -> tuple[float, float, float, float]:
-    """The drawn area (mm): the field, the goals behind it and a margin."""
+def extent(situation: Situation, poses: npt.NDArray[np.float64]) -> tuple[float, float, float, float]:
+    """The drawn area (mm): the field, the goals behind it and a margin (whatever the situation)."""
+    del situation, poses
     x = (FIELD_HALF_LENGTH_M + GOAL_DEPTH_M + 0.3) * _MM
     y = (FIELD_HALF_WIDTH_M + 0.3) * _MM
     return (-x, x, -y, y)
@@ -95,16 +91,6 @@ def draw_field(axes: Any, situation: Situation) -> None:
     axes.add_patch(
         Circle(situation.ball, BALL_RADIUS_M * _MM, fc="white", ec=BALL_TRACK_COLOUR, lw=1.5, zorder=4)
     )
-
-
-def draw_ball_track(axes: Any, balls: npt.NDArray[np.float64] | None) -> None:
-    """The ball's path and where it ended (nothing when the record has no ball ground truth)."""
-    from matplotlib.patches import Circle
-
-    if balls is None or len(balls) == 0:
-        return
-    axes.plot(balls[:, 0], balls[:, 1], color=BALL_TRACK_COLOUR, lw=1.6, zorder=4)
-    axes.add_patch(Circle(tuple(balls[-1]), BALL_RADIUS_M * _MM, color=BALL_TRACK_COLOUR, zorder=5))
 
 
 def legend_handles(situation: Situation) -> list[Any]:
