@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from ebn_core.io.bag_folders import load_demonstrations
-from ebn_core.io.bags import _header, typestore
+from ebn_core.io.bags import header_message, typestore
 from ebn_core.skills.bag_source import check_bag, skill_demonstration_reader
 from ebn_core.skills.skill_file import load_skill
 from ebn_core.skills.steps import RawPercepts
@@ -35,7 +35,7 @@ def _scan(stamp: int, distance: float, bearing_deg: float) -> bytes:
     ranges = np.full(360, math.inf, dtype=np.float32)
     ranges[round(bearing_deg) % 360] = distance
     message = typestore().types["sensor_msgs/msg/LaserScan"](
-        header=_header(stamp, "base_link"),
+        header=header_message(stamp, "base_link"),
         angle_min=0.0,
         angle_max=math.radians(359.0),
         angle_increment=math.radians(1.0),
@@ -63,7 +63,7 @@ def _twist(stamp: int, linear_x: float, linear_y: float) -> bytes:
         linear=t["geometry_msgs/msg/Vector3"](x=linear_x, y=linear_y, z=0.0),
         angular=t["geometry_msgs/msg/Vector3"](x=0.0, y=0.0, z=0.0),
     )
-    message = t["geometry_msgs/msg/TwistStamped"](header=_header(stamp, "base_link"), twist=twist)
+    message = t["geometry_msgs/msg/TwistStamped"](header=header_message(stamp, "base_link"), twist=twist)
     return bytes(typestore().serialize_cdr(message, "geometry_msgs/msg/TwistStamped"))
 
 

@@ -19,7 +19,7 @@ import pytest
 from ebn_core.cli import main
 from ebn_core.ebn.network_file import load_network
 from ebn_core.ebn.policy import NetworkPolicy
-from ebn_core.io.bags import BagError, _header, episode_message, odometry_message, typestore
+from ebn_core.io.bags import BagError, episode_message, header_message, odometry_message, typestore
 from ebn_core.io.wire import episode_end_values, episode_start_values, step_stamp_ns
 from ebn_core.skills.action_twists import twist_of
 from ebn_core.skills.bag_source import skill_demonstration_reader, write_bag
@@ -39,7 +39,7 @@ def scan_message(stamp: int, obstacles: Any) -> Any:
     """/scan as the sim publishes it, as a rosbags message."""
     ranges = np.array(scan_ranges(obstacles, LAYOUT), dtype=np.float32)
     return typestore().types["sensor_msgs/msg/LaserScan"](
-        header=_header(stamp, "base_link"),
+        header=header_message(stamp, "base_link"),
         angle_min=LAYOUT.angle_min,
         angle_max=LAYOUT.angle_max,
         angle_increment=LAYOUT.angle_increment,
@@ -59,7 +59,7 @@ def twist_message(stamp: int, twist: dict[str, float]) -> Any:
         linear=vector(x=twist["linear.x"], y=twist["linear.y"], z=0.0),
         angular=vector(x=0.0, y=0.0, z=twist["angular.z"]),
     )
-    return types["geometry_msgs/msg/TwistStamped"](header=_header(stamp, "base_link"), twist=body)
+    return types["geometry_msgs/msg/TwistStamped"](header=header_message(stamp, "base_link"), twist=body)
 
 
 def teacher(reader: PerceptReader, message: Any, tolerance: float) -> tuple[str, ...]:

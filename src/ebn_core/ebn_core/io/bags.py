@@ -102,7 +102,8 @@ def _definition(msgtype: str) -> tuple[str, str]:
     return store.generate_msgdef(msgtype, ros_version=2)[0], store.hash_rihs01(msgtype)
 
 
-def _header(stamp_ns: int, frame_id: str) -> Any:
+def header_message(stamp_ns: int, frame_id: str) -> Any:
+    """A std_msgs/Header (rosbags' class) stamped ``stamp_ns`` in ``frame_id``."""
     types = typestore().types
     sec, nanosec = stamp_to_sec_nanosec(stamp_ns)
     return types["std_msgs/msg/Header"](
@@ -125,7 +126,7 @@ def _vector(x: float = 0.0, z: float = 0.0) -> Any:
 def ball_message(stamp_ns: int, ball: Point) -> Any:
     """/ball: the perceived ball centre in base_link (metres)."""
     return typestore().types["geometry_msgs/msg/PointStamped"](
-        header=_header(stamp_ns, BASE_FRAME), point=_point(ball[0], ball[1])
+        header=header_message(stamp_ns, BASE_FRAME), point=_point(ball[0], ball[1])
     )
 
 
@@ -136,7 +137,7 @@ def obstacles_message(stamp_ns: int, obstacles: Sequence[Point]) -> Any:
         types["geometry_msgs/msg/Pose"](position=_point(x, y), orientation=_quaternion())
         for x, y in obstacles
     ]
-    return types["geometry_msgs/msg/PoseArray"](header=_header(stamp_ns, BASE_FRAME), poses=poses)
+    return types["geometry_msgs/msg/PoseArray"](header=header_message(stamp_ns, BASE_FRAME), poses=poses)
 
 
 def odometry_message(stamp_ns: int, odometry: tuple[float, float, float, float]) -> Any:
@@ -152,7 +153,7 @@ def odometry_message(stamp_ns: int, odometry: tuple[float, float, float, float])
         covariance=np.zeros(36, dtype=np.float64),
     )
     return types["nav_msgs/msg/Odometry"](
-        header=_header(stamp_ns, ODOM_FRAME), child_frame_id=BASE_FRAME, pose=pose, twist=twist
+        header=header_message(stamp_ns, ODOM_FRAME), child_frame_id=BASE_FRAME, pose=pose, twist=twist
     )
 
 
@@ -161,7 +162,7 @@ def command_message(stamp_ns: int, command: Command) -> Any:
     types = typestore().types
     linear_x, angular_z = twist_from_command(command)
     twist = types["geometry_msgs/msg/Twist"](linear=_vector(x=linear_x), angular=_vector(z=angular_z))
-    return types["geometry_msgs/msg/TwistStamped"](header=_header(stamp_ns, BASE_FRAME), twist=twist)
+    return types["geometry_msgs/msg/TwistStamped"](header=header_message(stamp_ns, BASE_FRAME), twist=twist)
 
 
 def episode_message(values: Iterable[tuple[str, str]]) -> Any:
