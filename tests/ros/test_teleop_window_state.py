@@ -163,6 +163,7 @@ def test_a_screenshot_at_finished_is_taken_without_odometry_and_shows_the_finish
 ) -> None:
     window.publish("/teach/session", _status(FINISHED, 3))
     assert window.spin(lambda: window.node.finished, 10), "no screenshot without /odom at FINISHED"
+    assert window.node.state.info == ""  # not "waiting for /odom": none will come
     image = pygame.image.load(str(tmp_path / "finished.png"))
     size = field_view.PHASE_SQUARE
     centre = (300 - 6 - size // 2, 6 + size // 2)

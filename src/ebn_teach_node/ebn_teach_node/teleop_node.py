@@ -226,6 +226,8 @@ class TeleopNode(Node):
             self._taken_over = False  # a new run
         if status.phase != RECORDING:
             self.state.action = "none"  # the last situation's command is not this one's
+        if status.phase == FINISHED and self.state.robot is None:
+            self.state.info = ""  # a finished session sets up no situation: no /odom to wait for
         self._number = status.number
         self._corrections = status.corrections
         self.state.phase = status.phase
