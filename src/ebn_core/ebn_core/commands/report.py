@@ -33,6 +33,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="where the PNG figures go (default: figures/ beside the report)",
     )
+    parser.add_argument(
+        "--person",
+        type=Path,
+        default=None,
+        help="the folder of the person teacher's four runs (scripted-reaction0, scripted-auto, "
+        "person-reaction0, person-auto): their section, for this report's experiments",
+    )
     parser.add_argument("--force", action="store_true", help="overwrite an existing report and its figures")
 
 
@@ -50,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
         )
         return 1
     try:
-        path = write_report(args.results, args.output, figures)
+        path = write_report(args.results, args.output, figures, person=args.person)
     except ReportError as error:
         print(f"ebn report: {error}", file=sys.stderr)
         return 1

@@ -19,9 +19,18 @@ from ebn_core.report.tables import number
 from ebn_core.worlds.protocol import EXP3_SITUATIONS
 
 
-def write_report(results_folder: Path, output: Path, figures: Path) -> Path:
-    """Write the report (markdown) and its figures; return the markdown's path."""
+def write_report(results_folder: Path, output: Path, figures: Path, person: Path | None = None) -> Path:
+    """Write the report (markdown) and its figures; return the markdown's path.
+
+    ``person``: the parent folder of the person teacher's four runs (:mod:`ebn_core.report.person`);
+    its section covers the experiments of this report's world (those in ``results_folder``).
+    """
     found = load_results(results_folder)
+    runs = None
+    if person is not None:
+        from ebn_core.report.person import load_person_runs
+
+        runs = load_person_runs(person)
     figures.mkdir(parents=True, exist_ok=True)
     output.parent.mkdir(parents=True, exist_ok=True)
     try:
@@ -82,6 +91,12 @@ def write_report(results_folder: Path, output: Path, figures: Path) -> Path:
     for name in STRIKER_SECTIONS:
         if name in found:
             lines += section_striker(name, found[name], figures, relative)
+    if runs is not None:
+        from ebn_core.report.person import section_person
+
+        striker = any(name in STRIKER_SECTIONS for name in found)
+        figure = "person_teacher_striker.png" if striker else "person_teacher.png"
+        lines += section_person(runs, list(found), figures, relative, figure=figure)
     lines += section_failures(found, figures, relative)
     output.write_text("\n".join(lines).rstrip() + "\n")
     return output
