@@ -203,7 +203,7 @@ def main(argv: Sequence[str] | None = None) -> None:
                 striker.demonstrations(kind[0], size, 1, kind[3])  # recorded outside the fit's time
                 began = cpu()
                 try:
-                    striker._learn(*kind, size, 1)
+                    striker.learn_fit(*kind, size, 1)
                 except Exception as error:  # a fit that fails fails the run: said, its time kept
                     failed.append(
                         f"fit {'/'.join(map(str, kind))} at {size}: {type(error).__name__}: {error}"

@@ -131,26 +131,25 @@ def fit(
                     for p in goal_set.propositions
                 ),
             )
-        exp._SKILLS[skill_name] = dataclasses.replace(target, goals=goal_set)
-        exp._LEARNED.clear()
+        exp.use_skill(skill_name, dataclasses.replace(target, goals=goal_set))
     seed = args.seed
     tag += "" if seed == 1 else f"-seed{seed}"
     path = args.cache / f"fit-{skill_name}-{count}-{resources}-{tag}.pkl" if args.cache else None
     if path is not None and path.exists():
         found = pickle.loads(path.read_bytes())
-        exp._SKILLS.pop(skill_name, None)
+        exp.use_skill(skill_name, None)
         return found
-    key = exp._set_key(skill_name, seed, resources)
     stem = f"demos-{skill_name}-{count}-{resources}-{model}" + ("" if seed == 1 else f"-seed{seed}")
     recorded = args.cache / f"{stem}.pkl" if args.cache else None
     if recorded is not None and recorded.exists():
-        exp._DEMONSTRATIONS[key] = pickle.loads(recorded.read_bytes())
-    result = exp._learn(skill_name, "tree", "mdlp", resources, count, seed)[0]
-    exp._SKILLS.pop(skill_name, None)  # the shipped skill again
-    exp._LEARNED.clear()
+        loaded = pickle.loads(recorded.read_bytes())
+        chunk = (exp.recorded_as(skill_name), seed, resources, 0, len(loaded))
+        exp.install_recordings([(chunk, loaded)])
+    result = exp.learn_fit(skill_name, "tree", "mdlp", resources, count, seed)[0]
+    exp.use_skill(skill_name, None)  # the shipped skill again
     if path is not None and recorded is not None:
         args.cache.mkdir(parents=True, exist_ok=True)
-        recorded.write_bytes(pickle.dumps(exp._DEMONSTRATIONS[key][:count]))
+        recorded.write_bytes(pickle.dumps(exp.demonstrations(skill_name, count, seed, resources)))
         path.write_bytes(pickle.dumps(result))
     return result
 

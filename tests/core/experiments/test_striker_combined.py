@@ -28,8 +28,8 @@ SIZES = (("striker", 12), (striker.AVOID_SKILL, 20))  # demonstrations of each p
 
 @pytest.fixture(scope="module")
 def parts() -> tuple[Network, Network]:
-    striker_fit, _, _ = striker._learn("striker", "tree", "mdlp", 1, 12, 1)
-    avoid_fit, _, _ = striker._learn(striker.AVOID_SKILL, "tree", "mdlp", 1, 20, 1)
+    striker_fit, _, _ = striker.learn_fit("striker", "tree", "mdlp", 1, 12, 1)
+    avoid_fit, _, _ = striker.learn_fit(striker.AVOID_SKILL, "tree", "mdlp", 1, 20, 1)
     return striker_fit.network, avoid_fit.network
 
 
@@ -130,7 +130,7 @@ def test_with_two_resources_the_strikers_goals_let_go_while_its_straight_walk_wo
             for goal in network.goals
         }
 
-    fits = {r: [striker._learn(k, "tree", "mdlp", r, n, 1)[0].network for k, n in SIZES] for r in (1, 2)}
+    fits = {r: [striker.learn_fit(k, "tree", "mdlp", r, n, 1)[0].network for k, n in SIZES] for r in (1, 2)}
     two = striker.combined_network(*fits[2])
     assert two.parameters.beta == 0.8
     on_the_way, beside = relevance(two, (100.0, 0.0)), relevance(two, (100.0, 60.0))

@@ -140,8 +140,7 @@ def test_preparing_the_training_sets_and_fits_in_the_pool_changes_no_row() -> No
         ("striker", "knn", "", 1, 60, 1),
     ]
     serial = run_jobs(planned, settings, processes=1)
-    striker._DEMONSTRATIONS.clear()
-    striker._LEARNED.clear()
+    striker.clear_caches()
     pooled = run_jobs(planned, settings, processes=2)  # records and learns in the pool first
     assert [r.rows for r in pooled] == [r.rows for r in serial]
     assert [r.info.get("modules") for r in pooled] == [r.info.get("modules") for r in serial]
@@ -154,7 +153,7 @@ def test_the_striker_goal_propositions_are_named_apart_from_the_expert_intervals
 
     import yaml
 
-    expert = yaml.safe_load(Path(striker._expert_path()).read_text())
+    expert = yaml.safe_load(Path(striker.striker_expert_path()).read_text())
     intervals = {name for entry in expert["percepts"].values() for name in entry.get("names", [])}
     for name in ("striker", "striker_obstacles", "striker_avoid"):
         goals = skill(name).goals

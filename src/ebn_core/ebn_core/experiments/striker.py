@@ -120,6 +120,22 @@ def _set_key(skill_name: str, seed: int, resources: int) -> tuple[str, int, int,
     return (skill_name, seed, resources, _TEACHING["teacher"])
 
 
+def use_skill(name: str, replacement: Skill | None) -> None:
+    """Learn ``name`` from ``replacement`` in this process from now on (a variant of the shipped
+    file: other goals, say), or from the shipped file again with None; the fits learned so far are
+    forgotten (they are the other skill's)."""
+    _SKILLS.pop(name, None)
+    if replacement is not None:
+        _SKILLS[name] = replacement
+    _LEARNED.clear()
+
+
+def clear_caches() -> None:
+    """Forget this process's training sets and fits (the next run records and learns afresh)."""
+    _DEMONSTRATIONS.clear()
+    _LEARNED.clear()
+
+
 def skill(name: str) -> Skill:
     """A shipped striker skill file (cached per process)."""
     if name not in _SKILLS:
@@ -328,7 +344,7 @@ def demonstrations(skill_name: str, count: int, seed: int, resources: int) -> li
 CLONING: Final = ("knn", "mlp")  # behaviour cloning on the striker's four raw percepts
 
 
-def _learn(skill_name: str, method: str, discretization: str, resources: int, size: int, seed: int) -> Any:
+def learn_fit(skill_name: str, method: str, discretization: str, resources: int, size: int, seed: int) -> Any:
     """(learned result, seconds it took, None) of one fit (cached per process).
 
     ``method`` ``tree`` or ``trivial`` learns a network (a :class:`~ebn_core.learning.learner.Learner`
@@ -354,7 +370,7 @@ def _learn(skill_name: str, method: str, discretization: str, resources: int, si
         # one file for all three skills: it also cuts the obstacle's percepts, which only the
         # avoidance skill reads
         every = skill(AVOID_SKILL).percept_names
-        found = load_discretization(_expert_path(), percept_names=every)
+        found = load_discretization(striker_expert_path(), percept_names=every)
         kept = tuple(entry for entry in found.percepts if entry.percept in target.percept_names)
         chosen = replace(found, percepts=kept)
     from ebn_core.experiments.behaviours import reaction_info, reaction_option
@@ -476,7 +492,7 @@ def fit_tasks(planned: Sequence[Job]) -> list[FitKey]:
 
 def fit_task(key: FitKey) -> tuple[FitKey, Any]:
     """Learn one fit (in a worker whose cache holds the training sets)."""
-    return key, _learn(*key)
+    return key, learn_fit(*key)
 
 
 def install_fits(fits: Sequence[tuple[FitKey, Any]]) -> None:
@@ -485,7 +501,8 @@ def install_fits(fits: Sequence[tuple[FitKey, Any]]) -> None:
         _LEARNED.setdefault(_fit_key(key), value)
 
 
-def _expert_path() -> str:
+def striker_expert_path() -> str:
+    """The striker's expert discretization file (shipped with ebn_core)."""
     from importlib import resources
 
     return str(resources.files("ebn_core") / "data" / "discretization" / f"{EXPERT_FILE}.yaml")
@@ -512,7 +529,7 @@ def build_behaviour(job: Job, settings: Settings, world_names: Sequence[str]) ->
         return Behaviour(make_teacher, spec.resources)
     striker = skill(SKILL_OF[job.experiment])
     if spec.kind in CLONING:
-        policy, elapsed, _ = _learn(
+        policy, elapsed, _ = learn_fit(
             SKILL_OF[job.experiment], spec.kind, "", 1, job.training_size, job.training_seed
         )
         columns = Columns(world_names, striker)
@@ -520,7 +537,7 @@ def build_behaviour(job: Job, settings: Settings, world_names: Sequence[str]) ->
     if spec.kind == "combined":
         return _combined(job, world_names)
     method = "trivial" if spec.kind == "trivial" else "tree"
-    result, elapsed, reaction = _learn(
+    result, elapsed, reaction = learn_fit(
         SKILL_OF[job.experiment],
         method,
         spec.discretization,
@@ -575,7 +592,7 @@ def _combined(job: Job, world_names: Sequence[str]) -> Behaviour:
     from ebn_core.worlds.striker.protocol import AVOID_TRAIN_DEMONSTRATIONS
 
     spec = variant(job.experiment, job.variant)
-    striker_result, striker_time, _ = _learn(
+    striker_result, striker_time, _ = learn_fit(
         SKILL_OF[job.experiment],
         "tree",
         spec.discretization,
@@ -584,7 +601,7 @@ def _combined(job: Job, world_names: Sequence[str]) -> Behaviour:
         job.training_seed,
     )
     avoid_count = 60 if job.training_size < EXP5_HEADLINE_COUNT else AVOID_TRAIN_DEMONSTRATIONS
-    avoid_result, avoid_time, _ = _learn(
+    avoid_result, avoid_time, _ = learn_fit(
         AVOID_SKILL, "tree", spec.discretization, spec.resources, avoid_count, job.training_seed
     )
     network = combined_network(striker_result.network, avoid_result.network)
