@@ -212,3 +212,61 @@ def test_learn_and_replay_print_the_reaction_and_refuse_a_bad_one(
         assert error.count("\n") == 1 and error.startswith("ebn learn: --reaction")
     assert not (tmp_path / "x.yaml").exists()
     assert main(["replay", str(bags), "--network", str(output), "--reaction", "soon"]) == 2
+
+
+def test_two_resources_and_a_skill_file_learn_the_decision_from_what_the_teacher_saw() -> None:
+    from ebn_core.skills.paper import paper_skill
+
+    draw = np.random.default_rng(8)
+    demonstrations = []
+    for situation in situations("exp1", TRAIN, count=30):
+        teacher = Teacher(seed=teacher_seed(8, situation.index), skill=situation.skill, resources=2)
+        late = _Late(teacher, int(draw.choice((1, 2))))
+        demonstrations.append(run_episode(situation, late, resources=2))
+    two = Learner("go_to_ball", resources=2, reaction="auto").fit(demonstrations)
+    at_zero = Learner("go_to_ball", resources=2, reaction=0).fit(demonstrations)
+    assert [t["resource"] for t in two.stats["trees"]] == ["translation", "rotation"]
+    rotation = 1  # the turn decision is the one a late answer blurs
+    assert (
+        two.stats["trees"][rotation]["cv_accuracy"] > at_zero.stats["trees"][rotation]["cv_accuracy"] + 0.05
+    )
+    assert two.stats["reaction"].folder in (1, 2)
+    skill = paper_skill("go_to_ball")
+    with_skill = Learner(skill.goals, skill=skill, reaction="auto").fit(demonstrations)
+    assert with_skill.stats["reaction"].steps == two.stats["reaction"].steps  # the same percepts, cells
+    entry = with_skill.network.source["reaction"]
+    assert isinstance(entry, dict) and entry["steps"] == two.stats["reaction"].folder
+
+
+def test_demonstrations_that_disagree_widely_are_reported(
+    person: tuple[list[Demonstration], list[int]],
+) -> None:
+    late, _ = person
+    far, _ = _late_demonstrations(20, 9, (5,))
+    reaction = estimate_demonstrations(list(late[:20]) + far)
+    assert reaction.wide
+    assert any("disagree widely" in warning for warning in reaction.warnings())
+
+
+def test_a_persons_correction_stretch_is_paired_with_what_they_saw(
+    person: tuple[list[Demonstration], list[int]],
+) -> None:
+    from ebn_core.learning.corrections import correction_record, fold_corrections
+    from ebn_core.learning.learner import _pairs
+
+    demonstrations, _ = person
+    long = next(d for d in demonstrations if d.steps >= 30)
+    correction = correction_record(long, range(10, 25))
+    folded = fold_corrections([correction], context=MAX_STEPS)
+    (stretch,) = folded.training
+    assert stretch.metadata["context_steps"] == str(MAX_STEPS) and stretch.steps == 15 + MAX_STEPS
+    pairs = _pairs([stretch])
+    assert pairs.steps == 15 and pairs.step_rows[0] == MAX_STEPS  # the network's steps give no pair
+    fitted = Learner("go_to_ball", reaction=2).fit([*demonstrations, stretch])
+    assert fitted.stats["steps"] == sum(d.steps for d in demonstrations) + 15
+    # at 0 the context changes nothing: the same network as from the bare stretch
+    bare = fold_corrections([correction]).training
+    assert bare[0].steps == 15
+    with_context = Learner("go_to_ball", reaction=0).fit([*demonstrations, stretch]).network
+    without = Learner("go_to_ball", reaction=0).fit(list(demonstrations) + bare).network
+    assert with_context.modules == without.modules and with_context.propositions == without.propositions

@@ -22,7 +22,7 @@ from ebn_core.learning.discretize import DiscretizationError
 from ebn_core.learning.effects import DEFAULT_THRESHOLD
 from ebn_core.learning.fuzzy import DEFAULT_OVERLAP, FuzzyError
 from ebn_core.learning.learner import METHODS, TREE, Learner, LearnError, LearnResult
-from ebn_core.learning.reaction import AUTO, Reaction, ReactionError, parse_reaction
+from ebn_core.learning.reaction import AUTO, MAX_STEPS, Reaction, ReactionError, parse_reaction
 from ebn_core.skills.bag_source import skill_demonstration_reader
 from ebn_core.skills.model import Skill, SkillError
 from ebn_core.skills.skill_file import load_skill
@@ -295,15 +295,18 @@ def run(args: argparse.Namespace) -> int:
             reaction=reaction,
             rate_hz=args.rate,
         )
-        folded = fold_corrections(demonstrations, weight=args.correction_weight)
-        if not folded.training:
-            return _fail("nothing to learn from: only corrections, and --correction-weight 0")
+        context = MAX_STEPS
         if not reaction.auto:
             try:  # a reaction in seconds beyond the range at this rate: bad input, not a failed fit
-                reaction.given_steps(learner.rate_of(folded.training))
+                context = reaction.given_steps(learner.rate_of(demonstrations))
             except ReactionError as error:
                 print(f"ebn learn: {error}", file=sys.stderr)
                 return EXIT_BAD_INPUT
+        # a person's stretch of a correction run answers what they saw before taking over: the
+        # stretches keep the steps before them that the reaction may reach back to (none at 0)
+        folded = fold_corrections(demonstrations, weight=args.correction_weight, context=context)
+        if not folded.training:
+            return _fail("nothing to learn from: only corrections, and --correction-weight 0")
         result = learner.fit(folded.training)
     except (GoalsError, DiscretizationError, FuzzyError, LearnError, CorrectionError, SkillError) as error:
         return _fail(str(error))

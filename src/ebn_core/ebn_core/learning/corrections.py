@@ -27,6 +27,10 @@ from ebn_core.worlds.demonstration import Demonstration
 KIND_KEY: Final = "kind"
 CORRECTION: Final = "correction"
 CORRECTED_STEPS_KEY: Final = "corrected_steps"
+# A stretch's leading steps the network drove, kept only for the percepts the person saw when they
+# took over (a person reacts late: their first command answers what they saw before); the learner
+# takes no pair and no transition from them (set at learn time, never recorded).
+CONTEXT_STEPS_KEY: Final = "context_steps"
 DEFAULT_CORRECTION_WEIGHT: Final = 1  # measured: 2 did worse in `ebn corrections` (README)
 
 
@@ -92,8 +96,13 @@ class Folded:
     weight: int
 
 
-def fold_corrections(records: Sequence[Demonstration], *, weight: int = DEFAULT_CORRECTION_WEIGHT) -> Folded:
+def fold_corrections(
+    records: Sequence[Demonstration], *, weight: int = DEFAULT_CORRECTION_WEIGHT, context: int = 0
+) -> Folded:
     """Demonstrations as they are, corrections as the person's steps only, each ``weight`` times.
+
+    ``context``: each stretch also keeps up to that many steps before it (``context_steps``), whose
+    percepts a late-reacting person's first commands answer (``ebn learn --reaction``; 0: none).
 
     Raises:
         CorrectionError: a negative weight, or a correction whose ``corrected_steps`` is unreadable.
@@ -113,16 +122,18 @@ def fold_corrections(records: Sequence[Demonstration], *, weight: int = DEFAULT_
         corrected += len(steps)
         if weight == 0:
             continue
-        for stretch in stretches(record, steps):
+        for stretch in stretches(record, steps, context=context):
             training.extend([stretch] * weight)
     return Folded(training, demonstrations, demonstration_steps, corrections, corrected, weight)
 
 
-def stretches(record: Demonstration, steps: Sequence[int]) -> list[Demonstration]:
+def stretches(record: Demonstration, steps: Sequence[int], *, context: int = 0) -> list[Demonstration]:
     """Each run of consecutive ``steps`` as a record of its own: its states and the state after it.
 
     The learner's transition function then looks for an effect only within the person's stretch
-    (and the state its last command led to), never in what the network did next.
+    (and the state its last command led to), never in what the network did next. With
+    ``context``, up to that many of the record's steps before the stretch come first, marked
+    ``context_steps`` (the learner pairs none of their commands, only reads their percepts).
     """
     runs: list[list[int]] = []
     for step in sorted(set(steps)):
@@ -132,14 +143,18 @@ def stretches(record: Demonstration, steps: Sequence[int]) -> list[Demonstration
             runs.append([step, step + 1])
     pieces = []
     for low, high in runs:
+        first = max(0, low - context)
+        marks = {CORRECTED_STEPS_KEY: f"{low}..{high}"}
+        if low > first:
+            marks[CONTEXT_STEPS_KEY] = str(low - first)
         pieces.append(
             dataclasses.replace(
                 record,
-                percepts=record.percepts[low : high + 1],
-                poses=record.poses[low : high + 1],
-                balls=None if record.balls is None else record.balls[low : high + 1],
-                commands=record.commands[low:high],
-                metadata={**record.metadata, CORRECTED_STEPS_KEY: f"{low}..{high}"},
+                percepts=record.percepts[first : high + 1],
+                poses=record.poses[first : high + 1],
+                balls=None if record.balls is None else record.balls[first : high + 1],
+                commands=record.commands[first:high],
+                metadata={**record.metadata, **marks},
             )
         )
     return pieces

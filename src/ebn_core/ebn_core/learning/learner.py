@@ -41,6 +41,7 @@ from ebn_core.ebn.links import link_counts
 from ebn_core.ebn.logic import TruthFunction
 from ebn_core.ebn.network import CompetenceModule, Literal, Network, Parameters, Proposition, Resource
 from ebn_core.io.bag_folders import load_demonstrations  # noqa: F401  (its old place; moved to io)
+from ebn_core.learning.corrections import CONTEXT_STEPS_KEY
 from ebn_core.learning.discretize import (
     MDLP,
     Discretization,
@@ -133,11 +134,14 @@ class _Pairs:
     # the row each step's command answers (what the person saw: ``reaction`` rows before); the
     # decision is learned from these rows, the effects from ``step_rows`` (what the robot did)
     seen_rows: npt.NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    context_steps: int = 0  # correction stretches' leading steps the network drove (not counted)
 
     @property
     def steps(self) -> int:
-        """Every step (command) of the demonstrations, idle ones included (Demonstration.steps)."""
-        return len(self.percepts) - (int(self.groups[-1]) + 1 if len(self.groups) else 0)
+        """Every step (command) of the demonstrations, idle ones included (Demonstration.steps),
+        without the context steps of correction stretches."""
+        rows = len(self.percepts) - (int(self.groups[-1]) + 1 if len(self.groups) else 0)
+        return rows - self.context_steps
 
 
 def _pairs(demonstrations: Sequence[Demonstration]) -> _Pairs:
@@ -176,6 +180,12 @@ def _pairs(demonstrations: Sequence[Demonstration]) -> _Pairs:
     # Nothing to learn from doing nothing: idle steps give no pair (their rows still count for T).
     idle = np.array([command.is_idle for command in table], dtype=bool)
     keep = ~idle[codes] if len(codes) else np.zeros(0, dtype=bool)
+    # a correction stretch's leading context steps (the network's): read for their percepts only
+    context = np.fromiter(
+        (_context_steps(d) for d in demonstrations), dtype=np.int64, count=len(demonstrations)
+    )
+    if context.any():
+        keep &= within >= context[demonstration_of_step]
     codes, rows_of_steps, last_rows = codes[keep], rows_of_steps[keep], last_rows[keep]
     first_rows = first_rows[keep]
     labels = np.array([command.label for command in table] or [""], dtype=str)
@@ -207,7 +217,14 @@ def _pairs(demonstrations: Sequence[Demonstration]) -> _Pairs:
         tuple(table[code].actions for code in codes.tolist()),
         first_rows.astype(np.int64),
         rows_of_steps.astype(np.int64),
+        int(context.sum()),
     )
+
+
+def _context_steps(demonstration: Demonstration) -> int:
+    """A correction stretch's leading steps kept for their percepts only (0 for any other record)."""
+    text = demonstration.metadata.get(CONTEXT_STEPS_KEY, "")
+    return min(int(text), demonstration.steps) if text.isdigit() else 0
 
 
 @dataclass(frozen=True)
