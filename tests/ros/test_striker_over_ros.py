@@ -12,6 +12,7 @@ import pytest
 
 from ebn_core.cli import main
 from ebn_core.experiments.striker import Columns
+from ebn_core.io.bags import read_bag
 from ebn_core.skills.bag_source import skill_demonstration_reader
 from ebn_core.skills.skill_file import load_skill
 from ebn_core.worlds.striker.episode import record_striker_demonstrations
@@ -75,6 +76,19 @@ def test_striker_demonstrations_over_ros_are_the_in_process_ones_and_learnable_w
         assert recorded.balls is not None and reference.balls is not None
         assert np.array_equal(recorded.balls, reference.balls)
         assert np.allclose(recorded.poses, reference.poses, rtol=0.0, atol=1e-9)  # /odom's quaternion
+    # ebn record writes the same training set in one process as bags of the same form: the same
+    # topics and types, read into the same record
+    offline = tmp_path / "offline"
+    args = ["record", "--experiment", "exp5", "--n", str(count), "--seed", str(seed), "--out", str(offline)]
+    assert main([*args, "--quiet"]) == 0
+    for ours, theirs in zip(sorted(offline.iterdir()), sorted(folder.iterdir()), strict=True):
+        assert ours.name == theirs.name
+        assert read_bag(ours).topics == read_bag(theirs).topics
+        mine, recorded = read(ours), read(theirs)
+        assert mine.commands == recorded.commands and mine.outcome == recorded.outcome
+        assert np.array_equal(mine.percepts, recorded.percepts)
+        assert mine.balls is not None and recorded.balls is not None
+        assert np.array_equal(mine.balls, recorded.balls)
     # ebn learn reads them through the striker skill file
     network = tmp_path / "striker.yaml"
     assert main(["learn", str(folder), "--skill", "striker", "-o", str(network), "--quiet"]) == 0

@@ -1,7 +1,16 @@
-"""``ebn record``: the scripted (or the person) teacher's demonstrations as rosbag2 bags, without ROS.
+"""``ebn record``: any registered world's teacher demonstrations as rosbag2 bags, without ROS.
 
     ebn record --experiment exp1 --n 360 --seed 1          # -> bags/go_to_ball/, where teach records too
     ebn record --experiment exp1 --n 90 --teacher person   # PROTOCOL.md's person teacher: d steps late
+    ebn record --experiment exp5 --n 240                   # the striker's training set -> bags/striker/
+    ebn record --experiment exp6 --n 60                    # -> bags/striker/ and bags/striker_avoid/
+
+An experiment's training sets are its world's (:mod:`ebn_core.worlds.registry`: a set's
+``training_sets``; exp3 learns from exp1's and exp2's, exp6 from the striker's and its avoidance
+skill's); each goes to ``bags/<skill>/``, where the teach node records it (with ``--out`` and one
+set: OUT/, with several: OUT/<skill>/). The bags are the teach node's in form: each step as the
+sim node publishes it (the striker's /goal and /sim/ball_truth too), one bag per demonstration
+(:mod:`ebn_core.io.world_bags`).
 
 Demonstration i is the teacher seeded with ``teacher_seed(seed, i)`` on training situation i, one
 bag directory per demonstration, named after the situation and the teacher seed. A name that is
@@ -20,23 +29,37 @@ import sys
 import time
 from pathlib import Path
 from types import FrameType
+from typing import TYPE_CHECKING
 
-from ebn_core.worlds.protocol import EXP2_TRAIN_DEMONSTRATIONS, PERSON_REACTION_STEPS
+from ebn_core.worlds.protocol import PERSON_REACTION_STEPS
 from ebn_core.worlds.teacher import SCRIPTED_TEACHER, TEACHER_KINDS
 
-RECORDABLE: tuple[str, ...] = ("exp1", "exp2")
+if TYPE_CHECKING:
+    from ebn_core.worlds.registry import World
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of ``ebn record``."""
+    from ebn_core.worlds.registry import registered
+
+    recordable = [name for world in registered() for name in world.recordable]
+    sizes = ", ".join(
+        f"{chosen.name} {chosen.training_count}"
+        for world in registered()
+        for chosen in world.situation_sets
+        if chosen.training_count
+    )
     parser.add_argument(
-        "--experiment", choices=RECORDABLE, default="exp1", help="training set (default exp1)"
+        "--experiment",
+        choices=recordable,
+        default="exp1",
+        help="whose training sets (default exp1; any registered world's experiment or set)",
     )
     parser.add_argument(
         "--n",
         type=int,
         default=None,
-        help=f"number of demonstrations (default: all, 360 or {EXP2_TRAIN_DEMONSTRATIONS})",
+        help=f"demonstrations per training set (default: all of it: {sizes})",
     )
     parser.add_argument("--seed", type=int, default=1, help="the recording's base teacher seed")
     parser.add_argument(
@@ -44,7 +67,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         choices=TEACHER_KINDS,
         default=SCRIPTED_TEACHER,
         help="scripted (default), or person: the scripted teacher answering the percepts of d steps "
-        f"before, d drawn per demonstration from {{{', '.join(map(str, PERSON_REACTION_STEPS))}}}",
+        f"before, d drawn per demonstration from {{{', '.join(map(str, PERSON_REACTION_STEPS))}}} "
+        "(the paper's world)",
     )
     parser.add_argument(
         "--resources", type=int, choices=(1, 2), default=1, help="2: walk and turn in one step"
@@ -59,7 +83,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--out",
         type=Path,
         default=None,
-        help="output directory (default bags/SKILL/: bags/go_to_ball/ for exp1, where teach records)",
+        help="output directory (default bags/SKILL/: bags/go_to_ball/ for exp1, where teach records; "
+        "with several training sets OUT/SKILL/)",
     )
     parser.add_argument("--quiet", action="store_true", help="no progress line")
 
@@ -77,21 +102,41 @@ class _StopRequest:
 
 def run(args: argparse.Namespace) -> int:
     """Record the demonstrations; exit status 0, or 1 on a usage error."""
-    from ebn_core.io.bags import BagError, demonstration_bag_name, write_demonstration_bag
-    from ebn_core.worlds.episode import record_demonstrations
-    from ebn_core.worlds.scenarios import DEFAULT_COUNTS, TRAIN, ScenarioError
+    from ebn_core.worlds.registry import world_of
 
-    total = DEFAULT_COUNTS[(args.experiment, TRAIN)] if args.n is None else args.n
-    if total < 1:
-        print(f"ebn record: --n must be at least 1, not {total}", file=sys.stderr)
+    world = world_of(args.experiment)
+    if args.teacher not in world.teacher_kinds:
+        print(
+            f"ebn record: --teacher {args.teacher}: the {world.name} world's teachers are "
+            f"{', '.join(world.teacher_kinds)}",
+            file=sys.stderr,
+        )
         return 1
-    from ebn_core.worlds.scenarios import SKILL_OF
+    sets = [world.situation_set(name) for name in world.situation_set(args.experiment).training_sets]
+    if args.n is not None and args.n < 1:
+        print(f"ebn record: --n must be at least 1, not {args.n}", file=sys.stderr)
+        return 1
+    for chosen in sets:
+        # bags/<skill>/, where the teach node records (bag_dir/<skill>/): one place for a skill's bags
+        if args.out is None:
+            out = Path("bags") / chosen.skill
+        else:
+            out = args.out if len(sets) == 1 else args.out / chosen.skill
+        if out.exists() and not out.is_dir():
+            print(f"ebn record: --out {out} is a file, not a directory", file=sys.stderr)
+            return 1
+        total = chosen.training_count if args.n is None else args.n
+        status = _record_set(world, chosen.name, total, out, args)
+        if status:
+            return status
+    return 0
 
-    # bags/<skill>/, where the teach node records (bag_dir/<skill>/): one place for a skill's bags
-    out: Path = args.out if args.out is not None else Path("bags") / SKILL_OF[args.experiment]
-    if out.exists() and not out.is_dir():
-        print(f"ebn record: --out {out} is a file, not a directory", file=sys.stderr)
-        return 1
+
+def _record_set(world: World, name: str, total: int, out: Path, args: argparse.Namespace) -> int:
+    """Record ``total`` demonstrations of set ``name``'s training situations into ``out``."""
+    from ebn_core.io.bags import BagError, demonstration_bag_name
+    from ebn_core.io.world_bags import write_world_bag
+
     # Ctrl-C and SIGTERM end the recording after the bag being written: every bag is whole
     stop = _StopRequest()
     previous = {sig: signal.signal(sig, stop) for sig in (signal.SIGINT, signal.SIGTERM)}
@@ -104,17 +149,17 @@ def run(args: argparse.Namespace) -> int:
             if stop.signal is not None:
                 break
             try:
-                (demonstration,) = record_demonstrations(
-                    args.experiment,
+                (demonstration,) = world.record(
+                    name,
                     index + 1,
                     args.seed,
                     args.resources,
-                    scenario_seed=args.scenario_seed,
                     start=index,
+                    scenario_seed=args.scenario_seed,
                     teacher=args.teacher,
                 )
-                path = write_demonstration_bag(demonstration, out, teacher=args.teacher)
-            except (ScenarioError, BagError) as error:
+                path = write_world_bag(world, demonstration, out, teacher=args.teacher)
+            except (ValueError, BagError) as error:  # the worlds' scenario errors, a bag not written
                 print(f"\nebn record: {error}", file=sys.stderr)
                 return 1
             written += 1
@@ -124,7 +169,7 @@ def run(args: argparse.Namespace) -> int:
             if show and (tty or written == total or written % max(1, total // 10) == 0):
                 elapsed = time.perf_counter() - start
                 print(
-                    ("\r" if tty else "") + f"recording {args.experiment}: {written}/{total} demonstrations, "
+                    ("\r" if tty else "") + f"recording {name}: {written}/{total} demonstrations, "
                     f"{successes} reached the goal, {elapsed:.1f} s",
                     end="" if tty else "\n",
                     file=sys.stderr,

@@ -11,8 +11,9 @@ from typing import Any, Final
 
 from ebn_core.worlds.demonstration import AVOID_OBSTACLE, BOTH, GO_TO_BALL, Demonstration, Situation
 from ebn_core.worlds.protocol import EXP3_OBSTACLE_COUNTS
-from ebn_core.worlds.registry import TEST, TRAIN, Perceived, SituationSet, World, WorldEpisode
+from ebn_core.worlds.registry import SCRIPTED, TEST, TRAIN, Perceived, SituationSet, World, WorldEpisode
 from ebn_core.worlds.scenarios import DEFAULT_COUNTS
+from ebn_core.worlds.teacher import TEACHER_KINDS
 
 PAPER: Final = "paper"
 
@@ -23,6 +24,7 @@ class PaperWorld(World):
     name = PAPER
     description = "the paper's 2D world (PROTOCOL.md)"
     moves_by_twist = True
+    teacher_kinds = TEACHER_KINDS
     situation_sets = (
         SituationSet(
             "exp1",
@@ -96,11 +98,11 @@ class PaperWorld(World):
         ball, obstacles = episode.observe()  # type: ignore[attr-defined]
         return Perceived(ball, tuple(obstacles))
 
-    def teacher(self, situation: Situation, *, seed: int, resources: int = 1) -> Any:
-        """The scripted teacher of PROTOCOL.md."""
-        from ebn_core.worlds.teacher import Teacher
+    def teacher(self, situation: Situation, *, seed: int, resources: int = 1, kind: str = SCRIPTED) -> Any:
+        """PROTOCOL.md's scripted teacher, or its person teacher (answering d steps late)."""
+        from ebn_core.worlds.teacher import make_teacher
 
-        return Teacher(seed=seed, skill=situation.skill, resources=resources)
+        return make_teacher(kind, seed=seed, skill=situation.skill, resources=resources)
 
     def run_episode(
         self,

@@ -28,9 +28,10 @@ from ebn_core.worlds.actions import Command
 from ebn_core.worlds.demonstration import Demonstration, Pose, Situation
 
 Point = tuple[float, float]
-# A teacher for one situation: (situation, the teacher's seed, resources) -> a policy. The
-# scripted teacher is a world's default; a recording may be given another (a person, later).
+# A teacher for one situation: (situation, the teacher's seed, resources) -> a policy. A world
+# names its own kinds (World.teacher_kinds: scripted, person); a recording may be given any factory.
 TeacherFactory = Callable[[Situation, int, int], Any]
+SCRIPTED: Final = "scripted"
 
 ENTRY_POINT_GROUP: Final = "ebn.worlds"
 ENVIRONMENT_VARIABLE: Final = "EBN_WORLDS"
@@ -155,6 +156,8 @@ class World(ABC):
     name: str = ""
     description: str = ""
     situation_sets: tuple[SituationSet, ...] = ()
+    # the teachers :meth:`teacher` makes, by kind (the first is the default)
+    teacher_kinds: tuple[str, ...] = (SCRIPTED,)
     extra_topics: tuple[str, ...] = ()
     drawing: Any = None
     # outcomes its episodes end in beyond success, collision and timeout (their failure classes)
@@ -185,6 +188,12 @@ class World(ABC):
     def recordable(self) -> tuple[str, ...]:
         """The sets whose experiment has training sets to record (``ebn record --experiment``)."""
         return tuple(s.name for s in self.situation_sets if s.training_sets)
+
+    def _teacher_of(self, kind: str) -> TeacherFactory:
+        def make(situation: Situation, seed: int, resources: int) -> Any:
+            return self.teacher(situation, seed=seed, resources=resources, kind=kind)
+
+        return make
 
     def situation_set(self, name: str) -> SituationSet:
         """A set of this world by name."""
@@ -231,8 +240,9 @@ class World(ABC):
         """What the robot perceives at the episode's current step (the sim node's messages)."""
 
     @abstractmethod
-    def teacher(self, situation: Situation, *, seed: int, resources: int = 1) -> Any:
-        """The world's scripted teacher for one situation (a policy for :meth:`run_episode`)."""
+    def teacher(self, situation: Situation, *, seed: int, resources: int = 1, kind: str = SCRIPTED) -> Any:
+        """The world's teacher of ``kind`` (one of :attr:`teacher_kinds`) for one situation: a policy
+        for :meth:`run_episode`. ValueError for a kind the world does not have."""
 
     @abstractmethod
     def run_episode(
@@ -257,24 +267,23 @@ class World(ABC):
         *,
         start: int = 0,
         scenario_seed: int | None = None,
-        teacher: TeacherFactory | None = None,
+        teacher: str | TeacherFactory = SCRIPTED,
     ) -> list[Demonstration]:
         """Demonstrations ``start .. count - 1`` of set ``name``'s training situations.
 
-        Demonstration i is ``teacher(situation i, teacher_seed(seed, i), resources)`` run to its
-        end (default: the world's scripted teacher), so any one can be recorded again alone.
+        Demonstration i is the teacher seeded ``teacher_seed(seed, i)`` on situation i, run to
+        its end, so any one can be recorded again alone. ``teacher``: a kind of this world's
+        (:attr:`teacher_kinds`: the scripted teacher, the person teacher) or any factory
+        ``(situation, seed, resources) -> policy``.
         """
         from ebn_core.worlds.teacher import teacher_seed
 
-        make = teacher if teacher is not None else self._scripted
+        make: TeacherFactory = teacher if not isinstance(teacher, str) else self._teacher_of(teacher)
         result = []
         for situation in self.situations(name, TRAIN, count=count, start=start, seed=scenario_seed):
             policy = make(situation, teacher_seed(seed, situation.index), resources)
             result.append(self.run_episode(situation, policy, resources=resources))
         return result
-
-    def _scripted(self, situation: Situation, seed: int, resources: int) -> Any:
-        return self.teacher(situation, seed=seed, resources=resources)
 
 
 # ----- the registry ------------------------------------------------------------------------------

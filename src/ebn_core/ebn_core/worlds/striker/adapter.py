@@ -15,7 +15,7 @@ from types import ModuleType
 from typing import Any, Final
 
 from ebn_core.worlds.demonstration import INVALID, OUT, OWN_GOAL, Demonstration, Situation
-from ebn_core.worlds.registry import TEST, TRAIN, Perceived, SituationSet, World, WorldEpisode
+from ebn_core.worlds.registry import SCRIPTED, TEST, TRAIN, Perceived, SituationSet, World, WorldEpisode
 from ebn_core.worlds.striker.protocol import (
     AVOID_TRAIN_DEMONSTRATIONS,
     OBSTACLE_COUNTS,
@@ -25,6 +25,7 @@ from ebn_core.worlds.striker.protocol import (
     TEST_SITUATIONS,
     TRAIN_SITUATIONS,
 )
+from ebn_core.worlds.teacher import TEACHER_KINDS
 
 # The world's own topics (the same names as ebn_core.io.wire's GOAL_TOPIC and BALL_TRUTH_TOPIC,
 # which the bag reader uses; tests/core/worlds checks that they agree) and their frames.
@@ -40,6 +41,7 @@ class StrikerWorldAdapter(World):
     name = "striker"
     description = "the striker's MuJoCo field (PROTOCOL_STRIKER.md)"
     extra_topics = (BALL_TRUTH_TOPIC, GOAL_TOPIC)
+    teacher_kinds = TEACHER_KINDS
     outcomes = (OUT, OWN_GOAL, INVALID)
     ball_rolls = True
     marker_style = "striker_field"
@@ -137,11 +139,12 @@ class StrikerWorldAdapter(World):
             ball, obstacles, {BALL_TRUTH_TOPIC: (world_ball, ODOM_FRAME), GOAL_TOPIC: (goal, BASE_FRAME)}
         )
 
-    def teacher(self, situation: Situation, *, seed: int, resources: int = 1) -> Any:
-        """The scripted human-like striker (with its avoidance rule)."""
-        from ebn_core.worlds.striker.teacher import StrikerTeacher
+    def teacher(self, situation: Situation, *, seed: int, resources: int = 1, kind: str = SCRIPTED) -> Any:
+        """The scripted human-like striker (with its avoidance rule), or that teacher answering d
+        steps late (the person teacher)."""
+        from ebn_core.worlds.striker.teacher import make_striker_teacher
 
-        return StrikerTeacher(seed=seed, skill=situation.skill, resources=resources)
+        return make_striker_teacher(kind, seed=seed, skill=situation.skill, resources=resources)
 
     def run_episode(
         self,
