@@ -1,6 +1,7 @@
 """The teleop window node in this process, fed over ROS by a second node of the same context:
 "action:" cleared while the session waits, who drives in corrections and whether the run is kept,
-its Joy per source (a gamepad unplugged is no longer sent), and a screenshot at FINISHED."""
+its Joy per source (a gamepad unplugged is no longer sent, and the real teach node times it out),
+and a screenshot at FINISHED."""
 
 from __future__ import annotations
 
@@ -19,6 +20,7 @@ from ebn_core.teaching.session import FINISHED, RECORDING, WAITING, SessionStatu
 from ebn_teach_node import field_view
 from ebn_teach_node.field_view import FieldView
 from ebn_teach_node.teleop_sources import KEYS_FRAME, Gamepads
+from ebn_testing.ros import Nodes, require_workspace
 from ebn_testing.teleop import FakeGamepad
 
 
@@ -170,3 +172,26 @@ def test_a_screenshot_at_finished_is_taken_without_odometry_and_shows_the_finish
     assert tuple(image.get_at(centre))[:3] == field_view.PHASE_COLOURS[FINISHED]
     assert tuple(image.get_at((300 - 6 - size + 1, 6 + 1)))[:3] == field_view.PHASE_OUTLINE
     assert FieldView((300, 300)).size == image.get_size()
+
+
+@pytest.mark.ros
+@pytest.mark.timeout(60)
+def test_the_teach_node_hears_the_windows_gamepad_fall_silent_while_its_keys_go_on(
+    window: Window, nodes: Nodes, tmp_path: Path
+) -> None:
+    """Through the real teach node: the window passes a gamepad through that holds the deadman
+    and walks; unplugged, the window sends only its keys' /joy, and the teach node times the
+    gamepad's source out (the robot stops) although /joy goes on at 30 Hz."""
+    require_workspace()
+    pad = FakeGamepad(5, [0.0, -1.0], [1, 0, 0, 0, 0, 0, 0, 0])
+    window.node.gamepads = Gamepads(lambda index: pad, lambda: 1)
+    teach = nodes.start("ebn_teach_node", "teach", params={"bag_dir": str(tmp_path / "bags")})
+    # the window's own subscription, the feeder's and the teach node's
+    heard = lambda: window.node.joy_publisher.get_subscription_count() > 2  # noqa: E731
+    assert window.spin(heard, 30), teach.output()
+    window.spin(lambda: False, 1.5)  # the gamepad holds the deadman for a while: no silence
+    silent = "no /joy from 'teleop/gamepad/5' for 0.5 s while others publish"
+    assert silent not in teach.output()
+    pygame.event.post(pygame.event.Event(pygame.JOYDEVICEREMOVED, instance_id=5))
+    assert window.spin(lambda: silent in teach.output(), 10), teach.output()
+    assert "the robot stops" in teach.output()
