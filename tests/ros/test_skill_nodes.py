@@ -214,6 +214,7 @@ def test_the_executor_steps_latest_at_rate_and_a_source_past_its_max_age_is_miss
         "type": "std_msgs/msg/Float64",
         "extractor": "data",
         "units": "mm",
+        "range": [0, 100_000],  # a raw number has no default range: the file gives it
     }
     skill["percepts"]["ball.bearing"] = {
         "topic": "/ball_bearing",
@@ -248,6 +249,18 @@ def test_the_executor_steps_latest_at_rate_and_a_source_past_its_max_age_is_miss
         time.sleep(0.05)
     assert not walking()
     assert wait_until(lambda: "missing percepts ball.bearing" in executor.output(), 5), executor.output()
+    # the ball 1e302 mm away: absurd, the robot stands and the executor says why (its warning is
+    # throttled to one in 2 s: the steps go on until it comes)
+    absurd = "missing percepts ball.distance (read 1e+302 mm, outside its plausible range 0..100000)"
+    for _ in range(100):
+        distance.publish(Float64(data=1.0e302))
+        bearing.publish(Float32(data=0.0))
+        obstacles.publish(empty)
+        time.sleep(0.05)
+        if absurd in executor.output():
+            break
+    assert absurd in executor.output(), executor.output()
+    assert not walking()
 
 
 def test_skill_check_live_names_a_topic_of_another_type_and_a_silent_one(probe: RosProbe) -> None:

@@ -176,6 +176,7 @@ class Columns:
                 self._picks.append((-1, float(fill)))  # e.g. no obstacle: 5000 mm, 0 deg
             else:
                 raise ValueError(f"skill {target.name}: the world has no percept {name!r}")
+        self._ranges = [(k, p.low, p.high) for k, p in enumerate(target.percepts)]
         index = {name: k for k, name in enumerate(self.names)}
         self._derived = [
             (_operation(d.operation, d.angles, d.by), [index[i] for i in d.inputs]) for d in target.derived
@@ -221,6 +222,9 @@ class Columns:
         """One vector in the skill's order, from the world's as plain floats (a tuple or list; the
         next step of an episode, with filters)."""
         out = [values[k] if k >= 0 else fill for k, fill in self._picks]
+        for k, low, high in self._ranges:  # an implausible value is missing (skills.steps' reader)
+            if not low <= out[k] <= high and math.isfinite(out[k]):
+                out[k] = math.nan
         if self.filters is not None:
             self.filters.apply(out)
         found: list[tuple[float, float] | None] = [None] * len(self._points)

@@ -549,7 +549,14 @@ def check_bag(skill: Skill, path: str | Path) -> CheckReport:
                 else (math.nan,) * 3
             )
             summaries.append((name, skill.units(name), missing, low, mean, high))
-            if missing:
+            refused = reader.refused[k] if k < len(skill.percepts) else 0
+            if refused:  # counted per read message: each refused read leaves its step without it
+                percept = skill.percepts[k]
+                problems.append(
+                    f"{path}: percept {name}: {refused} reads outside its plausible range "
+                    f"{percept.low:g}..{percept.high:g} {percept.units} (taken as missing)"
+                )
+            elif missing:
                 problems.append(
                     f"{path}: percept {name} is missing in {missing} of {steps} steps (no absent value)"
                 )

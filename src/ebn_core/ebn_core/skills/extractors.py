@@ -43,6 +43,31 @@ UNITS: Final[dict[str, dict[str, float]]] = {
     COUNT: {"1": 1.0},
 }
 
+# The plausible range of each quantity in its SI unit: what a robot's sensor can report at all
+# (a field, a building: 1 km; one turn either way; a fast vehicle's speeds). A value outside it is
+# a fault (a driver's garbage, an overflow, a misconfigured frame), and a step holding one is not
+# acted on: the skill's percept is missing, as the README promises for absurd percepts. A skill
+# file widens or narrows it per percept (``range: [low, high]`` in the percept's units).
+PLAUSIBLE_SI: Final[dict[str, tuple[float, float]]] = {
+    LENGTH: (-1000.0, 1000.0),
+    ANGLE: (-2.0 * math.pi, 2.0 * math.pi),
+    SPEED: (-100.0, 100.0),
+    ANGULAR_SPEED: (-100.0, 100.0),
+    COUNT: (0.0, 1.0e6),
+}
+
+
+def plausible_range(message_type: str, extractor: str, units: str) -> tuple[float, float]:
+    """The default plausible range of an extractor's values in ``units`` (any finite number for a
+    raw number: its meaning is the user's)."""
+    spec = EXTRACTORS[message_type][extractor]
+    if spec.quantity not in PLAUSIBLE_SI:
+        return (-math.inf, math.inf)
+    low, high = PLAUSIBLE_SI[spec.quantity]
+    scale = UNITS[spec.quantity][units]
+    return (low * scale, high * scale)
+
+
 POINT_STAMPED: Final = "geometry_msgs/msg/PointStamped"
 POSE_STAMPED: Final = "geometry_msgs/msg/PoseStamped"
 POSE_ARRAY: Final = "geometry_msgs/msg/PoseArray"

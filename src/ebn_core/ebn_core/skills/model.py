@@ -107,7 +107,9 @@ class PerceptSource:
     """A percept read from one topic by one extractor.
 
     ``absent`` is the value when the source has nothing (no message within its maximum age, or a
-    message with nothing in it); None makes such a step unusable.
+    message with nothing in it); None makes such a step unusable. A value read outside
+    [``low``, ``high``] (:func:`~ebn_core.skills.extractors.plausible_range`, or the file's
+    ``range``) makes the step unusable too.
     """
 
     name: str
@@ -119,6 +121,9 @@ class PerceptSource:
     frame: str | None = None
     parameters: Mapping[str, Any] = field(default_factory=dict)
     extract: Extract | None = field(default=None, compare=False, repr=False)
+    # the plausible values (percept units): a read outside them is a fault, the percept missing
+    low: float = -math.inf
+    high: float = math.inf
 
 
 @dataclass(frozen=True)

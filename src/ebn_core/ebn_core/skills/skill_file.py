@@ -51,6 +51,7 @@ from ebn_core.skills.extractors import (
     build_extractor,
     is_stamped,
     message_type_name,
+    plausible_range,
 )
 from ebn_core.skills.model import (
     ANGLE_INPUTS,
@@ -83,7 +84,17 @@ FORMAT: Final = "ebn-skill"
 VERSION: Final = 1
 _NAME: Final = re.compile(r"^[A-Za-z_][A-Za-z0-9_.\-]*$")
 _TOPIC: Final = re.compile(r"^/?[A-Za-z_~][A-Za-z0-9_/]*$")
-_PERCEPT_KEYS: Final = {"topic", "type", "extractor", "units", "frame", "absent", "parameters", "description"}
+_PERCEPT_KEYS: Final = {
+    "topic",
+    "type",
+    "extractor",
+    "units",
+    "frame",
+    "absent",
+    "range",
+    "parameters",
+    "description",
+}
 _DERIVED_KEYS: Final = {"operation", "of", "units", "by", "description"}
 _TOP_KEYS: Final = {
     "format",
@@ -220,9 +231,20 @@ def _read_percept(reader: _Reader, name: str, value: object, match: str) -> Perc
             f"{where}.type",
             f"{message_type} has no header stamp; exact matching needs one (use match: latest)",
         )
+    low, high = plausible_range(message_type, extractor, units)
+    if "range" in entry:
+        bounds = entry["range"]
+        if not isinstance(bounds, list) or len(bounds) != 2:
+            raise reader.fail(f"{where}.range", f"must be [low, high], got {_short(bounds)}")
+        low = reader.number(bounds[0], f"{where}.range")
+        high = reader.number(bounds[1], f"{where}.range")
+        if not low < high:
+            raise reader.fail(f"{where}.range", f"low {low:g} must lie below high {high:g}")
     absent = None if entry.get("absent") is None else reader.number(entry["absent"], f"{where}.absent")
+    if absent is not None and not low <= absent <= high:
+        raise reader.fail(f"{where}.absent", f"{absent:g} lies outside the plausible range {low:g}..{high:g}")
     return PerceptSource(
-        name, topic, message_type, extractor, units, absent, frame, dict(parameters), extract
+        name, topic, message_type, extractor, units, absent, frame, dict(parameters), extract, low, high
     )
 
 

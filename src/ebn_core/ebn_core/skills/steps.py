@@ -135,14 +135,18 @@ class PerceptReader:
         self.filters = PerceptFilters(skill) if live and skill.filters else None
         self.names = skill.percept_names
         index = {name: k for k, name in enumerate(self.names)}
-        self._sources: dict[str, list[tuple[int, Extract, str | None, float, str]]] = {}
+        self._sources: dict[str, list[tuple[int, Extract, str | None, float, str, float, float]]] = {}
         for k, percept in enumerate(skill.percepts):
             if percept.extract is None:
                 raise SkillError(f"{skill.source}: percepts.{percept.name}: no compiled extractor")
             absent = _NAN if percept.absent is None else percept.absent
             self._sources.setdefault(percept.topic, []).append(
-                (k, percept.extract, percept.frame, absent, percept.name)
+                (k, percept.extract, percept.frame, absent, percept.name, percept.low, percept.high)
             )
+        # the values of the last row that lay outside their percept's plausible range (index ->
+        # value), and how many reads each percept had refused so far
+        self.implausible: dict[int, float] = {}
+        self.refused = [0] * len(skill.percepts)
         self._absent = [_NAN if p.absent is None else float(p.absent) for p in skill.percepts] + [_NAN] * len(
             skill.derived
         )
@@ -179,12 +183,14 @@ class PerceptReader:
     def row(self, messages: Mapping[str, Any]) -> list[float]:
         """:meth:`vector` as a list (what a reader of many steps stacks into one matrix)."""
         values = self._absent.copy()
+        if self.implausible:
+            self.implausible = {}
         for topic, readers in self._sources.items():
             message = messages.get(topic)
             if message is None:
                 continue
             frame_id: str | None = None
-            for k, extract, frame, absent, name in readers:
+            for k, extract, frame, absent, name, low, high in readers:
                 if frame is not None:
                     if frame_id is None:
                         frame_id = frame_of(message)  # once per message: rclpy's fields are slow
@@ -194,7 +200,16 @@ class PerceptReader:
                             f"percepts.{name} declares {frame!r}"
                         )
                 value = extract(message)
-                values[k] = absent if value is None else value
+                if value is None:
+                    values[k] = absent
+                elif low <= value <= high:
+                    values[k] = value
+                elif math.isfinite(value):  # outside its plausible range: a fault, the percept missing
+                    values[k] = _NAN
+                    self.implausible[k] = value
+                    self.refused[k] += 1
+                else:  # NaN (missing) and inf (not finite) as they are: their callers refuse both
+                    values[k] = value
         if self.filters is not None:
             self.filters.apply(values)
         return self.derive(values)
@@ -217,8 +232,18 @@ class PerceptReader:
             self.filters.commanded(actions)
 
     def missing_in(self, values: Sequence[float]) -> list[str]:
-        """The names of the percepts a row lacks (NaN: no message and no absent value)."""
-        return [self.names[k] for k, value in enumerate(values) if value != value]
+        """The names of the percepts a row lacks (NaN: no message and no absent value); of the last
+        row :meth:`row` read, a value refused as implausible is named with it and its range."""
+        return [self._missing_name(k) for k, value in enumerate(values) if value != value]
+
+    def _missing_name(self, k: int) -> str:
+        if k not in self.implausible:
+            return self.names[k]
+        percept = self.skill.percepts[k]
+        return (
+            f"{percept.name} (read {self.implausible[k]:g} {percept.units}, outside its plausible "
+            f"range {percept.low:g}..{percept.high:g})"
+        )
 
     def missing(self, vector: npt.NDArray[np.float64]) -> list[str]:
         """The names of the percepts a vector lacks (NaN: no message and no absent value)."""
