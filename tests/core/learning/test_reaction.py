@@ -252,7 +252,7 @@ def test_a_persons_correction_stretch_is_paired_with_what_they_saw(
     person: tuple[list[Demonstration], list[int]],
 ) -> None:
     from ebn_core.learning.corrections import correction_record, fold_corrections
-    from ebn_core.learning.learner import _pairs
+    from ebn_core.learning.learner import learning_pairs
 
     demonstrations, _ = person
     long = next(d for d in demonstrations if d.steps >= 30)
@@ -260,7 +260,7 @@ def test_a_persons_correction_stretch_is_paired_with_what_they_saw(
     folded = fold_corrections([correction], context=MAX_STEPS)
     (stretch,) = folded.training
     assert stretch.metadata["context_steps"] == str(MAX_STEPS) and stretch.steps == 15 + MAX_STEPS
-    pairs = _pairs([stretch])
+    pairs = learning_pairs([stretch])
     assert pairs.steps == 15 and pairs.step_rows[0] == MAX_STEPS  # the network's steps give no pair
     fitted = Learner("go_to_ball", reaction=2).fit([*demonstrations, stretch])
     assert fitted.stats["steps"] == sum(d.steps for d in demonstrations) + 15

@@ -116,7 +116,7 @@ class LearnResult:
 
 
 @dataclass
-class _Pairs:
+class LearningPairs:
     """All rows, steps and pairs of a set of demonstrations, as flat arrays."""
 
     percepts: npt.NDArray[np.float64]  # every percept row of every demonstration (R, 4)
@@ -144,7 +144,9 @@ class _Pairs:
         return rows - self.context_steps
 
 
-def _pairs(demonstrations: Sequence[Demonstration]) -> _Pairs:
+def learning_pairs(demonstrations: Sequence[Demonstration]) -> LearningPairs:
+    """The demonstrations' rows, steps and (percepts, action) pairs as the learner reads them
+    (one percept order for all; correction stretches' context steps apart)."""
     names = demonstrations[0].percept_names if demonstrations else PERCEPT_NAMES
     for demonstration in demonstrations:
         if demonstration.percept_names != names:
@@ -203,7 +205,7 @@ def _pairs(demonstrations: Sequence[Demonstration]) -> _Pairs:
         if demonstrations
         else np.zeros((0, len(names)))
     )
-    return _Pairs(
+    return LearningPairs(
         percepts,
         np.repeat(np.arange(len(demonstrations)), rows_per),
         rows_of_steps.astype(np.int64),
@@ -347,7 +349,7 @@ class Learner:
             LearnError: no demonstration pair to learn from.
         """
         clock = _StageClock()
-        pairs = _pairs(demonstrations)
+        pairs = learning_pairs(demonstrations)
         self._check_percepts(pairs.percept_names)
         self._check_actions(pairs)
         if len(pairs.pair_actions) == 0:
@@ -398,7 +400,7 @@ class Learner:
         names = demonstrations[0].percept_names if demonstrations else PERCEPT_NAMES
         return DEFAULT_RATE_HZ if names == PERCEPT_NAMES else 1.0 / STRIKER_PERIOD_S
 
-    def _reaction(self, demonstrations: Sequence[Demonstration], pairs: _Pairs) -> Reaction:
+    def _reaction(self, demonstrations: Sequence[Demonstration], pairs: LearningPairs) -> Reaction:
         """Stage 1b: the reaction of every demonstration, given or estimated from them."""
         rate = self.rate_of(demonstrations)
         if not self.reaction.auto:
@@ -444,7 +446,7 @@ class Learner:
                 f"the demonstrations' percepts ({perceived})"
             )
 
-    def _check_actions(self, pairs: _Pairs) -> None:
+    def _check_actions(self, pairs: LearningPairs) -> None:
         """Every action the demonstrations take must be the skill's (without one: the paper's)."""
         taken = sorted(set(pairs.pair_actions.tolist()))
         if self.skill is None:
@@ -463,7 +465,7 @@ class Learner:
                     f"{self.skill.name} does not declare (its actions: {declared})"
                 )
 
-    def _discretize(self, pairs: _Pairs) -> Discretization:
+    def _discretize(self, pairs: LearningPairs) -> Discretization:
         """Stage 2: the intervals of each percept the goals file names as the skill's."""
         if isinstance(self.discretization, Discretization):
             found = self.discretization
@@ -483,7 +485,7 @@ class Learner:
         return replace(found, percepts=kept)
 
     def _fuzzify(
-        self, discretization: Discretization, pairs: _Pairs
+        self, discretization: Discretization, pairs: LearningPairs
     ) -> tuple[FuzzyVocabulary, npt.NDArray[np.int64]]:
         """Stage 3: the propositions of the intervals, and the state l_t of every row."""
         step_percepts = pairs.percepts[pairs.seen_rows]
@@ -495,7 +497,7 @@ class Learner:
         return vocabulary, vocabulary.state(pairs.percepts)
 
     def _module_specs(
-        self, pairs: _Pairs, vocabulary: FuzzyVocabulary, states: npt.NDArray[np.int64]
+        self, pairs: LearningPairs, vocabulary: FuzzyVocabulary, states: npt.NDArray[np.int64]
     ) -> tuple[list[_ModuleSpec], list[FittedTree]]:
         """Stage 4: the modules' actions and state ranges (and the fitted trees, for ``tree``)."""
         if self.method == TREE:
@@ -503,7 +505,7 @@ class Learner:
         return self._trivial_specs(pairs, states), []
 
     def _tree_specs(
-        self, pairs: _Pairs, states: npt.NDArray[np.int64], sizes: list[int]
+        self, pairs: LearningPairs, states: npt.NDArray[np.int64], sizes: list[int]
     ) -> tuple[list[_ModuleSpec], list[FittedTree]]:
         """One tree per resource problem; each path to a leaf with an action is one module."""
         step_states = states[pairs.seen_rows]
@@ -555,7 +557,7 @@ class Learner:
         return specs, trees
 
     @staticmethod
-    def _trivial_specs(pairs: _Pairs, states: npt.NDArray[np.int64]) -> list[_ModuleSpec]:
+    def _trivial_specs(pairs: LearningPairs, states: npt.NDArray[np.int64]) -> list[_ModuleSpec]:
         """One module per distinct (state, action) of the pairs (the paper's trivial network)."""
         pair_states = states[pairs.seen_rows][pairs.pair_steps]
         if len(pairs.pair_actions) == 0:
@@ -613,7 +615,7 @@ class Learner:
 
     def _competence_modules(
         self,
-        pairs: _Pairs,
+        pairs: LearningPairs,
         states: npt.NDArray[np.int64],
         specs: Sequence[_ModuleSpec],
         preconditions: Sequence[tuple[Proposition, ...]],
@@ -662,7 +664,7 @@ class Learner:
         return modules, support
 
     def _source(
-        self, discretization: Discretization, demonstrations: Sequence[Demonstration], pairs: _Pairs
+        self, discretization: Discretization, demonstrations: Sequence[Demonstration], pairs: LearningPairs
     ) -> dict[str, Any]:
         """Stage 6a: how the network was learned, stored in its file."""
         source = {
@@ -719,7 +721,7 @@ class Learner:
 
 
 def _pairs_by_state(
-    pairs: _Pairs, pair_states: npt.NDArray[np.int64], specs: Sequence[_ModuleSpec]
+    pairs: LearningPairs, pair_states: npt.NDArray[np.int64], specs: Sequence[_ModuleSpec]
 ) -> dict[tuple[str, tuple[int, ...]], npt.NDArray[np.int64]] | None:
     """The pairs of each distinct (action, state), their indices ascending; None when no module
     fixes every percept to one interval (a tree's seldom do, every trivial module does).
@@ -789,7 +791,7 @@ def _learned_tree(
 
 def _stats(
     demonstrations: int,
-    pairs: _Pairs,
+    pairs: LearningPairs,
     vocabulary: FuzzyVocabulary,
     network: Network,
     support: dict[str, int],
