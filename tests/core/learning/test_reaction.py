@@ -5,6 +5,7 @@ did; ``--reaction 0`` is the pairing as recorded, bit for bit."""
 from __future__ import annotations
 
 import hashlib
+import re
 from pathlib import Path
 
 import numpy as np
@@ -270,3 +271,26 @@ def test_a_persons_correction_stretch_is_paired_with_what_they_saw(
     with_context = Learner("go_to_ball", reaction=0).fit([*demonstrations, stretch]).network
     without = Learner("go_to_ball", reaction=0).fit(list(demonstrations) + bare).network
     assert with_context.modules == without.modules and with_context.propositions == without.propositions
+
+
+def test_the_network_files_reaction_is_checked_on_loading(
+    person: tuple[list[Demonstration], list[int]],
+) -> None:
+    from ebn_core.ebn.network_file import NetworkFileError, network_from_dict, network_to_dict
+
+    demonstrations, _ = person
+    data = network_to_dict(Learner("go_to_ball", reaction="auto").fit(demonstrations[:10]).network)
+    assert network_from_dict(data).source["reaction"] == data["source"]["reaction"]
+    for key, value, message in (
+        ("steps", -1, "source.reaction.steps: -1 is outside"),
+        ("steps", 1.5, "source.reaction.steps: expected an integer"),
+        ("rate_hz", 0, "source.reaction.rate_hz: 0 is outside (0, inf]"),
+    ):
+        broken = {
+            **data,
+            "source": {**data["source"], "reaction": {**data["source"]["reaction"], key: value}},
+        }
+        with pytest.raises(NetworkFileError, match=re.escape(message)):
+            network_from_dict(broken)
+    with pytest.raises(NetworkFileError, match=r"source\.reaction: expected a mapping"):
+        network_from_dict({**data, "source": {**data["source"], "reaction": 2}})

@@ -4,7 +4,9 @@ Layout (version 1)::
 
     format: ebn-network
     version: 1
-    source: {learned_from: bags/go_to_ball, ...}       # free mapping: where it came from
+    source: {learned_from: bags/go_to_ball, ...}       # free mapping: where it came from; its
+                                                        # reaction: {steps, seconds, rate_hz, ...}
+                                                        # is the teacher's (ebn learn --reaction)
     skill: {format: ebn-skill, ...}                     # optional: the skill file it was learned with
     percepts: [wall.range, wall.bearing]                # optional: the percept vector's columns
     actions: [forward, left, right]                     # optional: the actions modules may take
@@ -435,6 +437,7 @@ def _network_from_dict(reader: _Reader, data: object) -> Network:
         if not isinstance(key, str):
             raise reader.fail("source", f"keys must be strings, got {_short(key)}")
     _check_source(reader, source)
+    _check_reaction(reader, source.get("reaction"))
     return Network(
         tuple(propositions),
         tuple(goals),
@@ -458,6 +461,19 @@ def _read_names(reader: _Reader, value: object, where: str, default: tuple[str, 
     if len(set(names)) != len(names):
         raise reader.fail(where, "names must be unique")
     return names
+
+
+def _check_reaction(reader: _Reader, reaction: object) -> None:
+    """``source.reaction`` (ebn learn's estimate of the teacher's reaction, read by ``ebn replay``):
+    a mapping with ``steps`` a whole number of steps and ``rate_hz`` a positive rate, when present."""
+    if reaction is None:
+        return
+    if not isinstance(reaction, dict):
+        raise reader.fail("source.reaction", f"expected a mapping, got {_type_name(reaction)}")
+    if "steps" in reaction:
+        reader.integer(reaction["steps"], "source.reaction.steps", low=0)
+    if "rate_hz" in reaction:
+        reader.number(reaction["rate_hz"], "source.reaction.rate_hz", low=0.0, low_open=True)
 
 
 def _check_source(reader: _Reader, source: dict[str, Any], where: str = "source") -> None:
