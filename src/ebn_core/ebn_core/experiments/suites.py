@@ -93,14 +93,14 @@ class ExperimentSuite(ABC):
         del planned, processes, on_phase
 
 
-_SUITES: dict[str, ExperimentSuite] = {}
+_SUITES: dict[str, tuple[World, ExperimentSuite]] = {}
 
 
 def suite(world: World) -> ExperimentSuite:
     """The experiment suite of a registered world (PlanError if it has none)."""
     cached = _SUITES.get(world.name)
-    if cached is not None:
-        return cached
+    if cached is not None and cached[0] is world:
+        return cached[1]
     spec: Any = BUILT_IN.get(world.name) or getattr(world, "experiment_suite", None)
     if spec is None:
         raise PlanError(f"world {world.name} has no experiment suite (its experiment_suite attribute)")
@@ -114,7 +114,7 @@ def suite(world: World) -> ExperimentSuite:
             ) from None
     if not isinstance(spec, ExperimentSuite):
         raise PlanError(f"world {world.name}: {spec!r} is not an ebn_core.experiments.suites.ExperimentSuite")
-    _SUITES[world.name] = spec
+    _SUITES[world.name] = (world, spec)
     return spec
 
 

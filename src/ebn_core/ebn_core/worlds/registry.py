@@ -323,6 +323,11 @@ def register(world: World, *, where: str = "register()") -> World:
     return world
 
 
+def unregister(name: str) -> None:
+    """Forget the world called ``name`` (tests that register a world for a while; none: no-op)."""
+    _WORLDS.pop(name, None)
+
+
 def load(spec: str) -> World:
     """Import ``module:attribute``, register the World it names and return it (one-line errors)."""
     module_name, _, attribute = spec.partition(":")

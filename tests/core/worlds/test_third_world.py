@@ -1,0 +1,82 @@
+"""A third world, defined in tests (ebn_testing.court_world) and registered from there, runs through
+``ebn record``, ``ebn learn`` and ``ebn experiment`` with no core file edited for it (the sim node
+with the executor over ROS: tests/ros/test_third_world_over_ros.py)."""
+
+from __future__ import annotations
+
+import csv
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from ebn_core.cli import main
+from ebn_core.ebn.network_file import load_network
+from ebn_core.ebn.policy import NetworkPolicy
+from ebn_core.io.bags import read_demonstration_bag
+from ebn_core.worlds import registry
+from ebn_testing import REPO
+from ebn_testing.court_world import EXPERIMENT, SPEC, CourtTeacher, registered_court
+
+
+def bags_in(directory: Path) -> list[Path]:
+    return sorted(p for p in directory.iterdir() if p.is_dir())
+
+
+def test_the_court_records_learns_and_runs_its_experiment_through_the_commands(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bags, network, results = tmp_path / "bags", tmp_path / "court.yaml", tmp_path / "results"
+    with registered_court() as court:
+        assert EXPERIMENT in registry.experiments()
+        record = ["record", "--experiment", EXPERIMENT, "--n", "30", "--seed", "1", "--out", str(bags)]
+        assert main([*record, "--quiet"]) == 0
+        expected = court.record(EXPERIMENT, 30, 1)
+        read = [read_demonstration_bag(bag) for bag in bags_in(bags)]
+        read.sort(key=lambda d: d.situation.index)
+        assert all(a.same_as(b) for a, b in zip(read, expected, strict=True))  # bit for bit
+        assert main(["learn", str(bags), "--goals", "go_to_ball", "-o", str(network), "--quiet"]) == 0
+        learned = NetworkPolicy(load_network(network))
+        tests = court.situations(EXPERIMENT, "test", count=5)
+        assert sum(court.run_episode(s, learned).succeeded for s in tests) >= 3  # it learned to go
+
+        run = ["experiment", EXPERIMENT, "--quick", "--seeds", "1", "--tests", "5", "--jobs", "1"]
+        assert main([*run, "--no-progress", "--out", str(results)]) == 0
+        assert f"{EXPERIMENT}: 2 points" in capsys.readouterr().out
+        with (results / EXPERIMENT / "results.csv").open() as stream:
+            rows = list(csv.DictReader(stream))
+        assert [(row["variant"], row["training_size"]) for row in rows] == [("ebn", "30")] * 5 + [
+            ("teacher", "0")
+        ] * 5
+        # the teacher's rows are the teacher's episodes, seeded as the suite says
+        from ebn_core.worlds.teacher import teacher_seed
+
+        for row, situation in zip(rows[5:], tests, strict=True):
+            episode = court.run_episode(situation, CourtTeacher(teacher_seed(10_001, situation.index)))
+            assert row["situation"] == situation.name and row["steps"] == str(episode.steps)
+            assert row["success"] == str(int(episode.succeeded))
+    assert "court" not in [world.name for world in registry.registered()]
+
+
+def test_another_process_finds_the_court_through_ebn_worlds(tmp_path: Path) -> None:
+    environment = dict(os.environ)
+    environment["EBN_WORLDS"] = SPEC
+    environment["PYTHONPATH"] = os.pathsep.join([str(REPO / "tests"), environment.get("PYTHONPATH", "")])
+    command = [sys.executable, "-m", "ebn_core.cli", "record", "--experiment", EXPERIMENT, "--n", "2"]
+    done = subprocess.run(
+        [*command, "--out", str(tmp_path), "--quiet"],
+        env=environment,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    from ebn_core.worlds.teacher import teacher_seed
+
+    names = [f"court1-train-s7000-{k:04d}-t{teacher_seed(1, k)}" for k in (0, 1)]
+    assert [p.name for p in bags_in(tmp_path)] == names
+    wrong = dict(environment, EBN_WORLDS="ebn_testing.court_world:NOTHING")
+    done = subprocess.run(command, env=wrong, capture_output=True, text=True, check=False)
+    assert done.returncode != 0 and "has no attribute 'NOTHING'" in done.stderr
