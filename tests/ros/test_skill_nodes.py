@@ -302,6 +302,47 @@ def test_skill_check_live_names_a_topic_of_another_type_and_a_silent_one(probe: 
     assert "live topics (1 s): 0 steps" in done.stdout
 
 
+def test_skill_check_live_takes_the_rate_from_arrivals_not_stamps(probe: RosProbe) -> None:
+    import os
+    import re
+    import subprocess
+    import sys
+    import threading
+
+    from geometry_msgs.msg import PointStamped
+
+    require_workspace()
+    skill = REPO / "tests" / "data" / "skills" / "keep_distance.yaml"  # reads /marker and /scan
+    marker = probe.publisher(PointStamped, "/marker")
+    running = [True]
+
+    def publish() -> None:  # a simulator at half speed: 0.1 s of sim time per step, 5 steps a second
+        k = 0
+        while running[0]:
+            message = PointStamped()
+            message.header.frame_id = "base_link"
+            message.header.stamp.sec, message.header.stamp.nanosec = divmod(k, 10)
+            message.header.stamp.nanosec *= 100_000_000
+            message.point.x = 1.0
+            marker.publish(message)
+            k += 1
+            time.sleep(0.2)
+
+    thread = threading.Thread(target=publish, daemon=True)
+    thread.start()
+    try:
+        done = subprocess.run(
+            [str(Path(sys.executable).parent / "ebn"), "skill", "check", str(skill), "--live", "2"],
+            capture_output=True, text=True, timeout=60, env=dict(os.environ),
+        )  # fmt: skip
+    finally:
+        running[0] = False
+        thread.join(timeout=2)
+    found = re.search(r"/marker: (\d+) messages, ([0-9.]+) Hz", done.stdout)
+    assert found is not None, done.stdout + done.stderr
+    assert int(found.group(1)) >= 5 and 4.0 < float(found.group(2)) < 6.5, done.stdout
+
+
 def test_the_teach_node_with_the_shipped_skill_records_what_the_paper_world_records(
     nodes: Nodes, tmp_path: Path
 ) -> None:

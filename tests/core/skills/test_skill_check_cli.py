@@ -12,7 +12,8 @@ import yaml
 
 from ebn_core.cli import main
 from ebn_core.io.bags import typestore
-from ebn_core.skills.bag_source import write_bag
+from ebn_core.skills.bag_source import check_bag, write_bag
+from ebn_core.skills.skill_file import load_skill
 from ebn_testing import DATA, REPO
 
 BASE = DATA / "skills" / "keep_distance.yaml"
@@ -160,3 +161,18 @@ def test_a_bad_skill_file_is_status_2_and_one_line(
     assert line.startswith(
         f"ebn skill check: {path}: percepts.wall.range.extractor: unknown extractor 'median'"
     )
+
+
+def test_a_live_check_takes_the_rate_from_the_arrivals_not_the_stamps(tmp_path: Path) -> None:
+    # a simulator at half speed: stamps 0.1 s of sim time apart, arriving 0.2 s of wall time apart
+    messages = []
+    for k in range(6):
+        stamp, arrival = 1_000_000_000 + k * 100_000_000, 5_000_000_000 + k * 200_000_000
+        for topic, kind, _, message in (_marker(stamp), _scan(stamp)):
+            messages.append((topic, kind, arrival, message))
+    bag = write_bag(tmp_path / "half_speed", messages)
+    skill = load_skill(BASE)
+    by_stamps = {t.topic: t.rate_hz for t in check_bag(skill, bag).topics}
+    by_arrivals = {t.topic: t.rate_hz for t in check_bag(skill, bag, arrival_rates=True).topics}
+    assert by_stamps == {"/marker": pytest.approx(10.0), "/scan": pytest.approx(10.0)}
+    assert by_arrivals == {"/marker": pytest.approx(5.0), "/scan": pytest.approx(5.0)}

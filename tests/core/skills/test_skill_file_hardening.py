@@ -8,6 +8,7 @@ wrong in one line naming the file and the entry and exits 2; ``ebn learn`` write
 
 from __future__ import annotations
 
+import json
 import os
 import time
 from pathlib import Path
@@ -306,3 +307,22 @@ def test_a_description_that_is_not_text_is_refused(
     assert "percepts.ball.distance.description: must be text" in line
     with pytest.raises(SkillError, match=r"^x\.yaml: description: must be text"):
         skill_from_dict({**_document(), "description": [1]}, "x.yaml")
+
+
+def test_the_learn_report_says_why_a_percept_has_no_proposition(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # avoid_obstacle's goals discretize the obstacle's percepts only: the ball's are left out, not
+    # "not split" (no cut was ever tried on them)
+    output = tmp_path / "net.yaml"
+    learn = ["learn", str(SAMPLE.parent), "--goals", "avoid_obstacle", "--skill", "any", "-o", str(output)]
+    status = main(learn)
+    out = capsys.readouterr().out
+    assert status == 0
+    left_out = ": not discretized (the goals' percepts list leaves it out), no proposition"
+    assert f"  ball.distance{left_out}" in out and f"  ball.bearing{left_out}" in out
+    assert "ball.distance: not split" not in out
+    assert main([*learn, "--force", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["left_out_percepts"] == ["ball.distance", "ball.bearing"]
+    assert not set(data["unsplit_percepts"]) & {"ball.distance", "ball.bearing"}

@@ -226,6 +226,8 @@ def _print_text(data: dict[str, Any], outputs: list[str]) -> None:
         print(f"  {percept}: {len(entry['intervals'])} intervals, cuts at {cuts}")
     for percept in data["unsplit_percepts"]:
         print(f"  {percept}: not split (no cut accepted), no proposition")
+    for percept in data.get("left_out_percepts", ()):
+        print(f"  {percept}: not discretized (the goals' percepts list leaves it out), no proposition")
     by_action = ", ".join(f"{action} {count}" for action, count in data["modules_by_action"].items())
     print(
         f"network: {data['modules']} competence modules ({by_action}), "
@@ -327,6 +329,10 @@ def run(args: argparse.Namespace) -> int:
     if args.tree_out and result.tree is not None:
         save_tree(result.tree, outputs[1])
     data = report(result, skipped, read_seconds, folded)
+    # a percept the goals' percepts list leaves out is not discretized at all: say so, not "no cut"
+    unsplit = data["unsplit_percepts"]
+    data["unsplit_percepts"] = [name for name in unsplit if name in goals.percepts]
+    data["left_out_percepts"] = [name for name in unsplit if name not in goals.percepts]
     data["outputs"] = [str(output) for output in outputs]
     if args.json:
         print(json.dumps(data, indent=2))

@@ -461,9 +461,14 @@ def _rate(times: list[int]) -> float:
     return (len(times) - 1) / ((times[-1] - times[0]) / 1e9)
 
 
-def check_bag(skill: Skill, path: str | Path) -> CheckReport:
+def check_bag(skill: Skill, path: str | Path, *, arrival_rates: bool = False) -> CheckReport:
     """Compare a bag with a skill: topics, types, frames, rates, missing percepts, values read
-    (at the steps the skill forms, or a robot's recording at its own ticks)."""
+    (at the steps the skill forms, or a robot's recording at its own ticks).
+
+    A topic's rate is that of its messages' stamps (the recording's own clock: a lockstep
+    simulator's steps), or with ``arrival_rates`` that of their log times (when they arrived: a
+    live check, where a simulator stamping 10 Hz of sim time that runs at half speed delivers 5 Hz).
+    """
     path = Path(path)
     present = bag_topics(path)
     problems: list[str] = []
@@ -492,7 +497,7 @@ def check_bag(skill: Skill, path: str | Path) -> CheckReport:
         report = by_topic[topic]
         report.messages += 1
         stamp = stamp_of(message)
-        times[topic].append(time if stamp is None else stamp)
+        times[topic].append(time if stamp is None or arrival_rates else stamp)
         frame = frame_of(message)
         if frame is not None:
             report.frames.add(frame)

@@ -7,9 +7,10 @@ the skill has a gamepad, with the arrival time of each message (the time starts 
 declared topic's publishers are discovered, 5 s at most); what arrived is written to a
 temporary bag and checked as ``ebn skill check --bag`` checks a bag
 (:func:`ebn_core.skills.bag_source.check_bag`: frames, rates, missing percepts, what each percept
-reads). Before that the ROS graph is asked for each topic's publishers: a topic published with
-another type than the declared one, and a topic nobody publishes, are one line each naming the
-skill file's entry.
+reads), the rates from the arrival times (a simulator's stamps count sim time, which may run slower
+than the wall clock the robot's nodes live in). Before that the ROS graph is asked for each
+topic's publishers: a topic published with another type than the declared one, and a topic nobody
+publishes, are one line each naming the skill file's entry.
 """
 
 from __future__ import annotations
@@ -79,7 +80,7 @@ def check_live(skill: Skill, seconds: float = DEFAULT_SECONDS) -> CheckReport:
     with tempfile.TemporaryDirectory(prefix="ebn-skill-check-") as folder:
         path = Path(folder) / "live"
         _write(path, {t: ty for t, ty in topics.items() if t not in mistyped}, received)
-        report = check_bag(skill, path)
+        report = check_bag(skill, path, arrival_rates=True)  # the rate the robot's nodes see
     # the bag is gone: name the live topics, not the temporary file, in every line
     report.problems = problems + [
         line.replace(f"{path}: ", f"live ({seconds:g} s): ")
