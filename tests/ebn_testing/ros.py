@@ -200,7 +200,7 @@ def raw_step(stamp: int, ball_x: float) -> dict[str, bytes]:
     """One recorded step of the paper's world as the teach node's recorder receives it.
 
     Serialized /odom, /ball (at ``ball_x`` m ahead), /obstacles and /cmd_vel (walking), all
-    stamped ``stamp`` ns.
+    stamped ``stamp`` ns, in the sim's frames (base_link; /odom in odom).
     """
     from geometry_msgs.msg import PointStamped, PoseArray, TwistStamped
     from nav_msgs.msg import Odometry
@@ -215,6 +215,8 @@ def raw_step(stamp: int, ball_x: float) -> dict[str, bytes]:
     }
     for message in messages.values():
         message.header.stamp.sec, message.header.stamp.nanosec = sec, nanosec  # type: ignore[attr-defined]
+        message.header.frame_id = "base_link"  # type: ignore[attr-defined]  # what the sim perceives in
+    messages["/odom"].header.frame_id = "odom"  # type: ignore[attr-defined]
     messages["/odom"].pose.pose.orientation.w = 1.0  # type: ignore[attr-defined]
     messages["/ball"].point.x = ball_x  # type: ignore[attr-defined]
     messages["/cmd_vel"].twist.linear.x = 1.0  # type: ignore[attr-defined]

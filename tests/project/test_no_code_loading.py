@@ -176,7 +176,8 @@ def test_loaders_refuse_python_tags_without_running_them(tmp_path: Path) -> None
 
 
 def test_a_bag_whose_metadata_carries_a_python_tag_is_skipped_without_running_it(tmp_path: Path) -> None:
-    from ebn_core.io.bags import BagError, read_demonstration_bag, write_demonstration_bag
+    from ebn_core.io.bags import BagError, write_demonstration_bag
+    from ebn_core.skills.bag_source import read_demonstration_bag
     from ebn_core.worlds.episode import record_demonstrations
 
     (demonstration,) = record_demonstrations("exp1", 1, seed=3)

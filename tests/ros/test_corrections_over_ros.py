@@ -15,6 +15,7 @@ import pytest
 from ebn_core.io.bag_folders import load_demonstrations
 from ebn_core.io.wire import EPISODE_START, episode_first_stamp
 from ebn_core.learning.corrections import corrected_steps, is_correction
+from ebn_core.skills.bag_source import demonstration_reader
 from ebn_core.teaching.episodes import EpisodeTimeline
 from ebn_testing import DATA
 from ebn_testing.ros import PERSON_PACED_SIM, Nodes, RosProbe, require_workspace, wait_until
@@ -117,7 +118,7 @@ def test_taken_over_stretches_become_correction_bags_and_nothing_else_is_kept(
     assert wait_until(lambda: teach.poll() is None, 1)
     folder = bags / "go_to_ball" / "corrections"
     assert wait_until(lambda: len(list(folder.glob("*/metadata.yaml"))) == 2, 10), (held, teach.output())
-    records, skipped = load_demonstrations([bags / "go_to_ball"])
+    records, skipped = load_demonstrations([bags / "go_to_ball"], read=demonstration_reader())
     assert skipped == [] and len(records) == 2 and all(is_correction(r) for r in records)
     first, third = sorted(records, key=lambda r: r.situation.index)
     assert first.situation.index == 0 and third.situation.index == 2  # the second: nobody took over
@@ -252,7 +253,7 @@ def test_corrections_in_a_teaching_session_start_end_and_keep_from_the_gamepad(
     assert (status()["kept"], status()["untouched"], status()["interrupted"]) == ("1", "1", "1"), status()
     folder = bags / "go_to_ball" / "corrections"
     assert wait_until(lambda: len(list(folder.glob("*/metadata.yaml"))) == 1, 10), teach.output()
-    records, skipped = load_demonstrations([bags / "go_to_ball"])
+    records, skipped = load_demonstrations([bags / "go_to_ball"], read=demonstration_reader())
     assert skipped == [] and len(records) == 1 and is_correction(records[0])
     steps = corrected_steps(records[0])
     assert steps and all(records[0].commands[k].turn == 1 for k in steps)

@@ -30,7 +30,8 @@ from typing import Any
 import pytest
 
 from ebn_core.cli import main as ebn
-from ebn_core.io.bags import BagError, read_demonstration_bag
+from ebn_core.io.bags import BagError
+from ebn_core.skills.bag_source import read_demonstration_bag
 from ebn_core.worlds.episode import record_demonstrations
 from ebn_ros.programs.kill_recorder import run_kills
 from ebn_testing.networks import copy_network

@@ -18,7 +18,7 @@ import numpy as np
 
 from ebn_core.io.bag_folders import load_demonstrations
 from ebn_core.io.bags import header_message, typestore
-from ebn_core.skills.bag_source import check_bag, skill_demonstration_reader
+from ebn_core.skills.bag_source import check_bag, demonstration_reader
 from ebn_core.skills.skill_file import load_skill
 from ebn_core.skills.steps import RawPercepts
 from ebn_core.teaching import robot
@@ -133,7 +133,7 @@ def test_the_learner_reads_each_step_as_the_node_read_it_at_its_tick(tmp_path: P
     (path,) = recorder.finished
     assert path.parent == tmp_path / "keep_clear"
     skill = load_skill(str(KEEP_CLEAR))
-    demonstration = skill_demonstration_reader(skill)(path)
+    demonstration = demonstration_reader(skill)(path)
     assert demonstration.steps == len(commands) and demonstration.outcome == "success"
     np.testing.assert_array_equal(demonstration.percepts, np.array(rows))
     expected = {(-1.0, 0.0): ("back_up",), (0.0, 1.0): ("strafe_left",), (0.0, -1.0): ("strafe_right",)}
@@ -150,5 +150,5 @@ def test_a_demonstration_cut_short_is_kept_apart_and_never_learned(tmp_path: Pat
     (kept,) = recorder.set_apart_bags
     assert kept.parent == tmp_path / "keep_clear" / "interrupted" and (kept / "metadata.yaml").exists()
     skill = load_skill(str(KEEP_CLEAR))
-    found, skipped = load_demonstrations([tmp_path / "keep_clear"], read=skill_demonstration_reader(skill))
+    found, skipped = load_demonstrations([tmp_path / "keep_clear"], read=demonstration_reader(skill))
     assert found == [] and [reason for _, reason in skipped] == ["an empty folder, no bags"]

@@ -23,7 +23,7 @@ import yaml
 
 from ebn_core.cli import main
 from ebn_core.io.bag_folders import load_demonstrations
-from ebn_core.skills.bag_source import skill_demonstration_reader
+from ebn_core.skills.bag_source import demonstration_reader
 from ebn_core.skills.skill_file import load_skill
 from ebn_core.worlds.actions import IDLE, Command
 from ebn_testing import REPO
@@ -119,7 +119,7 @@ def test_two_demonstrations_on_a_robot_are_learnable_and_carry_the_stick_s_comma
     assert len(found) == 2, teach.output()
 
     skill = load_skill(str(KEEP_CLEAR))
-    demonstrations, skipped = load_demonstrations([folder], read=skill_demonstration_reader(skill))
+    demonstrations, skipped = load_demonstrations([folder], read=demonstration_reader(skill))
     assert skipped == [] and len(demonstrations) == 2
     first, second = sorted(demonstrations, key=lambda d: d.situation.index)
     back_up, strafe = Command.from_actions(("back_up",)), Command.from_actions(("strafe_left",))

@@ -218,7 +218,7 @@ def test_ebn_play_drives_the_executor_from_recorded_bags(
     require_workspace()
     from geometry_msgs.msg import TwistStamped
 
-    from ebn_core.io.bags import read_demonstration_bag
+    from ebn_core.skills.bag_source import read_demonstration_bag
 
     sample = sorted(p for p in (REPO / "bags" / "sample").iterdir() if p.is_dir())[:2]
     if len(sample) < 2:

@@ -10,7 +10,8 @@ from pathlib import Path
 import pytest
 from mcap.reader import make_reader
 
-from ebn_core.io.bags import BagError, read_demonstration_bag
+from ebn_core.io.bags import BagError
+from ebn_core.skills.bag_source import read_demonstration_bag
 from ebn_core.worlds.episode import record_demonstrations
 from ebn_testing.ros import Nodes, raw_step, require_workspace, wait_until
 
@@ -139,7 +140,8 @@ def test_sigkill_during_recording_loses_only_the_demonstration_in_progress(
     tmp_path: Path,
 ) -> None:
     require_workspace()
-    from ebn_core.learning.learner import load_demonstrations
+    from ebn_core.io.bag_folders import load_demonstrations
+    from ebn_core.skills.bag_source import demonstration_reader
 
     teach, _teacher, _simulator = _start_teaching(
         nodes, tmp_path / "bags", 5, 40, stepping="realtime", rate=100.0
@@ -150,7 +152,7 @@ def test_sigkill_during_recording_loses_only_the_demonstration_in_progress(
     teach.send(signal.SIGKILL)  # type: ignore[attr-defined]
     teach.wait(timeout=5)  # type: ignore[attr-defined]
     finished = sorted(bag.parent for bag in folder.glob("*/metadata.yaml"))
-    demonstrations, skipped = load_demonstrations([str(folder)])
+    demonstrations, skipped = load_demonstrations([str(folder)], read=demonstration_reader())
     assert len(demonstrations) == len(finished) >= 2
     # The killed recorder's open bag (no metadata.yaml) is the only one skipped, with its reason.
     assert len(skipped) <= 1

@@ -19,8 +19,9 @@ from pathlib import Path
 
 import pytest
 
-from ebn_core.io.bags import BagError, read_demonstration_bag
+from ebn_core.io.bags import BagError
 from ebn_core.io.processes import NodeProcess
+from ebn_core.skills.bag_source import read_demonstration_bag
 from ebn_testing.networks import copy_network
 from ebn_testing.ros import Nodes, require_workspace, wait_until
 

@@ -348,7 +348,7 @@ def test_the_teach_node_with_the_shipped_skill_records_what_the_paper_world_reco
 ) -> None:
     import signal
 
-    from ebn_core.io.bags import read_demonstration_bag
+    from ebn_core.skills.bag_source import read_demonstration_bag
     from ebn_core.worlds.episode import record_demonstrations
 
     require_workspace()

@@ -13,7 +13,7 @@ import pytest
 from ebn_core.cli import main
 from ebn_core.experiments.striker import Columns
 from ebn_core.io.bags import read_bag
-from ebn_core.skills.bag_source import skill_demonstration_reader
+from ebn_core.skills.bag_source import demonstration_reader
 from ebn_core.skills.skill_file import load_skill
 from ebn_core.worlds.striker.episode import record_striker_demonstrations
 from ebn_core.worlds.striker.percepts import percept_names
@@ -63,8 +63,8 @@ def test_striker_demonstrations_over_ros_are_the_in_process_ones_and_learnable_w
         assert np.array_equal(np.array(line["percepts"]), reference.percepts)
     # the bags, read through the shipped striker skill file (its /ball and /goal, the derived angle)
     shipped = load_skill("striker_filtered")  # striker.yaml with temporal filters (exp. 7's)
-    read = skill_demonstration_reader(dataclasses.replace(shipped, filters=()))
-    filtered = skill_demonstration_reader(shipped)
+    read = demonstration_reader(dataclasses.replace(shipped, filters=()))
+    filtered = demonstration_reader(shipped)
     columns = Columns(percept_names(False), shipped)
     for bag, reference in zip(sorted(folder.iterdir()), expected, strict=True):
         # with the skill's temporal filters: the experiments' values along the record, bit for bit
@@ -125,7 +125,7 @@ def test_the_avoidance_skills_demonstrations_over_ros_are_the_in_process_ones(
     assert wait_until(lambda: len(list(folder.glob("*/metadata.yaml"))) == count, 10), teach.output()
     teach.send(signal.SIGINT)
     assert teach.wait(timeout=5) == 0
-    read = skill_demonstration_reader(load_skill("striker_avoid"))
+    read = demonstration_reader(load_skill("striker_avoid"))
     expected = record_striker_demonstrations(count, seed, skill="striker_avoid")
     for bag, reference in zip(sorted(folder.iterdir()), expected, strict=True):
         recorded = read(bag)

@@ -5,8 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from ebn_core.io.bag_folders import load_demonstrations
-from ebn_core.io.bags import read_demonstration_bag
 from ebn_core.learning.corrections import corrected_steps, is_correction
+from ebn_core.skills.bag_source import demonstration_reader, read_demonstration_bag
 from ebn_testing.ros import raw_step
 
 
@@ -54,7 +54,7 @@ def test_discarded_and_interrupted_bags_are_kept_apart_where_learn_never_reads(t
     _record(recorder, 2, 3, end=False)  # the gamepad falls silent mid-demonstration
     cut = recorder.set_apart(2, "interrupted", "the gamepad fell silent")
     assert cut is not None and cut.parent.name == "interrupted" and not recorder.recording
-    demonstrations, skipped = load_demonstrations([tmp_path / "go_to_ball"])
+    demonstrations, skipped = load_demonstrations([tmp_path / "go_to_ball"], read=demonstration_reader())
     assert len(demonstrations) == 1 and skipped == []
     assert recorder.set_apart(9, "discarded", "no such episode") is None
 

@@ -14,7 +14,7 @@ import pytest
 
 from ebn_core.cli import main
 from ebn_core.io.bag_folders import load_demonstrations
-from ebn_core.io.bags import read_demonstration_bag
+from ebn_core.skills.bag_source import demonstration_reader, read_demonstration_bag
 from ebn_testing.ros import PERSON_PACED_SIM, Nodes, RosProbe, require_workspace, wait_until
 
 START, DISCARD = 7, 1
@@ -87,7 +87,7 @@ def test_a_session_keeps_what_the_person_keeps_and_sets_discarded_ones_apart(
     assert (status["kept"], status["discarded"]) == ("2", "1")
     (discarded,) = (folder / "discarded").iterdir()
     assert read_demonstration_bag(discarded).steps > 0  # whole, kept apart
-    demonstrations, skipped = load_demonstrations([folder])
+    demonstrations, skipped = load_demonstrations([folder], read=demonstration_reader())
     assert len(demonstrations) == 2 and skipped == []
     # no idle step before the first command: every recorded demonstration begins by moving
     assert all(not d.commands[0].is_idle for d in demonstrations)
@@ -162,5 +162,5 @@ def test_an_unplugged_gamepad_stops_the_robot_and_interrupts_the_demonstration(
     (interrupted,) = (bags / "go_to_ball" / "interrupted").iterdir()
     assert (interrupted / "metadata.yaml").exists()  # closed, a valid bag, never learned
     assert "no /joy" in (interrupted / "metadata.yaml").read_text()  # marked: why it was cut
-    demonstrations, _ = load_demonstrations([bags / "go_to_ball"])
+    demonstrations, _ = load_demonstrations([bags / "go_to_ball"], read=demonstration_reader())
     assert demonstrations == []

@@ -15,7 +15,8 @@ import pytest
 
 from ebn_core.cli import main
 from ebn_core.experiments.reference import teacher_reference
-from ebn_core.io.bags import bag_teacher, read_demonstration_bag
+from ebn_core.io.bags import bag_teacher
+from ebn_core.skills.bag_source import read_demonstration_bag
 from ebn_core.worlds.episode import record_demonstrations
 
 

@@ -13,7 +13,7 @@ from ebn_core.cli import main
 from ebn_core.experiments.striker import Columns
 from ebn_core.io.bags import bag_teacher, read_bag, write_demonstration_bag
 from ebn_core.io.world_bags import write_world_bag
-from ebn_core.skills.bag_source import skill_demonstration_reader
+from ebn_core.skills.bag_source import demonstration_reader
 from ebn_core.skills.skill_file import load_skill
 from ebn_core.worlds.registry import world
 from ebn_core.worlds.striker.episode import record_striker_demonstrations
@@ -32,8 +32,8 @@ def test_the_striker_training_set_recorded_in_process_reads_as_the_experiments_d
     assert main(args) == 0
     expected = record_striker_demonstrations(2, 2)
     shipped = load_skill("striker_filtered")
-    read = skill_demonstration_reader(dataclasses.replace(shipped, filters=()))
-    filtered = skill_demonstration_reader(shipped)
+    read = demonstration_reader(dataclasses.replace(shipped, filters=()))
+    filtered = demonstration_reader(shipped)
     columns = Columns(percept_names(False), shipped)
     for bag, reference in zip(bags_in(out), expected, strict=True):
         # the topics the sim publishes and the teach node records, the striker's own among them

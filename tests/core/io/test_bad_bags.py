@@ -20,15 +20,9 @@ import pytest
 
 from ebn_core.cli import main
 from ebn_core.ebn.network_file import load_network
-from ebn_core.io.bags import (
-    DIGEST_KEY,
-    BagError,
-    DemonstrationBagWriter,
-    read_demonstration_bag,
-    typestore,
-    write_demonstration_bag,
-)
+from ebn_core.io.bags import DIGEST_KEY, BagError, DemonstrationBagWriter, typestore, write_demonstration_bag
 from ebn_core.io.wire import BALL_TOPIC, RECORDED_TOPICS, episode_start_values, step_stamp_ns
+from ebn_core.skills.bag_source import read_demonstration_bag
 from ebn_core.worlds.demonstration import Demonstration
 from ebn_core.worlds.episode import record_demonstrations
 

@@ -25,7 +25,6 @@ from ebn_core.io.bags import (
     obstacles_message,
     odometry_message,
     read_bag,
-    read_demonstration_bag,
     typestore,
     write_demonstration_bag,
 )
@@ -43,6 +42,7 @@ from ebn_core.io.wire import (
     RECORDED_TOPICS,
     TWIST_STAMPED_TYPE,
 )
+from ebn_core.skills.bag_source import demonstration_reader, read_demonstration_bag
 from ebn_core.worlds.actions import Command
 from ebn_core.worlds.episode import record_demonstrations
 
@@ -59,7 +59,7 @@ def _values(msgtype: str, message: Any) -> Any:
         pose = message.pose.pose
         return _stamp(message), (pose.position.x, pose.position.y, pose.orientation.z, pose.orientation.w)
     if msgtype == TWIST_STAMPED_TYPE:
-        return _stamp(message), message.twist.linear.x, message.twist.angular.z
+        return _stamp(message), message.twist.linear.x, message.twist.linear.y, message.twist.angular.z
     return message.message, {kv.key: kv.value for kv in message.values}
 
 
@@ -293,6 +293,7 @@ def test_loading_reports_progress_after_every_bag(tmp_path: Path) -> None:
     calls: list[tuple[int, int]] = []
     demonstrations, skipped = load_demonstrations(
         [str(tmp_path / "bags"), str(tmp_path / "none-*")],
+        read=demonstration_reader(),
         progress=lambda done, total: calls.append((done, total)),
     )
     assert len(demonstrations) == 4 and [path for path, _ in skipped][-1].endswith("none-*")

@@ -13,7 +13,6 @@ from ebn_core.io.bags import (
     ball_message,
     obstacles_message,
     odometry_message,
-    read_demonstration_bag,
     typestore,
     write_demonstration_bag,
 )
@@ -29,6 +28,7 @@ from ebn_core.io.wire import (
     episode_start_values,
     step_stamp_ns,
 )
+from ebn_core.skills.bag_source import read_demonstration_bag
 from ebn_core.worlds.demonstration import Demonstration
 from ebn_core.worlds.episode import record_demonstrations, run_episode
 from ebn_core.worlds.scenarios import situation

@@ -11,7 +11,7 @@ import pytest
 from ebn_core.cli import main
 from ebn_core.ebn.network_file import load_network
 from ebn_core.io.bag_folders import load_demonstrations
-from ebn_core.io.bags import read_demonstration_bag, write_demonstration_bag
+from ebn_core.io.bags import write_demonstration_bag
 from ebn_core.learning.corrections import (
     CorrectionError,
     corrected_steps,
@@ -22,6 +22,7 @@ from ebn_core.learning.corrections import (
     parse_steps,
     stretches,
 )
+from ebn_core.skills.bag_source import demonstration_reader, read_demonstration_bag
 from ebn_core.worlds.episode import record_demonstrations
 from ebn_testing import REPO
 
@@ -84,7 +85,7 @@ def test_learn_reads_corrections_apart_and_never_the_set_apart_folders(
     # what the person threw away or what was cut short: kept, but never learned from
     write_demonstration_bag(episode, folder / "discarded")
     (folder / "interrupted" / "half-a-bag").mkdir(parents=True)
-    records, skipped = load_demonstrations([folder])
+    records, skipped = load_demonstrations([folder], read=demonstration_reader())
     assert skipped == [] and len(records) == 7 and sum(map(is_correction, records)) == 1
     output = tmp_path / "net.yaml"
     status = main(

@@ -22,7 +22,7 @@ from ebn_core.ebn.policy import NetworkPolicy
 from ebn_core.io.bags import BagError, episode_message, header_message, odometry_message, typestore
 from ebn_core.io.wire import episode_end_values, episode_start_values, step_stamp_ns
 from ebn_core.skills.action_twists import twist_of
-from ebn_core.skills.bag_source import skill_demonstration_reader, write_bag
+from ebn_core.skills.bag_source import demonstration_reader, write_bag
 from ebn_core.skills.skill_file import load_skill, skill_from_dict
 from ebn_core.skills.steps import PerceptReader
 from ebn_core.worlds.actions import Command
@@ -128,7 +128,7 @@ def test_scan_ranges_see_the_obstacle_surface() -> None:
 def test_strafe_and_back_up_go_from_the_skill_file_to_the_executors_twist(tmp_path: Path) -> None:
     bags = tmp_path / "bags"
     assert record(bags, 40) == 40
-    demonstrations = [skill_demonstration_reader(load_skill(SKILL))(path) for path in sorted(bags.iterdir())]
+    demonstrations = [demonstration_reader(load_skill(SKILL))(path) for path in sorted(bags.iterdir())]
     labels = {command.label for d in demonstrations for command in d.commands}
     assert labels == {"back_up", "strafe_left", "strafe_right"}
     assert demonstrations[0].percept_names == ("front.range", "front.bearing", "clearance")
@@ -167,7 +167,7 @@ def test_a_bag_without_the_episode_is_one_line(tmp_path: Path) -> None:
     record(bags, 1)
     path = next(bags.iterdir())
     broken = tmp_path / "broken"
-    from ebn_core.skills.bag_source import bag_messages
+    from ebn_core.skills.bag_source import decoded_messages
 
     messages = [
         (topic, ty, time, message)
@@ -176,14 +176,14 @@ def test_a_bag_without_the_episode_is_one_line(tmp_path: Path) -> None:
                 item,
                 {"/scan": "sensor_msgs/msg/LaserScan", "/cmd_vel": "geometry_msgs/msg/TwistStamped"}[item[0]],
             )
-            for item in bag_messages(
+            for item in decoded_messages(
                 path, {"/scan": "sensor_msgs/msg/LaserScan", "/cmd_vel": "geometry_msgs/msg/TwistStamped"}
             )
         )
     ]
     write_bag(broken, messages)
     with pytest.raises(BagError, match=r"broken: no topic /sim/episode"):
-        skill_demonstration_reader(load_skill(SKILL))(broken)
+        demonstration_reader(load_skill(SKILL))(broken)
 
 
 def test_a_latest_matching_skills_bag_gives_each_tick_the_command_received_before_the_next(
@@ -212,6 +212,6 @@ def test_a_latest_matching_skills_bag_gives_each_tick_the_command_received_befor
     end = list(episode_end_values(situation, "timeout", len(plan)))
     messages.append(("/sim/episode", "diagnostic_msgs/msg/DiagnosticStatus", stamp, episode_message(end)))
     write_bag(tmp_path / "latest", messages)
-    demonstration = skill_demonstration_reader(skill)(tmp_path / "latest")
+    demonstration = demonstration_reader(skill)(tmp_path / "latest")
     assert [command.label for command in demonstration.commands] == plan
     assert np.isnan(demonstration.poses).all()  # no /odom recorded: no ground truth

@@ -17,7 +17,7 @@ from ebn_core.ebn.policy import NetworkPolicy
 from ebn_core.io.bag_folders import load_demonstrations
 from ebn_core.learning.learner import Learner, LearnError
 from ebn_core.learning.tree import TreePolicy, load_tree, save_tree
-from ebn_core.skills.bag_source import skill_demonstration_reader
+from ebn_core.skills.bag_source import demonstration_reader
 from ebn_core.skills.skill_file import load_skill, resolve_skill_path, skill_from_dict
 from ebn_core.worlds.episode import record_demonstrations
 from ebn_testing import REPO
@@ -92,7 +92,7 @@ def _near_skill() -> Any:
 
 def test_one_bag_learned_again_with_other_percepts(tmp_path: Path) -> None:
     skill = _near_skill()
-    demonstrations, skipped = load_demonstrations([SAMPLE], read=skill_demonstration_reader(skill))
+    demonstrations, skipped = load_demonstrations([SAMPLE], read=demonstration_reader(skill))
     assert not skipped and len(demonstrations) == 30
     first = demonstrations[0]
     assert first.percept_names == ("ball.x", "ball.y", "ball.range", "ball.side")
@@ -117,7 +117,7 @@ def test_one_bag_learned_again_with_other_percepts(tmp_path: Path) -> None:
 
 def test_demonstrations_of_different_percepts_are_not_learned_together() -> None:
     skill = _near_skill()
-    other, _ = load_demonstrations([SAMPLE], read=skill_demonstration_reader(skill))
+    other, _ = load_demonstrations([SAMPLE], read=demonstration_reader(skill))
     paper = record_demonstrations("exp1", 3, seed=1)
     with pytest.raises(LearnError, match="demonstrations perceive different percepts"):
         Learner("go_to_ball").fit([*paper, other[0]])
@@ -128,7 +128,7 @@ def test_a_skill_with_actions_beyond_the_papers_learns_with_its_own_resources() 
     document["actions"]["jump"] = {"twist": {"linear.x": 3.0}, "resources": ["translation"]}
     skill = skill_from_dict(document, "jump.yaml")
     # the bags' /cmd_vel read through the skill's actions: a walk is no jump (3 m/s), so none
-    demonstrations, _ = load_demonstrations([SAMPLE], read=skill_demonstration_reader(skill))
+    demonstrations, _ = load_demonstrations([SAMPLE], read=demonstration_reader(skill))
     network = Learner(skill.goals, skill=skill).fit(demonstrations).network
     assert [r.name for r in network.resources] == ["translation", "rotation"]
     assert network.action_names == ("walk", "turn_left", "turn_right", "jump")

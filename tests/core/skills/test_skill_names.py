@@ -14,7 +14,7 @@ from ebn_core.cli import main
 from ebn_core.ebn.network_file import load_network
 from ebn_core.io.bag_folders import load_demonstrations
 from ebn_core.learning.learner import Learner, LearnError
-from ebn_core.skills.bag_source import skill_demonstration_reader
+from ebn_core.skills.bag_source import demonstration_reader
 from ebn_core.skills.skill_file import resolve_skill_path, skill_from_dict
 from ebn_testing import REPO
 
@@ -158,7 +158,7 @@ def test_combine_joins_the_percepts_and_actions_of_two_new_skills(
 
 def test_a_learner_without_a_skill_takes_the_names_of_the_demonstrations() -> None:
     skill = skill_from_dict(_seek_document(), "seek.yaml")
-    demonstrations, _ = load_demonstrations([SAMPLE], read=skill_demonstration_reader(skill))
+    demonstrations, _ = load_demonstrations([SAMPLE], read=demonstration_reader(skill))
     # the skill's own actions need the skill (their resources): refused without it, in one line
     with pytest.raises(
         LearnError, match=r"^the demonstrations take actions advance, spin_ccw, spin_cw, which"
@@ -170,7 +170,7 @@ def test_a_learner_without_a_skill_takes_the_names_of_the_demonstrations() -> No
         "turn_right": {"twist": {"angular.z": -RATE}, "resources": ["wheels"]},
     }
     skill = skill_from_dict(_seek_document(paper_actions), "seek.yaml")
-    demonstrations, _ = load_demonstrations([SAMPLE], read=skill_demonstration_reader(skill))
+    demonstrations, _ = load_demonstrations([SAMPLE], read=demonstration_reader(skill))
     network = Learner(skill.goals).fit(demonstrations).network
     assert network.percept_names == skill.percept_names and network.skill is None
     with pytest.raises(
@@ -181,7 +181,7 @@ def test_a_learner_without_a_skill_takes_the_names_of_the_demonstrations() -> No
 
 def test_a_learner_refuses_demonstrations_read_with_other_percepts_than_its_skill() -> None:
     skill = skill_from_dict(_seek_document(), "seek.yaml")
-    paper, _ = load_demonstrations([SAMPLE])
+    paper, _ = load_demonstrations([SAMPLE], read=demonstration_reader())
     with pytest.raises(LearnError) as caught:
         Learner(skill.goals, skill=skill).fit(paper)
     message = str(caught.value)

@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ebn_core.io.bags import read_demonstration_bag, write_demonstration_bag
+from ebn_core.io.bags import write_demonstration_bag
 from ebn_core.io.wire import command_from_twist, twist_from_command
 from ebn_core.skills.action_twists import actions_of_twist, twist_of
-from ebn_core.skills.bag_source import bag_steps
+from ebn_core.skills.bag_source import bag_steps, read_demonstration_bag
 from ebn_core.skills.skill_file import load_skill, packaged_skills
 from ebn_core.worlds.actions import Command
 from ebn_core.worlds.episode import record_demonstrations, run_episode
@@ -36,10 +36,15 @@ def test_the_paper_skills_are_shipped_with_the_protocol_percepts_and_actions() -
 def test_the_skill_reads_the_sample_bags_bit_identical_to_the_percept_function() -> None:
     skill = load_skill("go_to_ball")
     assert len(SAMPLE_BAGS) >= 10
+    # the sample bags are experiment 1's first 30 training demonstrations (seed 1), whose percepts
+    # the world computed in process with percepts_from_positions
+    recorded = {d.situation.index: d for d in record_demonstrations("exp1", 30, seed=1)}
     for bag in SAMPLE_BAGS:
-        demonstration = read_demonstration_bag(bag)
+        demonstration = read_demonstration_bag(bag)  # the one reader: through the shipped skill
+        expected = recorded[demonstration.situation.index].percepts
         _, percepts = bag_steps(skill, bag)
-        assert percepts.tobytes() == demonstration.percepts.tobytes(), bag.name
+        assert percepts.tobytes() == expected.tobytes(), bag.name
+        assert demonstration.percepts.tobytes() == expected.tobytes(), bag.name
 
 
 def _walker(_percepts: np.ndarray) -> Command:
@@ -58,8 +63,9 @@ def test_obstacles_nearest_gap_and_its_absence_match_the_percept_function(
     for demonstration in demonstrations:
         bag = write_demonstration_bag(demonstration, tmp_path)
         _, percepts = bag_steps(skill, bag)
-        expected = read_demonstration_bag(bag).percepts
+        expected = demonstration.percepts  # the world's, in process: percepts_from_positions
         assert percepts.tobytes() == expected.tobytes()
+        assert read_demonstration_bag(bag, skill).percepts.tobytes() == expected.tobytes()
         assert (percepts[:, 2] < 5000).any()
 
 
@@ -72,6 +78,15 @@ def test_the_skill_actions_decode_twists_as_the_wire_format_does() -> None:
             assert actions_of_twist(skill, twist) == command_from_twist(linear, angular, resources=2).actions
             one = actions_of_twist(skill, twist, {"translation": 1, "rotation": 1, "legs": 1})
             assert one == command_from_twist(linear, angular, resources=2).actions
+            # a demonstration with the one resource: the action commanded furthest, walk on a tie
+            single = actions_of_twist(skill, twist, one_action=True)
+            assert single == command_from_twist(linear, angular, resources=1).actions, twist
+    for linear, angular in ((0.5, 2.9670597283903604 / 2), (0.5, -2.9670597283903604 / 2), (0.4, 1.5)):
+        twist = {"linear.x": linear, "angular.z": angular}
+        assert (
+            actions_of_twist(skill, twist, one_action=True)
+            == command_from_twist(linear, angular, resources=1).actions
+        )
     for command in (Command(True, 0), Command(False, 1), Command(True, -1), Command()):
         twist = twist_of(skill, command.actions)
         assert (twist["linear.x"], twist["angular.z"]) == twist_from_command(command)

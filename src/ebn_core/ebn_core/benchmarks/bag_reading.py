@@ -84,12 +84,14 @@ def _rounds(folder: Path, rounds: int, method: str, discretization: str) -> dict
 
     paths = _bag_paths(folder)
     files = mcap_files(paths)
-    from ebn_core.skills.bag_source import skill_demonstration_reader
+    from ebn_core.skills.bag_source import demonstration_reader
     from ebn_core.skills.skill_file import load_skill
 
     learner = Learner("go_to_ball", method=method, discretization=discretization, reaction="auto")
-    learner.fit(load_demonstrations([str(path) for path in paths[:5]])[0])  # imports, caches
-    skill_reader = skill_demonstration_reader(load_skill("go_to_ball"))
+    paper_reader = demonstration_reader()  # the paper's world: its shipped go_to_ball.yaml
+    # imports, caches
+    learner.fit(load_demonstrations([str(path) for path in paths[:5]], read=paper_reader)[0])
+    skill_reader = demonstration_reader(load_skill("go_to_ball"))
     load_demonstrations([str(path) for path in paths[:5]], read=skill_reader)
     bare_read(files[:5])
     gc.collect()
@@ -107,7 +109,7 @@ def _rounds(folder: Path, rounds: int, method: str, discretization: str) -> dict
         bare.append(time.perf_counter() - started)
         gc.collect()
         started = time.perf_counter()
-        loaded, skips = load_demonstrations([str(folder)])
+        loaded, skips = load_demonstrations([str(folder)], read=paper_reader)
         read.append(time.perf_counter() - started)
         if index == 0:  # first round: what the read keeps (the demonstrations), before the fit
             held = _resident_kib() - before

@@ -202,10 +202,12 @@ def learn_network(
     from ebn_core.ebn.network_file import save_network
     from ebn_core.io.bag_folders import load_demonstrations
     from ebn_core.learning.learner import Learner
+    from ebn_core.skills.bag_source import demonstration_reader
 
     started = time.monotonic()
     progress.update("[2/3] learning the network ...")
-    demonstrations, skipped = load_demonstrations([str(folder)], skill="go_to_ball")
+    read = demonstration_reader()  # the paper's world, through its shipped go_to_ball.yaml
+    demonstrations, skipped = load_demonstrations([str(folder)], skill="go_to_ball", read=read)
     if not demonstrations:
         reasons = "; ".join(f"{path}: {reason}" for path, reason in skipped[:3])
         raise DemoError(f"no usable demonstration in {folder} ({reasons})")

@@ -16,18 +16,17 @@ from typing import IO, Any
 
 from ebn_core.ebn.goals import GoalsError, load_goals, resolve_goals_path
 from ebn_core.io.bag_folders import Progress, load_demonstrations
-from ebn_core.io.bags import read_demonstration_bag
 from ebn_core.learning.corrections import DEFAULT_CORRECTION_WEIGHT, CorrectionError, Folded, fold_corrections
 from ebn_core.learning.discretize import DiscretizationError
 from ebn_core.learning.effects import DEFAULT_THRESHOLD
 from ebn_core.learning.fuzzy import DEFAULT_OVERLAP, FuzzyError
 from ebn_core.learning.learner import METHODS, TREE, Learner, LearnError, LearnResult
 from ebn_core.learning.reaction import AUTO, MAX_STEPS, Reaction, ReactionError, parse_reaction
-from ebn_core.skills.bag_source import skill_demonstration_reader
+from ebn_core.skills.bag_source import demonstration_reader
 from ebn_core.skills.model import Skill, SkillError
+from ebn_core.skills.paper import paper_skill
 from ebn_core.skills.skill_file import load_skill
 from ebn_core.worlds.demonstration import SKILLS
-from ebn_core.worlds.protocol import PERCEPT_NAMES
 
 EXIT_SKIPPED = 3
 EXIT_BAD_INPUT = 2
@@ -268,17 +267,18 @@ def run(args: argparse.Namespace) -> int:
         skill_file = None if args.skill in (None, "any") else load_skill(args.skill)
         if args.goals is None and skill_file is None:
             return _fail("needs --goals, or --skill with a skill file (whose goals are learned)")
+        # the percepts come from the recorded messages through a skill file's extractors: --skill's,
+        # else the paper's world's shipped go_to_ball.yaml (the protocol's percepts, bit for bit)
+        reading = paper_skill() if skill_file is None else skill_file
         if args.goals is not None:
-            names = skill_file.percept_names if skill_file is not None else PERCEPT_NAMES
-            goals = load_goals(args.goals, percept_names=names)
+            goals = load_goals(args.goals, percept_names=reading.percept_names)
         else:
             assert skill_file is not None
             goals = skill_file.goals
         skill = _skill(args, skill_file)
         started = time.perf_counter()
         progress = reading_progress(sys.stderr, quiet=args.quiet)
-        # with a skill file the percepts come from its extractors over the recorded messages
-        read = read_demonstration_bag if skill_file is None else skill_demonstration_reader(skill_file)
+        read = demonstration_reader(reading)
         demonstrations, skipped = load_demonstrations(args.bags, skill=skill, progress=progress, read=read)
         read_seconds = time.perf_counter() - started
         if not demonstrations:

@@ -53,7 +53,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Draw; exit status 0, or 1 with a one-line message on a bad bag or situation."""
     from ebn_core.analysis.render import animate_demonstration, render_demonstration, render_situation
-    from ebn_core.io.bags import BagError, read_demonstration_bag
+    from ebn_core.io.bags import BagError
+    from ebn_core.skills.bag_source import read_demonstration_bag
 
     if (args.bag is None) == (args.experiment is None):
         print("ebn render: give either a BAG or --experiment (with --split, --index)", file=sys.stderr)

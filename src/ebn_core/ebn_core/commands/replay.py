@@ -8,11 +8,9 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from collections.abc import Callable
 from pathlib import Path
 
 from ebn_core.analysis.replay import DEFAULT_TOP_MODULES
-from ebn_core.worlds.demonstration import Demonstration
 
 EXIT_SKIPPED = 3
 
@@ -60,7 +58,6 @@ def run(args: argparse.Namespace) -> int:
     from ebn_core.analysis.replay import plot_replay, replay
     from ebn_core.ebn.network_file import NetworkFileError, load_network
     from ebn_core.io.bag_folders import load_demonstrations
-    from ebn_core.io.bags import read_demonstration_bag
     from ebn_core.learning.reaction import (
         DEFAULT_RATE_HZ,
         ReactionError,
@@ -68,9 +65,9 @@ def run(args: argparse.Namespace) -> int:
         given_reaction,
         parse_reaction,
     )
-    from ebn_core.skills.bag_source import skill_demonstration_reader
+    from ebn_core.skills.bag_source import demonstration_reader
     from ebn_core.skills.model import SkillError
-    from ebn_core.skills.skill_file import skill_from_dict
+    from ebn_core.skills.paper import network_skill
     from ebn_core.worlds.protocol import PERCEPT_NAMES
 
     try:
@@ -86,29 +83,14 @@ def run(args: argparse.Namespace) -> int:
     except NetworkFileError as error:
         print(f"ebn replay: {error}", file=sys.stderr)
         return 1
-    read: Callable[[Path], Demonstration] = read_demonstration_bag
-    if network.skill is None and network.percept_names != PERCEPT_NAMES:
-        print(
-            f"ebn replay: {args.network}: the network reads {', '.join(network.percept_names)} but records "
-            "no skill that says how to read them from a bag (learn it with --skill)",
-            file=sys.stderr,
-        )
+    try:
+        # the network's skill (for a file without one the paper's shipped skill of its percepts)
+        # reads the percepts from the recorded messages, as the executor reads them live
+        skill = network_skill(network, args.network)
+    except SkillError as error:
+        print(f"ebn replay: {error}", file=sys.stderr)
         return 1
-    if network.skill is not None:
-        # the network reads its skill's percepts: take them from the recorded messages the same way
-        try:
-            skill = skill_from_dict(network.skill, f"{args.network}: skill")
-        except SkillError as error:
-            print(f"ebn replay: {error}", file=sys.stderr)
-            return 1
-        if skill.percept_names != network.percept_names:
-            print(
-                f"ebn replay: {args.network}: its skill perceives {', '.join(skill.percept_names)}, the "
-                f"network reads {', '.join(network.percept_names)}",
-                file=sys.stderr,
-            )
-            return 1
-        read = skill_demonstration_reader(skill)
+    read = demonstration_reader(skill)
     demonstrations, skipped = load_demonstrations(args.bags, read=read)
     for path, reason in skipped:
         print(f"ebn replay: skipped {path}: {reason}", file=sys.stderr)

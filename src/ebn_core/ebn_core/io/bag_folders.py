@@ -14,7 +14,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Final
 
-from ebn_core.io.bags import BagError, read_demonstration_bag
+from ebn_core.io.bags import BagError
 from ebn_core.worlds.demonstration import Demonstration
 
 CORRECTIONS_FOLDER: Final = "corrections"  # bags/<skill>/corrections/: correction bags, read with the rest
@@ -66,9 +66,9 @@ def expand_bag_argument(pattern: str) -> list[Path]:
 def load_demonstrations(
     paths_or_globs: Sequence[str | os.PathLike[str]],
     *,
+    read: Callable[[Path], Demonstration],
     skill: str | None = None,
     progress: Progress | None = None,
-    read: Callable[[Path], Demonstration] = read_demonstration_bag,
 ) -> tuple[list[Demonstration], list[tuple[str, str]]]:
     """Read demonstrations from bags: bag directories, bare ``.mcap`` files, folders of bags, globs.
 
@@ -76,8 +76,8 @@ def load_demonstrations(
         paths_or_globs: What the user named; each is expanded by :func:`expand_bag_argument`.
         skill: Skip bags of another skill (None: keep every skill).
         progress: Called after each bag with (done, total), e.g. for a progress line.
-        read: Reads one bag (raising :class:`BagError`): the paper's percepts by default, a skill
-            file's with :func:`ebn_core.skills.bag_source.skill_demonstration_reader`.
+        read: Reads one bag (raising :class:`BagError`): a skill file's percepts with
+            :func:`ebn_core.skills.bag_source.demonstration_reader` (the paper's world without one).
 
     Returns:
         The demonstrations read, in argument and name order, and the skipped files with a

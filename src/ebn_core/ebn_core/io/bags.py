@@ -10,26 +10,27 @@ records the same layout from raw subscriptions (:class:`DemonstrationBagWriter.a
   the last step (the end state) has percepts and no command;
 - ``custom_data``: skill, seed, resources, teacher, outcome and ``metadata.<key>`` entries.
 
-The reader groups percept messages by stamp, matches commands to percepts by ``header.stamp`` and
-recomputes the percepts from the stored positions with
-:func:`ebn_core.worlds.percepts.percepts_from_positions` (bit-identical). A bag without an end of
-episode (an interrupted recording) is rejected with a :class:`BagError`, as is one that is
-unreadable, truncated, lacks a topic or has a wrong type.
+Reading: :func:`read_bag` gives any bag's raw messages (CDR bytes per topic, in time order) and
+:func:`episode_messages` what a demonstration bag says besides its percepts (the episode, /odom,
+/cmd_vel, the striker's ball truth). The percepts are a skill's to read: the one reader of a
+demonstration is :func:`ebn_core.skills.bag_source.read_demonstration_bag`, which takes them from
+their topics through the skill file's extractors (the paper's world through its shipped
+``go_to_ball.yaml``, bit-identical to :func:`ebn_core.worlds.percepts.percepts_from_positions`).
+A bag that is unreadable, truncated or damaged is rejected with a :class:`BagError`.
 
 Reading runs at the speed of the format, not of a general reader: metadata.yaml goes through
 libyaml, the MCAP file through :mod:`ebn_core.io.mcap_records` (one read, one walk of its records)
 and the five message types through :mod:`ebn_core.io.cdr` (the needed fields straight from the
-bytes). :func:`read_bag` gives any bag's raw messages per topic, for readers of other topics.
+bytes).
 """
 
 from __future__ import annotations
 
 import contextlib
 import hashlib
-import math
 import shutil
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 from types import TracebackType
@@ -55,24 +56,17 @@ from ebn_core.io.wire import (
     ODOM_TOPIC,
     OPTIONAL_RECORDED_TOPICS,
     RECORDED_TOPICS,
-    TopicsError,
-    command_from_twist,
     episode_end_values,
     episode_start_values,
-    outcome_from_values,
-    resources_from_values,
-    situation_from_values,
     stamp_to_sec_nanosec,
     step_stamp_ns,
     twist_from_command,
 )
 from ebn_core.io.yaml_files import parse_yaml
 from ebn_core.worlds.actions import Command
-from ebn_core.worlds.demonstration import Demonstration, Situation
+from ebn_core.worlds.demonstration import Demonstration
 from ebn_core.worlds.field import World
-from ebn_core.worlds.geometry import pose_from_odometry
-from ebn_core.worlds.percepts import Point, percepts_from_positions
-from ebn_core.worlds.protocol import PERCEPT_NAMES
+from ebn_core.worlds.percepts import Point
 
 SCRIPTED_TEACHER: Final = "scripted"
 # custom_data entry: SHA-256 over the sorted per-message digests (topic, stamp, CDR bytes). rosbags
@@ -600,148 +594,75 @@ def _read_with_rosbags(path: Path) -> BagMessages:
     return BagMessages(path, custom, topics, messages)
 
 
-def read_demonstration_bag(path: str | Path) -> Demonstration:
-    """Read one demonstration from a bag directory or a bare ``.mcap`` file.
+@dataclass(frozen=True)
+class EpisodeMessages:
+    """What a demonstration bag says besides its percepts (which a skill reads from their topics).
+
+    Attributes:
+        start: The key-values of the first /sim/episode start (None: none recorded).
+        end: The key-values of the last /sim/episode end (None: the recording never saw it).
+        odometry: (header stamp ns, log time ns, (x m, y m, quaternion z, w)) of each /odom.
+        twists: (header stamp ns, log time ns, (linear.x, linear.y, angular.z)) of each /cmd_vel.
+        ball_truths: The striker world's rolling ball (/sim/ball_truth, odom) in mm, by stamp.
+    """
+
+    start: dict[str, str] | None
+    end: dict[str, str] | None
+    odometry: list[tuple[int, int, tuple[float, float, float, float]]]
+    twists: list[tuple[int, int, tuple[float, float, float]]]
+    ball_truths: dict[int, Point]
+
+
+# the record's topics besides the percepts, and the types a demonstration bag gives them
+_RECORD_TYPES: Final = {
+    EPISODE_TOPIC: RECORDED_TOPICS[EPISODE_TOPIC],
+    ODOM_TOPIC: RECORDED_TOPICS[ODOM_TOPIC],
+    CMD_VEL_TOPIC: RECORDED_TOPICS[CMD_VEL_TOPIC],
+    BALL_TRUTH_TOPIC: OPTIONAL_RECORDED_TOPICS[BALL_TRUTH_TOPIC],
+}
+
+
+def episode_messages(bag: BagMessages) -> EpisodeMessages:
+    """The episode, ground truth and commands of a bag already read with :func:`read_bag`.
+
+    Each of /sim/episode, /odom, /cmd_vel and /sim/ball_truth is optional here (the reader of the
+    demonstration, :func:`ebn_core.skills.bag_source.skill_demonstration`, says which it needs)
+    but must have its demonstration type; the fields needed are decoded straight from the CDR
+    bytes (:mod:`ebn_core.io.cdr`).
 
     Raises:
-        BagError: The bag is unreadable, truncated, incomplete, lacks a topic or has a wrong type;
-            the message is one line that names the file.
+        BagError: One line naming the bag: a topic of another type, a message that does not decode.
     """
-    return demonstration_from_messages(read_bag(path))
-
-
-def demonstration_from_messages(bag: BagMessages, *, stamps_only: Iterable[str] = ()) -> Demonstration:
-    """The demonstration of a bag already read with :func:`read_bag` (so a caller that needs other
-    topics of the same bag, a skill's sources, reads the file once).
-
-    ``stamps_only``: percept topics (/ball, /obstacles) a caller decodes itself (a skill reading
-    them replaces the percepts): only their header is read here, for the steps and their checks,
-    and the demonstration's percepts are left zero.
-
-    Raises:
-        BagError: As :func:`read_demonstration_bag`.
-    """
-    skipped = frozenset(stamps_only) & {BALL_TOPIC, OBSTACLES_TOPIC}
-    path = bag.path
-    for topic, msgtype in RECORDED_TOPICS.items():
-        if topic not in bag.topics:
-            raise BagError(f"{path}: missing topic {topic}")
-        if bag.topics[topic] != msgtype:
-            raise BagError(f"{path}: topic {topic} has type {bag.topics[topic]}, expected {msgtype}")
-    episode_start: dict[str, str] | None = None
-    episode_end: dict[str, str] | None = None
-    balls: dict[int, Point] = {}
-    obstacle_sets: dict[int, tuple[Point, ...]] = {}
-    odometry: dict[int, tuple[float, float, float, float]] = {}
-    twists: dict[int, tuple[float, float]] = {}
+    for topic, msgtype in _RECORD_TYPES.items():
+        if topic in bag.topics and bag.topics[topic] != msgtype:
+            raise BagError(f"{bag.path}: topic {topic} has type {bag.topics[topic]}, expected {msgtype}")
+    start: dict[str, str] | None = None
+    end: dict[str, str] | None = None
+    odometry: list[tuple[int, int, tuple[float, float, float, float]]] = []
+    twists: list[tuple[int, int, tuple[float, float, float]]] = []
     truths: dict[int, Point] = {}
     topic = ""
     try:
-        for topic, _log_time, data in bag.messages:
-            if topic in skipped:
-                table = balls if topic == BALL_TOPIC else obstacle_sets
-                table[cdr.header_stamp(data)] = ()  # type: ignore[assignment]
-            elif topic == BALL_TOPIC:
-                stamp, x, y = cdr.point_stamped(data)
-                balls[stamp] = (x, y)
-            elif topic == BALL_TRUTH_TOPIC:  # the striker world's rolling ball (odom, metres)
-                stamp, x, y = cdr.point_stamped(data)
-                truths[stamp] = (x * 1000.0, y * 1000.0)
-            elif topic == ODOM_TOPIC:
+        for topic, log_time, data in bag.messages:
+            if topic == ODOM_TOPIC:
                 stamp, pose = cdr.odometry(data)
-                odometry[stamp] = pose
-            elif topic == OBSTACLES_TOPIC:
-                stamp, points = cdr.pose_array(data)
-                obstacle_sets[stamp] = points
+                odometry.append((stamp, log_time, pose))
             elif topic == CMD_VEL_TOPIC:
-                stamp, linear_x, angular_z = cdr.twist_stamped(data)
-                # lockstep answers each percept set once; keep the first answer of a stamp
-                twists.setdefault(stamp, (linear_x, angular_z))
+                stamp, linear_x, linear_y, angular_z = cdr.twist_stamped(data)
+                twists.append((stamp, log_time, (linear_x, linear_y, angular_z)))
             elif topic == EPISODE_TOPIC:
                 text, values = cdr.diagnostic_status(data)
                 event = values.get("event", text)
-                if event == EPISODE_START and episode_start is None:
-                    episode_start = values
+                if event == EPISODE_START and start is None:
+                    start = values
                 elif event == EPISODE_END:
-                    episode_end = values
+                    end = values
+            elif topic == BALL_TRUTH_TOPIC:  # the striker world's rolling ball (odom, metres)
+                stamp, x, y = cdr.point_stamped(data)
+                truths[stamp] = (x * 1000.0, y * 1000.0)
     except cdr.CdrError as error:
-        raise BagError(f"{path}: unreadable bag (a {topic} message: {error})") from None
-    demonstration = _assemble(
-        path, bag.custom_data, episode_start, episode_end, balls, obstacle_sets, odometry, twists, not skipped
-    )
-    if truths:
-        stamps = sorted(set(balls) | set(obstacle_sets) | set(odometry))
-        missing = [stamp for stamp in stamps if stamp not in truths]
-        if missing:
-            raise BagError(f"{path}: step at stamp {missing[0]} ns has no {BALL_TRUTH_TOPIC} message")
-        demonstration = replace(demonstration, balls=np.array([truths[s] for s in stamps], dtype=np.float64))
-    return demonstration
-
-
-def _assemble(
-    path: Path,
-    custom: Mapping[str, str],
-    episode_start: Mapping[str, str] | None,
-    episode_end: Mapping[str, str] | None,
-    balls: Mapping[int, Point],
-    obstacle_sets: Mapping[int, tuple[Point, ...]],
-    odometry: Mapping[int, tuple[float, float, float, float]],
-    twists: Mapping[int, tuple[float, float]],
-    with_percepts: bool = True,
-) -> Demonstration:
-    if episode_end is None:
-        raise BagError(f"{path}: incomplete demonstration (no end of episode on {EPISODE_TOPIC})")
-    try:
-        situation: Situation = situation_from_values(episode_start or episode_end)
-        outcome = outcome_from_values(episode_end) or custom.get("outcome")
-        resources = int(custom["resources"]) if "resources" in custom else resources_from_values(episode_end)
-        seed = int(custom.get("seed", "0"))
-    except (TopicsError, ValueError) as error:
-        raise BagError(f"{path}: {error}") from None
-    if outcome is None:
-        raise BagError(f"{path}: incomplete demonstration (no outcome)")
-    stamps = sorted(set(balls) | set(obstacle_sets) | set(odometry))
-    if not stamps:
-        raise BagError(f"{path}: no percepts")
-    for stamp in stamps:
-        for topic, table in ((BALL_TOPIC, balls), (OBSTACLES_TOPIC, obstacle_sets), (ODOM_TOPIC, odometry)):
-            if stamp not in table:
-                raise BagError(f"{path}: step at stamp {stamp} ns has no {topic} message (truncated?)")
-    expected_steps = episode_end.get("steps")
-    if expected_steps is not None and expected_steps.isdigit() and int(expected_steps) != len(stamps) - 1:
-        raise BagError(
-            f"{path}: truncated: {len(stamps) - 1} steps, the episode ended after {expected_steps}"
-        )
-    commands = []
-    for stamp in stamps[:-1]:
-        linear_x, angular_z = twists.get(stamp, (0.0, 0.0))  # no answer: the robot stood still
-        if math.isnan(linear_x) or math.isnan(angular_z):
-            linear_x, angular_z = 0.0, 0.0
-        commands.append(command_from_twist(linear_x, angular_z, resources=resources))
-    percepts = (
-        np.array([percepts_from_positions(balls[s], obstacle_sets[s]) for s in stamps], dtype=np.float64)
-        if with_percepts
-        else np.zeros((len(stamps), len(PERCEPT_NAMES)))
-    )
-    poses = []
-    for stamp in stamps:
-        pose = pose_from_odometry(*odometry[stamp])
-        poses.append((pose.x, pose.y, pose.heading))
-    metadata = {k[len(METADATA_PREFIX) :]: v for k, v in custom.items() if k.startswith(METADATA_PREFIX)}
-    try:
-        return Demonstration(
-            situation=situation,
-            skill=custom.get("skill", situation.skill),
-            seed=seed,
-            percepts=percepts,
-            commands=tuple(commands),
-            poses=np.array(poses, dtype=np.float64),
-            outcome=outcome,
-            resources=resources,
-            metadata=metadata,
-        )
-    except ValueError as error:
-        raise BagError(f"{path}: {error}") from None
+        raise BagError(f"{bag.path}: unreadable bag (a {topic} message: {error})") from None
+    return EpisodeMessages(start, end, odometry, twists, truths)
 
 
 def bag_teacher(path: str | Path) -> str | None:
@@ -756,9 +677,10 @@ __all__ = [
     "BagError",
     "BagMessages",
     "DemonstrationBagWriter",
+    "EpisodeMessages",
     "bag_messages",
+    "episode_messages",
     "fresh_bag_path",
     "read_bag",
-    "read_demonstration_bag",
     "write_demonstration_bag",
 ]

@@ -157,13 +157,13 @@ def odometry(data: bytes) -> tuple[int, tuple[float, float, float, float]]:
     return stamp, (values[0], values[1], values[5], values[6])
 
 
-def twist_stamped(data: bytes) -> tuple[int, float, float]:
-    """geometry_msgs/TwistStamped: (stamp ns, twist.linear.x, twist.angular.z)."""
+def twist_stamped(data: bytes) -> tuple[int, float, float, float]:
+    """geometry_msgs/TwistStamped: (stamp ns, twist.linear.x, twist.linear.y, twist.angular.z)."""
     layouts = _layouts(data)
     stamp, position = _header(data, layouts)
     values, position = _doubles(data, position, layouts, _TWIST_DOUBLES)
     _finished(data, position)
-    return stamp, values[0], values[5]
+    return stamp, values[0], values[1], values[5]
 
 
 def diagnostic_status(data: bytes) -> tuple[str, dict[str, str]]:

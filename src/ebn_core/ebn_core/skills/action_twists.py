@@ -25,11 +25,17 @@ def twist_of(skill: Skill, actions: Iterable[str]) -> dict[str, float]:
 
 
 def actions_of_twist(
-    skill: Skill, twist: Mapping[str, float], capacities: Mapping[str, int] | None = None
+    skill: Skill,
+    twist: Mapping[str, float],
+    capacities: Mapping[str, int] | None = None,
+    *,
+    one_action: bool = False,
 ) -> tuple[str, ...]:
     """The actions a commanded Twist runs, within the resources' capacities (declared order).
 
-    NaN fields count as zero (a NaN compares false).
+    ``one_action``: the robot runs one action at a time (the paper's robot with one resource, which
+    every action needs): the one commanded furthest relative to its own speed. NaN fields count as
+    zero (a NaN compares false).
     """
     capacities = skill.resources if capacities is None else capacities
     candidates = []
@@ -52,6 +58,8 @@ def actions_of_twist(
             for resource, units in action.resources.items():
                 used[resource] = used.get(resource, 0) + units
             chosen.append((order, action.name))
+            if one_action:
+                break
     return tuple(name for _, name in sorted(chosen))
 
 

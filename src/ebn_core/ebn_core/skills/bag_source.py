@@ -4,7 +4,9 @@ The bag is read by the project's one bag reader (:func:`ebn_core.io.bags.read_ba
 walked once, every bad-bag check of a demonstration) and only the skill's source topics are decoded,
 straight from their CDR bytes into message objects (:data:`ebn_core.io.cdr.MESSAGE_DECODERS`, checked
 against rosbags' deserializer). :func:`bag_steps` gives the percept vectors of every step as the
-skill forms them, so a bag recorded once can be read again with other percepts. :func:`check_bag`
+skill forms them, so a bag recorded once can be read again with other percepts;
+:func:`read_demonstration_bag` is the one reader of a demonstration (any skill's, the paper's world
+through its shipped ``go_to_ball.yaml`` by default). :func:`check_bag`
 compares a bag with a skill (topics present, types, frames, rates, missing percepts) and summarises
 what each percept reads.
 """
@@ -25,28 +27,28 @@ from ebn_core.io.bags import (
     METADATA_PREFIX,
     BagError,
     BagMessages,
-    demonstration_from_messages,
+    episode_messages,
     read_bag,
     typestore,
 )
 from ebn_core.io.wire import (
-    BALL_TOPIC,
+    BALL_TRUTH_TOPIC,
     CMD_VEL_TOPIC,
     EPISODE_END,
     EPISODE_START,
     EPISODE_TOPIC,
-    OBSTACLES_TOPIC,
     ODOM_TOPIC,
-    TWIST_STAMPED_TYPE,
     TopicsError,
     episode_first_stamp,
     episode_step_period,
     outcome_from_values,
+    resources_from_values,
     situation_from_values,
 )
 from ebn_core.skills.action_twists import actions_of_twist
 from ebn_core.skills.extractors import frame_of, stamp_of
 from ebn_core.skills.model import EXACT, Skill, SkillError
+from ebn_core.skills.paper import paper_skill
 from ebn_core.skills.steps import (
     PerceptReader,
     exact_rows,
@@ -54,12 +56,11 @@ from ebn_core.skills.steps import (
     filter_demonstration,
     latest_steps,
 )
-from ebn_core.worlds.actions import ACTIONS, Command
+from ebn_core.worlds.actions import Command
 from ebn_core.worlds.demonstration import Demonstration
 from ebn_core.worlds.geometry import pose_from_odometry
 
 JOY_TYPE = "sensor_msgs/msg/Joy"
-_PAPER_ACTIONS = frozenset(ACTIONS)
 
 
 def _read(path: Path) -> BagMessages:
@@ -100,8 +101,9 @@ def messages_of(bag: BagMessages, topics: Mapping[str, str]) -> Iterator[tuple[s
             yield topic, log_time, message
 
 
-def bag_messages(path: str | Path, topics: Mapping[str, str]) -> Iterator[tuple[str, int, Any]]:
-    """(topic, log time ns, deserialized message) of the given topics of a bag, in log-time order."""
+def decoded_messages(path: str | Path, topics: Mapping[str, str]) -> Iterator[tuple[str, int, Any]]:
+    """(topic, log time ns, decoded message) of the given topics of a bag, in log-time order (the raw
+    CDR bytes per topic: :func:`ebn_core.io.bags.bag_messages`)."""
     return messages_of(_read(Path(path)), topics)
 
 
@@ -110,7 +112,7 @@ def write_bag(path: str | Path, messages: Iterable[tuple[str, str, int, Any]]) -
 
     For recordings of any skill's topics (``ros2 bag play`` and the readers here take them). A
     message is a rosbags message or any object with the type's field names (what
-    :func:`bag_messages` reads, so a bag read here can be written again).
+    :func:`decoded_messages` reads, so a bag read here can be written again).
     """
     from rosbags.rosbag2 import Writer
     from rosbags.rosbag2.enums import StoragePlugin
@@ -196,89 +198,74 @@ def steps_of(skill: Skill, bag: BagMessages) -> tuple[list[int], npt.NDArray[np.
     return [stamp for stamp, _ in steps], matrix
 
 
-def skill_demonstration_reader(skill: Skill) -> Callable[[Path], Demonstration]:
-    """A bag reader for :func:`ebn_core.io.bag_folders.load_demonstrations` that takes the percepts
-    from the recorded messages through ``skill``'s extractors (the file is read once).
+def read_demonstration_bag(path: str | Path, skill: Skill | None = None) -> Demonstration:
+    """Read one demonstration from a bag directory or a bare ``.mcap`` file through ``skill``.
 
-    The bag must hold a demonstration (episode, commands, poses); its percepts are replaced by
-    the skill's, row by row. A bag whose skill sources give another number of steps, or a percept
-    missing in a step (no absent value), raises :class:`BagError` naming the file.
+    The one reader of a demonstration bag: :func:`skill_demonstration` of :func:`read_bag`.
+    ``skill``: the skill file whose percepts to read (default: the paper's world,
+    :func:`ebn_core.skills.paper.paper_skill`, whose percepts are the protocol's bit for bit).
+
+    Raises:
+        BagError: The bag is unreadable, truncated, incomplete, lacks a topic or has a wrong type;
+            the message is one line that names the file.
     """
+    return skill_demonstration(paper_skill() if skill is None else skill, read_bag(path))
 
-    own_actions = not set(skill.action_names) <= _PAPER_ACTIONS
+
+def demonstration_reader(skill: Skill | None = None) -> Callable[[Path], Demonstration]:
+    """:func:`read_demonstration_bag` with ``skill`` (default the paper's) for
+    :func:`ebn_core.io.bag_folders.load_demonstrations` (each file read once)."""
+    chosen = paper_skill() if skill is None else skill
 
     def read(path: Path) -> Demonstration:
-        bag = read_bag(path)
-        if own_actions or not all(topic in bag.topics for topic in (BALL_TOPIC, OBSTACLES_TOPIC)):
-            # a skill of its own: steps, commands and poses from what the skill declares
-            return skill_demonstration(skill, bag)
-        # the skill decodes its own topics: the demonstration reads only their stamps
-        demonstration = demonstration_from_messages(bag, stamps_only=skill.topics)
-        try:
-            _, percepts = steps_of(skill, bag)
-        except SkillError as error:
-            raise BagError(str(error)) from None
-        if percepts.shape[0] != demonstration.percepts.shape[0]:
-            raise BagError(
-                f"{path}: the skill {skill.name} reads {percepts.shape[0]} steps, the demonstration has "
-                f"{demonstration.percepts.shape[0]}"
-            )
-        lacking = [name for k, name in enumerate(skill.percept_names) if np.isnan(percepts[:, k]).any()]
-        if lacking:
-            raise BagError(f"{path}: percept {lacking[0]} is missing in some steps (and has no absent value)")
-        return filter_demonstration(
-            skill, replace(demonstration, percepts=percepts, percept_names=skill.percept_names)
-        )
+        return skill_demonstration(chosen, read_bag(path))
 
     return read
 
 
 def skill_demonstration(skill: Skill, bag: BagMessages) -> Demonstration:
-    """The demonstration of a bag recorded for ``skill``: what the teach node records for any skill.
+    """The demonstration of a bag read with ``skill``: the simulator's bags, the teach node's for
+    any skill, a robot's recording.
 
-    The bag holds the skill's topics, /cmd_vel (TwistStamped) and /sim/episode (its start and
-    end, the situation and the outcome), /odom optionally. Steps are formed as the skill says;
-    each step's command is its /cmd_vel decoded into the skill's actions
-    (:func:`ebn_core.skills.action_twists.actions_of_twist`): under exact matching the one stamped
-    with the step, under latest matching the last one received before the next tick (none
-    within a period: idle). Poses come from /odom at the steps (NaN without /odom).
+    The bag holds the skill's topics, /sim/episode (its start and end: the situation and the
+    outcome), /cmd_vel (TwistStamped; a step without a command: the robot stood) and /odom,
+    optionally (without it: NaN poses). Steps are formed as the skill says (a robot's recording
+    at its own ticks); each step's command is its /cmd_vel decoded into the skill's actions
+    (:func:`ebn_core.skills.action_twists.actions_of_twist`; one action a step when the demonstration
+    had one resource; a Twist with a NaN field is no command): under exact matching the one stamped
+    with the step, under latest matching the last one received before the next tick (none within a
+    period: idle). Poses come from /odom at the steps; the striker world's rolling ball from
+    /sim/ball_truth. The skill's temporal filters run along the record, from its commands.
 
     Raises:
         BagError: One line naming the bag: no episode end, a missing topic or percept, a step
-            count other than the episode's.
+            without one of its messages (truncated), a step count other than the episode's.
     """
     path = bag.path
-    grid = _robot_grid(bag)
-    try:
-        stamps, percepts = steps_of(skill, bag) if grid is None else ticked_steps_of(skill, bag, *grid)
-    except SkillError as error:
-        raise BagError(str(error)) from None
     if EPISODE_TOPIC not in bag.topics:
         raise BagError(f"{path}: no topic {EPISODE_TOPIC} (the episode's start, end and outcome)")
-    start: dict[str, str] | None = None
-    end: dict[str, str] | None = None
-    odometry: list[tuple[int, tuple[float, float, float, float]]] = []
+    if CMD_VEL_TOPIC not in bag.topics:  # a recording without the teacher's commands teaches nothing
+        raise BagError(f"{path}: missing topic {CMD_VEL_TOPIC} (the teacher's commands)")
+    grid = _robot_grid(bag)
+    exact = grid is None and skill.step.match == EXACT
     try:
-        for topic, log_time, data in bag.messages:
-            if topic == EPISODE_TOPIC:
-                text, values = cdr.diagnostic_status(data)
-                event = values.get("event", text)
-                if event == EPISODE_START and start is None:
-                    start = values
-                elif event == EPISODE_END:
-                    end = values
-            elif topic == ODOM_TOPIC:
-                stamp, pose = cdr.odometry(data)
-                odometry.append((stamp if grid is None else log_time, pose))  # a robot's: when received
-    except cdr.CdrError as error:
-        raise BagError(f"{path}: unreadable bag ({error})") from None
+        stamps, percepts = (
+            _exact_steps_of(skill, bag)
+            if exact
+            else (steps_of(skill, bag) if grid is None else ticked_steps_of(skill, bag, *grid))
+        )
+    except SkillError as error:
+        raise BagError(str(error)) from None
+    record = episode_messages(bag)
+    end = record.end
     if end is None:
         raise BagError(f"{path}: incomplete demonstration (no end of episode on {EPISODE_TOPIC})")
     try:
-        situation = situation_from_values(start or end)
+        situation = situation_from_values(record.start or end)
         outcome = outcome_from_values(end) or bag.custom_data.get("outcome")
         seed = int(bag.custom_data.get("seed", "0"))
-        resources = int(bag.custom_data.get("resources", "1"))
+        custom_resources = bag.custom_data.get("resources")
+        resources = int(custom_resources) if custom_resources is not None else resources_from_values(end)
     except (TopicsError, ValueError) as error:
         raise BagError(f"{path}: {error}") from None
     if outcome is None:
@@ -287,37 +274,32 @@ def skill_demonstration(skill: Skill, bag: BagMessages) -> Demonstration:
         raise BagError(f"{path}: no step of the skill {skill.name}")
     expected = end.get("steps")
     if expected is not None and expected.isdigit() and int(expected) != len(stamps) - 1:
-        raise BagError(
-            f"{path}: the skill {skill.name} reads {len(stamps) - 1} steps, the episode had {expected}"
-        )
+        raise BagError(f"{path}: truncated: {len(stamps) - 1} steps, the episode ended after {expected}")
     lacking = [name for k, name in enumerate(skill.percept_names) if np.isnan(percepts[:, k]).any()]
     if lacking:
         raise BagError(f"{path}: percept {lacking[0]} is missing in some steps (and has no absent value)")
-    twists: list[tuple[int, int, dict[str, float]]] = []  # (header stamp, log time, twist)
-    if CMD_VEL_TOPIC in bag.topics:
-        try:
-            for _, log_time, message in messages_of(bag, {CMD_VEL_TOPIC: TWIST_STAMPED_TYPE}):
-                twist = message.twist
-                fields = {
-                    "linear.x": twist.linear.x,
-                    "linear.y": twist.linear.y,
-                    "angular.z": twist.angular.z,
-                }
-                twists.append((int(stamp_of(message) or 0), log_time, fields))
-        except SkillError as error:
-            raise BagError(str(error)) from None
+    # recorded with fewer resources than the skill declares (the paper's robot with its one): one
+    # action a step, as the teacher's gamepad mapping (SkillJoy) sent it
+    one_action = resources == 1 < len(skill.resources)
     commands = [
-        Command.from_actions(actions_of_twist(skill, twist)) if twist is not None else Command()
-        for twist in _step_twists(skill, stamps, twists, exact=grid is not None)
+        Command()
+        if twist is None
+        else Command.from_actions(actions_of_twist(skill, twist, one_action=one_action))
+        for twist in _step_twists(skill, stamps, record.twists, exact=grid is not None)
     ]
-    poses = _poses(stamps, odometry, exact=grid is None and skill.step.match == EXACT)
+    odometry = [(stamp if grid is None else log_time, pose) for stamp, log_time, pose in record.odometry]
+    poses = _poses(stamps, odometry, exact=exact)
+    if exact and record.odometry:
+        for row, stamp in enumerate(stamps):
+            if np.isnan(poses[row, 0]):
+                raise BagError(f"{path}: step at stamp {stamp} ns has no {ODOM_TOPIC} message (truncated?)")
     metadata = {
         k[len(METADATA_PREFIX) :]: v for k, v in bag.custom_data.items() if k.startswith(METADATA_PREFIX)
     }
     try:
         demonstration = Demonstration(
             situation=situation,
-            skill=bag.custom_data.get("skill", skill.name),
+            skill=bag.custom_data.get("skill") or situation.skill or skill.name,
             seed=seed,
             percepts=percepts,
             commands=tuple(commands),
@@ -329,8 +311,46 @@ def skill_demonstration(skill: Skill, bag: BagMessages) -> Demonstration:
         )
     except ValueError as error:
         raise BagError(f"{path}: {error}") from None
+    if record.ball_truths:
+        missing = [stamp for stamp in stamps if stamp not in record.ball_truths]
+        if missing:
+            raise BagError(f"{path}: step at stamp {missing[0]} ns has no {BALL_TRUTH_TOPIC} message")
+        truths = np.array([record.ball_truths[stamp] for stamp in stamps], dtype=np.float64)
+        demonstration = replace(demonstration, balls=truths)
     # the skill's temporal filters along the record, from its commands (as the executor runs them)
     return filter_demonstration(skill, demonstration)
+
+
+def _exact_steps_of(skill: Skill, bag: BagMessages) -> tuple[list[int], npt.NDArray[np.float64]]:
+    """:func:`steps_of` under exact matching, where a step is every source's message of one stamp:
+    a stamp that lacks one (a truncated recording) is refused, as the executor never answers it.
+
+    Raises:
+        SkillError: A source topic is missing or has another type, a frame differs, or a step lacks
+            one of its messages.
+    """
+    for topic in skill.topics:
+        if topic not in bag.topics:
+            raise SkillError(f"{bag.path}: no topic {topic} (the skill {skill.name} reads it)")
+    by_stamp: dict[int, dict[str, Any]] = {}
+    for topic, _, message in messages_of(bag, skill.topics):
+        stamp = stamp_of(message)
+        if stamp is None:
+            raise SkillError(f"{topic}: a message without header.stamp cannot be matched exactly")
+        step = by_stamp.get(stamp)
+        if step is None:
+            by_stamp[stamp] = {topic: message}
+        elif topic not in step:  # the first of a stamp counts
+            step[topic] = message
+    stamps = sorted(by_stamp)
+    sources = len(skill.topics)
+    for stamp in stamps:
+        if len(by_stamp[stamp]) < sources:
+            lost = next(topic for topic in skill.topics if topic not in by_stamp[stamp])
+            raise SkillError(f"{bag.path}: step at stamp {stamp} ns has no {lost} message (truncated?)")
+    row = PerceptReader(skill).row
+    matrix = np.array([row(by_stamp[stamp]) for stamp in stamps], dtype=np.float64)
+    return stamps, matrix.reshape(len(stamps), len(skill.percept_names))
 
 
 def _robot_grid(bag: BagMessages) -> tuple[int, int, int] | None:
@@ -380,27 +400,38 @@ def ticked_steps_of(
 
 
 def _step_twists(
-    skill: Skill, stamps: list[int], twists: list[tuple[int, int, dict[str, float]]], *, exact: bool = False
+    skill: Skill,
+    stamps: list[int],
+    twists: list[tuple[int, int, tuple[float, float, float]]],
+    *,
+    exact: bool = False,
 ) -> list[dict[str, float] | None]:
     """The commanded Twist of each step but the last (None: no command, the robot stood); a
-    robot's bag (``exact``) stamps each answer with its tick."""
+    robot's bag (``exact``) stamps each answer with its tick. ``twists``: (header stamp, log time,
+    (linear.x, linear.y, angular.z)). A Twist with a NaN field commands nothing."""
     if exact or skill.step.match == EXACT:
-        by_stamp: dict[int, dict[str, float]] = {}
+        by_stamp: dict[int, tuple[float, float, float]] = {}
         for stamp, _, twist in twists:
             by_stamp.setdefault(stamp, twist)  # lockstep answers a step once; the first counts
-        return [by_stamp.get(stamp) for stamp in stamps[:-1]]
+        return [_twist_fields(by_stamp.get(stamp)) for stamp in stamps[:-1]]
     assert skill.step.rate_hz is not None
     period = round(1e9 / skill.step.rate_hz)
     ordered = sorted(twists, key=lambda item: item[1])
     found: list[dict[str, float] | None] = []
     position = 0
-    latest: tuple[int, dict[str, float]] | None = None
+    latest: tuple[int, tuple[float, float, float]] | None = None
     for tick in stamps[:-1]:
         while position < len(ordered) and ordered[position][1] < tick + period:
             latest = (ordered[position][1], ordered[position][2])
             position += 1
-        found.append(latest[1] if latest is not None and latest[0] > tick - period else None)
+        found.append(_twist_fields(latest[1]) if latest is not None and latest[0] > tick - period else None)
     return found
+
+
+def _twist_fields(twist: tuple[float, float, float] | None) -> dict[str, float] | None:
+    if twist is None or any(math.isnan(value) for value in twist):
+        return None
+    return {"linear.x": twist[0], "linear.y": twist[1], "angular.z": twist[2]}
 
 
 def _poses(
@@ -490,7 +521,7 @@ def check_bag(skill: Skill, path: str | Path, *, arrival_rates: bool = False) ->
     wanted = dict(readable)
     if skill.gamepad is not None and present.get("/joy") == JOY_TYPE:
         wanted["/joy"] = JOY_TYPE
-    for topic, time, message in bag_messages(path, wanted):
+    for topic, time, message in decoded_messages(path, wanted):
         if topic == "/joy":
             joy_sizes.add((len(message.axes), len(message.buttons)))
             continue

@@ -93,7 +93,8 @@ def run_kills(
     checkout's ``ros2_ws/install``).
     """
     from ebn_core.cli import main as ebn
-    from ebn_core.io.bags import BagError, read_demonstration_bag
+    from ebn_core.io.bags import BagError
+    from ebn_core.skills.bag_source import read_demonstration_bag
     from ebn_core.worlds.demonstration import Demonstration
     from ebn_core.worlds.episode import record_demonstrations
 
