@@ -15,7 +15,7 @@ import pytest
 from ebn_core.cli import main
 from ebn_core.ebn.network_file import load_network
 from ebn_core.ebn.policy import NetworkPolicy
-from ebn_core.io.bags import read_demonstration_bag
+from ebn_core.skills.bag_source import read_demonstration_bag
 from ebn_core.worlds import registry
 from ebn_testing import REPO
 from ebn_testing.court_world import EXPERIMENT, SPEC, CourtTeacher, registered_court
