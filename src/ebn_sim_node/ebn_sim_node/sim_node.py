@@ -38,7 +38,10 @@ any action a skill file declares (strafing, backing up) does what it says; the d
 For a person teaching (``hold_first_step``, real time): a situation waits at its first step until
 a command that moves the robot arrives, so its clock does not run and no idle step is recorded
 before the person starts. ``/sim/end`` ends the running situation now (outcome timeout, the person
-pressed end) and ``/sim/repeat`` sets up the last situation again (re-record).
+pressed end) and ``/sim/repeat`` sets up the last situation again (re-record; a situation held at
+its first step is set aside for it, ended with no step and no result line, and comes next);
+``/sim/start`` lets the held situation's clock run with whatever command comes, a standing one too
+(a correction run: the network drives from the person's start, even if it starts idle).
 """
 
 from __future__ import annotations
@@ -65,6 +68,7 @@ from ebn_core.io.wire import (
     BALL_TOPIC,
     CLOCK_TOPIC,
     CMD_VEL_TOPIC,
+    EPISODE_START_NS,
     EPISODE_TOPIC,
     MARKERS_TOPIC,
     OBSTACLES_TOPIC,
@@ -209,6 +213,7 @@ class SimNode(Node):
             None  # realtime: stamp, command, received, twist
         )
         self._episode_started = 0.0
+        self._released = False  # hold_first_step: /sim/start let the running situation's clock run
         self._trajectory: dict[str, list[Any]] = {}
         self._results: IO[str] | None = None
         if self.results_path is not None:
@@ -234,6 +239,7 @@ class SimNode(Node):
         self.create_service(Trigger, "/sim/next", self._on_next)
         self.create_service(Trigger, "/sim/end", self._on_end)
         self.create_service(Trigger, "/sim/repeat", self._on_repeat)
+        self.create_service(Trigger, "/sim/start", self._on_start)
         self._outcomes: list[dict[str, Any]] = []
         if self.stepping == LOCKSTEP:
             self.create_timer(0.02, self._on_lockstep_timer)
@@ -355,6 +361,7 @@ class SimNode(Node):
         if self.world_definition.ball_rolls:
             self._trajectory["balls"] = []  # the ball's ground truth (mm), it rolls
         self._episode_started = time.monotonic()
+        self._released = False
         self.episode_publisher.publish(
             episode_message(
                 episode_start_values(
@@ -488,6 +495,8 @@ class SimNode(Node):
 
     def _on_repeat(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         del request
+        if self.world is not None and self.world.steps == 0:
+            self._set_aside_held()  # held, never started: the person re-records the last one first
         if self.world is not None:
             response.success, response.message = (
                 False,
@@ -498,6 +507,29 @@ class SimNode(Node):
         response.message = self.start_next()
         response.success = response.message.startswith("started")
         return response
+
+    def _on_start(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        del request
+        if self.world is None:
+            response.success, response.message = False, "no situation is running"
+            return response
+        self._released = True  # the clock runs from the next tick, a standing command too
+        response.success, response.message = True, f"started {self.world.situation.name}"
+        return response
+
+    def _set_aside_held(self) -> None:
+        """End the situation held at its first step without a result (it never ran) and put it
+        back in line: it comes again after the one set up instead."""
+        world = self.world
+        assert world is not None
+        self.episode_publisher.publish(
+            episode_message(
+                episode_end_values(world.situation, TIMEOUT, 0, resources=self.resources), self.episode
+            )
+        )
+        self.get_logger().info(f"{world.situation.name}: set aside before it started")
+        self.world, self._awaited, self._latest = None, None, None
+        self._next_index = max(0, self._next_index - 1)
 
     def _log_evaluation(self) -> None:
         from ebn_core.analysis.evaluation import Evaluation
@@ -513,8 +545,15 @@ class SimNode(Node):
         if self.stepping == LOCKSTEP:
             if self.world is not None and stamp == self._awaited:
                 self._apply(command, twist)
-        else:
+        elif not self._answers_an_earlier_situation(stamp):
+            # an answer to the last situation's end state, younger than command_timeout, would
+            # otherwise move the next situation's held first step: it started by itself
             self._latest = (stamp, command, time.monotonic(), twist)
+
+    def _answers_an_earlier_situation(self, stamp: int) -> bool:
+        """Whether ``stamp`` is a step of a situation that is over (sim time; other clocks' are not)."""
+        running = self.episode if self.world is not None else self.episode + 1
+        return EPISODE_START_NS <= stamp < episode_start_ns(running)
 
     def _on_lockstep_timer(self) -> None:
         if self.world is None:
@@ -539,7 +578,7 @@ class SimNode(Node):
             if stamp == self._awaited or time.monotonic() - received <= self.command_timeout:
                 command, twist = latest, latest_twist
         idle = command.is_idle if self.motion == COMMANDS else not any(twist)
-        if self.hold_first_step and self.world.steps == 0 and idle:
+        if self.hold_first_step and self.world.steps == 0 and idle and not self._released:
             # the person has not started: no step, no clock; the first step again for late joiners
             self._publish_step()
             return
