@@ -309,16 +309,21 @@ class Gamepad:
     (``frame_id`` "joy", joy_node's), with the deadman, the stick and presses of session buttons.
 
     ``hold(deadman=..., axes={index: value})`` sets what is held; ``press(button)`` holds a
-    button for three messages, as a thumb does.
+    button for three messages, as a thumb does; ``silent`` true stops its messages (unplugged).
     """
 
-    def __init__(self, probe: RosProbe, *, axes: int = 6, buttons: int = 11, rate_hz: float = 20.0) -> None:
+    def __init__(
+        self, probe: RosProbe, *, axes: int = 6, buttons: int = 11, rate_hz: float = 20.0, frame: str = "joy"
+    ) -> None:
         from sensor_msgs.msg import Joy
+
+        self.frame = frame  # header.frame_id: who publishes (the teleop window's is "teleop")
 
         self.node = probe.node
         self.axes = [0.0] * axes
         self.buttons = [0] * buttons
         self.deadman_button = 0
+        self.silent = False
         self._pressed: dict[int, int] = {}
         self._publisher = self.node.create_publisher(Joy, "/joy", probe.qos())
         self.node.create_timer(1.0 / rate_hz, self._publish)
@@ -341,9 +346,11 @@ class Gamepad:
     def _publish(self) -> None:
         from sensor_msgs.msg import Joy
 
+        if self.silent:
+            return
         message = Joy()
         message.header.stamp = self.node.get_clock().now().to_msg()
-        message.header.frame_id = "joy"
+        message.header.frame_id = self.frame
         buttons = list(self.buttons)
         for button, left in list(self._pressed.items()):
             buttons[button] = 1

@@ -257,4 +257,6 @@ def test_corrections_in_a_teaching_session_start_end_and_keep_from_the_gamepad(
     assert skipped == [] and len(records) == 1 and is_correction(records[0])
     steps = corrected_steps(records[0])
     assert steps and all(records[0].commands[k].turn == 1 for k in steps)
-    assert not records[0].commands[0].is_idle  # the first step is the network's first move
+    # the run began at start with whatever the network answered (a network standing at first
+    # starts too: tests/ros/test_teach_session_person.py); the person's steps are the turns
+    assert records[0].steps > max(steps)

@@ -74,3 +74,47 @@ def test_a_situation_never_started_is_dropped_and_a_correction_is_marked(tmp_pat
     (bag,) = recorder.finished
     correction = read_demonstration_bag(bag)
     assert is_correction(correction) and corrected_steps(correction) == [1, 2]
+
+
+def _cmd_vel_count(bag: Path) -> int:
+    import yaml
+
+    information = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    (count,) = [
+        entry["message_count"]
+        for entry in information["topics_with_message_count"]
+        if entry["topic_metadata"]["name"] == "/cmd_vel"
+    ]
+    return int(count)
+
+
+def test_an_answer_to_the_end_state_before_the_sim_s_end_is_not_recorded(tmp_path: Path) -> None:
+    """Real time: the teach node answers the end state's percepts with the stick's (moving)
+    command, and that answer may come before /sim/episode's end: the end state has no command."""
+    from ebn_core.io.wire import episode_end_values, episode_start_ns, episode_start_values, step_stamp_ns
+    from ebn_core.worlds.scenarios import situations
+    from ebn_teach_node.recorder import DemonstrationRecorder
+
+    recorder = DemonstrationRecorder(tmp_path, teacher="person", log=lambda _: None)
+    situation = situations("exp1", "train", count=1)[0]
+    start, steps = episode_start_ns(0), 3
+    recorder.episode_started(0, situation, _status(episode_start_values(situation)), start)
+    for k in range(steps + 1):
+        step = raw_step(step_stamp_ns(k, start), 2.0 - 0.1 * k)
+        for topic in ("/odom", "/obstacles", "/ball", "/cmd_vel"):  # the end state answered too
+            recorder.message(topic, step[topic])
+    recorder.episode_ended(0, _status(episode_end_values(situation, "success", steps)), steps, "success")
+    (bag,) = recorder.finished
+    assert _cmd_vel_count(bag) == steps and read_demonstration_bag(bag).steps == steps
+
+
+def test_a_discarded_bag_says_why_it_was_set_apart(tmp_path: Path) -> None:
+    from ebn_teach_node.recorder import DemonstrationRecorder
+
+    recorder = DemonstrationRecorder(tmp_path, teacher="person", log=lambda _: None)
+    _record(recorder, 0, 2, mark={"end_reason": "end pressed"})
+    moved = recorder.set_apart(0, "discarded", "re-record pressed")
+    assert moved is not None
+    text = (moved / "metadata.yaml").read_text()
+    assert 'metadata.set_apart: "re-record pressed"' in text and "metadata.end_reason: end pressed" in text
+    assert read_demonstration_bag(moved).steps == 2  # still a whole bag

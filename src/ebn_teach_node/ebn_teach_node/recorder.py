@@ -26,6 +26,7 @@ A failing disk (OSError) stops the recording with a message and leaves finished 
 from __future__ import annotations
 
 import contextlib
+import json
 import shutil
 import time
 from collections.abc import Callable, Mapping
@@ -73,6 +74,24 @@ class _Open:
     end_raw: bytes | None = None
     final_stamp: int | None = None
     ending_since: float | None = None
+    # /cmd_vel answering the newest step before the end came: it may answer the end state (which
+    # has no command), so it is written once a later step or the end says it answered a step
+    held_commands: dict[int, bytes] = field(default_factory=dict)
+
+
+def _note_in_metadata(bag: Path, key: str, value: str, log: Callable[[str], None]) -> None:
+    """Add ``key: value`` to the custom_data of a closed bag's metadata.yaml (a line inserted,
+    the rest left byte for byte; the messages and their digest are untouched)."""
+    metadata = bag / "metadata.yaml"
+    try:
+        lines = metadata.read_text().splitlines(keepends=True)
+        at = next(i for i, line in enumerate(lines) if line.rstrip() == "  custom_data:")
+        if any(line.strip().startswith(f"{key}:") for line in lines):
+            return
+        lines.insert(at + 1, f"    {key}: {json.dumps(value)}\n")  # a JSON string is a YAML string
+        metadata.write_text("".join(lines))
+    except (OSError, StopIteration) as error:
+        log(f"{metadata}: cannot note why it was set apart ({error or 'no custom_data'})")
 
 
 def _open_a_bag_ahead() -> None:
@@ -201,6 +220,8 @@ class DemonstrationRecorder:
         current.end_raw = raw
         current.final_stamp = current.span.final
         current.ending_since = time.monotonic()
+        self._write_held_commands(current, current.final_stamp)  # an answer to the end state is dropped
+        current.held_commands.clear()
         self._maybe_finish()
 
     def message(self, topic: str, raw: bytes, stamp: int | None = None) -> None:
@@ -230,8 +251,17 @@ class DemonstrationRecorder:
         if topic == CMD_VEL_TOPIC and current.final_stamp is not None and stamp >= current.final_stamp:
             return  # an answer to the end state: the episode is over
         key = (topic, stamp)
-        if key in current.written:
+        if key in current.written or (topic == CMD_VEL_TOPIC and stamp in current.held_commands):
             return  # a step sent again
+        if (
+            topic == CMD_VEL_TOPIC
+            and current.final_stamp is None
+            and stamp >= max(current.percept_stamps, default=current.span.first)
+        ):
+            # the answer to the newest step, perhaps the end state (the sim's end may come after):
+            # held until a later step (or the end) shows which step it answered
+            current.held_commands[stamp] = raw
+            return
         if topic in self.topics and not current.percept_stamps and stamp != current.span.first:
             # joined after the episode began (the node was restarted, or discovery finished late):
             # its first steps are gone, so there is no demonstration to keep, only a broken bag
@@ -242,8 +272,19 @@ class DemonstrationRecorder:
             current.command_stamps.add(stamp)
         elif topic in self.topics:
             current.percept_stamps.add(stamp)
+            self._write_held_commands(current, stamp)  # a later step came: they answered steps
         self._write(topic, raw, stamp)
         self._maybe_finish()
+
+    def _write_held_commands(self, current: _Open, before: int | None) -> None:
+        """Write the held commands stamped before ``before`` (every one when None)."""
+        for stamp in sorted(current.held_commands):
+            if before is not None and stamp >= before:
+                break
+            raw = current.held_commands.pop(stamp)
+            current.written.add((CMD_VEL_TOPIC, stamp))
+            current.command_stamps.add(stamp)
+            self._write(CMD_VEL_TOPIC, raw, stamp)
 
     def poll(self) -> None:
         """Close a bag whose last command never came within the grace period (called by a timer)."""
@@ -298,6 +339,7 @@ class DemonstrationRecorder:
             return None
         if path in self.finished:
             self.finished.remove(path)
+            _note_in_metadata(target, METADATA_PREFIX + "set_apart", reason, self.log)  # closed: why
         self.set_apart_bags.append(target)
         self.log(f"{folder} {target} ({reason})")
         return target
@@ -361,6 +403,8 @@ class DemonstrationRecorder:
         current = self._open
         if current is None:
             return
+        if current.final_stamp is None:
+            self._write_held_commands(current, None)  # cut before its end: they answered steps
         self._open = None
         self._closed_episodes.add(current.episode)
         try:

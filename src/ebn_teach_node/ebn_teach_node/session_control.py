@@ -25,11 +25,14 @@ from ebn_teach_node.recorder import DemonstrationRecorder
 SESSION_TOPIC = "/teach/session"
 # the session's actions a simulator carries out, which the node does itself on a robot
 EPISODE_ACTIONS = (teaching.END_EPISODE, teaching.NEXT_SITUATION, teaching.REPEAT_SITUATION)
+RELEASE_SITUATION = "release_situation"  # corrections: the held situation's clock runs from start
 _SIM_SERVICES = {
     teaching.END_EPISODE: "/sim/end",
     teaching.NEXT_SITUATION: "/sim/next",
     teaching.REPEAT_SITUATION: "/sim/repeat",
+    RELEASE_SITUATION: "/sim/start",
 }
+END_REASON_KEY = "end_reason"  # custom_data: why the person's demonstration ended (Back, B, Y)
 
 
 class SessionControl:
@@ -90,15 +93,14 @@ class SessionControl:
         """Do what the session asks, then publish its state."""
         for action in actions:
             if action.kind == teaching.BEGIN:
-                self.node.get_logger().info(f"recording demonstration {self.session.status().number}")
+                self.node.get_logger().info(self._beginning())
                 self.on_begin(action)
             elif action.kind in EPISODE_ACTIONS and self.on_episode_action is not None:
                 self.on_episode_action(action)
             elif action.kind in self.sim_services:
-                client = self.sim_services[action.kind]
-                if not client.service_is_ready():
-                    self.node.get_logger().warn(f"{client.srv_name} is not available: is the sim running?")
-                client.call_async(Trigger.Request())
+                if action.kind == teaching.END_EPISODE and action.episode is not None and action.reason:
+                    self.recorder.mark(action.episode, END_REASON_KEY, action.reason)  # not "timeout"
+                self.request(action.kind)
             elif action.kind == teaching.DISCARD_BAG and action.episode is not None:
                 self.recorder.set_apart(action.episode, teaching.DISCARDED_FOLDER, action.reason)
             elif action.kind == teaching.INTERRUPT_BAG and action.episode is not None:
@@ -108,6 +110,33 @@ class SessionControl:
             elif action.kind == teaching.DROP and action.episode is not None:
                 self.recorder.drop(action.episode)
         self.publish_status()
+
+    def request(self, kind: str) -> None:
+        """Ask the sim (``kind``: a session action it carries out, or RELEASE_SITUATION); a refusal
+        is logged and shown to the person, and the session goes on from what the sim holds."""
+        client = self.sim_services.get(kind)
+        if client is None:
+            return
+        if not client.service_is_ready():
+            self.node.get_logger().warn(f"{client.srv_name} is not available: is the sim running?")
+        future = client.call_async(Trigger.Request())
+        future.add_done_callback(lambda done: self._answered(kind, client.srv_name, done))
+
+    def _answered(self, kind: str, service: str, done: Any) -> None:
+        response = done.result() if done.exception() is None else None
+        if response is None or response.success:
+            return
+        self.node.get_logger().warn(f"{service} refused: {response.message}")
+        if kind != RELEASE_SITUATION:
+            self.carry_out(self.session.refused(kind, response.message))
+
+    def _beginning(self) -> str:
+        """The log line of a take the person started."""
+        status = self.session.status()
+        if self.session.corrections:
+            run = self.session.current.number if self.session.current is not None else status.number
+            return f"correction run {run}: the network drives, hold the deadman to take over"
+        return f"recording demonstration {status.number}"
 
     def publish_status(self) -> None:
         """The session's state, latched on /teach/session."""

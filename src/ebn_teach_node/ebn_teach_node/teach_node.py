@@ -33,8 +33,11 @@ its first step), so no idle time is recorded. ``end_button`` ends the demonstrat
 situation again; thrown-away bags go to ``<skill>/discarded/``, bags cut short (the gamepad fell
 silent for ``joy_timeout``, or the node stopped) to ``<skill>/interrupted/``: kept, never learned.
 The state (waiting, recording, demonstration k of n, the last outcome, the counts) is published
-latched on /teach/session for the teleop window. Without /joy for ``joy_timeout`` the deadman
-counts as released: the robot stops. With two /joy publishers at once the one that pressed the
+latched on /teach/session for the teleop window (with a notice when the sim refused a request).
+Without /joy for ``joy_timeout`` from the source the node listened to the deadman counts as
+released, however many other sources publish: the robot stops. Why a demonstration ended is in
+its bag (``metadata.end_reason``: end, discard or re-record pressed; ``metadata.set_apart`` of a
+bag set apart), not only the sim's outcome. With two /joy publishers at once the one that pressed the
 deadman first drives until it releases it (:class:`ebn_core.teaching.arbitration.JoySources`;
 publishers are told apart by ``header.frame_id``).
 
@@ -45,9 +48,11 @@ navigation 10, both with 0.5 s timeouts on the steps' sim time, so after the rel
 command holds 0.5 s before the network drives again). Every episode in which the person took over
 is recorded as a correction bag under ``bag_dir/<skill>/corrections/`` with the states the network
 led to and the steps the person drove (custom_data ``metadata.kind: correction``,
-``metadata.corrected_steps``); episodes nobody corrected are not kept. With ``session`` too, each
-run waits for the start button (the network drives only then), end / discard / re-record work on
-the run as on a demonstration, and the window counts kept corrections and untouched runs.
+``metadata.corrected_steps``, half-open ranges); episodes nobody corrected are not kept, not even
+when cut short. With ``session`` too, each run waits for the start button (the network drives
+only then: ``/sim/start`` lets the sim's clock run, so a network that stands at first starts too),
+end / discard / re-record work on the run as on a demonstration, and the window counts kept
+corrections and untouched runs.
 
 Episode boundaries come from /sim/episode alone, as the executor takes them: its start names the
 stamp of step 0, its end the steps (:class:`ebn_core.teaching.episodes.EpisodeTimeline`).
@@ -125,7 +130,10 @@ from ebn_teach_node.joy_mapping import JoyLayout, SkillJoy
 from ebn_teach_node.recorder import PERSON, DemonstrationRecorder, RobotRecorder
 from ebn_teach_node.recording import EpisodeEvent, FrameCheck, RecordingTaps, stamp_of_raw
 from ebn_teach_node.robot_stepping import RobotStepping
-from ebn_teach_node.session_control import SESSION_TOPIC, SessionControl
+from ebn_teach_node.session_control import RELEASE_SITUATION, SESSION_TOPIC, SessionControl
+
+# beside metadata.corrected_steps in a correction bag: how to read its ranges
+STEP_RANGES = "half-open ranges first..end of 0-based steps: the end step is not included"
 
 LOCKSTEP = "lockstep"
 REALTIME = "realtime"
@@ -418,6 +426,13 @@ class TeachNode(Node):
                 self._carry_out(self.session.session.situation_ready(event.episode, event.situation.name))
         elif event.event == EPISODE_END and event.steps is not None:
             self.timeline.ended(event.episode, event.steps)
+            if (
+                self.recorder is not None
+                and self.session is not None
+                and self.session.session.holds(event.episode)
+            ):
+                # a situation set aside before it started (a re-record while waiting): no bag of it
+                self.recorder.drop(event.episode, "set aside before it was started")
             if self.recorder is not None and event.outcome:
                 taken_over = self._mark_correction(event.episode, event.steps) if self.gate else True
                 self.recorder.episode_ended(event.episode, raw, event.steps, event.outcome)
@@ -465,7 +480,7 @@ class TeachNode(Node):
             return
         self.get_logger().warn(f"{silence.line()} (gamepad unplugged?): the robot stops")
         if self.session is not None:
-            self._carry_out(self.session.session.joy_lost(silence.line()))
+            self._carry_out(self.session.session.joy_lost(silence.line(), taken_over=self._taken_over()))
 
     def _may_drive(self) -> bool:
         return self.session is None or self.session.may_drive
@@ -483,12 +498,9 @@ class TeachNode(Node):
         if self.gate is not None:
             if held:
                 return None  # the person has not started this run: the sim holds the situation
-            command = self.gate.choose(stamp, self.stick.holding, self.stick.command())
-            if command is None:
-                return None  # the executor's answer to this step has not come yet
-            if self.session is not None and self.timeline.is_first_step(stamp) and command.is_idle:
-                return None  # nothing moves yet: an idle answer would hold the sim's first step for good
-            return command
+            # None: the executor's answer to this step has not come yet (an idle first answer goes:
+            # the run was released at start)
+            return self.gate.choose(stamp, self.stick.holding, self.stick.command())
         if self.stepping == LOCKSTEP and (self.stick.latest is None or self.stick.stamp_ns < stamp):
             return None
         command = self.stick.command()
@@ -523,6 +535,10 @@ class TeachNode(Node):
     def _on_begin(self, action: Action) -> None:
         if self.robot_stepping is not None:
             self.robot_stepping.begin(action)
+        if self.gate is not None and self.session is not None:
+            # the network drives from the person's start, even one that stands at first: the sim
+            # would hold an idle first step for good (hold_first_step)
+            self.session.request(RELEASE_SITUATION)
         self._answer_pending()
 
     # -- corrections ----------------------------------------------------------------------------
@@ -547,24 +563,48 @@ class TeachNode(Node):
         if steps:
             self.recorder.mark(episode, KIND_KEY, CORRECTION)
             self.recorder.mark(episode, CORRECTED_STEPS_KEY, format_steps(steps))
-            self.get_logger().info(f"correction: the person drove {len(steps)} steps of episode {episode}")
+            self.recorder.mark(episode, CORRECTED_STEPS_KEY + "_are", STEP_RANGES)
+            self.get_logger().info(
+                f"correction: the person drove {len(steps)} steps of episode {episode} "
+                f"(steps {_inclusive(steps)})"
+            )
             return True
         self.recorder.drop(episode, "nobody took over: not a correction")
         return False
 
+    def _taken_over(self) -> bool:
+        """Corrections: whether the person drove a step of the open run (else it is no correction)."""
+        if self.gate is None or self.recorder is None or self.recorder.open_episode is None:
+            return True
+        return self.gate.touched(self.timeline.span(self.recorder.open_episode))
+
     def close(self) -> None:
         """Close the open bag (a valid bag; unfinished ones are skipped by the learner)."""
+        taken_over = self._taken_over()
         if self.session is not None:
-            self._carry_out(self.session.session.shutdown())
+            self._carry_out(self.session.session.shutdown(taken_over=taken_over))
         if self.gate is not None and self.recorder is not None and self.recorder.open_episode is not None:
-            # an episode cut short is no correction to learn from: kept apart, as a session's
-            self.recorder.set_apart(
-                self.recorder.open_episode, teaching.INTERRUPTED_FOLDER, "stopped during the episode"
-            )
+            if taken_over:  # an episode cut short is no correction to learn from: kept apart
+                self.recorder.set_apart(
+                    self.recorder.open_episode, teaching.INTERRUPTED_FOLDER, "stopped during the episode"
+                )
+            else:  # runs left alone are not kept
+                self.recorder.drop(self.recorder.open_episode, "stopped; nobody took over: not a correction")
         if self.recorder is not None:
             self.recorder.close()
             if self.recorder.failed is not None:
                 self.exit_status = 1
+
+
+def _inclusive(steps: set[int]) -> str:
+    """Steps as a person reads them: ``{27, 28, 41}`` -> ``"27-28, 41"`` (both ends included)."""
+    ranges: list[list[int]] = []
+    for step in sorted(steps):
+        if ranges and ranges[-1][1] == step - 1:
+            ranges[-1][1] = step
+        else:
+            ranges.append([step, step])
+    return ", ".join(f"{low}-{high}" if high > low else f"{low}" for low, high in ranges)
 
 
 def _layout(values: dict[str, Any], skill: Skill | None) -> JoyLayout | SkillJoy:

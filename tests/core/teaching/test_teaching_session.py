@@ -67,8 +67,9 @@ def test_end_asks_the_sim_to_end_and_keeps_the_demonstration() -> None:
     session = TeachingSession()
     session.situation_ready(1, "a")
     session.press(START)
-    assert session.press(END) == [Action(END_EPISODE, 1, "ended by the person")]
+    assert session.press(END) == [Action(END_EPISODE, 1, "end pressed")]
     assert kinds(session.episode_ended(1, "timeout")) == [KEEP, NEXT_SITUATION]
+    assert session.status().last == "1 end pressed, kept"  # the person ended it, not a timeout
 
 
 def test_discard_while_recording_sets_the_demonstration_apart_and_goes_on() -> None:
@@ -97,12 +98,59 @@ def test_rerecord_repeats_the_same_situation_and_drops_the_one_set_up() -> None:
     session.press(START)
     session.episode_ended(1, "collision")
     session.situation_ready(2, "b")
-    assert kinds(session.press(RERECORD)) == [DISCARD_BAG, DROP, REPEAT_SITUATION]
+    assert kinds(session.press(RERECORD)) == [DISCARD_BAG, REPEAT_SITUATION]
+    assert session.press(START) == []  # waits for the re-recorded situation, not the held one
+    # the sim sets the held situation aside (an end with no step) and sets up the last one
+    assert session.holds(2) and session.episode_ended(2, "timeout") == [
+        Action(DROP, 2, "set aside: re-recording the last situation")
+    ]
+    assert kinds(session.situation_ready(3, "a")) == [BEGIN]  # the start pressed meanwhile
     # re-record while recording: the demonstration is discarded and its situation comes again
-    session.situation_ready(3, "a")
     session.press(START)
     assert kinds(session.press(RERECORD)) == [END_EPISODE]
     assert kinds(session.episode_ended(3, "timeout")) == [DISCARD_BAG, REPEAT_SITUATION]
+    assert session.status().last == "1 re-record pressed, discarded"
+
+
+def test_a_refused_rerecord_is_said_and_the_held_situation_stays_the_one_to_start() -> None:
+    session = TeachingSession()
+    session.situation_ready(1, "a")
+    session.press(START)
+    session.episode_ended(1, "success")
+    session.situation_ready(2, "b")
+    session.press(RERECORD)
+    assert session.press(START) == []
+    assert kinds(session.refused(REPEAT_SITUATION, "situation b is still running")) == [BEGIN]
+    assert session.current is not None and session.current.episode == 2
+    assert "refused" in session.status().notice and "refused" in session.status().lines()[-1]
+    assert SessionStatus.from_values(session.status().values()).notice == session.status().notice
+
+
+def test_last_numbers_demonstrations_as_the_headline_does_not_attempts() -> None:
+    session = TeachingSession()
+    for episode in (1, 2, 3):  # two discarded attempts, then a kept one: demonstration 1 each time
+        session.situation_ready(episode, "a")
+        session.press(START)
+        if episode < 3:
+            session.press(DISCARD)
+        session.episode_ended(episode, "success")
+    assert session.status().number == 2 and session.status().last == "1 success, kept"
+
+
+def test_a_correction_run_nobody_took_over_cut_short_is_not_kept() -> None:
+    session = TeachingSession(corrections=True)
+    session.situation_ready(1, "a")
+    session.press(START)
+    assert kinds(session.joy_lost("no /joy for 0.5 s", taken_over=False)) == [DROP, END_EPISODE]
+    assert (session.status().untouched, session.status().interrupted) == (1, 0)
+    session.episode_ended(1, "timeout")
+    session.situation_ready(2, "b")
+    session.press(START)
+    assert kinds(session.shutdown(taken_over=False)) == [DROP]
+    session = TeachingSession(corrections=True)
+    session.situation_ready(1, "a")
+    session.press(START)
+    assert kinds(session.joy_lost("no /joy for 0.5 s", taken_over=True)) == [INTERRUPT_BAG, END_EPISODE]
 
 
 def test_discard_after_finishing_reopens_the_session() -> None:

@@ -200,12 +200,17 @@ def _reaction_report(reaction: Reaction) -> dict[str, Any]:
     }
 
 
+def _times(weight: float) -> str:
+    """How often a corrected step counts: ``once``, ``2 times``, ``1.5 times``."""
+    return "once" if weight == 1 else f"{weight:g} times"
+
+
 def _print_text(data: dict[str, Any], outputs: list[str]) -> None:
     corrections = ""
     if data.get("corrections"):
         corrections = (
             f" and {data['corrections']} corrections ({data['corrected_steps']} corrected steps, "
-            f"each counted {data['correction_weight']} times)"
+            f"each counted {_times(data['correction_weight'])})"
         )
     idle = f" ({data['idle_steps']} idle: no pair)" if data["idle_steps"] else ""
     print(

@@ -219,6 +219,10 @@ class CorrectionGate:
         chosen = self.mux.select(stamp)
         return IDLE if chosen is None else chosen[1]
 
+    def touched(self, span: EpisodeSpan | None) -> bool:
+        """Whether the person drove a step of the episode ``span`` so far (nothing is forgotten)."""
+        return span is not None and any(span.holds(stamp) for stamp in self._corrected)
+
     def corrected_steps(self, span: EpisodeSpan | None, length: int) -> set[int]:
         """At an episode's end: the steps (0-based, below ``length``) the person drove; forgets
         them and every earlier stamp."""

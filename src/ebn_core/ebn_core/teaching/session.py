@@ -44,6 +44,7 @@ END: Final = "end"
 DISCARD: Final = "discard"
 RERECORD: Final = "rerecord"
 BUTTONS: Final = (START, END, DISCARD, RERECORD)
+BUTTON_NAMES: Final = {START: "start", END: "end", DISCARD: "discard", RERECORD: "re-record"}
 
 KEPT: Final = "kept"
 DISCARDED: Final = "discarded"
@@ -127,11 +128,18 @@ class Action:
 class Take:
     """One attempt at a demonstration: the sim's episode, its situation, how it ended, its fate."""
 
-    number: int
+    number: int  # the attempt's number (every take counts)
     episode: int
     situation: str
     outcome: str | None = None
     fate: str | None = None
+    demonstration: int = 0  # the demonstration (correction) it was recorded as: the headline's number
+    ended_by: str = ""  # the button that ended it (end, discard, rerecord), "" when the sim did
+
+    def says(self) -> str:
+        """How it ended and what became of it, for a person ("3 success, kept")."""
+        how = f"{BUTTON_NAMES[self.ended_by]} pressed" if self.ended_by else self.outcome or "unfinished"
+        return f"{self.demonstration} {how}, {self.fate}"
 
 
 @dataclass(frozen=True)
@@ -148,6 +156,7 @@ class SessionStatus:
     last: str = ""  # e.g. "3 success, kept"
     corrections: bool = False  # the network drives; a kept take is a correction
     untouched: int = 0  # corrections: runs nobody took over
+    notice: str = ""  # something the person must know (the sim refused a request)
 
     def values(self) -> dict[str, str]:
         """As key/value strings (diagnostic_msgs/KeyValue)."""
@@ -162,6 +171,7 @@ class SessionStatus:
             "interrupted": str(self.interrupted),
             "situation": self.situation,
             "last": self.last,
+            "notice": self.notice,
         }
 
     @classmethod
@@ -189,6 +199,7 @@ class SessionStatus:
             last=values.get("last", ""),
             corrections=values.get("mode") == "corrections",
             untouched=int(untouched) if untouched.isdigit() else 0,
+            notice=values.get("notice", ""),
         )
 
     def lines(self) -> list[str]:
@@ -205,7 +216,8 @@ class SessionStatus:
         counts = f"kept {self.kept}  discarded {self.discarded}  interrupted {self.interrupted}"
         if self.corrections:
             counts += f"  untouched {self.untouched}"
-        return [head, counts + (f"   last: {self.last}" if self.last else "")]
+        lines = [head, counts + (f"   last: {self.last}" if self.last else "")]
+        return lines + ([self.notice] if self.notice else [])
 
 
 @dataclass
@@ -227,6 +239,8 @@ class TeachingSession:
     _repeat: bool = False  # set up the same situation again after the current take
     _start_pending: bool = False
     _ended_early: set[int] = field(default_factory=set)
+    _replacing: int | None = None  # the held episode the sim sets aside to re-record the last one
+    notice: str = ""
 
     def __post_init__(self) -> None:
         if self.target < 0:
@@ -252,8 +266,7 @@ class TeachingSession:
         last = ""
         done = [take for take in self.takes if take.fate is not None]
         if done:
-            take = done[-1]
-            last = f"{take.number} {take.outcome or 'unfinished'}, {take.fate}"
+            last = done[-1].says()
         situation = self.current.situation if self.current else (self.held[1] if self.held else "")
         return SessionStatus(
             self.phase,
@@ -266,6 +279,7 @@ class TeachingSession:
             last,
             corrections=self.corrections,
             untouched=self._count(UNTOUCHED),
+            notice=self.notice,
         )
 
     # -- events ---------------------------------------------------------------------------------
@@ -275,7 +289,7 @@ class TeachingSession:
         if self.phase == RECORDING or (self.held is not None and self.held[0] == episode):
             return []
         actions = [Action(DROP, self.held[0], "another situation was set up")] if self.held else []
-        self.held = (episode, situation)
+        self.held, self._replacing, self.notice = (episode, situation), None, ""
         if self._start_pending and self.phase == WAITING:
             self._start_pending = False
             actions += self._begin()
@@ -288,27 +302,31 @@ class TeachingSession:
         if button == START:
             if self.phase != WAITING:
                 return []
-            if self.held is None:
+            if self.held is None or self._replacing is not None:
                 self._start_pending = True  # begins as soon as the situation is set up
                 return []
             return self._begin()
+        pressed = f"{BUTTON_NAMES[button]} pressed"
         if button == END:
             if self.current is None:
                 return []
-            return [Action(END_EPISODE, self.current.episode, "ended by the person")]
+            self.current.ended_by = END
+            return [Action(END_EPISODE, self.current.episode, pressed)]
         # discard / re-record
         if self.current is not None:
             self._fate, self._repeat = DISCARDED, button == RERECORD
-            return [Action(END_EPISODE, self.current.episode, f"{button} pressed")]
+            self.current.ended_by = button
+            return [Action(END_EPISODE, self.current.episode, pressed)]
         last = next((take for take in reversed(self.takes) if take.fate == KEPT), None)
         if last is None:
             return []
         last.fate = DISCARDED
-        actions = [Action(DISCARD_BAG, last.episode, f"{button} pressed")]
+        actions = [Action(DISCARD_BAG, last.episode, pressed)]
         if button == RERECORD:
             if self.held is not None:
-                actions.append(Action(DROP, self.held[0], "re-recording the last situation instead"))
-                self.held = None
+                # the sim sets the held situation aside (an end with no step) and sets up the last
+                # one; until it has, start waits for it
+                self._replacing = self.held[0]
             actions.append(Action(REPEAT_SITUATION, last.episode))
         elif self.phase == FINISHED:
             actions.append(Action(NEXT_SITUATION))
@@ -323,6 +341,9 @@ class TeachingSession:
         """
         if self.held is not None and self.held[0] == episode:
             self.held = None
+            if self._replacing == episode:  # set aside for the re-recorded one, which comes next
+                self._replacing = None
+                return [Action(DROP, episode, "set aside: re-recording the last situation")]
             return [Action(DROP, episode, "ended before it was started"), *self._after()]
         if episode in self._ended_early:
             self._ended_early.discard(episode)
@@ -340,30 +361,63 @@ class TeachingSession:
         kind = KEEP if take.fate == KEPT else DISCARD_BAG
         return [Action(kind, episode, outcome), *self._after()]
 
-    def joy_lost(self, reason: str = "the gamepad fell silent") -> list[Action]:
-        """No /joy within the timeout: the open demonstration is closed now and set apart."""
-        return self.interrupted(reason)
+    def holds(self, episode: int) -> bool:
+        """Whether ``episode`` is the situation held for the person's start (never started)."""
+        return self.held is not None and self.held[0] == episode
 
-    def interrupted(self, reason: str) -> list[Action]:
+    def refused(self, kind: str, answer: str) -> list[Action]:
+        """The sim refused a request (``NEXT_SITUATION``, ``REPEAT_SITUATION``, ``END_EPISODE``)
+        with ``answer``: the person is told, and a held situation stays the one to start."""
+        name = {NEXT_SITUATION: "the next situation", REPEAT_SITUATION: "the situation again"}.get(
+            kind, "the end of the episode"
+        )
+        self.notice = f"the sim refused {name}: {answer}"
+        if kind == REPEAT_SITUATION and self._replacing is not None:
+            self._replacing = None
+            self.notice += "; start records the situation it shows"
+            if self._start_pending and self.held is not None and self.phase == WAITING:
+                self._start_pending = False
+                return self._begin()
+        return []
+
+    def joy_lost(self, reason: str = "the gamepad fell silent", *, taken_over: bool = True) -> list[Action]:
+        """No /joy within the timeout: the open demonstration is closed now and set apart."""
+        return self.interrupted(reason, taken_over=taken_over)
+
+    def interrupted(self, reason: str, *, taken_over: bool = True) -> list[Action]:
         """The open demonstration cannot go on (the gamepad fell silent, a sensor on a robot went
-        missing, it was ended before anything moved): closed now and set apart as interrupted."""
+        missing, it was ended before anything moved): closed now and set apart as interrupted.
+
+        ``taken_over`` (corrections): whether the person drove any step of the run so far; a run
+        nobody corrected is ``untouched`` and its bag dropped (runs left alone are not kept).
+        """
         take = self.current
         if take is None:
             return []
-        take.fate = INTERRUPTED
         self.current, self._fate, self._repeat = None, None, False
         self._ended_early.add(take.episode)
         self.phase = WAITING
-        return [Action(INTERRUPT_BAG, take.episode, reason), Action(END_EPISODE, take.episode, reason)]
+        take.fate, bag = INTERRUPTED, Action(INTERRUPT_BAG, take.episode, reason)
+        if self.corrections and not taken_over:
+            take.fate, bag = (
+                UNTOUCHED,
+                Action(DROP, take.episode, f"{reason}; nobody took over: not a correction"),
+            )
+        return [bag, Action(END_EPISODE, take.episode, reason)]
 
-    def shutdown(self) -> list[Action]:
-        """The node stops: an open demonstration is interrupted, a held situation dropped."""
+    def shutdown(self, *, taken_over: bool = True) -> list[Action]:
+        """The node stops: an open demonstration is interrupted, a held situation dropped
+        (``taken_over``: as for :meth:`interrupted`)."""
         actions = []
         if self.current is not None:
             take = self.current
-            take.fate = INTERRUPTED
             self.current = None
-            actions.append(Action(INTERRUPT_BAG, take.episode, "the session was stopped"))
+            if self.corrections and not taken_over:
+                take.fate = UNTOUCHED
+                actions.append(Action(DROP, take.episode, "stopped; nobody took over: not a correction"))
+            else:
+                take.fate = INTERRUPTED
+                actions.append(Action(INTERRUPT_BAG, take.episode, "the session was stopped"))
         if self.held is not None:
             actions.append(Action(DROP, self.held[0], "the session was stopped"))
             self.held = None
@@ -376,7 +430,7 @@ class TeachingSession:
         assert self.held is not None
         episode, situation = self.held
         self.held = None
-        self.current = Take(len(self.takes) + 1, episode, situation)
+        self.current = Take(len(self.takes) + 1, episode, situation, demonstration=self.kept + 1)
         self.takes.append(self.current)
         self.phase = RECORDING
         return [Action(BEGIN, episode)]
