@@ -59,6 +59,12 @@ MIN_STEPS: Final = 12
 PRIOR_COUNT: Final = 0.5
 ROUNDS: Final = 3
 SMOOTHING: Final = 1.0  # add-one: a cell no other demonstration visited says nothing
+# A demonstration's consistency with its own percepts (:func:`own_consistency`): bins per percept,
+# smoothing, and its weight beside the folder's policy. Measured (docs/reaction_measure.py, 3
+# recording seeds): striker person 82 -> 91 %, scripted 82 -> 92 %; experiment 1 unchanged.
+OWN_BINS: Final = 10
+OWN_SMOOTHING: Final = 0.5
+OWN_WEIGHT: Final = 0.3
 # "Demonstrations disagree widely": more than this share is more than one step from the folder's.
 WIDE_SHARE: Final = 0.25
 # The rate a person teaches the paper's world at in the quickstart (PROTOCOL.md) when neither the
@@ -230,6 +236,22 @@ def seen_rows(
     return np.maximum(step_rows - reactions, first_rows).astype(np.int64)
 
 
+def percept_bins(
+    percepts: npt.NDArray[np.float64], step_rows: npt.NDArray[np.int64], column: int, bins: int
+) -> tuple[npt.NDArray[np.int64], int]:
+    """Each row's equal-frequency bin (over the steps) of one column, NaN a bin of its own; and
+    how many bins there are."""
+    values = percepts[:, column]
+    stepped = values[step_rows]
+    stepped = stepped[np.isfinite(stepped)]
+    if len(stepped) == 0:
+        return np.zeros(len(values), dtype=np.int64), 1
+    edges = np.unique(np.quantile(stepped, np.linspace(0.0, 1.0, bins + 1)[1:-1]))
+    code = np.searchsorted(edges, values, side="right")
+    code[~np.isfinite(values)] = len(edges) + 1
+    return code.astype(np.int64), len(edges) + 2
+
+
 def state_cells(
     percepts: npt.NDArray[np.float64],
     step_rows: npt.NDArray[np.int64],
@@ -239,15 +261,8 @@ def state_cells(
     """Each row's cell: its equal-frequency bin (over the steps) of every column, NaN a bin of its own."""
     codes = np.zeros(len(percepts), dtype=np.int64)
     for column in columns:
-        values = percepts[:, column]
-        stepped = values[step_rows]
-        stepped = stepped[np.isfinite(stepped)]
-        if len(stepped) == 0:
-            continue
-        edges = np.unique(np.quantile(stepped, np.linspace(0.0, 1.0, bins + 1)[1:-1]))
-        code = np.searchsorted(edges, values, side="right")
-        code[~np.isfinite(values)] = len(edges) + 1
-        codes = codes * (len(edges) + 2) + code
+        code, count = percept_bins(percepts, step_rows, column, bins)
+        codes = codes * count + code
     return np.unique(codes, return_inverse=True)[1].reshape(-1).astype(np.int64)
 
 
@@ -272,6 +287,8 @@ class _Votes:
         self.own = np.bincount(
             inverse.reshape(-1) * n_labels + labels, minlength=len(self.keys) * n_labels
         ).reshape(len(self.keys), n_labels)
+        self.total_sums = self.total.sum(axis=1)
+        self.own_sums = self.own.sum(axis=1)
 
     def agrees(
         self, cells: npt.NDArray[np.int64], labels: npt.NDArray[np.int64], groups: npt.NDArray[np.int64]
@@ -292,13 +309,45 @@ class _Votes:
     ) -> npt.NDArray[np.float64]:
         """Per step: the log-probability of its label under the other demonstrations' counts of its
         cell (add-one smoothing: a cell nobody else visited says nothing, log 1/labels)."""
-        others = self.total[cells].copy()
+        # only the step's label and the cell's sum are needed: no (steps, labels) array
+        chosen = self.total.ravel()[cells * self.n_labels + labels]
+        summed = self.total_sums[cells]
         keys = groups * self.n_cells + cells
         where = np.minimum(np.searchsorted(self.keys, keys), len(self.keys) - 1)
         found = self.keys[where] == keys
-        others[found] -= self.own[where[found]]
-        chosen = others[np.arange(len(cells)), labels]
-        return np.log((chosen + SMOOTHING) / (others.sum(axis=1) + SMOOTHING * self.n_labels))
+        chosen[found] -= self.own.ravel()[where[found] * self.n_labels + labels[found]]
+        summed[found] -= self.own_sums[where[found]]
+        return np.log((chosen + SMOOTHING) / (summed + SMOOTHING * self.n_labels))
+
+
+def own_consistency(
+    codes: Sequence[tuple[npt.NDArray[np.int64], int]],
+    shifted_rows: Sequence[npt.NDArray[np.int64]],
+    labels: npt.NDArray[np.int64],
+    groups: npt.NDArray[np.int64],
+    demonstrations: int,
+    n_labels: int,
+) -> npt.NDArray[np.float64]:
+    """How consistently each demonstration's commands follow its own percepts at each shift:
+    per percept, the log-likelihood of the commands under the demonstration's own command counts
+    in each of the percept's bins (add-half smoothing), summed over the percepts.
+
+    The folder's policy blurs what differs between demonstrations (each person's, or each scripted
+    episode's, heading tolerance): a demonstration that stops turning later than the folder looks
+    as if it reacted later. Its own counts carry its own thresholds. The shifted rows are the same
+    rows at every shift, so every shift's model has the same cells: the scores compare fairly.
+    """
+    scores = np.zeros((demonstrations, len(shifted_rows)))
+    for s, rows in enumerate(shifted_rows):
+        for code, count in codes:
+            key = (groups * count + code[rows]) * n_labels + labels
+            counts = np.bincount(key, minlength=demonstrations * count * n_labels).reshape(
+                demonstrations, count, n_labels
+            )
+            totals = counts.sum(axis=2, keepdims=True)
+            logs = np.log((counts + OWN_SMOOTHING) / (totals + OWN_SMOOTHING * n_labels))
+            scores[:, s] += (counts * logs).sum(axis=(1, 2))
+    return scores
 
 
 def estimate_reaction(
@@ -335,10 +384,12 @@ def estimate_reaction(
         return Reaction((0,) * demonstrations, 0, True, rate_hz, max_steps, (), demonstrations)
     names, labels = np.unique(np.asarray(step_labels), return_inverse=True)
     labels = labels.reshape(-1).astype(np.int64)
-    cells = state_cells(np.asarray(percepts, dtype=np.float64), step_rows, columns, bins or BINS)
+    percepts = np.asarray(percepts, dtype=np.float64)
+    cells = state_cells(percepts, step_rows, columns, bins or BINS)
     n_cells, n_labels = int(cells.max()) + 1, len(names)
     shifts = np.arange(max_steps + 1)
-    shifted = [cells[seen_rows(step_rows, first_rows, np.full(len(step_rows), s))] for s in shifts]
+    shifted_rows = [seen_rows(step_rows, first_rows, np.full(len(step_rows), s)) for s in shifts]
+    shifted = [cells[rows] for rows in shifted_rows]
     # the folder: every demonstration paired at s, scored by the others' majority (leave one out)
     scores = []
     for cells_at in shifted:
@@ -352,6 +403,8 @@ def estimate_reaction(
     shifted = [cells_at * (n_labels + 1) + previous for cells_at in shifted]
     n_cells *= n_labels + 1
     short = np.bincount(groups, minlength=demonstrations) < MIN_STEPS
+    own_codes = [percept_bins(percepts, step_rows, column, OWN_BINS) for column in columns]
+    own = OWN_WEIGHT * own_consistency(own_codes, shifted_rows, labels, groups, demonstrations, n_labels)
     estimate = np.full(demonstrations, folder, dtype=np.int64)
     every_step = np.arange(len(step_rows))
     stacked = np.stack(shifted)
@@ -371,10 +424,10 @@ def estimate_reaction(
         share = (np.bincount(estimate, minlength=len(shifts)) + PRIOR_COUNT) / (
             demonstrations + PRIOR_COUNT * len(shifts)
         )
-        estimate = np.argmax(likelihood + np.log(share) - 1e-9 * shifts, axis=1).astype(np.int64)
-        own = estimate[~short]
-        if len(own):  # the folder's d: the most frequent of the demonstrations' own
-            folder = int(np.argmax(np.bincount(own, minlength=len(shifts))))
+        estimate = np.argmax(likelihood + own + np.log(share) - 1e-9 * shifts, axis=1).astype(np.int64)
+        kept = estimate[~short]
+        if len(kept):  # the folder's d: the most frequent of the demonstrations' own
+            folder = int(np.argmax(np.bincount(kept, minlength=len(shifts))))
         estimate[short] = folder
     return Reaction(
         tuple(int(d) for d in estimate),
