@@ -182,6 +182,7 @@ class CourtWorld(World):
 
     name = NAME
     description = "a test world: walk 250 mm, turn 30 degrees, to a ball on an open court"
+    walk_step_mm = WALK_M * 1000.0
     situation_sets = (
         SituationSet(EXPERIMENT, "the court: success vs demonstrations", GO_TO_BALL, training_count=TRAINING),
     )

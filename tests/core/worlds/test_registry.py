@@ -68,3 +68,31 @@ def test_a_clashing_or_unloadable_world_is_one_clear_error() -> None:
     with pytest.raises(WorldRegistryError, match="no world 'mars'"):
         registry.world("mars")
     assert jobs("exp1", Settings(seeds=1, quick=True))  # nothing half-registered broke the plan
+
+
+def test_the_failure_classes_take_each_worlds_walk_step_and_outcomes() -> None:
+    import numpy as np
+
+    from ebn_core.experiments.failures import FAILURE_OTHER, FAILURE_STUCK, classify_failure, failure_classes
+    from ebn_core.worlds.actions import Command
+    from ebn_core.worlds.demonstration import GO_TO_BALL, OUT, TIMEOUT, Demonstration, Pose, Situation
+    from ebn_core.worlds.striker.protocol import STRIKER
+
+    # 60 steps that move 15 mm each: stuck for the paper's 100 mm walk step, not for the striker's 30
+    poses = np.array([[15.0 * k, 0.0, 0.0] for k in range(61)])
+    percepts = np.zeros((61, 4))
+    for experiment, skill, expected in (
+        ("exp1", GO_TO_BALL, FAILURE_STUCK),
+        ("exp5", STRIKER, FAILURE_OTHER),
+    ):
+        situation = Situation(experiment, "test", 0, 1, Pose(0.0, 0.0, 0.0), (3000.0, 0.0), (), skill, 60)
+        walks = tuple(Command(walk=True) for _ in range(60))
+        record = Demonstration(situation, skill, 1, percepts, walks, poses, TIMEOUT)
+        assert classify_failure(record) == expected, experiment
+    assert failure_classes(registry.world("striker").outcomes)[:3] == (
+        "ball out",
+        "own goal",
+        "invalid physics",
+    )
+    assert failure_classes(registry.world("paper").outcomes) == failure_classes()
+    assert OUT in registry.world("striker").outcomes

@@ -13,9 +13,10 @@ Every failed episode gets exactly one class, tested in this order:
   last percepts): it walked past or away from the ball and did not turn back.
 - ``timeout other``: any other timeout (e.g. still approaching when the step limit came).
 
-The striker world (experiments 5-7) adds, first: ``ball out`` (the ball left the field beside the
-goal or over a side line), ``own goal``, ``invalid physics`` (the simulation diverged); its
-timeouts are classed as above, with its own walking speed (30 mm per step).
+A world whose episodes end in more outcomes (:attr:`ebn_core.worlds.registry.World.outcomes`; the
+striker's, experiments 5-7) adds their classes first: ``ball out`` (the ball left the field beside
+the goal or over a side line), ``own goal``, ``invalid physics`` (the simulation diverged); its
+timeouts are classed as above, with its own walk step (``walk_step_mm``: the striker's 30 mm).
 """
 
 from __future__ import annotations
@@ -26,7 +27,6 @@ import numpy as np
 
 from ebn_core.worlds.demonstration import COLLISION, INVALID, OUT, OWN_GOAL, SUCCESS, Demonstration
 from ebn_core.worlds.protocol import WALK_STEP_MM
-from ebn_core.worlds.striker.protocol import CONTROL_PERIOD_S, STRIKER_SKILLS, WALK_SPEED_M_S
 
 WINDOW_STEPS: Final = 60
 STUCK_TRAVEL_FRACTION: Final = 0.25
@@ -43,8 +43,27 @@ FAILURE_CLASSES: Final = (FAILURE_COLLISION, FAILURE_STUCK, FAILURE_CIRCLING, FA
 FAILURE_OUT: Final = "ball out"
 FAILURE_OWN_GOAL: Final = "own goal"
 FAILURE_INVALID: Final = "invalid physics"
-STRIKER_FAILURE_CLASSES: Final = (FAILURE_OUT, FAILURE_OWN_GOAL, FAILURE_INVALID, *FAILURE_CLASSES)
-_STRIKER_WALK_STEP_MM: Final = WALK_SPEED_M_S * CONTROL_PERIOD_S * 1000.0
+# the classes of the outcomes beyond success, collision and timeout (a world's ``outcomes``)
+OUTCOME_CLASSES: Final = {OUT: FAILURE_OUT, OWN_GOAL: FAILURE_OWN_GOAL, INVALID: FAILURE_INVALID}
+EVERY_FAILURE_CLASS: Final = (*OUTCOME_CLASSES.values(), *FAILURE_CLASSES)
+
+
+def failure_classes(outcomes: tuple[str, ...] = ()) -> tuple[str, ...]:
+    """The classes of a world whose episodes also end in ``outcomes`` (theirs first)."""
+    return (
+        *(OUTCOME_CLASSES[outcome] for outcome in outcomes if outcome in OUTCOME_CLASSES),
+        *FAILURE_CLASSES,
+    )
+
+
+def _walk_step_mm(demonstration: Demonstration) -> float:
+    """The walk step of the episode's world (the paper's 100 mm for a set no world names)."""
+    from ebn_core.worlds.registry import WorldRegistryError, world_of
+
+    try:
+        return world_of(demonstration.situation.experiment).walk_step_mm
+    except WorldRegistryError:
+        return WALK_STEP_MM
 
 
 def _wrap_degrees(values: np.ndarray) -> np.ndarray:
@@ -59,10 +78,9 @@ def classify_failure(demonstration: Demonstration) -> str:
         return NONE
     if demonstration.outcome == COLLISION:
         return FAILURE_COLLISION
-    special = {OUT: FAILURE_OUT, OWN_GOAL: FAILURE_OWN_GOAL, INVALID: FAILURE_INVALID}
-    if demonstration.outcome in special:
-        return special[demonstration.outcome]
-    walk_step = _STRIKER_WALK_STEP_MM if demonstration.skill in STRIKER_SKILLS else WALK_STEP_MM
+    if demonstration.outcome in OUTCOME_CLASSES:
+        return OUTCOME_CLASSES[demonstration.outcome]
+    walk_step = _walk_step_mm(demonstration)
     poses = np.asarray(demonstration.poses, dtype=np.float64)
     window = poses[-(min(WINDOW_STEPS, demonstration.steps) + 1) :]
     steps = len(window) - 1

@@ -6,7 +6,7 @@ from __future__ import annotations
 from collections import defaultdict
 from pathlib import Path
 
-from ebn_core.experiments.failures import FAILURE_CLASSES, STRIKER_FAILURE_CLASSES
+from ebn_core.experiments.failures import EVERY_FAILURE_CLASS, failure_classes
 from ebn_core.experiments.plan import DEFAULT_DISCRETIZATION
 from ebn_core.report.comparisons import compare, comparisons_over_sizes
 from ebn_core.report.figures import figure_exp1, figure_exp2, figure_exp3, figure_exp4
@@ -293,21 +293,21 @@ def section_failures(found: dict[str, ExperimentResults], figures: Path, relativ
     return lines + _failure_examples(found, figures, relative)
 
 
-def _more_outcomes(experiment: str) -> bool:
-    """Whether the experiment's world ends episodes in outcomes beyond success, collision, timeout."""
+def _outcomes(experiment: str) -> tuple[str, ...]:
+    """The outcomes beyond success, collision and timeout of the experiment's world."""
     from ebn_core.worlds.registry import WorldRegistryError, world_of
 
     try:
-        return bool(world_of(experiment).outcomes)
+        return world_of(experiment).outcomes
     except WorldRegistryError:
-        return False
+        return ()
 
 
 def _failure_counts(found: dict[str, ExperimentResults]) -> list[str]:
     """Failed episodes per class of each behaviour that failed at all."""
     # a world whose episodes end in more outcomes (the striker's: ball out, own goal, invalid
     # physics) adds their classes in front
-    classes = STRIKER_FAILURE_CLASSES if any(_more_outcomes(name) for name in found) else FAILURE_CLASSES
+    classes = failure_classes(tuple(dict.fromkeys(o for name in found for o in _outcomes(name))))
     counts: dict[tuple[str, str], dict[str, int]] = defaultdict(lambda: dict.fromkeys(classes, 0))
     totals: dict[tuple[str, str], int] = defaultdict(int)
     for name, results in found.items():
@@ -334,7 +334,7 @@ def _failure_examples(found: dict[str, ExperimentResults], figures: Path, relati
     lines: list[str] = []
     shown = 0
     preferred = ("exp3", "exp1", "exp4", "exp2", "exp6", "exp5", "exp7")
-    for failure in STRIKER_FAILURE_CLASSES:
+    for failure in EVERY_FAILURE_CLASS:
         for name in (*preferred, *(name for name in found if name not in preferred)):
             source = found.get(name)
             if source is None or failure not in source.examples:

@@ -10,7 +10,7 @@ from __future__ import annotations
 from typing import Any, Final
 
 from ebn_core.worlds.demonstration import AVOID_OBSTACLE, BOTH, GO_TO_BALL, Demonstration, Situation
-from ebn_core.worlds.protocol import EXP3_OBSTACLE_COUNTS
+from ebn_core.worlds.protocol import EXP3_OBSTACLE_COUNTS, WALK_STEP_MM
 from ebn_core.worlds.registry import SCRIPTED, TEST, TRAIN, Perceived, SituationSet, World, WorldEpisode
 from ebn_core.worlds.scenarios import DEFAULT_COUNTS
 from ebn_core.worlds.teacher import TEACHER_KINDS
@@ -24,6 +24,7 @@ class PaperWorld(World):
     name = PAPER
     description = "the paper's 2D world (PROTOCOL.md)"
     moves_by_twist = True
+    walk_step_mm = WALK_STEP_MM
     teacher_kinds = TEACHER_KINDS
     situation_sets = (
         SituationSet(

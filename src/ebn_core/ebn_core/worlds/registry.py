@@ -162,6 +162,8 @@ class World(ABC):
     drawing: Any = None
     # outcomes its episodes end in beyond success, collision and timeout (their failure classes)
     outcomes: tuple[str, ...] = ()
+    # how far one walk step moves the robot (mm): the failure classes' yardstick of "stuck"
+    walk_step_mm: float = 100.0
     # ebn_core.experiments.suites.ExperimentSuite (or module:attribute of one) that runs its
     # experiments; the core's worlds have theirs in ebn_core.experiments.suites.BUILT_IN
     experiment_suite: Any = None

@@ -18,12 +18,14 @@ from ebn_core.worlds.demonstration import INVALID, OUT, OWN_GOAL, Demonstration,
 from ebn_core.worlds.registry import SCRIPTED, TEST, TRAIN, Perceived, SituationSet, World, WorldEpisode
 from ebn_core.worlds.striker.protocol import (
     AVOID_TRAIN_DEMONSTRATIONS,
+    CONTROL_PERIOD_S,
     OBSTACLE_COUNTS,
     STRIKER,
     STRIKER_AVOID,
     STRIKER_BOTH,
     TEST_SITUATIONS,
     TRAIN_SITUATIONS,
+    WALK_SPEED_M_S,
 )
 from ebn_core.worlds.teacher import TEACHER_KINDS
 
@@ -44,6 +46,7 @@ class StrikerWorldAdapter(World):
     teacher_kinds = TEACHER_KINDS
     outcomes = (OUT, OWN_GOAL, INVALID)
     ball_rolls = True
+    walk_step_mm = WALK_SPEED_M_S * CONTROL_PERIOD_S * 1000.0  # 30 mm in a control period
     marker_style = "striker_field"
     situation_sets = (
         SituationSet(
