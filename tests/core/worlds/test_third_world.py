@@ -80,3 +80,15 @@ def test_another_process_finds_the_court_through_ebn_worlds(tmp_path: Path) -> N
     wrong = dict(environment, EBN_WORLDS="ebn_testing.court_world:NOTHING")
     done = subprocess.run(command, env=wrong, capture_output=True, text=True, check=False)
     assert done.returncode != 0 and "has no attribute 'NOTHING'" in done.stderr
+
+
+def test_ebn_bench_sim_measures_a_registered_world_through_its_interface(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    import json
+
+    with registered_court():
+        assert main(["bench", "sim", "--world", "court", "--episodes", "5", "--repeat", "1", "--json"]) == 0
+    measured = json.loads(capsys.readouterr().out)
+    assert set(measured) == {"court.court1.episodes_per_s", "court.court1.steps_per_s"}
+    assert measured["court.court1.steps_per_s"] > measured["court.court1.episodes_per_s"] > 0

@@ -5,7 +5,10 @@
 - the teacher on experiment 3 with 10 obstacles (episodes per second, up to 300 steps each);
 - the striker world (MuJoCo, :mod:`ebn_core.benchmarks.striker`): simulated seconds per wall second
   of whole teacher episodes (targets >= 800x, >= 400x with 5 obstacles) and one control step's cost
-  beside a bare ``mujoco.mj_step`` loop.
+  beside a bare ``mujoco.mj_step`` loop;
+- any other registered world (:mod:`ebn_core.worlds.registry`): its teacher's episodes on the first
+  ``--episodes`` test situations of each of its experiments, through the world interface
+  (episodes and steps per second).
 
 Each measurement is the best of ``--repeat`` runs (the least disturbed by other processes).
 """
@@ -16,7 +19,12 @@ import argparse
 import json
 import time
 from collections.abc import Callable
-from typing import Any, Final
+from functools import partial
+from typing import TYPE_CHECKING, Any, Final
+
+if TYPE_CHECKING:
+    from ebn_core.worlds.demonstration import Situation
+    from ebn_core.worlds.registry import World
 
 WORLD_STEP_TARGET_US: Final = 10.0
 EXP1_TEST_TARGET_S: Final = 0.5
@@ -27,14 +35,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--steps", type=int, default=200_000, help="world steps to time (default 200000)")
     parser.add_argument("--repeat", type=int, default=3, help="runs per measurement; the best counts")
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
+    from ebn_core.worlds.registry import registered
+
+    names = [world.name for world in registered()]
     parser.add_argument(
         "--world",
-        choices=("paper", "striker", "all"),
+        choices=(*names, "all"),
         default="all",
-        help="which world to measure: the paper's 2D one, the striker's MuJoCo one, or both (default)",
+        help="which world to measure: the paper's 2D one, the striker's MuJoCo one, any other "
+        "registered one, or all of them (default)",
     )
     parser.add_argument(
-        "--episodes", type=int, default=30, help="striker: teacher episodes per obstacle count (default 30)"
+        "--episodes",
+        type=int,
+        default=30,
+        help="striker: teacher episodes per obstacle count; another world: per experiment (default 30)",
     )
 
 
@@ -100,20 +115,60 @@ def measure(steps: int = 200_000, repeat: int = 3) -> dict[str, float]:
     }
 
 
+def measure_world(world: World, episodes: int, repeat: int = 1) -> dict[str, float]:
+    """Any world's speed through its interface: its teacher on the first ``episodes`` test
+    situations of each experiment (episodes and steps per second, the best of ``repeat``)."""
+    from ebn_core.worlds.registry import TEST
+
+    results: dict[str, float] = {}
+    for name in world.experiments:
+        situations = world.situations(name, TEST, count=episodes)
+        steps = sum(_teacher_episodes(world, situations))
+        elapsed = _best(repeat, partial(_teacher_episodes, world, situations))
+        results[f"{world.name}.{name}.episodes_per_s"] = len(situations) / elapsed
+        results[f"{world.name}.{name}.steps_per_s"] = steps / elapsed
+    return results
+
+
+def _teacher_episodes(world: World, situations: list[Situation]) -> list[int]:
+    """The steps of the world's teacher's episode on each situation."""
+    from ebn_core.worlds.teacher import teacher_seed
+
+    return [world.run_episode(s, world.teacher(s, seed=teacher_seed(1, s.index))).steps for s in situations]
+
+
+def world_report(world: World, results: dict[str, float]) -> list[str]:
+    """The lines of :func:`measure_world`'s results."""
+    lines = [f"{world.name} world ({world.description}): the teacher through the world interface"]
+    for name in world.experiments:
+        episodes = results[f"{world.name}.{name}.episodes_per_s"]
+        steps = results[f"{world.name}.{name}.steps_per_s"]
+        lines.append(f"  {name:<44} {episodes:>9.1f} episodes/s  {steps:>12,.0f} steps/s")
+    return lines
+
+
 def run(args: argparse.Namespace) -> int:
     """Measure and print the simulator's speeds beside the targets."""
     from ebn_core.benchmarks import striker
+    from ebn_core.worlds.registry import registered
 
+    # the core's worlds have their own measurements (with targets); any other world the generic one
+    others = [w for w in registered() if w.name not in ("paper", "striker") and args.world in (w.name, "all")]
     results: dict[str, float] = {}
     if args.world in ("paper", "all"):
         results.update(measure(args.steps, args.repeat))
     if args.world in ("striker", "all"):
         results.update(striker.measure(args.episodes, repeat=1 if args.world == "all" else args.repeat))
+    for world in others:
+        results.update(measure_world(world, args.episodes, args.repeat))
     if args.json:
         print(json.dumps(results, indent=2))
         return 0
     if args.world == "striker":
         print("\n".join(striker.report(results)))
+        return 0
+    if args.world != "paper" and args.world != "all":
+        print("\n".join(line for world in others for line in world_report(world, results)))
         return 0
     step_ok = "ok" if results["world_step_us"] <= WORLD_STEP_TARGET_US else "MISSED"
     exp1_ok = "ok" if results["exp1_test_100_episodes_s"] <= EXP1_TEST_TARGET_S else "MISSED"
@@ -132,4 +187,6 @@ def run(args: argparse.Namespace) -> int:
     print(f"{'teacher, exp3 with 10 obstacles':<46} {exp3_rate:>7.0f} episodes/s")
     if args.world == "all":
         print("\n".join(striker.report(results)))
+        for world in others:
+            print("\n".join(world_report(world, results)))
     return 0
