@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 from ebn_core.io.processes import NodeProcesses
-from ebn_ros.answer_latency import EXECUTORS, PerceptSource, round_of, start_answerer
+from ebn_ros.answer_latency import EXECUTORS, PerceptFeeder, round_of, start_answerer
 from ebn_ros.conversions import header_stamp_ns
 from ebn_testing.networks import copy_network
 from ebn_testing.ros import (
@@ -41,7 +41,7 @@ def test_the_executor_answers_the_very_first_percept_set_and_drops_none_at_start
     network = copy_network("go_to_ball_hand_made", tmp_path / "net.yaml")
     with NodeProcesses(INSTALL, tmp_path / "logs", domain=ros_domain) as processes:
         process = start_answerer(processes, "executor", executor, network, 50.0, "executor")
-        with PerceptSource(ros_domain, seed=3) as source:
+        with PerceptFeeder(ros_domain, seed=3) as source:
             source.wait_for(process)  # sends as soon as the executor subscribes, and a handshake
             sent, received = source.run(50.0, 2.0)
         assert process.poll() is None, process.tail()

@@ -1,6 +1,6 @@
 """The answer latency of a controller against a bare rclpy node, side by side in one run.
 
-A :class:`PerceptSource` (an rclpy node in its own context, in this process) publishes percept sets
+A :class:`PerceptFeeder` (an rclpy node in its own context, in this process) publishes percept sets
 (/ball + /obstacles, one stamp each) at a fixed rate, and times the /cmd_vel that carries each stamp:
 latency = the /cmd_vel's receive time (the middleware's ``received_timestamp``) minus the time just
 before the set's /ball was published, both on this machine's clock. A round starts the answering
@@ -87,7 +87,7 @@ def round_of(
     )
 
 
-class PerceptSource:
+class PerceptFeeder:
     """Publishes percept sets at a fixed rate and times their answers; a context manager.
 
     ``lanes`` are topic prefixes: lane ``""`` is /ball, /obstacles -> /cmd_vel, lane ``"/bare"`` is
@@ -231,7 +231,7 @@ class PerceptSource:
         self.node.destroy_node()
         self._context.try_shutdown()
 
-    def __enter__(self) -> PerceptSource:
+    def __enter__(self) -> PerceptFeeder:
         return self
 
     def __exit__(self, *exc: object) -> None:
@@ -298,11 +298,11 @@ def answer_rounds(
 ) -> list[RoundResult]:
     """Every (rate, round, rclpy executor): the bare node and the executor node started afresh side
     by side, the bare one on the /bare lane, and fed at ``rate`` each for ``duration`` seconds with
-    their percept sets taking turns half a period apart (:meth:`PerceptSource.run_interleaved`), so
+    their percept sets taking turns half a period apart (:meth:`PerceptFeeder.run_interleaved`), so
     both meet the same moments of the machine's load; one result per answerer, the bare one first
     (``executor_params`` are added to the executor node's parameters)."""
     results: list[RoundResult] = []
-    with PerceptSource(int(processes.env["ROS_DOMAIN_ID"]), lanes=tuple(LANES.values())) as source:
+    with PerceptFeeder(int(processes.env["ROS_DOMAIN_ID"]), lanes=tuple(LANES.values())) as source:
         for rate in rates:
             for index in range(rounds):
                 for executor in executors:

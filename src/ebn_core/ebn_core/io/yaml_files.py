@@ -136,7 +136,9 @@ def parse_yaml(text: str, origin: str, error: type[Exception]) -> object:
         node = loader.get_single_node()
         if node is None:
             return None
-        refused = _check_expansion(node)
+        # an alias is written with '*': a text without one has none to expand (rosbag2's
+        # metadata.yaml of every bag read skips the walk over its nodes)
+        refused = _check_expansion(node) if "*" in text else None
         if refused is not None:
             raise error(f"{origin}: {refused}")
         return loader.construct_document(node)

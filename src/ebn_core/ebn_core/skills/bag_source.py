@@ -34,8 +34,6 @@ from ebn_core.io.bags import (
 from ebn_core.io.wire import (
     BALL_TRUTH_TOPIC,
     CMD_VEL_TOPIC,
-    EPISODE_END,
-    EPISODE_START,
     EPISODE_TOPIC,
     ODOM_TOPIC,
     TopicsError,
@@ -246,7 +244,8 @@ def skill_demonstration(skill: Skill, bag: BagMessages) -> Demonstration:
         raise BagError(f"{path}: no topic {EPISODE_TOPIC} (the episode's start, end and outcome)")
     if CMD_VEL_TOPIC not in bag.topics:  # a recording without the teacher's commands teaches nothing
         raise BagError(f"{path}: missing topic {CMD_VEL_TOPIC} (the teacher's commands)")
-    grid = _robot_grid(bag)
+    record = episode_messages(bag)
+    grid = _grid_of(record.start, record.end)
     exact = grid is None and skill.step.match == EXACT
     try:
         stamps, percepts = (
@@ -256,7 +255,6 @@ def skill_demonstration(skill: Skill, bag: BagMessages) -> Demonstration:
         )
     except SkillError as error:
         raise BagError(str(error)) from None
-    record = episode_messages(bag)
     end = record.end
     if end is None:
         raise BagError(f"{path}: incomplete demonstration (no end of episode on {EPISODE_TOPIC})")
@@ -281,12 +279,19 @@ def skill_demonstration(skill: Skill, bag: BagMessages) -> Demonstration:
     # recorded with fewer resources than the skill declares (the paper's robot with its one): one
     # action a step, as the teacher's gamepad mapping (SkillJoy) sent it
     one_action = resources == 1 < len(skill.resources)
-    commands = [
-        Command()
-        if twist is None
-        else Command.from_actions(actions_of_twist(skill, twist, one_action=one_action))
-        for twist in _step_twists(skill, stamps, record.twists, exact=grid is not None)
-    ]
+    decoded: dict[tuple[float, float, float], Command] = {}  # a handful of distinct Twists
+    commands = []
+    for twist in _step_twists(skill, stamps, record.twists, exact=grid is not None):
+        if twist is None:
+            commands.append(Command())
+            continue
+        command = decoded.get(twist)
+        if command is None:
+            fields = {"linear.x": twist[0], "linear.y": twist[1], "angular.z": twist[2]}
+            command = decoded[twist] = Command.from_actions(
+                actions_of_twist(skill, fields, one_action=one_action)
+            )
+        commands.append(command)
     odometry = [(stamp if grid is None else log_time, pose) for stamp, log_time, pose in record.odometry]
     poses = _poses(stamps, odometry, exact=exact)
     if exact and record.odometry:
@@ -357,19 +362,16 @@ def _robot_grid(bag: BagMessages) -> tuple[int, int, int] | None:
     """(first tick, period, steps) of a bag recorded on a robot (its episode start names the tick
     period, :data:`~ebn_core.io.wire.STEP_PERIOD_KEY`), None for any other bag (never raises:
     what is wrong with the episode is said where it is read)."""
-    start: dict[str, str] | None = None
-    steps: str | None = None
-    for topic, _, data in bag.messages:
-        if topic != EPISODE_TOPIC:
-            continue
-        try:
-            _, values = cdr.diagnostic_status(data)
-        except cdr.CdrError:
-            return None
-        if values.get("event") == EPISODE_START and start is None:
-            start = values
-        elif values.get("event") == EPISODE_END:
-            steps = values.get("steps")
+    try:
+        record = episode_messages(bag)
+    except BagError:
+        return None
+    return _grid_of(record.start, record.end)
+
+
+def _grid_of(start: Mapping[str, str] | None, end: Mapping[str, str] | None) -> tuple[int, int, int] | None:
+    """:func:`_robot_grid` from the episode's start and end key-values."""
+    steps = None if end is None else end.get("steps")
     if start is None or steps is None or not steps.isdigit():
         return None
     first, period = episode_first_stamp(start), episode_step_period(start)
@@ -405,7 +407,7 @@ def _step_twists(
     twists: list[tuple[int, int, tuple[float, float, float]]],
     *,
     exact: bool = False,
-) -> list[dict[str, float] | None]:
+) -> list[tuple[float, float, float] | None]:
     """The commanded Twist of each step but the last (None: no command, the robot stood); a
     robot's bag (``exact``) stamps each answer with its tick. ``twists``: (header stamp, log time,
     (linear.x, linear.y, angular.z)). A Twist with a NaN field commands nothing."""
@@ -417,7 +419,7 @@ def _step_twists(
     assert skill.step.rate_hz is not None
     period = round(1e9 / skill.step.rate_hz)
     ordered = sorted(twists, key=lambda item: item[1])
-    found: list[dict[str, float] | None] = []
+    found: list[tuple[float, float, float] | None] = []
     position = 0
     latest: tuple[int, tuple[float, float, float]] | None = None
     for tick in stamps[:-1]:
@@ -428,10 +430,11 @@ def _step_twists(
     return found
 
 
-def _twist_fields(twist: tuple[float, float, float] | None) -> dict[str, float] | None:
-    if twist is None or any(math.isnan(value) for value in twist):
+def _twist_fields(twist: tuple[float, float, float] | None) -> tuple[float, float, float] | None:
+    """The Twist as commanded, None for none or one with a NaN field (it commands nothing)."""
+    if twist is None or twist[0] != twist[0] or twist[1] != twist[1] or twist[2] != twist[2]:
         return None
-    return {"linear.x": twist[0], "linear.y": twist[1], "angular.z": twist[2]}
+    return twist
 
 
 def _poses(

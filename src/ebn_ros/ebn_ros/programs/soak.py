@@ -7,7 +7,7 @@ Two answerers run side by side for the whole run, each in its own process: the e
 (the network, /ebn/status after every tick, as ``config/executor.yaml`` has it) on /ball +
 /obstacles -> /cmd_vel, and the bare baseline (:mod:`ebn_ros.programs.answer_baseline`: the same
 node runtime, QoS and pairing, answering with a zero command) on /bare/ball + /bare/obstacles ->
-/bare/cmd_vel. This process (:class:`ebn_ros.answer_latency.PerceptSource`) feeds each of them
+/bare/cmd_vel. This process (:class:`ebn_ros.answer_latency.PerceptFeeder`) feeds each of them
 percept sets at ``--rate`` Hz, the two streams taking turns half a period apart: the shortest
 possible alternating rounds, so both answerers meet the same moments of the machine's load, and
 counted from the very first set each answerer gets. Per answerer: median, p99 and max latency
@@ -38,7 +38,7 @@ from typing import Any, Final
 import numpy as np
 
 from ebn_core.io.processes import NodeProcess, NodeProcesses, ProcessError, default_install
-from ebn_ros.answer_latency import BARE_LANE, PerceptSource, RoundResult, round_of, start_answerer
+from ebn_ros.answer_latency import BARE_LANE, PerceptFeeder, RoundResult, round_of, start_answerer
 from ebn_ros.programs.nodes import cpu_seconds, default_network, rss_mib
 
 TARGET_P99_RATIO: Final = 1.5
@@ -141,7 +141,7 @@ def run_soak(
     ``executor_params`` are added to the executor's parameters (``status`` is true unless given).
     """
     samples: list[tuple[float, float]] = []  # (elapsed s, executor VmRSS MiB)
-    with PerceptSource(int(processes.env["ROS_DOMAIN_ID"]), lanes=(EXECUTOR_LANE, BARE_LANE)) as source:
+    with PerceptFeeder(int(processes.env["ROS_DOMAIN_ID"]), lanes=(EXECUTOR_LANE, BARE_LANE)) as source:
         executor, bare = _start(processes, network, rate, executor_params)
         try:
             source.wait_for(executor, EXECUTOR_LANE)
