@@ -41,11 +41,13 @@ PERSON_RUNS: Final = {
 # Issue 21's goals for the person teacher with the estimate: (experiment, variant, size, condition).
 PERSON_GOALS: Final = (
     ("exp1", "ebn-expert-1", 90, "", 0.95),
+    ("exp1", "ebn-mdlp-1", 90, "", 0.95),
     ("exp3", "combined-tuned", None, "10 obstacles", 0.85),
     ("exp5", "ebn-mdlp-1", 240, "", 0.90),
 )
 ESTIMATE_GOAL_PERSON: Final = 0.90  # the per-demonstration estimate is the true d
 ESTIMATE_GOAL_SCRIPTED: Final = 0.99  # ... and 0 for the scripted teacher
+_SETS: Final = {"exp3": ": exp. 1's 360 and exp. 2's 400 per seed"}
 _KEY: Final = ("variant", "training_size", "training_seed", "condition", "situation")
 
 
@@ -207,7 +209,7 @@ def _goals(runs: PersonRuns, names: Sequence[str]) -> list[str]:
             share = correct / total if total else float("nan")
             rows.append(
                 [
-                    f"{text} ({experiment}'s training sets)",
+                    f"{text} ({experiment}'s training sets{_SETS.get(experiment, '')})",
                     f"{correct} of {total} demonstrations ({100 * share:.1f} %)" if total else "–",
                     f"≥ {100 * goal:.0f} %",
                     _yes(bool(total) and share >= goal),
