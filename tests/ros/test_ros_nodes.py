@@ -99,6 +99,8 @@ def test_nodes_stop_within_a_second_on_sigterm(nodes: Nodes, tmp_path: Path) -> 
         ("ebn_sim_node", "sim", {"stepping": "sometimes"}, "stepping"),
         ("ebn_teach_node", "teach", {"resources": 3}, "resources"),
         ("ebn_teach_node", "teach", {"teacher": "robot"}, "teacher"),
+        ("ebn_teach_node", "teacher", {"reaction": 0.5}, "reaction: in lockstep a whole number"),
+        ("ebn_teach_node", "teacher", {"teacher": "person", "reaction": 2.0}, "reaction"),
     ],
 )
 def test_bad_parameters_give_one_line_and_a_nonzero_status(

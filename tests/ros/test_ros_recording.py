@@ -12,7 +12,9 @@ from mcap.reader import make_reader
 
 from ebn_core.io.bags import BagError
 from ebn_core.skills.bag_source import read_demonstration_bag
-from ebn_core.worlds.episode import record_demonstrations
+from ebn_core.worlds import scenarios
+from ebn_core.worlds.episode import record_demonstrations, run_episode
+from ebn_core.worlds.teacher import PersonTeacher, Teacher, teacher_seed
 from ebn_testing.ros import Nodes, raw_step, require_workspace, wait_until
 
 pytestmark = [pytest.mark.timeout(120)]
@@ -95,6 +97,29 @@ def test_the_person_teacher_over_ros_in_lockstep_is_ebn_records_person_teacher(
         assert replace(recorded, metadata=reference.metadata).same_as(reference), bag.name
         d = reference.metadata["reaction_steps"]
         assert f"situation {reference.situation.index}: answering {d} steps late" in log, log
+
+
+@pytest.mark.ros
+def test_a_teacher_node_given_a_reaction_in_lockstep_answers_that_many_steps_late(
+    nodes: Nodes,
+    tmp_path: Path,
+) -> None:
+    require_workspace()
+    seed, count = 6, 2
+    teach, _teacher, simulator = _start_teaching(
+        nodes, tmp_path / "bags", seed, count, {"reaction": 1.0}, exit_when_done=True
+    )
+    assert simulator.wait(timeout=60) == 0, simulator.output()  # type: ignore[attr-defined]
+    folder = tmp_path / "bags" / "go_to_ball"
+    assert wait_until(lambda: len(list(folder.glob("*/metadata.yaml"))) == count, 10), teach.output()  # type: ignore[attr-defined]
+    teach.send(signal.SIGINT)  # type: ignore[attr-defined]
+    assert teach.wait(timeout=5) == 0  # type: ignore[attr-defined]
+    situations = list(scenarios.situations("exp1", "train", count=count))
+    for bag, situation in zip(sorted(folder.iterdir()), situations, strict=True):
+        scripted = Teacher(seed=teacher_seed(seed, situation.index), skill=situation.skill)
+        late = PersonTeacher(scripted, reaction=1)
+        expected = run_episode(situation, late)
+        assert replace(read_demonstration_bag(bag), metadata=expected.metadata).same_as(expected), bag.name
 
 
 @pytest.mark.ros
