@@ -32,6 +32,7 @@ from types import FrameType
 from typing import TYPE_CHECKING
 
 from ebn_core.worlds.protocol import PERSON_REACTION_STEPS
+from ebn_core.worlds.striker.protocol import PERSON_REACTION_STEPS as STRIKER_REACTION_STEPS
 from ebn_core.worlds.teacher import SCRIPTED_TEACHER, TEACHER_KINDS
 
 if TYPE_CHECKING:
@@ -68,7 +69,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=SCRIPTED_TEACHER,
         help="scripted (default), or person: the scripted teacher answering the percepts of d steps "
         f"before, d drawn per demonstration from {{{', '.join(map(str, PERSON_REACTION_STEPS))}}} "
-        "(the paper's world)",
+        f"(the paper's world; the striker's {{{', '.join(map(str, STRIKER_REACTION_STEPS))}}})",
     )
     parser.add_argument(
         "--resources", type=int, choices=(1, 2), default=1, help="2: walk and turn in one step"
