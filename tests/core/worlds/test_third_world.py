@@ -1,5 +1,6 @@
 """A third world, defined in tests (ebn_testing.court_world) and registered from there, runs through
-``ebn record``, ``ebn learn`` and ``ebn experiment`` with no core file edited for it (the sim node
+``ebn record``, ``ebn learn``, ``ebn experiment``, ``ebn report`` and ``ebn bench sim`` with no core
+file edited for it (the sim node
 with the executor over ROS: tests/ros/test_third_world_over_ros.py)."""
 
 from __future__ import annotations
@@ -57,6 +58,12 @@ def test_the_court_records_learns_and_runs_its_experiment_through_the_commands(
             episode = court.run_episode(situation, CourtTeacher(teacher_seed(10_001, situation.index)))
             assert row["situation"] == situation.name and row["steps"] == str(episode.steps)
             assert row["success"] == str(int(episode.succeeded))
+        # ebn report gives the court's experiment its section, built from its results
+        assert main(["report", str(results), "-o", str(results / "results.md")]) == 0
+        report = (results / "results.md").read_text()
+        assert (
+            f"## {EXPERIMENT}: the court" in report and (results / "figures" / "court1_success.png").is_file()
+        )
     assert "court" not in [world.name for world in registry.registered()]
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Final
 
 from ebn_core.report.headline import section_headline
 from ebn_core.report.results import load_results
@@ -14,9 +15,11 @@ from ebn_core.report.sections import (
     section_exp4,
     section_failures,
 )
-from ebn_core.report.striker import STRIKER_SECTIONS, section_striker
+from ebn_core.report.striker import STRIKER_SECTIONS, section_experiment
 from ebn_core.report.tables import number
 from ebn_core.worlds.protocol import EXP3_SITUATIONS
+
+PAPER_SECTIONS: Final = ("exp1", "exp2", "exp3", "exp4")  # each has its own section (sections.py)
 
 
 def write_report(results_folder: Path, output: Path, figures: Path, person: Path | None = None) -> Path:
@@ -88,9 +91,11 @@ def write_report(results_folder: Path, output: Path, figures: Path, person: Path
         lines += section_exp3(found["exp3"], figures, relative)
     if "exp4" in found:
         lines += section_exp4(found["exp4"], figures, relative)
-    for name in STRIKER_SECTIONS:
-        if name in found:
-            lines += section_striker(name, found[name], figures, relative)
+    # every other experiment (the striker's, any registered world's), in the worlds' order, built
+    # generically from its results
+    for name, results in found.items():
+        if name not in PAPER_SECTIONS:
+            lines += section_experiment(name, results, figures, relative)
     if runs is not None:
         from ebn_core.report.person import section_person
 

@@ -171,13 +171,16 @@ def _paired_keys(
     return keys
 
 
-def section_striker(name: str, results: ExperimentResults, figures: Path, relative: str) -> list[str]:
-    """One striker experiment: its figure, every point, the paired comparisons."""
+def section_experiment(name: str, results: ExperimentResults, figures: Path, relative: str) -> list[str]:
+    """One experiment beyond the paper's four (the striker's, or any registered world's): its figure,
+    every point, and the paired comparisons :data:`STRIKER_SECTIONS` names (none for another world's)."""
     section = STRIKER_SECTIONS.get(name, StrikerSection(name, ()))
     file_name = f"{name}_success.png"
     figure_striker(name, results, figures / file_name)
     lines = [
-        f"## {section.title} ({name}, PROTOCOL_STRIKER.md)",
+        f"## {section.title} ({name}, PROTOCOL_STRIKER.md)" if name in STRIKER_SECTIONS else _heading(name)
+    ]
+    lines += [
         "",
         f"![{name}]({relative}/{file_name})",
         "",
@@ -191,6 +194,17 @@ def section_striker(name: str, results: ExperimentResults, figures: Path, relati
     lines += point_table(points, columns)
     lines += paired_comparisons(name, results, section)
     return lines
+
+
+def _heading(name: str) -> str:
+    """Another world's experiment: its set's description and its world's."""
+    from ebn_core.worlds.registry import WorldRegistryError, world_of
+
+    try:
+        world = world_of(name)
+    except WorldRegistryError:
+        return f"## {name}"
+    return f"## {name}: {world.situation_set(name).description} ({world.name} world: {world.description})"
 
 
 def _sizes_text(results: ExperimentResults) -> list[str]:
