@@ -5,7 +5,8 @@ Layer 4 (uses ``worlds``, ``io``, ``ebn``). Modules:
 - ``discretize``: Fayyad-Irani MDLP cuts or an expert file; ``fuzzy``: intervals -> fuzzy propositions.
 - ``tree``: the C4.5-style decision tree over the propositions; ``effects``: the transition function
   and effect probabilities.
-- ``learner``: :class:`Learner` (the six steps) and :func:`load_demonstrations` (bags, with reasons).
+- ``learner``: :class:`Learner` (the six steps); bags are read by
+  :func:`ebn_core.io.bag_folders.load_demonstrations`.
 - ``baselines``: kNN and MLP behaviour cloning, the ball chaser.
 """
 
@@ -24,7 +25,6 @@ _PUBLIC: dict[str, str] = {
     "fit_mlp": "baselines",
     "fit_tree": "tree",
     "fuzzify": "fuzzy",
-    "load_demonstrations": "learner",  # moved to ebn_core.io.bag_folders
     "load_discretization": "discretize",
 }
 __all__ = sorted(_PUBLIC)

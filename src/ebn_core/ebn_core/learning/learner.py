@@ -40,7 +40,6 @@ from ebn_core.ebn.goals import GoalSet, load_goals
 from ebn_core.ebn.links import link_counts
 from ebn_core.ebn.logic import TruthFunction
 from ebn_core.ebn.network import CompetenceModule, Literal, Network, Parameters, Proposition, Resource
-from ebn_core.io.bag_folders import load_demonstrations  # noqa: F401  (its old place; moved to io)
 from ebn_core.learning.corrections import CONTEXT_STEPS_KEY
 from ebn_core.learning.discretize import (
     MDLP,
@@ -72,7 +71,8 @@ from ebn_core.learning.tree import (
     fit_tree,
 )
 from ebn_core.skills.model import Skill
-from ebn_core.worlds.actions import TURN_LEFT, TURN_RIGHT, WALK, Command
+from ebn_core.skills.paper import paper_skill
+from ebn_core.worlds.actions import ACTIONS, Command
 from ebn_core.worlds.demonstration import Demonstration
 from ebn_core.worlds.protocol import PERCEPT_NAMES
 from ebn_core.worlds.striker.protocol import CONTROL_PERIOD_S as STRIKER_PERIOD_S
@@ -81,8 +81,6 @@ TREE: Final = "tree"
 TRIVIAL: Final = "trivial"
 METHODS: Final = (TREE, TRIVIAL)
 LEGS: Final = "legs"
-TRANSLATION: Final = "translation"
-ROTATION: Final = "rotation"
 DEFAULT_MIN_EFFECT_PROBABILITY: Final = 0.02
 
 
@@ -90,17 +88,23 @@ class LearnError(ValueError):
     """The learner cannot learn from its inputs (the message says which and why)."""
 
 
-def resources_for(count: int) -> tuple[tuple[Resource, ...], dict[str, dict[str, int]]]:
-    """The resources of a network and the needs of each action: 1 -> legs; 2 -> translation, rotation."""
-    if count == 1:
-        return (Resource(LEGS, 1),), {action: {LEGS: 1} for action in (WALK, TURN_LEFT, TURN_RIGHT)}
-    if count == 2:
-        return (Resource(TRANSLATION, 1), Resource(ROTATION, 1)), {
-            WALK: {TRANSLATION: 1},
-            TURN_LEFT: {ROTATION: 1},
-            TURN_RIGHT: {ROTATION: 1},
-        }
-    raise LearnError(f"resources must be 1 or 2, not {count}")
+def resources_for(
+    count: int, skill: Skill | None = None
+) -> tuple[tuple[Resource, ...], dict[str, dict[str, int]]]:
+    """The resources of a network and the needs of each action of ``skill`` (default: the paper's).
+
+    A skill whose actions are the paper robot's (:data:`~ebn_core.worlds.actions.ACTIONS`, the walk
+    and turns of a ``Command``) is learned as the paper's robot with ``count`` resources: 1, one
+    resource (legs) that every action needs; 2, the skill's own (the paper's skills: translation
+    for walk, rotation for the turns). Any other skill takes its own resources, whatever ``count``.
+    """
+    if count not in (1, 2):
+        raise LearnError(f"resources must be 1 or 2, not {count}")
+    acting = paper_skill() if skill is None else skill
+    if count == 1 and set(acting.action_names) <= set(ACTIONS):
+        return (Resource(LEGS, 1),), {action: {LEGS: 1} for action in acting.action_names}
+    own = tuple(Resource(name, capacity) for name, capacity in acting.resources.items())
+    return own, {action.name: dict(action.resources) for action in acting.actions}
 
 
 @dataclass
@@ -123,8 +127,6 @@ class LearningPairs:
     groups: npt.NDArray[np.int64]  # demonstration index of each row
     step_rows: npt.NDArray[np.int64]  # rows that have a command other than idle (S,)
     step_labels: npt.NDArray[np.str_]  # command label of each step
-    step_walk: npt.NDArray[np.bool_]
-    step_turn: npt.NDArray[np.int64]
     last_rows: npt.NDArray[np.int64]  # last row of each step's demonstration
     pair_steps: npt.NDArray[np.int64]  # index into steps of each pair (P,)
     pair_actions: npt.NDArray[np.str_]
@@ -210,8 +212,6 @@ def learning_pairs(demonstrations: Sequence[Demonstration]) -> LearningPairs:
         np.repeat(np.arange(len(demonstrations)), rows_per),
         rows_of_steps.astype(np.int64),
         labels[codes],
-        np.array([command.walk for command in table] or [False], dtype=bool)[codes],
-        np.array([command.turn for command in table] or [0], dtype=np.int64)[codes],
         last_rows.astype(np.int64),
         pair_steps.astype(np.int64),
         pair_actions.astype(str),
@@ -263,8 +263,10 @@ class Learner:
             at least s of the leaf's pairs, so that the network, not the tree's majority, chooses
             among the demonstrated actions (each module's effects over its own pairs D_k).
             Default: the goals file's ``learning.leaf_action_share``.
-        skill: the skill file the demonstrations were read with (None: the paper's world); the
-            network records it, reads its percepts and takes its actions.
+        skill: the skill file the demonstrations were read with; the network records it, reads
+            its percepts and takes its actions. None: the paper's world's shipped skill
+            (``go_to_ball.yaml``) gives the actions and resources and is not recorded (such a
+            network maps back to it by its percepts), the percepts are the demonstrations'.
         reaction: how late the teacher answers (:mod:`ebn_core.learning.reaction`): 0 (default)
             pairs each command with the percepts of its own step (the scripted teacher's, and
             today's networks bit for bit); STEPS pairs it with those STEPS before; ``"auto"``
@@ -296,7 +298,6 @@ class Learner:
     ) -> None:
         if method not in METHODS:
             raise LearnError(f"method must be one of {', '.join(METHODS)}, not {method!r}")
-        resources_for(resources)
         if not 0.0 <= overlap <= 1.0:
             raise LearnError(f"overlap must lie in [0, 1], not {overlap}")
         if not 0.0 <= effect_threshold < 1.0:
@@ -331,14 +332,12 @@ class Learner:
         if rate_hz is not None and not (math.isfinite(rate_hz) and rate_hz > 0):
             raise LearnError(f"rate_hz must be a positive number, not {rate_hz}")
         self.rate_hz = rate_hz
-        # A skill whose actions are the paper's three is learned as the paper's robot (legs, or
-        # translation and rotation, as ``resources`` says: the paper's networks come out the same);
-        # any other action set takes the skill's resources and each action's needs from the file.
-        self._needs: dict[str, dict[str, int]] | None = None
-        self._resources: tuple[Resource, ...] | None = None
-        if skill is not None and not set(skill.action_names) <= {WALK, TURN_LEFT, TURN_RIGHT}:
-            self._resources = tuple(Resource(name, capacity) for name, capacity in skill.resources.items())
-            self._needs = {action.name: dict(action.resources) for action in skill.actions}
+        # the skill whose actions the network takes: the one given, else the paper's world's
+        # (go_to_ball.yaml: walk, turn_left, turn_right with their Twists and resources)
+        self._acting = paper_skill() if skill is None else skill
+        # the paper's robot with ``resources`` (1: legs; 2: translation and rotation: the paper's
+        # networks come out the same), any other action set with its skill file's resources
+        self._resources, self._needs = resources_for(resources, self._acting)
 
     def fit(self, demonstrations: Sequence[Demonstration]) -> LearnResult:
         """Learn the network (and, with ``method="tree"``, the tree behaviour) from demonstrations.
@@ -449,21 +448,19 @@ class Learner:
     def _check_actions(self, pairs: LearningPairs) -> None:
         """Every action the demonstrations take must be the skill's (without one: the paper's)."""
         taken = sorted(set(pairs.pair_actions.tolist()))
-        if self.skill is None:
-            other = [action for action in taken if action not in (WALK, TURN_LEFT, TURN_RIGHT)]
-            if other:
-                raise LearnError(
-                    f"the demonstrations take actions {', '.join(other)}, which only a skill file declares "
-                    "(their Twists and resources): learn them with that skill (ebn learn --skill)"
-                )
+        other = [action for action in taken if action not in self._acting.action_names]
+        if not other:
             return
-        for action in taken:
-            if action not in self.skill.action_names:
-                declared = ", ".join(self.skill.action_names)
-                raise LearnError(
-                    f"{self.skill.source}: the demonstrations take action {action}, which the skill "
-                    f"{self.skill.name} does not declare (its actions: {declared})"
-                )
+        if self.skill is None:
+            raise LearnError(
+                f"the demonstrations take actions {', '.join(other)}, which only a skill file declares "
+                "(their Twists and resources): learn them with that skill (ebn learn --skill)"
+            )
+        declared = ", ".join(self.skill.action_names)
+        raise LearnError(
+            f"{self.skill.source}: the demonstrations take action {other[0]}, which the skill "
+            f"{self.skill.name} does not declare (its actions: {declared})"
+        )
 
     def _discretize(self, pairs: LearningPairs) -> Discretization:
         """Stage 2: the intervals of each percept the goals file names as the skill's."""
@@ -511,33 +508,24 @@ class Learner:
         step_states = states[pairs.seen_rows]
         step_groups = pairs.groups[pairs.step_rows]
         problems: list[tuple[str, npt.NDArray[np.int64], npt.NDArray[np.int64], list[str]]] = []
-        if self._resources is not None and len(self._resources) > 1:
-            # a skill's resources: one tree per resource, over the action that used it in each step
-            assert self._needs is not None
-            for skill_resource in self._resources:
+        if len(self._resources) > 1:
+            # one tree per resource, over the action that used it in each step (the paper's robot
+            # with two: walk or not on translation, a turn or not on rotation)
+            for used in self._resources:
                 labels = [
-                    next((a for a in actions if skill_resource.name in self._needs.get(a, {})), NO_ACTION)
+                    next((a for a in actions if used.name in self._needs.get(a, {})), NO_ACTION)
                     for actions in pairs.step_actions
                 ]
-                problems.append((skill_resource.name, step_states, step_groups, labels))
-        elif self.resources == 1 or self._resources is not None:
-            resource_name = LEGS if self._resources is None else self._resources[0].name
+                problems.append((used.name, step_states, step_groups, labels))
+        else:  # one resource: one tree over every pair's action
             problems.append(
                 (
-                    resource_name,
+                    self._resources[0].name,
                     step_states[pairs.pair_steps],
                     step_groups[pairs.pair_steps],
                     list(pairs.pair_actions),
                 )
             )
-        else:
-            walk_labels = [WALK if walk else NO_ACTION for walk in pairs.step_walk]
-            turn_labels = [
-                TURN_LEFT if turn == 1 else TURN_RIGHT if turn == -1 else NO_ACTION
-                for turn in pairs.step_turn
-            ]
-            problems.append((TRANSLATION, step_states, step_groups, walk_labels))
-            problems.append((ROTATION, step_states, step_groups, turn_labels))
         specs: list[_ModuleSpec] = []
         trees: list[FittedTree] = []
         for resource, problem_states, problem_groups, labels in problems:
@@ -632,7 +620,7 @@ class Learner:
         # was in when the command moved it (what the robot did: the network, too, acts on the
         # state it is in); with a reaction the precondition itself came from what the teacher saw
         pair_states = states[pairs.step_rows][pairs.pair_steps]
-        needs = resources_for(self.resources)[1] if self._needs is None else self._needs
+        needs = self._needs
         modules: list[CompetenceModule] = []
         support: dict[str, int] = {}
         counters: dict[str, int] = {}
@@ -676,7 +664,7 @@ class Learner:
                 else str(self.discretization)
             ),
             "goals": self.goals.source,
-            "resources": self.resources if self._resources is None else len(self._resources),
+            "resources": len(self._resources),
             "overlap": self.overlap,
             "effect_threshold": self.effect_threshold,
             "min_effect_probability": self.min_effect_probability,
@@ -698,25 +686,20 @@ class Learner:
         source: dict[str, Any],
         percept_names: tuple[str, ...],
     ) -> Network:
-        """Stage 6b: the network over the demonstrations' percepts: the goals file's goals, the
-        resources, the parameters Pi (and the skill, when there is one)."""
-        resources = resources_for(self.resources)[0] if self._resources is None else self._resources
-        network = Network(
+        """Stage 6b: the network over the demonstrations' percepts and the skill's actions: the
+        goals file's goals, the resources, the parameters Pi, and the skill file it was learned
+        with (none given: none recorded, and the file maps back to the paper's world's shipped
+        skill by its percepts, :func:`ebn_core.skills.paper.network_skill`)."""
+        return Network(
             propositions,
             self.goals.goals,
             tuple(modules),
-            resources,
+            self._resources,
             self.parameters,
             source,
             percept_names=percept_names,
-        )
-        if self.skill is None:
-            return network
-        return replace(
-            network,
-            percept_names=self.skill.percept_names,
-            action_names=self.skill.action_names,
-            skill=dict(self.skill.document),
+            action_names=self._acting.action_names,
+            skill=None if self.skill is None else dict(self.skill.document),
         )
 
 
