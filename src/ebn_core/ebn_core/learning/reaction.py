@@ -19,12 +19,13 @@ d is estimated per teacher folder (the demonstrations given together) and per de
   the issue found to peak at the true d).
 - **per demonstration**: the shift at which its commands are most likely under the folder's
   policy (learned with every other demonstration at its current estimate; the cell here also
-  holds the command given just before, so a person's own repeated commands do not pass for lag),
-  times a prior: the share of the folder's demonstrations at each shift so far (empirical Bayes:
-  a folder of scripted demonstrations keeps them at 0, a person's 1-2 steps are not pulled to
-  one value). Three rounds, each learning the policy with every demonstration at its own
-  estimate. A demonstration with fewer than :data:`MIN_STEPS` commands gets the folder's
-  estimate, the most frequent of the others'.
+  holds the command given just before, so a person's own repeated commands do not pass for lag)
+  and under its own counts of each percept's bins (its own heading tolerance, which the folder's
+  policy blurs: :func:`own_consistency`), times a prior from the share of the folder's
+  demonstrations at each shift so far (:data:`PRIOR_CAP`; empirical Bayes: a folder of scripted
+  demonstrations keeps them at 0, a person's 1-2 steps are not pulled to one value). Three rounds, each
+  learning the policy with every demonstration at its own estimate. A demonstration with fewer
+  than :data:`MIN_STEPS` commands gets the folder's estimate, the most frequent of the others'.
 
 Everything is counting (``numpy.bincount`` over cells and labels): no seed, no fit, and the cost
 is a few passes over the steps per shift (measured in the README's ``ebn learn`` section).
@@ -55,8 +56,17 @@ MAX_GIVEN_STEPS: Final = 20
 BINS: Final = 12
 # Fewer commands than this and a demonstration's own estimate is noise: it takes the folder's.
 MIN_STEPS: Final = 12
-# The prior's pseudo-count per shift (added to the demonstrations at each shift before sharing).
+# The prior's pseudo-count per shift (added to the demonstrations at each shift before sharing);
+# shares at or above PRIOR_CAP count alike (no pull between the shifts many of the folder's
+# demonstrations share: a person's 1 and 2 steps), a rarer shift is penalised by
+# (share / PRIOR_CAP) ** PRIOR_POWER, so a demonstration leaves what most share only on clear
+# evidence. Measured, per-demonstration right (docs/reaction_measure.py; experiment 1 at 10 / 30 /
+# 90 demonstrations over 20 / 10 / 10 recording seeds, the striker at 60 over 7), person then
+# scripted teacher: power 1 uncapped 96.0 / 95.3 / 96.8 %, 99.0 / 100 / 99.9 %, striker 91.0 %,
+# 89.5 %; power 3 capped at 0.2: 97.5 / 97.3 / 96.9 %, 99.5 / 100 / 100 %, striker 93.3 %, 96.4 %.
 PRIOR_COUNT: Final = 0.5
+PRIOR_POWER: Final = 3.0
+PRIOR_CAP: Final = 0.2
 ROUNDS: Final = 3
 SMOOTHING: Final = 1.0  # add-one: a cell no other demonstration visited says nothing
 # A demonstration's consistency with its own percepts (:func:`own_consistency`): bins per percept,
@@ -424,7 +434,8 @@ def estimate_reaction(
         share = (np.bincount(estimate, minlength=len(shifts)) + PRIOR_COUNT) / (
             demonstrations + PRIOR_COUNT * len(shifts)
         )
-        estimate = np.argmax(likelihood + own + np.log(share) - 1e-9 * shifts, axis=1).astype(np.int64)
+        prior = PRIOR_POWER * np.log(np.minimum(share, PRIOR_CAP))
+        estimate = np.argmax(likelihood + own + prior - 1e-9 * shifts, axis=1).astype(np.int64)
         kept = estimate[~short]
         if len(kept):  # the folder's d: the most frequent of the demonstrations' own
             folder = int(np.argmax(np.bincount(kept, minlength=len(shifts))))
