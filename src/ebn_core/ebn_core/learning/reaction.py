@@ -15,8 +15,9 @@ d is estimated per teacher folder (the demonstrations given together) and per de
   over every *other* demonstration (leave one demonstration out: a demonstration's own steps never
   vote on how well it agrees).
 - **the folder's estimate**: the shift s at which that policy, with every demonstration paired at
-  s, agrees best with the commands (a cheap stand-in for the grouped cross-validated tree accuracy
-  the issue found to peak at the true d).
+  s, agrees best with the commands, the shortest within :data:`FOLDER_TOLERANCE` of the best (a
+  cheap stand-in for the grouped cross-validated tree accuracy the issue found to peak at the true
+  d); it starts the rounds below.
 - **per demonstration**: the shift at which its commands are most likely under the folder's
   policy (learned with every other demonstration at its current estimate; the cell here also
   holds the command given just before, so a person's own repeated commands do not pass for lag)
@@ -67,6 +68,12 @@ MIN_STEPS: Final = 12
 PRIOR_COUNT: Final = 0.5
 PRIOR_POWER: Final = 3.0
 PRIOR_CAP: Final = 0.2
+# The folder's first estimate is the shortest shift whose leave-one-out agreement is within this
+# of the best: a reaction is claimed on clear evidence. Measured (as above): 0 -> 0.005, striker
+# scripted teacher 96.4 -> 100 % (one folder of 7 had started at 1 step: 0.782 against 0.780 at
+# 0, and kept 15 of its 60 demonstrations there), striker person 93.3 -> 93.6 %, experiment 1 the
+# same.
+FOLDER_TOLERANCE: Final = 0.005
 ROUNDS: Final = 3
 SMOOTHING: Final = 1.0  # add-one: a cell no other demonstration visited says nothing
 # A demonstration's consistency with its own percepts (:func:`own_consistency`): bins per percept,
@@ -405,7 +412,8 @@ def estimate_reaction(
     for cells_at in shifted:
         agree, voted = _Votes(cells_at, labels, groups, n_cells, n_labels).agrees(cells_at, labels, groups)
         scores.append(float(agree.sum() / max(1, voted.sum())))
-    folder = int(np.argmax(scores))
+    best = max(scores)
+    folder = next(shift for shift, score in enumerate(scores) if score >= best - FOLDER_TOLERANCE)
     # per demonstration, the command given just before is part of the cell: a person's own late
     # reactions (PROTOCOL.md: 15 % of the steps repeat the previous command) then do not pass for lag
     previous = np.concatenate([[n_labels], labels[:-1]])
