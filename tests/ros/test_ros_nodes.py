@@ -205,6 +205,7 @@ def test_teach_maps_the_stick_and_sends_one_zero_command_when_the_deadman_is_rel
     def percepts(stamp: int) -> None:
         message = PointStamped()
         message.header.stamp.sec, message.header.stamp.nanosec = divmod(stamp, 1_000_000_000)
+        message.header.frame_id = "base_link"  # go_to_ball.yaml's frame, which the node checks
         obstacles.publish(PoseArray(header=message.header))
         ball.publish(message)
 

@@ -8,13 +8,17 @@ exactly one command carrying that stamp (zero while the deadman is released): in
 /joy at least as new as the percepts has come (the scripted teacher stamps its /joy with the step it
 answers, a gamepad driver with the time of day), in ``realtime`` at once from the latest /joy.
 
-A skill file (``skill``, a path or a shipped skill's name) replaces the paper's world: the node
-subscribes to the topics the skill declares (raw, whatever their type among the skill file's; the
-first message of each is checked against the declared frame),
-answers each step once every source of one stamp is in (latest matching: each message of its first
-source), reads the stick with the skill's gamepad
-mapping (:class:`~ebn_teach_node.joy_mapping.SkillJoy`) into the skill's actions and publishes
-their declared Twists; the recorder keeps the skill's topics, /cmd_vel, /sim/episode and /odom
+The paper's world is read through its shipped skill file (``go_to_ball.yaml``:
+:func:`ebn_core.skills.paper.paper_skill`), as every node reads it: its topics make a step and its
+actions' Twists are the commands; without a ``skill`` the stick is read with the teleop_twist_joy
+parameters above and each situation's bag goes to its own skill's folder with what its world
+publishes (the striker world's /goal and ball ground truth too). A skill file (``skill``, a path
+or a shipped skill's name) names another world: the node subscribes to the topics the skill
+declares (raw, whatever their type among the skill file's; the first message of each is checked
+against the declared frame), answers each step once every source of one stamp is in (latest
+matching: each message of its first source), reads the stick with the skill's gamepad mapping
+(:class:`~ebn_teach_node.joy_mapping.SkillJoy`) into the skill's actions and publishes their
+declared Twists; the recorder keeps the skill's topics, /cmd_vel, /sim/episode and /odom
 (when published) under ``bag_dir/<skill name>/``, which ``ebn learn --skill`` reads. A skill
 topic published with another type than the declared one stops the node with one line naming the
 skill file's entry; a Joy with too few axes for the mapping is ignored with one line naming the
@@ -86,7 +90,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from geometry_msgs.msg import PointStamped, PoseArray, Twist, TwistStamped
+from geometry_msgs.msg import PointStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import Joy
@@ -94,24 +98,22 @@ from sensor_msgs.msg import Joy
 from ebn_core.io.bag_folders import CORRECTIONS_FOLDER  # what ebn learn reads beside a skill's bags
 from ebn_core.io.bags import SCRIPTED_TEACHER
 from ebn_core.io.wire import (
-    BALL_TOPIC,
     CMD_VEL_TOPIC,
     DIAGNOSTIC_STATUS_TYPE,
     EPISODE_END,
     EPISODE_START,
     EPISODE_TOPIC,
     JOY_TOPIC,
-    OBSTACLES_TOPIC,
     ODOM_TOPIC,
     ODOMETRY_TYPE,
     OPTIONAL_RECORDED_TOPICS,
     TWIST_STAMPED_TYPE,
-    command_from_twist,
 )
 from ebn_core.learning.corrections import CORRECTED_STEPS_KEY, CORRECTION, KIND_KEY, format_steps
-from ebn_core.skills.action_twists import actions_of_twist
+from ebn_core.skills.action_twists import actions_of_twist, twist_of
 from ebn_core.skills.extractors import is_stamped
 from ebn_core.skills.model import EXACT, Skill, SkillError
+from ebn_core.skills.paper import paper_skill
 from ebn_core.skills.skill_file import load_skill
 from ebn_core.skills.steps import StampedSteps
 from ebn_core.teaching import session as teaching
@@ -120,9 +122,8 @@ from ebn_core.teaching.arbitration import NAVIGATION_TOPIC, CorrectionGate
 from ebn_core.teaching.episodes import EpisodeTimeline
 from ebn_core.teaching.session import Action, SessionButtons, TeachingSession
 from ebn_core.teaching.stick import JoyInput, Stick
-from ebn_core.worlds.actions import IDLE, Command
+from ebn_core.worlds.actions import ACTIONS, IDLE, Command
 from ebn_ros.conversions import cmd_vel_message, header_stamp_ns, stamp_ns
-from ebn_ros.pairing import PerceptPairing
 from ebn_ros.qos import TEACH_DEPTH, reliable
 from ebn_ros.runtime import ParameterError, ParameterSpec, declare_parameters, run_node
 from ebn_ros.skill_types import SKILL_MESSAGE_TYPES, unsubscribable, watch_topic_types
@@ -145,7 +146,8 @@ PARAMETERS = (
         "skill",
         "",
         "a skill file (or a shipped skill's name): record its topics and drive with its gamepad "
-        "mapping and actions ('': the paper's /ball and /obstacles, walk and turns)",
+        "mapping and actions ('': the paper's world through its shipped go_to_ball skill, the stick "
+        "by the parameters below, each situation's bags in its skill's folder)",
     ),
     ParameterSpec("enable_button", 0, "joy button that must be held to move (the deadman)", minimum=0),
     ParameterSpec("require_enable_button", True, "false: the stick moves the robot without the deadman"),
@@ -223,12 +225,16 @@ class TeachNode(Node):
         values = declare_parameters(self, PARAMETERS)
         self.finished = False
         self.exit_status = 0
-        self.skill = _load_skill(str(values["skill"]))
-        self.layout = _layout(values, self.skill)
+        named = _load_skill(str(values["skill"]))
+        # the paper's world is read through its shipped skill file, as every node reads it; a node
+        # without a skill file records each situation's world (its skill's folder, its topics)
+        self.skill = named if named is not None else paper_skill()
+        self.records_a_skill = named is not None
+        self.layout = _layout(values, named)
         self.stepping = str(values["stepping"])
         self.stamped = bool(values["publish_stamped_twist"])
         self.robot = str(values["episodes"]) == SESSION_EPISODES
-        _check_parameters(values, self.skill, robot=self.robot, stamped=self.stamped)
+        _check_parameters(values, named, robot=self.robot, stamped=self.stamped)
         self.timeline = EpisodeTimeline()  # where each episode lies on the stamps (the executor's rule)
         self.recorder = self._recorder(values)
         try:
@@ -251,7 +257,7 @@ class TeachNode(Node):
             self.create_subscription(TwistStamped, NAVIGATION_TOPIC, self._on_nav, qos)
         self.robot_stepping: RobotStepping | None = None
         if self.robot:
-            assert self.skill is not None and isinstance(self.recorder, RobotRecorder)
+            assert isinstance(self.recorder, RobotRecorder)
             self.robot_stepping = RobotStepping(
                 self,
                 self.skill,
@@ -265,7 +271,7 @@ class TeachNode(Node):
                 finished=lambda: self.finished,
                 qos=qos,
             )
-        self._frames = FrameCheck(self.skill) if self.skill is not None else None
+        self._frames = FrameCheck(self.skill)
         self.session = self._session(values)
         if self.robot_stepping is not None:
             assert self.session is not None
@@ -298,9 +304,10 @@ class TeachNode(Node):
             base_seed=int(values["teacher_seed"]),
             resources=self.layout.resources,
             log=self.get_logger().info,
-            topics=None if self.skill is None else frozenset(self._step_topics()),
-            skill=None if self.skill is None else self.skill.name,
-            types=None if self.skill is None else _recorded_types(self.skill),
+            # a skill's bags (its folder, its topics), or each situation's world's
+            topics=frozenset(self._step_topics()) if self.records_a_skill else None,
+            skill=self.skill.name if self.records_a_skill else None,
+            types=_recorded_types(self.skill) if self.records_a_skill else None,
             timeline=self.timeline,
         )
         if bool(values["corrections"]):
@@ -339,16 +346,14 @@ class TeachNode(Node):
     def _step_topics(self) -> list[str]:
         """The topics whose messages make a step (the sim's last one last: its repeat means the
         same step sent again)."""
-        return [BALL_TOPIC, OBSTACLES_TOPIC] if self.skill is None else _step_topics(self.skill)
+        return _step_topics(self.skill)
 
     def _step_topic_types(self) -> dict[str, type]:
-        if self.skill is None:
-            return {BALL_TOPIC: PointStamped, OBSTACLES_TOPIC: PoseArray}
         return {topic: SKILL_MESSAGE_TYPES[kind] for topic, kind in self.skill.topics.items()}
 
     def _recorded_only_types(self) -> dict[str, type]:
         """What a bag holds besides the step topics (subscribed only when recording)."""
-        if self.skill is None:
+        if not self.records_a_skill:
             optional = {topic: PointStamped for topic in OPTIONAL_RECORDED_TOPICS}  # the striker world's
             return {ODOM_TOPIC: Odometry, CMD_VEL_TOPIC: TwistStamped, **optional}
         odom = {} if ODOM_TOPIC in self.skill.topics else {ODOM_TOPIC: Odometry}  # ground truth, if any
@@ -356,19 +361,15 @@ class TeachNode(Node):
 
     def _pairing(self) -> Callable[[str, int], bool]:
         """Whether a message part completes its step: every step topic of one stamp is in."""
-        if self.skill is not None:
-            steps = StampedSteps(_step_topics(self.skill))
-            return lambda topic, stamp: steps.add(topic, stamp, None) is not None
-        pairing: PerceptPairing[None] = PerceptPairing()
-        return lambda topic, stamp: pairing.add(topic, stamp, None) is not None
+        steps = StampedSteps(_step_topics(self.skill))
+        return lambda topic, stamp: steps.add(topic, stamp, None) is not None
 
     def _say_hello(self, values: dict[str, Any]) -> None:
         where = f"recording to {values['bag_dir']}/<skill>/" if self.recorder is not None else "not recording"
         if self.robot_stepping is not None:
             where += f"; episodes from the session's buttons, stepping at {self.robot_stepping.rate_hz:g} Hz"
-        if self.skill is not None:
-            where += f"; skill {self.skill.name} ({', '.join(self.skill.topics)})"
-            watch_topic_types(self, self.skill, "teach", lambda: self._stop(2))
+        where += f"; skill {self.skill.name} ({', '.join(self.skill.topics)})"
+        watch_topic_types(self, self.skill, "teach", lambda: self._stop(2))
         stepping = "own clock" if self.robot else self.stepping
         teacher = values["teacher"]
         self.get_logger().info(
@@ -517,13 +518,12 @@ class TeachNode(Node):
         return message
 
     def _cmd_vel(self, command: Command, stamp: int) -> TwistStamped | Twist:
-        """The /cmd_vel of a command: the paper's speeds, or the skill's declared Twists."""
+        """The /cmd_vel of a command: the Twists the skill declares for its actions."""
         message = cmd_vel_message(command, stamp, stamped=self.stamped)
-        if isinstance(self.layout, SkillJoy):
-            twist = message.twist if isinstance(message, TwistStamped) else message
-            fields = self.layout.twist(command)
-            twist.linear.x, twist.linear.y = fields["linear.x"], fields["linear.y"]
-            twist.angular.z = fields["angular.z"]
+        twist = message.twist if isinstance(message, TwistStamped) else message
+        fields = twist_of(self.skill, command.actions)
+        twist.linear.x, twist.linear.y = fields["linear.x"], fields["linear.y"]
+        twist.angular.z = fields["angular.z"]
         return message
 
     # -- the session ----------------------------------------------------------------------------
@@ -551,10 +551,10 @@ class TeachNode(Node):
     def _decode(self, message: TwistStamped) -> Command:
         """The command a /cmd_vel (the executor's, on /nav_vel) means."""
         twist = message.twist
-        if self.skill is None:
-            return command_from_twist(twist.linear.x, twist.angular.z, resources=self.layout.resources)
         fields = {"linear.x": twist.linear.x, "linear.y": twist.linear.y, "angular.z": twist.angular.z}
-        return Command.from_actions(actions_of_twist(self.skill, fields))
+        # the paper's robot with one resource runs one action a step (the one commanded furthest)
+        one = self.layout.resources == 1 and set(self.skill.action_names) <= set(ACTIONS)
+        return Command.from_actions(actions_of_twist(self.skill, fields, one_action=one))
 
     def _mark_correction(self, episode: int, length: int) -> bool:
         """At an episode's end: a correction bag if the person took over (True), else no bag."""
