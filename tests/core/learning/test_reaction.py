@@ -5,6 +5,7 @@ did; ``--reaction 0`` is the pairing as recorded, bit for bit."""
 from __future__ import annotations
 
 import hashlib
+import json
 import re
 from pathlib import Path
 
@@ -27,7 +28,7 @@ from ebn_core.worlds.actions import Command
 from ebn_core.worlds.demonstration import Demonstration
 from ebn_core.worlds.episode import record_demonstrations, run_episode
 from ebn_core.worlds.scenarios import TRAIN, situations
-from ebn_core.worlds.teacher import Teacher, teacher_seed
+from ebn_core.worlds.teacher import REACTION_STEPS_KEY, Teacher, teacher_seed
 
 
 class _Late:
@@ -65,7 +66,10 @@ def _late_demonstrations(
 
 @pytest.fixture(scope="module")
 def person() -> tuple[list[Demonstration], list[int]]:
-    return _late_demonstrations(40, 5, (1, 2))
+    """PROTOCOL.md's person teacher: 40 demonstrations, d from {1, 2} (its metadata: the truth the
+    estimate is checked against here, never read by the learner)."""
+    demonstrations = record_demonstrations("exp1", 40, seed=5, teacher="person")
+    return demonstrations, [int(d.metadata[REACTION_STEPS_KEY]) for d in demonstrations]
 
 
 def test_the_estimate_finds_each_demonstrations_reaction(
@@ -193,6 +197,17 @@ def test_learn_and_replay_print_the_reaction_and_refuse_a_bad_one(
     assert main(["replay", str(bags), "--network", str(output)]) == 0
     text = capsys.readouterr().out
     assert "with the network shown what the teacher saw: agreement" in text
+    assert main(["replay", str(bags), "--network", str(output), "--json"]) == 0
+    replayed = json.loads(capsys.readouterr().out)
+    assert replayed["reaction"]["estimated"] and len(replayed["reaction"]["per_demonstration"]) == 20
+    assert replayed["reaction"]["agreement"] > replayed["agreement"]  # shown what the person saw
+    zero = tmp_path / "zero.yaml"
+    assert (
+        main(["learn", str(bags), "--goals", "go_to_ball", "-o", str(zero), "--reaction", "0", "--json"]) == 0
+    )
+    report = json.loads(capsys.readouterr().out)
+    assert report["reaction"]["steps"] == 0 and not report["reaction"]["estimated"]
+    assert "reaction" not in load_network(zero).source  # learned as before
     for bad in ("-2", "99", "whenever", "30s"):
         assert (
             main(
