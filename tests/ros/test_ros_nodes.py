@@ -60,7 +60,10 @@ executor:
     assert _wait_for_text(teach, "teaching (realtime"), teach.output()
     assert _wait_for_text(teach, "not recording"), teach.output()
     assert _wait_for_text(teacher, "scripted teacher, seed 5"), teacher.output()
-    assert _wait_for_text(executor, f"running 3 modules from {network}"), executor.output()
+    # a network file without a skill (written before networks recorded one) runs on the paper's
+    # shipped skill file
+    running = f"running 3 modules from {network} (skill go_to_ball: /ball, /obstacles)"
+    assert _wait_for_text(executor, running), executor.output()
     for node in (sim, teach, teacher, executor):
         started = time.monotonic()
         node.send(signal.SIGINT)

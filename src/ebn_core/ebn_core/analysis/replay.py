@@ -181,8 +181,9 @@ def replay(
         for index, demonstration in enumerate(demonstrations)
     ]
     seen = {label for r in replays for label in (*r.teacher, *r.network)}
-    order = ["walk", "turn_left", "turn_right", "walk+turn_left", "walk+turn_right", "none"]
-    labels = [label for label in order if label in seen] + sorted(seen - set(order))
+    # the network's actions in its order (its skill's), then their combinations, then idle
+    singles = [label for label in network.action_names if label in seen]
+    labels = singles + sorted(seen - set(singles) - {IDLE_LABEL}) + [IDLE_LABEL] * (IDLE_LABEL in seen)
     index = {label: position for position, label in enumerate(labels)}
     confusion = np.zeros((len(labels), len(labels)), dtype=np.int64)
     for r in replays:
