@@ -99,3 +99,26 @@ def test_ebn_bench_sim_measures_a_registered_world_through_its_interface(
     measured = json.loads(capsys.readouterr().out)
     assert set(measured) == {"court.court1.episodes_per_s", "court.court1.steps_per_s"}
     assert measured["court.court1.steps_per_s"] > measured["court.court1.episodes_per_s"] > 0
+
+
+def test_a_registered_worlds_own_skill_is_read_back_from_the_episode_messages() -> None:
+    import dataclasses
+
+    from ebn_core.io.wire import TopicsError, episode_start_values, situation_from_values
+    from ebn_core.worlds.registry import SituationSet, register, unregister
+    from ebn_testing.court_world import CourtWorld
+
+    class Pitch(CourtWorld):
+        name = "pitch"
+        situation_sets = (SituationSet("pitch1", "a pitch", "pitch_ball", training_count=1),)
+
+    paper = registry.world("paper")  # a paper situation, relabelled with the new skill
+    situation = dataclasses.replace(paper.situations("exp1", "test", count=1)[0], skill="pitch_ball")
+    values = episode_start_values(situation)
+    with pytest.raises(TopicsError, match="episode key 'skill' is 'pitch_ball', expected one of go_to_ball"):
+        situation_from_values(values)
+    register(Pitch())
+    try:
+        assert situation_from_values(values) == situation
+    finally:
+        unregister("pitch")

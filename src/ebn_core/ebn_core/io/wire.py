@@ -31,7 +31,6 @@ from typing import Final
 from ebn_core.worlds.actions import Command
 from ebn_core.worlds.demonstration import OUTCOMES, SKILLS, Pose, Situation
 from ebn_core.worlds.protocol import STEP_PERIOD_S, TURN_STEP_DEG, WALK_STEP_MM
-from ebn_core.worlds.striker.protocol import STRIKER_SKILLS
 
 BALL_TOPIC: Final = "/ball"
 OBSTACLES_TOPIC: Final = "/obstacles"
@@ -103,6 +102,16 @@ DIAGNOSTIC_OK: Final = 0
 
 class TopicsError(ValueError):
     """A message's values cannot be turned into the project's data (the reason names the key)."""
+
+
+def _world_skills() -> tuple[str, ...]:
+    """Every skill a registered world's situation sets teach (the paper's, the striker's, ...)."""
+    from ebn_core.worlds.registry import WorldRegistryError, skills
+
+    try:
+        return (*SKILLS, *(skill for skill in skills() if skill not in SKILLS))
+    except WorldRegistryError as error:
+        raise TopicsError(f"episode key 'skill': the registered worlds cannot be loaded ({error})") from None
 
 
 def twist_from_command(command: Command) -> tuple[float, float]:
@@ -242,10 +251,10 @@ def situation_from_values(values: Mapping[str, str] | Iterable[tuple[str, str]])
             except ValueError:
                 raise TopicsError(f"episode key 'obstacles_mm' has a malformed entry {item!r}") from None
     skill = _get(kv, "skill")
-    if skill not in SKILLS and skill not in STRIKER_SKILLS and kv.get("experiment") != ROBOT_EXPERIMENT:
-        raise TopicsError(
-            f"episode key 'skill' is {skill!r}, expected one of {', '.join((*SKILLS, *STRIKER_SKILLS))}"
-        )
+    if skill not in SKILLS and kv.get("experiment") != ROBOT_EXPERIMENT:
+        known = _world_skills()
+        if skill not in known:
+            raise TopicsError(f"episode key 'skill' is {skill!r}, expected one of {', '.join(known)}")
     return Situation(
         experiment=_get(kv, "experiment"),
         split=_get(kv, "split"),

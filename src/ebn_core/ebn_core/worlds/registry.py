@@ -391,6 +391,13 @@ def set_names() -> tuple[str, ...]:
     return tuple(name for candidate in registered() for name in candidate.set_names)
 
 
+def skills() -> tuple[str, ...]:
+    """Every skill the registered worlds' situation sets teach, each once, in order."""
+    return tuple(
+        dict.fromkeys(chosen.skill for candidate in registered() for chosen in candidate.situation_sets)
+    )
+
+
 def experiments() -> tuple[str, ...]:
     """Every experiment of every registered world, in order (exp1 .. exp7, then the others')."""
     return tuple(name for candidate in registered() for name in candidate.experiments)
