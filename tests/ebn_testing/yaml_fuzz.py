@@ -2,8 +2,11 @@
 
 A fuzz test starts from valid files (network files, skill files), mutates their plain data at
 random places with :func:`mutate` (delete, replace with an odd value, add or rename a key,
-duplicate, swap with a value from elsewhere, alias, cycle, empty) and checks what the loader makes
-of the result. What a format's test adds is its own base documents, its odd names and its check.
+duplicate, swap with a value from elsewhere, alias, cycle, an alias bomb, empty) and checks what
+the loader makes of the result. Two mutations work on the text, where plain data cannot hold them:
+:func:`duplicate_key` gives a mapping one of its keys twice, :func:`alias_bomb` writes a value as
+aliases of aliases that expand to 10**8 values. What a format's test adds is its own base
+documents, its odd names and its check.
 """
 
 from __future__ import annotations
@@ -24,7 +27,20 @@ LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 HUGE_NUMBERS = [10**20, -(10**20), 2**31, 2**31 - 1, 2**63, 10**300, 10**4000, 1e308, -1e308, 5e-324]
 SPECIAL_FLOATS = [math.nan, math.inf, -math.inf, -0.0, 0.0, 1.0, 1.0000001, -1e-9, 0.9999999]
-OPERATIONS = ("delete", "replace", "extra_key", "rename", "duplicate", "swap", "alias", "cycle", "empty")
+OPERATIONS = (
+    "delete",
+    "replace",
+    "extra_key",
+    "rename",
+    "duplicate",
+    "swap",
+    "alias",
+    "cycle",
+    "bomb",
+    "empty",
+)
+# a name a megabyte long: any name of a file (a skill's, a percept's) is bounded
+HUGE_NAME = "n" * 1_000_000
 
 
 def fuzz_settings(examples: int) -> settings:
@@ -66,23 +82,26 @@ def values(odd_names: Sequence[str]) -> st.SearchStrategy[Any]:
     )
 
 
-def paths(
-    node: Any, prefix: tuple[Any, ...] = (), above: frozenset[int] = frozenset()
-) -> list[tuple[Any, ...]]:
+def paths(node: Any, prefix: tuple[Any, ...] = (), seen: set[int] | None = None) -> list[tuple[Any, ...]]:
     """Every path (keys and indices) to a node of the plain YAML data, the root included.
 
-    A node that is its own ancestor (a cycle made by an earlier mutation) is not entered again.
+    A list or mapping reached a second time (an alias, a cycle or an alias bomb made by an earlier
+    mutation) is not entered again: its places are those of its first path, and a bomb of 10**8
+    leaves has a few dozen places, not 10**8.
     """
+    seen = set() if seen is None else seen
     found = [prefix]
-    if id(node) in above:
+    if not isinstance(node, dict | list):
         return found
-    above = above | {id(node)}
+    if id(node) in seen:
+        return found
+    seen.add(id(node))
     if isinstance(node, dict):
         for key, value in node.items():
-            found += paths(value, (*prefix, key), above)
-    elif isinstance(node, list):
+            found += paths(value, (*prefix, key), seen)
+    else:
         for index, value in enumerate(node):
-            found += paths(value, (*prefix, index), above)
+            found += paths(value, (*prefix, index), seen)
     return found
 
 
@@ -131,6 +150,47 @@ def mutate(data: Any, draw: Any, odd_names: Sequence[str], extra_keys: Sequence[
         # a node that contains one of its ancestors: a recursive YAML structure (&id ... *id)
         ancestor = get_at(data, path[: draw(st.integers(0, len(path) - 1))])
         parent[key] = [ancestor] if draw(st.booleans()) else {"name": ancestor}
+    elif operation == "bomb" and parent is not None:
+        # one list shared ten times at each of a few levels: the dumper writes anchors and aliases,
+        # a few lines that stand for 10**levels values (the 'billion laughs')
+        parent[key] = shared_levels(draw(st.integers(3, 6)))
     elif operation == "empty" and parent is not None:
         parent[key] = draw(st.sampled_from([[], {}, "", None]))
     return data
+
+
+def shared_levels(levels: int) -> list[Any]:
+    """Ten references to one list of ten references to ... ``levels`` deep (10**levels leaves)."""
+    node: list[Any] = ["x"] * 10
+    for _ in range(levels - 1):
+        node = [node] * 10
+    return node
+
+
+def alias_bomb(levels: int = 8) -> tuple[str, str]:
+    """(anchor lines to put at the top of a document under a key ``anchors``, the alias to use as a
+    value): the alias expands to 10**levels values."""
+    lines = ["anchors:", "  l0: &l0 [x, x, x, x, x, x, x, x, x, x]"]
+    for level in range(1, levels + 1):
+        lines.append(f"  l{level}: &l{level} [" + ", ".join([f"*l{level - 1}"] * 10) + "]")
+    return "\n".join(lines) + "\n", f"*l{levels}"
+
+
+def duplicate_key(text: str, where: float) -> tuple[str, str | None]:
+    """The text with one block mapping key given twice: the key's line copied just below itself
+    (the first line at or after the fraction ``where`` of the text that starts a ``key:`` entry);
+    and the key (None when the text has no such line)."""
+    lines = text.split("\n")
+    keyed = [
+        k
+        for k, line in enumerate(lines)
+        if ":" in line and not line.lstrip().startswith(("-", "#", "{", "[", "'", '"', "?"))
+    ]
+    if not keyed:
+        return text, None
+    start = min(int(where * len(lines)), len(lines) - 1)
+    index = next((k for k in keyed if k >= start), keyed[0])
+    line = lines[index]
+    key = line.split(":", 1)[0].strip()
+    lines.insert(index + 1, line)
+    return "\n".join(lines), key

@@ -49,6 +49,7 @@ from ebn_testing.yaml_fuzz import (
     HUGE_NUMBERS,
     LOADER,
     SPECIAL_FLOATS,
+    duplicate_key,
     fuzz_settings,
     get_at,
     mutate,
@@ -363,3 +364,14 @@ def test_files_that_are_not_text_fail_with_one_line(tmp_path: Path) -> None:
             load_network(path)
         message = str(caught.value)
         assert message.startswith(f"{path}: ") and "\n" not in message
+
+
+@_fuzz(300)
+@given(st.sampled_from(BASES), st.floats(0.0, 1.0))
+def test_a_key_given_twice_never_loads(base: Any, where: float) -> None:
+    text, key = duplicate_key(yaml.safe_dump(base, sort_keys=False), where)
+    assert key is not None
+    with pytest.raises(NetworkFileError) as caught:
+        loads_network(text, ORIGIN)
+    message = str(caught.value)
+    assert message.startswith(f"{ORIGIN}: line ") and "duplicate key" in message and "\n" not in message

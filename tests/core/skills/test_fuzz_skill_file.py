@@ -11,17 +11,25 @@ from __future__ import annotations
 
 import copy
 import math
+import time
 from typing import Any
 
+import pytest
 import yaml
 from hypothesis import given
 from hypothesis import strategies as st
 
 from ebn_core.skills.model import SkillError
-from ebn_core.skills.skill_file import loads_skill, resolve_skill_path
+from ebn_core.skills.skill_file import (
+    MAX_ANGULAR_RAD_S,
+    MAX_LINEAR_M_S,
+    MAX_NAME,
+    loads_skill,
+    resolve_skill_path,
+)
 from ebn_core.skills.steps import PerceptReader
 from ebn_testing import DATA
-from ebn_testing.yaml_fuzz import DUMPER, fuzz_settings, get_at, mutate, paths
+from ebn_testing.yaml_fuzz import DUMPER, duplicate_key, fuzz_settings, get_at, mutate, paths, shared_levels
 
 ORIGIN = "fuzz.yaml"
 BASES = [
@@ -59,7 +67,19 @@ ODD = [
     "ünï",
     "a" * 200,
 ]
-EXTRA_KEYS = ["format", "version", "percepts", "actions", "goals", "topic", "type"]
+# extra keys: the format's own, and the misspellings and new entries a file may get wrong
+EXTRA_KEYS = [
+    "format",
+    "version",
+    "percepts",
+    "actions",
+    "goals",
+    "topic",
+    "type",
+    "percept",
+    "extends",
+    "range",
+]
 
 
 @st.composite
@@ -90,6 +110,17 @@ def _check(text: str) -> None:
     assert len(vector) == len(skill.percept_names)
     for value, percept in zip(vector, skill.percepts, strict=False):
         assert math.isnan(value) or value == percept.absent
+    # what loads is bounded: names, Twists, ranges, the goals' edges
+    assert len(skill.name) <= MAX_NAME and all(len(name) <= MAX_NAME for name in skill.percept_names)
+    for action in skill.actions:
+        for twist_field, speed in action.twist.items():
+            limit = MAX_ANGULAR_RAD_S if twist_field.startswith("angular") else MAX_LINEAR_M_S
+            assert abs(speed) <= limit, (action.name, twist_field, speed)
+    for percept in skill.percepts:
+        assert percept.low < percept.high and not math.isnan(percept.low + percept.high)
+    for proposition in skill.goals.propositions:
+        assert proposition.membership is not None
+        assert not any(math.isnan(point) for point in proposition.membership.points)
 
 
 @_fuzz(1500)
@@ -113,3 +144,26 @@ def test_an_integer_too_large_for_a_float_fails_in_one_line_wherever_a_number_go
                 document = copy.deepcopy(base)
                 get_at(document, path[:-1])[path[-1]] = 10**400
                 _check(yaml.dump(document, Dumper=DUMPER))
+
+
+@_fuzz(300)
+@given(st.sampled_from(BASES), st.floats(0.0, 1.0))
+def test_a_key_given_twice_never_loads(base: Any, where: float) -> None:
+    text, key = duplicate_key(yaml.dump(base, Dumper=DUMPER, sort_keys=False), where)
+    assert key is not None
+    with pytest.raises(SkillError) as caught:
+        loads_skill(text, ORIGIN)
+    message = str(caught.value)
+    assert message.startswith(f"{ORIGIN}: line ") and "duplicate key" in message and "\n" not in message
+
+
+def test_an_alias_bomb_anywhere_is_refused_without_being_expanded() -> None:
+    started = time.perf_counter()
+    for base in BASES:
+        for path in paths(base)[1:]:
+            document = copy.deepcopy(base)
+            get_at(document, path[:-1])[path[-1]] = shared_levels(7)  # 10**7 leaves
+            text = yaml.dump(document, Dumper=DUMPER, sort_keys=False)
+            with pytest.raises(SkillError, match=r"^fuzz\.yaml: line \d+, column \d+: the YAML aliases"):
+                loads_skill(text, ORIGIN)
+    assert time.perf_counter() - started < 10.0
