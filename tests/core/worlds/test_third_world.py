@@ -1,7 +1,7 @@
 """A third world, defined in tests (ebn_testing.court_world) and registered from there, runs through
-``ebn record``, ``ebn learn``, ``ebn experiment``, ``ebn report`` and ``ebn bench sim`` with no core
-file edited for it (the sim node
-with the executor over ROS: tests/ros/test_third_world_over_ros.py)."""
+``ebn record``, ``ebn learn``, ``ebn experiment``, ``ebn render``, ``ebn report`` and ``ebn bench
+sim`` with no core file edited for it (the sim node with the executor over ROS:
+tests/ros/test_third_world_over_ros.py)."""
 
 from __future__ import annotations
 
@@ -58,6 +58,11 @@ def test_the_court_records_learns_and_runs_its_experiment_through_the_commands(
             episode = court.run_episode(situation, CourtTeacher(teacher_seed(10_001, situation.index)))
             assert row["situation"] == situation.name and row["steps"] == str(episode.steps)
             assert row["success"] == str(int(episode.succeeded))
+        # ebn render draws a court situation run by its teacher, and a recorded court bag
+        picture = tmp_path / "court.png"
+        assert main(["render", "--experiment", EXPERIMENT, "--index", "2", "-o", str(picture)]) == 0
+        assert main(["render", str(bags_in(bags)[0]), "-o", str(tmp_path / "bag.png")]) == 0
+        assert picture.is_file() and (tmp_path / "bag.png").is_file()
         # ebn report gives the court's experiment its section, built from its results
         assert main(["report", str(results), "-o", str(results / "results.md")]) == 0
         report = (results / "results.md").read_text()
