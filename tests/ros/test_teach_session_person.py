@@ -14,6 +14,7 @@
 
 from __future__ import annotations
 
+import signal
 import time
 from pathlib import Path
 from typing import Any
@@ -238,4 +239,11 @@ def test_a_correction_run_of_a_standing_network_starts_and_runs_left_alone_are_n
     pad.silent = True  # cut short, nobody took over
     assert wait_until(lambda: _status(statuses).get("untouched") == "2", 5), teach.output()
     assert _status(statuses)["interrupted"] == "0"
+    # a third run left alone, stopped with Ctrl-C mid-run
+    pad.silent = False
+    assert wait_until(lambda: _status(statuses).get("phase") == "waiting", 10), teach.output()
+    assert _press_until(pad, START, lambda: _status(statuses).get("phase") == "recording"), teach.output()
+    time.sleep(0.5)
+    teach.send(signal.SIGINT)
+    assert teach.wait(timeout=10) in (0, 130), teach.output()
     assert not list((bags / "go_to_ball").rglob("metadata.yaml")), "a run left alone was kept"
