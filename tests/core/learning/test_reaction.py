@@ -91,6 +91,11 @@ def test_the_scripted_teacher_is_estimated_at_zero() -> None:
     assert reaction.steps == (0,) * 40 and reaction.folder == 0 and reaction.is_zero
 
 
+def test_few_demonstrations_are_estimated_but_said_to_be_uncertain() -> None:
+    reaction = estimate_demonstrations(record_demonstrations("exp1", 5, seed=5))
+    assert sum("estimate is uncertain" in warning for warning in reaction.warnings()) == 1
+
+
 def test_a_shorter_reaction_everywhere_is_found_too() -> None:
     demonstrations, _ = _late_demonstrations(20, 3, (2,))
     reaction = estimate_demonstrations(demonstrations)

@@ -15,7 +15,8 @@ d is estimated per teacher folder (the demonstrations given together) and per de
   over every *other* demonstration (leave one demonstration out: a demonstration's own steps never
   vote on how well it agrees).
 - **the folder's estimate**: the shift s at which that policy, with every demonstration paired at
-  s, agrees best with the commands, the shortest within :data:`FOLDER_TOLERANCE` of the best (a
+  s, agrees best with the commands, the shortest within :data:`FOLDER_TOLERANCE` (or the
+  agreement's noise, :data:`FOLDER_NOISE`) of the best (a
   cheap stand-in for the grouped cross-validated tree accuracy the issue found to peak at the true
   d); it starts the rounds below.
 - **per demonstration**: the shift at which its commands are most likely under the folder's
@@ -74,6 +75,13 @@ PRIOR_CAP: Final = 0.2
 # 0, and kept 15 of its 60 demonstrations there), striker person 93.3 -> 93.6 %, experiment 1 the
 # same.
 FOLDER_TOLERANCE: Final = 0.005
+# ... and at least this over the square root of the steps it was counted on (the agreement's noise
+# in a small folder). Measured, per-demonstration right over 20 recording seeds, scripted teacher:
+# 0 -> 0.5: 3 demonstrations 70 -> 75 %, 5: 60 -> 85 %, striker 10: 91 -> 93 %; person at 3: 87 ->
+# 77 %; 10 demonstrations and more the same.
+FOLDER_NOISE: Final = 0.5
+# Fewer demonstrations than this and the estimate is said to be uncertain.
+FEW_DEMONSTRATIONS: Final = 10
 ROUNDS: Final = 3
 SMOOTHING: Final = 1.0  # add-one: a cell no other demonstration visited says nothing
 # A demonstration's consistency with its own percepts (:func:`own_consistency`): bins per percept,
@@ -205,6 +213,12 @@ class Reaction:
         """What the estimate must not hide: short demonstrations, an estimate at the edge of the
         searched range, demonstrations that disagree widely."""
         found = []
+        if self.estimated and 0 < len(self.steps) < FEW_DEMONSTRATIONS:
+            found.append(
+                f"reaction: from {len(self.steps)} demonstrations the estimate is uncertain (measured: "
+                "3-5 scripted demonstrations are found at 0 in 75-85 % of them); give it with "
+                "--reaction STEPS if you know it"
+            )
         if self.short:
             found.append(
                 f"reaction: {self.short} demonstration(s) with fewer than {MIN_STEPS} commands take the "
@@ -409,11 +423,14 @@ def estimate_reaction(
     shifted = [cells[rows] for rows in shifted_rows]
     # the folder: every demonstration paired at s, scored by the others' majority (leave one out)
     scores = []
+    voted_steps = 0
     for cells_at in shifted:
         agree, voted = _Votes(cells_at, labels, groups, n_cells, n_labels).agrees(cells_at, labels, groups)
         scores.append(float(agree.sum() / max(1, voted.sum())))
+        voted_steps = int(voted.sum())
     best = max(scores)
-    folder = next(shift for shift, score in enumerate(scores) if score >= best - FOLDER_TOLERANCE)
+    tolerance = max(FOLDER_TOLERANCE, FOLDER_NOISE / math.sqrt(max(1, voted_steps)))
+    folder = next(shift for shift, score in enumerate(scores) if score >= best - tolerance)
     # per demonstration, the command given just before is part of the cell: a person's own late
     # reactions (PROTOCOL.md: 15 % of the steps repeat the previous command) then do not pass for lag
     previous = np.concatenate([[n_labels], labels[:-1]])
@@ -439,9 +456,8 @@ def estimate_reaction(
         # the prior of a shift: the share of demonstrations at it so far (smoothed; empirical
         # Bayes), so a folder of one person's 1-2 steps is not pulled to one value, and a folder
         # at 0 keeps its demonstrations there; among equals the shorter shift
-        share = (np.bincount(estimate, minlength=len(shifts)) + PRIOR_COUNT) / (
-            demonstrations + PRIOR_COUNT * len(shifts)
-        )
+        counted = np.bincount(estimate, minlength=len(shifts)) + PRIOR_COUNT
+        share = counted / counted.sum()
         prior = PRIOR_POWER * np.log(np.minimum(share, PRIOR_CAP))
         estimate = np.argmax(likelihood + own + prior - 1e-9 * shifts, axis=1).astype(np.int64)
         kept = estimate[~short]
