@@ -21,6 +21,12 @@ gamepad: {joy: {axes: 8, buttons: 11}, enable_button: 5, axis_linear.x: 1, scale
 goals: go_to_ball              # a shipped goals name, a file next to this one, or the goals inline
 ```
 
+A percept may give its plausible range (``range: [low, high]``, default by its extractor's
+quantity: :func:`~ebn_core.skills.extractors.plausible_range`); a value read outside it is
+missing. A file may ``extends:`` another (a path beside it or a shipped name): see
+:func:`_extended` for what merges and what replaces. A derived percept's ``units`` are its
+result's; an angle operation's angles take their units from its inputs.
+
 Every problem is one :class:`SkillError` line ``<file>: <entry>: <reason>``. Shipped skill files
 (``ebn_core/data/skills/*.yaml``) are found by their name.
 """
