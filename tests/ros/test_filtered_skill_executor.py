@@ -105,9 +105,11 @@ def test_the_executor_filters_as_the_record_is_filtered_offline(
     ball = probe.publisher(PointStamped, "/ball")
     goal = probe.publisher(PointStamped, "/goal")
     answers = probe.record(TwistStamped, "/cmd_vel")
-    assert wait_until(lambda: ball.get_subscription_count() > 0 and goal.get_subscription_count() > 0, 20), (
-        executor.output()
+    # The executor loads numba and the network before it subscribes: seconds on a loaded machine.
+    subscribed = wait_until(
+        lambda: ball.get_subscription_count() > 0 and goal.get_subscription_count() > 0, 60
     )
+    assert subscribed, executor.output()
     time.sleep(0.5)
     points = _points(40)
     stamp, period = 1_000_000_000, 100_000_000
