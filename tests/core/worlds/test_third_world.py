@@ -26,6 +26,7 @@ def bags_in(directory: Path) -> list[Path]:
     return sorted(p for p in directory.iterdir() if p.is_dir())
 
 
+@pytest.mark.slow  # ~6 s: every command once, end to end (matplotlib for render and report)
 def test_the_court_records_learns_and_runs_its_experiment_through_the_commands(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
