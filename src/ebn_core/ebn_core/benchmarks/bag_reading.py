@@ -7,9 +7,10 @@ the least any reader of these files can do in Python. In alternating rounds of t
 - **bare**: ``mcap.reader.make_reader(file).iter_messages()`` over every file;
 - **read**: :func:`ebn_core.io.bag_folders.load_demonstrations`, the read stage of ``ebn learn``;
 - **learn**: read plus :meth:`Learner.fit`, all the stages of ``ebn learn``'s ``time (s)`` line;
-- **read with --skill**: the read stage of ``ebn learn --skill go_to_ball`` (the percepts taken
-  from the recorded messages by the shipped skill file's extractors), against the same bare read
-  and against the read stage above (target: as fast as it, ratio <= 1.1).
+- **read with --skill**: the read stage of ``ebn learn --skill go_to_ball`` (the skill file loaded
+  as given), against the same bare read and against the read stage above, which reads the paper's
+  world through the same shipped skill file (one reader since the paper-only one went; target: as
+  fast as it, ratio <= 1.1).
 
 Reported: minimum and median of each over the rounds and the ratios of the minima (the least
 disturbed round of each; the medians' ratios beside them), against the targets read <= 2x bare and
