@@ -124,6 +124,11 @@ def test_a_refused_rerecord_is_said_and_the_held_situation_stays_the_one_to_star
     assert session.current is not None and session.current.episode == 2
     assert "refused" in session.status().notice and "refused" in session.status().lines()[-1]
     assert SessionStatus.from_values(session.status().values()).notice == session.status().notice
+    # end pressed as the goal was reached: the sim's refusal of /sim/end is no news
+    session.press(END)
+    session.episode_ended(2, "success")
+    session.situation_ready(3, "c")
+    assert session.refused(END_EPISODE, "no situation is running") == [] and session.status().notice == ""
 
 
 def test_last_numbers_demonstrations_as_the_headline_does_not_attempts() -> None:

@@ -368,6 +368,8 @@ class TeachingSession:
     def refused(self, kind: str, answer: str) -> list[Action]:
         """The sim refused a request (``NEXT_SITUATION``, ``REPEAT_SITUATION``, ``END_EPISODE``)
         with ``answer``: the person is told, and a held situation stays the one to start."""
+        if kind == END_EPISODE and self.current is None:
+            return []  # the episode had ended by itself meanwhile (goal, collision): nothing to say
         name = {NEXT_SITUATION: "the next situation", REPEAT_SITUATION: "the situation again"}.get(
             kind, "the end of the episode"
         )
