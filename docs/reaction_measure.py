@@ -10,16 +10,24 @@ network's success on the 100 test situations learned at 0 and with the estimate.
 
 from __future__ import annotations
 
-import sys
+import argparse
 import time
 
 from ebn_core.learning.learner import Learner
 
+WORLDS = ("exp1", "exp1-scripted", "striker", "striker-scripted")
+
 
 def main() -> None:
     """Run the measurement the command line names."""
-    world, n, seeds = sys.argv[1], int(sys.argv[2]), [int(s) for s in sys.argv[3].split(",")]
-    success = "--success" in sys.argv
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("world", choices=WORLDS, help="whose demonstrations: a world and its teacher")
+    parser.add_argument("n", type=int, help="demonstrations per recording")
+    parser.add_argument("seeds", help="recording seeds, comma-separated (0,1,2)")
+    parser.add_argument("--success", action="store_true", help="experiment 1: also the test success")
+    args = parser.parse_args()
+    world, n, success = args.world, args.n, args.success
+    seeds = [int(seed) for seed in args.seeds.split(",")]
     teacher = "scripted" if world.endswith("scripted") else "person"
     total = right = 0
     for seed in seeds:
