@@ -29,6 +29,13 @@ def _top_parser(commands: dict[str, Plugin]) -> argparse.ArgumentParser:
     return parser
 
 
+def _world_registry_error(error: Exception) -> bool:
+    """Whether ``error`` is the registry's (a world that cannot be loaded or is not registered);
+    only a command that used the registry can raise one, so the registry is imported by then."""
+    registry = sys.modules.get("ebn_core.worlds.registry")
+    return registry is not None and isinstance(error, registry.WorldRegistryError)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``ebn``; returns the process exit status."""
     args = list(sys.argv[1:] if argv is None else argv)
@@ -45,6 +52,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except PluginError as error:
         print(f"ebn {name}: not available ({error})", file=sys.stderr)
         return 2
+    except Exception as error:
+        if _world_registry_error(error):  # a world named in EBN_WORLDS or an entry point is broken
+            print(f"ebn {name}: {error}", file=sys.stderr)
+            return 2
+        raise
     try:
         return int(command.run(parsed) or 0)
     except KeyboardInterrupt:
@@ -55,6 +67,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         # devnull so the interpreter's final flush does not raise again.
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+    except Exception as error:
+        if _world_registry_error(error):
+            print(f"ebn {name}: {error}", file=sys.stderr)
+            return 2
+        raise
 
 
 if __name__ == "__main__":

@@ -92,7 +92,10 @@ def test_another_process_finds_the_court_through_ebn_worlds(tmp_path: Path) -> N
     assert [p.name for p in bags_in(tmp_path)] == names
     wrong = dict(environment, EBN_WORLDS="ebn_testing.court_world:NOTHING")
     done = subprocess.run(command, env=wrong, capture_output=True, text=True, check=False)
-    assert done.returncode != 0 and "has no attribute 'NOTHING'" in done.stderr
+    # a world that cannot be loaded is one line and status 2, no traceback
+    assert done.returncode == 2, done.stderr
+    line = "ebn record: world 'ebn_testing.court_world:NOTHING': "
+    assert done.stderr.strip() == line + "ebn_testing.court_world has no attribute 'NOTHING'"
 
 
 def test_ebn_bench_sim_measures_a_registered_world_through_its_interface(
