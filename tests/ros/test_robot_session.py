@@ -117,6 +117,7 @@ def test_two_demonstrations_on_a_robot_are_learnable_and_carry_the_stick_s_comma
     folder = bags / "keep_clear"
     found = sorted(path for path in folder.iterdir() if (path / "metadata.yaml").exists())
     assert len(found) == 2, teach.output()
+    assert all("metadata.end_reason: end pressed" in (path / "metadata.yaml").read_text() for path in found)
 
     skill = load_skill(str(KEEP_CLEAR))
     demonstrations, skipped = load_demonstrations([folder], read=demonstration_reader(skill))

@@ -92,14 +92,14 @@ class SessionControl:
     def carry_out(self, actions: list[Action]) -> None:
         """Do what the session asks, then publish its state."""
         for action in actions:
+            if action.kind == teaching.END_EPISODE and action.episode is not None and action.reason:
+                self.recorder.mark(action.episode, END_REASON_KEY, action.reason)  # not the sim's "timeout"
             if action.kind == teaching.BEGIN:
                 self.node.get_logger().info(self._beginning())
                 self.on_begin(action)
             elif action.kind in EPISODE_ACTIONS and self.on_episode_action is not None:
                 self.on_episode_action(action)
             elif action.kind in self.sim_services:
-                if action.kind == teaching.END_EPISODE and action.episode is not None and action.reason:
-                    self.recorder.mark(action.episode, END_REASON_KEY, action.reason)  # not "timeout"
                 self.request(action.kind)
             elif action.kind == teaching.DISCARD_BAG and action.episode is not None:
                 self.recorder.set_apart(action.episode, teaching.DISCARDED_FOLDER, action.reason)
