@@ -2,10 +2,12 @@
 
 Layer 1 (uses ``worlds``). Modules:
 
-- ``bags``: one rosbag2 (MCAP) directory per demonstration, written from raw CDR and read back
-  into :class:`~ebn_core.worlds.demonstration.Demonstration` with one-line :class:`BagError`;
-  :func:`read_bag`: any bag's raw messages per topic.
-- ``bag_folders``: :func:`load_demonstrations`, many bags (folders, globs) with skip reasons.
+- ``bags``: one rosbag2 (MCAP) directory per demonstration, written from raw CDR with one-line
+  :class:`BagError`; :func:`read_bag`: any bag's raw messages per topic; ``episode_messages``:
+  what a demonstration bag says besides its percepts (a skill reads those:
+  :func:`ebn_core.skills.bag_source.read_demonstration_bag` is the one reader of a demonstration).
+- ``bag_folders``: :func:`load_demonstrations`, many bags (folders, globs) with skip reasons,
+  each read by the reader given.
 - ``mcap_records``, ``cdr``: the MCAP records and the five message types, read straight from bytes.
 - ``wire``: topic names, message types, frames, stamps and the episode key-values (no rclpy).
 - ``yaml_files``: the one safe reader of user YAML files, with one-line errors.
@@ -30,7 +32,7 @@ _PUBLIC: dict[str, str] = {
     "ProcessError": "processes",
     "default_install": "processes",
     "parameter_text": "processes",
-    "read_demonstration_bag": "bags",
+    "episode_messages": "bags",
     "read_yaml": "yaml_files",
     "write_demonstration_bag": "bags",
 }

@@ -13,7 +13,9 @@ messages, rclpy messages and plain objects all work. Modules:
   the same live (step by step) and along a recorded demonstration.
 - ``steps``: :class:`PerceptReader`, messages -> percept vectors, exact or latest matching.
 - ``action_twists``: actions <-> Twist, gamepad (teleop_twist_joy) -> Twist.
-- ``bag_source``: a bag's messages through a skill, and ``ebn skill check``'s report.
+- ``bag_source``: a bag's messages through a skill: the one reader of a demonstration bag
+  (:func:`read_demonstration_bag`, the paper's world through its shipped skill by default), and
+  ``ebn skill check``'s report.
 - ``paper``: the paper's world as its shipped skill files (:func:`paper_skill`), and the skill a
   network reads (:func:`network_skill`: its own, or the paper's for a file without one).
 """
@@ -30,6 +32,7 @@ _PUBLIC: dict[str, str] = {
     "SkillError": "model",
     "actions_of_twist": "action_twists",
     "check_bag": "bag_source",
+    "demonstration_reader": "bag_source",
     "exact_steps": "steps",
     "latest_steps": "steps",
     "load_skill": "skill_file",
@@ -37,6 +40,7 @@ _PUBLIC: dict[str, str] = {
     "network_skill": "paper",
     "paper_skill": "paper",
     "packaged_skills": "skill_file",
+    "read_demonstration_bag": "bag_source",
     "skill_from_dict": "skill_file",
     "twist_of": "action_twists",
     "twist_of_joy": "action_twists",
