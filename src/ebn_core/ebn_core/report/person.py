@@ -151,8 +151,9 @@ def section_person(
         "drawn once per demonstration (paper world {1, 2}, striker world {2, 3}); the learner either pairs "
         "each command with its own step (as recorded, `--reaction 0`) or estimates d per demonstration and "
         "learns the decision from what the teacher saw and the effects from what the robot did "
-        "(`--reaction auto`). Same jobs, test situations and seeds in all four columns "
-        f"(`ebn experiment all --plan person --teacher T --reaction R`: {', '.join(PERSON_RUNS)}).",
+        "(`--reaction auto`). Same jobs, test situations and seeds in all four columns; the runs:",
+        "",
+        *(f"- {label}: {_command(runs, run, names[0])}" for run, label in PERSON_RUNS.items()),
         "",
         f"![The person teacher]({relative}/{figure})",
         "",
@@ -186,6 +187,13 @@ def section_person(
     lines += _goals(runs, names)
     _figure(bars, figures / figure)
     return lines
+
+
+def _command(runs: PersonRuns, run: str, experiment: str) -> str:
+    metadata = runs.results[run][experiment].summary.get("metadata", {})
+    command = metadata.get("command") or f"(no command recorded in {run})"
+    finished = f", finished {metadata['finished']}" if metadata.get("finished") else ""
+    return f"`{command}`{finished}"
 
 
 def _goals(runs: PersonRuns, names: Sequence[str]) -> list[str]:
