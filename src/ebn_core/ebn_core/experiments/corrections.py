@@ -63,6 +63,7 @@ import numpy as np
 
 from ebn_core.analysis.statistics import mcnemar_mid_p, paired_discordance, wilson_interval
 from ebn_core.ebn.network import Network
+from ebn_core.experiments.failures import classify_failure
 from ebn_core.learning.corrections import DEFAULT_CORRECTION_WEIGHT, correction_record, fold_corrections
 from ebn_core.teaching.arbitration import JOYSTICK, NAVIGATION, TwistMux
 from ebn_core.teaching.corrector import (
@@ -588,8 +589,12 @@ def run_seed(
                 base_episodes = episodes if state.round == 0 else base_episodes
             failures: dict[str, int] = {}
             for episode in episodes:
-                if not episode.succeeded:
-                    failures[episode.outcome] = failures.get(episode.outcome, 0) + 1
+                if not episode.succeeded:  # the experiments' failure classes (experiments.failures)
+                    kind = classify_failure(episode)
+                    failures[kind] = failures.get(kind, 0) + 1
+            watched = {}
+            if arm == CORRECTIONS and state.watched:  # this round's corrected training episodes
+                watched = {"watched_successes": float(sum(w.episode.succeeded for w in state.watched))}
             results.append(
                 ArmRound(
                     arm,
@@ -599,7 +604,7 @@ def run_seed(
                     state.round * settings.per_round,
                     state.takeovers if arm == CORRECTIONS else 0,
                     [episode.succeeded for episode in episodes],
-                    {**state.learned[arm].info, **_data_info(state.records[arm], weights[arm])},
+                    {**state.learned[arm].info, **_data_info(state.records[arm], weights[arm]), **watched},
                     failures,
                 )
             )
@@ -619,9 +624,13 @@ def summarize(rows: Sequence[ArmRound], settings: StudySettings) -> dict[str, An
     table: list[dict[str, Any]] = []
     pooled: dict[tuple[str, int], list[bool]] = {}
     steps: dict[tuple[str, int], list[int]] = {}
+    failures: dict[tuple[str, int], dict[str, int]] = {}
     for row in rows:
         pooled.setdefault((row.arm, row.round), []).extend(row.outcomes)
         steps.setdefault((row.arm, row.round), []).append(row.recorded_steps)
+        pooled_failures = failures.setdefault((row.arm, row.round), {})
+        for kind, count in row.failures.items():
+            pooled_failures[kind] = pooled_failures.get(kind, 0) + count
     for round_ in range(settings.rounds + 1):
         entry: dict[str, Any] = {"round": round_}
         for arm in ARMS:
@@ -633,6 +642,7 @@ def summarize(rows: Sequence[ArmRound], settings: StudySettings) -> dict[str, An
                 "wilson": [low, high],
                 "seed_range": [min(per_seed), max(per_seed)],
                 "recorded_steps_mean": float(np.mean(steps[(arm, round_)])),
+                "failures": dict(sorted(failures[(arm, round_)].items(), key=lambda item: -item[1])),
             }
         only_c, only_f = paired_discordance(pooled[(CORRECTIONS, round_)], pooled[(FRESH, round_)])
         entry["only_corrections"], entry["only_fresh"] = only_c, only_f
@@ -645,6 +655,18 @@ def _goal(table: list[dict[str, Any]], settings: StudySettings) -> dict[str, Any
     """Do corrections reach the fresh demonstrations' final success with at most half the steps?"""
     final = table[-1][FRESH]
     target, target_steps = final["success"], final["recorded_steps_mean"]
+    # a round that reaches it may fall back after: from which round on do corrections stay there,
+    # and at which later rounds are they significantly below fresh on the paired episodes?
+    stays_from = None
+    for entry in reversed(table[1:]):
+        if entry[CORRECTIONS]["success"] < target:
+            break
+        stays_from = entry["round"]
+    below = [
+        entry["round"]
+        for entry in table[1:]
+        if entry["only_fresh"] > entry["only_corrections"] and entry["mid_p"] < 0.05
+    ]
     for entry in table[1:]:
         mine = entry[CORRECTIONS]
         if mine["success"] >= target:
@@ -657,8 +679,17 @@ def _goal(table: list[dict[str, Any]], settings: StudySettings) -> dict[str, Any
                 "corrections_steps": mine["recorded_steps_mean"],
                 "steps_ratio": ratio,
                 "met": ratio <= 0.5,
+                "stays_from": stays_from,
+                "significantly_below": below,
             }
-    return {"fresh_success": target, "fresh_steps": target_steps, "corrections_round": None, "met": False}
+    return {
+        "fresh_success": target,
+        "fresh_steps": target_steps,
+        "corrections_round": None,
+        "met": False,
+        "stays_from": None,
+        "significantly_below": below,
+    }
 
 
 def _settings_dict(settings: StudySettings) -> dict[str, Any]:
@@ -710,6 +741,14 @@ def format_summary(summary: dict[str, Any]) -> str:
             f"{entry['round']} | {cells[0]} | {cells[1]} | "
             f"{entry['only_corrections']} / {entry['only_fresh']}, {entry['mid_p']:.3g}"
         )
+    lines.append("failures (pooled over seeds; experiments.failures' classes):")
+    for entry in summary["rounds"]:
+        cells = [
+            f"{arm} "
+            + (", ".join(f"{kind} {count}" for kind, count in entry[arm].get("failures", {}).items()) or "-")
+            for arm in ARMS
+        ]
+        lines.append(f"  {entry['round']}: " + "; ".join(cells))
     goal = summary["goal"]
     if goal["corrections_round"] is None:
         lines.append(
@@ -723,6 +762,18 @@ def format_summary(summary: dict[str, Any]) -> str:
             f"{goal['corrections_steps']:.0f} steps: {100 * goal['steps_ratio']:.0f} % of the steps "
             f"(goal <= 50 %: {'met' if goal['met'] else 'not met'})"
         )
+    if goal.get("corrections_round") is not None:
+        stays = goal.get("stays_from")
+        lines.append(
+            f"corrections stay at or above it from round {stays} on"
+            if stays is not None
+            else "corrections fall below it again by the last round"
+        )
+    below = goal.get("significantly_below", [])
+    lines.append(
+        "corrections significantly below fresh (paired, mid-p < 0.05) at rounds "
+        + (", ".join(str(r) for r in below) if below else "none")
+    )
     return "\n".join(lines)
 
 
