@@ -77,8 +77,14 @@ def test_a_tiny_person_teacher_study_in_the_striker_world(tmp_path: Path) -> Non
     assert first[CORRECTIONS]["recorded_steps_mean"] < first[FRESH]["recorded_steps_mean"]
     rows = json.loads((tmp_path / "rows.json").read_text())
     assert {row["arm"] for row in rows} == {CORRECTIONS, FRESH}
+    # every failed test episode has one of the experiments' failure classes
+    for entry in summary["rounds"]:
+        for arm in (CORRECTIONS, FRESH):
+            failed = round((1 - entry[arm]["success"]) * 2)
+            assert sum(entry[arm]["failures"].values()) == failed
+    assert {"stays_from", "significantly_below"} <= set(summary["goal"])
     text = format_summary(summary)
-    assert "teacher person" in text and "driver ebn" in text
+    assert "teacher person" in text and "driver ebn" in text and "failures (pooled" in text
     plot_summary(summary, tmp_path / FIGURE_FILE)
     assert (tmp_path / FIGURE_FILE).stat().st_size > 1000
 
