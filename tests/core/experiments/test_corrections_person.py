@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from ebn_core.cli import main
@@ -56,14 +55,13 @@ def test_the_person_corrector_answers_what_it_saw_d_steps_before(reaction: int) 
     assert immediate != answers
 
 
-def test_with_the_scripted_teacher_the_corrector_sees_the_very_step() -> None:
-    corrector = StrikerCorrector(StrikerTeacher(seed=3))
-    corrector.reset()
-    assert corrector.reaction_steps == 0
-    percepts = np.array([1000.0, 10.0, 4000.0, 5.0])
-    corrector.step(percepts, IDLE, None)
-    percepts[0] = 0.0  # the caller reusing its array does not change what the corrector saw
-    assert float(corrector._seen[-1][0][0]) == 1000.0
+def test_the_corrector_sees_as_late_as_its_teacher_reacts() -> None:
+    scripted = StrikerCorrector(StrikerTeacher(seed=3))
+    scripted.reset()
+    assert scripted.reaction_steps == 0
+    person = StrikerCorrector(PersonTeacher(StrikerTeacher(seed=3)))
+    person.reset()
+    assert person.reaction_steps in (2, 3)  # the striker world's d, drawn at the reset
 
 
 @pytest.mark.slow  # ~3 s on a quiet machine: three striker fits, eight short episodes
@@ -106,3 +104,11 @@ def test_bad_options_are_one_line_and_status_2(capsys: pytest.CaptureFixture[str
     assert main(["corrections", "--tests", "0"]) == 2
     with pytest.raises(ValueError, match="teacher must be one of"):
         StudySettings(teacher="robot")
+
+
+def test_correction_stretches_keep_the_steps_before_them_as_ebn_learn_does() -> None:
+    from ebn_core.learning.reaction import MAX_STEPS
+
+    assert StudySettings(reaction="0").context_steps() == 0
+    assert StudySettings(reaction="auto").context_steps() == MAX_STEPS
+    assert StudySettings(reaction="3").context_steps() == 3

@@ -138,6 +138,17 @@ class StudySettings:
         """The learner's keyword arguments for ``reaction`` (none for 0: today's pairing)."""
         return {} if str(self.reaction) == "0" else {"reaction": str(self.reaction)}
 
+    def context_steps(self) -> int:
+        """How many steps before each correction stretch it keeps, as ``ebn learn`` does: the
+        searched range with ``auto``, the reaction given in steps, none at 0 (a person's first
+        commands of a stretch answer what they saw before taking over)."""
+        from ebn_core.learning.reaction import MAX_STEPS
+
+        text = str(self.reaction).strip()
+        if text == "auto":
+            return MAX_STEPS
+        return int(text) if text.isdigit() else MAX_STEPS
+
 
 @dataclass
 class CorrectedEpisode:
@@ -410,7 +421,9 @@ class StrikerStudy:
 
         target = skill(STRIKER_SKILL)
         columns = Columns(percept_names(False), target)
-        folded = fold_corrections(records[STRIKER_SKILL], weight=weight)
+        folded = fold_corrections(
+            records[STRIKER_SKILL], weight=weight, context=self.settings.context_steps()
+        )
         training = [columns.demonstration(d) for d in folded.training]
         options = self.settings.learner_options()
         result = Learner(goals=target.goals, discretization="mdlp", seed=seed, skill=target, **options).fit(
