@@ -329,13 +329,13 @@ def test_episodes_are_placed_by_what_sim_episode_says_not_by_a_layout_of_sim_tim
 
 def test_teacher_node_computes_the_worlds_exact_percepts_bit_for_bit() -> None:
     from ebn_core.worlds.actions import Command
-    from ebn_core.worlds.field import World
+    from ebn_core.worlds.field import Field
     from ebn_core.worlds.percepts import percepts_from_positions
     from ebn_core.worlds.scenarios import situations
     from ebn_teach_node.conversions import exact_positions
 
     for situation in situations("exp3", "test", count=3, obstacles=6):
-        world = World(situation)
+        world = Field(situation)
         for k in range(40):
             assert percepts_from_positions(*exact_positions(situation, world.odometry())) == (
                 world.exact_percept_values()

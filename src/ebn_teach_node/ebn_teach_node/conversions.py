@@ -43,7 +43,7 @@ def exact_positions(
     """The exact ball and obstacle centres in base_link (metres) of a situation seen from a pose.
 
     ``odometry`` is /odom's (x m, y m, quaternion z, w). The arithmetic is the world's own, term for
-    term (:class:`ebn_core.worlds.field.World`), so the scripted teacher computes bit-identical percepts
+    term (:class:`ebn_core.worlds.field.Field`), so the scripted teacher computes bit-identical percepts
     from /odom in another process (a test checks it).
     """
     x, y, z, w = odometry

@@ -136,11 +136,11 @@ def test_existing_bags_are_never_overwritten(tmp_path: Path) -> None:
 def test_raw_cdr_writer_gives_the_same_demonstration(tmp_path: Path) -> None:
     from ebn_core.io.bags import command_message, episode_message
     from ebn_core.io.wire import episode_end_values
-    from ebn_core.worlds.field import World
+    from ebn_core.worlds.field import Field
 
     (demonstration,) = record_demonstrations("exp2", 1, seed=4)
     store = typestore()
-    world = World(demonstration.situation)
+    world = Field(demonstration.situation)
     bag = tmp_path / "live"
     with DemonstrationBagWriter(bag, skill=demonstration.skill, seed=demonstration.seed) as writer:
         start_values = episode_start_values(demonstration.situation)

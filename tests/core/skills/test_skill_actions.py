@@ -26,7 +26,7 @@ from ebn_core.skills.bag_source import demonstration_reader, write_bag
 from ebn_core.skills.skill_file import load_skill, skill_from_dict
 from ebn_core.skills.steps import PerceptReader
 from ebn_core.worlds.actions import Command
-from ebn_core.worlds.field import World
+from ebn_core.worlds.field import Field
 from ebn_core.worlds.scan import ScanLayout, scan_ranges
 from ebn_core.worlds.scenarios import situations
 from ebn_testing import REPO
@@ -78,7 +78,7 @@ def record(folder: Path, count: int) -> int:
     reader = PerceptReader(skill)
     successes = 0
     for situation in situations("exp2", "train", count=count):
-        world = World(situation)
+        world = Field(situation)
         tolerance = 10.0 + 20.0 * ((situation.index * 7919) % 101) / 100.0
         messages: list[tuple[str, str, int, Any]] = []
         start = list(episode_start_values(situation))
@@ -110,7 +110,7 @@ def record(folder: Path, count: int) -> int:
 
 def test_the_world_moves_by_any_twist() -> None:
     situation = situations("exp2", "train", count=1)[0]
-    world = World(situation)
+    world = Field(situation)
     x, y, _ = world.pose.x, world.pose.y, world.pose.heading
     heading = math.radians(world.pose.heading)
     world.step_twist(0.0, 1.0, 0.0)  # strafe left: 100 mm to the robot's left
@@ -148,7 +148,7 @@ def test_strafe_and_back_up_go_from_the_skill_file_to_the_executors_twist(tmp_pa
     successes, twists = 0, set()
     tests = situations("exp2", "test", count=20)
     for situation in tests:
-        world = World(situation)
+        world = Field(situation)
         policy.reset()
         while not world.done:
             _, obstacles = world.observe()
@@ -195,7 +195,7 @@ def test_a_latest_matching_skills_bag_gives_each_tick_the_command_received_befor
     document["step"] = {"match": "latest", "rate_hz": 10, "max_age_s": {"default": 0.5}}
     skill = skill_from_dict(document, "latest.yaml")
     situation = situations("exp2", "train", count=1)[0]
-    world = World(situation)
+    world = Field(situation)
     _, obstacles = world.observe()
     start = step_stamp_ns(0)
     messages: list[tuple[str, str, int, Any]] = [

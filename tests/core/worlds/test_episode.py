@@ -8,7 +8,7 @@ import numpy.typing as npt
 from ebn_core.worlds.actions import Command
 from ebn_core.worlds.demonstration import Situation
 from ebn_core.worlds.episode import record_demonstrations, run_episode
-from ebn_core.worlds.field import World
+from ebn_core.worlds.field import Field
 from ebn_core.worlds.scenarios import situation, situations
 from ebn_core.worlds.teacher import Teacher, teacher_seed
 
@@ -35,7 +35,7 @@ def test_teacher_episode_is_recorded_with_its_percepts_poses_and_seed() -> None:
     demonstration = run_episode(start, teacher)
     assert demonstration.succeeded and demonstration.seed == teacher_seed(1, 4)
     assert demonstration.percepts.shape == (demonstration.steps + 1, 4)
-    world = World(start)
+    world = Field(start)
     assert np.array_equal(demonstration.percepts[0], world.percepts())
     assert tuple(demonstration.poses[0]) == (world.pose.x, world.pose.y, world.pose.heading)
     for command in demonstration.commands:
@@ -58,7 +58,7 @@ def test_reset_is_called_and_perceived_percepts_are_given_by_default() -> None:
     first = run_episode(start, noisy, seed=5)
     second = run_episode(start, exact, seed=5)
     assert noisy.reset_with == start
-    world = World(start, noise_seed=5)
+    world = Field(start, noise_seed=5)
     assert np.array_equal(noisy.seen[0], world.percepts())
     assert np.array_equal(exact.seen[0], world.exact_percepts())
     assert not np.array_equal(noisy.seen[0], exact.seen[0])

@@ -9,7 +9,7 @@ import pytest
 
 from ebn_core.worlds.actions import Command
 from ebn_core.worlds.demonstration import AVOID_OBSTACLE, BOTH, GO_TO_BALL, Pose, Situation
-from ebn_core.worlds.field import World, WorldError
+from ebn_core.worlds.field import Field, WorldError
 from ebn_core.worlds.geometry import pose_from_odometry
 from ebn_core.worlds.percepts import (
     bearing_degrees,
@@ -46,7 +46,7 @@ def make_situation(
 
 
 def test_walk_moves_one_step_along_the_heading() -> None:
-    world = World(make_situation(robot=Pose(100.0, -50.0, 30.0)))
+    world = Field(make_situation(robot=Pose(100.0, -50.0, 30.0)))
     world.step(WALK)
     pose = world.pose
     assert pose.x == pytest.approx(100.0 + WALK_STEP_MM * math.cos(math.radians(30.0)), abs=1e-9)
@@ -56,7 +56,7 @@ def test_walk_moves_one_step_along_the_heading() -> None:
 
 
 def test_turns_are_seventeen_degrees_and_headings_wrap() -> None:
-    world = World(make_situation(robot=Pose(0.0, 0.0, 170.0)))
+    world = Field(make_situation(robot=Pose(0.0, 0.0, 170.0)))
     world.step(LEFT)
     assert world.pose.heading == pytest.approx(wrap_degrees(170.0 + TURN_STEP_DEG), abs=1e-9)
     world.step(RIGHT)
@@ -66,7 +66,7 @@ def test_turns_are_seventeen_degrees_and_headings_wrap() -> None:
 
 
 def test_two_resources_turn_first_then_walk_along_the_new_heading() -> None:
-    world = World(make_situation(), resources=2)
+    world = Field(make_situation(), resources=2)
     world.step(Command(walk=True, turn=1))
     pose = world.pose
     assert pose.heading == pytest.approx(TURN_STEP_DEG, abs=1e-9)
@@ -75,7 +75,7 @@ def test_two_resources_turn_first_then_walk_along_the_new_heading() -> None:
 
 
 def test_one_resource_refuses_a_combined_command() -> None:
-    world = World(make_situation(), resources=1)
+    world = Field(make_situation(), resources=1)
     with pytest.raises(WorldError, match="one resource"):
         world.step(Command(walk=True, turn=-1))
 
@@ -84,7 +84,7 @@ def test_percepts_of_ball_and_nearest_obstacle() -> None:
     situation = make_situation(
         robot=Pose(0.0, 0.0, 90.0), ball=(-1000.0, 1000.0), obstacles=((0.0, 900.0), (0.0, -700.0))
     )
-    percepts = World(situation).exact_percepts()
+    percepts = Field(situation).exact_percepts()
     assert percepts[0] == pytest.approx(math.hypot(1000.0, 1000.0))
     assert percepts[1] == pytest.approx(45.0)  # heading up, ball up-left
     assert percepts[2] == pytest.approx(700.0 - 300.0)  # the nearer obstacle is behind
@@ -93,7 +93,7 @@ def test_percepts_of_ball_and_nearest_obstacle() -> None:
 
 
 def test_no_obstacle_gives_the_protocol_values() -> None:
-    percepts = World(make_situation()).percepts()
+    percepts = Field(make_situation()).percepts()
     assert percepts[2] == NO_OBSTACLE_DISTANCE_MM
     assert percepts[3] == NO_OBSTACLE_BEARING_DEG
 
@@ -108,7 +108,7 @@ def test_bearing_is_in_the_half_open_interval() -> None:
 
 def test_go_to_ball_success_needs_distance_and_bearing() -> None:
     # 250 mm from the ball but facing away: not yet reached
-    world = World(make_situation(robot=Pose(1750.0, 0.0, 90.0)))
+    world = Field(make_situation(robot=Pose(1750.0, 0.0, 90.0)))
     assert world.outcome is None
     for _ in range(4):  # 68 degrees: the bearing of the ball is 22 degrees to the right
         world.step(RIGHT)
@@ -118,7 +118,7 @@ def test_go_to_ball_success_needs_distance_and_bearing() -> None:
 
 
 def test_walking_into_an_obstacle_is_a_collision_at_once() -> None:
-    world = World(make_situation(obstacles=((700.0, 0.0),), skill=BOTH, step_limit=300))
+    world = Field(make_situation(obstacles=((700.0, 0.0),), skill=BOTH, step_limit=300))
     outcomes = [world.step(WALK) for _ in range(4)]
     assert outcomes == [None, None, None, "collision"]  # gap 400, 300, 200, 100 ... 0 at step 4
     assert world.exact_percepts()[2] <= 0.0
@@ -127,7 +127,7 @@ def test_walking_into_an_obstacle_is_a_collision_at_once() -> None:
 
 
 def test_avoid_obstacle_success_beyond_500() -> None:
-    world = World(
+    world = Field(
         make_situation(robot=Pose(-650.0, 0.0, 180.0), obstacles=((0.0, 0.0),), skill=AVOID_OBSTACLE)
     )
     outcomes = [world.step(WALK) for _ in range(2)]  # gap 350 -> 450 -> 550
@@ -135,7 +135,7 @@ def test_avoid_obstacle_success_beyond_500() -> None:
 
 
 def test_timeout_at_the_step_limit() -> None:
-    world = World(make_situation(step_limit=5))
+    world = Field(make_situation(step_limit=5))
     for _ in range(4):
         assert world.step(LEFT) is None
     assert world.step(LEFT) == "timeout"
@@ -143,14 +143,14 @@ def test_timeout_at_the_step_limit() -> None:
 
 
 def test_pose_is_read_back_from_odometry_bit_for_bit() -> None:
-    world = World(make_situation(robot=Pose(-321.5, 1234.5, -73.25)), resources=2)
+    world = Field(make_situation(robot=Pose(-321.5, 1234.5, -73.25)), resources=2)
     for command in [WALK, LEFT, Command(walk=True, turn=-1), WALK, RIGHT]:
         world.step(command)
         assert pose_from_odometry(*world.odometry()) == world.pose
 
 
 def test_perceived_state_is_exact_without_noise() -> None:
-    world = World(make_situation(obstacles=((800.0, 400.0),), skill=BOTH))
+    world = Field(make_situation(obstacles=((800.0, 400.0),), skill=BOTH))
     assert world.observe() == world.exact_state()
     ball, obstacles = world.observe()
     assert percepts_from_positions(ball, obstacles) == world.percept_values()
@@ -158,10 +158,10 @@ def test_perceived_state_is_exact_without_noise() -> None:
 
 def test_noise_changes_only_what_is_perceived_and_is_seeded() -> None:
     situation = make_situation(obstacles=((800.0, 400.0), (1500.0, -900.0)), skill=BOTH)
-    exact = World(situation).exact_percepts()
-    noisy = World(situation, noise_ratio=0.1, noise_seed=7)
-    again = World(situation, noise_ratio=0.1, noise_seed=7)
-    other = World(situation, noise_ratio=0.1, noise_seed=8)
+    exact = Field(situation).exact_percepts()
+    noisy = Field(situation, noise_ratio=0.1, noise_seed=7)
+    again = Field(situation, noise_ratio=0.1, noise_seed=7)
+    other = Field(situation, noise_ratio=0.1, noise_seed=8)
     assert np.array_equal(noisy.exact_percepts(), exact)
     assert not np.array_equal(noisy.percepts(), exact)
     assert np.array_equal(noisy.percepts(), again.percepts())
@@ -197,7 +197,7 @@ def test_noise_statistics_match_the_ratio() -> None:
     assert perceived[:, 0].std() == pytest.approx(200.0, rel=0.03)
     assert perceived[:, 1].std() == pytest.approx(9.0, rel=0.03)
     # without obstacles the no-obstacle values are not noised
-    world = World(make_situation(), noise_ratio=0.2, noise_seed=1)
+    world = Field(make_situation(), noise_ratio=0.2, noise_seed=1)
     assert world.percepts()[2] == NO_OBSTACLE_DISTANCE_MM and world.percepts()[3] == 0.0
 
 
@@ -214,9 +214,9 @@ def test_validation_names_the_bad_percept() -> None:
 
 def test_bad_configuration_is_refused() -> None:
     with pytest.raises(WorldError, match="resources"):
-        World(make_situation(), resources=3)
+        Field(make_situation(), resources=3)
     with pytest.raises(WorldError, match="noise_ratio"):
-        World(make_situation(), noise_ratio=-0.1)
+        Field(make_situation(), noise_ratio=-0.1)
 
 
 def test_percepts_are_bit_identical_in_another_process() -> None:
@@ -225,9 +225,9 @@ def test_percepts_are_bit_identical_in_another_process() -> None:
 
     code = (
         "from ebn_core.worlds.scenarios import situation\n"
-        "from ebn_core.worlds.field import World\n"
+        "from ebn_core.worlds.field import Field\n"
         "from ebn_core.worlds.actions import Command\n"
-        "w = World(situation('exp3', 'test', 7, obstacles=10), noise_ratio=0.05, noise_seed=3)\n"
+        "w = Field(situation('exp3', 'test', 7, obstacles=10), noise_ratio=0.05, noise_seed=3)\n"
         "for c in [Command(walk=True), Command(turn=1), Command(walk=True)]:\n"
         "    w.step(c)\n"
         "print(' '.join(float(v).hex() for v in (*w.percept_values(), *w.odometry())))\n"
@@ -237,7 +237,7 @@ def test_percepts_are_bit_identical_in_another_process() -> None:
     ).stdout.split()
     from ebn_core.worlds.scenarios import situation
 
-    world = World(situation("exp3", "test", 7, obstacles=10), noise_ratio=0.05, noise_seed=3)
+    world = Field(situation("exp3", "test", 7, obstacles=10), noise_ratio=0.05, noise_seed=3)
     for command in [WALK, LEFT, WALK]:
         world.step(command)
     assert other == [float(v).hex() for v in (*world.percept_values(), *world.odometry())]

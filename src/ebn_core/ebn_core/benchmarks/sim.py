@@ -66,7 +66,7 @@ def measure(steps: int = 200_000, repeat: int = 3) -> dict[str, float]:
     """The simulator's speeds: world step time, episodes per second of the teacher."""
     from ebn_core.worlds.actions import Command
     from ebn_core.worlds.episode import run_episode
-    from ebn_core.worlds.field import World
+    from ebn_core.worlds.field import Field
     from ebn_core.worlds.scenarios import TEST, situations
     from ebn_core.worlds.teacher import Teacher, teacher_seed
 
@@ -76,18 +76,18 @@ def measure(steps: int = 200_000, repeat: int = 3) -> dict[str, float]:
 
     def world_steps() -> None:
         k = 0
-        world = World(exp3[0])
+        world = Field(exp3[0])
         for i in range(steps):
             if world.done:
                 k += 1
-                world = World(exp3[k % len(exp3)])
+                world = Field(exp3[k % len(exp3)])
             world.step(pattern[i % len(pattern)])
 
     def percepts_steps() -> None:
-        world = World(exp3[0])
+        world = Field(exp3[0])
         for i in range(steps // 4):
             if world.done:
-                world = World(exp3[0])
+                world = Field(exp3[0])
             world.step(pattern[i % len(pattern)])
             world.percepts()
 

@@ -74,7 +74,7 @@ from ebn_core.teaching.corrector import (
 )
 from ebn_core.worlds.actions import IDLE, Command
 from ebn_core.worlds.demonstration import AVOID_OBSTACLE, BOTH, GO_TO_BALL, Demonstration, Situation
-from ebn_core.worlds.field import World
+from ebn_core.worlds.field import Field
 from ebn_core.worlds.percepts import PERCEPT_NAMES
 from ebn_core.worlds.protocol import EXP3_IMPORTANCE, STEP_PERIOD_S, TEACHER_AVOID_DISTANCE_MM
 from ebn_core.worlds.teacher import (
@@ -189,7 +189,7 @@ def run_corrected_episode(
     :class:`~ebn_core.worlds.striker.world.StrikerWorld` works alike); ``skills_of``: which skill's
     data a corrected step is.
     """
-    world = World(situation) if world is None else world
+    world = Field(situation) if world is None else world
     reset = getattr(network, "reset", None)
     if callable(reset):
         reset(situation)

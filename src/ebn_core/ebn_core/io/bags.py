@@ -65,7 +65,7 @@ from ebn_core.io.wire import (
 from ebn_core.io.yaml_files import parse_yaml
 from ebn_core.worlds.actions import Command
 from ebn_core.worlds.demonstration import Demonstration
-from ebn_core.worlds.field import World
+from ebn_core.worlds.field import Field
 from ebn_core.worlds.percepts import Point
 
 SCRIPTED_TEACHER: Final = "scripted"
@@ -338,7 +338,7 @@ def _replay(
     poses must come out bit-identical, else the demonstration was not made by this world.
     """
     situation = demonstration.situation
-    world = World(situation, noise_seed=demonstration.seed, resources=demonstration.resources)
+    world = Field(situation, noise_seed=demonstration.seed, resources=demonstration.resources)
     states = []
     for step in range(demonstration.steps + 1):
         percepts = world.percept_values()

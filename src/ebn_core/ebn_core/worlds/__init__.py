@@ -12,7 +12,7 @@ Layer 0 (imports nothing else of ebn_core). Modules:
 - ``demonstration``: :class:`Demonstration`, :class:`Situation`, :class:`Pose` - the one record of an
   episode, used by the bag reader, the recorder, the learner and the experiments.
 - ``percepts``: the one percept function (positions -> distance/bearing), noise, validation.
-- ``field``: ``field.World``, the paper's 2D field stepped by commands (one episode).
+- ``field``: ``field.Field``, the paper's 2D field stepped by commands (one episode).
 - ``teacher``, ``scenarios``, ``episode``: the scripted teacher, seeded situation sets, an episode
   run in one process.
 - ``geometry``: headings as yaw quaternions (shared with the wire format).

@@ -19,7 +19,7 @@ import numpy.typing as npt
 
 from ebn_core.worlds.actions import Command
 from ebn_core.worlds.demonstration import Demonstration, Situation
-from ebn_core.worlds.field import World
+from ebn_core.worlds.field import Field
 from ebn_core.worlds.scenarios import TRAIN, situations
 from ebn_core.worlds.teacher import SCRIPTED_TEACHER, make_teacher, policy_metadata, teacher_seed
 
@@ -55,13 +55,13 @@ def run_episode(
         seed: The perception noise seed; also the record's seed unless the policy has an int ``seed``
             attribute (the teacher's seed names a demonstration).
         noise_ratio: The noise ratio; None takes the situation's.
-        resources: 1 or 2 (see :class:`~ebn_core.worlds.field.World`).
+        resources: 1 or 2 (see :class:`~ebn_core.worlds.field.Field`).
         record_exact: Record the exact percepts instead of the perceived ones.
 
     Returns:
         The episode as a :class:`~ebn_core.worlds.demonstration.Demonstration`.
     """
-    world = World(situation, noise_ratio=noise_ratio, noise_seed=seed, resources=resources)
+    world = Field(situation, noise_ratio=noise_ratio, noise_seed=seed, resources=resources)
     reset = getattr(policy, "reset", None)
     if callable(reset):
         reset(situation)

@@ -5,7 +5,7 @@ units of ``/odom`` (metres and a yaw quaternion z, w with w >= 0), so that the g
 stores reads back bit-for-bit (:func:`ebn_core.io.wire.pose_from_odometry`). Every step it computes
 the exact Cartesian state in the robot frame (ball and obstacle centres in base_link, metres), the
 percepts from it with :func:`ebn_core.worlds.percepts.percepts_from_positions`, and the outcome from the
-exact percepts. Only what the robot perceives (:meth:`World.observe`, :meth:`World.percepts`) is
+exact percepts. Only what the robot perceives (:meth:`Field.observe`, :meth:`Field.percepts`) is
 noisy; the draws are taken eagerly each step so a run's noise does not depend on who looked.
 
 Plain ``math`` per step (no numpy): the step with ten obstacles takes a few microseconds.
@@ -58,7 +58,7 @@ def goal_reached(skill: str, percepts: Percepts) -> bool:
     return percepts[0] <= GO_TO_BALL_DISTANCE_MM and abs(percepts[1]) <= GO_TO_BALL_BEARING_DEG
 
 
-class World:
+class Field:
     """One episode of the protocol's world, from a situation to its outcome.
 
     Args:

@@ -1,7 +1,7 @@
 """The paper's world as a registered :class:`~ebn_core.worlds.registry.World` (``world:=paper``).
 
 Its situation sets are the protocol's four experiments (:mod:`ebn_core.worlds.scenarios`), its
-episodes the 2D field (:class:`ebn_core.worlds.field.World`), its teacher the scripted one
+episodes the 2D field (:class:`ebn_core.worlds.field.Field`), its teacher the scripted one
 (:mod:`ebn_core.worlds.teacher`), its episode runner :func:`ebn_core.worlds.episode.run_episode`.
 """
 
@@ -90,7 +90,7 @@ class PaperWorld(World):
         resources: int = 1,
     ) -> WorldEpisode:
         """The 2D field from ``situation`` (WorldError if refused)."""
-        from ebn_core.worlds.field import World as Field
+        from ebn_core.worlds.field import Field
 
         return Field(situation, noise_ratio=noise_ratio, noise_seed=noise_seed, resources=resources)
 

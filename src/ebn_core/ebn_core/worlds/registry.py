@@ -97,7 +97,7 @@ class Perceived:
 
 
 class WorldEpisode(Protocol):
-    """One episode of a world, stepped by one command per step (the paper's ``field.World``,
+    """One episode of a world, stepped by one command per step (the paper's ``field.Field``,
     ``StrikerWorld``)."""
 
     @property
