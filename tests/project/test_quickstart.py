@@ -137,7 +137,8 @@ def test_every_command_of_the_quickstart_runs(tmp_path: Path, ros_domain: int) -
     assert tested is not None, (tmp_path / "sim-test.log").read_text()
     learned = learn.stdout + learn.stderr
     assert int(tested.group(1)) >= MIN_SUCCESS, f"{tested.group(0)}\n{learned}"
-    assert "reaction:" in learned, learned  # the estimate, printed
+    # the estimate, printed in steps and in seconds at the rate the real-time sim named in its bags
+    assert re.search(r"reaction: \d steps?, [\d.]+ s at 10 Hz", learned), learned
     assert "success" in done.stdout and (tmp_path / "networks" / "go_to_ball.evaluation.json").exists()
     assert (tmp_path / "networks" / "go_to_ball.svg").read_text().lstrip().startswith(("<?xml", "<svg"))
     print(

@@ -365,7 +365,10 @@ class SimNode(Node):
         self.episode_publisher.publish(
             episode_message(
                 episode_start_values(
-                    situation, resources=self.resources, first_stamp=episode_start_ns(self.episode)
+                    situation,
+                    resources=self.resources,
+                    first_stamp=episode_start_ns(self.episode),
+                    rate_hz=self.rate if self.stepping == REALTIME else None,
                 ),
                 self.episode,
             )

@@ -133,7 +133,12 @@ def test_existing_bags_are_never_overwritten(tmp_path: Path) -> None:
         DemonstrationBagWriter(first, skill="go_to_ball", seed=1)
 
 
-def test_raw_cdr_writer_gives_the_same_demonstration(tmp_path: Path) -> None:
+@pytest.mark.parametrize("rate_hz", [None, 7.5])
+def test_raw_cdr_writer_gives_the_same_demonstration_with_the_real_time_rate_of_its_start(
+    tmp_path: Path, rate_hz: float | None
+) -> None:
+    from dataclasses import replace
+
     from ebn_core.io.bags import command_message, episode_message
     from ebn_core.io.wire import episode_end_values
     from ebn_core.worlds.field import Field
@@ -143,7 +148,7 @@ def test_raw_cdr_writer_gives_the_same_demonstration(tmp_path: Path) -> None:
     world = Field(demonstration.situation)
     bag = tmp_path / "live"
     with DemonstrationBagWriter(bag, skill=demonstration.skill, seed=demonstration.seed) as writer:
-        start_values = episode_start_values(demonstration.situation)
+        start_values = episode_start_values(demonstration.situation, rate_hz=rate_hz)
         writer.add_raw(
             EPISODE_TOPIC,
             store.serialize_cdr(episode_message(start_values), RECORDED_TOPICS[EPISODE_TOPIC]),
@@ -165,7 +170,10 @@ def test_raw_cdr_writer_gives_the_same_demonstration(tmp_path: Path) -> None:
                 world.step(command)
         end_values = episode_end_values(demonstration.situation, str(world.outcome), world.steps)
         writer.add_episode(stamp, end_values)
-    assert read_demonstration_bag(bag).same_as(demonstration)
+    read = read_demonstration_bag(bag)
+    # a real-time sim's start names its rate (a person's reaction in seconds); lockstep names none
+    assert read.metadata == ({} if rate_hz is None else {"rate_hz": "7.5"})
+    assert replace(read, metadata=demonstration.metadata).same_as(demonstration)
 
 
 def test_unfinished_recording_is_refused(tmp_path: Path) -> None:

@@ -32,3 +32,15 @@ def test_cdr_header_stamp_reads_little_and_big_endian(encapsulation: bytes, layo
 def test_cdr_header_stamp_refuses_a_message_without_header() -> None:
     with pytest.raises(ValueError, match="no header"):
         cdr_header_stamp(b"\x00\x01\x00\x00\x01")
+
+
+def test_an_episode_start_names_the_wall_clock_rate_only_when_it_has_one() -> None:
+    from ebn_core.io.wire import REALTIME_RATE_KEY, STEP_PERIOD_KEY, episode_rate, episode_start_values
+    from ebn_core.worlds.scenarios import situation
+
+    start = situation("exp1", "train", 0)
+    assert episode_rate(episode_start_values(start)) is None  # lockstep: steps, not seconds
+    assert episode_rate(episode_start_values(start, rate_hz=5.0)) == 5.0
+    assert episode_rate({STEP_PERIOD_KEY: "250000000"}) == 4.0  # a robot's ticks
+    assert episode_rate({REALTIME_RATE_KEY: "fast"}) is None
+    assert episode_rate({REALTIME_RATE_KEY: "-2"}) is None

@@ -95,6 +95,10 @@ FIRST_STAMP_KEY: Final = "first_stamp_ns"  # an episode start's step-0 stamp
 # session on a robot, ebn_core.teaching.robot): step k is the tick first + k * period, each
 # source's latest message received by then its percepts. The simulator never writes it.
 STEP_PERIOD_KEY: Final = "step_period_ns"
+# An episode start's real-time rate (steps per second of the wall clock), written by the sim only
+# when it steps in real time for a person: a person's reaction, which the learner estimates in
+# steps, is reported in seconds at it. Steps in lockstep have no wall-clock rate: none is written.
+REALTIME_RATE_KEY: Final = "rate_hz"
 # Situations of a teaching session on a robot: their skill is the skill file's name, not a world's.
 ROBOT_EXPERIMENT: Final = "robot"
 DIAGNOSTIC_OK: Final = 0
@@ -178,17 +182,39 @@ def _situation_values(situation: Situation, resources: int) -> list[tuple[str, s
 
 
 def episode_start_values(
-    situation: Situation, *, resources: int = 1, first_stamp: int | None = None
+    situation: Situation,
+    *,
+    resources: int = 1,
+    first_stamp: int | None = None,
+    rate_hz: float | None = None,
 ) -> list[tuple[str, str]]:
     """The /sim/episode key-values at a situation's start (floats exact through ``repr``).
 
     ``first_stamp``: the stamp (ns) of the episode's step 0, so a listener (the executor) knows from
     which percepts on the new episode runs without knowing how the source lays out its time.
+    ``rate_hz``: the real-time rate the episode is stepped at (:data:`REALTIME_RATE_KEY`), if any.
     """
     values = [("event", EPISODE_START), *_situation_values(situation, resources)]
     if first_stamp is not None:
         values.append((FIRST_STAMP_KEY, str(first_stamp)))
+    if rate_hz is not None:
+        values.append((REALTIME_RATE_KEY, repr(float(rate_hz))))
     return values
+
+
+def episode_rate(values: Mapping[str, str] | Iterable[tuple[str, str]]) -> float | None:
+    """The steps per second of wall-clock time an episode start names: the sim's real-time rate
+    (:data:`REALTIME_RATE_KEY`), else a robot's tick period (:data:`STEP_PERIOD_KEY`); None in
+    lockstep or where the value is not a positive number."""
+    mapping = _as_mapping(values)
+    try:
+        rate = float(mapping.get(REALTIME_RATE_KEY, "nan"))
+    except ValueError:
+        rate = math.nan
+    if math.isfinite(rate) and rate > 0:
+        return rate
+    period = episode_step_period(mapping)
+    return None if period is None else 1e9 / period
 
 
 def episode_first_stamp(values: Mapping[str, str] | Iterable[tuple[str, str]]) -> int | None:

@@ -47,6 +47,7 @@ from typing import Any, Final
 import numpy as np
 import numpy.typing as npt
 
+from ebn_core.io.wire import REALTIME_RATE_KEY
 from ebn_core.worlds.demonstration import Demonstration
 
 AUTO: Final = "auto"
@@ -95,7 +96,8 @@ WIDE_SHARE: Final = 0.25
 # The rate a person teaches the paper's world at in the quickstart (PROTOCOL.md) when neither the
 # demonstrations nor a skill file say.
 DEFAULT_RATE_HZ: Final = 5.0
-RATE_KEY: Final = "rate_hz"
+# the demonstrations' metadata key: a real-time sim's rate, from its bags
+RATE_KEY: Final = REALTIME_RATE_KEY
 
 
 class ReactionError(ValueError):

@@ -36,8 +36,10 @@ from ebn_core.io.wire import (
     CMD_VEL_TOPIC,
     EPISODE_TOPIC,
     ODOM_TOPIC,
+    REALTIME_RATE_KEY,
     TopicsError,
     episode_first_stamp,
+    episode_rate,
     episode_step_period,
     outcome_from_values,
     resources_from_values,
@@ -301,6 +303,11 @@ def skill_demonstration(skill: Skill, bag: BagMessages) -> Demonstration:
     metadata = {
         k[len(METADATA_PREFIX) :]: v for k, v in bag.custom_data.items() if k.startswith(METADATA_PREFIX)
     }
+    # The rate a person taught at (a real-time sim's, a robot's ticks), for their reaction in
+    # seconds; a demonstration's own metadata says otherwise only if it was given one.
+    rate = episode_rate(record.start or {})
+    if rate is not None:
+        metadata.setdefault(REALTIME_RATE_KEY, f"{rate:g}")
     try:
         demonstration = Demonstration(
             situation=situation,
