@@ -38,7 +38,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=Path,
         default=None,
         help="the folder of the person teacher's four runs (scripted-reaction0, scripted-auto, "
-        "person-reaction0, person-auto): their section, for this report's experiments",
+        "person-reaction0, person-auto): their section, every experiment they hold",
     )
     parser.add_argument("--force", action="store_true", help="overwrite an existing report and its figures")
 

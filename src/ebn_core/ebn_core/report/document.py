@@ -26,7 +26,7 @@ def write_report(results_folder: Path, output: Path, figures: Path, person: Path
     """Write the report (markdown) and its figures; return the markdown's path.
 
     ``person``: the parent folder of the person teacher's four runs (:mod:`ebn_core.report.person`);
-    its section covers the experiments of this report's world (those in ``results_folder``).
+    its section covers every experiment those runs hold (both worlds').
     """
     found = load_results(results_folder)
     runs = None
@@ -101,7 +101,8 @@ def write_report(results_folder: Path, output: Path, figures: Path, person: Path
 
         striker = any(name in STRIKER_SECTIONS for name in found)
         figure = "person_teacher_striker.png" if striker else "person_teacher.png"
-        lines += section_person(runs, list(found), figures, relative, figure=figure)
+        # every experiment of the person runs, both worlds: the comparison reads as one table
+        lines += section_person(runs, runs.experiments(), figures, relative, figure=figure)
     lines += section_failures(found, figures, relative)
     output.write_text("\n".join(lines).rstrip() + "\n")
     return output
