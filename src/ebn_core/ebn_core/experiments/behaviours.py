@@ -1,6 +1,7 @@
 """The behaviours the experiments execute, built from the teacher's demonstrations.
 
-Demonstrations are recorded in process (``episode.record_demonstrations``, no ROS) once per
+Demonstrations are recorded in process (``paper.record_demonstrations``, no ROS: each step's
+percepts the paper's skill file's reading of what the world perceives) once per
 (experiment, teacher seed, resources) and process, at the experiment's largest training size;
 a training size n uses the first n of them (the generators interleave the situations so that a
 prefix is a fair subset). Learned networks are cached per process as well, since experiments 3
@@ -54,7 +55,7 @@ def demonstrations(
 ) -> list[Demonstration]:
     """The first ``count`` demonstrations of the teacher with ``seed`` on a training set (the
     settings' teacher: the scripted one, or the person teacher)."""
-    from ebn_core.worlds.episode import record_demonstrations
+    from ebn_core.experiments.paper import record_demonstrations
 
     key = (experiment, seed, resources, settings.teacher)
     cached = _DEMONSTRATIONS.get(key)

@@ -3,18 +3,28 @@
 Their behaviours (:data:`VARIANTS`), training sizes and test conditions, and a job: the behaviour
 built from the teacher's demonstrations (:mod:`ebn_core.experiments.behaviours`) run on every test
 situation of every condition (:func:`ebn_core.experiments.trials.evaluate`).
+
+Every episode of these experiments, the training sets' and the test episodes', reads its percepts
+as the executor reads the sim node's: what the world perceives each step
+(:meth:`~ebn_core.worlds.paper.PaperWorld.perceive`, ``/ball`` and ``/obstacles`` in base_link)
+through the paper's shipped skill file (:func:`ebn_core.skills.paper.paper_skill`,
+:class:`PerceivedPercepts`); :func:`run_episode` and :func:`record_demonstrations` are the
+experiments' episode runner and recorder.
 """
 
 from __future__ import annotations
 
-from typing import Any, Final
+import math
+from collections.abc import Callable, Sequence
+from functools import cache
+from typing import TYPE_CHECKING, Any, Final
 
 import numpy as np
 
 from ebn_core.experiments.plan import Condition, Job, Settings, Variant
 from ebn_core.experiments.suites import ExperimentSuite
 from ebn_core.experiments.trials import JobResult, TestSet, evaluate
-from ebn_core.worlds.demonstration import Situation
+from ebn_core.worlds.demonstration import Demonstration, Situation
 from ebn_core.worlds.protocol import (
     EXP1_DEMONSTRATION_COUNTS,
     EXP1_TABLE_COUNTS,
@@ -23,6 +33,11 @@ from ebn_core.worlds.protocol import (
     EXP3_SITUATIONS,
     NOISE_RATIOS,
 )
+
+if TYPE_CHECKING:
+    from ebn_core.skills.model import Skill
+    from ebn_core.worlds.actions import Command
+    from ebn_core.worlds.registry import Perceived
 
 EXP2_DEMONSTRATION_COUNTS: Final = tuple(range(50, EXP2_TRAIN_DEMONSTRATIONS + 1, 50))
 _WARM_UP_PERCEPTS: Final = np.array([1000.0, 30.0, 5000.0, 0.0])
@@ -131,7 +146,6 @@ class PaperSuite(ExperimentSuite):
         """The job's behaviour on every test situation of every condition."""
         del shared
         from ebn_core.experiments.behaviours import build_behaviour
-        from ebn_core.worlds.episode import run_episode
 
         behaviour = build_behaviour(job, settings)
         all_conditions = self.conditions(job.experiment, settings)
@@ -162,3 +176,318 @@ class PaperSuite(ExperimentSuite):
 
 
 PAPER_SUITE: Final = PaperSuite()
+
+
+# ----- the episodes: the world's percepts through the paper's skill files ------------------------
+
+BALL_TOPIC: Final = "/ball"
+OBSTACLES_TOPIC: Final = "/obstacles"
+_POINT_STAMPED: Final = "geometry_msgs/msg/PointStamped"
+_POSE_ARRAY: Final = "geometry_msgs/msg/PoseArray"
+
+
+class _Header:
+    __slots__ = ("frame_id",)
+
+    def __init__(self, frame_id: str) -> None:
+        self.frame_id = frame_id
+
+
+class _Point:
+    """A geometry_msgs Point, and a Pose whose position is itself (the extractors read
+    ``pose.position.x``; one object per obstacle instead of two)."""
+
+    __slots__ = ("position", "x", "y", "z")
+
+    def __init__(self, x: float, y: float) -> None:
+        self.x = x
+        self.y = y
+        self.z = 0.0
+        self.position = self
+
+
+class _PointStamped:
+    __slots__ = ("header", "point")
+
+    def __init__(self, header: _Header, point: _Point) -> None:
+        self.header = header
+        self.point = point
+
+
+class _PoseArray:
+    __slots__ = ("header", "poses")
+
+    def __init__(self, header: _Header, poses: list[_Point]) -> None:
+        self.header = header
+        self.poses = poses
+
+
+class PerceivedPercepts:
+    """A skill's percepts of what a world perceives in a step, as the executor reads the sim's.
+
+    The reference reading (:meth:`by_messages`) lays each step's
+    :class:`~ebn_core.worlds.registry.Perceived` out as the sim node publishes it (``/ball`` a
+    PointStamped, ``/obstacles`` a PoseArray, both in base_link; a world's own points, ``extra``,
+    PointStampeds in their frames), as plain objects with the messages' fields, and reads them with
+    the skill's :class:`~ebn_core.skills.steps.PerceptReader`: the skill file's extractors, frames,
+    absent values and plausible ranges, the reader of the bag reader and the executor.
+
+    :meth:`values`, what the episodes call, is the same reading compiled once over the world's plain
+    positions (no message objects per step: the reference costs ~5x the world's own percept
+    function at 10 obstacles, docs/paper_percept_cost.py): each percept's declared extractor, units,
+    parameters, absent value and plausible range, then the skill's derived percepts by the reader.
+    tests/core/experiments/test_paper_percepts.py checks it against :meth:`by_messages` bit for bit.
+    A skill with an extractor the compilation does not know is read by :meth:`by_messages`.
+
+    Raises:
+        ValueError: The skill reads a topic the world does not publish as the type it declares, or
+            declares another frame than the one the world publishes /ball or /obstacles in.
+    """
+
+    def __init__(self, skill: Skill, extra_topics: Sequence[str] = ()) -> None:
+        from ebn_core.skills.steps import PerceptReader
+
+        published = {BALL_TOPIC: _POINT_STAMPED, OBSTACLES_TOPIC: _POSE_ARRAY}
+        published.update((topic, _POINT_STAMPED) for topic in extra_topics)
+        for topic, message_type in skill.topics.items():
+            if published.get(topic) != message_type:
+                found = published.get(topic, "nothing")
+                raise ValueError(
+                    f"skill {skill.source}: reads {topic} as {message_type}; "
+                    f"the world publishes {found} there"
+                )
+        for percept in skill.percepts:
+            if percept.topic in (BALL_TOPIC, OBSTACLES_TOPIC) and percept.frame not in (None, "base_link"):
+                raise ValueError(
+                    f"skill {skill.source}: percepts.{percept.name} declares frame {percept.frame!r}; "
+                    f"the world publishes {percept.topic} in 'base_link'"
+                )
+        self.skill = skill
+        self.names = skill.percept_names
+        self._reader = PerceptReader(skill)
+        self._base_link = _Header("base_link")
+        self._frames: dict[str, _Header] = {}
+        compiled = [_compile(percept) for percept in skill.percepts]
+        known = [c for c in compiled if c is not None]
+        self._compiled: list[_Compiled] | None = known if len(known) == len(compiled) else None
+        self._nearest = any(p.extractor.startswith("nearest_") for p in skill.percepts)
+        self._derive = self._reader.derive if skill.derived else None
+
+    def values(self, perceived: Perceived) -> list[float]:
+        """The skill's percept vector (its order) of one step, as plain floats."""
+        if self._compiled is None:
+            return self.by_messages(perceived)
+        nearest = _nearest_of(perceived.obstacles) if self._nearest else None
+        out: list[float] = []
+        for read, absent, low, high in self._compiled:
+            value = read(perceived, nearest)
+            if value is None:
+                out.append(absent)
+            elif low <= value <= high or not math.isfinite(value):
+                out.append(value)  # NaN (missing) and inf as they are: their callers refuse both
+            else:  # outside its plausible range: a fault, the percept missing
+                out.append(math.nan)
+        return out if self._derive is None else self._derive(out)
+
+    def by_messages(self, perceived: Perceived) -> list[float]:
+        """:meth:`values` read from the sim's messages (plain objects) by the skill's reader."""
+        header = self._base_link
+        (bx, by) = perceived.ball
+        messages: dict[str, Any] = {
+            BALL_TOPIC: _PointStamped(header, _Point(bx, by)),
+            OBSTACLES_TOPIC: _PoseArray(header, [_Point(x, y) for x, y in perceived.obstacles]),
+        }
+        for topic, ((x, y), frame) in perceived.extra.items():
+            own = self._frames.get(frame)
+            if own is None:
+                own = self._frames[frame] = _Header(frame)
+            messages[topic] = _PointStamped(own, _Point(x, y))
+        return self._reader.row(messages)
+
+
+# A compiled percept: (read(perceived, nearest obstacle) -> value or None, absent value, low, high).
+_Compiled = tuple[Callable[["Perceived", Any], "float | None"], float, float, float]
+
+
+def _nearest_of(obstacles: Sequence[tuple[float, float]]) -> tuple[float, float, float] | None:
+    """(centre distance m, x, y) of the nearest obstacle, as the PoseArray extractors find it: ties
+    to the first, NaN for a position that is not finite, None for none."""
+    nearest = math.inf
+    nx = ny = 0.0
+    for x, y in obstacles:
+        distance = math.hypot(x, y)
+        if distance < nearest:
+            nearest, nx, ny = distance, x, y
+        elif not distance < math.inf:
+            return (math.nan, math.nan, math.nan)
+    return None if nearest == math.inf else (nearest, nx, ny)
+
+
+def _bearing(degrees: bool) -> Callable[[float, float], float]:
+    from ebn_core.worlds.percepts import bearing_degrees
+
+    if degrees:
+        return bearing_degrees
+
+    def radians(x: float, y: float) -> float:
+        angle = math.atan2(y, x)
+        return math.pi if angle == -math.pi else angle
+
+    return radians
+
+
+def _compile(percept: Any) -> _Compiled | None:
+    """One percept of the skill as a function of the world's positions (None: not compiled)."""
+    from ebn_core.skills.extractors import ANGLE, EXTRACTORS, UNITS
+
+    spec = EXTRACTORS[percept.message_type][percept.extractor]
+    scale = UNITS[spec.quantity][percept.units] if spec.quantity in UNITS else 1.0
+    bearing = _bearing(spec.quantity == ANGLE and scale == UNITS[ANGLE]["deg"])
+    absent = math.nan if percept.absent is None else float(percept.absent)
+    kind, topic = percept.extractor, percept.topic
+    read: Callable[[Perceived, Any], float | None] | None = None
+    if percept.message_type == _POINT_STAMPED:
+        point = _point_reader(topic, percept.frame, percept.name)
+        if kind == "distance":
+            read = lambda p, _: _scaled(math.hypot(*xy), scale) if (xy := point(p)) else None  # noqa: E731
+        elif kind == "bearing":
+            read = lambda p, _: bearing(*xy) if (xy := point(p)) else None  # noqa: E731
+        elif kind in ("x", "y"):
+            axis = 0 if kind == "x" else 1
+            read = lambda p, _: float(xy[axis]) * scale if (xy := point(p)) else None  # noqa: E731
+    elif percept.message_type == _POSE_ARRAY:
+        if kind == "nearest_distance":
+            read = lambda _, n: None if n is None else n[0] * scale  # noqa: E731
+        elif kind == "nearest_gap":
+            clearance = float(percept.parameters["clearance"])
+            # (distance * scale) - clearance, in that order: the paper's gap, bit for bit
+            read = lambda _, n: None if n is None else n[0] * scale - clearance  # noqa: E731
+        elif kind == "nearest_bearing":
+            read = lambda _, n: None if n is None else bearing(n[1], n[2])  # noqa: E731
+        elif kind == "count_within":
+            radius = float(percept.parameters["radius_m"])
+            read = lambda p, _: float(sum(1 for x, y in p.obstacles if math.hypot(x, y) <= radius))  # noqa: E731
+    return None if read is None else (read, absent, percept.low, percept.high)
+
+
+def _scaled(value: float, scale: float) -> float:
+    return value * scale
+
+
+def _point_reader(
+    topic: str, frame: str | None, name: str
+) -> Callable[[Perceived], tuple[float, float] | None]:
+    """The point a PointStamped percept reads: the ball, or a world's own point (its frame checked
+    as the reader checks a message's)."""
+    if topic == BALL_TOPIC:
+        return lambda perceived: perceived.ball
+
+    def extra(perceived: Perceived) -> tuple[float, float] | None:
+        found = perceived.extra.get(topic)
+        if found is None:
+            return None
+        point, where = found
+        if frame is not None and where != frame:
+            from ebn_core.skills.model import SkillError
+
+            raise SkillError(f"{topic}: frame {where!r}, but percepts.{name} declares {frame!r}")
+        return point
+
+    return extra
+
+
+@cache
+def paper_percepts(skill_name: str) -> PerceivedPercepts:
+    """The reader of a situation's skill's shipped file (``go_to_ball``, ``avoid_obstacle``; the
+    combined task of experiment 3, ``both``, reads go_to_ball's: both perceive alike), once per
+    process."""
+    from ebn_core.skills.paper import PAPER_SKILL, PAPER_SKILLS, paper_skill
+
+    return PerceivedPercepts(paper_skill(skill_name if skill_name in PAPER_SKILLS else PAPER_SKILL))
+
+
+def _policy_seed(policy: Any, default: int) -> int:
+    value = getattr(policy, "seed", None)
+    return value if isinstance(value, int) and not isinstance(value, bool) else default
+
+
+def run_episode(
+    situation: Situation,
+    policy: Callable[..., Command],
+    *,
+    seed: int = 0,
+    noise_ratio: float | None = None,
+    resources: int = 1,
+) -> Demonstration:
+    """Run ``policy`` on ``situation`` in the paper's world until success, collision or the step
+    limit; the record of the episode.
+
+    Each step's percepts are the paper's skill file's reading of what the robot perceives
+    (:class:`PerceivedPercepts`), as the executor reads the sim node's messages; a policy whose
+    ``uses_exact_percepts`` is true (the scripted teacher) decides on the same reading of the
+    exact state (:meth:`~ebn_core.worlds.paper.PaperWorld.perceive_exact`; they differ only under
+    experiment 4's noise). The record holds what the robot perceived. As
+    :func:`ebn_core.worlds.episode.run_episode` otherwise: ``reset(situation)`` first, ``seed`` the
+    noise's seed and the record's unless the policy has an int ``seed`` (a teacher's), its
+    ``demonstration_metadata()`` in the record.
+    """
+    from ebn_core.worlds.paper import PAPER_WORLD
+    from ebn_core.worlds.teacher import policy_metadata
+
+    world = PAPER_WORLD
+    episode: Any = world.start(situation, noise_ratio=noise_ratio, noise_seed=seed, resources=resources)
+    read = paper_percepts(situation.skill).values
+    reset = getattr(policy, "reset", None)
+    if callable(reset):
+        reset(situation)
+    # without noise the exact state is the perceived one: one reading serves both
+    exact_apart = bool(getattr(policy, "uses_exact_percepts", False)) and episode.noise_ratio > 0.0
+    percept_rows = []
+    pose_rows = []
+    commands: list[Command] = []
+    while True:
+        perceived = read(world.perceive(episode))
+        percept_rows.append(perceived)
+        pose = episode.pose
+        pose_rows.append((pose.x, pose.y, pose.heading))
+        if episode.done:
+            break
+        shown = read(world.perceive_exact(episode)) if exact_apart else perceived
+        command = policy(np.array(shown, dtype=np.float64))
+        commands.append(command)
+        episode.step(command)
+    assert episode.outcome is not None
+    return Demonstration(
+        situation=situation,
+        skill=situation.skill,
+        seed=_policy_seed(policy, seed),
+        percepts=np.array(percept_rows, dtype=np.float64),
+        commands=tuple(commands),
+        poses=np.array(pose_rows, dtype=np.float64),
+        outcome=episode.outcome,
+        resources=resources,
+        metadata=policy_metadata(policy),
+    )
+
+
+def record_demonstrations(
+    experiment: str, n: int, seed: int, resources: int = 1, *, teacher: str = "scripted"
+) -> list[Demonstration]:
+    """The teacher's demonstrations 0 .. n - 1 on an experiment's training set, each episode read
+    through the paper's skill (:func:`run_episode`).
+
+    Demonstration i is the teacher (``scripted`` or ``person``) seeded with ``teacher_seed(seed,
+    i)`` on training situation i, as :func:`ebn_core.worlds.episode.record_demonstrations` records
+    it (the same records, bit for bit: tests/core/experiments).
+    """
+    from ebn_core.worlds.paper import PAPER_WORLD
+    from ebn_core.worlds.registry import TRAIN
+    from ebn_core.worlds.teacher import make_teacher, teacher_seed
+
+    result = []
+    for situation in PAPER_WORLD.situations(experiment, TRAIN, count=n):
+        policy = make_teacher(
+            teacher, seed=teacher_seed(seed, situation.index), skill=situation.skill, resources=resources
+        )
+        result.append(run_episode(situation, policy, resources=resources))
+    return result

@@ -95,8 +95,14 @@ class PaperWorld(World):
         return Field(situation, noise_ratio=noise_ratio, noise_seed=noise_seed, resources=resources)
 
     def perceive(self, episode: WorldEpisode) -> Perceived:
-        """The perceived ball and obstacles in base_link."""
+        """The perceived ball and obstacles in base_link (noisy in experiment 4)."""
         ball, obstacles = episode.observe()  # type: ignore[attr-defined]
+        return Perceived(ball, tuple(obstacles))
+
+    def perceive_exact(self, episode: WorldEpisode) -> Perceived:
+        """The exact ball and obstacles in base_link: what the scripted teacher decides on
+        (PROTOCOL.md: it sees the true state; the robot's :meth:`perceive` is noisy in experiment 4)."""
+        ball, obstacles = episode.exact_state()  # type: ignore[attr-defined]
         return Perceived(ball, tuple(obstacles))
 
     def teacher(self, situation: Situation, *, seed: int, resources: int = 1, kind: str = SCRIPTED) -> Any:
