@@ -79,8 +79,8 @@ def teacher_reference(
             protocol's 300, or ``tests`` if that is more).
     """
     from ebn_core.analysis.statistics import wilson_interval
+    from ebn_core.experiments.paper import run_episode  # the percepts through the paper's skill
     from ebn_core.learning.baselines import BallChaser
-    from ebn_core.worlds.episode import run_episode
     from ebn_core.worlds.scenarios import TEST, situations
     from ebn_core.worlds.teacher import Teacher, teacher_seed
 
