@@ -280,6 +280,12 @@ def test_a_device_is_not_read_and_not_called_a_directory(
     assert err == "ebn skill check: /dev/zero: not a regular file (a device or a pipe?), not a skill file\n"
     with pytest.raises(GoalsError, match=r"^/dev/zero: not a regular file"):
         read_text("/dev/zero", GoalsError)
+    with pytest.raises(
+        GoalsError, match=r"^/dev/zero: not a regular file \(a device or a pipe\?\), not a goals"
+    ):
+        load_goals("/dev/zero")
+    with pytest.raises(GoalsError, match=r"is a directory, not a goals file"):
+        load_goals(tmp_path)
     assert main(["skill", "check", str(tmp_path)]) == 2
     assert "is a directory" in capsys.readouterr().err
 

@@ -89,6 +89,10 @@ def resolve_goals_path(name_or_path: str | Path) -> Path:
     shipped = packaged_goals()
     if str(name_or_path) in shipped:
         return shipped[str(name_or_path)]
+    if path.is_dir():
+        raise GoalsError(f"{name_or_path}: is a directory, not a goals file")
+    if path.exists():
+        raise GoalsError(f"{name_or_path}: not a regular file (a device or a pipe?), not a goals file")
     raise GoalsError(
         f"{name_or_path}: no such goals file, and not a shipped goals name ({', '.join(shipped) or 'none'})"
     )
