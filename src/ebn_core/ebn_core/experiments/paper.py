@@ -346,10 +346,19 @@ def _compile(percept: Any) -> _Compiled | None:
     absent = math.nan if percept.absent is None else float(percept.absent)
     kind, topic = percept.extractor, percept.topic
     read: Callable[[Perceived, Any], float | None] | None = None
-    if percept.message_type == _POINT_STAMPED:
+    if percept.message_type == _POINT_STAMPED and topic == BALL_TOPIC:
+        # the ball is always perceived: read its point straight (the hot path of every step)
+        if kind == "distance":
+            read = lambda p, _: math.hypot(*p.ball) * scale  # noqa: E731
+        elif kind == "bearing":
+            read = lambda p, _: bearing(*p.ball)  # noqa: E731
+        elif kind in ("x", "y"):
+            axis = 0 if kind == "x" else 1
+            read = lambda p, _: float(p.ball[axis]) * scale  # noqa: E731
+    elif percept.message_type == _POINT_STAMPED:
         point = _point_reader(topic, percept.frame, percept.name)
         if kind == "distance":
-            read = lambda p, _: _scaled(math.hypot(*xy), scale) if (xy := point(p)) else None  # noqa: E731
+            read = lambda p, _: math.hypot(*xy) * scale if (xy := point(p)) else None  # noqa: E731
         elif kind == "bearing":
             read = lambda p, _: bearing(*xy) if (xy := point(p)) else None  # noqa: E731
         elif kind in ("x", "y"):
@@ -370,17 +379,11 @@ def _compile(percept: Any) -> _Compiled | None:
     return None if read is None else (read, absent, percept.low, percept.high)
 
 
-def _scaled(value: float, scale: float) -> float:
-    return value * scale
-
-
 def _point_reader(
     topic: str, frame: str | None, name: str
 ) -> Callable[[Perceived], tuple[float, float] | None]:
-    """The point a PointStamped percept reads: the ball, or a world's own point (its frame checked
-    as the reader checks a message's)."""
-    if topic == BALL_TOPIC:
-        return lambda perceived: perceived.ball
+    """The point a PointStamped percept of a world's own topic reads (its frame checked as the
+    reader checks a message's; None when the world does not publish it this step)."""
 
     def extra(perceived: Perceived) -> tuple[float, float] | None:
         found = perceived.extra.get(topic)

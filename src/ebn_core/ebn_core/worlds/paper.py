@@ -7,6 +7,8 @@ episodes the 2D field (:class:`ebn_core.worlds.field.Field`), its teacher the sc
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from types import MappingProxyType
 from typing import Any, Final
 
 from ebn_core.worlds.demonstration import AVOID_OBSTACLE, BOTH, GO_TO_BALL, Demonstration, Situation
@@ -16,6 +18,8 @@ from ebn_core.worlds.scenarios import DEFAULT_COUNTS
 from ebn_core.worlds.teacher import TEACHER_KINDS
 
 PAPER: Final = "paper"
+# the paper's world publishes no points of its own; one empty mapping shared by every step
+_NO_EXTRA: Final[Mapping[str, tuple[tuple[float, float], str]]] = MappingProxyType({})
 
 
 class PaperWorld(World):
@@ -97,13 +101,13 @@ class PaperWorld(World):
     def perceive(self, episode: WorldEpisode) -> Perceived:
         """The perceived ball and obstacles in base_link (noisy in experiment 4)."""
         ball, obstacles = episode.observe()  # type: ignore[attr-defined]
-        return Perceived(ball, tuple(obstacles))
+        return Perceived(ball, tuple(obstacles), _NO_EXTRA)
 
     def perceive_exact(self, episode: WorldEpisode) -> Perceived:
         """The exact ball and obstacles in base_link: what the scripted teacher decides on
         (PROTOCOL.md: it sees the true state; the robot's :meth:`perceive` is noisy in experiment 4)."""
         ball, obstacles = episode.exact_state()  # type: ignore[attr-defined]
-        return Perceived(ball, tuple(obstacles))
+        return Perceived(ball, tuple(obstacles), _NO_EXTRA)
 
     def teacher(self, situation: Situation, *, seed: int, resources: int = 1, kind: str = SCRIPTED) -> Any:
         """PROTOCOL.md's scripted teacher, or its person teacher (answering d steps late)."""
