@@ -314,3 +314,22 @@ def test_the_network_files_reaction_is_checked_on_loading(
             network_from_dict(broken)
     with pytest.raises(NetworkFileError, match=r"source\.reaction: expected a mapping"):
         network_from_dict({**data, "source": {**data["source"], "reaction": 2}})
+
+
+def test_a_folder_of_a_person_and_the_scripted_teacher_keeps_each_at_its_own(
+    person: tuple[list[Demonstration], list[int]],
+) -> None:
+    # 20 person demonstrations (d 1-2) beside 20 of the scripted teacher (d 0) on other situations:
+    # started at the folder's d alone, the prior held all 20 scripted ones at 1-2 (19 of 40 right)
+    late, truth = person
+    scripted = record_demonstrations("exp1", 40, seed=205)[20:]
+    reaction = estimate_demonstrations(list(late[:20]) + scripted)
+    expected = list(truth[:20]) + [0] * 20
+    right = sum(1 for found, true in zip(reaction.steps, expected, strict=True) if found == true)
+    assert right >= 34, reaction.steps
+    assert reaction.steps[20:].count(0) >= 16
+    assert reaction.mixed and any("several teachers" in warning for warning in reaction.warnings())
+    assert reaction.to_source()["mixed"] is True
+    # one teacher's folder is never taken for several
+    assert not estimate_demonstrations(late).mixed
+    assert not estimate_demonstrations(record_demonstrations("exp1", 40, seed=205)).mixed

@@ -28,6 +28,11 @@ d is estimated per teacher folder (the demonstrations given together) and per de
   demonstrations keeps them at 0, a person's 1-2 steps are not pulled to one value). Three rounds, each
   learning the policy with every demonstration at its own estimate. A demonstration with fewer
   than :data:`MIN_STEPS` commands gets the folder's estimate, the most frequent of the others'.
+- **several teachers in one folder** (a person beside the scripted teacher, or two people): the
+  rounds start from the folder's d, and the prior then holds a minority at the majority's d. The
+  same rounds started from a flat prior are taken when they find a group the first start left
+  almost empty and the folder's policy then agrees better (:data:`MIXED_EMPTY`); the estimate
+  says so (``Reaction.mixed``, a line under it).
 
 Everything is counting (``numpy.bincount`` over cells and labels): no seed, no fit, and the cost
 is a few passes over the steps per shift (measured in the README's ``ebn learn`` section).
@@ -81,6 +86,16 @@ FOLDER_TOLERANCE: Final = 0.005
 # 0 -> 0.5: 3 demonstrations 70 -> 75 %, 5: 60 -> 85 %, striker 10: 91 -> 93 %; person at 3: 87 ->
 # 77 %; 10 demonstrations and more the same.
 FOLDER_NOISE: Final = 0.5
+# A folder of several teachers: the rounds started from a flat prior are taken when they put at
+# least PRIOR_CAP of the demonstrations at a shift where the folder's start has fewer than
+# PRIOR_CAP * MIXED_EMPTY, and agree better by the agreement's noise (estimate_reaction).
+# Measured per-demonstration right, experiment 1, person teacher's first N beside the scripted
+# teacher's (other seeds, other situations), 10 recording seeds, before -> after:
+# 20 + 20 47.5 -> 83.5 %, 30 + 10 73.8 -> 75.8 %, 10 + 30 22.8 -> 74.2 %, 45 + 45 50.1 -> 75.4 %;
+# one teacher's folders (as FOLDER_NOISE's): person 5 / 10 / 30 / 90 84.0 / 86.5 / 96.7 / 96.9 ->
+# 84.0 / 89.5 / 96.7 / 96.9 %, scripted 80.0 / 100 / 100 / 100 -> 82.0 / 98.0 / 100 / 100 %.
+# Without the share condition (agreement alone) the scripted 90 fell to 98.9 %.
+MIXED_EMPTY: Final = 0.25
 # Fewer demonstrations than this and the estimate is said to be uncertain.
 FEW_DEMONSTRATIONS: Final = 10
 ROUNDS: Final = 3
@@ -177,6 +192,8 @@ class Reaction:
     searched: int = MAX_STEPS
     scores: tuple[float, ...] = ()
     short: int = 0  # demonstrations too short for an estimate of their own (given the folder's)
+    # the demonstrations fall into groups far apart (several teachers): found from a flat start
+    mixed: bool = False
 
     @property
     def is_zero(self) -> bool:
@@ -231,7 +248,14 @@ class Reaction:
                 f"reaction: the estimate {self.folder} steps is the largest searched (0..{self.searched}): "
                 "the person may react later still; give it with --reaction STEPS"
             )
-        if self.wide:
+        if self.mixed:
+            found.append(
+                "reaction: the demonstrations fall into groups (per demonstration "
+                + ", ".join(f"{d} x{n}" for d, n in self.histogram().items())
+                + "): several teachers in one folder? each is paired at its own estimate; learn each "
+                "teacher's folder apart, or give --reaction, if you know them"
+            )
+        elif self.wide:
             found.append(
                 "reaction: the demonstrations disagree widely (per demonstration "
                 + ", ".join(f"{d} x{n}" for d, n in self.histogram().items())
@@ -253,6 +277,8 @@ class Reaction:
             entry["scores"] = [round(score, 4) for score in self.scores]
             if self.short:
                 entry["short"] = self.short
+            if self.mixed:
+                entry["mixed"] = True
         return entry
 
 
@@ -433,6 +459,7 @@ def estimate_reaction(
     best = max(scores)
     tolerance = max(FOLDER_TOLERANCE, FOLDER_NOISE / math.sqrt(max(1, voted_steps)))
     folder = next(shift for shift, score in enumerate(scores) if score >= best - tolerance)
+    plain, plain_cells = np.stack(shifted), n_cells
     # per demonstration, the command given just before is part of the cell: a person's own late
     # reactions (PROTOCOL.md: 15 % of the steps repeat the previous command) then do not pass for lag
     previous = np.concatenate([[n_labels], labels[:-1]])
@@ -442,30 +469,29 @@ def estimate_reaction(
     short = np.bincount(groups, minlength=demonstrations) < MIN_STEPS
     own_codes = [percept_bins(percepts, step_rows, column, OWN_BINS) for column in columns]
     own = OWN_WEIGHT * own_consistency(own_codes, shifted_rows, labels, groups, demonstrations, n_labels)
-    estimate = np.full(demonstrations, folder, dtype=np.int64)
-    every_step = np.arange(len(step_rows))
-    stacked = np.stack(shifted)
-    for _ in range(ROUNDS):
-        # the folder's policy with every demonstration at its current estimate ...
-        paired = stacked[estimate[groups], every_step]
-        votes = _Votes(paired, labels, groups, n_cells, n_labels)
-        # ... and how likely each demonstration's commands are under it at each shift
-        likelihood = np.zeros((demonstrations, len(shifts)))
-        for s, cells_at in enumerate(shifted):
-            likelihood[:, s] = np.bincount(
-                groups, weights=votes.log_likelihood(cells_at, labels, groups), minlength=demonstrations
-            )
-        # the prior of a shift: the share of demonstrations at it so far (smoothed; empirical
-        # Bayes), so a folder of one person's 1-2 steps is not pulled to one value, and a folder
-        # at 0 keeps its demonstrations there; among equals the shorter shift
-        counted = np.bincount(estimate, minlength=len(shifts)) + PRIOR_COUNT
-        share = counted / counted.sum()
-        prior = PRIOR_POWER * np.log(np.minimum(share, PRIOR_CAP))
-        estimate = np.argmax(likelihood + own + prior - 1e-9 * shifts, axis=1).astype(np.int64)
-        kept = estimate[~short]
-        if len(kept):  # the folder's d: the most frequent of the demonstrations' own
-            folder = int(np.argmax(np.bincount(kept, minlength=len(shifts))))
-        estimate[short] = folder
+    rounds = _Rounds(np.stack(shifted), labels, groups, n_cells, n_labels, demonstrations, own, short)
+    estimate, folder = rounds.run(np.full(demonstrations, folder, dtype=np.int64), folder)
+    # A folder of several teachers (a person's 1-2 steps beside a scripted teacher's 0): started
+    # at the folder's d, the prior holds the minority's demonstrations at the majority's. The same
+    # rounds started from a flat prior find such a group; they are taken when they put a share
+    # the prior counts in full (PRIOR_CAP) at a shift the folder's start left almost empty, and
+    # the folder's policy, every demonstration paired at its estimate, then agrees better with
+    # the commands (leave one out) by more than the agreement's noise. Measured: MIXED_EMPTY.
+    found, found_folder = rounds.run(None, folder)
+    started = np.bincount(estimate, minlength=len(shifts)) / demonstrations
+    from_flat = np.bincount(found, minlength=len(shifts)) / demonstrations
+    mixed = False
+    if np.any((from_flat >= PRIOR_CAP) & (started < PRIOR_CAP * MIXED_EMPTY)):
+
+        def agreement(at: npt.NDArray[np.int64]) -> float:
+            paired = plain[at[groups], np.arange(len(step_rows))]
+            votes = _Votes(paired, labels, groups, plain_cells, n_labels)
+            agree, voted = votes.agrees(paired, labels, groups)
+            return float(agree.sum() / max(1, voted.sum()))
+
+        mixed = agreement(found) > agreement(estimate) + tolerance
+    if mixed:
+        estimate, folder = found, found_folder
     return Reaction(
         tuple(int(d) for d in estimate),
         folder,
@@ -474,7 +500,64 @@ def estimate_reaction(
         max_steps,
         tuple(scores),
         int(short.sum()),
+        mixed,
     )
+
+
+class _Rounds:
+    """The per-demonstration rounds of :func:`estimate_reaction` over fixed cells and scores."""
+
+    def __init__(
+        self,
+        stacked: npt.NDArray[np.int64],
+        labels: npt.NDArray[np.int64],
+        groups: npt.NDArray[np.int64],
+        n_cells: int,
+        n_labels: int,
+        demonstrations: int,
+        own: npt.NDArray[np.float64],
+        short: npt.NDArray[np.bool_],
+    ) -> None:
+        self.stacked, self.labels, self.groups = stacked, labels, groups
+        self.n_cells, self.n_labels, self.demonstrations = n_cells, n_labels, demonstrations
+        self.own, self.short = own, short
+
+    def run(self, estimate: npt.NDArray[np.int64] | None, folder: int) -> tuple[npt.NDArray[np.int64], int]:
+        """:data:`ROUNDS` rounds from ``estimate`` (None: no estimate yet, so the first round's
+        policy pairs every demonstration at ``folder`` and its prior is flat); the estimate per
+        demonstration and the folder's d."""
+        shifts = np.arange(len(self.stacked))
+        every_step = np.arange(self.stacked.shape[1])
+        flat = estimate is None
+        current = np.full(self.demonstrations, folder, dtype=np.int64) if estimate is None else estimate
+        for _ in range(ROUNDS):
+            # the folder's policy with every demonstration at its current estimate ...
+            paired = self.stacked[current[self.groups], every_step]
+            votes = _Votes(paired, self.labels, self.groups, self.n_cells, self.n_labels)
+            # ... and how likely each demonstration's commands are under it at each shift
+            likelihood = np.zeros((self.demonstrations, len(shifts)))
+            for s, cells_at in enumerate(self.stacked):
+                likelihood[:, s] = np.bincount(
+                    self.groups,
+                    weights=votes.log_likelihood(cells_at, self.labels, self.groups),
+                    minlength=self.demonstrations,
+                )
+            # the prior of a shift: the share of demonstrations at it so far (smoothed; empirical
+            # Bayes), so a folder of one person's 1-2 steps is not pulled to one value, and a folder
+            # at 0 keeps its demonstrations there; among equals the shorter shift
+            if flat:
+                prior = np.zeros(len(shifts))
+                flat = False
+            else:
+                counted = np.bincount(current, minlength=len(shifts)) + PRIOR_COUNT
+                share = counted / counted.sum()
+                prior = PRIOR_POWER * np.log(np.minimum(share, PRIOR_CAP))
+            current = np.argmax(likelihood + self.own + prior - 1e-9 * shifts, axis=1).astype(np.int64)
+            kept = current[~self.short]
+            if len(kept):  # the folder's d: the most frequent of the demonstrations' own
+                folder = int(np.argmax(np.bincount(kept, minlength=len(shifts))))
+            current[self.short] = folder
+        return current, folder
 
 
 def estimate_demonstrations(
