@@ -187,3 +187,12 @@ def test_learn_and_replay_count_the_same_steps_idle_ones_included(
     assert f"{steps} steps ({idle} idle: no pair)" in capsys.readouterr().out
     assert main(["replay", str(folder), "--network", str(network)]) == 0
     assert f"overall: {steps} steps over 2 demonstrations" in capsys.readouterr().out
+
+
+def test_the_help_of_skill_names_every_shipped_skill(capsys: pytest.CaptureFixture[str]) -> None:
+    # it named go_to_ball and avoid_obstacle only, while the README learns with --skill striker
+    with pytest.raises(SystemExit):
+        main(["learn", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    for name in ("go_to_ball", "avoid_obstacle", "striker", "striker_avoid", "striker_filtered"):
+        assert f" {name}," in text or f" {name})" in text

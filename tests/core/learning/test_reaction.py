@@ -131,6 +131,8 @@ def test_reaction_values_parse_or_fail_with_one_reason() -> None:
     for bad in ("-1", "soon", "21", "1e3"):
         with pytest.raises(ReactionError):
             parse_reaction(bad)
+    with pytest.raises(ReactionError, match=r"^--reaction: 100s is out of range \(at most 20 s\)$"):
+        parse_reaction("100s")  # it said "100s s is out of range"
     with pytest.raises(ReactionError, match=r"0\.\.20 steps"):
         parse_reaction("5s").given_steps(10.0)
     with pytest.raises(LearnError):

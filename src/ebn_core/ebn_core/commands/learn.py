@@ -25,7 +25,7 @@ from ebn_core.learning.reaction import AUTO, MAX_STEPS, Reaction, ReactionError,
 from ebn_core.skills.bag_source import demonstration_reader
 from ebn_core.skills.model import Skill, SkillError
 from ebn_core.skills.paper import paper_skill
-from ebn_core.skills.skill_file import load_skill
+from ebn_core.skills.skill_file import load_skill, packaged_skills
 from ebn_core.worlds.demonstration import SKILLS
 
 EXIT_SKIPPED = 3
@@ -69,7 +69,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--skill",
         default=None,
         help=(
-            "a skill file (or a shipped skill: go_to_ball, avoid_obstacle): read the percepts from the"
+            f"a skill file (or a shipped skill: {', '.join(packaged_skills())}): read the percepts from the"
             " recorded messages with its extractors, learn its goals, record it in the network; only"
             " demonstrations of that skill are used (default: the goals' skill; 'any': all, no skill file)"
         ),

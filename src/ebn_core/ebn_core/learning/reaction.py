@@ -169,7 +169,7 @@ def parse_reaction(text: str) -> ReactionSetting:
     if match and (value.endswith("s") or "." in value):
         seconds = float(match.group(1))
         if not math.isfinite(seconds) or seconds > MAX_GIVEN_STEPS:
-            raise ReactionError(f"--reaction: {text} s is out of range")
+            raise ReactionError(f"--reaction: {text.strip()} is out of range (at most {MAX_GIVEN_STEPS} s)")
         return ReactionSetting(seconds=seconds)
     raise ReactionError(
         f"--reaction: {text!r} is not 'auto', a number of steps (0, 1, 2 ...) or seconds (0.3s)"
