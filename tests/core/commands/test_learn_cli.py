@@ -118,8 +118,10 @@ def test_wrong_skill_and_unknown_goals_are_refused(
     status = main(["learn", str(sample_copy), "--goals", "avoid_obstacle", "-o", str(tmp_path / "a.yaml")])
     assert status == 1
     assert "holds skill 'go_to_ball'" in capsys.readouterr().err
-    assert main(["learn", str(sample_copy), "--goals", "no_such_goals", "-o", str(tmp_path / "b.yaml")]) == 1
+    # a goals file that is not there is bad input: status 2, nothing written
+    assert main(["learn", str(sample_copy), "--goals", "no_such_goals", "-o", str(tmp_path / "b.yaml")]) == 2
     assert "not a shipped goals name" in capsys.readouterr().err
+    assert not (tmp_path / "b.yaml").exists()
 
 
 def test_a_misspelled_discretization_lists_the_choices(

@@ -122,7 +122,7 @@ def test_an_alias_bomb_in_a_description_is_refused_at_once(
     line = _check(path, capsys)
     assert "expand the document by more than" in line and "alias bomb" in line
     output = tmp_path / "net.yaml"
-    assert main(["learn", str(SAMPLE), "--skill", str(path), "-o", str(output)]) != 0
+    assert main(["learn", str(SAMPLE), "--skill", str(path), "-o", str(output)]) == 2
     assert "alias bomb" in capsys.readouterr().err
     assert not output.exists()
     assert time.perf_counter() - started < 5.0
@@ -258,7 +258,7 @@ def test_an_implausible_twist_is_refused(
     line = _check(path, capsys)
     assert expected in line, line
     output = tmp_path / "net.yaml"
-    assert main(["learn", str(SAMPLE), "--skill", str(path), "-o", str(output)]) != 0
+    assert main(["learn", str(SAMPLE), "--skill", str(path), "-o", str(output)]) == 2
     capsys.readouterr()
     assert not output.exists()
 

@@ -1,7 +1,8 @@
 """``ebn learn``: recorded demonstrations (bags) -> a network file (and the decision tree).
 
-Exit status: 0 learned from every input, 1 error (nothing written), 3 learned but some inputs
-were skipped (each named with its reason).
+Exit status: 0 learned from every input, 1 error (nothing written), 2 bad input (an option, the
+skill or the goals file: nothing written), 3 learned but some inputs were skipped (each named with
+its reason).
 """
 
 from __future__ import annotations
@@ -269,16 +270,19 @@ def run(args: argparse.Namespace) -> int:
         if output.exists() and not args.force:
             return _fail(f"{output} exists; use --force to overwrite it")
     try:
+        # a skill or goals file that cannot be used is bad input: one line, status 2, nothing written
         skill_file = None if args.skill in (None, "any") else load_skill(args.skill)
-        if args.goals is None and skill_file is None:
-            return _fail("needs --goals, or --skill with a skill file (whose goals are learned)")
         # the percepts come from the recorded messages through a skill file's extractors: --skill's,
         # else the paper's world's shipped go_to_ball.yaml (the protocol's percepts, bit for bit)
         reading = paper_skill() if skill_file is None else skill_file
-        if args.goals is not None:
-            goals = load_goals(args.goals, percept_names=reading.percept_names)
-        else:
-            assert skill_file is not None
+        goals = None if args.goals is None else load_goals(args.goals, percept_names=reading.percept_names)
+    except (SkillError, GoalsError) as error:
+        print(f"ebn learn: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    try:
+        if goals is None:
+            if skill_file is None:
+                return _fail("needs --goals, or --skill with a skill file (whose goals are learned)")
             goals = skill_file.goals
         skill = _skill(args, skill_file)
         started = time.perf_counter()
