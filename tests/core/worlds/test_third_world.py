@@ -10,6 +10,7 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -18,6 +19,7 @@ from ebn_core.ebn.network_file import load_network
 from ebn_core.ebn.policy import NetworkPolicy
 from ebn_core.skills.bag_source import read_demonstration_bag
 from ebn_core.worlds import registry
+from ebn_core.worlds.demonstration import Situation
 from ebn_testing import REPO
 from ebn_testing.court_world import EXPERIMENT, SPEC, CourtTeacher, registered_court
 
@@ -129,5 +131,40 @@ def test_a_registered_worlds_own_skill_is_read_back_from_the_episode_messages() 
     register(Pitch())
     try:
         assert situation_from_values(values) == situation
+    finally:
+        unregister("pitch")
+
+
+@pytest.mark.slow  # ~2.4 s: ebn record, then ebn learn twice (scikit-learn's import)
+def test_a_world_with_a_skill_of_its_own_is_learned_through_a_skill_file_named_so(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # docs/architecture.md, "A world": a set's skill is how its bags are read
+    import dataclasses
+
+    from ebn_core.worlds.registry import SituationSet, register, unregister
+    from ebn_testing.court_world import COURT_WORLD, CourtWorld
+
+    class Pitch(CourtWorld):
+        name = "pitch"
+        situation_sets = (SituationSet("pitch1", "a pitch", "pitch_ball", training_count=20),)
+
+        def situations(self, name: str, split: str, **options: Any) -> list[Situation]:
+            court = COURT_WORLD.situations(EXPERIMENT, split, **options)
+            return [dataclasses.replace(s, experiment=name, skill="pitch_ball") for s in court]
+
+    register(Pitch())
+    try:
+        bags = tmp_path / "bags"
+        assert main(["record", "--experiment", "pitch1", "--n", "12", "--out", str(bags), "--quiet"]) == 0
+        capsys.readouterr()
+        assert main(["learn", str(bags), "--goals", "go_to_ball", "-o", str(tmp_path / "a.yaml")]) == 1
+        assert "holds skill 'pitch_ball', not 'go_to_ball'" in capsys.readouterr().err
+        skill = tmp_path / "pitch_ball.yaml"
+        skill.write_text("format: ebn-skill\nversion: 1\nextends: go_to_ball\nname: pitch_ball\n")
+        assert main(["learn", str(bags), "--skill", str(skill), "-o", str(tmp_path / "b.yaml")]) == 0
+        network = load_network(tmp_path / "b.yaml")
+        assert network.skill is not None and network.skill["name"] == "pitch_ball"
+        assert len(network.modules) >= 2
     finally:
         unregister("pitch")
