@@ -48,7 +48,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=float,
         default=None,
         metavar="HZ",
-        help="the demonstrations' rate, for --reaction SECONDS (default: the network's, else 5 Hz)",
+        help=(
+            "the demonstrations' rate, for --reaction SECONDS (default: the network's, else the "
+            "bags' rate_hz, else the skill's step rate, else 5 Hz)"
+        ),
     )
     parser.add_argument("--json", action="store_true", help="print the numbers as JSON")
 
@@ -58,8 +61,8 @@ def run(args: argparse.Namespace) -> int:
     from ebn_core.analysis.replay import plot_replay, replay
     from ebn_core.ebn.network_file import NetworkFileError, load_network
     from ebn_core.io.bag_folders import load_demonstrations
+    from ebn_core.learning.learner import demonstration_rate
     from ebn_core.learning.reaction import (
-        DEFAULT_RATE_HZ,
         ReactionError,
         estimate_demonstrations,
         given_reaction,
@@ -68,7 +71,6 @@ def run(args: argparse.Namespace) -> int:
     from ebn_core.skills.bag_source import demonstration_reader
     from ebn_core.skills.model import SkillError
     from ebn_core.skills.paper import network_skill
-    from ebn_core.worlds.protocol import PERCEPT_NAMES
 
     try:
         setting = parse_reaction(args.reaction)
@@ -99,12 +101,12 @@ def run(args: argparse.Namespace) -> int:
         return 1
     report = replay(network, demonstrations)
     learned = network.source.get("reaction") if isinstance(network.source, dict) else None
+    # the rate the network was learned at, else the replayed demonstrations' (their metadata, else
+    # the network's skill's step rate, else 5 Hz), as ebn learn takes it
     rate = args.rate or (
         float(learned["rate_hz"])
         if isinstance(learned, dict) and isinstance(learned.get("rate_hz"), int | float)
-        else DEFAULT_RATE_HZ
-        if network.percept_names == PERCEPT_NAMES
-        else 10.0
+        else demonstration_rate(demonstrations, skill)
     )
     if setting.auto:
         reaction = estimate_demonstrations(demonstrations, percepts=network.percept_names, rate_hz=rate)

@@ -73,7 +73,8 @@ def describe(skill: Skill) -> str:
     for derived in skill.derived:
         lines.append(f"  {derived.name} [{derived.units}] = {derived.operation}({', '.join(derived.inputs)})")
     if skill.step.match == EXACT:
-        lines.append("step: exact header.stamp match")
+        at = "" if skill.step.rate_hz is None else f" (its world steps at {skill.step.rate_hz:g} Hz)"
+        lines.append(f"step: exact header.stamp match{at}")
     else:
         ages = ", ".join(f"{t} {a:g} s" for t, a in skill.step.max_age_s.items())
         default = (

@@ -30,6 +30,7 @@ import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
+from functools import cache
 from pathlib import Path
 from typing import Any, Final
 
@@ -75,7 +76,6 @@ from ebn_core.skills.paper import paper_skill
 from ebn_core.worlds.actions import ACTIONS, Command
 from ebn_core.worlds.demonstration import Demonstration
 from ebn_core.worlds.protocol import PERCEPT_NAMES
-from ebn_core.worlds.striker.protocol import CONTROL_PERIOD_S as STRIKER_PERIOD_S
 
 TREE: Final = "tree"
 TRIVIAL: Final = "trivial"
@@ -238,6 +238,44 @@ class _ModuleSpec:
     weight: float
 
 
+def demonstration_rate(demonstrations: Sequence[Demonstration], skill: Skill | None = None) -> float:
+    """The rate (Hz) demonstrations were given at, what a reaction in seconds counts in.
+
+    Their common ``rate_hz`` metadata (what a recording says it was taught at), else the step rate
+    of the skill they were read with: ``skill``, else the shipped skill file their ``skill`` names
+    (``step.rate_hz``, declared where a world's protocol fixes one), else
+    :data:`~ebn_core.learning.reaction.DEFAULT_RATE_HZ` (5 Hz, the rate a person teaches at in the
+    quickstart). No world is named here: each world's rate is in its skill files or its recordings.
+    """
+    recorded = {demonstration.metadata.get(RATE_KEY) for demonstration in demonstrations}
+    if len(recorded) == 1 and None not in recorded:
+        try:
+            value = float(recorded.pop() or "")
+        except ValueError:
+            value = math.nan
+        if math.isfinite(value) and value > 0:
+            return value
+    if skill is not None:
+        rate = skill.step.rate_hz
+    else:
+        names = {demonstration.skill for demonstration in demonstrations}
+        rate = _shipped_step_rate(names.pop()) if len(names) == 1 else None
+    return float(rate) if rate else DEFAULT_RATE_HZ
+
+
+@cache
+def _shipped_step_rate(name: str) -> float | None:
+    """``step.rate_hz`` of the shipped skill file called ``name`` (None: none shipped, or no rate)."""
+    from ebn_core.io.yaml_files import read_text
+    from ebn_core.skills.model import SkillError
+    from ebn_core.skills.skill_file import loads_skill, packaged_skills
+
+    path = packaged_skills().get(name)
+    if path is None:
+        return None
+    return loads_skill(read_text(path, SkillError), str(path), base=path.parent).step.rate_hz
+
+
 class Learner:
     """Learns an Extended Behavior Network from demonstrations (paper section 3).
 
@@ -273,8 +311,8 @@ class Learner:
             estimates it per demonstration. The decision (discretization, tree, preconditions) is
             learned from the percepts the teacher saw, the effects from the recorded transitions.
         rate_hz: the rate the demonstrations were given at, for a reaction in seconds and for the
-            seconds reported (default: the demonstrations' ``rate_hz`` metadata, else the skill's
-            step rate, else 5 Hz in the paper's world and 10 Hz in another).
+            seconds reported (default: :func:`demonstration_rate`: the demonstrations' ``rate_hz``
+            metadata, else the skill's step rate, else 5 Hz).
     """
 
     def __init__(
@@ -381,23 +419,11 @@ class Learner:
         return LearnResult(network, learned_tree, discretization, vocabulary, stats, clock.times)
 
     def rate_of(self, demonstrations: Sequence[Demonstration]) -> float:
-        """The rate (Hz) the demonstrations were given at: ``rate_hz`` as given, else their common
-        ``rate_hz`` metadata, else the skill's step rate, else 5 Hz (the paper's world, taught by a
-        person at the quickstart's rate) or 10 Hz (the striker's control period)."""
+        """The rate (Hz) the demonstrations were given at: ``rate_hz`` as given, else
+        :func:`demonstration_rate` (their metadata, else their skill's step rate, else 5 Hz)."""
         if self.rate_hz is not None:
             return self.rate_hz
-        recorded = {demonstration.metadata.get(RATE_KEY) for demonstration in demonstrations}
-        if len(recorded) == 1 and None not in recorded:
-            try:
-                value = float(recorded.pop() or "")
-            except ValueError:
-                value = math.nan
-            if math.isfinite(value) and value > 0:
-                return value
-        if self.skill is not None and self.skill.step.rate_hz:
-            return float(self.skill.step.rate_hz)
-        names = demonstrations[0].percept_names if demonstrations else PERCEPT_NAMES
-        return DEFAULT_RATE_HZ if names == PERCEPT_NAMES else 1.0 / STRIKER_PERIOD_S
+        return demonstration_rate(demonstrations, self.skill)
 
     def _reaction(self, demonstrations: Sequence[Demonstration], pairs: LearningPairs) -> Reaction:
         """Stage 1b: the reaction of every demonstration, given or estimated from them."""

@@ -149,6 +149,8 @@ class StepRule:
 
     ``exact``: the messages of every source carrying one ``header.stamp`` (the lockstep simulator).
     ``latest``: at ``rate_hz``, each source's latest message, missing when older than its max age.
+    Under ``exact`` a ``rate_hz`` is the one its world's protocol steps at (the striker's 10 Hz),
+    what a reaction in seconds is counted in (None: the protocol fixes none).
     """
 
     match: str = EXACT

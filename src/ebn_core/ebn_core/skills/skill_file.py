@@ -14,6 +14,7 @@ filters:                       # temporal filters of a read point (skills.filter
 derived:                       # fixed operations on other percepts (never code)
   bearing.gap: {operation: angle_difference, of: [ball.bearing, obstacle.bearing], units: deg}
 step: {match: exact}           # or {match: latest, rate_hz: 10, max_age_s: {default: 0.5, /scan: 0.2}}
+                               # (exact may give rate_hz too: the rate its world's protocol fixes)
 resources: {legs: 1}
 actions:
   walk: {twist: {linear.x: 1.0}, resources: [legs]}
@@ -260,11 +261,12 @@ def _read_step(reader: _Reader, value: object) -> StepRule:
     if match not in MATCHES:
         raise reader.fail("step.match", f"{_short(match)} is not one of {', '.join(MATCHES)}")
     if match == EXACT:
-        for key in ("rate_hz", "max_age_s"):
-            if key in entry:
-                raise reader.fail(
-                    f"step.{key}", "only for match: latest (exact matching waits for the stamp)"
-                )
+        if "max_age_s" in entry:
+            raise reader.fail("step.max_age_s", "only for match: latest (exact matching waits for the stamp)")
+        # under exact matching a rate is the one the world's protocol steps at (the striker's 10 Hz):
+        # what a reaction in seconds counts in; the steps still come by their stamps
+        if "rate_hz" in entry:
+            return StepRule(EXACT, reader.number(entry["rate_hz"], "step.rate_hz", positive=True))
         return StepRule(EXACT)
     if "rate_hz" not in entry:
         raise reader.fail("step.rate_hz", "match: latest needs the control rate")

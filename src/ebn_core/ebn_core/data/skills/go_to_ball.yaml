@@ -35,7 +35,10 @@ percepts:
     units: deg
     frame: base_link
     absent: 0
-# The simulator publishes every step's percepts with the step's stamp (lockstep).
+# The simulator publishes every step's percepts with the step's stamp (lockstep). No rate_hz: the
+# protocol fixes a step's motion (0.1 s at the actions' Twists), not the rate steps are shown at
+# (lockstep has none; in real time the sim's rate parameter, 10 Hz by default, 5 Hz for a person
+# in the quickstart). A reaction in seconds counts in the recording's rate_hz metadata or --rate.
 step: {match: exact}
 # One step moves 100 mm or turns 17 deg within the 0.1 s step period. The two resources are the
 # robot's translation and rotation; with the learner's single resource (the paper's default) all

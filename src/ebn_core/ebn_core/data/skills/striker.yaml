@@ -23,7 +23,7 @@ derived:
   # docs/striker.md).
   p.distance: {operation: beyond_distance, of: [ball.distance, ball.bearing, goal.distance, goal.bearing], by: 350, units: mm}
   p.bearing: {operation: beyond_bearing, of: [ball.distance, ball.bearing, goal.distance, goal.bearing], by: 350, units: deg}
-step: {match: exact}
+step: {match: exact, rate_hz: 10}  # PROTOCOL_STRIKER.md: one command per 0.1 s, lockstep and real time
 # walk = 0.3 m/s, turn = 60 deg/s (PROTOCOL_STRIKER.md); translation and rotation are the two resources.
 resources: {translation: 1, rotation: 1}
 actions:

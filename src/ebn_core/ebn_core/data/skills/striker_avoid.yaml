@@ -26,7 +26,7 @@ derived:
   # to 300 mm; 1e6 when the walk passes it): an obstacle on the way, in one percept (the gap and
   # the bearing, each alone, cannot say "walking now would hit it").
   obstacle.path: {operation: path_gap, of: [obstacle.distance, obstacle.bearing], by: 300, units: mm}
-step: {match: exact}
+step: {match: exact, rate_hz: 10}  # PROTOCOL_STRIKER.md: one command per 0.1 s, lockstep and real time
 # walk = 0.3 m/s, turn = 60 deg/s (PROTOCOL_STRIKER.md); translation and rotation are the two resources.
 resources: {translation: 1, rotation: 1}
 actions:

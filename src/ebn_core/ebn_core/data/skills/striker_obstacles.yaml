@@ -19,7 +19,7 @@ derived:
   # in (ball.bearing, goal.bearing) that axis-parallel cuts approximate badly (measured in
   # docs/striker.md).
   goal_ball.angle: {operation: angle_difference, of: [goal.bearing, ball.bearing], units: deg}
-step: {match: exact}
+step: {match: exact, rate_hz: 10}  # PROTOCOL_STRIKER.md: one command per 0.1 s, lockstep and real time
 # walk = 0.3 m/s, turn = 60 deg/s (PROTOCOL_STRIKER.md); translation and rotation are the two resources.
 resources: {translation: 1, rotation: 1}
 actions:
