@@ -1,11 +1,15 @@
 """Issue 21's reaction goals, in-process, with PROTOCOL.md's person teacher (and the scripted one).
 
     python docs/reaction_measure.py exp1|exp1-scripted|striker|striker-scripted N SEEDS [--success]
+    python docs/reaction_measure.py exp1 N SEEDS --scripted M      # a folder of two teachers
 
 Per recording seed: how many demonstrations' estimated reaction equals the true d (the person
 teacher's metadata, read here only to check: the learner never reads it), the estimate's line,
 its time, and the learn time with the estimate and at 0; with ``--success`` (experiment 1) the
-network's success on the 100 test situations learned at 0 and with the estimate.
+network's success on the 100 test situations learned at 0 and with the estimate. With
+``--scripted M`` (experiment 1) each folder also holds the scripted teacher's demonstrations of the
+next M training situations (teacher seed SEED + 100): one folder of two teachers, d = 0 the truth
+of the scripted ones.
 """
 
 from __future__ import annotations
@@ -25,6 +29,13 @@ def main() -> None:
     parser.add_argument("n", type=int, help="demonstrations per recording")
     parser.add_argument("seeds", help="recording seeds, comma-separated (0,1,2)")
     parser.add_argument("--success", action="store_true", help="experiment 1: also the test success")
+    parser.add_argument(
+        "--scripted",
+        type=int,
+        default=0,
+        metavar="M",
+        help="experiment 1: add the scripted teacher's demonstrations of the next M situations",
+    )
     args = parser.parse_args()
     world, n, success = args.world, args.n, args.success
     seeds = [int(seed) for seed in args.seeds.split(",")]
@@ -35,6 +46,9 @@ def main() -> None:
             from ebn_core.worlds.episode import record_demonstrations
 
             demonstrations = record_demonstrations("exp1", n, seed, teacher=teacher)
+            if args.scripted:
+                others = record_demonstrations("exp1", n + args.scripted, seed + 100)
+                demonstrations = list(demonstrations) + list(others[n:])
             learner = Learner("go_to_ball", reaction="auto", seed=seed)
             zero = Learner("go_to_ball", reaction=0, seed=seed)
         else:
