@@ -112,3 +112,27 @@ def test_correction_stretches_keep_the_steps_before_them_as_ebn_learn_does() -> 
     assert StudySettings(reaction="0").context_steps() == 0
     assert StudySettings(reaction="auto").context_steps() == MAX_STEPS
     assert StudySettings(reaction="3").context_steps() == 3
+
+
+def test_a_striker_corrector_that_shows_the_push_hands_back_after_walks_in_a_row() -> None:
+    from ebn_core.teaching.corrector import StrikerCorrectionRule
+
+    with pytest.raises(ValueError, match="settle_walks"):
+        StrikerCorrectionRule(settle_walks=-1)
+    rule = StrikerCorrectionRule(settle_walks=10)
+    world = study_world(StudySettings(world=STRIKER_WORLD, striker_rule=rule))
+    (situation,) = world.training(0, 1)
+    watched = world.watch(situation, lambda _: IDLE, world.corrector(1, situation))
+    steps = watched.corrected.get("striker", [])
+    runs: list[list[int]] = []
+    for step in steps:
+        if runs and step == runs[-1][-1] + 1:
+            runs[-1].append(step)
+        else:
+            runs.append([step])
+    handed_back = [
+        run for run in runs if len(run) < rule.max_hold_steps and run[-1] + 1 < watched.episode.steps
+    ]
+    assert handed_back, "the corrector never handed back before its limit"
+    for run in handed_back:  # it let go only after 10 walks in a row
+        assert all(watched.episode.commands[step].walk for step in run[-rule.settle_walks :])

@@ -76,7 +76,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--settle-walks",
         type=int,
         default=None,
-        help="exp3: the corrector hands back only after this many walks in a row (default: the rule's)",
+        help="the corrector hands back only after this many walks in a row (default: the rule's, 0)",
     )
     parser.add_argument(
         "--out", default="results/corrections", help="output folder (default results/corrections)"
@@ -94,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
         plot_summary,
         run_study,
     )
-    from ebn_core.teaching.corrector import CorrectionRule
+    from ebn_core.teaching.corrector import CorrectionRule, StrikerCorrectionRule
 
     if args.quick:
         args.seeds, args.rounds, args.per_round, args.tests = 1, 2, 4, 20
@@ -126,7 +126,14 @@ def run(args: argparse.Namespace) -> int:
         reaction=str(args.reaction),
     )
     if args.settle_walks is not None:
-        settings = dataclasses.replace(settings, rule=CorrectionRule(settle_walks=args.settle_walks))
+        if args.settle_walks < 0:
+            print("ebn corrections: --settle-walks must be >= 0", file=sys.stderr)
+            return 2
+        settings = dataclasses.replace(
+            settings,
+            rule=CorrectionRule(settle_walks=args.settle_walks),
+            striker_rule=StrikerCorrectionRule(settle_walks=args.settle_walks),
+        )
     progress = (lambda _: None) if args.json else (lambda line: print(line, file=sys.stderr, flush=True))
     summary = run_study(settings, Path(args.out), progress)
     plot_summary(summary, Path(args.out) / FIGURE_FILE)

@@ -185,12 +185,15 @@ class StrikerCorrectionRule:
     stall_progress_mm: float = 300.0
     hold_steps: int = 10
     max_hold_steps: int = 80
+    settle_walks: int = 0  # hand back only after this many walks in a row (pushing, shown)
 
     def __post_init__(self) -> None:
         if self.stall_steps < 1 or self.hold_steps < 1:
             raise ValueError("stall_steps and hold_steps must be >= 1")
         if self.max_hold_steps < self.hold_steps:
             raise ValueError("max_hold_steps must be >= hold_steps")
+        if self.settle_walks < 0:
+            raise ValueError("settle_walks must be >= 0")
 
 
 class StrikerCorrector(ScriptedCorrector):
