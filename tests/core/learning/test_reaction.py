@@ -335,3 +335,29 @@ def test_a_folder_of_a_person_and_the_scripted_teacher_keeps_each_at_its_own(
     # one teacher's folder is never taken for several
     assert not estimate_demonstrations(late).mixed
     assert not estimate_demonstrations(record_demonstrations("exp1", 40, seed=205)).mixed
+
+
+def test_replay_estimates_over_the_percepts_learn_counted(
+    person: tuple[list[Demonstration], list[int]], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # a goals file that splits fewer percepts than the network reads (the striker's skill does so):
+    # ebn replay counted its cells over all of the network's and found 1 x10, 2 x10 where ebn learn
+    # had found 1 x20 on the same bags
+    from ebn_core.ebn.goals import resolve_goals_path
+
+    demonstrations, _ = person
+    bags = tmp_path / "bags"
+    for demonstration in demonstrations[:20]:
+        write_demonstration_bag(demonstration, bags)
+    goals = tmp_path / "goals.yaml"
+    shipped = resolve_goals_path("go_to_ball").read_text()
+    goals.write_text(shipped + "\npercepts: [ball.distance, obstacle.distance]\n")
+    output = tmp_path / "net.yaml"
+    assert main(["learn", str(bags), "--goals", str(goals), "-o", str(output), "--json"]) == 0
+    learned = json.loads(capsys.readouterr().out)["reaction"]
+    source = load_network(output).source["reaction"]
+    assert isinstance(source, dict) and source["percepts"] == ["ball.distance", "obstacle.distance"]
+    assert main(["replay", str(bags), "--network", str(output), "--json"]) == 0
+    replayed = json.loads(capsys.readouterr().out)["reaction"]
+    found = [entry["reaction"] for entry in replayed["per_demonstration"]]
+    assert found == learned["per_demonstration_steps"]

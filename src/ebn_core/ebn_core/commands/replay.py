@@ -109,7 +109,14 @@ def run(args: argparse.Namespace) -> int:
         else demonstration_rate(demonstrations, skill)
     )
     if setting.auto:
-        reaction = estimate_demonstrations(demonstrations, percepts=network.percept_names, rate_hz=rate)
+        # the percepts ebn learn counted the estimate's cells over (the goals'), else all the network's
+        counted = learned.get("percepts") if isinstance(learned, dict) else None
+        percepts = (
+            tuple(counted)
+            if isinstance(counted, list) and counted and all(isinstance(name, str) for name in counted)
+            else network.percept_names
+        )
+        reaction = estimate_demonstrations(demonstrations, percepts=percepts, rate_hz=rate)
     else:
         try:
             reaction = given_reaction(len(demonstrations), setting.given_steps(rate), rate)

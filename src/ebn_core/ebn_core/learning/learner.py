@@ -436,7 +436,7 @@ class Learner:
             return given_reaction(len(demonstrations), steps, rate)
         columns = [index for index, name in enumerate(pairs.percept_names) if name in self.goals.percepts]
         step_groups = pairs.groups[pairs.step_rows]
-        return estimate_reaction(
+        estimated = estimate_reaction(
             pairs.percepts,
             pairs.step_rows,
             pairs.first_rows,
@@ -446,6 +446,8 @@ class Learner:
             columns=columns,
             rate_hz=rate,
         )
+        # ebn replay estimates again over the same percepts (the goals', not all the network's)
+        return replace(estimated, percepts=tuple(pairs.percept_names[index] for index in columns))
 
     def _check_percepts(self, names: tuple[str, ...]) -> None:
         """The demonstrations' percepts must be the skill's, and cover what the goals read.

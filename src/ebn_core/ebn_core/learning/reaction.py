@@ -194,6 +194,8 @@ class Reaction:
     short: int = 0  # demonstrations too short for an estimate of their own (given the folder's)
     # the demonstrations fall into groups far apart (several teachers): found from a flat start
     mixed: bool = False
+    # the percepts whose cells the estimate counted (ebn learn's: the goals'; ebn replay reuses them)
+    percepts: tuple[str, ...] = ()
 
     @property
     def is_zero(self) -> bool:
@@ -279,6 +281,8 @@ class Reaction:
                 entry["short"] = self.short
             if self.mixed:
                 entry["mixed"] = True
+            if self.percepts:
+                entry["percepts"] = list(self.percepts)
         return entry
 
 
