@@ -66,14 +66,44 @@ def test_record_avoidance_with_two_resources(tmp_path: Path) -> None:
 
 
 def test_record_usage_errors_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["record", "--n", "0", "--out", str(tmp_path)]) == 1
+    assert main(["record", "--n", "0", "--out", str(tmp_path)]) == 2
     assert "--n must be at least 1" in capsys.readouterr().err
     a_file = tmp_path / "file"
     a_file.write_text("x")
-    assert main(["record", "--n", "1", "--out", str(a_file)]) == 1
+    assert main(["record", "--n", "1", "--out", str(a_file)]) == 2
     assert "is a file" in capsys.readouterr().err
-    assert main(["record", "--n", "1", "--scenario-seed", "1001", "--out", str(tmp_path / "x")]) == 1
+    assert main(["record", "--n", "1", "--scenario-seed", "1001", "--out", str(tmp_path / "x")]) == 2
     assert "test seed" in capsys.readouterr().err
+    # bad input is status 2 (it was 1, as for a bag that cannot be written), as argparse's own
+    assert main(["record", "--n", "1", "--scenario-seed", "1001", "--out", str(tmp_path / "y")]) == 2
+    capsys.readouterr()
+    assert not (tmp_path / "y").exists() or not any((tmp_path / "y").iterdir())
+
+
+def test_a_teacher_the_world_lacks_is_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from ebn_testing.court_world import registered_court
+
+    with registered_court():
+        assert (
+            main(
+                [
+                    "record",
+                    "--experiment",
+                    "court1",
+                    "--n",
+                    "1",
+                    "--teacher",
+                    "person",
+                    "--out",
+                    str(tmp_path),
+                ]
+            )
+            == 2
+        )
+    assert (
+        capsys.readouterr().err.strip()
+        == "ebn record: --teacher person: the court world's teachers are scripted"
+    )
 
 
 def test_sigterm_keeps_every_finished_bag(tmp_path: Path) -> None:

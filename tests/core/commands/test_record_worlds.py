@@ -75,5 +75,5 @@ def test_the_paper_worlds_bags_are_write_demonstration_bags_message_for_message(
 
 
 def test_a_bad_count_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["record", "--experiment", "exp5", "--n", "0", "--out", str(tmp_path)]) == 1
+    assert main(["record", "--experiment", "exp5", "--n", "0", "--out", str(tmp_path)]) == 2
     assert capsys.readouterr().err.strip() == "ebn record: --n must be at least 1, not 0"

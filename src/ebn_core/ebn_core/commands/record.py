@@ -102,7 +102,8 @@ class _StopRequest:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Record the demonstrations; exit status 0, or 1 on a usage error."""
+    """Record the demonstrations; exit status 0, 2 on bad input (one line, nothing written), 1 when a
+    bag cannot be written."""
     from ebn_core.worlds.registry import world_of
 
     world = world_of(args.experiment)
@@ -112,11 +113,11 @@ def run(args: argparse.Namespace) -> int:
             f"{', '.join(world.teacher_kinds)}",
             file=sys.stderr,
         )
-        return 1
+        return 2
     sets = [world.situation_set(name) for name in world.situation_set(args.experiment).training_sets]
     if args.n is not None and args.n < 1:
         print(f"ebn record: --n must be at least 1, not {args.n}", file=sys.stderr)
-        return 1
+        return 2
     for chosen in sets:
         # bags/<skill>/, where the teach node records (bag_dir/<skill>/): one place for a skill's bags
         if args.out is None:
@@ -125,7 +126,7 @@ def run(args: argparse.Namespace) -> int:
             out = args.out if len(sets) == 1 else args.out / chosen.skill
         if out.exists() and not out.is_dir():
             print(f"ebn record: --out {out} is a file, not a directory", file=sys.stderr)
-            return 1
+            return 2
         total = chosen.training_count if args.n is None else args.n
         status = _record_set(world, chosen.name, total, out, args)
         if status:
@@ -160,9 +161,12 @@ def _record_set(world: World, name: str, total: int, out: Path, args: argparse.N
                     teacher=args.teacher,
                 )
                 path = write_world_bag(world, demonstration, out, teacher=args.teacher)
-            except (ValueError, BagError) as error:  # the worlds' scenario errors, a bag not written
+            except BagError as error:  # a bag not written
                 print(f"\nebn record: {error}", file=sys.stderr)
                 return 1
+            except ValueError as error:  # the worlds' scenario errors: bad input (--scenario-seed ...)
+                print(f"\nebn record: {error}", file=sys.stderr)
+                return 2
             written += 1
             successes += demonstration.succeeded
             renamed += path.name != demonstration_bag_name(demonstration)
