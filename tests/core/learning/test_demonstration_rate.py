@@ -114,3 +114,14 @@ def test_replay_counts_seconds_at_the_bags_rate(
     for demonstration in demonstrations:
         write_demonstration_bag(replace(demonstration, metadata={"rate_hz": "10"}), timed)
     assert replayed(timed) == (4, 10.0)
+    # a rate no demonstration is given at is one line, status 2, before anything is read or written
+    # (inf passed: replay printed "0 s at inf Hz", learn learned and then could not write the file)
+    learn = ["learn", str(folder), "--goals", "go_to_ball", "-o", str(tmp_path / "new.yaml")]
+    for bad in ("inf", "nan", "0", "1e-9", "20000"):
+        for command in (learn, ["replay", str(folder), "--network", str(network)]):
+            assert main([*command, "--rate", bad]) == 2
+            error = capsys.readouterr().err.splitlines()
+            assert error == [
+                f"ebn {command[0]}: --rate: {float(bad):g} Hz must be a number of Hz in 0.01..10000"
+            ]
+    assert not (tmp_path / "new.yaml").exists()

@@ -22,7 +22,7 @@ from ebn_core.learning.discretize import DiscretizationError
 from ebn_core.learning.effects import DEFAULT_THRESHOLD
 from ebn_core.learning.fuzzy import DEFAULT_OVERLAP, FuzzyError
 from ebn_core.learning.learner import METHODS, TREE, Learner, LearnError, LearnResult
-from ebn_core.learning.reaction import AUTO, MAX_STEPS, Reaction, ReactionError, parse_reaction
+from ebn_core.learning.reaction import AUTO, MAX_STEPS, Reaction, ReactionError, parse_reaction, rate_problem
 from ebn_core.skills.bag_source import demonstration_reader
 from ebn_core.skills.model import Skill, SkillError
 from ebn_core.skills.paper import paper_skill
@@ -262,8 +262,8 @@ def run(args: argparse.Namespace) -> int:
     except ReactionError as error:
         print(f"ebn learn: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    if args.rate is not None and not args.rate > 0:
-        print(f"ebn learn: --rate: {args.rate:g} Hz must be positive", file=sys.stderr)
+    if args.rate is not None and (problem := rate_problem(args.rate)) is not None:
+        print(f"ebn learn: {problem}", file=sys.stderr)
         return EXIT_BAD_INPUT
     outputs = [Path(args.output)] + ([Path(args.tree_out)] if args.tree_out else [])
     for output in outputs:

@@ -67,6 +67,7 @@ def run(args: argparse.Namespace) -> int:
         estimate_demonstrations,
         given_reaction,
         parse_reaction,
+        rate_problem,
     )
     from ebn_core.skills.bag_source import demonstration_reader
     from ebn_core.skills.model import SkillError
@@ -77,8 +78,8 @@ def run(args: argparse.Namespace) -> int:
     except ReactionError as error:
         print(f"ebn replay: {error}", file=sys.stderr)
         return 2
-    if args.rate is not None and not args.rate > 0:
-        print(f"ebn replay: --rate: {args.rate:g} Hz must be positive", file=sys.stderr)
+    if args.rate is not None and (problem := rate_problem(args.rate)) is not None:
+        print(f"ebn replay: {problem}", file=sys.stderr)
         return 2
     try:
         network = load_network(args.network)

@@ -119,6 +119,19 @@ class ReactionError(ValueError):
     """A --reaction value that cannot be used (the message says why)."""
 
 
+# --rate's accepted range (Hz): a finite rate a demonstration can be given at (inf gave "0 s at inf
+# Hz" and a network file that could not be written; 1e-9 Hz "1e+09 s")
+RATE_RANGE_HZ: Final = (0.01, 10_000.0)
+
+
+def rate_problem(rate: float) -> str | None:
+    """Why ``--rate`` cannot be used (one line), or None."""
+    low, high = RATE_RANGE_HZ
+    if not (math.isfinite(rate) and low <= rate <= high):
+        return f"--rate: {rate:g} Hz must be a number of Hz in {low:g}..{high:g}"
+    return None
+
+
 @dataclass(frozen=True)
 class ReactionSetting:
     """What ``--reaction`` asked for: ``auto``, a number of steps, or seconds."""
