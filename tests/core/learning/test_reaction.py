@@ -94,6 +94,8 @@ def test_the_scripted_teacher_is_estimated_at_zero() -> None:
 def test_few_demonstrations_are_estimated_but_said_to_be_uncertain() -> None:
     reaction = estimate_demonstrations(record_demonstrations("exp1", 5, seed=5))
     assert sum("estimate is uncertain" in warning for warning in reaction.warnings()) == 1
+    # the measured share it quotes (docs/reaction_measure.py at 3 and 5; it quoted 75-85 %)
+    assert any("of 3-5 demonstrations 65-84 % are found" in warning for warning in reaction.warnings())
 
 
 def test_a_shorter_reaction_everywhere_is_found_too() -> None:

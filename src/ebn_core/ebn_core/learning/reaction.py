@@ -96,7 +96,9 @@ FOLDER_NOISE: Final = 0.5
 # 84.0 / 89.5 / 96.7 / 96.9 %, scripted 80.0 / 100 / 100 / 100 -> 82.0 / 98.0 / 100 / 100 %.
 # Without the share condition (agreement alone) the scripted 90 fell to 98.9 %.
 MIXED_EMPTY: Final = 0.25
-# Fewer demonstrations than this and the estimate is said to be uncertain.
+# Fewer demonstrations than this and the estimate is said to be uncertain (docs/reaction_measure.py,
+# 20 recording seeds, on main at ef4b3c6: of 3 / 5 experiment 1 demonstrations 71.7 / 84.0 % of the
+# person teacher's and 65.0 / 82.0 % of the scripted teacher's are found at their true d).
 FEW_DEMONSTRATIONS: Final = 10
 ROUNDS: Final = 3
 SMOOTHING: Final = 1.0  # add-one: a cell no other demonstration visited says nothing
@@ -250,7 +252,7 @@ class Reaction:
         if self.estimated and 0 < len(self.steps) < FEW_DEMONSTRATIONS:
             found.append(
                 f"reaction: from {len(self.steps)} demonstrations the estimate is uncertain (measured: "
-                "3-5 scripted demonstrations are found at 0 in 75-85 % of them); give it with "
+                "of 3-5 demonstrations 65-84 % are found at their true d); give it with "
                 "--reaction STEPS if you know it"
             )
         if self.short:
