@@ -72,6 +72,9 @@ def test_the_court_records_learns_and_runs_its_experiment_through_the_commands(
         assert (
             f"## {EXPERIMENT}: the court" in report and (results / "figures" / "court1_success.png").is_file()
         )
+        # its run's line says its own test size, not "the paper's size" (nor "1 processes")
+        assert "- court1: 1 training seeds, 5 test situations per set (quick mode); run of" in report
+        assert "on 1 process, finished" in report
     assert "court" not in [world.name for world in registry.registered()]
 
 

@@ -60,14 +60,18 @@ def write_report(results_folder: Path, output: Path, figures: Path, person: Path
                 else "the protocol's test situations (100 per learning-curve point, 300 at 240 "
                 "demonstrations and in exp. 6)"
             )
-        else:
+        elif name in PAPER_SECTIONS:
             size = "the extended set" if settings.get("tests", 100) >= 500 else "the paper's size"
             sets = f"{tests} test situations per set ({size}{quick})"
+        else:  # another world's experiment: the paper's sizes say nothing about it
+            sets = f"{tests} test situations per set{' (quick mode)' if quick else ''}"
+        processes = metadata.get("processes", "?")
         lines.append(
             f"- {name}: {settings.get('seeds', '?')} training seeds, {sets}; "
             f"run of {', '.join(metadata.get('experiments', []))}"
             f"{' (`' + metadata['command'] + '`)' if metadata.get('command') else ''}"
-            f" took {number(metadata.get('elapsed_s'), 0)} s on {metadata.get('processes', '?')} processes, "
+            f" took {number(metadata.get('elapsed_s'), 0)} s on {processes} "
+            f"process{'' if processes == 1 else 'es'}, "
             f"finished {metadata.get('finished', '?')}."
             + (
                 f" **Interrupted ({metadata['interrupted']}): incomplete.**"
