@@ -60,6 +60,9 @@ def test_the_reaction_facts_count_the_estimates_equal_to_the_truth() -> None:
 def test_bad_teaching_options_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["experiment", "exp1", "--quick", "--reaction", "soon", "--out", str(tmp_path)]) == 2
     assert "--reaction must be 0, auto or a number of steps" in capsys.readouterr().err
+    # a number beyond the range says the range (it said "a number of steps, not '99'")
+    assert main(["experiment", "exp1", "--quick", "--reaction", "99", "--out", str(tmp_path)]) == 2
+    assert "a number of steps 0..20, not '99'" in capsys.readouterr().err
     code = main(["experiment", "exp2", "--quick", "--teacher", "person", "--out", str(tmp_path)])
     assert code == 1
     assert "exp2 has no person-teacher runs" in capsys.readouterr().err

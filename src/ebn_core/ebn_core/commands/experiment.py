@@ -116,10 +116,13 @@ def _run_protocol(experiment: str, args: argparse.Namespace) -> int:
             f"ebn experiment: note: the protocol asks for at least {MIN_TRAINING_SEEDS} training seeds",
             file=sys.stderr,
         )
+    from ebn_core.learning.reaction import MAX_GIVEN_STEPS
+
     reaction = str(args.reaction).strip()
-    if reaction not in ("0", "auto") and not _is_steps(reaction):
+    if reaction not in ("0", "auto") and not _is_steps(reaction, MAX_GIVEN_STEPS):
         print(
-            f"ebn experiment: --reaction must be 0, auto or a number of steps, not {args.reaction!r}",
+            f"ebn experiment: --reaction must be 0, auto or a number of steps 0..{MAX_GIVEN_STEPS}, "
+            f"not {args.reaction!r}",
             file=sys.stderr,
         )
         return 2
@@ -168,8 +171,8 @@ def _run_protocol(experiment: str, args: argparse.Namespace) -> int:
     return 0
 
 
-def _is_steps(text: str) -> bool:
-    return text.isdigit() and int(text) <= 20
+def _is_steps(text: str, largest: int) -> bool:
+    return text.isdigit() and int(text) <= largest
 
 
 def _add_teacher_arguments(parser: argparse.ArgumentParser) -> None:
