@@ -74,7 +74,6 @@ from ebn_core.teaching.corrector import (
 )
 from ebn_core.worlds.actions import IDLE, Command
 from ebn_core.worlds.demonstration import AVOID_OBSTACLE, BOTH, GO_TO_BALL, Demonstration, Situation
-from ebn_core.worlds.field import Field
 from ebn_core.worlds.percepts import PERCEPT_NAMES
 from ebn_core.worlds.protocol import EXP3_IMPORTANCE, STEP_PERIOD_S, TEACHER_AVOID_DISTANCE_MM
 from ebn_core.worlds.teacher import (
@@ -185,11 +184,29 @@ def run_corrected_episode(
 ) -> CorrectedEpisode:
     """The network drives ``situation``; the corrector takes over by its rule (twist_mux arbitration).
 
-    ``world``: the world to run in (default: the paper's field for ``situation``; the striker's
+    ``world``: the world to run in (default: the paper's field for ``situation``, its percepts read
+    through the paper's skill file (:func:`ebn_core.experiments.paper.paper_percepts`); the striker's
     :class:`~ebn_core.worlds.striker.world.StrikerWorld` works alike); ``skills_of``: which skill's
     data a corrected step is.
     """
-    world = Field(situation) if world is None else world
+    perceive: Callable[[], tuple[float, ...]]
+    perceive_exact: Callable[[], tuple[float, ...]]
+    if world is None:
+        # the paper's world read through its shipped skill file, as the experiments and the executor read it
+        from ebn_core.experiments.paper import paper_percepts
+        from ebn_core.worlds.paper import PAPER_WORLD
+
+        world = PAPER_WORLD.start(situation)
+        read = paper_percepts(situation.skill).values
+        episode_world = world
+
+        def perceive() -> tuple[float, ...]:
+            return tuple(read(PAPER_WORLD.perceive(episode_world)))
+
+        def perceive_exact() -> tuple[float, ...]:
+            return tuple(read(PAPER_WORLD.perceive_exact(episode_world)))
+    else:
+        perceive, perceive_exact = world.percept_values, world.exact_percept_values
     reset = getattr(network, "reset", None)
     if callable(reset):
         reset(situation)
@@ -201,8 +218,8 @@ def run_corrected_episode(
     reasons: list[str] = []
     takeovers, was_holding, step = 0, False, 0
     while True:
-        perceived = np.array(world.percept_values(), dtype=np.float64)
-        exact = np.array(world.exact_percept_values(), dtype=np.float64)
+        perceived = np.array(perceive(), dtype=np.float64)
+        exact = np.array(perceive_exact(), dtype=np.float64)
         rows.append(perceived)
         pose = world.pose
         poses.append((pose.x, pose.y, pose.heading))
@@ -289,7 +306,7 @@ def combined_network(
 def evaluate(network: Network, tests: Sequence[Situation]) -> list[bool]:
     """Success of the network on each test situation."""
     from ebn_core.ebn.policy import NetworkPolicy
-    from ebn_core.worlds.episode import run_episode
+    from ebn_core.experiments.paper import run_episode
 
     policy = NetworkPolicy(network)
     return [run_episode(situation, policy).succeeded for situation in tests]
@@ -348,7 +365,7 @@ class Exp3Study:
 
     def test_episode(self, learned: Learned, situation: Situation, seed: int) -> Demonstration:
         """One test episode of the learned behaviour."""
-        from ebn_core.worlds.episode import run_episode
+        from ebn_core.experiments.paper import run_episode
 
         del seed  # the field's test episodes are noise-free
         return run_episode(situation, learned.policy)
@@ -366,7 +383,7 @@ class Exp3Study:
 
     def fresh(self, situation: Situation, seed: int) -> Demonstration:
         """The teacher's fresh demonstration of a training situation."""
-        from ebn_core.worlds.episode import run_episode
+        from ebn_core.experiments.paper import run_episode
 
         teacher = make_teacher(
             self.settings.teacher, seed=teacher_seed(FRESH_TEACHER_BASE + seed, situation.index), skill=BOTH
