@@ -11,6 +11,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from ebn_core.cli import main
@@ -45,6 +46,41 @@ def test_record_with_the_person_teacher_writes_its_d(tmp_path: Path) -> None:
     assert all(a.same_as(b) for a, b in zip(read, expected, strict=True))
     assert {d.metadata["reaction_steps"] for d in read} <= {"1", "2"}
     assert {bag_teacher(b) for b in bags_in(out)} == {"person"}
+
+
+def test_record_for_a_skill_file_labels_files_and_reads_back_its_bags(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from ebn_core.io.bags import read_bag
+    from ebn_core.skills.skill_file import load_skill
+
+    monkeypatch.chdir(tmp_path)
+    skill_text = "format: ebn-skill\nversion: 1\nname: my_ball\nextends: go_to_ball\n"
+    (tmp_path / "my_ball.yaml").write_text(skill_text)
+    assert main(["record", "--n", "3", "--seed", "7", "--skill", "my_ball.yaml", "--quiet"]) == 0
+    bags = bags_in(tmp_path / "bags" / "my_ball")  # filed under the skill's name, not the situation's
+    assert len(bags) == 3
+    assert {read_bag(b).custom_data["skill"] for b in bags} == {"my_ball"}
+    skill = load_skill(tmp_path / "my_ball.yaml")
+    read = sorted((read_demonstration_bag(b, skill) for b in bags), key=lambda d: d.situation.index)
+    expected = record_demonstrations("exp1", 3, seed=7)
+    assert [d.skill for d in read] == ["my_ball"] * 3
+    assert all(np.array_equal(a.percepts, b.percepts) for a, b in zip(read, expected, strict=True))
+    assert [a.commands for a in read] == [b.commands for b in expected]
+
+
+def test_record_for_a_skill_the_world_cannot_feed_is_one_line_and_keeps_no_bag(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "striker_bags"
+    # the striker's skill reads /goal, which the paper's world never publishes
+    assert main(["record", "--n", "2", "--skill", "striker", "--out", str(out), "--quiet"]) == 2
+    message = capsys.readouterr().err.strip()
+    assert len(message.splitlines()) == 1 and "--skill striker" in message and "/goal" in message
+    assert not any(out.iterdir())
+    # several training sets: which one the skill is for is not said
+    assert main(["record", "--experiment", "exp3", "--skill", "go_to_ball", "--out", str(out)]) == 2
+    assert "2 training sets" in capsys.readouterr().err
 
 
 def test_record_never_overwrites(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

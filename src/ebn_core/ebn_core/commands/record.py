@@ -4,6 +4,7 @@
     ebn record --experiment exp1 --n 90 --teacher person   # PROTOCOL.md's person teacher: d steps late
     ebn record --experiment exp5 --n 240                   # the striker's training set -> bags/striker/
     ebn record --experiment exp6 --n 60                    # -> bags/striker/ and bags/striker_avoid/
+    ebn record --experiment exp5 --n 30 --skill my_striker.yaml   # -> bags/my_striker/, read back with it
 
 An experiment's training sets are its world's (:mod:`ebn_core.worlds.registry`: a set's
 ``training_sets``; exp3 learns from exp1's and exp2's, exp6 from the striker's and its avoidance
@@ -19,6 +20,12 @@ every finished bag: Ctrl-C or SIGTERM stops it between two bags. The person teac
 (``--teacher person``) is that scripted teacher answering the percepts of d steps before, d drawn
 per demonstration; its bags say ``teacher: person`` and carry d as ``metadata.reaction_steps``
 (the truth a reaction estimate is checked against; the learner never reads it).
+
+``--skill FILE`` records for any skill whose topics the world publishes (a skill file extending a
+shipped one, with other percepts, filters or goals): the bags are labelled with the skill's name
+and go to ``bags/<its name>/``, and each is read back through the skill as ``ebn learn --skill
+FILE`` will read it; a skill that cannot read what the world publishes stops the recording with
+one line (status 2), before a bag it cannot read is kept.
 """
 
 from __future__ import annotations
@@ -36,6 +43,7 @@ from ebn_core.worlds.striker.protocol import PERSON_REACTION_STEPS as STRIKER_RE
 from ebn_core.worlds.teacher import SCRIPTED_TEACHER, TEACHER_KINDS
 
 if TYPE_CHECKING:
+    from ebn_core.skills.model import Skill
     from ebn_core.worlds.registry import World
 
 
@@ -87,6 +95,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="output directory (default bags/SKILL/: bags/go_to_ball/ for exp1, where teach records; "
         "with several training sets OUT/SKILL/)",
     )
+    parser.add_argument(
+        "--skill",
+        default=None,
+        metavar="FILE",
+        help="record for this skill file (or shipped skill): bags labelled with its name, in "
+        "bags/<its name>/, each read back through it (its topics must be what the world publishes); "
+        "one training set only",
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress line")
 
 
@@ -118,26 +134,50 @@ def run(args: argparse.Namespace) -> int:
     if args.n is not None and args.n < 1:
         print(f"ebn record: --n must be at least 1, not {args.n}", file=sys.stderr)
         return 2
+    skill: Skill | None = None
+    if args.skill is not None:
+        from ebn_core.skills.model import SkillError
+        from ebn_core.skills.skill_file import load_skill
+
+        if len(sets) != 1:
+            names = ", ".join(chosen.name for chosen in sets)
+            print(
+                f"ebn record: --skill: {args.experiment} records {len(sets)} training sets ({names}); "
+                "name one of them",
+                file=sys.stderr,
+            )
+            return 2
+        try:
+            skill = load_skill(args.skill)
+        except SkillError as error:
+            print(f"ebn record: {error}", file=sys.stderr)
+            return 2
     for chosen in sets:
         # bags/<skill>/, where the teach node records (bag_dir/<skill>/): one place for a skill's bags
         if args.out is None:
-            out = Path("bags") / chosen.skill
+            out = Path("bags") / (chosen.skill if skill is None else skill.name)
         else:
             out = args.out if len(sets) == 1 else args.out / chosen.skill
         if out.exists() and not out.is_dir():
             print(f"ebn record: --out {out} is a file, not a directory", file=sys.stderr)
             return 2
         total = chosen.training_count if args.n is None else args.n
-        status = _record_set(world, chosen.name, total, out, args)
+        status = _record_set(world, chosen.name, total, out, args, skill)
         if status:
             return status
     return 0
 
 
-def _record_set(world: World, name: str, total: int, out: Path, args: argparse.Namespace) -> int:
-    """Record ``total`` demonstrations of set ``name``'s training situations into ``out``."""
+def _record_set(
+    world: World, name: str, total: int, out: Path, args: argparse.Namespace, skill: Skill | None
+) -> int:
+    """Record ``total`` demonstrations of set ``name``'s training situations into ``out`` (read
+    back through ``skill``, when one is given)."""
+    import shutil
+
     from ebn_core.io.bags import BagError, demonstration_bag_name
     from ebn_core.io.world_bags import write_world_bag
+    from ebn_core.skills.bag_source import read_demonstration_bag
 
     # Ctrl-C and SIGTERM end the recording after the bag being written: every bag is whole
     stop = _StopRequest()
@@ -160,13 +200,30 @@ def _record_set(world: World, name: str, total: int, out: Path, args: argparse.N
                     scenario_seed=args.scenario_seed,
                     teacher=args.teacher,
                 )
-                path = write_world_bag(world, demonstration, out, teacher=args.teacher)
+                path = write_world_bag(
+                    world,
+                    demonstration,
+                    out,
+                    teacher=args.teacher,
+                    skill=None if skill is None else skill.name,
+                )
             except BagError as error:  # a bag not written
                 print(f"\nebn record: {error}", file=sys.stderr)
                 return 1
             except ValueError as error:  # the worlds' scenario errors: bad input (--scenario-seed ...)
                 print(f"\nebn record: {error}", file=sys.stderr)
                 return 2
+            if skill is not None:
+                try:
+                    read_demonstration_bag(path, skill)
+                except BagError as error:  # the skill cannot read what this world publishes
+                    shutil.rmtree(path, ignore_errors=True)
+                    print(
+                        f"\nebn record: --skill {args.skill}: cannot read what the {world.name} world "
+                        f"publishes ({error}); kept the {written} bags before in {out}/",
+                        file=sys.stderr,
+                    )
+                    return 2
             written += 1
             successes += demonstration.succeeded
             renamed += path.name != demonstration_bag_name(demonstration)

@@ -91,11 +91,14 @@ def write_world_bag(
     *,
     teacher: str = SCRIPTED,
     name: str | None = None,
+    skill: str | None = None,
 ) -> Path:
     """Write one demonstration of ``world`` as a new bag directory under ``directory``; its path.
 
     The name is :func:`~ebn_core.io.bags.demonstration_bag_name` (or ``name``), with a numeric
     suffix when taken: an existing bag is never overwritten; a failed write leaves nothing.
+    ``skill``: the skill the bag says it holds (default the demonstration's: its situation's), as
+    the teach node started with ``skill:=FILE`` labels what it records.
 
     Raises:
         BagError: The world does not reproduce the demonstration, or the bag cannot be made.
@@ -109,7 +112,7 @@ def write_world_bag(
     try:
         writer = DemonstrationBagWriter(
             path,
-            skill=demonstration.skill,
+            skill=demonstration.skill if skill is None else skill,
             seed=demonstration.seed,
             resources=resources,
             teacher=teacher,
