@@ -96,7 +96,8 @@ def test_the_person_teacher_over_ros_in_lockstep_is_ebn_records_person_teacher(
         # the same demonstration; d is in the in-process record's metadata and in the node's log
         assert replace(recorded, metadata=reference.metadata).same_as(reference), bag.name
         d = reference.metadata["reaction_steps"]
-        assert f"situation {reference.situation.index}: answering {d} steps late" in log, log
+        late = f"{d} step{'' if d == '1' else 's'} late"
+        assert f"situation {reference.situation.index}: answering {late}" in log, log
 
 
 @pytest.mark.ros

@@ -52,7 +52,7 @@ def test_a_session_keeps_what_the_person_keeps_and_sets_discarded_ones_apart(
     statuses = probe.record(DiagnosticStatus, "/teach/session", latched=True)
     joy = probe.publisher(Joy, "/joy")
     bags = tmp_path / "bags"
-    nodes.start(
+    teach = nodes.start(
         "ebn_teach_node",
         "teach",
         params={"bag_dir": str(bags), "teacher": "person", "session": True, "demonstrations": 2},
@@ -74,6 +74,8 @@ def test_a_session_keeps_what_the_person_keeps_and_sets_discarded_ones_apart(
     folder = bags / "go_to_ball"
     assert wait_until(lambda: _status(statuses).get("phase") == "finished", 90), sim.output()
     assert _status(statuses)["kept"] == "2" and len(list(folder.glob("*/metadata.yaml"))) == 2
+    # the terminal says so too, once, for a person who watches the log rather than the window
+    assert wait_until(lambda: "session FINISHED - 2 demonstrations kept" in teach.output(), 5), teach.output()
     # the person throws the last one away (the teacher is silent now: its deadman timed out)
     time.sleep(1.0)
     joy.publish(_joy("pad", press=DISCARD))
@@ -85,6 +87,8 @@ def test_a_session_keeps_what_the_person_keeps_and_sets_discarded_ones_apart(
     ), sim.output()
     status = _status(statuses)
     assert (status["kept"], status["discarded"]) == ("2", "1")
+    # finished again after the discard reopened it
+    assert wait_until(lambda: teach.output().count("session FINISHED") == 2, 5), teach.output()
     (discarded,) = (folder / "discarded").iterdir()
     assert read_demonstration_bag(discarded).steps > 0  # whole, kept apart
     demonstrations, skipped = load_demonstrations([folder], read=demonstration_reader())

@@ -67,6 +67,7 @@ class SessionControl:
         self.status_publisher = node.create_publisher(
             DiagnosticStatus, SESSION_TOPIC, reliable(1, latched=True)
         )
+        self._finished_logged = False  # the FINISHED line goes to the log once per finish
         self.sim_services: dict[str, Any] = {}
         if on_episode_action is None:
             self.sim_services = {
@@ -141,6 +142,11 @@ class SessionControl:
     def publish_status(self) -> None:
         """The session's state, latched on /teach/session."""
         status = self.session.status()
+        finished = self.session.phase == teaching.FINISHED
+        if finished and not self._finished_logged:
+            # a person looking at the terminal, not the window, learns here that they are done
+            self.node.get_logger().info(f"session {status.lines()[0]}")
+        self._finished_logged = finished
         message = DiagnosticStatus(name="teach session", message=status.lines()[0], hardware_id="teach")
         message.values = [KeyValue(key=key, value=value) for key, value in status.values().items()]
         self.status_publisher.publish(message)

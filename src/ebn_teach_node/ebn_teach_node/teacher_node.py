@@ -267,10 +267,11 @@ class TeacherNode(Node):
             # in real time the lateness is the hand's delay: it sees each step as it comes
             teacher = teacher.teacher
         if self.kind == PERSON_TEACHER or self.reaction:
+            steps = f"{self._reaction_steps} step{'' if self._reaction_steps == 1 else 's'} late"
             if not self.realtime:
-                late = f"{self._reaction_steps} steps late"
+                late = steps
             elif self.kind == PERSON_TEACHER:
-                late = f"{self._reaction_steps} steps late ({self._delay():.2f} s after seeing)"
+                late = f"{steps} ({self._delay():.2f} s after seeing)"
             else:
                 late = f"{self.reaction:g} s late"
             self.get_logger().info(f"situation {situation.index}: answering {late}")
