@@ -1,6 +1,6 @@
 """Issue 21's reaction goals, in-process, with PROTOCOL.md's person teacher (and the scripted one).
 
-    python docs/reaction_measure.py exp1|exp1-scripted|striker|striker-scripted N SEEDS [--success]
+    python docs/reaction_measure.py exp1|exp2|striker[-scripted] N SEEDS [--success]
     python docs/reaction_measure.py exp1 N SEEDS --scripted M      # a folder of two teachers
 
 Per recording seed: how many demonstrations' estimated reaction equals the true d (the person
@@ -19,7 +19,10 @@ import time
 
 from ebn_core.learning.learner import Learner
 
-WORLDS = ("exp1", "exp1-scripted", "striker", "striker-scripted")
+WORLDS = ("exp1", "exp1-scripted", "exp2", "exp2-scripted", "striker", "striker-scripted")
+# the goal each of the paper world's experiments learns (experiment 2: the avoidance, ~10 commands
+# a demonstration, shorter than the estimator's MIN_STEPS: they take the folder's estimate)
+GOALS = {"exp1": "go_to_ball", "exp2": "avoid_obstacle"}
 
 
 def main() -> None:
@@ -42,15 +45,16 @@ def main() -> None:
     teacher = "scripted" if world.endswith("scripted") else "person"
     total = right = 0
     for seed in seeds:
-        if world.startswith("exp1"):
+        if world.startswith("exp"):
             from ebn_core.worlds.episode import record_demonstrations
 
-            demonstrations = record_demonstrations("exp1", n, seed, teacher=teacher)
+            experiment = world.split("-")[0]
+            demonstrations = record_demonstrations(experiment, n, seed, teacher=teacher)
             if args.scripted:
-                others = record_demonstrations("exp1", n + args.scripted, seed + 100)
+                others = record_demonstrations(experiment, n + args.scripted, seed + 100)
                 demonstrations = list(demonstrations) + list(others[n:])
-            learner = Learner("go_to_ball", reaction="auto", seed=seed)
-            zero = Learner("go_to_ball", reaction=0, seed=seed)
+            learner = Learner(GOALS[experiment], reaction="auto", seed=seed)
+            zero = Learner(GOALS[experiment], reaction=0, seed=seed)
         else:
             from ebn_core.experiments.striker import Columns
             from ebn_core.experiments.striker import skill as striker_skill

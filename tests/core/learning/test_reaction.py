@@ -91,6 +91,24 @@ def test_the_scripted_teacher_is_estimated_at_zero() -> None:
     assert reaction.steps == (0,) * 40 and reaction.folder == 0 and reaction.is_zero
 
 
+@pytest.mark.slow  # ~10 s: 240 striker demonstrations recorded and learned
+def test_one_long_scripted_demonstration_does_not_leave_zero_on_chance_evidence() -> None:
+    # The striker's scripted teacher, recording seed 1: demonstration 128 (364 commands) agreed by
+    # chance 24 nats better at 1 step, more than the prior's fixed penalty; the per-command margin
+    # of a shift no other demonstration is at (RARE_MARGIN) keeps it, and every other, at 0.
+    from ebn_core.experiments.striker import Columns
+    from ebn_core.experiments.striker import skill as striker_skill
+    from ebn_core.worlds.striker.episode import record_striker_demonstrations
+    from ebn_core.worlds.striker.percepts import percept_names
+
+    skill = striker_skill("striker")
+    columns = Columns(percept_names(False), skill)
+    recorded = record_striker_demonstrations(240, 1, 2, teacher="scripted")
+    learner = Learner(skill.goals, reaction="auto", skill=skill, resources=2)
+    reaction = learner.fit([columns.demonstration(d) for d in recorded]).stats["reaction"]
+    assert reaction.folder == 0 and reaction.steps == (0,) * 240
+
+
 def test_few_demonstrations_are_estimated_but_said_to_be_uncertain() -> None:
     reaction = estimate_demonstrations(record_demonstrations("exp1", 5, seed=5))
     assert sum("estimate is uncertain" in warning for warning in reaction.warnings()) == 1

@@ -96,6 +96,15 @@ FOLDER_NOISE: Final = 0.5
 # 84.0 / 89.5 / 96.7 / 96.9 %, scripted 80.0 / 100 / 100 / 100 -> 82.0 / 98.0 / 100 / 100 %.
 # Without the share condition (agreement alone) the scripted 90 fell to 98.9 %.
 MIXED_EMPTY: Final = 0.25
+# From the second round on, a shift with a share of the folder's demonstrations below RARE_SHARE
+# costs RARE_MARGIN nats per command of the demonstration besides the prior: the prior's penalty
+# does not grow with a demonstration's length, so one long scripted demonstration (striker,
+# recording seed 1, 364 commands) had left 0 on a chance gain of 24 nats at 1 step, and a few such
+# moves changed result rows. Measured (docs/reaction_measure.py; README "A person reacts late"):
+# the striker's scripted teacher at 240, seeds 1-3, 719 -> 720 of 720 at 0; the person teacher's
+# and exp1's scripted teacher's the same at 0.03, 0.05 and 0.1.
+RARE_MARGIN: Final = 0.05
+RARE_SHARE: Final = PRIOR_CAP * MIXED_EMPTY
 # Fewer demonstrations than this and the estimate is said to be uncertain (docs/reaction_measure.py,
 # 20 recording seeds, on main at ef4b3c6: of 3 / 5 experiment 1 demonstrations 71.7 / 84.0 % of the
 # person teacher's and 65.0 / 82.0 % of the scripted teacher's are found at their true d).
@@ -540,6 +549,7 @@ class _Rounds:
         self.stacked, self.labels, self.groups = stacked, labels, groups
         self.n_cells, self.n_labels, self.demonstrations = n_cells, n_labels, demonstrations
         self.own, self.short = own, short
+        self.steps = np.bincount(groups, minlength=demonstrations).astype(np.float64)  # commands each
 
     def run(self, estimate: npt.NDArray[np.int64] | None, folder: int) -> tuple[npt.NDArray[np.int64], int]:
         """:data:`ROUNDS` rounds from ``estimate`` (None: no estimate yet, so the first round's
@@ -549,7 +559,7 @@ class _Rounds:
         every_step = np.arange(self.stacked.shape[1])
         flat = estimate is None
         current = np.full(self.demonstrations, folder, dtype=np.int64) if estimate is None else estimate
-        for _ in range(ROUNDS):
+        for round_index in range(ROUNDS):
             # the folder's policy with every demonstration at its current estimate ...
             paired = self.stacked[current[self.groups], every_step]
             votes = _Votes(paired, self.labels, self.groups, self.n_cells, self.n_labels)
@@ -571,6 +581,12 @@ class _Rounds:
                 counted = np.bincount(current, minlength=len(shifts)) + PRIOR_COUNT
                 share = counted / counted.sum()
                 prior = PRIOR_POWER * np.log(np.minimum(share, PRIOR_CAP))
+                if round_index > 0:
+                    # a shift (almost) no other demonstration is at costs RARE_MARGIN per command:
+                    # one long demonstration's chance gain does not move it there alone (the first
+                    # round is spared: every demonstration then starts at one shift)
+                    rare = share < RARE_SHARE
+                    prior = prior[None, :] - RARE_MARGIN * self.steps[:, None] * rare[None, :]
             current = np.argmax(likelihood + self.own + prior - 1e-9 * shifts, axis=1).astype(np.int64)
             kept = current[~self.short]
             if len(kept):  # the folder's d: the most frequent of the demonstrations' own
