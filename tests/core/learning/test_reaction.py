@@ -109,6 +109,21 @@ def test_one_long_scripted_demonstration_does_not_leave_zero_on_chance_evidence(
     assert reaction.folder == 0 and reaction.steps == (0,) * 240
 
 
+def test_a_folder_of_short_demonstrations_says_when_its_estimate_rests_on_a_tie() -> None:
+    # Experiment 2's avoidance (~10 commands each, fewer than MIN_STEPS): the person teacher's
+    # (d from {1, 2}) folder agreement is 0.879 at 0 and 0.873 at 2 steps, within its noise: said.
+    # The scripted teacher's falls off past 0 (0.899, 0.863, ...): nothing to say.
+    obstacle = ("obstacle.distance", "obstacle.bearing")
+    person = estimate_demonstrations(
+        record_demonstrations("exp2", 400, 1, teacher="person"), percepts=obstacle
+    )
+    assert person.short > 200 and 2 in person.alike
+    assert any("as good at" in line and "uncertain" in line for line in person.warnings())
+    scripted = estimate_demonstrations(record_demonstrations("exp2", 400, 1), percepts=obstacle)
+    assert scripted.is_zero and scripted.alike == ()
+    assert not any("as good at" in line for line in scripted.warnings())
+
+
 def test_few_demonstrations_are_estimated_but_said_to_be_uncertain() -> None:
     reaction = estimate_demonstrations(record_demonstrations("exp1", 5, seed=5))
     assert sum("estimate is uncertain" in warning for warning in reaction.warnings()) == 1

@@ -220,6 +220,9 @@ class Reaction:
     mixed: bool = False
     # the percepts whose cells the estimate counted (ebn learn's: the goals'; ebn replay reuses them)
     percepts: tuple[str, ...] = ()
+    # most demonstrations too short for their own estimate, and the folder's agreement as good
+    # (within its noise) at these other shifts: the folder's d rests on nothing better
+    alike: tuple[int, ...] = ()
 
     @property
     def is_zero(self) -> bool:
@@ -268,6 +271,14 @@ class Reaction:
             found.append(
                 f"reaction: {self.short} demonstration(s) with fewer than {MIN_STEPS} commands take the "
                 f"folder's estimate ({self.folder} steps)"
+            )
+        if self.alike:
+            shifts = " or ".join(str(d) for d in self.alike)
+            found.append(
+                f"reaction: most demonstrations are too short for their own estimate and the folder's "
+                f"agreement is as good at {shifts} steps as at {self.folder} (0..{self.searched}: "
+                + ", ".join(f"{score:.3f}" for score in self.scores)
+                + "): the folder's estimate is uncertain; give it with --reaction STEPS if you know it"
             )
         if self.at_edge:
             found.append(
@@ -520,6 +531,14 @@ def estimate_reaction(
         mixed = agreement(found) > agreement(estimate) + tolerance
     if mixed:
         estimate, folder = found, found_folder
+    alike: tuple[int, ...] = ()
+    if 2 * int(short.sum()) > demonstrations:
+        # experiment 2's avoidance (~10 commands each): a turn that stops d steps late looks like
+        # one that stops on time at a wider heading tolerance, so the agreement at 0 and at the
+        # person's 2 steps can tie (0.879 / 0.873): said, not hidden
+        alike = tuple(
+            s for s, score in enumerate(scores) if s != folder and score >= scores[folder] - tolerance
+        )
     return Reaction(
         tuple(int(d) for d in estimate),
         folder,
@@ -529,6 +548,7 @@ def estimate_reaction(
         tuple(scores),
         int(short.sum()),
         mixed,
+        alike=alike,
     )
 
 
