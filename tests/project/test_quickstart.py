@@ -112,7 +112,7 @@ def test_every_command_of_the_quickstart_runs(tmp_path: Path, ros_domain: int) -
         statuses = [_stop(process) for process in running]
     assert statuses == [0, 0, 0], logs()
     assert len(list(folder.glob("*/metadata.yaml"))) == DEMONSTRATIONS
-    taught_late = re.findall(r"answering (\d) steps late", logs())
+    taught_late = re.findall(r"answering (\d) steps? late", logs())
     assert len(taught_late) >= DEMONSTRATIONS and set(taught_late) <= {"1", "2"}, logs()
 
     for command in run:
