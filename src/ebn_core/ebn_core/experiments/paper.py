@@ -434,42 +434,18 @@ def run_episode(
     noise's seed and the record's unless the policy has an int ``seed`` (a teacher's), its
     ``demonstration_metadata()`` in the record.
     """
+    from ebn_core.worlds import episode as field_episode
     from ebn_core.worlds.paper import PAPER_WORLD
-    from ebn_core.worlds.teacher import policy_metadata
 
-    world = PAPER_WORLD
-    episode: Any = world.start(situation, noise_ratio=noise_ratio, noise_seed=seed, resources=resources)
     read = paper_percepts(situation.skill).values
-    reset = getattr(policy, "reset", None)
-    if callable(reset):
-        reset(situation)
-    # without noise the exact state is the perceived one: one reading serves both
-    exact_apart = bool(getattr(policy, "uses_exact_percepts", False)) and episode.noise_ratio > 0.0
-    percept_rows = []
-    pose_rows = []
-    commands: list[Command] = []
-    while True:
-        perceived = read(world.perceive(episode))
-        percept_rows.append(perceived)
-        pose = episode.pose
-        pose_rows.append((pose.x, pose.y, pose.heading))
-        if episode.done:
-            break
-        shown = read(world.perceive_exact(episode)) if exact_apart else perceived
-        command = policy(np.array(shown, dtype=np.float64))
-        commands.append(command)
-        episode.step(command)
-    assert episode.outcome is not None
-    return Demonstration(
-        situation=situation,
-        skill=situation.skill,
-        seed=_policy_seed(policy, seed),
-        percepts=np.array(percept_rows, dtype=np.float64),
-        commands=tuple(commands),
-        poses=np.array(pose_rows, dtype=np.float64),
-        outcome=episode.outcome,
+    return field_episode.run_episode(
+        situation,
+        policy,
+        seed=seed,
+        noise_ratio=noise_ratio,
         resources=resources,
-        metadata=policy_metadata(policy),
+        read=lambda field: read(PAPER_WORLD.perceive(field)),
+        read_exact=lambda field: read(PAPER_WORLD.perceive_exact(field)),
     )
 
 

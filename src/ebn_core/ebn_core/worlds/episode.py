@@ -11,7 +11,7 @@ policy's ``demonstration_metadata()`` gives (the person teacher's d).
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
@@ -46,6 +46,8 @@ def run_episode(
     noise_ratio: float | None = None,
     resources: int = 1,
     record_exact: bool = False,
+    read: Callable[[Field], Sequence[float]] | None = None,
+    read_exact: Callable[[Field], Sequence[float]] | None = None,
 ) -> Demonstration:
     """Run ``policy`` on ``situation`` until success, collision or the step limit.
 
@@ -57,6 +59,10 @@ def run_episode(
         noise_ratio: The noise ratio; None takes the situation's.
         resources: 1 or 2 (see :class:`~ebn_core.worlds.field.Field`).
         record_exact: Record the exact percepts instead of the perceived ones.
+        read: A step's percepts from the field (default its own :meth:`Field.percept_values`); the
+            experiments pass the paper's skill file's reading of what the field perceives, so the
+            one loop serves both (:func:`ebn_core.experiments.paper.run_episode`).
+        read_exact: The same for the exact state (default :meth:`Field.exact_percept_values`).
 
     Returns:
         The episode as a :class:`~ebn_core.worlds.demonstration.Demonstration`.
@@ -66,12 +72,16 @@ def run_episode(
     if callable(reset):
         reset(situation)
     give_exact = bool(getattr(policy, "uses_exact_percepts", False))
+    perceive = Field.percept_values if read is None else read
+    perceive_exact = Field.exact_percept_values if read_exact is None else read_exact
+    # without noise the exact state is the perceived one: one reading serves both
+    exact_apart = (give_exact or record_exact) and world.noise_ratio > 0.0
     percept_rows = []
     pose_rows = []
     commands: list[Command] = []
     while True:
-        perceived = world.percept_values()
-        exact = world.exact_percept_values()
+        perceived = perceive(world)
+        exact = perceive_exact(world) if exact_apart else perceived
         percept_rows.append(exact if record_exact else perceived)
         pose = world.pose
         pose_rows.append((pose.x, pose.y, pose.heading))
