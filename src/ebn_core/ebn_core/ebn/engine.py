@@ -208,21 +208,9 @@ def _sigma(value, sigmoid, sigmoid_lambda, sigmoid_mu):  # type: ignore[no-untyp
 
 @njit(cache=True)
 def _strongest_four_goals(  # type: ignore[no-untyped-def]
-    g,
-    base_positive,
-    base_negative,
-    module_group_start,
-    active_group,
-    active_factor,
-    group_link_start,
-    link_source,
-    link_weight,
-    source,
-    goal_activation,
-    in_place,
-    sigmoid,
-    sigmoid_lambda,
-    sigmoid_mu,
+    g, base_positive, base_negative, module_group_start, active_group, active_factor,
+    group_link_start, link_source, link_weight,
+    source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
 ):
     """A_k[g'] for every module k and the four goals g' = g .. g + 3.
 
@@ -276,21 +264,9 @@ def _strongest_four_goals(  # type: ignore[no-untyped-def]
 
 @njit(cache=True)
 def _strongest_one_goal(  # type: ignore[no-untyped-def]
-    g,
-    base_positive,
-    base_negative,
-    module_group_start,
-    active_group,
-    active_factor,
-    group_link_start,
-    link_source,
-    link_weight,
-    source,
-    goal_activation,
-    in_place,
-    sigmoid,
-    sigmoid_lambda,
-    sigmoid_mu,
+    g, base_positive, base_negative, module_group_start, active_group, active_factor,
+    group_link_start, link_source, link_weight,
+    source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
 ):
     """:func:`_strongest_four_goals` for goal g alone, in four independent max/min chains (one chain
     would be bound by its latency)."""
@@ -333,21 +309,9 @@ def _strongest_one_goal(  # type: ignore[no-untyped-def]
 
 @njit(cache=True)
 def _strongest_two_goals(  # type: ignore[no-untyped-def]
-    g,
-    base_positive,
-    base_negative,
-    module_group_start,
-    active_group,
-    active_factor,
-    group_link_start,
-    link_source,
-    link_weight,
-    source,
-    goal_activation,
-    in_place,
-    sigmoid,
-    sigmoid_lambda,
-    sigmoid_mu,
+    g, base_positive, base_negative, module_group_start, active_group, active_factor,
+    group_link_start, link_source, link_weight,
+    source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
 ):
     """:func:`_strongest_four_goals` for goals g and g + 1."""
     modules = len(module_group_start) - 1
@@ -378,24 +342,9 @@ def _strongest_two_goals(  # type: ignore[no-untyped-def]
 
 @njit(cache=True)
 def _strongest_through_literals(  # type: ignore[no-untyped-def]
-    base_positive,
-    base_negative,
-    entry_start,
-    active_entry,
-    active_factor,
-    entry_literal,
-    entry_self,
-    literal_needed,
-    holder_start,
-    holder_module,
-    source,
-    goal_activation,
-    best,
-    best_module,
-    second,
-    worst,
-    worst_module,
-    second_worst,
+    base_positive, base_negative, entry_start, active_entry, active_factor, entry_literal, entry_self,
+    literal_needed, holder_start, holder_module, source, goal_activation,
+    best, best_module, second, worst, worst_module, second_worst,
 ):
     """A_k[g] for every module k and goal g, factorised through the literals (synchronous only).
 
@@ -465,38 +414,15 @@ def _strongest_through_literals(  # type: ignore[no-untyped-def]
 
 @njit(cache=True)
 def _tick_kernel(  # type: ignore[no-untyped-def]
-    truth,
-    steps_allowed,
-    precondition,
-    relevance,
-    importance,
-    goal_module,
-    goal_goal,
-    goal_weight,
-    module_group_start,
-    group_link_start,
-    group_factor_index,
-    link_source,
-    link_weight,
-    entry_start,
-    entry_literal,
-    entry_factor_index,
-    entry_weight,
-    entry_self,
-    holder_start,
-    holder_module,
-    need_start,
-    need_resource,
-    need_units,
-    capacities,
-    goal_activation,
-    activation,
-    thresholds,
-    settings,
-    switches,
-    e,
-    h,
-    ran,
+    truth, steps_allowed,
+    precondition, relevance, importance,
+    goal_module, goal_goal, goal_weight,
+    module_group_start, group_link_start, group_factor_index, link_source, link_weight,
+    entry_start, entry_literal, entry_factor_index, entry_weight, entry_self, holder_start, holder_module,
+    need_start, need_resource, need_units, capacities,
+    goal_activation, activation, thresholds,
+    settings, switches,
+    e, h, ran,
 ):
     """Up to ``steps_allowed`` (spreading step + resource pass) for one truth vector.
 
@@ -603,79 +529,28 @@ def _tick_kernel(  # type: ignore[no-untyped-def]
                     source[l, g] = _sigma(goal_activation[l, g], sigmoid, sigmoid_lambda, sigmoid_mu)
             if by_literals:
                 _strongest_through_literals(
-                    base_positive,
-                    base_negative,
-                    entry_active_start,
-                    active_entry,
-                    active_entry_factor,
-                    entry_literal,
-                    entry_self,
-                    literal_needed,
-                    holder_start,
-                    holder_module,
-                    source,
-                    goal_activation,
-                    best,
-                    best_module,
-                    second,
-                    worst,
-                    worst_module,
-                    second_worst,
+                    base_positive, base_negative, entry_active_start, active_entry, active_entry_factor,
+                    entry_literal, entry_self, literal_needed, holder_start, holder_module, source,
+                    goal_activation, best, best_module, second, worst, worst_module, second_worst,
                 )
             else:
                 for g in range(0, goals - 3, 4):
                     _strongest_four_goals(
-                        g,
-                        base_positive,
-                        base_negative,
-                        active_start,
-                        active_group,
-                        active_factor,
-                        group_link_start,
-                        link_source,
-                        link_weight,
-                        source,
-                        goal_activation,
-                        in_place,
-                        sigmoid,
-                        sigmoid_lambda,
-                        sigmoid_mu,
+                        g, base_positive, base_negative, active_start, active_group,
+                        active_factor, group_link_start, link_source, link_weight,
+                        source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
                     )
                 if goals % 4 >= 2:
                     _strongest_two_goals(
-                        goals - goals % 4,
-                        base_positive,
-                        base_negative,
-                        active_start,
-                        active_group,
-                        active_factor,
-                        group_link_start,
-                        link_source,
-                        link_weight,
-                        source,
-                        goal_activation,
-                        in_place,
-                        sigmoid,
-                        sigmoid_lambda,
-                        sigmoid_mu,
+                        goals - goals % 4, base_positive, base_negative, active_start, active_group,
+                        active_factor, group_link_start, link_source, link_weight,
+                        source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
                     )
                 if goals % 2 == 1:
                     _strongest_one_goal(
-                        goals - 1,
-                        base_positive,
-                        base_negative,
-                        active_start,
-                        active_group,
-                        active_factor,
-                        group_link_start,
-                        link_source,
-                        link_weight,
-                        source,
-                        goal_activation,
-                        in_place,
-                        sigmoid,
-                        sigmoid_lambda,
-                        sigmoid_mu,
+                        goals - 1, base_positive, base_negative, active_start, active_group,
+                        active_factor, group_link_start, link_source, link_weight,
+                        source, goal_activation, in_place, sigmoid, sigmoid_lambda, sigmoid_mu,
                     )
             fixed = step > 0
             for l in range(modules if step > 0 else 0):
@@ -744,16 +619,9 @@ def select(
     ran = np.empty(len(needs), dtype=np.int64)
     free = np.empty(len(names), dtype=np.float64)
     count = _select(
-        h,
-        np.asarray(need_start, dtype=np.int64),
-        np.asarray(need_resource, dtype=np.int64),
-        np.asarray(need_units, dtype=np.float64),
-        np.asarray(capacity, dtype=np.float64),
-        current,
-        _settings(parameters),
-        _switches(parameters),
-        ran,
-        free,
+        h, np.asarray(need_start, dtype=np.int64), np.asarray(need_resource, dtype=np.int64),
+        np.asarray(need_units, dtype=np.float64), np.asarray(capacity, dtype=np.float64), current,
+        _settings(parameters), _switches(parameters), ran, free,
     )
     return Selection(
         ran=tuple(ran[:count].tolist()),
@@ -766,14 +634,8 @@ def _settings(parameters: Parameters) -> FloatArray:
     """The kernel's real-valued parameters, in the order it reads them."""
     return np.array(
         [
-            parameters.beta,
-            parameters.p,
-            parameters.sigmoid_lambda,
-            parameters.sigmoid_mu,
-            parameters.theta,
-            parameters.theta_decay,
-            parameters.threshold_floor,
-            parameters.epsilon,
+            parameters.beta, parameters.p, parameters.sigmoid_lambda, parameters.sigmoid_mu,
+            parameters.theta, parameters.theta_decay, parameters.threshold_floor, parameters.epsilon,
         ],
         dtype=np.float64,
     )
@@ -784,12 +646,9 @@ def _switches(parameters: Parameters, by_literals: bool = False) -> npt.NDArray[
     spreading through the literals (else over the grouped links)."""
     return np.array(
         [
-            parameters.t_norm == "product",
-            bool(parameters.sigmoid),
-            parameters.decay == "subtractive",
-            parameters.selection == "sequential",
-            not parameters.synchronous,
-            by_literals,
+            parameters.t_norm == "product", bool(parameters.sigmoid),
+            parameters.decay == "subtractive", parameters.selection == "sequential",
+            not parameters.synchronous, by_literals,
         ],
         dtype=np.bool_,
     )
@@ -936,12 +795,10 @@ class Engine:
         gamma, delta = float(self.parameters.gamma), float(self.parameters.delta)
         successor, conflictor = links.successor, links.conflictor
         target = np.concatenate([successor.target, conflictor.target]).astype(np.int64)
-        q_literal = np.concatenate(
-            [
-                successor.proposition + np.where(successor.negated, propositions, 0),
-                conflictor.proposition + np.where(conflictor.negated, propositions, 0),
-            ]
-        ).astype(np.int64)
+        q_literal = np.concatenate([
+            successor.proposition + np.where(successor.negated, propositions, 0),
+            conflictor.proposition + np.where(conflictor.negated, propositions, 0),
+        ]).astype(np.int64)
         # index into the kernel's factor table: 1 - tau(q) for successors, tau(q) for conflictors
         conflictor_offset = np.concatenate(
             [np.zeros(len(successor), dtype=np.int64), np.full(len(conflictor), 2 * propositions)]
@@ -951,9 +808,9 @@ class Engine:
         order = np.lexsort((factor_index, target))
         target, factor_index = target[order], factor_index[order]
         self._link_source = np.concatenate([successor.source, conflictor.source])[order].astype(np.int32)
-        self._link_weight = np.concatenate([gamma * successor.probability, -delta * conflictor.probability])[
-            order
-        ]
+        self._link_weight = np.concatenate(
+            [gamma * successor.probability, -delta * conflictor.probability]
+        )[order]
         first = np.ones(len(target), dtype=np.bool_)
         first[1:] = (target[1:] != target[:-1]) | (factor_index[1:] != factor_index[:-1])
         starts = np.flatnonzero(first)
@@ -1010,8 +867,7 @@ class Engine:
                 inverse = same - propositions if same >= propositions else same + propositions
                 # successor: q is the effect, factor 1 - tau(q); conflictor: q is its inverse, tau(q)
                 for q, factor_index, weight in (
-                    (same, same, gamma * ex),
-                    (inverse, literals + inverse, -delta * ex),
+                    (same, same, gamma * ex), (inverse, literals + inverse, -delta * ex)
                 ):
                     holds = q in held[k]
                     if counts[q] - holds > 0:
@@ -1031,7 +887,9 @@ class Engine:
     @property
     def nbytes(self) -> int:
         """Bytes held by the compiled arrays and the state (the engine's memory for a network)."""
-        return sum(value.nbytes for value in vars(self).values() if isinstance(value, np.ndarray))
+        return sum(
+            value.nbytes for value in vars(self).values() if isinstance(value, np.ndarray)
+        )
 
     def reset(self) -> None:
         """Forget all activation and set every threshold back to theta."""
@@ -1085,38 +943,17 @@ class Engine:
         h = np.zeros(modules, dtype=np.float64)
         ran = np.empty(modules, dtype=np.int64)
         steps, count = _tick_kernel(
-            truth,
-            steps_allowed,
-            self._precondition,
-            self._relevance,
-            self._importance,
-            self._goal_module,
-            self._goal_goal,
-            self._goal_weight,
-            self._module_group_start,
-            self._group_link_start,
-            self._group_factor_index,
-            self._link_source,
-            self._link_weight,
-            self._entry_start,
-            self._entry_literal,
-            self._entry_factor_index,
-            self._entry_weight,
-            self._entry_self,
-            self._holder_start,
-            self._holder_module,
-            self._need_start,
-            self._need_resource,
-            self._need_units,
-            self._capacities,
-            self._goal_activation,
-            self._activation,
-            self._thresholds,
-            self._settings,
-            self._switches,
-            e,
-            h,
-            ran,
+            truth, steps_allowed,
+            self._precondition, self._relevance, self._importance,
+            self._goal_module, self._goal_goal, self._goal_weight,
+            self._module_group_start, self._group_link_start, self._group_factor_index,
+            self._link_source, self._link_weight,
+            self._entry_start, self._entry_literal, self._entry_factor_index, self._entry_weight,
+            self._entry_self, self._holder_start, self._holder_module,
+            self._need_start, self._need_resource, self._need_units, self._capacities,
+            self._goal_activation, self._activation, self._thresholds,
+            self._settings, self._switches,
+            e, h, ran,
         )
         if steps < 0:
             raise EngineError("truth values must be finite (NaN or inf given)")
