@@ -332,6 +332,23 @@ def write_results(
     }
 
 
+def _write_job_table(
+    path: Path,
+    results: Sequence[JobResult],
+    fields: Sequence[str],
+    convert: Callable[[Any], Any],
+    missing: Any,
+) -> None:
+    """A CSV of one row per job: the job's key, then ``fields`` of its info (``missing`` where absent)."""
+    with path.open("w", newline="") as stream:
+        writer = csv.writer(stream)
+        writer.writerow(("experiment", "variant", "training_size", "training_seed", *fields))
+        for result in results:
+            job = result.job
+            values = (convert(result.info.get(key, missing)) for key in fields)
+            writer.writerow([job.experiment, job.variant, job.training_size, job.training_seed, *values])
+
+
 def _write_experiment(
     name: str, results: Sequence[JobResult], settings: Settings, out: Path, *, metadata: dict[str, Any]
 ) -> dict[str, Any]:
@@ -347,36 +364,10 @@ def _write_experiment(
                         for field_name in ROW_FIELDS
                     ]
                 )
-    with (out / JOBS_FILE).open("w", newline="") as stream:
-        writer = csv.writer(stream)
-        writer.writerow(("experiment", "variant", "training_size", "training_seed", *INFO_FIELDS))
-        for result in results:
-            job = result.job
-            writer.writerow(
-                [
-                    job.experiment,
-                    job.variant,
-                    job.training_size,
-                    job.training_seed,
-                    *(result.info.get(key, float("nan")) for key in INFO_FIELDS),
-                ]
-            )
+    _write_job_table(out / JOBS_FILE, results, INFO_FIELDS, lambda value: value, float("nan"))
     estimated = [result for result in results if "reaction_demonstrations" in result.info]
     if estimated:
-        with (out / REACTIONS_FILE).open("w", newline="") as stream:
-            writer = csv.writer(stream)
-            writer.writerow(("experiment", "variant", "training_size", "training_seed", *REACTION_FIELDS))
-            for result in estimated:
-                job = result.job
-                writer.writerow(
-                    [
-                        job.experiment,
-                        job.variant,
-                        job.training_size,
-                        job.training_seed,
-                        *(int(result.info.get(key, -1)) for key in REACTION_FIELDS),
-                    ]
-                )
+        _write_job_table(out / REACTIONS_FILE, estimated, REACTION_FIELDS, int, -1)
     examples_folder = out / EXAMPLES_FOLDER
     examples_folder.mkdir(exist_ok=True)
     for stale in examples_folder.glob("*.json"):
