@@ -64,14 +64,27 @@ def test_an_experiment_of_two_training_sets_records_both_into_their_skills_folde
     ]
 
 
-def test_the_paper_worlds_bags_are_write_demonstration_bags_message_for_message(tmp_path: Path) -> None:
+# The messages' digests of the paper world's bags as the paper-only writer (io.bags' own replay
+# of the field) wrote them on main at 1ca6827: the one writer must write them message for message.
+PAPER_BAG_DIGESTS = {
+    "exp1-train-s1000-0000-t1576890651": "7236001c1ba70a32dbe1ad8ba87b6f998672303506a6900bcf4152951a56c5d1",
+    "exp1-train-s1000-0001-t457190280": "9b884699fdb47ec0020a7c6a233eb22b587eabdaf18d4fc9d459f139c5de2d95",
+    "exp2-train-s2000-0000-t1576890651": "5e71766a0e09dceec84f16da0c6e3ce9a7aac520e78598b0bb39cfa22b753760",
+    "exp2-train-s2000-0001-t457190280": "6ddfe80500814781b9a55de5a84b30a6f91fcd5413edc7ed29073dc0b9de0350",
+}
+
+
+def test_the_paper_worlds_bags_are_the_paper_only_writers_message_for_message(tmp_path: Path) -> None:
     paper = world("paper")
+    written = {}
     for name, teacher in (("exp1", "scripted"), ("exp2", "person")):
         for demonstration in paper.record(name, 2, 3, teacher=teacher):
-            old = write_demonstration_bag(demonstration, tmp_path / "old", teacher=teacher)
-            new = write_world_bag(paper, demonstration, tmp_path / "new", teacher=teacher)
-            # custom_data holds the digest of every message (topic, stamp, bytes)
-            assert read_bag(old).custom_data == read_bag(new).custom_data
+            bag = write_world_bag(paper, demonstration, tmp_path / "world", teacher=teacher)
+            # write_demonstration_bag is the same writer, with the demonstration's own world
+            again = write_demonstration_bag(demonstration, tmp_path / "paper", teacher=teacher)
+            assert read_bag(again).custom_data == read_bag(bag).custom_data
+            written[bag.name] = read_bag(bag).custom_data["messages_sha256"]
+    assert written == PAPER_BAG_DIGESTS
 
 
 def test_a_bad_count_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

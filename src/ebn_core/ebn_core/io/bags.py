@@ -26,9 +26,7 @@ bytes).
 
 from __future__ import annotations
 
-import contextlib
 import hashlib
-import shutil
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import cache
@@ -56,16 +54,12 @@ from ebn_core.io.wire import (
     ODOM_TOPIC,
     OPTIONAL_RECORDED_TOPICS,
     RECORDED_TOPICS,
-    episode_end_values,
-    episode_start_values,
     stamp_to_sec_nanosec,
-    step_stamp_ns,
     twist_from_command,
 )
 from ebn_core.io.yaml_files import parse_yaml
 from ebn_core.worlds.actions import Command
 from ebn_core.worlds.demonstration import Demonstration
-from ebn_core.worlds.field import Field
 from ebn_core.worlds.percepts import Point
 
 SCRIPTED_TEACHER: Final = "scripted"
@@ -328,40 +322,6 @@ def demonstration_bag_name(demonstration: Demonstration) -> str:
     return f"{demonstration.situation.name}-t{demonstration.seed}"
 
 
-def _replay(
-    demonstration: Demonstration,
-) -> list[tuple[tuple[float, float, float, float], Point, tuple[Point, ...]]]:
-    """The per-step odometry and perceived positions of a demonstration, from its situation.
-
-    A Demonstration keeps only the four percepts; the bag stores positions, so the world is run
-    again with the demonstration's commands (and its seed as the noise seed). The percepts and
-    poses must come out bit-identical, else the demonstration was not made by this world.
-    """
-    situation = demonstration.situation
-    world = Field(situation, noise_seed=demonstration.seed, resources=demonstration.resources)
-    states = []
-    for step in range(demonstration.steps + 1):
-        percepts = world.percept_values()
-        pose = world.pose
-        if not (
-            np.array_equal(np.array(percepts), demonstration.percepts[step])
-            and np.array_equal(np.array((pose.x, pose.y, pose.heading)), demonstration.poses[step])
-        ):
-            raise BagError(
-                f"demonstration {situation.name}: step {step} does not follow from its situation and "
-                "commands (recorded with other noise, or exact percepts of a noisy run?)"
-            )
-        ball, obstacles = world.observe()
-        states.append((world.odometry(), ball, obstacles))
-        if step < demonstration.steps:
-            world.step(demonstration.commands[step])
-    if world.outcome != demonstration.outcome:
-        raise BagError(
-            f"demonstration {situation.name}: replay ends in {world.outcome}, not {demonstration.outcome}"
-        )
-    return states
-
-
 def write_demonstration_bag(
     demonstration: Demonstration,
     directory: str | Path,
@@ -371,56 +331,22 @@ def write_demonstration_bag(
 ) -> Path:
     """Write one demonstration as a new bag directory under ``directory``; returns its path.
 
+    The demonstration's world (the one that names its situation's experiment) runs it again and
+    each step is written as the sim publishes it: :func:`ebn_core.io.world_bags.write_world_bag`.
     The name is :func:`demonstration_bag_name` (or ``name``), with a numeric suffix when taken:
     an existing bag is never overwritten.
 
     Raises:
         BagError: The demonstration cannot be reproduced by the world, or the bag cannot be made.
     """
-    states = _replay(demonstration)
-    directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
-    path = fresh_bag_path(directory, name or demonstration_bag_name(demonstration))
-    situation = demonstration.situation
-    writer: DemonstrationBagWriter | None = None
-    try:
-        writer = DemonstrationBagWriter(
-            path,
-            skill=demonstration.skill,
-            seed=demonstration.seed,
-            resources=demonstration.resources,
-            teacher=teacher,
-            metadata=demonstration.metadata,
-        )
-        writer.add_episode(
-            step_stamp_ns(0), episode_start_values(situation, resources=demonstration.resources)
-        )
-        for step, (odometry, ball, obstacles) in enumerate(states):
-            stamp = step_stamp_ns(step)
-            writer.add_step(stamp, odometry=odometry, ball=ball, obstacles=obstacles)
-            if step < demonstration.steps:
-                writer.add_command(stamp, demonstration.commands[step])
-        writer.add_episode(
-            step_stamp_ns(demonstration.steps),
-            episode_end_values(
-                situation, demonstration.outcome, demonstration.steps, resources=demonstration.resources
-            ),
-        )
-        writer.close()
-    except BaseException as error:
-        # an interrupted write of a demonstration we hold in full leaves nothing behind: the bag
-        # is closed (so rosbags releases the file) and removed; the caller can write it again
-        if writer is not None:
-            with contextlib.suppress(Exception):
-                writer.close()
-        shutil.rmtree(path, ignore_errors=True)
-        if isinstance(error, Exception) and not isinstance(error, BagError):
-            raise _write_failure(path, error) from None
-        raise
-    return path
+    from ebn_core.io.world_bags import write_world_bag  # it builds on this module's writer
+    from ebn_core.worlds.registry import world_of
+
+    world = world_of(demonstration.situation.experiment)
+    return write_world_bag(world, demonstration, directory, teacher=teacher, name=name)
 
 
-def _write_failure(path: Path, error: Exception) -> BagError:
+def write_failure(path: Path, error: Exception) -> BagError:
     """A failed write (a full disk shows up as OSError from rosbags) as one line naming the bag."""
     reason = error.strerror if isinstance(error, OSError) and error.strerror else str(error)
     return BagError(f"{path}: cannot write the bag ({' '.join(reason.split()) or type(error).__name__})")

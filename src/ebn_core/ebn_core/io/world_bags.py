@@ -6,8 +6,8 @@ again (its situation, its commands, its seed as the noise seed) and each step is
 sim publishes it (:meth:`ebn_core.worlds.registry.World.perceive`): the world's own point topics
 (the striker's ``/sim/ball_truth`` and ``/goal``), ``/odom``, ``/ball``, ``/obstacles``, the step's
 ``/cmd_vel``, and ``/sim/episode`` at the start and the end. The replayed percepts and poses must
-come out bit-identical, else the demonstration was not made by this world. For the paper's world
-the bag is :func:`ebn_core.io.bags.write_demonstration_bag`'s, message for message (tested).
+come out bit-identical, else the demonstration was not made by this world.
+:func:`ebn_core.io.bags.write_demonstration_bag` is this writer with the demonstration's own world.
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ from ebn_core.io.bags import (
     demonstration_bag_name,
     fresh_bag_path,
     typestore,
+    write_failure,
 )
 from ebn_core.io.wire import (
     POINT_STAMPED_TYPE,
@@ -134,14 +135,13 @@ def write_world_bag(
         )
         writer.close()
     except BaseException as error:
-        # as write_demonstration_bag: an interrupted write leaves nothing behind
+        # an interrupted write of a demonstration we hold in full leaves nothing behind: the bag
+        # is closed (so rosbags releases the file) and removed; the caller can write it again
         if writer is not None:
             with contextlib.suppress(Exception):
                 writer.close()
         shutil.rmtree(path, ignore_errors=True)
         if isinstance(error, Exception) and not isinstance(error, BagError):
-            reason = error.strerror if isinstance(error, OSError) and error.strerror else str(error)
-            reason = " ".join(reason.split()) or type(error).__name__
-            raise BagError(f"{path}: cannot write the bag ({reason})") from None
+            raise write_failure(path, error) from None
         raise
     return path
