@@ -55,6 +55,7 @@ from ebn_core.skills.steps import (
     exact_steps,
     filter_demonstration,
     latest_steps,
+    messages_by_stamp,
 )
 from ebn_core.worlds.actions import Command
 from ebn_core.worlds.demonstration import Demonstration
@@ -344,16 +345,9 @@ def _exact_steps_of(skill: Skill, bag: BagMessages) -> tuple[list[int], npt.NDAr
     for topic in skill.topics:
         if topic not in bag.topics:
             raise SkillError(f"{bag.path}: no topic {topic} (the skill {skill.name} reads it)")
-    by_stamp: dict[int, dict[str, Any]] = {}
-    for topic, _, message in messages_of(bag, skill.topics):
-        stamp = stamp_of(message)
-        if stamp is None:
-            raise SkillError(f"{topic}: a message without header.stamp cannot be matched exactly")
-        step = by_stamp.get(stamp)
-        if step is None:
-            by_stamp[stamp] = {topic: message}
-        elif topic not in step:  # the first of a stamp counts
-            step[topic] = message
+    by_stamp = messages_by_stamp(
+        ((topic, message) for topic, _, message in messages_of(bag, skill.topics)), skill.topics
+    )
     stamps = sorted(by_stamp)
     sources = len(skill.topics)
     for stamp in stamps:

@@ -13,7 +13,7 @@ and drops those older than their maximum age (sensors that are not synchronised)
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Collection, Iterable, Mapping, Sequence
 from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
@@ -259,10 +259,16 @@ def exact_steps(
     return [(stamp, np.array(row, dtype=np.float64)) for stamp, row in exact_rows(reader, messages)]
 
 
-def exact_rows(reader: PerceptReader, messages: Iterable[tuple[str, Any]]) -> list[tuple[int, list[float]]]:
-    """:func:`exact_steps` with each step's percepts as a list."""
+def messages_by_stamp(
+    messages: Iterable[tuple[str, Any]], topics: Collection[str]
+) -> dict[int, dict[str, Any]]:
+    """The messages of ``topics`` grouped by ``header.stamp`` (exact matching): stamp -> topic ->
+    message, the first of a topic and stamp counting.
+
+    Raises:
+        SkillError: A message without header.stamp.
+    """
     by_stamp: dict[int, dict[str, Any]] = {}
-    topics = reader.topics
     for topic, message in messages:
         if topic not in topics:
             continue
@@ -274,6 +280,12 @@ def exact_rows(reader: PerceptReader, messages: Iterable[tuple[str, Any]]) -> li
             by_stamp[stamp] = {topic: message}
         elif topic not in step:  # the first of a stamp counts
             step[topic] = message
+    return by_stamp
+
+
+def exact_rows(reader: PerceptReader, messages: Iterable[tuple[str, Any]]) -> list[tuple[int, list[float]]]:
+    """:func:`exact_steps` with each step's percepts as a list."""
+    by_stamp = messages_by_stamp(messages, reader.topics)
     row = reader.row
     return [(stamp, row(by_stamp[stamp])) for stamp in sorted(by_stamp)]
 
