@@ -9,7 +9,6 @@ wrong in one line naming the file and the entry and exits 2; ``ebn learn`` write
 from __future__ import annotations
 
 import json
-import os
 import time
 from pathlib import Path
 from typing import Any
@@ -270,7 +269,6 @@ def test_the_largest_plausible_twist_still_loads(tmp_path: Path) -> None:
     assert skill_from_dict(document, "ok.yaml").action("walk").twist == {"linear.x": MAX_LINEAR_M_S}
 
 
-@pytest.mark.skipif(not os.path.exists("/dev/zero"), reason="needs /dev/zero")
 def test_a_device_is_not_read_and_not_called_a_directory(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
