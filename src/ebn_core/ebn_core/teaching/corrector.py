@@ -47,7 +47,7 @@ import numpy as np
 from ebn_core.worlds.actions import Command
 from ebn_core.worlds.demonstration import Pose, Situation
 from ebn_core.worlds.percepts import PerceptVector
-from ebn_core.worlds.teacher import PersonTeacher, avoid_obstacle_intention
+from ebn_core.worlds.teacher import PersonTeacher, ReactionDelay, avoid_obstacle_intention
 
 DANGER: Final = "about to collide"
 STALL: Final = "no progress"
@@ -96,8 +96,8 @@ class ScriptedCorrector:
         self._held_for = 0
         self._walks = 0  # walks in a row while holding
         self._distances: deque[float] = deque(maxlen=rule.stall_steps)
-        # what the person saw: (percepts, network command, pose) of the last reaction_steps + 1 steps
-        self._seen: deque[tuple[PerceptVector, Command, Pose | None]] = deque(maxlen=1)
+        # what the person saw: (percepts, network command, pose) reaction_steps steps ago
+        self._delay = ReactionDelay(0)
 
     @property
     def reaction_steps(self) -> int:
@@ -107,7 +107,7 @@ class ScriptedCorrector:
     def reset(self, situation: Situation | None = None) -> None:
         """Start an episode: nothing held, no history (the person teacher draws its d here)."""
         self.teacher.reset(situation)
-        self._seen = deque(maxlen=self.reaction_steps + 1)
+        self._delay = ReactionDelay(self.reaction_steps)
         self.holding = False
         self.reason = None
         self._held_for = 0
@@ -143,8 +143,9 @@ class ScriptedCorrector:
         first step's while fewer exist).
         """
         # a copy: the caller may reuse its percept array while the person still "sees" it
-        self._seen.append((np.array(percepts, dtype=np.float64), network_command, pose))
-        percepts, network_command, pose = self._seen[0]
+        percepts, network_command, pose = self._delay.see(
+            (np.array(percepts, dtype=np.float64), network_command, pose)
+        )
         trouble = self.trouble(percepts, network_command)
         self._distances.append(self.progress_measure(percepts))
         if not self.holding and trouble is not None:

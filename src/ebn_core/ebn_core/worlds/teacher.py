@@ -179,6 +179,22 @@ def human_errors(
     return intended, INTENTION
 
 
+class ReactionDelay:
+    """What a person who reacts d steps late sees: each step's view goes in, the view of step
+    max(0, t - d) comes out (the first step's while fewer exist). The person teacher answers
+    through it, and a corrector watching a network drive (teaching.corrector) sees through it too.
+    """
+
+    def __init__(self, steps: int = 0) -> None:
+        self.steps: Final = int(steps)
+        self._views: deque[Any] = deque(maxlen=self.steps + 1)
+
+    def see(self, view: Any) -> Any:
+        """Take this step's view; the one the person acts on now."""
+        self._views.append(view)
+        return self._views[0]
+
+
 class PersonTeacher:
     """A scripted teacher (either world's) answering the percepts of d steps before.
 
@@ -217,14 +233,14 @@ class PersonTeacher:
         # its own stream: the wrapped teacher's draws (tolerance, errors) stay what they are alone
         self._draw = random.Random(teacher_seed(self.seed, _REACTION_STREAM))
         self.reaction_steps: int | None = None
-        self._seen: deque[tuple[Any, Any]] = deque(maxlen=1)
+        self._delay = ReactionDelay(0)
 
     def reset(self, situation: Situation | None = None) -> None:
         """Start a demonstration: the wrapped teacher's reset, this demonstration's d drawn."""
         self.teacher.reset(situation)
         drawn = self._draw.choice(self.choices) if self.choices else 0
         self.reaction_steps = self.fixed_reaction if self.fixed_reaction is not None else drawn
-        self._seen = deque(maxlen=self.reaction_steps + 1)
+        self._delay = ReactionDelay(self.reaction_steps)
 
     def __call__(self, percepts: Any, pose: Any = None) -> Command:
         """The command of this step: the wrapped teacher's answer to the percepts of d steps before."""
@@ -235,8 +251,7 @@ class PersonTeacher:
             seen: Any = tuple(float(v) for v in percepts)
         else:
             seen = np.array(percepts, dtype=np.float64)
-        self._seen.append((seen, pose))
-        old_percepts, old_pose = self._seen[0]  # step max(0, t - d)
+        old_percepts, old_pose = self._delay.see((seen, pose))  # step max(0, t - d)
         if self.uses_pose:
             return self.teacher(old_percepts, pose=old_pose)
         return self.teacher(old_percepts)
